@@ -1,0 +1,172 @@
+//! Simulation domains: a rectangular periodic box and the open (unbounded) plane.
+
+use crate::{Error, Vec2};
+
+/// A two-dimensional domain in which cells live.
+///
+/// Every routine of the workspace that needs a distance calls [`Domain::displacement`], so the
+/// same code serves periodic and open systems.
+pub trait Domain: Send + Sync + std::fmt::Debug {
+    /// Displacement vector from `from` to `to` (length units): `to − from` in the open plane, the
+    /// minimum image of it in a periodic box.
+    fn displacement(&self, from: Vec2, to: Vec2) -> Vec2;
+
+    /// The representative of `p` inside the primary cell: `p` itself in the open plane, `p`
+    /// folded into `[0, Lx) × [0, Ly)` in a periodic box.
+    fn wrap(&self, p: Vec2) -> Vec2;
+
+    /// Periods `(Lx, Ly)` of the domain, or `None` for the open plane.
+    fn periods(&self) -> Option<[f64; 2]>;
+
+    /// Area `Lx·Ly` of the primary cell (length²), or `None` for the open plane.
+    fn area(&self) -> Option<f64> {
+        self.periods().map(|[lx, ly]| lx * ly)
+    }
+}
+
+/// A rectangular periodic box `[0, Lx) × [0, Ly)` (lengths in simulation units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeriodicBox {
+    lx: f64,
+    ly: f64,
+}
+
+impl PeriodicBox {
+    /// A periodic box of side lengths `lx × ly`; both must be finite and positive.
+    pub fn new(lx: f64, ly: f64) -> Result<Self, Error> {
+        if !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0) {
+            return Err(Error::InvalidBox { lx, ly });
+        }
+        Ok(Self { lx, ly })
+    }
+
+    /// A square periodic box of side `l`.
+    pub fn square(l: f64) -> Result<Self, Error> {
+        Self::new(l, l)
+    }
+
+    /// Side length `Lx`.
+    pub fn lx(&self) -> f64 {
+        self.lx
+    }
+
+    /// Side length `Ly`.
+    pub fn ly(&self) -> f64 {
+        self.ly
+    }
+
+    /// Folds `x` into `[0, l)`; `rem_euclid` can round a tiny negative value up to exactly `l`,
+    /// which is mapped back to 0 so the result is always strictly inside.
+    #[inline]
+    fn fold(x: f64, l: f64) -> f64 {
+        let y = x.rem_euclid(l);
+        if y >= l { 0.0 } else { y }
+    }
+
+    /// Minimum-image reduction of a coordinate difference `d` for period `l`, into `[−l/2, l/2]`.
+    #[inline]
+    pub(crate) fn min_image(d: f64, l: f64) -> f64 {
+        d - l * (d / l).round()
+    }
+}
+
+impl Domain for PeriodicBox {
+    /// Minimum-image displacement: each component of `to − from` reduced into `[−L/2, L/2]`.
+    #[inline]
+    fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
+        Vec2::new(
+            Self::min_image(to.x - from.x, self.lx),
+            Self::min_image(to.y - from.y, self.ly),
+        )
+    }
+
+    #[inline]
+    fn wrap(&self, p: Vec2) -> Vec2 {
+        Vec2::new(Self::fold(p.x, self.lx), Self::fold(p.y, self.ly))
+    }
+
+    fn periods(&self) -> Option<[f64; 2]> {
+        Some([self.lx, self.ly])
+    }
+}
+
+/// The open, unbounded plane (a cluster or sheet with free boundaries).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct OpenPlane;
+
+impl Domain for OpenPlane {
+    #[inline]
+    fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
+        to - from
+    }
+
+    #[inline]
+    fn wrap(&self, p: Vec2) -> Vec2 {
+        p
+    }
+
+    fn periods(&self) -> Option<[f64; 2]> {
+        None
+    }
+}
+
+/// Checks that every position is finite; returns the first offending index otherwise.
+pub(crate) fn check_finite(positions: &[Vec2]) -> Result<(), Error> {
+    match positions
+        .iter()
+        .position(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
+        Some(index) => Err(Error::NonFinitePosition {
+            index,
+            x: positions[index].x,
+            y: positions[index].y,
+        }),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn minimum_image_by_hand() {
+        let b = PeriodicBox::new(10.0, 4.0).unwrap();
+        let d = b.displacement(Vec2::new(0.5, 0.5), Vec2::new(9.5, 3.0));
+        assert_eq!(d, Vec2::new(-1.0, -1.5));
+        let d = b.displacement(Vec2::new(9.0, 1.0), Vec2::new(1.0, 1.0));
+        assert_eq!(d, Vec2::new(2.0, 0.0));
+    }
+
+    #[test]
+    fn wrap_stays_strictly_inside() {
+        let b = PeriodicBox::new(10.0, 4.0).unwrap();
+        // -1e-17 rem_euclid 10 rounds to exactly 10.0; the fold must return 0 instead.
+        let w = b.wrap(Vec2::new(-1e-17, 4.0));
+        assert!(w.x >= 0.0 && w.x < 10.0, "{w:?}");
+        assert_eq!(w.y, 0.0);
+        assert_eq!(b.wrap(Vec2::new(-2.5, 9.0)), Vec2::new(7.5, 1.0));
+    }
+
+    #[test]
+    fn bad_boxes_are_errors() {
+        for (lx, ly) in [
+            (0.0, 1.0),
+            (-1.0, 1.0),
+            (f64::NAN, 1.0),
+            (1.0, f64::INFINITY),
+        ] {
+            assert!(matches!(
+                PeriodicBox::new(lx, ly),
+                Err(Error::InvalidBox { .. })
+            ));
+        }
+    }
+
+    #[test]
+    fn open_plane_is_plain_difference() {
+        let d = OpenPlane.displacement(Vec2::new(1.0, 2.0), Vec2::new(-100.0, 5.0));
+        assert_eq!(d, Vec2::new(-101.0, 3.0));
+        assert_eq!(OpenPlane.area(), None);
+    }
+}

@@ -1,0 +1,12 @@
+//! swirl: mechanics of dense active matter and confluent cell sheets.
+//!
+//! This facade re-exports the workspace's crates; the cross-crate tests live in `tests/`.
+//!
+//! ```
+//! use swirl::geometry::{PeriodicBox, Tessellation, Vec2};
+//! let tiles = Tessellation::periodic(&PeriodicBox::square(1.0)?, &[Vec2::new(0.5, 0.5)])?;
+//! assert!((tiles.area(0).unwrap() - 1.0).abs() < 1e-12);
+//! # Ok::<(), swirl::geometry::Error>(())
+//! ```
+
+pub use swirl_geometry as geometry;
