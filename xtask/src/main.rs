@@ -1,1 +1,47 @@
-fn main() {}
+//! swirl's task runner, reached as `cargo xtask <command>` (alias in `.cargo/config.toml`).
+//!
+//! * `cargo xtask validate [--quick | --full] [--only NAME] [--list]`: runs the named validation
+//!   checks, prints a table, writes `target/validate/report.json` and `report.md`, and exits
+//!   non-zero if any check fails.
+
+mod checks;
+mod report;
+mod validate;
+
+use std::process::ExitCode;
+
+const USAGE: &str = "\
+usage: cargo xtask <command> [options]
+
+commands:
+  validate [--quick | --full] [--only NAME] [--list]
+      Run the validation checks (default set; --quick is the CI subset; --full adds paper-scale
+      runs). --only NAME runs one check, --list prints the checks and exits.
+      Writes target/validate/report.json and report.md; exits 1 if a check fails.
+  help
+      Print this message.";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("validate") => match validate::Options::parse(&args[1..]) {
+            Ok(opts) => validate::run(&opts),
+            Err(msg) => {
+                eprintln!("error: {msg}\n\n{USAGE}");
+                ExitCode::from(2)
+            }
+        },
+        Some("help" | "--help" | "-h") => {
+            println!("{USAGE}");
+            ExitCode::SUCCESS
+        }
+        Some(other) => {
+            eprintln!("error: unknown command '{other}'\n\n{USAGE}");
+            ExitCode::from(2)
+        }
+        None => {
+            eprintln!("{USAGE}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -29,6 +29,8 @@ pub trait Domain: Send + Sync + std::fmt::Debug {
 pub struct PeriodicBox {
     lx: f64,
     ly: f64,
+    inv_lx: f64,
+    inv_ly: f64,
 }
 
 impl PeriodicBox {
@@ -37,7 +39,12 @@ impl PeriodicBox {
         if !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0) {
             return Err(Error::InvalidBox { lx, ly });
         }
-        Ok(Self { lx, ly })
+        Ok(Self {
+            lx,
+            ly,
+            inv_lx: 1.0 / lx,
+            inv_ly: 1.0 / ly,
+        })
     }
 
     /// A square periodic box of side `l`.
@@ -59,14 +66,26 @@ impl PeriodicBox {
     /// which is mapped back to 0 so the result is always strictly inside.
     #[inline]
     fn fold(x: f64, l: f64) -> f64 {
+        if (0.0..l).contains(&x) {
+            return x; // the common case, without the libm call behind `rem_euclid`
+        }
         let y = x.rem_euclid(l);
         if y >= l { 0.0 } else { y }
     }
 
-    /// Minimum-image reduction of a coordinate difference `d` for period `l`, into `[−l/2, l/2]`.
+    /// Minimum-image reduction of a coordinate difference `d` for period `l`, into `[−l/2, l/2]`:
+    /// `d − l·nint(d/l)`. The nearest integer is taken by adding and subtracting 1.5·2⁵², exact
+    /// for |d/l| < 2⁵¹ and several times faster than `f64::round` (a libm call on baseline x86-64).
     #[inline]
-    pub(crate) fn min_image(d: f64, l: f64) -> f64 {
-        d - l * (d / l).round()
+    pub(crate) fn min_image(d: f64, l: f64, inv_l: f64) -> f64 {
+        const MAGIC: f64 = 6_755_399_441_055_744.0;
+        let q = d * inv_l;
+        let nearest = if q.abs() < 1e15 {
+            (q + MAGIC) - MAGIC
+        } else {
+            q.round()
+        };
+        d - l * nearest
     }
 }
 
@@ -75,8 +94,8 @@ impl Domain for PeriodicBox {
     #[inline]
     fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
         Vec2::new(
-            Self::min_image(to.x - from.x, self.lx),
-            Self::min_image(to.y - from.y, self.ly),
+            Self::min_image(to.x - from.x, self.lx, self.inv_lx),
+            Self::min_image(to.y - from.y, self.ly, self.inv_ly),
         )
     }
 
@@ -136,6 +155,18 @@ mod tests {
         assert_eq!(d, Vec2::new(-1.0, -1.5));
         let d = b.displacement(Vec2::new(9.0, 1.0), Vec2::new(1.0, 1.0));
         assert_eq!(d, Vec2::new(2.0, 0.0));
+    }
+
+    #[test]
+    fn minimum_image_of_huge_and_tie_differences() {
+        let b = PeriodicBox::new(10.0, 4.0).unwrap();
+        // |d/L| beyond 2^51 takes the `round` branch; the result is still a multiple-of-L shift.
+        let d = b.displacement(Vec2::zeros(), Vec2::new(1e17 + 3.0, 2e16));
+        assert!(d.x.abs() <= 5.0 && d.y.abs() <= 2.0, "{d:?}");
+        for k in -7..=7 {
+            let x = k as f64 * 10.0 + 2.5;
+            assert_eq!(b.displacement(Vec2::zeros(), Vec2::new(x, 0.0)).x, 2.5);
+        }
     }
 
     #[test]

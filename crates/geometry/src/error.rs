@@ -90,14 +90,4 @@ pub enum Error {
         /// Box side `Ly`.
         ly: f64,
     },
-    /// The neighbour relation came out asymmetric across a Voronoi edge of non-zero length.
-    #[error(
-        "inconsistent periodic tessellation: cell {i} lists cell {j} as a neighbour but not vice versa; please report this configuration"
-    )]
-    Asymmetric {
-        /// The cell that lists the neighbour.
-        i: usize,
-        /// The neighbour that does not list it back.
-        j: usize,
-    },
 }

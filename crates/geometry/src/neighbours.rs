@@ -25,6 +25,7 @@ pub struct NeighbourList {
     cell_start: Vec<u32>,
     cell_fill: Vec<u32>,
     sorted: Vec<u32>,
+    sorted_pos: Vec<[f64; 2]>,
 }
 
 impl NeighbourList {
@@ -54,6 +55,7 @@ impl NeighbourList {
             cell_start: Vec::new(),
             cell_fill: Vec::new(),
             sorted: Vec::new(),
+            sorted_pos: Vec::new(),
         })
     }
 
@@ -200,62 +202,103 @@ impl NeighbourList {
         for c in 0..ncell {
             self.cell_start[c + 1] += self.cell_start[c];
         }
+        // Counting sort into cell order: indices and folded coordinates side by side, so the pair
+        // loop below reads contiguous memory.
         self.sorted.clear();
         self.sorted.resize(n, 0);
-        // Counting sort; `cell_fill` walks a copy of the start offsets.
+        self.sorted_pos.clear();
+        self.sorted_pos.resize(n, [0.0; 2]);
         self.cell_fill.clear();
         self.cell_fill.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
             let slot = &mut self.cell_fill[c as usize];
+            let q = domain.wrap(positions[i]);
             self.sorted[*slot as usize] = i as u32;
+            self.sorted_pos[*slot as usize] = [q.x, q.y];
             *slot += 1;
         }
-        // Half stencil: the cell itself and four of its eight neighbours.
+        let periods = domain.periods().unwrap_or([0.0, 0.0]);
+        // Half stencil: the cell itself and four of its eight neighbours. Across a periodic edge
+        // the neighbour cell's points are shifted by one period, so distances need no minimum
+        // image (valid because the range is below half the box and there are ≥ 3 cells a side).
         const STENCIL: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+        let start = &self.cell_start;
+        let span = |c: usize| start[c] as usize..start[c + 1] as usize;
+        let (pos, idx) = (&self.sorted_pos[..], &self.sorted[..]);
+        let pairs = &mut self.pairs;
         for cy in 0..ny {
             for cx in 0..nx {
-                let c = cy * nx + cx;
-                let own =
-                    &self.sorted[self.cell_start[c] as usize..self.cell_start[c + 1] as usize];
-                for (a, &i) in own.iter().enumerate() {
-                    let ri = positions[i as usize];
-                    for &j in &own[a + 1..] {
-                        if domain
-                            .displacement(ri, positions[j as usize])
-                            .norm_squared()
-                            < range2
-                        {
-                            self.pairs.push([i.min(j), i.max(j)]);
-                        }
-                    }
-                }
-                for (dx, dy) in STENCIL {
-                    let (mut ox, mut oy) = (cx as isize + dx, cy as isize + dy);
+                let own = span(cy * nx + cx);
+                push_within(pairs, &pos[own.clone()], &idx[own.clone()], range2);
+                for (ox, oy) in STENCIL {
+                    let (mut tx, mut ty) = (cx as isize + ox, cy as isize + oy);
+                    let mut shift = [0.0, 0.0];
                     if periodic {
-                        ox = ox.rem_euclid(nx as isize);
-                        oy = oy.rem_euclid(ny as isize);
-                    } else if ox < 0 || oy < 0 || ox >= nx as isize || oy >= ny as isize {
+                        if tx < 0 {
+                            tx += nx as isize;
+                            shift[0] = -periods[0];
+                        } else if tx >= nx as isize {
+                            tx -= nx as isize;
+                            shift[0] = periods[0];
+                        }
+                        if ty >= ny as isize {
+                            ty -= ny as isize;
+                            shift[1] = periods[1];
+                        }
+                    } else if tx < 0 || tx >= nx as isize || ty >= ny as isize {
                         continue;
                     }
-                    let o = oy as usize * nx + ox as usize;
-                    let other =
-                        &self.sorted[self.cell_start[o] as usize..self.cell_start[o + 1] as usize];
-                    for &i in own {
-                        let ri = positions[i as usize];
-                        for &j in other {
-                            if domain
-                                .displacement(ri, positions[j as usize])
-                                .norm_squared()
-                                < range2
-                            {
-                                self.pairs.push([i.min(j), i.max(j)]);
-                            }
-                        }
-                    }
+                    let other = span(ty as usize * nx + tx as usize);
+                    push_between(
+                        pairs,
+                        (&pos[own.clone()], &idx[own.clone()]),
+                        (&pos[other.clone()], &idx[other.clone()]),
+                        shift,
+                        range2,
+                    );
                 }
             }
         }
     }
+}
+
+/// Appends `[min(i, j), max(i, j)]` for every pair within one cell closer than `sqrt(range2)`.
+#[inline]
+fn push_within(pairs: &mut Vec<[u32; 2]>, pos: &[[f64; 2]], idx: &[u32], range2: f64) {
+    for a in 0..pos.len() {
+        push_between(
+            pairs,
+            (&pos[a..a + 1], &idx[a..a + 1]),
+            (&pos[a + 1..], &idx[a + 1..]),
+            [0.0, 0.0],
+            range2,
+        );
+    }
+}
+
+/// Appends every close pair between the points of two cells, the second shifted by `shift`
+/// (a period, across a periodic edge). Branch-free: each candidate is written and the length
+/// advanced only if it is close.
+#[inline]
+fn push_between(
+    pairs: &mut Vec<[u32; 2]>,
+    (pa, ia): (&[[f64; 2]], &[u32]),
+    (pb, ib): (&[[f64; 2]], &[u32]),
+    shift: [f64; 2],
+    range2: f64,
+) {
+    let mut len = pairs.len();
+    pairs.resize(len + pa.len() * pb.len(), [0, 0]);
+    let buf = &mut pairs[..];
+    for (p, &i) in pa.iter().zip(ia) {
+        let (x, y) = (p[0] - shift[0], p[1] - shift[1]);
+        for (q, &j) in pb.iter().zip(ib) {
+            let (dx, dy) = (q[0] - x, q[1] - y);
+            buf[len] = [i.min(j), i.max(j)];
+            len += usize::from(dx * dx + dy * dy < range2);
+        }
+    }
+    pairs.truncate(len);
 }
 
 /// All pairs `[i, j]`, `i < j`, with minimum-image separation below `range`, by the O(N²) search.

@@ -114,19 +114,20 @@ impl Tessellation {
     /// first). Works for any number of points ≥ 1.
     ///
     /// Ghost images of the points within a margin `m` of the box edges are added, starting from
-    /// `m = 2.5·sqrt(Lx·Ly/N)`; the result is accepted only when every Delaunay triangle touching a
+    /// `m = 3·sqrt(Lx·Ly/N)` (three mean spacings, enough for random points in practice); the result is accepted only when every Delaunay triangle touching a
     /// real cell has its circumdisk inside `[−m, Lx+m] × [−m, Ly+m]`, which proves that the triangle
     /// is Delaunay for the infinite periodic point set. Otherwise the margin grows and the
-    /// triangulation is rebuilt. Exactly cocircular quadruples (a square lattice) can be split
-    /// differently in two periodic copies; the resulting zero-length Voronoi edges are merged so
-    /// that the neighbour relation is always symmetric.
+    /// triangulation is rebuilt. Exactly cocircular quadruples (a square lattice) have no unique
+    /// triangulation: the tiles and their areas are still unique, but a Voronoi edge of zero length
+    /// may appear in the neighbour lists. Where two periodic copies of such a quadruple are split
+    /// differently, the one-sided zero-length edges are merged, so that the neighbour relation is
+    /// always symmetric.
     pub fn periodic(domain: &PeriodicBox, positions: &[Vec2]) -> Result<Self, Error> {
         validate(positions, "a periodic tessellation")?;
         let folded: Vec<Vec2> = positions.iter().map(|p| domain.wrap(*p)).collect();
-        check_distinct(&folded)?;
         let (lx, ly) = (domain.lx(), domain.ly());
         let n = folded.len();
-        let mut margin = 2.5 * (lx * ly / n as f64).sqrt();
+        let mut margin = 3.0 * (lx * ly / n as f64).sqrt();
         // The margin never needs to exceed the box diagonal by much: with all images within it,
         // every circumdisk of a real triangle (radius ≤ half the diagonal) fits.
         let max_margin = 4.0 * (lx * lx + ly * ly).sqrt() + margin;
@@ -137,7 +138,13 @@ impl Tessellation {
                     if margin >= max_margin {
                         return Err(Error::Incomplete { margin, lx, ly });
                     }
-                    margin = (1.5 * margin).max(1.05 * needed).min(max_margin);
+                    // An infinite `needed` (a real cell on the outer face) only says "more".
+                    let hint = if needed.is_finite() {
+                        1.05 * needed
+                    } else {
+                        0.0
+                    };
+                    margin = (1.5 * margin).max(hint).min(max_margin);
                 }
             }
         }
@@ -187,37 +194,36 @@ impl Tessellation {
         let dt: DelaunayTriangulation<Site> = DelaunayTriangulation::bulk_load(sites)
             .map_err(|e| Error::Triangulation(format!("{e:?}")))?;
         if dt.num_vertices() != total {
-            // Distinct folded points have distinct images; a merge means coordinates so large that
-            // adding a box length does not change them.
+            // spade merged coincident points. Name them if they coincide in the box; otherwise
+            // the coordinates are so large that adding a box length does not change them.
+            check_distinct(folded)?;
             return Err(Error::Triangulation(format!(
                 "spade merged {} of {total} points (coordinates too large for the box size?)",
                 total - dt.num_vertices()
             )));
         }
         let spade_pos = |p: Point2<f64>| Vec2::new(p.x, p.y);
-        // Circumcentres per face, and whether the circumdisk lies inside the ghost region.
+        // Circumcentre per face, and how far its circumdisk reaches beyond the box.
         let mut centres = vec![Vec2::zeros(); dt.num_all_faces()];
-        let mut needed = 0.0_f64;
-        let mut ok = vec![false; dt.num_all_faces()];
+        let mut overshoot = vec![f64::INFINITY; dt.num_all_faces()];
         for f in dt.inner_faces() {
             let [a, b, c] = f.positions();
             let (cc, r2) = circumcentre(spade_pos(a), spade_pos(b), spade_pos(c));
             let r = r2.sqrt();
-            let overshoot = (-(cc.x - r))
+            let o = (r - cc.x)
                 .max(cc.x + r - lx)
-                .max(-(cc.y - r))
+                .max(r - cc.y)
                 .max(cc.y + r - ly);
             centres[f.index()] = cc;
-            ok[f.index()] = overshoot.is_finite() && overshoot <= m;
-            if !ok[f.index()] && overshoot.is_finite() {
-                needed = needed.max(overshoot);
-            }
+            overshoot[f.index()] = if o.is_finite() { o } else { f64::INFINITY };
         }
         // Walk the real vertices in spade's order, recording each cell's span, then compact the
-        // spans into index order.
+        // spans into index order. A face touching a real cell whose circumdisk leaves the ghost
+        // region (or the outer face) means the margin is too small.
         let mut nbs: Vec<Image> = Vec::with_capacity(6 * n + 6);
         let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
         let mut span = vec![(0u32, 0u32); n];
+        let mut needed = 0.0_f64;
         for v in dt.vertices() {
             let id = v.data().id as usize;
             if id >= n {
@@ -226,13 +232,14 @@ impl Tessellation {
             let start = nbs.len() as u32;
             for e in v.out_edges() {
                 let face = e.face();
-                if face.is_outer() || !ok[face.index()] {
-                    return Ok(Err(needed.max(m)));
-                }
+                needed = needed.max(overshoot[face.index()]);
                 nbs.push(images[e.to().data().id as usize]);
                 verts.push(centres[face.index()]);
             }
             span[id] = (start, nbs.len() as u32);
+        }
+        if needed > m {
+            return Ok(Err(needed));
         }
         let mut t = Tessellation {
             positions: folded.to_vec(),
@@ -252,44 +259,43 @@ impl Tessellation {
             t.neighbour_offsets.push(t.neighbours.len() as u32);
         }
         t.vertex_offsets = t.neighbour_offsets.clone();
-        t.merge_one_sided_edges()?;
+        t.merge_one_sided_edges();
         Ok(Ok(t))
     }
 
     /// Removes neighbour entries that are not reciprocated. This happens only across Voronoi edges
     /// of zero length (an exactly cocircular quadruple split one way in one periodic copy and the
     /// other way in another); removing the entry merges the two coincident tile vertices.
-    fn merge_one_sided_edges(&mut self) -> Result<(), Error> {
+    fn merge_one_sided_edges(&mut self) {
         let n = self.len();
-        let mut one_sided: Vec<(usize, usize)> = Vec::new(); // (cell, position in its list)
+        let scale = self.periods.map_or(1.0, |[lx, ly]| lx.max(ly));
+        let tiny = 1e-9 * scale;
+        // An edge whose Voronoi edge has positive length is a unique Delaunay edge, present in
+        // both fans (every fan was verified to be Delaunay for the periodic set), so only
+        // zero-length edges need the reciprocity look-up.
+        let mut drop_entry: Vec<bool> = Vec::new();
         for i in 0..n {
+            let verts = self.vertices(i);
+            let d = verts.len();
             for (k, nb) in self.neighbours(i).iter().enumerate() {
+                // The edge shared with neighbour k joins vertex k−1 and vertex k.
+                if (verts[k] - verts[(k + d - 1) % d]).norm() > tiny {
+                    continue;
+                }
                 let back = Image {
                     index: i as u32,
                     shift: [-nb.shift[0], -nb.shift[1]],
                 };
                 if !self.neighbours(nb.index as usize).contains(&back) {
-                    one_sided.push((i, k));
+                    if drop_entry.is_empty() {
+                        drop_entry = vec![false; self.neighbours.len()];
+                    }
+                    drop_entry[self.neighbour_offsets[i] as usize + k] = true;
                 }
             }
         }
-        if one_sided.is_empty() {
-            return Ok(());
-        }
-        let scale = self.periods.map_or(1.0, |[lx, ly]| lx.max(ly));
-        let mut drop_entry = vec![false; self.neighbours.len()];
-        for &(i, k) in &one_sided {
-            let verts = self.vertices(i);
-            let d = verts.len();
-            // The edge shared with neighbour k joins vertex k−1 and vertex k.
-            let len = (verts[k] - verts[(k + d - 1) % d]).norm();
-            if len > 1e-9 * scale {
-                return Err(Error::Asymmetric {
-                    i,
-                    j: self.neighbours(i)[k].index as usize,
-                });
-            }
-            drop_entry[self.neighbour_offsets[i] as usize + k] = true;
+        if drop_entry.is_empty() {
+            return;
         }
         // Rebuild the CSR arrays without the dropped entries. Neighbour k and vertex k−1 go
         // together: vertex k−1 is (i, n_{k−1}, n_k) and coincides with vertex k = (i, n_k, n_{k+1}),
@@ -316,7 +322,6 @@ impl Tessellation {
         self.vertices = vertices;
         self.vertex_offsets = offsets.clone();
         self.neighbour_offsets = offsets;
-        Ok(())
     }
 
     /// Voronoi tessellation of points in the open plane, restricted to the Delaunay triangulation
@@ -327,7 +332,6 @@ impl Tessellation {
     /// input yields no triangles: every cell is a boundary cell with no tile vertices.
     pub fn open(positions: &[Vec2]) -> Result<Self, Error> {
         validate(positions, "an open tessellation")?;
-        check_distinct(positions)?;
         let n = positions.len();
         let sites: Vec<Site> = positions
             .iter()
@@ -337,6 +341,7 @@ impl Tessellation {
         let dt: DelaunayTriangulation<Site> = DelaunayTriangulation::bulk_load_stable(sites)
             .map_err(|e| Error::Triangulation(format!("{e:?}")))?;
         if dt.num_vertices() != n {
+            check_distinct(positions)?;
             return Err(Error::Triangulation(format!(
                 "spade merged {} of {n} points",
                 n - dt.num_vertices()
@@ -574,7 +579,14 @@ mod tests {
         assert!((t.area(0).unwrap() - 6.0).abs() < 1e-13);
         assert!((t.perimeter(0).unwrap() - 10.0).abs() < 1e-13);
         assert!(t.neighbours(0).iter().all(|nb| nb.index == 0));
-        assert_eq!(t.neighbours(0).len(), 4, "{:?}", t.neighbours(0));
+        // Four edges of positive length (the lattice is cocircular, so a diagonal of length zero
+        // may be listed as well).
+        let v = t.vertices(0);
+        let d = v.len();
+        let edges = (0..d)
+            .filter(|&k| (v[k] - v[(k + d - 1) % d]).norm() > 1e-12)
+            .count();
+        assert_eq!(edges, 4, "{:?}", t.neighbours(0));
     }
 
     #[test]

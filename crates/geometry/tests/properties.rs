@@ -68,6 +68,18 @@ fn check_symmetric(t: &Tessellation) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Neighbours of cell `i` across Voronoi edges of positive length. In exactly cocircular
+/// configurations the Delaunay triangulation is not unique and may add zero-length edges; the
+/// neighbours across edges of positive length are unique.
+fn edge_neighbours(t: &Tessellation, i: usize, scale: f64) -> Vec<usize> {
+    let (nb, v) = (t.neighbours(i), t.vertices(i));
+    let d = v.len();
+    (0..nb.len())
+        .filter(|&k| (v[k] - v[(k + d - 1) % d]).norm() > 1e-9 * scale)
+        .map(|k| nb[k].index as usize)
+        .collect()
+}
+
 fn unit_points(max: usize) -> impl Strategy<Value = Vec<(f64, f64)>> {
     prop::collection::vec((0.0..1.0f64, 0.0..1.0f64), 1..max)
 }
@@ -186,8 +198,8 @@ proptest! {
             prop_assert!((a - a2).abs() < 1e-9 * mean, "area of cell {j}: {a} vs {a2}");
             let (p, p2) = (t.perimeter(j).unwrap(), u.perimeter(i).unwrap());
             prop_assert!((p - p2).abs() < 1e-9 * mean.sqrt());
-            let mut nb: Vec<usize> = t.neighbours(j).iter().map(|x| x.index as usize).collect();
-            let mut nb2: Vec<usize> = u.neighbours(i).iter().map(|x| perm[x.index as usize]).collect();
+            let mut nb = edge_neighbours(&t, j, lx);
+            let mut nb2: Vec<usize> = edge_neighbours(&u, i, lx).iter().map(|&x| perm[x]).collect();
             nb.sort_unstable();
             nb2.sort_unstable();
             prop_assert_eq!(nb, nb2);

@@ -1,0 +1,12 @@
+//! The registry of validation checks, one module per crate.
+
+mod geometry;
+
+use crate::validate::Check;
+
+/// Every check, in the order they run.
+pub fn all() -> Vec<Check> {
+    let mut v = Vec::new();
+    v.extend(geometry::checks());
+    v
+}

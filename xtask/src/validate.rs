@@ -1,0 +1,229 @@
+//! The validation harness: a list of named checks, each comparing a measured number with an
+//! independent reference within a stated tolerance.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::checks;
+use crate::report::{target_dir, write_atomic};
+
+/// Which checks a run selects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Level {
+    /// Fast subset, run by CI (≤ 3 minutes on 2 cores).
+    Quick,
+    /// The default set (≤ 10 minutes on 2 cores).
+    Default,
+    /// Paper-scale runs (hours).
+    Full,
+}
+
+/// What a check measured.
+pub struct Outcome {
+    /// The measured value.
+    pub measured: f64,
+    /// The independent reference value.
+    pub reference: f64,
+    /// Allowed |measured − reference|.
+    pub tolerance: f64,
+    /// Units and context, printed beside the numbers.
+    pub detail: String,
+}
+
+/// One named check.
+pub struct Check {
+    /// Unique name, used by `--only`.
+    pub name: &'static str,
+    /// The smallest level that includes it.
+    pub level: Level,
+    /// What it verifies, in one line.
+    pub what: &'static str,
+    /// Runs it; an `Err` is a failure with its message.
+    pub run: fn() -> Result<Outcome, String>,
+}
+
+#[derive(Serialize)]
+struct Row {
+    name: &'static str,
+    what: &'static str,
+    measured: f64,
+    reference: f64,
+    tolerance: f64,
+    passed: bool,
+    seconds: f64,
+    detail: String,
+}
+
+/// Parsed command-line options of `validate`.
+pub struct Options {
+    level: Level,
+    only: Option<String>,
+    list: bool,
+}
+
+impl Options {
+    /// Parses `[--quick | --full] [--only NAME] [--list]`.
+    pub fn parse(args: &[String]) -> Result<Self, String> {
+        let mut opts = Options {
+            level: Level::Default,
+            only: None,
+            list: false,
+        };
+        let mut it = args.iter();
+        while let Some(a) = it.next() {
+            match a.as_str() {
+                "--quick" => opts.level = Level::Quick,
+                "--full" => opts.level = Level::Full,
+                "--list" => opts.list = true,
+                "--only" => {
+                    opts.only = Some(
+                        it.next()
+                            .ok_or("--only needs a check name (see --list)")?
+                            .clone(),
+                    )
+                }
+                other => return Err(format!("unknown option '{other}' for validate")),
+            }
+        }
+        Ok(opts)
+    }
+}
+
+/// Runs the selected checks, prints the table, writes the report; exit code 1 on any failure.
+pub fn run(opts: &Options) -> ExitCode {
+    let all = checks::all();
+    if opts.list {
+        for c in &all {
+            println!("{:<34} {:<8} {}", c.name, format!("{:?}", c.level), c.what);
+        }
+        return ExitCode::SUCCESS;
+    }
+    let selected: Vec<&Check> = match &opts.only {
+        Some(name) => match all.iter().find(|c| c.name == name) {
+            Some(c) => vec![c],
+            None => {
+                eprintln!(
+                    "error: no check named '{name}'; `cargo xtask validate --list` shows them"
+                );
+                return ExitCode::from(2);
+            }
+        },
+        None => all.iter().filter(|c| c.level <= opts.level).collect(),
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!(
+        "swirl validate: {} checks ({:?} level), {cores} cores\n",
+        selected.len(),
+        opts.level
+    );
+    println!(
+        "{:<34} {:>14} {:>14} {:>10} {:>6} {:>8}",
+        "check", "measured", "reference", "tolerance", "pass", "time/s"
+    );
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    for c in selected {
+        let t0 = Instant::now();
+        let result = std::panic::catch_unwind(c.run);
+        let seconds = t0.elapsed().as_secs_f64();
+        let row = match result {
+            Ok(Ok(o)) => {
+                let passed = (o.measured - o.reference).abs() <= o.tolerance;
+                Row {
+                    name: c.name,
+                    what: c.what,
+                    measured: o.measured,
+                    reference: o.reference,
+                    tolerance: o.tolerance,
+                    passed,
+                    seconds,
+                    detail: o.detail,
+                }
+            }
+            Ok(Err(msg)) => failed(c, seconds, msg),
+            Err(_) => failed(c, seconds, "panicked (see message above)".into()),
+        };
+        println!(
+            "{:<34} {:>14.6e} {:>14.6e} {:>10.2e} {:>6} {:>8.3}   {}",
+            row.name,
+            row.measured,
+            row.reference,
+            row.tolerance,
+            if row.passed { "ok" } else { "FAIL" },
+            row.seconds,
+            row.detail
+        );
+        rows.push(row);
+    }
+    let failures = rows.iter().filter(|r| !r.passed).count();
+    let total = started.elapsed().as_secs_f64();
+    println!(
+        "\n{} passed, {} failed ({total:.1} s)",
+        rows.len() - failures,
+        failures
+    );
+    if let Err(e) = write_reports(&rows, opts.level, cores, total) {
+        eprintln!("error: could not write the report: {e}");
+        return ExitCode::from(1);
+    }
+    if failures > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn failed(c: &Check, seconds: f64, msg: String) -> Row {
+    Row {
+        name: c.name,
+        what: c.what,
+        measured: f64::NAN,
+        reference: f64::NAN,
+        tolerance: f64::NAN,
+        passed: false,
+        seconds,
+        detail: format!("error: {msg}"),
+    }
+}
+
+fn write_reports(rows: &[Row], level: Level, cores: usize, total: f64) -> std::io::Result<()> {
+    let dir = target_dir().join("validate");
+    #[derive(Serialize)]
+    struct Report<'a> {
+        level: Level,
+        cores: usize,
+        total_seconds: f64,
+        checks: &'a [Row],
+    }
+    let json = serde_json::to_string_pretty(&Report {
+        level,
+        cores,
+        total_seconds: total,
+        checks: rows,
+    })
+    .map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("report.json"), json.as_bytes())?;
+    let mut md = format!(
+        "# swirl validation report\n\nLevel {level:?}, {cores} cores, {total:.1} s in total.\n\n\
+         | check | measured | reference | tolerance | pass | time/s | detail |\n\
+         |---|---|---|---|---|---|---|\n"
+    );
+    for r in rows {
+        md.push_str(&format!(
+            "| {} | {:.6e} | {:.6e} | {:.2e} | {} | {:.3} | {} |\n",
+            r.name,
+            r.measured,
+            r.reference,
+            r.tolerance,
+            if r.passed { "ok" } else { "**FAIL**" },
+            r.seconds,
+            r.detail.replace('|', "\\|")
+        ));
+    }
+    write_atomic(&dir.join("report.md"), md.as_bytes())?;
+    println!("report: {}", dir.join("report.md").display());
+    Ok(())
+}
