@@ -9,4 +9,5 @@
 //! # Ok::<(), swirl::geometry::Error>(())
 //! ```
 
+pub use swirl_continuum as continuum;
 pub use swirl_geometry as geometry;

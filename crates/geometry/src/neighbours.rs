@@ -93,18 +93,12 @@ impl NeighbourList {
     ) -> Result<bool, Error> {
         if self.builds > 0 && self.reference.len() == positions.len() {
             let limit = 0.25 * self.skin * self.skin;
-            let mut max2 = 0.0_f64;
-            for (r0, r) in self.reference.iter().zip(positions) {
+            // A NaN displacement also forces the rebuild, whose finiteness check reports it.
+            let moved_far = self.reference.iter().zip(positions).any(|(r0, r)| {
                 let d2 = domain.displacement(*r0, *r).norm_squared();
-                // `!(d2 <= max2)` also catches NaN, which then fails the finiteness check below.
-                if !(d2 <= max2) {
-                    max2 = d2;
-                    if !(max2 <= limit) {
-                        break;
-                    }
-                }
-            }
-            if max2 <= limit {
+                d2.is_nan() || d2 > limit
+            });
+            if !moved_far {
                 return Ok(false);
             }
         }
