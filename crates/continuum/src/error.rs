@@ -34,6 +34,9 @@ pub enum Error {
         /// The tolerance asked for.
         tolerance: f64,
     },
+    /// A fit that could not produce a trustworthy estimate (the reason says why).
+    #[error("fit failed: {0}")]
+    FitFailed(String),
 }
 
 /// Checks `value` is finite and `> 0` (or `≥ 0` when `allow_zero`).

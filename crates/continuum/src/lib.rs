@@ -25,6 +25,7 @@
 
 pub mod bessel;
 mod error;
+pub mod fits;
 mod params;
 pub mod quadrature;
 mod theory;
