@@ -100,10 +100,8 @@ fn validate_data(
             return bad("value", yi, "finite");
         }
     }
-    if let Some(s) = sigma {
-        if let Some(&v) = s.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-            return bad("sigma", v, "finite and positive");
-        }
+    if let Some(&v) = sigma.and_then(|s| s.iter().find(|v| !(v.is_finite() && **v > 0.0))) {
+        return bad("sigma", v, "finite and positive");
     }
     if !(opts.modulus_ratio.is_finite() && opts.modulus_ratio >= 1.0) {
         return bad(
