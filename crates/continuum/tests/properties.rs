@@ -80,7 +80,7 @@ proptest! {
 #[test]
 fn integrand_is_exact_at_the_singularity() {
     // The limit at x = c is e^{−ct}(1 − ct)/(2c).
-    for (c, t) in [(1.0, 0.0), (0.5, 2.0), (3.0, 0.1), (1e-6, 1e3)] {
+    for (c, t) in [(1.0f64, 0.0f64), (0.5, 2.0), (3.0, 0.1), (1e-6, 1e3)] {
         let want = (-c * t).exp() * (1.0 - c * t) / (2.0 * c);
         let got = autocorrelation_integrand(c, c, t);
         assert!(
