@@ -3,8 +3,11 @@
 //! * `cargo xtask validate [--quick | --full] [--only NAME] [--list]`: runs the named validation
 //!   checks, prints a table, writes `target/validate/report.json` and `report.md`, and exits
 //!   non-zero if any check fails.
+//! * `cargo xtask bench [--quick]`: error-against-run-time tables in `target/bench/`.
 
+mod bench;
 mod checks;
+mod reference;
 mod report;
 mod validate;
 
@@ -18,6 +21,8 @@ commands:
       Run the validation checks (default set; --quick is the CI subset; --full adds paper-scale
       runs). --only NAME runs one check, --list prints the checks and exits.
       Writes target/validate/report.json and report.md; exits 1 if a check fails.
+  bench [--quick]
+      Error against run time for each numerical knob; tables in target/bench/.
   help
       Print this message.";
 
@@ -31,6 +36,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Some("bench") => bench::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             ExitCode::SUCCESS

@@ -9,8 +9,8 @@ pub fn target_dir() -> PathBuf {
     match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => PathBuf::from(dir),
         None => Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("..")
-            .join("target"),
+            .parent()
+            .map_or_else(|| PathBuf::from("target"), |root| root.join("target")),
     }
 }
 

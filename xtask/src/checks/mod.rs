@@ -1,5 +1,6 @@
 //! The registry of validation checks, one module per crate.
 
+mod continuum;
 mod geometry;
 
 use crate::validate::Check;
@@ -8,5 +9,6 @@ use crate::validate::Check;
 pub fn all() -> Vec<Check> {
     let mut v = Vec::new();
     v.extend(geometry::checks());
+    v.extend(continuum::checks());
     v
 }
