@@ -82,12 +82,44 @@ fn gk15<F: FnMut(f64) -> f64>(f: &mut F, a: f64, b: f64) -> (f64, f64, f64) {
     (k, err.max(floor), floor)
 }
 
+/// A panel in the work queue, ordered by how much its error exceeds its rounding floor.
+struct Panel {
+    a: f64,
+    b: f64,
+    value: f64,
+    error: f64,
+    floor: f64,
+}
+
+impl Panel {
+    fn excess(&self) -> f64 {
+        self.error - self.floor
+    }
+}
+
+impl PartialEq for Panel {
+    fn eq(&self, other: &Self) -> bool {
+        self.excess().total_cmp(&other.excess()).is_eq()
+    }
+}
+impl Eq for Panel {}
+impl PartialOrd for Panel {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Panel {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.excess().total_cmp(&other.excess())
+    }
+}
+
 /// Integrates `f` over the panels between consecutive `breaks` (ascending), bisecting the panel
-/// whose error most exceeds its rounding floor until the summed error is at most
-/// `max(abs_tol, rel_tol·|I|)`. It also stops, successfully, when every panel's error is down to
-/// its rounding floor (a few ε·∫|f|: the best double precision can do when `I` is much smaller
-/// than `∫|f|`); the returned `error` then says what was reached. Exceeding `max_intervals` is
-/// [`Error::NotConverged`].
+/// whose error most exceeds its rounding floor until `Σ (error − floor) ≤ max(abs_tol,
+/// rel_tol·|I|)`. The floors (a few ε·∫|f| per panel) are what double precision can reach when
+/// `I` is much smaller than `∫|f|`; the returned `error` includes them. Needing more than
+/// `max_intervals` panels is [`Error::NotConverged`]. The work queue is a binary heap, so the
+/// cost is O(n log n) in the number of panels.
 pub fn integrate<F: FnMut(f64) -> f64>(
     mut f: F,
     breaks: &[f64],
@@ -95,57 +127,76 @@ pub fn integrate<F: FnMut(f64) -> f64>(
     rel_tol: f64,
     max_intervals: usize,
 ) -> Result<Estimate, Error> {
-    // (a, b, value, error, floor); a small vector, searched linearly.
-    let mut panels: Vec<(f64, f64, f64, f64, f64)> = Vec::with_capacity(2 * breaks.len() + 16);
+    let mut heap = std::collections::BinaryHeap::with_capacity(2 * breaks.len() + 16);
+    let panel = |f: &mut F, a: f64, b: f64| {
+        let (value, error, floor) = gk15(f, a, b);
+        Panel {
+            a,
+            b,
+            value,
+            error,
+            floor,
+        }
+    };
     for w in breaks.windows(2) {
         if w[1] > w[0] {
-            let (v, e, fl) = gk15(&mut f, w[0], w[1]);
-            panels.push((w[0], w[1], v, e, fl));
+            heap.push(panel(&mut f, w[0], w[1]));
         }
     }
-    let evals = |n: usize| 15 * n;
-    let mut n_evals = evals(panels.len());
+    let mut evaluations = 15 * heap.len();
+    let sums = |heap: &std::collections::BinaryHeap<Panel>| {
+        heap.iter().fold((0.0, 0.0, 0.0), |(v, e, x), p| {
+            (v + p.value, e + p.error, x + p.excess().max(0.0))
+        })
+    };
+    // Running sums of value and excess, refreshed exactly every so often against drift.
+    let (mut value, _, mut excess) = sums(&heap);
+    let mut since_refresh = 0;
     loop {
-        let value: f64 = panels.iter().map(|p| p.2).sum();
-        let error: f64 = panels.iter().map(|p| p.3).sum();
         let tol = abs_tol.max(rel_tol * value.abs());
-        if error <= tol || !error.is_finite() && !value.is_finite() {
-            return Ok(Estimate {
-                value,
-                error,
-                evaluations: n_evals,
-            });
+        if excess <= tol || !value.is_finite() {
+            let (value, error, excess) = sums(&heap);
+            if excess <= abs_tol.max(rel_tol * value.abs()) || !value.is_finite() {
+                return Ok(Estimate {
+                    value,
+                    error,
+                    evaluations,
+                });
+            }
         }
-        if panels.len() >= max_intervals {
+        if heap.len() >= max_intervals {
+            let (value, error, _) = sums(&heap);
             return Err(Error::NotConverged {
                 value,
                 error,
-                intervals: panels.len(),
+                intervals: heap.len(),
                 tolerance: tol,
             });
         }
-        let (worst, excess) = panels.iter().enumerate().fold((0, 0.0), |acc, (i, p)| {
-            if p.3 - p.4 > acc.1 {
-                (i, p.3 - p.4)
-            } else {
-                acc
-            }
-        });
-        let (a, b, ..) = panels[worst];
-        let m = 0.5 * (a + b);
-        if excess <= 0.0 || m <= a || m >= b {
-            // Rounding-limited, or an interval too short to split: this is the best there is.
+        let worst = heap.pop().expect("at least one panel");
+        let m = 0.5 * (worst.a + worst.b);
+        if worst.excess() <= 0.0 || m <= worst.a || m >= worst.b {
+            // Rounding-limited, or too short to split: this is the best there is.
+            heap.push(worst);
+            let (value, error, _) = sums(&heap);
             return Ok(Estimate {
                 value,
                 error,
-                evaluations: n_evals,
+                evaluations,
             });
         }
-        let (v1, e1, f1) = gk15(&mut f, a, m);
-        let (v2, e2, f2) = gk15(&mut f, m, b);
-        panels[worst] = (a, m, v1, e1, f1);
-        panels.push((m, b, v2, e2, f2));
-        n_evals += 30;
+        let left = panel(&mut f, worst.a, m);
+        let right = panel(&mut f, m, worst.b);
+        evaluations += 30;
+        value += left.value + right.value - worst.value;
+        excess += left.excess().max(0.0) + right.excess().max(0.0) - worst.excess().max(0.0);
+        heap.push(left);
+        heap.push(right);
+        since_refresh += 1;
+        if since_refresh == 64 {
+            (value, _, excess) = sums(&heap);
+            since_refresh = 0;
+        }
     }
 }
 

@@ -241,3 +241,21 @@ fn bad_parameters_are_typed_errors() {
     assert!(noise.mode_amplitude_variance(0.0).is_err());
     assert!(noise.mode_energy(-1.0).is_err());
 }
+
+#[test]
+fn regularised_correlation_far_out() {
+    // r up to 10³ ξ_T: the oscillatory integral stays finite, its error estimate tiny against
+    // <v²>, and beyond the K0 tail (which has underflowed to ~0) it only rings at the cut-off
+    // scale: |C_reg| ≤ (a²/2π) q_m G(q_m) · sqrt(2q_m/πr) / r-ish; checked as ≤ 1e-6 <v²>.
+    let noise = ActiveNoise::new(1.0, 1.0, 1.0).unwrap();
+    let p = Elastic::new(noise, 75.0, 25.0, 1.0, Cutoff::Paper).unwrap(); // ξ_L = 10, ξ_T = 5
+    let msv = mean_square_velocity(&p);
+    for r in [500.0, 2000.0, 5000.0] {
+        let c = velocity_correlation_regularised(&p, r).unwrap();
+        assert!(
+            c.value.is_finite() && c.error < 1e-12 * msv,
+            "r = {r}: {c:?}"
+        );
+        assert!(c.value.abs() < 1e-6 * msv, "r = {r}: {c:?}");
+    }
+}
