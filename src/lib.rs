@@ -11,3 +11,4 @@
 
 pub use swirl_continuum as continuum;
 pub use swirl_geometry as geometry;
+pub use swirl_models as models;

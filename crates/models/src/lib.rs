@@ -1,0 +1,68 @@
+//! Interaction potentials of swirl (PHYSICS.md §2): energy, forces and the sparse Hessian of
+//! soft harmonic disks (the self-propelled Voronoi model follows, issue 3).
+//!
+//! ```
+//! use swirl_models::{Potential, SoftDisks, Vec2};
+//! use swirl_geometry::PeriodicBox;
+//!
+//! // Two disks of radius 1 at distance 1.5 overlap by 0.5: V = (k/2)·0.5², |F| = k·0.5.
+//! let mut disks = SoftDisks::new(PeriodicBox::square(10.0)?, vec![1.0, 1.0], 2.0)?;
+//! let positions = [Vec2::new(1.0, 1.0), Vec2::new(2.5, 1.0)];
+//! let mut forces = [Vec2::zeros(); 2];
+//! let energy = disks.forces(&positions, &mut forces)?;
+//! assert!((energy - 0.25).abs() < 1e-15);
+//! assert!((forces[0] - Vec2::new(-1.0, 0.0)).norm() < 1e-15);
+//! # Ok::<(), swirl_models::Error>(())
+//! ```
+
+#![warn(missing_docs)]
+
+mod error;
+mod hessian;
+mod soft_disks;
+
+pub use error::Error;
+pub use hessian::{Block, BlockHessian};
+pub use soft_disks::SoftDisks;
+pub use swirl_geometry::Vec2;
+
+/// An interaction model: energy `V` (energy units), forces `F_i = −∂V/∂r_i`, Hessian and contact
+/// network at given positions. A potential owns its workspace (neighbour list, tessellation) and
+/// updates it in place, so evaluating forces allocates nothing once the workspace is warm.
+pub trait Potential {
+    /// Number of cells.
+    fn len(&self) -> usize;
+
+    /// Whether there are no cells (never, for a constructed potential).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Energy `V`.
+    fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error>;
+
+    /// Energy `V`, with the forces `F_i = −∂V/∂r_i` written (overwritten) into `forces`.
+    fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error>;
+
+    /// Sparse symmetric Hessian `∂²V/∂r_i∂r_j`.
+    fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error>;
+
+    /// Interacting pairs `[i, j]`, `i < j`, sorted (contacts of disks, Voronoi neighbours of cells).
+    fn contacts(&mut self, positions: &[Vec2]) -> Result<Vec<[u32; 2]>, Error>;
+
+    /// An upper bound on the largest Hessian eigenvalue `λ_max` (force/length), cheap enough to
+    /// check before a run: explicit time steps need `dt < 2ζ/λ_max`.
+    fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error>;
+}
+
+pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), Error> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(Error::LengthMismatch {
+            what,
+            expected,
+            got,
+        })
+    }
+}

@@ -1,0 +1,194 @@
+//! Soft harmonic disks: `V = Σ_{i<j} (k/2)(σ_i + σ_j − r_ij)²` for `r_ij < σ_i + σ_j`.
+
+use swirl_geometry::{Domain, NeighbourList};
+
+use crate::{BlockHessian, Error, Potential, Vec2, check_len};
+
+/// Soft harmonic disks of radii `σ_i` (length) and stiffness `k` (force/length), in domain `D`.
+///
+/// For a contact at separation `r < σ_i + σ_j` with unit normal `n = (r_j − r_i)/r` the force
+/// magnitude is `f = k(σ_i + σ_j − r)`, `F_i = −f n`, `F_j = +f n`, and the off-diagonal Hessian
+/// block is `K_ij = −k n⊗n + (f/r) t⊗t` (`t ⊥ n`), `K_ii = −Σ_j K_ij`. The potential keeps a Verlet
+/// neighbour list of range `2 max σ` plus a skin (default `0.3·mean σ`), rebuilt only when a disk
+/// has moved more than half the skin; it never builds a tessellation.
+#[derive(Debug, Clone)]
+pub struct SoftDisks<D: Domain> {
+    domain: D,
+    radii: Vec<f64>,
+    stiffness: f64,
+    list: NeighbourList,
+}
+
+impl<D: Domain> SoftDisks<D> {
+    /// Disks with the given radii (finite, > 0) and stiffness `k` (finite, > 0) in `domain`.
+    pub fn new(domain: D, radii: Vec<f64>, stiffness: f64) -> Result<Self, Error> {
+        if radii.is_empty() {
+            return Err(Error::InvalidParameter {
+                name: "number of disks",
+                value: 0.0,
+                expected: "at least 1",
+            });
+        }
+        if let Some((index, &value)) = radii
+            .iter()
+            .enumerate()
+            .find(|(_, r)| !(r.is_finite() && **r > 0.0))
+        {
+            return Err(Error::InvalidCellParameter {
+                name: "radius",
+                index,
+                value,
+                expected: "finite and positive",
+            });
+        }
+        if !(stiffness.is_finite() && stiffness > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "stiffness",
+                value: stiffness,
+                expected: "finite and positive",
+            });
+        }
+        let max = radii.iter().cloned().fold(0.0, f64::max);
+        let mean = radii.iter().sum::<f64>() / radii.len() as f64;
+        let list = NeighbourList::new(2.0 * max, 0.3 * mean)?;
+        Ok(Self {
+            domain,
+            radii,
+            stiffness,
+            list,
+        })
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &D {
+        &self.domain
+    }
+
+    /// Radii `σ_i`.
+    pub fn radii(&self) -> &[f64] {
+        &self.radii
+    }
+
+    /// Stiffness `k`.
+    pub fn stiffness(&self) -> f64 {
+        self.stiffness
+    }
+
+    /// How many times the neighbour list has been built.
+    pub fn list_builds(&self) -> u64 {
+        self.list.builds()
+    }
+
+    /// Packing fraction `φ = Σ π σ_i² / (Lx Ly)` (overlaps counted twice); `None` in the open plane.
+    pub fn packing_fraction(&self) -> Option<f64> {
+        let a = self.domain.area()?;
+        Some(
+            self.radii
+                .iter()
+                .map(|r| std::f64::consts::PI * r * r)
+                .sum::<f64>()
+                / a,
+        )
+    }
+
+    /// Calls `each(i, j, d, r, overlap)` for every contact (`d = r_j − r_i` minimum image).
+    fn for_contacts(
+        &mut self,
+        positions: &[Vec2],
+        mut each: impl FnMut(usize, usize, Vec2, f64, f64),
+    ) -> Result<(), Error> {
+        check_len("positions", self.radii.len(), positions.len())?;
+        self.list.update(&self.domain, positions)?;
+        for &[i, j] in self.list.pairs() {
+            let (i, j) = (i as usize, j as usize);
+            let d = self.domain.displacement(positions[i], positions[j]);
+            let sigma = self.radii[i] + self.radii[j];
+            let r2 = d.norm_squared();
+            if r2 < sigma * sigma {
+                let r = r2.sqrt();
+                each(i, j, d, r, sigma - r);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<D: Domain> Potential for SoftDisks<D> {
+    fn len(&self) -> usize {
+        self.radii.len()
+    }
+
+    fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        let mut e = 0.0;
+        self.for_contacts(positions, |_, _, _, _, overlap| e += overlap * overlap)?;
+        Ok(0.5 * self.stiffness * e)
+    }
+
+    fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error> {
+        check_len("forces", self.radii.len(), forces.len())?;
+        check_len("positions", self.radii.len(), positions.len())?;
+        self.list.update(&self.domain, positions)?;
+        forces.fill(Vec2::zeros());
+        let k = self.stiffness;
+        let mut e = 0.0;
+        // Branch-free over the candidate pairs: whether a pair touches is unpredictable, so every
+        // pair is evaluated and a non-touching one contributes exactly zero (overlap clamped at 0).
+        for &[i, j] in self.list.pairs() {
+            let (i, j) = (i as usize, j as usize);
+            let d = self.domain.displacement(positions[i], positions[j]);
+            let r = d.norm_squared().sqrt();
+            let overlap = (self.radii[i] + self.radii[j] - r).max(0.0);
+            e += overlap * overlap;
+            // F_j = k·overlap·d/r, F_i = −F_j (r = 0 with overlap > 0 has no direction: skipped).
+            let f = d * if r > 0.0 { k * overlap / r } else { 0.0 };
+            forces[i] -= f;
+            forces[j] += f;
+        }
+        Ok(0.5 * k * e)
+    }
+
+    fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error> {
+        let k = self.stiffness;
+        let mut h = BlockHessian::zeros(self.radii.len());
+        self.for_contacts(positions, |i, j, d, r, overlap| {
+            if r == 0.0 {
+                return;
+            }
+            let n = d / r;
+            let f_over_r = k * overlap / r;
+            // K_ij = −k n⊗n + (f/r) t⊗t with t⊗t = I − n⊗n.
+            let b = [
+                -k * n.x * n.x + f_over_r * (1.0 - n.x * n.x),
+                -(k + f_over_r) * n.x * n.y,
+                -(k + f_over_r) * n.x * n.y,
+                -k * n.y * n.y + f_over_r * (1.0 - n.y * n.y),
+            ];
+            h.add_pair(i, j, b);
+            let minus = b.map(|x| -x);
+            h.add_diagonal(i, minus);
+            h.add_diagonal(j, minus);
+        })?;
+        h.compress();
+        Ok(h)
+    }
+
+    fn contacts(&mut self, positions: &[Vec2]) -> Result<Vec<[u32; 2]>, Error> {
+        let mut out = Vec::new();
+        self.for_contacts(positions, |i, j, _, _, _| out.push([i as u32, j as u32]))?;
+        out.sort_unstable();
+        Ok(out)
+    }
+
+    fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        // Gershgorin on the contact network: each contact adds at most 2·max(k, f/r) per row,
+        // and the same again for the off-diagonal block's row sum.
+        let k = self.stiffness;
+        let mut row = vec![0.0_f64; self.radii.len()];
+        self.for_contacts(positions, |i, j, _, r, overlap| {
+            let w = 2.0 * (k.max(k * overlap / r.max(f64::MIN_POSITIVE)));
+            row[i] += 2.0 * w;
+            row[j] += 2.0 * w;
+        })?;
+        Ok(row.into_iter().fold(0.0, f64::max))
+    }
+}

@@ -1,0 +1,165 @@
+//! Soft disks against independent values: a contact worked out by hand, central finite
+//! differences of the energy (forces) and of the forces (Hessian), and exact identities.
+
+use proptest::prelude::*;
+use swirl_geometry::{OpenPlane, PeriodicBox};
+use swirl_models::{Error, Potential, SoftDisks, Vec2};
+
+#[test]
+fn two_overlapping_disks_by_hand() {
+    // σ = 1 + 0.5 = 1.5 at r = 1.2 along (3, 4)/5: overlap 0.3, k = 2 → V = 0.09, f = 0.6.
+    let d = Vec2::new(0.72, 0.96);
+    let pos = [Vec2::new(4.0, 4.0), Vec2::new(4.0, 4.0) + d];
+    let mut p = SoftDisks::new(PeriodicBox::square(10.0).unwrap(), vec![1.0, 0.5], 2.0).unwrap();
+    let mut f = [Vec2::zeros(); 2];
+    let e = p.forces(&pos, &mut f).unwrap();
+    assert!((e - 0.09).abs() < 1e-15);
+    let n = Vec2::new(0.6, 0.8);
+    assert!((f[1] - n * 0.6).norm() < 1e-15 && (f[0] + n * 0.6).norm() < 1e-15);
+    // K_01 = −k n n + (f/r) t t, t = (−0.8, 0.6), f/r = 0.5.
+    let h = p.hessian(&pos).unwrap();
+    let (i, j, b) = h.upper()[0];
+    assert_eq!((i, j), (0, 1));
+    let want = [
+        -2.0 * 0.36 + 0.5 * 0.64,
+        -2.0 * 0.48 - 0.5 * 0.48,
+        -2.0 * 0.48 - 0.5 * 0.48,
+        -2.0 * 0.64 + 0.5 * 0.36,
+    ];
+    for (x, y) in b.iter().zip(want) {
+        assert!((x - y).abs() < 1e-14, "{b:?} vs {want:?}");
+    }
+    assert_eq!(p.contacts(&pos).unwrap(), vec![[0, 1]]);
+    // Across the periodic boundary: the same pair, shifted by one box length.
+    let wrapped = [
+        Vec2::new(9.5, 4.0),
+        Vec2::new(9.5, 4.0) + d - Vec2::new(10.0, 0.0),
+    ];
+    assert!((p.energy(&wrapped).unwrap() - 0.09).abs() < 1e-14);
+}
+
+/// Random disks: radii 0.4–0.6 in a box of side `l`.
+fn config() -> impl Strategy<Value = (Vec<Vec2>, Vec<f64>, f64)> {
+    (2usize..40, 3.0..8.0f64).prop_flat_map(|(n, l)| {
+        (
+            prop::collection::vec((0.0..l, 0.0..l), n),
+            prop::collection::vec(0.4..0.6f64, n),
+            Just(l),
+        )
+            .prop_map(|(p, r, l)| (p.into_iter().map(|(x, y)| Vec2::new(x, y)).collect(), r, l))
+    })
+}
+
+/// Smallest |σ_i + σ_j − r_ij| over pairs: finite differences are exact only away from the kink
+/// where a contact opens.
+fn min_gap<D: swirl_geometry::Domain>(d: &D, pos: &[Vec2], radii: &[f64]) -> f64 {
+    let mut m = f64::INFINITY;
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let r = d.displacement(pos[i], pos[j]).norm();
+            m = m.min((radii[i] + radii[j] - r).abs());
+        }
+    }
+    m
+}
+
+fn check_derivatives<P: Potential>(p: &mut P, pos: &[Vec2]) -> Result<(), TestCaseError> {
+    let n = pos.len();
+    let mut f = vec![Vec2::zeros(); n];
+    p.forces(pos, &mut f).unwrap();
+    let fmax = f.iter().map(|v| v.norm()).fold(1e-300, f64::max);
+    let h = 1e-6;
+    let mut x = pos.to_vec();
+    let dense = p.hessian(pos).unwrap().to_dense();
+    let m = 2 * n;
+    // Symmetry and zero row sums (translation invariance).
+    let kmax = dense.iter().fold(1e-300, |a: f64, b| a.max(b.abs()));
+    for r in 0..m {
+        let mut sum = 0.0;
+        for c in 0..m {
+            prop_assert!((dense[r * m + c] - dense[c * m + r]).abs() <= 1e-12 * kmax);
+            if c % 2 == r % 2 {
+                sum += dense[r * m + c];
+            }
+        }
+        prop_assert!(sum.abs() <= 1e-12 * kmax, "row {r} sums to {sum}");
+    }
+    let mut fp = vec![Vec2::zeros(); n];
+    let mut fm = vec![Vec2::zeros(); n];
+    for c in 0..m {
+        let (i, a) = (c / 2, c % 2);
+        x[i][a] = pos[i][a] + h;
+        let ep = p.forces(&x, &mut fp).unwrap();
+        x[i][a] = pos[i][a] - h;
+        let em = p.forces(&x, &mut fm).unwrap();
+        x[i][a] = pos[i][a];
+        let fd = -(ep - em) / (2.0 * h);
+        prop_assert!(
+            (fd - f[i][a]).abs() <= 1e-7 * fmax,
+            "F[{i}][{a}] = {} vs FD {fd}",
+            f[i][a]
+        );
+        for r in 0..m {
+            // K_rc = −∂F_r/∂x_c.
+            let fd = -(fp[r / 2][r % 2] - fm[r / 2][r % 2]) / (2.0 * h);
+            prop_assert!((fd - dense[r * m + c]).abs() <= 1e-6 * kmax, "K[{r}][{c}]");
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    #[test]
+    fn periodic_derivatives_and_identities((pos, radii, l) in config()) {
+        let b = PeriodicBox::square(l).unwrap();
+        prop_assume!(min_gap(&b, &pos, &radii) > 1e-4);
+        let mut p = SoftDisks::new(b, radii.clone(), 1.7).unwrap();
+        check_derivatives(&mut p, &pos)?;
+        // Total force zero; energy unchanged by a translation (mod the box) and a relabelling.
+        let mut f = vec![Vec2::zeros(); pos.len()];
+        let e = p.forces(&pos, &mut f).unwrap();
+        let total: Vec2 = f.iter().sum();
+        let fmax = f.iter().map(|v| v.norm()).fold(1e-300, f64::max);
+        prop_assert!(total.norm() <= 1e-12 * fmax * pos.len() as f64);
+        let shifted: Vec<Vec2> = pos.iter().rev().map(|r| r + Vec2::new(0.37 * l, -1.3 * l)).collect();
+        let mut q = SoftDisks::new(b, radii.iter().rev().cloned().collect(), 1.7).unwrap();
+        prop_assert!((q.energy(&shifted).unwrap() - e).abs() <= 1e-12 * e.max(1e-300));
+    }
+
+    #[test]
+    fn open_derivatives((pos, radii, _l) in config()) {
+        prop_assume!(min_gap(&OpenPlane, &pos, &radii) > 1e-4);
+        let mut p = SoftDisks::new(OpenPlane, radii, 0.8).unwrap();
+        check_derivatives(&mut p, &pos)?;
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let b = PeriodicBox::square(10.0).unwrap();
+    assert!(matches!(
+        SoftDisks::new(b, vec![1.0, -0.5], 1.0),
+        Err(Error::InvalidCellParameter { index: 1, .. })
+    ));
+    assert!(SoftDisks::new(b, vec![1.0, f64::NAN], 1.0).is_err());
+    assert!(SoftDisks::new(b, vec![], 1.0).is_err());
+    assert!(SoftDisks::new(b, vec![1.0], 0.0).is_err());
+    assert!(SoftDisks::new(b, vec![1.0], f64::INFINITY).is_err());
+    // Disks too large for the box: the pair range reaches half the box.
+    let mut big = SoftDisks::new(b, vec![3.0, 3.0], 1.0).unwrap();
+    assert!(matches!(
+        big.energy(&[Vec2::zeros(), Vec2::new(1.0, 1.0)]),
+        Err(Error::Geometry(_))
+    ));
+    let mut p = SoftDisks::new(b, vec![1.0, 1.0], 1.0).unwrap();
+    assert!(matches!(
+        p.energy(&[Vec2::zeros()]),
+        Err(Error::LengthMismatch { .. })
+    ));
+    assert!(
+        p.energy(&[Vec2::zeros(), Vec2::new(f64::NAN, 0.0)])
+            .is_err()
+    );
+}
