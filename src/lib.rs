@@ -10,5 +10,6 @@
 //! ```
 
 pub use swirl_continuum as continuum;
+pub use swirl_dynamics as dynamics;
 pub use swirl_geometry as geometry;
 pub use swirl_models as models;

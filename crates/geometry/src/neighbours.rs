@@ -26,6 +26,9 @@ pub struct NeighbourList {
     cell_fill: Vec<u32>,
     sorted: Vec<u32>,
     sorted_pos: Vec<[f64; 2]>,
+    scratch: Vec<[u32; 2]>,
+    gather_pos: Vec<[f64; 2]>,
+    gather_idx: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -56,6 +59,9 @@ impl NeighbourList {
             cell_fill: Vec::new(),
             sorted: Vec::new(),
             sorted_pos: Vec::new(),
+            scratch: Vec::new(),
+            gather_pos: Vec::new(),
+            gather_idx: Vec::new(),
         })
     }
 
@@ -74,7 +80,7 @@ impl NeighbourList {
         self.cutoff + self.skin
     }
 
-    /// Candidate pairs `[i, j]` with `i < j`, from the last build.
+    /// Candidate pairs `[i, j]` with `i < j`, from the last build, sorted by `(i, j)`.
     pub fn pairs(&self) -> &[[u32; 2]] {
         &self.pairs
     }
@@ -127,8 +133,35 @@ impl NeighbourList {
         self.reference.clear();
         self.reference.extend_from_slice(positions);
         self.build_cells(domain, positions);
+        self.sort_pairs(positions.len());
         self.builds += 1;
         Ok(())
+    }
+
+    /// Puts the pairs in canonical `(i, j)` order by a two-pass stable radix sort (on `j`, then
+    /// on `i`), so that sums over them do not depend on when the list was built.
+    fn sort_pairs(&mut self, n: usize) {
+        let mut counts = std::mem::take(&mut self.cell_fill);
+        let mut pass = |from: &[[u32; 2]], to: &mut Vec<[u32; 2]>, key: usize| {
+            counts.clear();
+            counts.resize(n + 1, 0);
+            for p in from {
+                counts[p[key] as usize + 1] += 1;
+            }
+            for i in 0..n {
+                counts[i + 1] += counts[i];
+            }
+            to.clear();
+            to.resize(from.len(), [0, 0]);
+            for p in from {
+                let slot = &mut counts[p[key] as usize];
+                to[*slot as usize] = *p;
+                *slot += 1;
+            }
+        };
+        pass(&self.pairs, &mut self.scratch, 1);
+        pass(&self.scratch, &mut self.pairs, 0);
+        self.cell_fill = counts;
     }
 
     fn build_cells<D: Domain + ?Sized>(&mut self, domain: &D, positions: &[Vec2]) {
@@ -218,81 +251,103 @@ impl NeighbourList {
         const STENCIL: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
         let start = &self.cell_start;
         let span = |c: usize| start[c] as usize..start[c + 1] as usize;
+        // The neighbour cell of (cx, cy) at stencil offset (ox, oy), with the period shift its
+        // points need, or None past an open edge.
+        let target = |cx: usize, cy: usize, (ox, oy): (isize, isize)| {
+            let (mut tx, mut ty) = (cx as isize + ox, cy as isize + oy);
+            let mut shift = [0.0, 0.0];
+            if periodic {
+                if tx < 0 {
+                    tx += nx as isize;
+                    shift[0] = -periods[0];
+                } else if tx >= nx as isize {
+                    tx -= nx as isize;
+                    shift[0] = periods[0];
+                }
+                if ty >= ny as isize {
+                    ty -= ny as isize;
+                    shift[1] = periods[1];
+                }
+            } else if tx < 0 || tx >= nx as isize || ty >= ny as isize {
+                return None;
+            }
+            Some((ty as usize * nx + tx as usize, shift))
+        };
+        // Room for every candidate at once, so that the pair loops below only write.
+        let mut candidates = 0;
+        for cy in 0..ny {
+            for cx in 0..nx {
+                let m = span(cy * nx + cx).len();
+                candidates += m * m.saturating_sub(1) / 2;
+                for o in STENCIL {
+                    if let Some((t, _)) = target(cx, cy, o) {
+                        candidates += m * span(t).len();
+                    }
+                }
+            }
+        }
+        self.pairs.resize(candidates, [0, 0]);
         let (pos, idx) = (&self.sorted_pos[..], &self.sorted[..]);
-        let pairs = &mut self.pairs;
+        let buf = &mut self.pairs[..];
+        let (gather_pos, gather_idx) = (&mut self.gather_pos, &mut self.gather_idx);
+        let mut len = 0;
         for cy in 0..ny {
             for cx in 0..nx {
                 let own = span(cy * nx + cx);
-                push_within(pairs, &pos[own.clone()], &idx[own.clone()], range2);
-                for (ox, oy) in STENCIL {
-                    let (mut tx, mut ty) = (cx as isize + ox, cy as isize + oy);
-                    let mut shift = [0.0, 0.0];
-                    if periodic {
-                        if tx < 0 {
-                            tx += nx as isize;
-                            shift[0] = -periods[0];
-                        } else if tx >= nx as isize {
-                            tx -= nx as isize;
-                            shift[0] = periods[0];
-                        }
-                        if ty >= ny as isize {
-                            ty -= ny as isize;
-                            shift[1] = periods[1];
-                        }
-                    } else if tx < 0 || tx >= nx as isize || ty >= ny as isize {
-                        continue;
+                // The four stencil cells' points, shifted into this cell's frame, side by side.
+                gather_pos.clear();
+                gather_idx.clear();
+                for o in STENCIL {
+                    if let Some((t, shift)) = target(cx, cy, o) {
+                        gather_pos.extend(
+                            pos[span(t)]
+                                .iter()
+                                .map(|q| [q[0] + shift[0], q[1] + shift[1]]),
+                        );
+                        gather_idx.extend_from_slice(&idx[span(t)]);
                     }
-                    let other = span(ty as usize * nx + tx as usize);
-                    push_between(
-                        pairs,
-                        (&pos[own.clone()], &idx[own.clone()]),
-                        (&pos[other.clone()], &idx[other.clone()]),
-                        shift,
+                }
+                for a in own.clone() {
+                    let rest = a + 1..own.end;
+                    push_close(
+                        buf,
+                        &mut len,
+                        (pos[a], idx[a]),
+                        (&pos[rest.clone()], &idx[rest]),
+                        range2,
+                    );
+                    push_close(
+                        buf,
+                        &mut len,
+                        (pos[a], idx[a]),
+                        (gather_pos, gather_idx),
                         range2,
                     );
                 }
             }
         }
+        self.pairs.truncate(len);
     }
 }
 
-/// Appends `[min(i, j), max(i, j)]` for every pair within one cell closer than `sqrt(range2)`.
+/// Writes `[min(i, j), max(i, j)]` at `buf[*len]` for every `j` closer than `sqrt(range2)` to
+/// `p`. Branch-free: each candidate is written and `len` advanced only if it is close.
 #[inline]
-fn push_within(pairs: &mut Vec<[u32; 2]>, pos: &[[f64; 2]], idx: &[u32], range2: f64) {
-    for a in 0..pos.len() {
-        push_between(
-            pairs,
-            (&pos[a..a + 1], &idx[a..a + 1]),
-            (&pos[a + 1..], &idx[a + 1..]),
-            [0.0, 0.0],
-            range2,
-        );
-    }
-}
-
-/// Appends every close pair between the points of two cells, the second shifted by `shift`
-/// (a period, across a periodic edge). Branch-free: each candidate is written and the length
-/// advanced only if it is close.
-#[inline]
-fn push_between(
-    pairs: &mut Vec<[u32; 2]>,
-    (pa, ia): (&[[f64; 2]], &[u32]),
-    (pb, ib): (&[[f64; 2]], &[u32]),
-    shift: [f64; 2],
+fn push_close(
+    buf: &mut [[u32; 2]],
+    len: &mut usize,
+    (p, i): ([f64; 2], u32),
+    (others, other_idx): (&[[f64; 2]], &[u32]),
     range2: f64,
 ) {
-    let mut len = pairs.len();
-    pairs.resize(len + pa.len() * pb.len(), [0, 0]);
-    let buf = &mut pairs[..];
-    for (p, &i) in pa.iter().zip(ia) {
-        let (x, y) = (p[0] - shift[0], p[1] - shift[1]);
-        for (q, &j) in pb.iter().zip(ib) {
-            let (dx, dy) = (q[0] - x, q[1] - y);
-            buf[len] = [i.min(j), i.max(j)];
-            len += usize::from(dx * dx + dy * dy < range2);
-        }
+    let (x, y) = (p[0], p[1]);
+    let mut n = *len;
+    for (q, &j) in others.iter().zip(other_idx) {
+        let (dx, dy) = (q[0] - x, q[1] - y);
+        buf[n] = [i.min(j), i.max(j)];
+        n += usize::from(dx * dx + dy * dy < range2);
     }
-    pairs.truncate(len);
+    *len = n;
 }
 
 /// All pairs `[i, j]`, `i < j`, with minimum-image separation below `range`, by the O(N²) search.

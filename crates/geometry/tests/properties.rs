@@ -104,7 +104,8 @@ proptest! {
         let mut list = NeighbourList::new(range - skin, skin).unwrap();
         prop_assert!(list.update(&b, &pts).unwrap());
         let reference = brute_force_pairs(&b, &pts, list.range());
-        prop_assert_eq!(sorted(list.pairs().to_vec()), sorted(reference));
+        // Already in canonical (i, j) order.
+        prop_assert_eq!(list.pairs().to_vec(), sorted(reference));
     }
 
     #[test]

@@ -18,10 +18,12 @@
 #![warn(missing_docs)]
 
 mod error;
+mod external;
 mod hessian;
 mod soft_disks;
 
 pub use error::Error;
+pub use external::{Free, HarmonicTrap};
 pub use hessian::{Block, BlockHessian};
 pub use soft_disks::SoftDisks;
 pub use swirl_geometry::Vec2;
@@ -53,6 +55,10 @@ pub trait Potential {
     /// An upper bound on the largest Hessian eigenvalue `λ_max` (force/length), cheap enough to
     /// check before a run: explicit time steps need `dt < 2ζ/λ_max`.
     fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error>;
+
+    /// The smallest cell size (length: the smallest radius of disks); integrators flag any step
+    /// that moves a cell by more than a fraction of it. `f64::INFINITY` when there is none.
+    fn smallest_size(&self) -> f64;
 }
 
 pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), Error> {

@@ -180,15 +180,19 @@ impl<D: Domain> Potential for SoftDisks<D> {
     }
 
     fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
-        // Gershgorin on the contact network: each contact adds at most 2·max(k, f/r) per row,
-        // and the same again for the off-diagonal block's row sum.
+        // K = Σ_c (e_i − e_j)(e_i − e_j)ᵀ ⊗ B_c with ‖B_c‖ = max(k, f/r), so
+        // xᵀKx ≤ Σ_c ‖B_c‖ |x_i − x_j|² ≤ 2 max_i Σ_{c∋i} ‖B_c‖ |x|²  (= 2k·z_max at small f/r).
         let k = self.stiffness;
         let mut row = vec![0.0_f64; self.radii.len()];
         self.for_contacts(positions, |i, j, _, r, overlap| {
-            let w = 2.0 * (k.max(k * overlap / r.max(f64::MIN_POSITIVE)));
-            row[i] += 2.0 * w;
-            row[j] += 2.0 * w;
+            let w = k.max(k * overlap / r.max(f64::MIN_POSITIVE));
+            row[i] += w;
+            row[j] += w;
         })?;
-        Ok(row.into_iter().fold(0.0, f64::max))
+        Ok(2.0 * row.into_iter().fold(0.0, f64::max))
+    }
+
+    fn smallest_size(&self) -> f64 {
+        self.radii.iter().cloned().fold(f64::INFINITY, f64::min)
     }
 }

@@ -1,0 +1,228 @@
+//! Integrators of the overdamped active Brownian dynamics (PHYSICS.md §1):
+//! `ζ dr_i/dt = ζ v0 n_i − ∂V/∂r_i`, `dθ_i = sqrt(2/τ) dW_i`, `n_i = (cos θ_i, sin θ_i)`.
+//!
+//! The angle update `θ += sqrt(2 dt/τ) ξ`, `ξ ~ N(0, 1)`, is exact for any `dt`; only the
+//! positions carry time-step error.
+
+use rand_distr::{Distribution, StandardNormal};
+use swirl_models::{Potential, Vec2};
+
+use crate::noise::{CHUNK, Purpose, stream};
+use crate::{Drive, Error, State};
+
+/// Time-stepping scheme for the positions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scheme {
+    /// First-order Euler–Maruyama, the paper's scheme:
+    /// `r_{n+1} = r_n + dt (v0 n(θ_n) + F(r_n)/ζ)`.
+    #[default]
+    EulerMaruyama,
+    /// Stochastic Heun predictor–corrector on the positions (angles still exact):
+    /// `r̃ = r_n + dt u_n`, `r_{n+1} = r_n + (dt/2)(u_n + ũ)` with `u = v0 n(θ) + F(r)/ζ`,
+    /// `ũ` at `(r̃, θ_{n+1})`. Two force evaluations per step; its stationary bias is `O(dt²)`.
+    Heun,
+}
+
+/// Fraction of the smallest cell size that one step may move a cell before it is flagged.
+pub const MAX_STEP_FRACTION: f64 = 0.5;
+
+/// Advances a [`State`] under a [`Potential`] with a fixed time step.
+#[derive(Debug, Clone)]
+pub struct Integrator {
+    drive: Drive,
+    dt: f64,
+    scheme: Scheme,
+    seed: u64,
+    forces: Vec<Vec2>,
+    /// Step index for which `forces` holds F(r) (None: stale).
+    forces_at: Option<u64>,
+    predicted: Vec<Vec2>,
+    predicted_forces: Vec<Vec2>,
+    old_orientations: Vec<f64>,
+}
+
+impl Integrator {
+    /// An integrator with time step `dt > 0` and the random streams of `seed`.
+    pub fn new(drive: Drive, dt: f64, scheme: Scheme, seed: u64) -> Result<Self, Error> {
+        crate::error::positive("dt", dt)?;
+        Ok(Self {
+            drive,
+            dt,
+            scheme,
+            seed,
+            forces: Vec::new(),
+            forces_at: None,
+            predicted: Vec::new(),
+            predicted_forces: Vec::new(),
+            old_orientations: Vec::new(),
+        })
+    }
+
+    /// The time step.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The drive.
+    pub fn drive(&self) -> &Drive {
+        &self.drive
+    }
+
+    /// The scheme.
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
+    }
+
+    /// Refuses a `dt` at or above the stability bound `2ζ/λ_max` of explicit position updates,
+    /// with `λ_max` bounded from the potential's contact network at `state`. Returns the bound.
+    pub fn check_stability(
+        &self,
+        potential: &mut dyn Potential,
+        state: &State,
+    ) -> Result<f64, Error> {
+        let lambda_max = potential.max_stiffness_bound(&state.positions)?;
+        let bound = 2.0 * self.drive.friction() / lambda_max;
+        if self.dt >= bound {
+            return Err(Error::TimeStepTooLarge {
+                dt: self.dt,
+                bound,
+                lambda_max,
+            });
+        }
+        Ok(bound)
+    }
+
+    /// Forces `F(r)` at the current state (computed once per step and reused by the next step).
+    pub fn forces(
+        &mut self,
+        potential: &mut dyn Potential,
+        state: &State,
+    ) -> Result<&[Vec2], Error> {
+        if self.forces_at != Some(state.step) || self.forces.len() != state.len() {
+            self.forces.resize(state.len(), Vec2::zeros());
+            potential.forces(&state.positions, &mut self.forces)?;
+            self.forces_at = Some(state.step);
+        }
+        Ok(&self.forces)
+    }
+
+    /// Cell velocities `v_i = v0 n_i + F_i/ζ` at the current state, written into `out`.
+    pub fn velocities(
+        &mut self,
+        potential: &mut dyn Potential,
+        state: &State,
+        out: &mut Vec<Vec2>,
+    ) -> Result<(), Error> {
+        let (v0, inv_zeta) = (self.drive.speed(), 1.0 / self.drive.friction());
+        let forces = self.forces(potential, state)?;
+        out.clear();
+        out.extend(
+            forces
+                .iter()
+                .zip(&state.orientations)
+                .map(|(f, &th)| Vec2::new(th.cos(), th.sin()) * v0 + f * inv_zeta),
+        );
+        Ok(())
+    }
+
+    /// Advances `state` by one step.
+    pub fn step(&mut self, state: &mut State, potential: &mut dyn Potential) -> Result<(), Error> {
+        if potential.len() != state.len() {
+            return Err(Error::LengthMismatch {
+                what: "state vs potential",
+                expected: potential.len(),
+                got: state.len(),
+            });
+        }
+        let n = state.len();
+        let (v0, inv_zeta, dt) = (self.drive.speed(), 1.0 / self.drive.friction(), self.dt);
+        self.forces(potential, state)?;
+        let limit = MAX_STEP_FRACTION * potential.smallest_size();
+        match self.scheme {
+            Scheme::EulerMaruyama => {
+                for ((r, f), &th) in state
+                    .positions
+                    .iter_mut()
+                    .zip(&self.forces)
+                    .zip(&state.orientations)
+                {
+                    *r += (Vec2::new(th.cos(), th.sin()) * v0 + f * inv_zeta) * dt;
+                }
+                self.rotate(state);
+            }
+            Scheme::Heun => {
+                self.predicted.clear();
+                self.predicted.extend(
+                    state
+                        .positions
+                        .iter()
+                        .zip(&self.forces)
+                        .zip(&state.orientations)
+                        .map(|((r, f), &th)| {
+                            r + (Vec2::new(th.cos(), th.sin()) * v0 + f * inv_zeta) * dt
+                        }),
+                );
+                self.old_orientations.clear();
+                self.old_orientations.extend_from_slice(&state.orientations);
+                self.rotate(state);
+                self.predicted_forces.resize(n, Vec2::zeros());
+                potential.forces(&self.predicted, &mut self.predicted_forces)?;
+                let half = 0.5 * dt;
+                for i in 0..n {
+                    let (a, b) = (self.old_orientations[i], state.orientations[i]);
+                    let u0 = Vec2::new(a.cos(), a.sin()) * v0 + self.forces[i] * inv_zeta;
+                    let u1 = Vec2::new(b.cos(), b.sin()) * v0 + self.predicted_forces[i] * inv_zeta;
+                    state.positions[i] += (u0 + u1) * half;
+                }
+            }
+        }
+        state.step += 1;
+        self.forces_at = None;
+        self.check_step(state, limit)
+    }
+
+    /// The exact angle update, with the streams of this step.
+    fn rotate(&self, state: &mut State) {
+        let amplitude = (2.0 * self.dt / self.drive.persistence_time()).sqrt();
+        for (c, chunk) in state.orientations.chunks_mut(CHUNK).enumerate() {
+            let mut rng = stream(self.seed, Purpose::Rotation, state.step, c as u64);
+            for th in chunk {
+                let xi: f64 = StandardNormal.sample(&mut rng);
+                *th += amplitude * xi;
+            }
+        }
+    }
+
+    /// Non-finite positions, or a displacement beyond `limit` in one step, are errors.
+    fn check_step(&self, state: &State, limit: f64) -> Result<(), Error> {
+        let (v0, dt) = (self.drive.speed(), self.dt);
+        for (i, r) in state.positions.iter().enumerate() {
+            if !(r.x.is_finite() && r.y.is_finite()) {
+                return Err(Error::Unstable {
+                    step: state.step,
+                    cell: i,
+                    what: format!("reached a non-finite position ({}, {})", r.x, r.y),
+                    dt,
+                });
+            }
+        }
+        if limit.is_finite() {
+            // |Δr| ≤ dt (v0 + |F|/ζ) for Euler; checked on the forces that drove the step.
+            let inv_zeta = 1.0 / self.drive.friction();
+            for (i, f) in self.forces.iter().enumerate() {
+                let moved = dt * (v0 + f.norm() * inv_zeta);
+                if moved > limit {
+                    return Err(Error::Unstable {
+                        step: state.step,
+                        cell: i,
+                        what: format!(
+                            "moved {moved:.3e} in one step, more than {MAX_STEP_FRACTION} of the smallest cell size"
+                        ),
+                        dt,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}

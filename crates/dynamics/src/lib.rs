@@ -1,0 +1,165 @@
+//! Active Brownian dynamics for swirl (PHYSICS.md §1): the state of a run, Euler–Maruyama and
+//! stochastic-Heun integrators with the exact angle update, FIRE and steepest-descent
+//! minimisers, initial packings, a run loop with scheduled observers, and atomic checkpoints.
+//!
+//! Every random number comes from a `rand_pcg` stream fixed by `(seed, purpose, step, chunk)`
+//! ([`noise`]), so the same seed gives the same trajectory bit for bit, a restart from a
+//! checkpoint continues it exactly, and nothing depends on thread count.
+//!
+//! ```
+//! use swirl_dynamics::{Drive, Integrator, Scheme, State};
+//! use swirl_models::{Free, Vec2};
+//!
+//! // Ten free cells, v0 = 1, τ = 2: each step moves a cell by exactly v0·dt.
+//! let drive = Drive::new(1.0, 1.0, 2.0)?;
+//! let mut cells = Free::new(10)?;
+//! let mut state = State::new(vec![Vec2::zeros(); 10], 42)?;
+//! let mut integrator = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 42)?;
+//! integrator.step(&mut state, &mut cells)?;
+//! assert!(state.positions.iter().all(|r| (r.norm() - 0.01).abs() < 1e-15));
+//! # Ok::<(), swirl_dynamics::Error>(())
+//! ```
+
+#![warn(missing_docs)]
+
+mod checkpoint;
+mod error;
+mod integrate;
+mod minimise;
+pub mod noise;
+mod packing;
+mod run;
+
+use rand::RngExt;
+use swirl_models::Vec2;
+
+pub use checkpoint::{read_checkpoint, write_checkpoint};
+pub use error::Error;
+pub use integrate::{Integrator, MAX_STEP_FRACTION, Scheme};
+pub use minimise::{Minimised, Minimiser, minimise};
+pub use packing::{SoftDiskPacking, soft_disk_packing};
+pub use run::{Frame, Observer, run};
+
+/// The active drive: friction `ζ` (force·time/length), self-propulsion speed `v0` (length/time)
+/// and persistence time `τ = 1/D_r` (time), with `⟨n(t)·n(0)⟩ = e^{−|t|/τ}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
+    friction: f64,
+    speed: f64,
+    persistence_time: f64,
+}
+
+impl Drive {
+    /// `ζ > 0`, `v0 ≥ 0`, `τ > 0`, all finite.
+    pub fn new(friction: f64, speed: f64, persistence_time: f64) -> Result<Self, Error> {
+        error::positive("friction", friction)?;
+        error::positive("persistence_time", persistence_time)?;
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "speed",
+                value: speed,
+                expected: "finite and non-negative",
+            });
+        }
+        Ok(Self {
+            friction,
+            speed,
+            persistence_time,
+        })
+    }
+
+    /// From the effective temperature `T_eff = ζ v0² τ/2`: `v0 = sqrt(2 T_eff/(ζ τ))`.
+    pub fn from_effective_temperature(
+        friction: f64,
+        effective_temperature: f64,
+        persistence_time: f64,
+    ) -> Result<Self, Error> {
+        error::positive("friction", friction)?;
+        error::positive("persistence_time", persistence_time)?;
+        if !(effective_temperature.is_finite() && effective_temperature >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "effective_temperature",
+                value: effective_temperature,
+                expected: "finite and non-negative",
+            });
+        }
+        let v0 = (2.0 * effective_temperature / friction).sqrt() / persistence_time.sqrt();
+        Self::new(friction, v0, persistence_time)
+    }
+
+    /// Friction `ζ`.
+    pub fn friction(&self) -> f64 {
+        self.friction
+    }
+    /// Self-propulsion speed `v0`.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+    /// Persistence time `τ`.
+    pub fn persistence_time(&self) -> f64 {
+        self.persistence_time
+    }
+    /// Effective temperature `T_eff = ζ v0² τ/2`.
+    pub fn effective_temperature(&self) -> f64 {
+        0.5 * self.friction * self.speed * self.speed * self.persistence_time
+    }
+}
+
+/// The state of a run: positions (unwrapped: never folded into the box, so displacements are
+/// real), orientations `θ_i` (radians) and the step counter. The random streams are fixed by
+/// the seed and the step, so this is the whole state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Cell positions.
+    pub positions: Vec<Vec2>,
+    /// Orientations `θ_i`, `n_i = (cos θ_i, sin θ_i)`.
+    pub orientations: Vec<f64>,
+    /// Steps taken.
+    pub step: u64,
+}
+
+impl State {
+    /// A state at step 0 with orientations uniform in `[0, 2π)` drawn from `seed`'s streams.
+    pub fn new(positions: Vec<Vec2>, seed: u64) -> Result<Self, Error> {
+        if positions.is_empty() {
+            return Err(Error::InvalidParameter {
+                name: "number of cells",
+                value: 0.0,
+                expected: "at least 1",
+            });
+        }
+        if let Some((i, r)) = positions
+            .iter()
+            .enumerate()
+            .find(|(_, r)| !(r.x.is_finite() && r.y.is_finite()))
+        {
+            return Err(Error::Geometry(swirl_geometry::Error::NonFinitePosition {
+                index: i,
+                x: r.x,
+                y: r.y,
+            }));
+        }
+        let mut orientations = vec![0.0; positions.len()];
+        for (c, chunk) in orientations.chunks_mut(noise::CHUNK).enumerate() {
+            let mut rng = noise::stream(seed, noise::Purpose::InitialOrientation, 0, c as u64);
+            for th in chunk {
+                *th = std::f64::consts::TAU * rng.random::<f64>();
+            }
+        }
+        Ok(Self {
+            positions,
+            orientations,
+            step: 0,
+        })
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no cells.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+}

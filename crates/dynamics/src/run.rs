@@ -1,0 +1,70 @@
+//! The run loop: `n` steps with observers called on their schedule.
+
+use swirl_models::{Potential, Vec2};
+
+use crate::{Error, Integrator, State};
+
+/// What an observer sees of one state: borrowed, never copied.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    /// Step index.
+    pub step: u64,
+    /// Time `step · dt`.
+    pub time: f64,
+    /// Unwrapped positions.
+    pub positions: &'a [Vec2],
+    /// Velocities `v_i = v0 n_i + F_i/ζ` at this state.
+    pub velocities: &'a [Vec2],
+    /// Orientations `θ_i`.
+    pub orientations: &'a [f64],
+}
+
+/// Something that looks at the run every `every()` steps.
+pub trait Observer {
+    /// Observation interval in steps (≥ 1).
+    fn every(&self) -> u64;
+    /// Looks at a state whose step is a positive multiple of [`Observer::every`].
+    fn observe(&mut self, frame: &Frame<'_>) -> Result<(), Error>;
+}
+
+/// Takes `steps` steps, calling each observer after every step whose index is a multiple of its
+/// interval (never at the starting state, so a run resumed from a checkpoint observes no state
+/// twice). Velocities are computed only at steps where some observer looks, from the forces the
+/// next step needs anyway.
+pub fn run(
+    integrator: &mut Integrator,
+    potential: &mut dyn Potential,
+    state: &mut State,
+    steps: u64,
+    observers: &mut [&mut dyn Observer],
+) -> Result<(), Error> {
+    if observers.iter().any(|o| o.every() == 0) {
+        return Err(Error::InvalidParameter {
+            name: "observer interval",
+            value: 0.0,
+            expected: "at least 1 step",
+        });
+    }
+    integrator.check_stability(potential, state)?;
+    let mut velocities = Vec::new();
+    for _ in 0..steps {
+        integrator.step(state, potential)?;
+        let due = observers.iter().any(|o| state.step.is_multiple_of(o.every()));
+        if due {
+            integrator.velocities(potential, state, &mut velocities)?;
+            let frame = Frame {
+                step: state.step,
+                time: state.step as f64 * integrator.dt(),
+                positions: &state.positions,
+                velocities: &velocities,
+                orientations: &state.orientations,
+            };
+            for o in observers.iter_mut() {
+                if state.step.is_multiple_of(o.every()) {
+                    o.observe(&frame)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}

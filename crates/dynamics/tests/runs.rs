@@ -1,0 +1,159 @@
+//! Minimisation, reproducibility, checkpoints and the stability guards.
+
+use swirl_dynamics::{
+    Drive, Error, Frame, Integrator, Minimiser, Observer, Scheme, State, minimise, read_checkpoint,
+    run, soft_disk_packing, write_checkpoint,
+};
+use swirl_geometry::PeriodicBox;
+use swirl_models::{HarmonicTrap, Potential, SoftDisks, Vec2};
+
+#[test]
+fn fire_relaxes_a_jammed_packing_to_1e12() {
+    // φ = 1 in a box of side 56.1: N = round(φL²/π) = 1002 disks, radii in [0.85, 1.15].
+    let p = soft_disk_packing(56.1, 1.0, 0.3, 1.0, 3, 1e-12).unwrap();
+    assert_eq!(p.radii.len(), 1002);
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).unwrap();
+    let mut f = vec![Vec2::zeros(); p.radii.len()];
+    disks.forces(&p.positions, &mut f).unwrap();
+    let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert!(fmax < 1e-12, "max |F| = {fmax:e}");
+    assert!(
+        p.minimised.energy > 0.0,
+        "φ = 1 is jammed: the minimum has overlaps"
+    );
+    let phi = disks.packing_fraction().unwrap();
+    assert!((phi - 1.0 * (1.0 + 0.09 / 12.0)).abs() < 0.02, "φ = {phi}");
+}
+
+#[test]
+fn steepest_descent_reaches_the_trap_minimum() {
+    let mut trap = HarmonicTrap::new(3, 2.0, Vec2::new(1.0, -1.0)).unwrap();
+    let mut r = vec![Vec2::new(5.0, 5.0), Vec2::zeros(), Vec2::new(-3.0, 2.0)];
+    let m = minimise(&mut trap, &mut r, Minimiser::SteepestDescent, 1e-12, 1000).unwrap();
+    assert!(m.max_force < 1e-12);
+    assert!(r.iter().all(|x| (x - Vec2::new(1.0, -1.0)).norm() < 1e-12));
+    let mut r = vec![Vec2::new(5.0, 5.0)];
+    let mut trap = HarmonicTrap::new(1, 2.0, Vec2::zeros()).unwrap();
+    assert!(matches!(
+        minimise(&mut trap, &mut r, Minimiser::Fire, 1e-12, 2),
+        Err(Error::Stalled { iterations: 2, .. })
+    ));
+}
+
+fn small_packing() -> (PeriodicBox, Vec<f64>, Vec<Vec2>) {
+    let p = soft_disk_packing(20.0, 1.0, 0.3, 1.0, 5, 1e-10).unwrap();
+    (p.domain, p.radii, p.positions)
+}
+
+struct Recorder {
+    every: u64,
+    frames: Vec<(u64, Vec<Vec2>, Vec<Vec2>)>,
+}
+
+impl Observer for Recorder {
+    fn every(&self) -> u64 {
+        self.every
+    }
+    fn observe(&mut self, f: &Frame<'_>) -> Result<(), Error> {
+        self.frames
+            .push((f.step, f.positions.to_vec(), f.velocities.to_vec()));
+        Ok(())
+    }
+}
+
+fn trajectory(seed: u64, steps: u64, scheme: Scheme) -> (State, Recorder) {
+    let (b, radii, pos) = small_packing();
+    let mut disks = SoftDisks::new(b, radii, 1.0).unwrap();
+    let drive = Drive::from_effective_temperature(1.0, 0.02, 2.0).unwrap();
+    let mut integ = Integrator::new(drive, 0.01, scheme, seed).unwrap();
+    let mut state = State::new(pos, seed).unwrap();
+    let mut rec = Recorder {
+        every: 25,
+        frames: Vec::new(),
+    };
+    run(&mut integ, &mut disks, &mut state, steps, &mut [&mut rec]).unwrap();
+    (state, rec)
+}
+
+#[test]
+fn same_seed_same_bits_and_velocities_are_consistent() {
+    let (a, ra) = trajectory(9, 300, Scheme::EulerMaruyama);
+    let (b, _) = trajectory(9, 300, Scheme::EulerMaruyama);
+    assert_eq!(a, b);
+    let (c, _) = trajectory(10, 300, Scheme::EulerMaruyama);
+    assert_ne!(a.positions, c.positions);
+    assert_eq!(ra.frames.len(), 12);
+    assert_eq!(ra.frames[0].0, 25);
+    // Euler: r_{n+1} − r_n = dt · v_n, with v_n the velocity the observer saw at step n.
+    let (s26, rec) = trajectory(9, 26, Scheme::EulerMaruyama);
+    let (s25, v25) = (&rec.frames[0].1, &rec.frames[0].2);
+    for i in 0..s25.len() {
+        let step = s26.positions[i] - s25[i];
+        assert!((step - v25[i] * 0.01).norm() <= 1e-14 * (1.0 + s25[i].norm()));
+    }
+}
+
+#[test]
+fn checkpoint_restart_is_bit_identical() {
+    for scheme in [Scheme::EulerMaruyama, Scheme::Heun] {
+        let (straight, _) = trajectory(11, 400, scheme);
+        let (b, radii, pos) = small_packing();
+        let drive = Drive::from_effective_temperature(1.0, 0.02, 2.0).unwrap();
+        let dir = std::env::temp_dir().join(format!("swirl-ck-{}-{scheme:?}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("state.ck");
+        {
+            let mut disks = SoftDisks::new(b, radii.clone(), 1.0).unwrap();
+            let mut integ = Integrator::new(drive, 0.01, scheme, 11).unwrap();
+            let mut state = State::new(pos, 11).unwrap();
+            run(&mut integ, &mut disks, &mut state, 157, &mut []).unwrap();
+            write_checkpoint(&path, &state, 11, 0.01).unwrap();
+        }
+        // A fresh potential and integrator, as after a crash.
+        let (mut state, seed, dt) = read_checkpoint(&path).unwrap();
+        assert_eq!((state.step, seed, dt), (157, 11, 0.01));
+        let mut disks = SoftDisks::new(b, radii, 1.0).unwrap();
+        let mut integ = Integrator::new(drive, dt, scheme, seed).unwrap();
+        run(&mut integ, &mut disks, &mut state, 400 - 157, &mut []).unwrap();
+        assert_eq!(state, straight, "{scheme:?}");
+        // A damaged file is refused with a reason.
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[40] ^= 1;
+        std::fs::write(&path, &bytes).unwrap();
+        assert!(matches!(
+            read_checkpoint(&path),
+            Err(Error::Checkpoint { .. })
+        ));
+        std::fs::write(&path, &bytes[..30]).unwrap();
+        assert!(matches!(
+            read_checkpoint(&path),
+            Err(Error::Checkpoint { .. })
+        ));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[test]
+fn stiff_springs_and_large_steps_are_refused_before_any_nan() {
+    let (b, radii, pos) = small_packing();
+    // k = 1e6 at dt = 0.01: the bound 2ζ/λ_max ~ 1e-7.
+    let mut stiff = SoftDisks::new(b, radii.clone(), 1e6).unwrap();
+    let drive = Drive::new(1.0, 0.1, 2.0).unwrap();
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 1).unwrap();
+    let mut state = State::new(pos.clone(), 1).unwrap();
+    let err = run(&mut integ, &mut stiff, &mut state, 10, &mut []).unwrap_err();
+    match err {
+        Error::TimeStepTooLarge { dt, bound, .. } => assert!(dt == 0.01 && bound < 1e-6),
+        other => panic!("{other}"),
+    }
+    assert_eq!(state.positions, pos, "nothing moved");
+    // dt just above the bound for k = 1 is refused; just below it is accepted.
+    let mut disks = SoftDisks::new(b, radii, 1.0).unwrap();
+    let bound = 2.0 / disks.max_stiffness_bound(&pos).unwrap();
+    for (dt, ok) in [(1.01 * bound, false), (0.99 * bound, true)] {
+        let integ = Integrator::new(drive, dt, Scheme::EulerMaruyama, 1).unwrap();
+        assert_eq!(integ.check_stability(&mut disks, &state).is_ok(), ok);
+    }
+    assert!(Integrator::new(drive, -0.1, Scheme::Heun, 1).is_err());
+    assert!(Integrator::new(drive, f64::NAN, Scheme::Heun, 1).is_err());
+}
