@@ -49,7 +49,9 @@ pub fn run(
     let mut velocities = Vec::new();
     for _ in 0..steps {
         integrator.step(state, potential)?;
-        let due = observers.iter().any(|o| state.step.is_multiple_of(o.every()));
+        let due = observers
+            .iter()
+            .any(|o| state.step.is_multiple_of(o.every()));
         if due {
             integrator.velocities(potential, state, &mut velocities)?;
             let frame = Frame {

@@ -33,11 +33,13 @@
 mod domain;
 mod error;
 mod neighbours;
+mod qspace;
 mod tessellation;
 
 pub use domain::{Domain, OpenPlane, PeriodicBox};
 pub use error::Error;
 pub use neighbours::{NeighbourList, brute_force_pairs};
+pub use qspace::{Phases, QLattice, Shell};
 pub use tessellation::{Image, Tessellation, circumcentre};
 
 /// Two-dimensional vector of the workspace's public API (`nalgebra::Vector2<f64>`).

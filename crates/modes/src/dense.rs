@@ -1,0 +1,123 @@
+//! The dense path: full eigendecomposition of the Hessian with faer.
+
+use faer::{Mat, Side};
+use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_models::BlockHessian;
+
+use crate::Error;
+
+/// Eigenvalues `λ_ν` (ascending, force/length) and orthonormal eigenvectors `ξ_ν` of a Hessian.
+/// Eigenvalues with `|λ| ≤ 1e-9 λ_max` count as zero modes (the two translations of a periodic
+/// system, two per rattler); any eigenvalue below `−1e-9 λ_max` is refused ([`Error::Unstable`]).
+pub struct DenseModes {
+    eigenvalues: Vec<f64>,
+    vectors: Mat<f64>,
+    zero_modes: usize,
+}
+
+impl DenseModes {
+    /// Diagonalises `h` (sequential faer `self_adjoint_eigen`; O((2N)³)).
+    pub fn new(h: &BlockHessian) -> Result<Self, Error> {
+        let m = 2 * h.cells();
+        let dense = h.to_dense();
+        let a = Mat::from_fn(m, m, |i, j| dense[i * m + j]);
+        faer::set_global_parallelism(faer::Par::Seq);
+        let evd = a
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| Error::LinearAlgebra(format!("eigendecomposition failed: {e:?}")))?;
+        let eigenvalues: Vec<f64> = (0..m).map(|k| evd.S()[k]).collect();
+        let vectors = evd.U().to_owned();
+        let scale = eigenvalues.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let tol = 1e-9 * scale;
+        let negative: Vec<f64> = eigenvalues.iter().cloned().filter(|&l| l < -tol).collect();
+        if !negative.is_empty() {
+            return Err(Error::Unstable {
+                count: negative.len(),
+                most_negative: negative[0],
+            });
+        }
+        let zero_modes = eigenvalues.iter().filter(|l| l.abs() <= tol).count();
+        Ok(Self {
+            eigenvalues,
+            vectors,
+            zero_modes,
+        })
+    }
+
+    /// Eigenvalues `λ_ν`, ascending.
+    pub fn eigenvalues(&self) -> &[f64] {
+        &self.eigenvalues
+    }
+
+    /// Number of zero modes.
+    pub fn zero_modes(&self) -> usize {
+        self.zero_modes
+    }
+
+    /// Mode energies `E_ν = ζ v0² τ / (4 (1 + λ_ν τ/ζ))` (energy units), zero modes taken at λ = 0.
+    pub fn mode_energies(&self, friction: f64, speed: f64, tau: f64) -> Result<Vec<f64>, Error> {
+        crate::check_drive(friction, speed, tau)?;
+        Ok(self
+            .eigenvalues
+            .iter()
+            .map(|&l| friction * speed * speed * tau / (4.0 * (1.0 + l.max(0.0) * tau / friction)))
+            .collect())
+    }
+
+    /// `|ξ_ν(q)|²` for every lattice vector (rows) and mode (columns), with
+    /// `ξ_ν(q) = N^{-1/2} Σ_j e^{iq·r_j} ξ_ν^j`. Each row sums to 2 (completeness).
+    pub fn projections(
+        &self,
+        lattice: &QLattice,
+        domain: &PeriodicBox,
+        positions: &[Vec2],
+    ) -> Result<Mat<f64>, Error> {
+        let n = positions.len();
+        if 2 * n != self.eigenvalues.len() {
+            return Err(Error::InvalidParameter {
+                name: "number of positions",
+                value: n as f64,
+                expected: "half the Hessian dimension",
+            });
+        }
+        let phases = Phases::new(lattice, domain, positions);
+        let nq = lattice.vectors().len();
+        let idx = lattice.indices();
+        let c = Mat::from_fn(nq, n, |k, j| phases.get(j, idx[k]).0);
+        let s = Mat::from_fn(nq, n, |k, j| phases.get(j, idx[k]).1);
+        let ux = Mat::from_fn(n, 2 * n, |j, v| self.vectors[(2 * j, v)]);
+        let uy = Mat::from_fn(n, 2 * n, |j, v| self.vectors[(2 * j + 1, v)]);
+        let (cx, sx, cy, sy) = (&c * &ux, &s * &ux, &c * &uy, &s * &uy);
+        let inv_n = 1.0 / n as f64;
+        Ok(Mat::from_fn(nq, 2 * n, |k, v| {
+            inv_n
+                * (cx[(k, v)].powi(2)
+                    + sx[(k, v)].powi(2)
+                    + cy[(k, v)].powi(2)
+                    + sy[(k, v)].powi(2))
+        }))
+    }
+
+    /// Mode prediction of the velocity structure factor for every lattice vector:
+    /// `G(q) = Σ_ν ⟨ȧ_ν²⟩ |ξ_ν(q)|²`, `⟨ȧ_ν²⟩ = v0²/(2(1 + λ_ν τ/ζ))` (length²/time²).
+    pub fn structure(
+        &self,
+        lattice: &QLattice,
+        domain: &PeriodicBox,
+        positions: &[Vec2],
+        friction: f64,
+        speed: f64,
+        tau: f64,
+    ) -> Result<Vec<f64>, Error> {
+        crate::check_drive(friction, speed, tau)?;
+        let p = self.projections(lattice, domain, positions)?;
+        let w: Vec<f64> = self
+            .eigenvalues
+            .iter()
+            .map(|&l| 0.5 * speed * speed / (1.0 + l.max(0.0) * tau / friction))
+            .collect();
+        Ok((0..p.nrows())
+            .map(|k| (0..p.ncols()).map(|v| w[v] * p[(k, v)]).sum())
+            .collect())
+    }
+}

@@ -1,0 +1,129 @@
+//! The sparse path: `G(q)` and `⟨|v|²⟩` from one sparse Cholesky factorisation of `I + τK/ζ`,
+//! no eigendecomposition.
+
+use faer::Mat;
+use faer::Side;
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_models::BlockHessian;
+
+use crate::Error;
+
+/// Right-hand sides solved together.
+const BATCH: usize = 64;
+
+/// `I + (τ/ζ) K` as a faer sparse matrix (lower triangle), factorised.
+fn factorise(
+    h: &BlockHessian,
+    friction: f64,
+    tau: f64,
+) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>, Error> {
+    let m = 2 * h.cells();
+    let s = tau / friction;
+    let mut t: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(3 * m + 4 * h.upper().len());
+    for (i, d) in h.diagonal().iter().enumerate() {
+        t.push(Triplet::new(2 * i, 2 * i, 1.0 + s * d[0]));
+        t.push(Triplet::new(2 * i + 1, 2 * i, s * d[2]));
+        t.push(Triplet::new(2 * i + 1, 2 * i + 1, 1.0 + s * d[3]));
+    }
+    for &(i, j, b) in h.upper() {
+        // Block K_ji = K_ijᵀ sits in the lower triangle (j > i): rows 2j.., columns 2i...
+        let (i, j) = (i as usize, j as usize);
+        t.push(Triplet::new(2 * j, 2 * i, s * b[0]));
+        t.push(Triplet::new(2 * j, 2 * i + 1, s * b[2]));
+        t.push(Triplet::new(2 * j + 1, 2 * i, s * b[1]));
+        t.push(Triplet::new(2 * j + 1, 2 * i + 1, s * b[3]));
+    }
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &t)
+        .map_err(|e| Error::LinearAlgebra(format!("sparse assembly: {e:?}")))?;
+    a.sp_cholesky(Side::Lower).map_err(|e| {
+        Error::LinearAlgebra(format!(
+            "I + τK/ζ is not positive definite ({e:?}): the Hessian has a negative eigenvalue, so the configuration is not a minimum"
+        ))
+    })
+}
+
+/// `G(q) = (v0²/2N) Σ_α e_α(q)† (I + τK/ζ)⁻¹ e_α(q)` for every lattice vector (length²/time²),
+/// with `e_α(q)` holding `e^{iq·r_j}` in component α of every cell. Real arithmetic: for a real
+/// symmetric matrix `e†A⁻¹e = cᵀA⁻¹c + sᵀA⁻¹s` with `e = c + is`. One factorisation serves every
+/// `q`; the right-hand sides are solved in batches of 64.
+pub fn sparse_structure(
+    h: &BlockHessian,
+    lattice: &QLattice,
+    domain: &PeriodicBox,
+    positions: &[Vec2],
+    friction: f64,
+    speed: f64,
+    tau: f64,
+) -> Result<Vec<f64>, Error> {
+    crate::check_drive(friction, speed, tau)?;
+    let n = h.cells();
+    if positions.len() != n {
+        return Err(Error::InvalidParameter {
+            name: "number of positions",
+            value: positions.len() as f64,
+            expected: "the number of cells of the Hessian",
+        });
+    }
+    let llt = factorise(h, friction, tau)?;
+    let phases = Phases::new(lattice, domain, positions);
+    let idx = lattice.indices();
+    let pre = 0.5 * speed * speed / n as f64;
+    let mut out = Vec::with_capacity(idx.len());
+    // Per q: four columns (cos, sin) × (x, y).
+    for chunk in idx.chunks(BATCH / 4) {
+        let mut rhs = Mat::<f64>::zeros(2 * n, 4 * chunk.len());
+        for (k, &mn) in chunk.iter().enumerate() {
+            for j in 0..n {
+                let (c, s) = phases.get(j, mn);
+                rhs[(2 * j, 4 * k)] = c;
+                rhs[(2 * j, 4 * k + 1)] = s;
+                rhs[(2 * j + 1, 4 * k + 2)] = c;
+                rhs[(2 * j + 1, 4 * k + 3)] = s;
+            }
+        }
+        let mut sol = rhs.clone();
+        llt.solve_in_place(sol.as_mut());
+        for k in 0..chunk.len() {
+            let mut g = 0.0;
+            for col in 4 * k..4 * k + 4 {
+                // Only the non-zero rows of the right-hand side contribute.
+                let a = col % 4 / 2; // component: 0 = x, 1 = y
+                for j in 0..n {
+                    g += rhs[(2 * j + a, col)] * sol[(2 * j + a, col)];
+                }
+            }
+            out.push(pre * g);
+        }
+    }
+    Ok(out)
+}
+
+/// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` (length²/time²), exactly, by solving for the columns of
+/// the identity in batches (cost ~ 2N solves).
+pub fn sparse_mean_square_velocity(
+    h: &BlockHessian,
+    friction: f64,
+    speed: f64,
+    tau: f64,
+) -> Result<f64, Error> {
+    crate::check_drive(friction, speed, tau)?;
+    let m = 2 * h.cells();
+    let llt = factorise(h, friction, tau)?;
+    let mut trace = 0.0;
+    let mut start = 0;
+    while start < m {
+        let w = BATCH.min(m - start);
+        let mut e = Mat::<f64>::zeros(m, w);
+        for k in 0..w {
+            e[(start + k, k)] = 1.0;
+        }
+        llt.solve_in_place(e.as_mut());
+        for k in 0..w {
+            trace += e[(start + k, k)];
+        }
+        start += w;
+    }
+    Ok(0.5 * speed * speed / h.cells() as f64 * trace)
+}

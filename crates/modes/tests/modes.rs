@@ -1,0 +1,163 @@
+//! Mode predictions against exact identities, the dense path against the sparse one, and the
+//! triangular lattice against its analytic phonon dynamical matrix and closed-form moduli.
+
+use swirl_dynamics::soft_disk_packing;
+use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_models::{Potential, SoftDisks};
+use swirl_modes::*;
+
+/// A minimised soft-disk packing at φ = 1 in a box of side 40 (N = 509), and its Hessian.
+fn packing() -> (
+    PeriodicBox,
+    Vec<Vec2>,
+    swirl_models::BlockHessian,
+    MinimumReport,
+) {
+    let p = soft_disk_packing(40.0, 1.0, 0.3, 1.0, 17, 1e-12).unwrap();
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).unwrap();
+    let report = check_minimum(&mut disks, &p.positions, 1e-10).unwrap();
+    let h = disks.hessian(&p.positions).unwrap();
+    (p.domain, p.positions, h, report)
+}
+
+#[test]
+fn dense_and_sparse_agree_and_complete() {
+    let (b, pos, h, report) = packing();
+    assert_eq!(pos.len(), 509);
+    let modes = DenseModes::new(&h).unwrap();
+    // Two translations plus two per rattler.
+    assert_eq!(modes.zero_modes(), 2 + 2 * report.rattlers.len());
+    let q = QLattice::new(&b, std::f64::consts::PI).unwrap();
+    // Completeness: Σ_ν |ξ_ν(q)|² = 2 for every q, so at τ = 0 G(q) = v0² exactly.
+    let p = modes.projections(&q, &b, &pos).unwrap();
+    for k in 0..p.nrows() {
+        let s: f64 = (0..p.ncols()).map(|v| p[(k, v)]).sum();
+        assert!((s - 2.0).abs() < 1e-11, "Σ|ξ(q)|² = {s}");
+    }
+    let v0 = 0.3;
+    for g in modes.structure(&q, &b, &pos, 1.0, v0, 0.0).unwrap() {
+        assert!((g / (v0 * v0) - 1.0).abs() < 1e-11);
+    }
+    for g in sparse_structure(&h, &q, &b, &pos, 1.0, v0, 0.0).unwrap() {
+        assert!((g / (v0 * v0) - 1.0).abs() < 1e-13);
+    }
+    // τ = 20: dense mode sum against the sparse solve, every q.
+    let dense = modes.structure(&q, &b, &pos, 1.0, v0, 20.0).unwrap();
+    let sparse = sparse_structure(&h, &q, &b, &pos, 1.0, v0, 20.0).unwrap();
+    let worst = dense
+        .iter()
+        .zip(&sparse)
+        .map(|(a, s)| ((a - s) / s).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-8, "dense vs sparse: {worst:e}");
+    // <|v|²> = (v0²/2N) tr (I + τK/ζ)⁻¹ against the mode sum Σ_ν <ȧ_ν²> / N.
+    let tr = sparse_mean_square_velocity(&h, 1.0, v0, 20.0).unwrap();
+    let sum: f64 = modes
+        .eigenvalues()
+        .iter()
+        .map(|&l| 0.5 * v0 * v0 / (1.0 + l.max(0.0) * 20.0))
+        .sum::<f64>()
+        / pos.len() as f64;
+    assert!((tr / sum - 1.0).abs() < 1e-10, "{tr} vs {sum}");
+}
+
+#[test]
+fn mode_energies_and_their_limits() {
+    let (_, _, h, _) = packing();
+    let modes = DenseModes::new(&h).unwrap();
+    let (zeta, t_eff) = (1.0f64, 0.005f64);
+    for tau in [1e-8f64, 1e8] {
+        let v0 = (2.0 * t_eff / (zeta * tau)).sqrt();
+        let e = modes.mode_energies(zeta, v0, tau).unwrap();
+        for (&l, &e) in modes.eigenvalues().iter().zip(&e) {
+            let x = l.max(0.0) * tau / zeta;
+            // E/(T_eff/2) = 1/(1 + λτ/ζ) and E/(ζ²v0²/4λ) = x/(1 + x): the limits up to the
+            // exact first-order correction (which alone exceeds 1e-10 for λ ~ 1 at τ = 1e-8).
+            if tau < 1.0 {
+                assert!((e / (0.5 * t_eff) * (1.0 + x) - 1.0).abs() < 1e-12);
+                assert!((e / (0.5 * t_eff) - 1.0).abs() <= x * (1.0 + 1e-6));
+            } else if l > 1e-6 {
+                let lim = zeta * zeta * v0 * v0 / (4.0 * l);
+                assert!((e / lim - 1.0).abs() <= (1.0 / x) * (1.0 + 1e-6), "λ = {l}");
+            }
+        }
+    }
+}
+
+#[test]
+fn below_jamming_is_refused() {
+    let p = soft_disk_packing(30.0, 0.6, 0.3, 1.0, 2, 1e-12).unwrap();
+    let mut disks = SoftDisks::new(p.domain, p.radii, 1.0).unwrap();
+    assert!(matches!(
+        check_minimum(&mut disks, &p.positions, 1e-10),
+        Err(Error::NotRigid { .. })
+    ));
+    // A configuration away from force balance is refused too.
+    let (b, mut pos, _, _) = packing();
+    pos[3] += Vec2::new(0.05, 0.0);
+    let q = soft_disk_packing(40.0, 1.0, 0.3, 1.0, 17, 1e-12).unwrap();
+    let mut disks = SoftDisks::new(b, q.radii, 1.0).unwrap();
+    assert!(matches!(
+        check_minimum(&mut disks, &pos, 1e-10),
+        Err(Error::NotAMinimum { .. })
+    ));
+}
+
+/// A triangular lattice of equal disks (radius `r`, spacing `d`) filling its periodic box.
+fn lattice(
+    nx: usize,
+    ny: usize,
+    d: f64,
+    r: f64,
+) -> (PeriodicBox, Vec<Vec2>, SoftDisks<PeriodicBox>) {
+    let h = d * 3f64.sqrt() / 2.0;
+    let b = PeriodicBox::new(nx as f64 * d, ny as f64 * h).unwrap();
+    let pos: Vec<Vec2> = (0..nx * ny)
+        .map(|k| {
+            let (i, j) = (k % nx, k / nx);
+            Vec2::new((i as f64 + 0.5 * (j % 2) as f64) * d, j as f64 * h)
+        })
+        .collect();
+    let disks = SoftDisks::new(b, vec![r; nx * ny], 1.0).unwrap();
+    (b, pos, disks)
+}
+
+#[test]
+fn triangular_lattice_dynamical_matrix_and_moduli() {
+    let (d, r, k) = (1.0, 0.55, 1.0);
+    let f = k * (2.0 * r - d);
+    let (b, pos, mut disks) = lattice(24, 28, d, r);
+    let h = disks.hessian(&pos).unwrap();
+    let q = QLattice::new(&b, 3.0).unwrap();
+    let phases = Phases::new(&q, &b, &pos);
+    // Analytic: D(q) = Σ_l [k n_l n_l − (f/d) t_l t_l] (1 − cos q·d_l) over the six neighbours.
+    for (kq, qv) in q.vectors().iter().enumerate() {
+        let mut want = [0.0; 3];
+        for a in 0..6 {
+            let th = std::f64::consts::FRAC_PI_3 * a as f64;
+            let n = Vec2::new(th.cos(), th.sin());
+            let w = 1.0 - (qv.dot(&n) * d).cos();
+            want[0] += (k * n.x * n.x - f / d * n.y * n.y) * w;
+            want[1] += (k * n.y * n.y - f / d * n.x * n.x) * w;
+            want[2] += (k + f / d) * n.x * n.y * w;
+        }
+        let got = dynamical_matrix(&h, &phases, q.indices()[kq]);
+        for (g, w) in [got.xx, got.yy, got.xy[0]].iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "q = {qv:?}: {got:?} vs {want:?}");
+        }
+        assert!(got.xy[1].abs() < 1e-12);
+    }
+    // Closed-form moduli (PHYSICS.md §7): B + μ = (3d²/8)(3k − f/d), μ = (3d²/8)(k − 3f/d).
+    let m = moduli(&h, &b, &pos, 1.0).unwrap();
+    let (bl, mu) = (
+        3.0 * d * d / 8.0 * (3.0 * k - f / d),
+        3.0 * d * d / 8.0 * (k - 3.0 * f / d),
+    );
+    assert!((mu - 0.2625).abs() < 1e-15);
+    assert!((m.shear / mu - 1.0).abs() < 1e-3, "μ = {} vs {mu}", m.shear);
+    assert!(
+        ((m.bulk + m.shear) / bl - 1.0).abs() < 1e-3,
+        "B+μ = {} vs {bl}",
+        m.bulk + m.shear
+    );
+}
