@@ -9,7 +9,9 @@
 //! # Ok::<(), swirl::geometry::Error>(())
 //! ```
 
+pub use swirl_analysis as analysis;
 pub use swirl_continuum as continuum;
 pub use swirl_dynamics as dynamics;
 pub use swirl_geometry as geometry;
 pub use swirl_models as models;
+pub use swirl_modes as modes;

@@ -110,11 +110,66 @@ impl DenseModes {
         tau: f64,
     ) -> Result<Vec<f64>, Error> {
         crate::check_drive(friction, speed, tau)?;
+        self.weighted(lattice, domain, positions, |l| {
+            0.5 * speed * speed / (1.0 + l * tau / friction)
+        })
+    }
+
+    /// The same prediction for the Euler–Maruyama chain with step `dt` instead of the
+    /// continuous-time dynamics, so that a simulation can be compared with no time-step bias:
+    /// per mode, with `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`, the stationary variance of the
+    /// measured velocity `u_n = v0 b_n − (λ/ζ) a_n` of the chain `a_{n+1} = s a_n + v0 dt b_n`
+    /// (`⟨b_m b_l⟩ = ρ^{|m−l|}/2`) is
+    /// `⟨u²⟩ = (v0²/2) [1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)]`,
+    /// which tends to `v0²/(2(1 + λτ/ζ))` as `dt → 0`. Needs `0 < h < 2` for every mode.
+    #[allow(clippy::too_many_arguments)]
+    pub fn structure_euler(
+        &self,
+        lattice: &QLattice,
+        domain: &PeriodicBox,
+        positions: &[Vec2],
+        friction: f64,
+        speed: f64,
+        tau: f64,
+        dt: f64,
+    ) -> Result<Vec<f64>, Error> {
+        crate::check_drive(friction, speed, tau)?;
+        let lmax = self.eigenvalues.last().copied().unwrap_or(0.0);
+        if !(dt.is_finite() && dt > 0.0 && lmax * dt / friction < 2.0) {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                value: dt,
+                expected: "positive and below the stability bound 2ζ/λ_max",
+            });
+        }
+        let rho = (-dt / tau).exp();
+        self.weighted(lattice, domain, positions, |l| {
+            let h = l * dt / friction;
+            let s = 1.0 - h;
+            let chain = if h == 0.0 {
+                1.0
+            } else {
+                1.0 + h * h * (1.0 + s * rho) / ((1.0 - s * s) * (1.0 - s * rho))
+                    - 2.0 * h * rho / (1.0 - s * rho)
+            };
+            0.5 * speed * speed * chain
+        })
+    }
+
+    /// `Σ_ν w(λ_ν) |ξ_ν(q)|²` for any per-mode weight `w(λ)` (negative rounding-level eigenvalues
+    /// are passed as 0), e.g. to leave out the zero modes of rattlers.
+    pub fn weighted(
+        &self,
+        lattice: &QLattice,
+        domain: &PeriodicBox,
+        positions: &[Vec2],
+        weight: impl Fn(f64) -> f64,
+    ) -> Result<Vec<f64>, Error> {
         let p = self.projections(lattice, domain, positions)?;
         let w: Vec<f64> = self
             .eigenvalues
             .iter()
-            .map(|&l| 0.5 * speed * speed / (1.0 + l.max(0.0) * tau / friction))
+            .map(|&l| weight(l.max(0.0)))
             .collect();
         Ok((0..p.nrows())
             .map(|k| (0..p.ncols()).map(|v| w[v] * p[(k, v)]).sum())

@@ -1,0 +1,26 @@
+//! Correlation analysis of trajectories (PHYSICS.md §4, §6), in the style of freud: an
+//! observable is configured once, fed snapshot after snapshot (`accumulate`), and read at the
+//! end with standard errors from block averaging. Snapshots come in as plain slices, so the same
+//! code serves any simulation's output.
+//!
+//! ```
+//! use swirl_analysis::VelocityStructure;
+//! use swirl_geometry::{PeriodicBox, Vec2};
+//!
+//! // One cell moving with v = (1, 0): |v(q)|² = |v|²/N = 1 at every q.
+//! let b = PeriodicBox::square(10.0)?;
+//! let mut g = VelocityStructure::new(b, 2.0)?;
+//! g.accumulate(&[Vec2::new(3.0, 4.0)], &[Vec2::new(1.0, 0.0)])?;
+//! g.accumulate(&[Vec2::new(5.0, 1.0)], &[Vec2::new(0.0, 1.0)])?;
+//! let r = g.result(2)?;
+//! assert!(r.mean.iter().all(|&m| (m - 1.0).abs() < 1e-12));
+//! # Ok::<(), swirl_analysis::Error>(())
+//! ```
+
+#![warn(missing_docs)]
+
+mod error;
+mod structure;
+
+pub use error::Error;
+pub use structure::{ShellResult, VelocityStructure, block_mean_se};
