@@ -17,7 +17,7 @@ use swirl::dynamics::{
     Drive, Error, Frame, Integrator, Observer, Scheme, State, run, soft_disk_packing,
 };
 use swirl::models::{Potential, SoftDisks};
-use swirl::modes::{DenseModes, check_minimum, moduli, sparse_structure};
+use swirl::modes::{Activity, DenseModes, check_minimum, moduli, sparse_structure};
 
 struct Snapshots<'a>(&'a mut VelocityStructure, u64);
 
@@ -69,7 +69,13 @@ fn simulation_modes_and_continuum_agree() {
     let lattice = g.lattice().clone();
     let modes = DenseModes::new(&h).unwrap();
     let euler = modes
-        .structure_euler(&lattice, &p.domain, &p.positions, 1.0, v0, tau, dt)
+        .structure_euler(
+            &lattice,
+            &p.domain,
+            &p.positions,
+            &Activity::new(1.0, v0, tau).unwrap(),
+            dt,
+        )
         .unwrap();
     let predicted = lattice.radial_average(&euler);
     let mut worst: f64 = 0.0;
@@ -108,7 +114,14 @@ fn simulation_modes_and_continuum_agree() {
     let c0 = cont(m.bulk, m.shear);
     let spread = (cont(m.bulk + m.bulk_se, m.shear) - c0).abs()
         + (cont(m.bulk, m.shear + m.shear_se) - c0).abs();
-    let g_modes = sparse_structure(&h, &lattice, &p.domain, &p.positions, 1.0, 1.0, small).unwrap();
+    let g_modes = sparse_structure(
+        &h,
+        &lattice,
+        &p.domain,
+        &p.positions,
+        &Activity::new(1.0, 1.0, small).unwrap(),
+    )
+    .unwrap();
     let d_modes = (1.0 - lattice.radial_average(&g_modes)[0]) / small;
     eprintln!(
         "B = {:.3} ± {:.3}, μ = {:.3} ± {:.3}; (1 − G/v0²)/τ at q₁: modes {d_modes:.5}, continuum {c0:.5} ± {spread:.5}",

@@ -6,7 +6,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use swirl_dynamics::soft_disk_packing;
 use swirl_geometry::QLattice;
 use swirl_models::{Potential, SoftDisks};
-use swirl_modes::{DenseModes, sparse_structure};
+use swirl_modes::{Activity, DenseModes, sparse_structure};
 
 fn modes(c: &mut Criterion) {
     let mut g = c.benchmark_group("modes");
@@ -16,7 +16,16 @@ fn modes(c: &mut Criterion) {
     let h = disks.hessian(&p.positions).unwrap();
     let q = QLattice::new(&p.domain, std::f64::consts::PI).unwrap();
     g.bench_function("sparse_structure_3183_q_le_pi", |b| {
-        b.iter(|| sparse_structure(&h, &q, &p.domain, &p.positions, 1.0, 1.0, 20.0).unwrap())
+        b.iter(|| {
+            sparse_structure(
+                &h,
+                &q,
+                &p.domain,
+                &p.positions,
+                &Activity::new(1.0, 1.0, 20.0).unwrap(),
+            )
+            .unwrap()
+        })
     });
     let small = soft_disk_packing(40.0, 1.0, 0.3, 1.0, 1, 1e-10).unwrap();
     let mut disks = SoftDisks::new(small.domain, small.radii.clone(), 1.0).unwrap();
@@ -27,7 +36,14 @@ fn modes(c: &mut Criterion) {
     });
     g.bench_function("sparse_structure_509_q_le_pi", |b| {
         b.iter(|| {
-            sparse_structure(&hs, &qs, &small.domain, &small.positions, 1.0, 1.0, 20.0).unwrap()
+            sparse_structure(
+                &hs,
+                &qs,
+                &small.domain,
+                &small.positions,
+                &Activity::new(1.0, 1.0, 20.0).unwrap(),
+            )
+            .unwrap()
         })
     });
     g.finish();

@@ -4,7 +4,7 @@ use faer::{Mat, Side};
 use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
-use crate::Error;
+use crate::{Activity, Error};
 
 /// Eigenvalues `λ_ν` (ascending, force/length) and orthonormal eigenvectors `ξ_ν` of a Hessian.
 /// Eigenvalues with `|λ| ≤ 1e-9 λ_max` count as zero modes (the two translations of a periodic
@@ -55,13 +55,13 @@ impl DenseModes {
     }
 
     /// Mode energies `E_ν = ζ v0² τ / (4 (1 + λ_ν τ/ζ))` (energy units), zero modes taken at λ = 0.
-    pub fn mode_energies(&self, friction: f64, speed: f64, tau: f64) -> Result<Vec<f64>, Error> {
-        crate::check_drive(friction, speed, tau)?;
-        Ok(self
-            .eigenvalues
+    pub fn mode_energies(&self, drive: &Activity) -> Vec<f64> {
+        // E_ν = λ⟨a²⟩/2 = (ζ τ/2) ⟨ȧ²⟩.
+        let scale = 0.5 * drive.friction * drive.persistence_time;
+        self.eigenvalues
             .iter()
-            .map(|&l| friction * speed * speed * tau / (4.0 * (1.0 + l.max(0.0) * tau / friction)))
-            .collect())
+            .map(|&l| scale * drive.velocity_variance(l.max(0.0)))
+            .collect()
     }
 
     /// `|ξ_ν(q)|²` for every lattice vector (rows) and mode (columns), with
@@ -105,14 +105,9 @@ impl DenseModes {
         lattice: &QLattice,
         domain: &PeriodicBox,
         positions: &[Vec2],
-        friction: f64,
-        speed: f64,
-        tau: f64,
+        drive: &Activity,
     ) -> Result<Vec<f64>, Error> {
-        crate::check_drive(friction, speed, tau)?;
-        self.weighted(lattice, domain, positions, |l| {
-            0.5 * speed * speed / (1.0 + l * tau / friction)
-        })
+        self.weighted(lattice, domain, positions, |l| drive.velocity_variance(l))
     }
 
     /// The same prediction for the Euler–Maruyama chain with step `dt` instead of the
@@ -122,18 +117,15 @@ impl DenseModes {
     /// (`⟨b_m b_l⟩ = ρ^{|m−l|}/2`) is
     /// `⟨u²⟩ = (v0²/2) [1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)]`,
     /// which tends to `v0²/(2(1 + λτ/ζ))` as `dt → 0`. Needs `0 < h < 2` for every mode.
-    #[allow(clippy::too_many_arguments)]
     pub fn structure_euler(
         &self,
         lattice: &QLattice,
         domain: &PeriodicBox,
         positions: &[Vec2],
-        friction: f64,
-        speed: f64,
-        tau: f64,
+        drive: &Activity,
         dt: f64,
     ) -> Result<Vec<f64>, Error> {
-        crate::check_drive(friction, speed, tau)?;
+        let (friction, speed, tau) = (drive.friction, drive.speed, drive.persistence_time);
         let lmax = self.eigenvalues.last().copied().unwrap_or(0.0);
         if !(dt.is_finite() && dt > 0.0 && lmax * dt / friction < 2.0) {
             return Err(Error::InvalidParameter {

@@ -8,7 +8,7 @@
 //! ```
 //! use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 //! use swirl_models::{HarmonicTrap, Potential};
-//! use swirl_modes::{DenseModes, sparse_structure};
+//! use swirl_modes::{Activity, DenseModes, sparse_structure};
 //!
 //! // Two cells, each alone in a trap of stiffness 1: four modes of λ = 1. With τ = ζ = v0 = 1,
 //! // every mode carries <ȧ²> = v0²/(2(1 + λτ/ζ)) = 1/4, so G(q) = 2 · 1/4 = 1/2 for all q.
@@ -17,9 +17,10 @@
 //! let h = HarmonicTrap::new(2, 1.0, Vec2::zeros())?.hessian(&pos)?;
 //! let modes = DenseModes::new(&h)?;
 //! let q = QLattice::new(&b, 1.0)?;
-//! let g = modes.structure(&q, &b, &pos, 1.0, 1.0, 1.0)?;
+//! let drive = Activity::new(1.0, 1.0, 1.0)?;
+//! let g = modes.structure(&q, &b, &pos, &drive)?;
 //! assert!(g.iter().all(|g| (g - 0.5).abs() < 1e-12));
-//! let g2 = sparse_structure(&h, &q, &b, &pos, 1.0, 1.0, 1.0)?;
+//! let g2 = sparse_structure(&h, &q, &b, &pos, &drive)?;
 //! assert!(g2.iter().all(|g| (g - 0.5).abs() < 1e-12));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -36,25 +37,47 @@ pub use check::{MinimumReport, check_minimum};
 pub use dense::DenseModes;
 pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
 pub use error::Error;
+
 pub use sparse::{sparse_mean_square_velocity, sparse_structure};
 
-pub(crate) fn check_drive(friction: f64, speed: f64, tau: f64) -> Result<(), Error> {
-    for (name, v, zero_ok) in [
-        ("friction", friction, false),
-        ("speed", speed, true),
-        ("persistence_time", tau, true),
-    ] {
-        if !(v.is_finite() && (v > 0.0 || zero_ok && v == 0.0)) {
-            return Err(Error::InvalidParameter {
-                name,
-                value: v,
-                expected: if zero_ok {
-                    "finite and non-negative"
-                } else {
-                    "finite and positive"
-                },
-            });
+/// The active drive of the mode predictions: friction `ζ` (force·time/length), self-propulsion
+/// speed `v0` (length/time) and persistence time `τ` (time; `τ = 0` is the uncorrelated limit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Activity {
+    friction: f64,
+    speed: f64,
+    persistence_time: f64,
+}
+
+impl Activity {
+    /// `ζ > 0`, `v0 ≥ 0`, `τ ≥ 0`, all finite.
+    pub fn new(friction: f64, speed: f64, persistence_time: f64) -> Result<Self, Error> {
+        for (name, v, zero_ok) in [
+            ("friction", friction, false),
+            ("speed", speed, true),
+            ("persistence_time", persistence_time, true),
+        ] {
+            if !(v.is_finite() && (v > 0.0 || zero_ok && v == 0.0)) {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value: v,
+                    expected: if zero_ok {
+                        "finite and non-negative"
+                    } else {
+                        "finite and positive"
+                    },
+                });
+            }
         }
+        Ok(Self {
+            friction,
+            speed,
+            persistence_time,
+        })
     }
-    Ok(())
+
+    /// `⟨ȧ²⟩ = v0²/(2(1 + λτ/ζ))` of a mode of stiffness `λ ≥ 0`.
+    pub(crate) fn velocity_variance(&self, lambda: f64) -> f64 {
+        0.5 * self.speed * self.speed / (1.0 + lambda * self.persistence_time / self.friction)
+    }
 }

@@ -8,7 +8,7 @@ use faer::sparse::{SparseColMat, Triplet};
 use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
-use crate::Error;
+use crate::{Activity, Error};
 
 /// Right-hand sides solved together.
 const BATCH: usize = 64;
@@ -53,11 +53,8 @@ pub fn sparse_structure(
     lattice: &QLattice,
     domain: &PeriodicBox,
     positions: &[Vec2],
-    friction: f64,
-    speed: f64,
-    tau: f64,
+    drive: &Activity,
 ) -> Result<Vec<f64>, Error> {
-    crate::check_drive(friction, speed, tau)?;
     let n = h.cells();
     if positions.len() != n {
         return Err(Error::InvalidParameter {
@@ -66,10 +63,10 @@ pub fn sparse_structure(
             expected: "the number of cells of the Hessian",
         });
     }
-    let llt = factorise(h, friction, tau)?;
+    let llt = factorise(h, drive.friction, drive.persistence_time)?;
     let phases = Phases::new(lattice, domain, positions);
     let idx = lattice.indices();
-    let pre = 0.5 * speed * speed / n as f64;
+    let pre = 0.5 * drive.speed * drive.speed / n as f64;
     let mut out = Vec::with_capacity(idx.len());
     // Per q: four columns (cos, sin) × (x, y).
     for chunk in idx.chunks(BATCH / 4) {
@@ -102,15 +99,9 @@ pub fn sparse_structure(
 
 /// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` (length²/time²), exactly, by solving for the columns of
 /// the identity in batches (cost ~ 2N solves).
-pub fn sparse_mean_square_velocity(
-    h: &BlockHessian,
-    friction: f64,
-    speed: f64,
-    tau: f64,
-) -> Result<f64, Error> {
-    crate::check_drive(friction, speed, tau)?;
+pub fn sparse_mean_square_velocity(h: &BlockHessian, drive: &Activity) -> Result<f64, Error> {
     let m = 2 * h.cells();
-    let llt = factorise(h, friction, tau)?;
+    let llt = factorise(h, drive.friction, drive.persistence_time)?;
     let mut trace = 0.0;
     let mut start = 0;
     while start < m {
@@ -125,5 +116,5 @@ pub fn sparse_mean_square_velocity(
         }
         start += w;
     }
-    Ok(0.5 * speed * speed / h.cells() as f64 * trace)
+    Ok(0.5 * drive.speed * drive.speed / h.cells() as f64 * trace)
 }

@@ -35,15 +35,19 @@ fn dense_and_sparse_agree_and_complete() {
         assert!((s - 2.0).abs() < 1e-11, "Σ|ξ(q)|² = {s}");
     }
     let v0 = 0.3;
-    for g in modes.structure(&q, &b, &pos, 1.0, v0, 0.0).unwrap() {
+    for g in modes
+        .structure(&q, &b, &pos, &Activity::new(1.0, v0, 0.0).unwrap())
+        .unwrap()
+    {
         assert!((g / (v0 * v0) - 1.0).abs() < 1e-11);
     }
-    for g in sparse_structure(&h, &q, &b, &pos, 1.0, v0, 0.0).unwrap() {
+    for g in sparse_structure(&h, &q, &b, &pos, &Activity::new(1.0, v0, 0.0).unwrap()).unwrap() {
         assert!((g / (v0 * v0) - 1.0).abs() < 1e-13);
     }
     // τ = 20: dense mode sum against the sparse solve, every q.
-    let dense = modes.structure(&q, &b, &pos, 1.0, v0, 20.0).unwrap();
-    let sparse = sparse_structure(&h, &q, &b, &pos, 1.0, v0, 20.0).unwrap();
+    let drive = Activity::new(1.0, v0, 20.0).unwrap();
+    let dense = modes.structure(&q, &b, &pos, &drive).unwrap();
+    let sparse = sparse_structure(&h, &q, &b, &pos, &drive).unwrap();
     let worst = dense
         .iter()
         .zip(&sparse)
@@ -51,7 +55,7 @@ fn dense_and_sparse_agree_and_complete() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-8, "dense vs sparse: {worst:e}");
     // <|v|²> = (v0²/2N) tr (I + τK/ζ)⁻¹ against the mode sum Σ_ν <ȧ_ν²> / N.
-    let tr = sparse_mean_square_velocity(&h, 1.0, v0, 20.0).unwrap();
+    let tr = sparse_mean_square_velocity(&h, &drive).unwrap();
     let sum: f64 = modes
         .eigenvalues()
         .iter()
@@ -68,7 +72,7 @@ fn mode_energies_and_their_limits() {
     let (zeta, t_eff) = (1.0f64, 0.005f64);
     for tau in [1e-8f64, 1e8] {
         let v0 = (2.0 * t_eff / (zeta * tau)).sqrt();
-        let e = modes.mode_energies(zeta, v0, tau).unwrap();
+        let e = modes.mode_energies(&Activity::new(zeta, v0, tau).unwrap());
         for (&l, &e) in modes.eigenvalues().iter().zip(&e) {
             let x = l.max(0.0) * tau / zeta;
             // E/(T_eff/2) = 1/(1 + λτ/ζ) and E/(ζ²v0²/4λ) = x/(1 + x): the limits up to the
