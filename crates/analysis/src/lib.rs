@@ -21,6 +21,11 @@
 
 mod error;
 mod structure;
+mod time;
 
 pub use error::Error;
 pub use structure::{ShellResult, VelocityStructure, block_mean_se};
+pub use time::{
+    Displacements, Relaxation, TimeCorrelation, VelocityAutocorrelation, isotropic_wave_vectors,
+    relaxation_time,
+};

@@ -1,0 +1,141 @@
+//! Time correlations against exact results: an Ornstein–Uhlenbeck (AR(1)) velocity series,
+//! Brownian motion (MSD = 4Dt, F_s = e^{−Dq²t}), a cell crossing a periodic box, and τ_α on an
+//! exactly known F_s.
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use rand_pcg::Pcg64;
+use swirl_analysis::*;
+use swirl_geometry::{PeriodicBox, Vec2};
+
+#[test]
+fn ornstein_uhlenbeck_autocorrelation_is_exponential() {
+    // Each component: x' = ρx + sqrt(1 − ρ²) ξ, stationary variance 1, so <v(t)·v(0)> = 2ρ^l.
+    let (cells, frames, dt, tau) = (400, 2000, 0.1f64, 1.0f64);
+    let rho = (-dt / tau).exp();
+    let kick = (1.0 - rho * rho).sqrt();
+    let mut rng = Pcg64::seed_from_u64(1);
+    let unit = Normal::new(0.0, 1.0).unwrap();
+    let mut v: Vec<Vec2> = (0..cells)
+        .map(|_| Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)))
+        .collect();
+    let mut acf = VelocityAutocorrelation::new();
+    for _ in 0..frames {
+        acf.accumulate(&v).unwrap();
+        for x in &mut v {
+            *x = *x * rho + Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)) * kick;
+        }
+    }
+    let c = acf.result(40, dt).unwrap();
+    for l in [0, 1, 3, 10, 20, 40] {
+        let want = 2.0 * rho.powi(l as i32);
+        assert!(
+            (c.value[l] - want).abs() <= 3.0 * c.standard_error[l],
+            "lag {l}: {} ± {} vs {want}",
+            c.value[l],
+            c.standard_error[l]
+        );
+    }
+    assert!((c.lag[10] - 1.0).abs() < 1e-15);
+    assert!((c.normalised()[0] - 1.0).abs() < 1e-15);
+}
+
+#[test]
+fn brownian_msd_and_self_intermediate_scattering() {
+    let (cells, frames, dt, d) = (1000, 400, 0.1f64, 0.5f64);
+    let step = (2.0 * d * dt).sqrt();
+    let mut rng = Pcg64::seed_from_u64(2);
+    let unit = Normal::new(0.0, 1.0).unwrap();
+    let mut r = vec![Vec2::zeros(); cells];
+    let mut traj = Displacements::new(None);
+    for _ in 0..frames {
+        traj.accumulate(&r).unwrap();
+        for x in &mut r {
+            *x += Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)) * step;
+        }
+    }
+    let msd = traj.mean_square_displacement(50, dt).unwrap();
+    let q = 2.0;
+    let fs = traj
+        .self_intermediate_scattering(&isotropic_wave_vectors(q, 8), 50, dt)
+        .unwrap();
+    for l in [1, 5, 20, 50] {
+        let t = l as f64 * dt;
+        assert!(
+            (msd.value[l] - 4.0 * d * t).abs() <= 3.0 * msd.standard_error[l],
+            "MSD lag {l}"
+        );
+        let want = (-d * q * q * t).exp();
+        assert!(
+            (fs.value[l] - want).abs() <= 3.0 * fs.standard_error[l],
+            "F_s lag {l}: {} vs {want}",
+            fs.value[l]
+        );
+    }
+    // Lag 0 vanishes up to the FFT rounding of the cross term (~ε·|r|², |r|² ~ 80 here).
+    assert!(msd.value[0].abs() < 1e-12);
+    assert!((fs.value[0] - 1.0).abs() < 1e-12);
+    // τ_α: e^{−Dq²t} = 1/2 at t = ln 2/2 ≈ 0.35.
+    match relaxation_time(&fs) {
+        Relaxation::Reached(t) => assert!((t - 0.4).abs() < 1e-12, "{t}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_cell_crossing_the_box_is_unwrapped() {
+    let b = PeriodicBox::new(5.0, 4.0).unwrap();
+    let v = Vec2::new(0.7, -0.3);
+    let mut traj = Displacements::new(Some(b));
+    for k in 0..60 {
+        let raw = Vec2::new(1.0, 2.0) + v * k as f64;
+        // Folded into the box, as a simulation writing wrapped coordinates would.
+        let wrapped = Vec2::new(raw.x.rem_euclid(5.0), raw.y.rem_euclid(4.0));
+        traj.accumulate(&[wrapped]).unwrap();
+    }
+    let msd = traj.mean_square_displacement(30, 1.0).unwrap();
+    for l in 0..=30 {
+        let want = v.norm_squared() * (l * l) as f64;
+        assert!(
+            (msd.value[l] - want).abs() <= 1e-9 * want.max(1.0),
+            "lag {l}: {} vs {want}",
+            msd.value[l]
+        );
+    }
+    let last = traj.unwrapped().last().unwrap()[0];
+    assert!((last - (Vec2::new(1.0, 2.0) + v * 59.0)).norm() < 1e-12);
+}
+
+#[test]
+fn relaxation_time_of_a_known_function() {
+    let lag: Vec<f64> = (0..50).map(|l| l as f64 * 0.1).collect();
+    let f = TimeCorrelation {
+        value: lag.iter().map(|t| (-t / 2.0).exp()).collect(),
+        standard_error: vec![0.0; 50],
+        lag: lag.clone(),
+    };
+    // e^{−t/2} < 1/2 first at t = 1.4 (2 ln 2 = 1.386).
+    assert_eq!(relaxation_time(&f), Relaxation::Reached(lag[14]));
+    let slow = TimeCorrelation {
+        value: lag.iter().map(|t| (-t / 100.0).exp()).collect(),
+        standard_error: vec![0.0; 50],
+        lag,
+    };
+    assert_eq!(relaxation_time(&slow), Relaxation::AtLeast(4.9));
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let mut acf = VelocityAutocorrelation::new();
+    acf.accumulate(&[Vec2::zeros(), Vec2::zeros()]).unwrap();
+    assert!(acf.accumulate(&[Vec2::zeros()]).is_err());
+    assert!(
+        acf.accumulate(&[Vec2::zeros(), Vec2::new(f64::NAN, 0.0)])
+            .is_err()
+    );
+    assert!(acf.result(5, 1.0).is_err(), "not enough frames");
+    let mut d = Displacements::new(None);
+    assert!(d.accumulate(&[]).is_err());
+    d.accumulate(&[Vec2::zeros()]).unwrap();
+    assert!(d.self_intermediate_scattering(&[], 0, 1.0).is_err());
+}
