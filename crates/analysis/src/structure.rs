@@ -16,9 +16,19 @@ pub struct VelocityStructure {
     snapshots: Vec<Vec<f64>>,
     // Workspace: Σ_j e^{iq·r_j} v_j per vector, (re x, im x, re y, im y).
     sums: Vec<[f64; 4]>,
-    xpow: Vec<[f64; 2]>,
-    ypow: Vec<[f64; 2]>,
+    work: Blocks,
     per_vector: Vec<f64>,
+}
+
+/// Per-block phase tables of [`VelocityStructure::accumulate`].
+#[derive(Debug, Clone, Default)]
+struct Blocks {
+    xre: Vec<f64>,
+    xim: Vec<f64>,
+    txr: Vec<f64>,
+    txi: Vec<f64>,
+    tyr: Vec<f64>,
+    tyi: Vec<f64>,
 }
 
 /// Shell-resolved result: `q` (1/length), mean `G` and its standard error (length²/time²).
@@ -63,8 +73,7 @@ impl VelocityStructure {
             per_vector: vec![0.0; lattice.vectors().len()],
             lattice,
             snapshots: Vec::new(),
-            xpow: Vec::new(),
-            ypow: Vec::new(),
+            work: Blocks::default(),
         })
     }
 
@@ -104,32 +113,71 @@ impl VelocityStructure {
         self.sums.fill([0.0; 4]);
         let tau = std::f64::consts::TAU;
         let (lx, ly) = (self.domain.lx(), self.domain.ly());
-        self.xpow.resize(2 * mmax + 1, [0.0; 2]);
-        self.ypow.resize(nmax + 1, [0.0; 2]);
-        let mul = |a: [f64; 2], b: [f64; 2]| [a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]];
-        for (r, v) in positions.iter().zip(velocities) {
-            // Powers of e^{2πi x/Lx} (m = −mmax … mmax) and e^{2πi y/Ly} (n = 0 … nmax).
-            let (sx, cx) = (tau * r.x / lx).sin_cos();
-            let (sy, cy) = (tau * r.y / ly).sin_cos();
-            self.xpow[mmax] = [1.0, 0.0];
-            for m in 1..=mmax {
-                let p = mul(self.xpow[mmax + m - 1], [cx, sx]);
-                self.xpow[mmax + m] = p;
-                self.xpow[mmax - m] = [p[0], -p[1]];
+        let (wm, wn) = (2 * mmax + 1, nmax + 1);
+        // Blocks of BLOCK cells. Per block, the powers X^m = e^{2πi m x/Lx} are stored m-major
+        // with the cells contiguous, and T^n = e^{2πi n y/Ly} v likewise, so that every q = (m, n)
+        // is two contiguous complex dot products over the block (vectorisable), and the q sums
+        // are touched once per block rather than once per cell.
+        const BLOCK: usize = 64;
+        let w = &mut self.work;
+        w.xre.resize(wm * BLOCK, 0.0);
+        w.xim.resize(wm * BLOCK, 0.0);
+        for buf in [&mut w.txr, &mut w.txi, &mut w.tyr, &mut w.tyi] {
+            buf.resize(wn * BLOCK, 0.0);
+        }
+        for start in (0..n).step_by(BLOCK) {
+            let end = (start + BLOCK).min(n);
+            for (b, (r, v)) in positions[start..end]
+                .iter()
+                .zip(&velocities[start..end])
+                .enumerate()
+            {
+                let (sx, cx) = (tau * r.x / lx).sin_cos();
+                let (sy, cy) = (tau * r.y / ly).sin_cos();
+                let (mut pr, mut pi) = (1.0, 0.0);
+                w.xre[mmax * BLOCK + b] = 1.0;
+                w.xim[mmax * BLOCK + b] = 0.0;
+                for m in 1..=mmax {
+                    (pr, pi) = (pr * cx - pi * sx, pr * sx + pi * cx);
+                    w.xre[(mmax + m) * BLOCK + b] = pr;
+                    w.xim[(mmax + m) * BLOCK + b] = pi;
+                    w.xre[(mmax - m) * BLOCK + b] = pr;
+                    w.xim[(mmax - m) * BLOCK + b] = -pi;
+                }
+                let (mut qr, mut qi) = (1.0, 0.0);
+                for k in 0..wn {
+                    if k > 0 {
+                        (qr, qi) = (qr * cy - qi * sy, qr * sy + qi * cy);
+                    }
+                    w.txr[k * BLOCK + b] = qr * v.x;
+                    w.txi[k * BLOCK + b] = qi * v.x;
+                    w.tyr[k * BLOCK + b] = qr * v.y;
+                    w.tyi[k * BLOCK + b] = qi * v.y;
+                }
             }
-            self.ypow[0] = [1.0, 0.0];
-            for k in 1..=nmax {
-                self.ypow[k] = mul(self.ypow[k - 1], [cy, sy]);
+            // Cells past the end of a short last block contribute zero.
+            let used = end - start;
+            for k in 0..wn {
+                for buf in [&mut w.txr, &mut w.txi, &mut w.tyr, &mut w.tyi] {
+                    buf[k * BLOCK + used..(k + 1) * BLOCK].fill(0.0);
+                }
             }
             for (s, &[m, nn]) in self.sums.iter_mut().zip(idx) {
-                let e = mul(
-                    self.xpow[(m + mmax as i32) as usize],
-                    self.ypow[nn as usize],
-                );
-                s[0] += e[0] * v.x;
-                s[1] += e[1] * v.x;
-                s[2] += e[0] * v.y;
-                s[3] += e[1] * v.y;
+                let xo = (m + mmax as i32) as usize * BLOCK;
+                let to = nn as usize * BLOCK;
+                let (xr, xi) = (&w.xre[xo..xo + BLOCK], &w.xim[xo..xo + BLOCK]);
+                let (ar, ai) = (&w.txr[to..to + BLOCK], &w.txi[to..to + BLOCK]);
+                let (br, bi) = (&w.tyr[to..to + BLOCK], &w.tyi[to..to + BLOCK]);
+                let mut acc = [0.0; 4];
+                for b in 0..BLOCK {
+                    acc[0] += xr[b] * ar[b] - xi[b] * ai[b];
+                    acc[1] += xr[b] * ai[b] + xi[b] * ar[b];
+                    acc[2] += xr[b] * br[b] - xi[b] * bi[b];
+                    acc[3] += xr[b] * bi[b] + xi[b] * br[b];
+                }
+                for (t, a) in s.iter_mut().zip(acc) {
+                    *t += a;
+                }
             }
         }
         let inv_n = 1.0 / n as f64;
