@@ -183,8 +183,10 @@ impl Displacements {
             return Ok(());
         }
         check_frame("positions", self.last.len(), positions)?;
-        let prev = self.unwrapped.last().expect("one frame").clone();
-        let next: Vec<Vec2> = prev
+        let next: Vec<Vec2> = self
+            .unwrapped
+            .last()
+            .expect("one frame")
             .iter()
             .zip(self.last.iter().zip(positions))
             .map(|(u, (a, b))| match &self.domain {

@@ -34,8 +34,10 @@ pub struct Integrator {
     scheme: Scheme,
     seed: u64,
     forces: Vec<Vec2>,
-    /// Step index for which `forces` holds F(r) (None: stale).
+    /// Step index and positions for which `forces` holds F(r) (None: stale). The positions are
+    /// compared too, so editing `State::positions` between steps can never reuse stale forces.
     forces_at: Option<u64>,
+    forces_positions: Vec<Vec2>,
     predicted: Vec<Vec2>,
     predicted_forces: Vec<Vec2>,
     old_orientations: Vec<f64>,
@@ -52,6 +54,7 @@ impl Integrator {
             seed,
             forces: Vec::new(),
             forces_at: None,
+            forces_positions: Vec::new(),
             predicted: Vec::new(),
             predicted_forces: Vec::new(),
             old_orientations: Vec::new(),
@@ -92,18 +95,33 @@ impl Integrator {
         Ok(bound)
     }
 
-    /// Forces `F(r)` at the current state (computed once per step and reused by the next step).
+    /// Forces `F(r)` at the current state. Computed here for an observer, they are reused by the
+    /// next step as long as the positions have not been touched in between.
     pub fn forces(
         &mut self,
         potential: &mut dyn Potential,
         state: &State,
     ) -> Result<&[Vec2], Error> {
-        if self.forces_at != Some(state.step) || self.forces.len() != state.len() {
-            self.forces.resize(state.len(), Vec2::zeros());
-            potential.forces(&state.positions, &mut self.forces)?;
+        if !self.cached(state) {
+            self.compute_forces(potential, state)?;
             self.forces_at = Some(state.step);
+            self.forces_positions.clone_from(&state.positions);
         }
         Ok(&self.forces)
+    }
+
+    fn cached(&self, state: &State) -> bool {
+        self.forces_at == Some(state.step) && self.forces_positions == state.positions
+    }
+
+    fn compute_forces(
+        &mut self,
+        potential: &mut dyn Potential,
+        state: &State,
+    ) -> Result<(), Error> {
+        self.forces.resize(state.len(), Vec2::zeros());
+        potential.forces(&state.positions, &mut self.forces)?;
+        Ok(())
     }
 
     /// Cell velocities `v_i = v0 n_i + F_i/ζ` at the current state, written into `out`.
@@ -136,7 +154,9 @@ impl Integrator {
         }
         let n = state.len();
         let (v0, inv_zeta, dt) = (self.drive.speed(), 1.0 / self.drive.friction(), self.dt);
-        self.forces(potential, state)?;
+        if !self.cached(state) {
+            self.compute_forces(potential, state)?;
+        }
         let limit = MAX_STEP_FRACTION * potential.smallest_size();
         match self.scheme {
             Scheme::EulerMaruyama => {

@@ -74,8 +74,6 @@ impl Drive {
         effective_temperature: f64,
         persistence_time: f64,
     ) -> Result<Self, Error> {
-        error::positive("friction", friction)?;
-        error::positive("persistence_time", persistence_time)?;
         if !(effective_temperature.is_finite() && effective_temperature >= 0.0) {
             return Err(Error::InvalidParameter {
                 name: "effective_temperature",
@@ -83,6 +81,7 @@ impl Drive {
                 expected: "finite and non-negative",
             });
         }
+        // A bad ζ or τ makes v0 non-finite too; `new` checks ζ and τ first and names them.
         let v0 = (2.0 * effective_temperature / friction).sqrt() / persistence_time.sqrt();
         Self::new(friction, v0, persistence_time)
     }

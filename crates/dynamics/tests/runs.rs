@@ -157,3 +157,40 @@ fn stiff_springs_and_large_steps_are_refused_before_any_nan() {
     assert!(Integrator::new(drive, -0.1, Scheme::Heun, 1).is_err());
     assert!(Integrator::new(drive, f64::NAN, Scheme::Heun, 1).is_err());
 }
+
+#[test]
+fn positions_edited_between_steps_never_reuse_stale_forces() {
+    let (b, radii, pos) = small_packing();
+    let drive = Drive::new(1.0, 0.1, 2.0).unwrap();
+    let mut disks = SoftDisks::new(b, radii.clone(), 1.0).unwrap();
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 4).unwrap();
+    let mut state = State::new(pos.clone(), 4).unwrap();
+    let mut v = Vec::new();
+    integ.velocities(&mut disks, &state, &mut v).unwrap(); // caches F(r) at step 0
+    state.positions[0] += Vec2::new(0.3, -0.2); // edited without stepping
+    integ.step(&mut state, &mut disks).unwrap();
+    // Reference: a fresh integrator from the edited state.
+    let mut disks2 = SoftDisks::new(b, radii, 1.0).unwrap();
+    let mut fresh = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 4).unwrap();
+    let mut edited = State::new(pos, 4).unwrap();
+    edited.positions[0] += Vec2::new(0.3, -0.2);
+    fresh.step(&mut edited, &mut disks2).unwrap();
+    assert_eq!(state, edited);
+}
+
+#[test]
+fn drive_from_effective_temperature_names_the_bad_parameter() {
+    for (zeta, t, tau, name) in [
+        (0.0, 0.01, 1.0, "friction"),
+        (1.0, 0.01, 0.0, "persistence_time"),
+        (1.0, -1.0, 1.0, "effective_temperature"),
+        (1.0, 0.01, f64::INFINITY, "persistence_time"),
+    ] {
+        match Drive::from_effective_temperature(zeta, t, tau) {
+            Err(Error::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{other:?}"),
+        }
+    }
+    let d = Drive::from_effective_temperature(2.0, 0.005, 20.0).unwrap();
+    assert!((d.effective_temperature() - 0.005).abs() < 1e-18);
+}

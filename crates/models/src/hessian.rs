@@ -107,21 +107,4 @@ impl BlockHessian {
         }
         a
     }
-
-    /// Gershgorin bound on the largest eigenvalue: `max_i Σ_j Σ_col |K_ij|` over the rows.
-    pub fn gershgorin_bound(&self) -> f64 {
-        let mut row = vec![[0.0_f64; 2]; self.cells()];
-        for (r, d) in row.iter_mut().zip(&self.diagonal) {
-            r[0] += d[0].abs() + d[1].abs();
-            r[1] += d[2].abs() + d[3].abs();
-        }
-        for &(i, j, b) in &self.upper {
-            let (i, j) = (i as usize, j as usize);
-            row[i][0] += b[0].abs() + b[1].abs();
-            row[i][1] += b[2].abs() + b[3].abs();
-            row[j][0] += b[0].abs() + b[2].abs();
-            row[j][1] += b[1].abs() + b[3].abs();
-        }
-        row.iter().flatten().fold(0.0, |m, &x| m.max(x))
-    }
 }

@@ -16,12 +16,11 @@ pub struct DenseModes {
 }
 
 impl DenseModes {
-    /// Diagonalises `h` (sequential faer `self_adjoint_eigen`; O((2N)³)).
+    /// Diagonalises `h` (faer `self_adjoint_eigen`, sequential: faer is built without rayon; O((2N)³)).
     pub fn new(h: &BlockHessian) -> Result<Self, Error> {
         let m = 2 * h.cells();
         let dense = h.to_dense();
         let a = Mat::from_fn(m, m, |i, j| dense[i * m + j]);
-        faer::set_global_parallelism(faer::Par::Seq);
         let evd = a
             .self_adjoint_eigen(Side::Lower)
             .map_err(|e| Error::LinearAlgebra(format!("eigendecomposition failed: {e:?}")))?;
