@@ -32,12 +32,14 @@
 
 mod domain;
 mod error;
+mod mesh;
 mod neighbours;
 mod qspace;
 mod tessellation;
 
 pub use domain::{Domain, OpenPlane, PeriodicBox};
 pub use error::Error;
+pub use mesh::{FanEntry, Mesh, MeshStats, RebuildReason, Repair};
 pub use neighbours::{NeighbourList, brute_force_pairs};
 pub use qspace::{Phases, QLattice, Shell};
 pub use tessellation::{Image, Tessellation, circumcentre};

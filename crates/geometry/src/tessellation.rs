@@ -39,9 +39,9 @@ pub struct Tessellation {
 }
 
 #[derive(Clone, Copy)]
-struct Site {
+pub(crate) struct Site {
     p: Point2<f64>,
-    id: u32,
+    pub(crate) id: u32,
 }
 
 impl HasPosition for Site {
@@ -54,7 +54,7 @@ impl HasPosition for Site {
 /// spade rejects non-zero coordinates below 2^-142 in magnitude; they are flushed to zero, which
 /// moves a point by less than 2e-43 length units.
 #[inline]
-fn site(p: Vec2, id: u32) -> Site {
+pub(crate) fn site(p: Vec2, id: u32) -> Site {
     let flush = |x: f64| if x.abs() < 1e-40 { 0.0 } else { x };
     Site {
         p: Point2::new(flush(p.x), flush(p.y)),
@@ -99,7 +99,7 @@ fn check_distinct(positions: &[Vec2]) -> Result<(), Error> {
     Ok(())
 }
 
-fn validate(positions: &[Vec2], what: &'static str) -> Result<(), Error> {
+pub(crate) fn validate(positions: &[Vec2], what: &'static str) -> Result<(), Error> {
     if positions.is_empty() {
         return Err(Error::Empty { what });
     }

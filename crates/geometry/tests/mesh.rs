@@ -1,0 +1,154 @@
+//! The locally repaired [`Mesh`] against a fresh `spade` build after every step of random walks,
+//! periodic and open, and its tiles against the [`Tessellation`].
+
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use swirl_geometry::{Mesh, PeriodicBox, RebuildReason, Repair, Tessellation, Vec2, circumcentre};
+
+/// Directed edges `(a, b, shift_b − shift_a)`, sorted: frame independent, so two meshes of the same
+/// positions agree exactly when their triangulations do.
+fn directed_edges(m: &Mesh) -> Vec<(u32, u32, [i32; 2])> {
+    let mut out: Vec<_> = m
+        .triangles()
+        .iter()
+        .flat_map(|t| {
+            (0..3).map(move |e| {
+                let (a, b) = (t[(e + 1) % 3], t[(e + 2) % 3]);
+                (
+                    a.index,
+                    b.index,
+                    [b.shift[0] - a.shift[0], b.shift[1] - a.shift[1]],
+                )
+            })
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+/// Tile area of cell `i` from the mesh fan (shoelace over circumcentres in the cell's frame).
+fn fan_area(m: &Mesh, pos: &[Vec2], i: usize) -> f64 {
+    let r = pos[i];
+    let v: Vec<Vec2> = m
+        .fan(i)
+        .iter()
+        .map(|f| {
+            let t = m.triangles()[f.triangle as usize];
+            let p = t.map(|c| m.image_position(pos, c));
+            // The triangle in the cell's own frame: shift it so corner `corner` sits at r.
+            let d = r - p[f.corner as usize];
+            circumcentre(p[0] + d, p[1] + d, p[2] + d).0
+        })
+        .collect();
+    let d = v.len();
+    0.5 * (0..d)
+        .map(|k| {
+            let (p, q) = (v[k] - r, v[(k + 1) % d] - r);
+            p.x * q.y - p.y * q.x
+        })
+        .sum::<f64>()
+}
+
+fn walk(periodic: bool, n: usize, steps: usize, step: f64, seed: u64) -> (u64, u64) {
+    let l = (n as f64).sqrt();
+    let domain = PeriodicBox::square(l).unwrap();
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut pos: Vec<Vec2> = (0..n)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    let build = |p: &[Vec2]| {
+        if periodic {
+            Mesh::periodic(&domain, p).unwrap()
+        } else {
+            Mesh::open(p).unwrap()
+        }
+    };
+    let mut mesh = build(&pos);
+    for s in 0..steps {
+        for p in pos.iter_mut() {
+            *p += Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * step;
+        }
+        if let Repair::Rebuilt(r) = mesh.repair(&pos).unwrap() {
+            // Random points come arbitrarily close, so an independent move can carry one across
+            // an edge, and in the open plane the hull changes; flips must handle the rest.
+            assert!(
+                r == RebuildReason::Inverted || (!periodic && r == RebuildReason::HullChanged),
+                "step {s}: {r:?}"
+            );
+        }
+        let fresh = build(&pos);
+        assert_eq!(
+            directed_edges(&mesh),
+            directed_edges(&fresh),
+            "step {s}: repaired mesh differs from a fresh build ({:?})",
+            mesh.stats()
+        );
+    }
+    if periodic {
+        // Positions have wandered out of the box: tiles still match the folded tessellation.
+        let t = Tessellation::periodic(&domain, &pos).unwrap();
+        let mut total = 0.0;
+        for i in 0..n {
+            let a = fan_area(&mesh, &pos, i);
+            assert!((a - t.area(i).unwrap()).abs() < 1e-10, "cell {i}");
+            total += a;
+        }
+        assert!((total - l * l).abs() < 1e-9 * l * l);
+    }
+    (mesh.stats().flips, mesh.stats().rebuilds)
+}
+
+#[test]
+fn periodic_random_walk_of_ten_thousand_steps_matches_fresh_builds() {
+    let (flips, rebuilds) = walk(true, 64, 10_000, 0.02, 1);
+    // Flips do nearly all the work: fewer than 1 % of the steps need a rebuild (79 here).
+    assert!(flips > 1000, "{flips} flips");
+    assert!(rebuilds < 100, "{rebuilds} rebuilds");
+}
+
+#[test]
+fn open_random_walk_matches_fresh_builds() {
+    let (flips, _) = walk(false, 64, 3000, 0.02, 2);
+    assert!(flips > 100, "{flips} flips");
+}
+
+#[test]
+fn large_steps_rebuild_and_stay_correct() {
+    // Steps of a whole spacing invert triangles: every repair is then a rebuild.
+    let (_, rebuilds) = walk(true, 30, 200, 1.0, 3);
+    assert!(rebuilds > 100, "{rebuilds} rebuilds");
+}
+
+#[test]
+fn folding_positions_is_detected() {
+    let domain = PeriodicBox::square(6.0).unwrap();
+    let mut rng = Pcg64::seed_from_u64(4);
+    let mut pos: Vec<Vec2> = (0..36)
+        .map(|_| Vec2::new(rng.random::<f64>() * 6.0, rng.random::<f64>() * 6.0))
+        .collect();
+    let mut mesh = Mesh::periodic(&domain, &pos).unwrap();
+    // Jump one cell by a box length, as a caller folding positions would.
+    pos[7].x += 6.0;
+    assert!(matches!(mesh.repair(&pos).unwrap(), Repair::Rebuilt(_)));
+    assert_eq!(
+        directed_edges(&mesh),
+        directed_edges(&Mesh::periodic(&domain, &pos).unwrap())
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Few cells (down to 3 periodic, 4 open) and random moves of varied size.
+    #[test]
+    fn repair_equals_fresh_build(
+        n in 3usize..24,
+        seed in 0u64..1000,
+        step in 0.001f64..0.5,
+        periodic in proptest::bool::ANY,
+    ) {
+        let n = if periodic { n } else { n + 1 };
+        walk(periodic, n, 30, step, seed);
+    }
+}
