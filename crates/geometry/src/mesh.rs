@@ -427,7 +427,7 @@ impl Mesh {
         if self.domain.is_none() {
             // The hull stays convex at every hull cell: its first and last neighbours make a
             // left turn. (A cell crossing a hull edge inverts a triangle, caught above.)
-            for i in 0..self.n {
+            for (i, &r) in positions.iter().enumerate() {
                 if self.closed[i] {
                     continue;
                 }
@@ -435,7 +435,7 @@ impl Mesh {
                 let (first, last) = (fan[0], fan[fan.len() - 1]);
                 let a = self.triangles[first.triangle as usize][(first.corner as usize + 1) % 3];
                 let b = self.triangles[last.triangle as usize][(last.corner as usize + 2) % 3];
-                if orient2d(coord(positions[i]), pos(self, a), pos(self, b)) <= 0.0 {
+                if orient2d(coord(r), pos(self, a), pos(self, b)) <= 0.0 {
                     return Err(RebuildReason::HullChanged);
                 }
             }
