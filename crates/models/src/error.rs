@@ -37,6 +37,9 @@ pub enum Error {
         /// Length given.
         got: usize,
     },
+    /// A configuration the model cannot evaluate, with the reason.
+    #[error("{0}")]
+    Model(String),
     /// An error from the geometry crate (non-finite positions, a box too small, …).
     #[error(transparent)]
     Geometry(#[from] swirl_geometry::Error),

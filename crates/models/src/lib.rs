@@ -1,5 +1,6 @@
 //! Interaction potentials of swirl (PHYSICS.md §2): energy, forces and the sparse Hessian of
-//! soft harmonic disks (the self-propelled Voronoi model follows, issue 3).
+//! soft harmonic disks ([`SoftDisks`]) and of the self-propelled Voronoi model ([`Spv`]), periodic
+//! or with the paper's open boundary.
 //!
 //! ```
 //! use swirl_models::{Potential, SoftDisks, Vec2};
@@ -17,16 +18,19 @@
 
 #![warn(missing_docs)]
 
+mod dual;
 mod error;
 mod external;
 mod hessian;
 mod soft_disks;
+mod voronoi;
 
 pub use error::Error;
 pub use external::{Free, HarmonicTrap};
 pub use hessian::{Block, BlockHessian};
 pub use soft_disks::SoftDisks;
 pub use swirl_geometry::Vec2;
+pub use voronoi::{PaperBoundary, Spv, SpvCells};
 
 /// An interaction model: energy `V` (energy units), forces `F_i = −∂V/∂r_i`, Hessian and contact
 /// network at given positions. A potential owns its workspace (neighbour list, tessellation) and
@@ -55,6 +59,12 @@ pub trait Potential {
     /// An upper bound on the largest Hessian eigenvalue `λ_max` (force/length), cheap enough to
     /// check before a run: explicit time steps need `dt < 2ζ/λ_max`.
     fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error>;
+
+    /// Particles `0..active_count()` are self-propelled; the rest (the boundary ring of an open
+    /// sheet) are passive. All of them by default.
+    fn active_count(&self) -> usize {
+        self.len()
+    }
 
     /// The smallest cell size (length: the smallest radius of disks); integrators flag any step
     /// that moves a cell by more than a fraction of it. `f64::INFINITY` when there is none.

@@ -1,0 +1,896 @@
+//! The self-propelled Voronoi (SPV) model (PHYSICS.md §2), periodic and with the paper's open
+//! boundary.
+//!
+//! Each cell is the Voronoi tile of its centre. The energy is
+//!
+//! ```text
+//! V = Σ_i (K/2)(A_i − A0_i)² + (Γ/2)(P_i − P0_i)²
+//! ```
+//!
+//! **with the factor ½** (cellGPU writes `K_A(A−A0)² + K_P(P−P0)²` without it: its forces are twice
+//! these for the same numbers; SAMoS-style `(Γ/2)P² + ΛP` with `Λ = −ΓP0` gives the same forces as
+//! here and an energy shifted by a constant). Tile vertices are circumcentres `h_t` of Delaunay
+//! triangles, and the forces follow from the chain rule through them,
+//! `F_c = −Σ_t (∂h_t/∂r_c)ᵀ ∂V/∂h_t`, with `∂A/∂h_k = ½ ẑ×(h_{k−1} − h_{k+1})` and
+//! `∂P/∂h_k = ĥ(h_k − h_{k−1}) − ĥ(h_{k+1} − h_k)` (`ĥ` the unit vector).
+//!
+//! The Delaunay triangulation is a [`Mesh`] kept between evaluations and repaired by edge flips;
+//! `spade` rebuilds it only at the start and as a rescue ([`Spv::mesh_stats`]). The Hessian is the
+//! exact derivative of the analytic forces (forward-mode dual numbers), assembled column by column
+//! from the cells within two Voronoi shells of each cell, so it stays sparse.
+
+use swirl_geometry::{Image, Mesh, MeshStats, NeighbourList, OpenPlane, PeriodicBox, Vec2};
+
+use crate::dual::{Dual, M2, Real, V2};
+use crate::{BlockHessian, Error, Potential, check_len};
+
+/// Per-cell targets and stiffnesses of the SPV energy.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpvCells {
+    target_areas: Vec<f64>,
+    target_perimeters: Vec<f64>,
+    area_stiffness: f64,
+    perimeter_stiffness: f64,
+}
+
+fn positive(name: &'static str, x: f64) -> Result<f64, Error> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: x,
+            expected: "finite and positive",
+        })
+    }
+}
+
+fn non_negative(name: &'static str, x: f64) -> Result<f64, Error> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: x,
+            expected: "finite and ≥ 0",
+        })
+    }
+}
+
+impl SpvCells {
+    /// Cells with target areas `A0_i` (length², finite, > 0), the shape index `p0 = P0/√A0`
+    /// (finite, ≥ 0) giving `P0_i = p0·√A0_i`, area stiffness `K` (energy/length⁴, ≥ 0) and
+    /// perimeter stiffness `Γ` (energy/length², ≥ 0).
+    pub fn new(
+        target_areas: Vec<f64>,
+        shape_index: f64,
+        area_stiffness: f64,
+        perimeter_stiffness: f64,
+    ) -> Result<Self, Error> {
+        non_negative("shape index p0", shape_index)?;
+        let p0 = target_areas
+            .iter()
+            .map(|a| shape_index * a.max(0.0).sqrt())
+            .collect();
+        Self::with_target_perimeters(target_areas, p0, area_stiffness, perimeter_stiffness)
+    }
+
+    /// Cells with target areas `A0_i` (> 0) and target perimeters `P0_i` (≥ 0) given one by one.
+    pub fn with_target_perimeters(
+        target_areas: Vec<f64>,
+        target_perimeters: Vec<f64>,
+        area_stiffness: f64,
+        perimeter_stiffness: f64,
+    ) -> Result<Self, Error> {
+        if target_areas.is_empty() {
+            return Err(Error::InvalidParameter {
+                name: "number of cells",
+                value: 0.0,
+                expected: "at least 1",
+            });
+        }
+        check_len(
+            "target perimeters",
+            target_areas.len(),
+            target_perimeters.len(),
+        )?;
+        for (index, &value) in target_areas.iter().enumerate() {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidCellParameter {
+                    name: "target area A0",
+                    index,
+                    value,
+                    expected: "finite and positive",
+                });
+            }
+        }
+        for (index, &value) in target_perimeters.iter().enumerate() {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidCellParameter {
+                    name: "target perimeter P0",
+                    index,
+                    value,
+                    expected: "finite and ≥ 0",
+                });
+            }
+        }
+        Ok(Self {
+            target_areas,
+            target_perimeters,
+            area_stiffness: non_negative("area stiffness K", area_stiffness)?,
+            perimeter_stiffness: non_negative("perimeter stiffness Γ", perimeter_stiffness)?,
+        })
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.target_areas.len()
+    }
+
+    /// Whether there are no cells (never, for a constructed value).
+    pub fn is_empty(&self) -> bool {
+        self.target_areas.is_empty()
+    }
+
+    /// Target areas `A0_i` (length²).
+    pub fn target_areas(&self) -> &[f64] {
+        &self.target_areas
+    }
+
+    /// Target perimeters `P0_i` (length).
+    pub fn target_perimeters(&self) -> &[f64] {
+        &self.target_perimeters
+    }
+
+    /// Area stiffness `K`.
+    pub fn area_stiffness(&self) -> f64 {
+        self.area_stiffness
+    }
+
+    /// Perimeter stiffness `Γ`.
+    pub fn perimeter_stiffness(&self) -> f64 {
+        self.perimeter_stiffness
+    }
+}
+
+/// The open boundary of the paper's simulations (SAMoS; PHYSICS.md §2): a closed chain of `M`
+/// boundary particles around the sheet, without area or perimeter energy, with
+///
+/// * zero-rest-length springs `(λ/2) l²` between consecutive boundary particles,
+/// * bending `(κ/2) ψ²` at each boundary particle, `ψ = θ − π` the turning angle of the chain
+///   (θ the interior angle),
+/// * a soft repulsion `(k_r/2)(a − r)²` for `r < a` between every pair of particles, cells and
+///   boundary alike.
+///
+/// Self-propulsion acts on the cells only ([`Potential::active_count`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperBoundary {
+    /// Line tension λ of the boundary springs (energy/length²); paper: 0.3.
+    pub line_tension: f64,
+    /// Bending stiffness κ (energy); paper: 0.5.
+    pub bending: f64,
+    /// Repulsion stiffness `k_r` (energy/length²); paper: 10.
+    pub repulsion_stiffness: f64,
+    /// Repulsion range `a` (length); paper: 0.5.
+    pub repulsion_range: f64,
+}
+
+impl Default for PaperBoundary {
+    fn default() -> Self {
+        Self {
+            line_tension: 0.3,
+            bending: 0.5,
+            repulsion_stiffness: 10.0,
+            repulsion_range: 0.5,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Setting {
+    Periodic(PeriodicBox),
+    Open {
+        boundary: PaperBoundary,
+        ring: usize,
+        list: Box<NeighbourList>,
+    },
+}
+
+/// Per-triangle workspace: tile vertex relative to each corner, and `∂h/∂r_corner`.
+#[derive(Debug, Clone, Copy)]
+struct Tri {
+    rel: [V2<f64>; 3],
+    jac: [M2<f64>; 3],
+    grad: V2<f64>,
+}
+
+/// The SPV model; see the [module documentation](self).
+///
+/// Positions are the caller's unfolded coordinates (a periodic box is handled through the
+/// mesh's image shifts, never by folding). With the open boundary the position array holds the
+/// `N` cells first, then the `M` boundary particles in counter-clockwise order around the sheet.
+#[derive(Debug, Clone)]
+pub struct Spv {
+    cells: SpvCells,
+    setting: Setting,
+    mesh: Option<Mesh>,
+    tris: Vec<Tri>,
+    verts: Vec<V2<f64>>,
+    grads: Vec<V2<f64>>,
+}
+
+/// Circumcentre of `(a, b, c)` relative to `a`, and its Jacobians `∂h/∂a, ∂h/∂b, ∂h/∂c`.
+///
+/// With `b, c` relative to `a`, `d = 2 b×c`, `h − a = (c_y|b|² − b_y|c|², b_x|c|² − c_x|b|²)/d`.
+#[inline]
+fn circumcentre_jacobian<T: Real>(a: V2<T>, b: V2<T>, c: V2<T>) -> (V2<T>, [M2<T>; 3]) {
+    let b = b - a;
+    let c = c - a;
+    let two = T::c(2.0);
+    let d = two * b.cross(c);
+    let b2 = b.dot(b);
+    let c2 = c.dot(c);
+    let ux = (c.y * b2 - b.y * c2) / d;
+    let uy = (b.x * c2 - c.x * b2) / d;
+    // ∂(ux, uy)/∂s = (∂n/∂s − u ∂d/∂s)/d for s ∈ {b_x, b_y, c_x, c_y}.
+    let col = |dnx: T, dny: T, dd: T| ((dnx - ux * dd) / d, (dny - uy * dd) / d);
+    let (xbx, ybx) = col(two * b.x * c.y, c2 - two * b.x * c.x, two * c.y);
+    let (xby, yby) = col(two * b.y * c.y - c2, -two * b.y * c.x, -two * c.x);
+    let (xcx, ycx) = col(-two * b.y * c.x, two * b.x * c.x - b2, -two * b.y);
+    let (xcy, ycy) = col(b2 - two * b.y * c.y, two * b.x * c.y, two * b.x);
+    let jb = M2 {
+        xx: xbx,
+        xy: xby,
+        yx: ybx,
+        yy: yby,
+    };
+    let jc = M2 {
+        xx: xcx,
+        xy: xcy,
+        yx: ycx,
+        yy: ycy,
+    };
+    let one = T::c(1.0);
+    let ja = M2 {
+        xx: one - xbx - xcx,
+        xy: -(xby + xcy),
+        yx: -(ybx + ycx),
+        yy: one - yby - ycy,
+    };
+    (V2::new(ux, uy), [ja, jb, jc])
+}
+
+/// Area, perimeter and energy of one tile from its vertices (relative to the generator, counter-
+/// clockwise), with `∂e/∂h_k` written into `grad`.
+#[inline]
+fn tile<T: Real>(
+    v: &[V2<T>],
+    a0: f64,
+    p0: f64,
+    k: f64,
+    gamma: f64,
+    grad: &mut [V2<T>],
+) -> (T, T, T) {
+    let d = v.len();
+    let mut area = T::c(0.0);
+    let mut perimeter = T::c(0.0);
+    for m in 0..d {
+        let (p, q) = (v[m], v[(m + 1) % d]);
+        area += p.cross(q);
+        perimeter += (q - p).norm();
+    }
+    area = area * T::c(0.5);
+    let da = T::c(k) * (area - T::c(a0));
+    let dp = T::c(gamma) * (perimeter - T::c(p0));
+    let energy = T::c(0.5) * (da * (area - T::c(a0)) + dp * (perimeter - T::c(p0)));
+    let unit = |e: V2<T>| {
+        let l = e.norm();
+        // A zero-length edge (cocircular generators) has no direction: its subgradient is 0.
+        if l.value() > 0.0 {
+            e.scale(T::c(1.0) / l)
+        } else {
+            V2::zero()
+        }
+    };
+    for m in 0..d {
+        let prev = v[(m + d - 1) % d];
+        let next = v[(m + 1) % d];
+        let ga = V2::new(next.y - prev.y, prev.x - next.x).scale(T::c(0.5) * da);
+        let gp = (unit(v[m] - prev) - unit(next - v[m])).scale(dp);
+        grad[m] = ga + gp;
+    }
+    (energy, area, perimeter)
+}
+
+impl Spv {
+    /// SPV cells in a periodic box.
+    pub fn periodic(domain: PeriodicBox, cells: SpvCells) -> Result<Self, Error> {
+        Ok(Self::with_setting(cells, Setting::Periodic(domain)))
+    }
+
+    /// An open sheet of `cells.len()` cells ringed by `boundary_particles` particles with the
+    /// paper's boundary (see [`PaperBoundary`]). Needs at least 3 boundary particles.
+    pub fn open(
+        cells: SpvCells,
+        boundary_particles: usize,
+        boundary: PaperBoundary,
+    ) -> Result<Self, Error> {
+        if boundary_particles < 3 {
+            return Err(Error::InvalidParameter {
+                name: "number of boundary particles",
+                value: boundary_particles as f64,
+                expected: "at least 3",
+            });
+        }
+        non_negative("line tension λ", boundary.line_tension)?;
+        non_negative("bending stiffness κ", boundary.bending)?;
+        non_negative("repulsion stiffness", boundary.repulsion_stiffness)?;
+        let range = positive("repulsion range", boundary.repulsion_range)?;
+        let list = Box::new(NeighbourList::new(range, 0.5 * range)?);
+        Ok(Self::with_setting(
+            cells,
+            Setting::Open {
+                boundary,
+                ring: boundary_particles,
+                list,
+            },
+        ))
+    }
+
+    fn with_setting(cells: SpvCells, setting: Setting) -> Self {
+        Self {
+            cells,
+            setting,
+            mesh: None,
+            tris: Vec::new(),
+            verts: Vec::new(),
+            grads: Vec::new(),
+        }
+    }
+
+    /// The cell parameters.
+    pub fn cells(&self) -> &SpvCells {
+        &self.cells
+    }
+
+    /// Number of cells with area/perimeter energy (all particles but the boundary ring).
+    pub fn cell_count(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// The periodic box, or `None` for the open sheet.
+    pub fn domain(&self) -> Option<&PeriodicBox> {
+        match &self.setting {
+            Setting::Periodic(b) => Some(b),
+            Setting::Open { .. } => None,
+        }
+    }
+
+    /// The open boundary's parameters, or `None` in a periodic box.
+    pub fn boundary(&self) -> Option<&PaperBoundary> {
+        match &self.setting {
+            Setting::Periodic(_) => None,
+            Setting::Open { boundary, .. } => Some(boundary),
+        }
+    }
+
+    /// The triangulation, once built by an evaluation.
+    pub fn mesh(&self) -> Option<&Mesh> {
+        self.mesh.as_ref()
+    }
+
+    /// Flip and rebuild counts of the kept triangulation (all zero before the first evaluation).
+    pub fn mesh_stats(&self) -> MeshStats {
+        self.mesh.as_ref().map(Mesh::stats).unwrap_or_default()
+    }
+
+    fn total(&self) -> usize {
+        match &self.setting {
+            Setting::Periodic(_) => self.cells.len(),
+            Setting::Open { ring, .. } => self.cells.len() + ring,
+        }
+    }
+
+    /// Brings the triangulation up to date and the per-triangle circumcentres and Jacobians.
+    fn prepare(&mut self, positions: &[Vec2]) -> Result<(), Error> {
+        check_len("positions", self.total(), positions.len())?;
+        match &mut self.mesh {
+            Some(m) => {
+                m.repair(positions)?;
+            }
+            None => {
+                let m = match &self.setting {
+                    Setting::Periodic(b) => Mesh::periodic(b, positions)?,
+                    Setting::Open { ring, .. } => {
+                        let n = self.cells.len();
+                        let ring_area: f64 = (0..*ring)
+                            .map(|k| {
+                                let p = positions[n + k];
+                                let q = positions[n + (k + 1) % ring];
+                                p.x * q.y - p.y * q.x
+                            })
+                            .sum();
+                        if ring_area.is_nan() || ring_area <= 0.0 {
+                            return Err(Error::Model(format!(
+                                "the boundary particles (positions {n}..{}) must run \
+                                 counter-clockwise around the sheet (signed area {})",
+                                n + ring,
+                                0.5 * ring_area
+                            )));
+                        }
+                        Mesh::open(positions)?
+                    }
+                };
+                self.mesh = Some(m);
+            }
+        }
+        if let Setting::Open { list, .. } = &mut self.setting {
+            list.update(&OpenPlane, positions)?;
+        }
+        let mesh = self.mesh.as_ref().expect("built above");
+        let n = self.cells.len();
+        for i in 0..n {
+            if !mesh.is_closed(i) {
+                return Err(Error::Model(format!(
+                    "cell {i} lies on the outer hull of the sheet, so its tile is unbounded: the \
+                     boundary ring must enclose every cell"
+                )));
+            }
+        }
+        let tris = mesh.triangles();
+        self.tris.resize(
+            tris.len(),
+            Tri {
+                rel: [V2::zero(); 3],
+                jac: [M2 {
+                    xx: 0.0,
+                    xy: 0.0,
+                    yx: 0.0,
+                    yy: 0.0,
+                }; 3],
+                grad: V2::zero(),
+            },
+        );
+        for (t, tri) in tris.iter().zip(self.tris.iter_mut()) {
+            let p = t.map(|c| V2::from_f64(mesh.image_position(positions, c)));
+            let (u, jac) = circumcentre_jacobian(p[0], p[1], p[2]);
+            tri.rel = [u, u + (p[0] - p[1]), u + (p[0] - p[2])];
+            tri.jac = jac;
+            tri.grad = V2::zero();
+        }
+        Ok(())
+    }
+
+    /// Tile energies, accumulating `∂V/∂h_t` per triangle; returns the total tile energy.
+    fn tile_pass(&mut self, mut each: impl FnMut(usize, f64, f64)) -> f64 {
+        let mesh = self.mesh.as_ref().expect("prepared");
+        let (k, gamma) = (self.cells.area_stiffness, self.cells.perimeter_stiffness);
+        let mut energy = 0.0;
+        for i in 0..self.cells.len() {
+            let fan = mesh.fan(i);
+            self.verts.clear();
+            self.verts.extend(
+                fan.iter()
+                    .map(|f| self.tris[f.triangle as usize].rel[f.corner as usize]),
+            );
+            self.grads.resize(fan.len(), V2::zero());
+            let (e, a, p) = tile(
+                &self.verts,
+                self.cells.target_areas[i],
+                self.cells.target_perimeters[i],
+                k,
+                gamma,
+                &mut self.grads,
+            );
+            each(i, a, p);
+            energy += e;
+            for (f, g) in fan.iter().zip(&self.grads) {
+                self.tris[f.triangle as usize].grad += *g;
+            }
+        }
+        energy
+    }
+
+    /// Areas `A_i` and perimeters `P_i` of the cells' tiles (length², length).
+    pub fn areas_perimeters(&mut self, positions: &[Vec2]) -> Result<Vec<[f64; 2]>, Error> {
+        self.prepare(positions)?;
+        let mut out = vec![[0.0; 2]; self.cells.len()];
+        self.tile_pass(|i, a, p| out[i] = [a, p]);
+        Ok(out)
+    }
+
+    /// Shape indices `P_i/√A_i` of the cells' tiles.
+    pub fn shape_indices(&mut self, positions: &[Vec2]) -> Result<Vec<f64>, Error> {
+        Ok(self
+            .areas_perimeters(positions)?
+            .into_iter()
+            .map(|[a, p]| p / a.sqrt())
+            .collect())
+    }
+
+    /// Calls `each(i, j, d)` for the boundary springs (`j` follows `i` on the ring, `d = r_j − r_i`).
+    fn ring_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let n = self.cells.len();
+        let ring = match &self.setting {
+            Setting::Open { ring, .. } => *ring,
+            Setting::Periodic(_) => 0,
+        };
+        (0..ring).map(move |k| (n + k, n + (k + 1) % ring))
+    }
+
+    /// Energy and forces of the open boundary's springs, bending and repulsion.
+    fn boundary_forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error> {
+        let Setting::Open { boundary, list, .. } = &self.setting else {
+            return Ok(0.0);
+        };
+        let b = *boundary;
+        let mut e = 0.0;
+        for &[i, j] in list.pairs() {
+            let (i, j) = (i as usize, j as usize);
+            let (ei, fi) = repulsion(
+                V2::from_f64(positions[i]),
+                V2::from_f64(positions[j]),
+                b.repulsion_stiffness,
+                b.repulsion_range,
+            );
+            e += ei;
+            forces[i] += Vec2::new(fi.x, fi.y);
+            forces[j] -= Vec2::new(fi.x, fi.y);
+        }
+        let n = self.cells.len();
+        let ring: Vec<(usize, usize)> = self.ring_pairs().collect();
+        let m = ring.len();
+        for (k, &(i, j)) in ring.iter().enumerate() {
+            let d = positions[j] - positions[i];
+            e += 0.5 * b.line_tension * d.norm_squared();
+            forces[i] += b.line_tension * d;
+            forces[j] -= b.line_tension * d;
+            // Bending at j, between i and the next one.
+            let l = n + (k + 2) % m;
+            let p = [i, j, l].map(|c| V2::from_f64(positions[c]));
+            let (eb, f) = bending(p[0], p[1], p[2], b.bending);
+            e += eb;
+            for (c, fc) in [i, j, l].into_iter().zip(f) {
+                forces[c] += Vec2::new(fc.x, fc.y);
+            }
+        }
+        Ok(e)
+    }
+}
+
+/// Soft repulsion `(k/2)(a − r)²` for `r < a`: energy and the force on the first particle.
+#[inline]
+fn repulsion<T: Real>(pi: V2<T>, pj: V2<T>, k: f64, a: f64) -> (T, V2<T>) {
+    let d = pj - pi;
+    let r = d.norm();
+    let rv = r.value();
+    if rv >= a || rv == 0.0 {
+        return (T::c(0.0), V2::zero());
+    }
+    let overlap = T::c(a) - r;
+    // F_i = −k·overlap·d/r.
+    (
+        T::c(0.5 * k) * overlap * overlap,
+        d.scale(-(T::c(k) * overlap) / r),
+    )
+}
+
+/// Bending `(κ/2)ψ²` at `b` between `a` and `c`, `ψ = atan2(e₁×e₂, e₁·e₂)` with `e₁ = b − a`,
+/// `e₂ = c − b`: energy and forces on `(a, b, c)`.
+#[inline]
+fn bending<T: Real>(a: V2<T>, b: V2<T>, c: V2<T>, kappa: f64) -> (T, [V2<T>; 3]) {
+    let e1 = b - a;
+    let e2 = c - b;
+    let s = e1.cross(e2);
+    let d = e1.dot(e2);
+    let psi = s.atan2(d);
+    let w = s * s + d * d;
+    if w.value() == 0.0 {
+        return (T::c(0.0), [V2::zero(); 3]);
+    }
+    // ∂ψ = (d ∂s − s ∂d)/(s² + d²); ∂s/∂e₁ = (e₂y, −e₂x), ∂d/∂e₁ = e₂; ∂s/∂e₂ = (−e₁y, e₁x),
+    // ∂d/∂e₂ = e₁.
+    let g1 = (V2::new(e2.y, -e2.x).scale(d) - e2.scale(s)).scale(T::c(1.0) / w);
+    let g2 = (V2::new(-e1.y, e1.x).scale(d) - e1.scale(s)).scale(T::c(1.0) / w);
+    let f = T::c(-kappa) * psi;
+    // ∂ψ/∂a = −g₁, ∂ψ/∂b = g₁ − g₂, ∂ψ/∂c = g₂; F = −κψ ∂ψ/∂r.
+    (
+        T::c(0.5 * kappa) * psi * psi,
+        [g1.scale(-f), (g1 - g2).scale(f), g2.scale(f)],
+    )
+}
+
+/// Accumulates `(cell, derivative)` entries of one Hessian column.
+fn add_entry(col: &mut Vec<(u32, [f64; 2])>, c: u32, d: V2<Dual>) {
+    let v = [d.x.d, d.y.d];
+    match col.iter_mut().find(|(k, _)| *k == c) {
+        Some((_, x)) => {
+            x[0] += v[0];
+            x[1] += v[1];
+        }
+        None => col.push((c, v)),
+    }
+}
+
+impl Spv {
+    /// Full (unsymmetrised) Hessian columns `(row cell, column cell, K_rc)`: column `c` is
+    /// `−∂F/∂r_c`, differentiated exactly through the analytic forces.
+    pub(crate) fn hessian_blocks(
+        &mut self,
+        positions: &[Vec2],
+    ) -> Result<Vec<(u32, u32, [f64; 4])>, Error> {
+        self.prepare(positions)?;
+        let mesh = self.mesh.as_ref().expect("prepared");
+        let n = self.cells.len();
+        let total = self.total();
+        let (k, gamma) = (self.cells.area_stiffness, self.cells.perimeter_stiffness);
+        let lift = |m: M2<f64>| M2 {
+            xx: Dual::c(m.xx),
+            xy: Dual::c(m.xy),
+            yx: Dual::c(m.yx),
+            yy: Dual::c(m.yy),
+        };
+        let lift_v = |v: V2<f64>| V2::new(Dual::c(v.x), Dual::c(v.y));
+        let mut out = Vec::new();
+        // Triangles around cell i, differentiated: (index, vertex relative to corners, ∂h/∂r).
+        type Star = (u32, [V2<Dual>; 3], [M2<Dual>; 3]);
+        let mut star: Vec<Star> = Vec::new();
+        let mut cells: Vec<u32> = Vec::new();
+        let mut verts: Vec<V2<Dual>> = Vec::new();
+        let mut grads: Vec<V2<Dual>> = Vec::new();
+        let mut cols: [Vec<(u32, [f64; 2])>; 2] = [Vec::new(), Vec::new()];
+        for i in 0..total {
+            for (alpha, col) in cols.iter_mut().enumerate() {
+                col.clear();
+                star.clear();
+                cells.clear();
+                for f in mesh.fan(i) {
+                    if star.iter().any(|s| s.0 == f.triangle) {
+                        continue;
+                    }
+                    let t = mesh.triangles()[f.triangle as usize];
+                    let p = t.map(|c: Image| {
+                        let q = mesh.image_position(positions, c);
+                        let seed = if c.index as usize == i { 1.0 } else { 0.0 };
+                        V2::new(
+                            Dual::new(q.x, if alpha == 0 { seed } else { 0.0 }),
+                            Dual::new(q.y, if alpha == 1 { seed } else { 0.0 }),
+                        )
+                    });
+                    let (u, jac) = circumcentre_jacobian(p[0], p[1], p[2]);
+                    star.push((f.triangle, [u, u + (p[0] - p[1]), u + (p[0] - p[2])], jac));
+                    for c in t {
+                        if (c.index as usize) < n && !cells.contains(&c.index) {
+                            cells.push(c.index);
+                        }
+                    }
+                }
+                for &j in &cells {
+                    let fan = mesh.fan(j as usize);
+                    verts.clear();
+                    for f in fan {
+                        verts.push(match star.iter().find(|s| s.0 == f.triangle) {
+                            Some(s) => s.1[f.corner as usize],
+                            None => lift_v(self.tris[f.triangle as usize].rel[f.corner as usize]),
+                        });
+                    }
+                    grads.resize(fan.len(), V2::zero());
+                    tile(
+                        &verts,
+                        self.cells.target_areas[j as usize],
+                        self.cells.target_perimeters[j as usize],
+                        k,
+                        gamma,
+                        &mut grads,
+                    );
+                    for (f, g) in fan.iter().zip(&grads) {
+                        let t = mesh.triangles()[f.triangle as usize];
+                        let jac = match star.iter().find(|s| s.0 == f.triangle) {
+                            Some(s) => s.2,
+                            None => self.tris[f.triangle as usize].jac.map(lift),
+                        };
+                        for (c, jc) in t.iter().zip(jac) {
+                            // K_ci e_α = ∂(∂V/∂r_c)/∂r_iα = ∂(Jᵀ g)/∂r_iα.
+                            add_entry(col, c.index, jc.t_mul(*g));
+                        }
+                    }
+                }
+            }
+            self.boundary_columns(positions, i, &mut cols);
+            for (c, x) in &cols[0] {
+                let y = cols[1]
+                    .iter()
+                    .find(|(k, _)| k == c)
+                    .map_or([0.0; 2], |e| e.1);
+                out.push((*c, i as u32, [x[0], y[0], x[1], y[1]]));
+            }
+            for (c, y) in &cols[1] {
+                if !cols[0].iter().any(|(k, _)| k == c) {
+                    out.push((*c, i as u32, [0.0, y[0], 0.0, y[1]]));
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Adds the open boundary's terms to the Hessian columns of particle `i`.
+    fn boundary_columns(&self, positions: &[Vec2], i: usize, cols: &mut [Vec<(u32, [f64; 2])>; 2]) {
+        let Setting::Open { boundary, list, .. } = &self.setting else {
+            return;
+        };
+        let b = *boundary;
+        let seeded = |c: usize, alpha: usize| {
+            let q = positions[c];
+            let s = if c == i { 1.0 } else { 0.0 };
+            V2::new(
+                Dual::new(q.x, if alpha == 0 { s } else { 0.0 }),
+                Dual::new(q.y, if alpha == 1 { s } else { 0.0 }),
+            )
+        };
+        let neg = |v: V2<Dual>| V2::new(-v.x, -v.y);
+        for (alpha, col) in cols.iter_mut().enumerate() {
+            for &[p, q] in list.pairs() {
+                let (p, q) = (p as usize, q as usize);
+                if p != i && q != i {
+                    continue;
+                }
+                let (_, f) = repulsion(
+                    seeded(p, alpha),
+                    seeded(q, alpha),
+                    b.repulsion_stiffness,
+                    b.repulsion_range,
+                );
+                // K e_α = −∂F/∂r_iα.
+                add_entry(col, p as u32, neg(f));
+                add_entry(col, q as u32, f);
+            }
+            let n = self.cells.len();
+            let ring: Vec<(usize, usize)> = self.ring_pairs().collect();
+            let m = ring.len();
+            for (k, &(p, q)) in ring.iter().enumerate() {
+                let l = n + (k + 2) % m;
+                if p == i || q == i {
+                    let d = seeded(q, alpha) - seeded(p, alpha);
+                    let f = d.scale(Dual::c(b.line_tension));
+                    add_entry(col, p as u32, neg(f));
+                    add_entry(col, q as u32, f);
+                }
+                if p == i || q == i || l == i {
+                    let (_, f) = bending(
+                        seeded(p, alpha),
+                        seeded(q, alpha),
+                        seeded(l, alpha),
+                        b.bending,
+                    );
+                    for (c, fc) in [p, q, l].into_iter().zip(f) {
+                        add_entry(col, c as u32, neg(fc));
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Potential for Spv {
+    fn len(&self) -> usize {
+        self.total()
+    }
+
+    fn active_count(&self) -> usize {
+        self.cells.len()
+    }
+
+    fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        let mut scratch = vec![Vec2::zeros(); self.total()];
+        self.forces(positions, &mut scratch)
+    }
+
+    fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error> {
+        check_len("forces", self.total(), forces.len())?;
+        self.prepare(positions)?;
+        let mut energy = self.tile_pass(|_, _, _| {});
+        forces.fill(Vec2::zeros());
+        let mesh = self.mesh.as_ref().expect("prepared");
+        for (t, tri) in mesh.triangles().iter().zip(&self.tris) {
+            for (c, j) in t.iter().zip(&tri.jac) {
+                let f = j.t_mul(tri.grad);
+                forces[c.index as usize] -= Vec2::new(f.x, f.y);
+            }
+        }
+        energy += self.boundary_forces(positions, forces)?;
+        Ok(energy)
+    }
+
+    fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error> {
+        let mut h = BlockHessian::zeros(self.total());
+        for (r, c, b) in self.hessian_blocks(positions)? {
+            let (r, c) = (r as usize, c as usize);
+            if r == c {
+                h.add_diagonal(r, b);
+            } else {
+                // Each off-diagonal pair is computed twice (as K_rc and K_crᵀ): take the mean.
+                h.add_pair(r, c, b.map(|x| 0.5 * x));
+            }
+        }
+        h.compress();
+        Ok(h)
+    }
+
+    fn contacts(&mut self, positions: &[Vec2]) -> Result<Vec<[u32; 2]>, Error> {
+        self.prepare(positions)?;
+        Ok(self.mesh.as_ref().expect("prepared").edges())
+    }
+
+    fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        // Gershgorin: |λ| ≤ max_row Σ_col |K_row,col|.
+        let mut rows = vec![0.0_f64; 2 * self.total()];
+        for (r, _, b) in self.hessian_blocks(positions)? {
+            let r = r as usize;
+            rows[2 * r] += b[0].abs() + b[1].abs();
+            rows[2 * r + 1] += b[2].abs() + b[3].abs();
+        }
+        Ok(rows.into_iter().fold(0.0, f64::max))
+    }
+
+    fn smallest_size(&self) -> f64 {
+        let a = self
+            .cells
+            .target_areas
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        (a / std::f64::consts::PI).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both halves of the Hessian are computed (column `c` holds `K_rc`, column `r` holds
+    /// `K_cr`): they agree to rounding, periodic and open.
+    #[test]
+    fn hessian_halves_agree_to_rounding() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 40;
+        let l = (n as f64).sqrt();
+        let pos: Vec<Vec2> = (0..n)
+            .map(|_| Vec2::new(uniform() * l, uniform() * l))
+            .collect();
+        let a0: Vec<f64> = (0..n).map(|_| 0.85 + 0.3 * uniform()).collect();
+        let cells = SpvCells::new(a0.clone(), 3.6, 1.0, 1.0).unwrap();
+        let mut periodic = Spv::periodic(PeriodicBox::square(l).unwrap(), cells).unwrap();
+        let m = 24;
+        let mut open_pos: Vec<Vec2> = pos.iter().map(|p| p * 0.8 - Vec2::new(2.5, 2.5)).collect();
+        for k in 0..m {
+            let th = 2.0 * std::f64::consts::PI * k as f64 / m as f64;
+            open_pos.push(Vec2::new(5.0 * th.cos(), 5.0 * th.sin()));
+        }
+        let cells = SpvCells::new(a0, 3.6, 1.0, 1.0).unwrap();
+        let mut open = Spv::open(cells, m, PaperBoundary::default()).unwrap();
+        for (spv, p) in [(&mut periodic, &pos), (&mut open, &open_pos)] {
+            let blocks = spv.hessian_blocks(p).unwrap();
+            let scale = blocks
+                .iter()
+                .flat_map(|b| b.2)
+                .fold(0.0_f64, |m, x| m.max(x.abs()));
+            let mut worst = 0.0_f64;
+            for &(r, c, b) in &blocks {
+                let t = blocks
+                    .iter()
+                    .find(|e| e.0 == c && e.1 == r)
+                    .map_or([0.0; 4], |e| e.2);
+                for (x, y) in b.iter().zip([t[0], t[2], t[1], t[3]]) {
+                    worst = worst.max((x - y).abs());
+                }
+            }
+            assert!(worst <= 1e-12 * scale, "asymmetry {worst} of {scale}");
+        }
+    }
+}
