@@ -78,6 +78,7 @@ pub struct Mesh {
     domain: Option<PeriodicBox>,
     n: usize,
     triangles: Vec<[Image; 3]>,
+    corners: Vec<[Vec2; 3]>,
     adjacent: Vec<[(u32, u8); 3]>,
     fan_offsets: Vec<u32>,
     fans: Vec<FanEntry>,
@@ -152,7 +153,7 @@ impl Mesh {
         if tris.len() != 2 * positions.len() {
             return Err(degenerate("triangle count differs from 2N"));
         }
-        Self::from_triangles(Some(*domain), positions.len(), tris)
+        Self::from_triangles(Some(*domain), positions, tris)
     }
 
     /// Delaunay triangulation of `positions` in the open plane (their convex hull), built with
@@ -193,14 +194,15 @@ impl Mesh {
             }
             tris.push(t);
         }
-        Self::from_triangles(None, n, tris)
+        Self::from_triangles(None, positions, tris)
     }
 
     fn from_triangles(
         domain: Option<PeriodicBox>,
-        n: usize,
+        positions: &[Vec2],
         triangles: Vec<[Image; 3]>,
     ) -> Result<Self, Error> {
+        let n = positions.len();
         // Directed edge a → b, keyed by (a, b, shift of b relative to a).
         let mut edges: HashMap<(u32, u32, [i32; 2]), (u32, u8)> =
             HashMap::with_capacity(3 * triangles.len());
@@ -228,6 +230,7 @@ impl Mesh {
             domain,
             n,
             triangles,
+            corners: Vec::new(),
             adjacent,
             fan_offsets: Vec::new(),
             fans: Vec::new(),
@@ -236,7 +239,24 @@ impl Mesh {
             stack: Vec::new(),
         };
         mesh.build_fans()?;
+        mesh.update_corners(positions);
         Ok(mesh)
+    }
+
+    fn update_corners(&mut self, positions: &[Vec2]) {
+        let corner = |c: Image| {
+            let p = positions[c.index as usize];
+            match &self.domain {
+                Some(b) => Vec2::new(
+                    p.x + c.shift[0] as f64 * b.lx(),
+                    p.y + c.shift[1] as f64 * b.ly(),
+                ),
+                None => p,
+            }
+        };
+        self.corners.clear();
+        self.corners
+            .extend(self.triangles.iter().map(|t| t.map(corner)));
     }
 
     /// Orders the corners of every cell counter-clockwise around it.
@@ -344,6 +364,12 @@ impl Mesh {
         self.closed[i]
     }
 
+    /// Corner positions `r_index + shift·L` of every triangle, at the positions of the last build
+    /// or [`Mesh::repair`].
+    pub fn corner_positions(&self) -> &[[Vec2; 3]] {
+        &self.corners
+    }
+
     /// Position of a corner, `r_index + shift·L`.
     #[inline]
     pub fn image_position(&self, positions: &[Vec2], c: Image) -> Vec2 {
@@ -418,9 +444,10 @@ impl Mesh {
 
     /// Lawson's flip algorithm; the number of flips, or why it cannot be used.
     fn flip_to_delaunay(&mut self, positions: &[Vec2]) -> Result<usize, RebuildReason> {
+        self.update_corners(positions);
         let pos = |m: &Mesh, c: Image| coord(m.image_position(positions, c));
-        for tri in &self.triangles {
-            if orient2d(pos(self, tri[0]), pos(self, tri[1]), pos(self, tri[2])) <= 0.0 {
+        for c in &self.corners {
+            if orient2d(coord(c[0]), coord(c[1]), coord(c[2])) <= 0.0 {
                 return Err(RebuildReason::Inverted);
             }
         }
@@ -496,8 +523,10 @@ impl Mesh {
             index: tu[f].index,
             shift: add(tu[f].shift, offset),
         };
-        let p = |c: Image| coord(self.image_position(positions, c));
-        if incircle(p(a), p(b), p(c), p(d)) <= 0.0 {
+        let ct = self.corners[t];
+        let (pa, pb, pc) = (ct[e], ct[(e + 1) % 3], ct[(e + 2) % 3]);
+        let pd = self.image_position(positions, d);
+        if incircle(coord(pa), coord(pb), coord(pc), coord(pd)) <= 0.0 {
             return Ok(false);
         }
         // Outer edges before the flip, and their slots after it:
@@ -512,6 +541,8 @@ impl Mesh {
         let outer = old.map(|((x, g), _)| self.adjacent[x][g]);
         self.triangles[t] = [a, b, d];
         self.triangles[u] = [a, d, c];
+        self.corners[t] = [pa, pb, pd];
+        self.corners[u] = [pa, pd, pc];
         self.adjacent[t][1] = (u as u32, 2);
         self.adjacent[u][2] = (t as u32, 1);
         for (k, &(_, (x, g))) in old.iter().enumerate() {

@@ -1,11 +1,12 @@
-//! Criterion benchmarks: soft-disk forces (with neighbour-list upkeep) at the paper's density.
+//! Criterion benchmarks: soft-disk forces (with neighbour-list upkeep) at the paper's density, and
+//! SPV forces with the upkeep of the kept triangulation.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use std::hint::black_box;
 use swirl_geometry::PeriodicBox;
-use swirl_models::{Potential, SoftDisks, Vec2};
+use swirl_models::{Potential, SoftDisks, Spv, SpvCells, Vec2};
 
 /// `n` disks, radii uniform in [0.85, 1.15], at φ = 1 (box side from Σπσ² = L²), random positions.
 fn disks(n: usize) -> (SoftDisks<PeriodicBox>, Vec<Vec2>) {
@@ -36,5 +37,53 @@ fn forces(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, forces);
+/// `n` SPV cells (A0 = π·U[0.85, 1.15], p0 = 3.6, K = Γ = 1) on a jittered triangular lattice in
+/// a periodic box of area Σ A0.
+fn spv(n: usize) -> (Spv, Vec<Vec2>) {
+    let mut rng = Pcg64::seed_from_u64(5);
+    let a0: Vec<f64> = (0..n)
+        .map(|_| std::f64::consts::PI * (0.85 + 0.3 * rng.random::<f64>()))
+        .collect();
+    let area: f64 = a0.iter().sum();
+    let l = area.sqrt();
+    let side = (n as f64).sqrt().ceil() as usize;
+    let a = l / side as f64;
+    let pos = (0..n)
+        .map(|i| {
+            let (x, y) = ((i % side) as f64, (i / side) as f64);
+            let jitter = Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 0.4 * a;
+            Vec2::new((x + 0.5 * (y % 2.0)) * a, y * a) + jitter
+        })
+        .collect();
+    let cells = SpvCells::new(a0, 3.6, 1.0, 1.0).unwrap();
+    (
+        Spv::periodic(PeriodicBox::square(l).unwrap(), cells).unwrap(),
+        pos,
+    )
+}
+
+fn spv_forces(c: &mut Criterion) {
+    let mut g = c.benchmark_group("spv_forces");
+    for n in [3183usize, 10_000, 100_000] {
+        let (mut p, mut pos) = spv(n);
+        let mut f = vec![Vec2::zeros(); n];
+        p.forces(&pos, &mut f).unwrap();
+        // Each evaluation follows a small move along the forces (as a time step would), so the
+        // triangulation is checked and, now and then, repaired by flips.
+        let mut sign = 1.0;
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                for (r, fi) in pos.iter_mut().zip(&f) {
+                    *r += fi * (1e-3 * sign);
+                }
+                sign = -sign;
+                p.forces(black_box(&pos), &mut f).unwrap()
+            })
+        });
+        eprintln!("spv n = {n}: {:?}", p.mesh_stats());
+    }
+    g.finish();
+}
+
+criterion_group!(benches, forces, spv_forces);
 criterion_main!(benches);

@@ -274,30 +274,33 @@ fn tile<T: Real>(
     let d = v.len();
     let mut area = T::c(0.0);
     let mut perimeter = T::c(0.0);
+    // First pass: area, perimeter, and the unit vector of each edge v_m → v_{m+1} kept in `grad`.
+    // A zero-length edge (cocircular generators) has no direction: its subgradient is 0.
     for m in 0..d {
-        let (p, q) = (v[m], v[(m + 1) % d]);
+        let (p, q) = (v[m], v[if m + 1 == d { 0 } else { m + 1 }]);
         area += p.cross(q);
-        perimeter += (q - p).norm();
+        let e = q - p;
+        let l = e.norm();
+        perimeter += l;
+        grad[m] = if l.value() > 0.0 {
+            e.scale(T::c(1.0) / l)
+        } else {
+            V2::zero()
+        };
     }
     area = area * T::c(0.5);
     let da = T::c(k) * (area - T::c(a0));
     let dp = T::c(gamma) * (perimeter - T::c(p0));
     let energy = T::c(0.5) * (da * (area - T::c(a0)) + dp * (perimeter - T::c(p0)));
-    let unit = |e: V2<T>| {
-        let l = e.norm();
-        // A zero-length edge (cocircular generators) has no direction: its subgradient is 0.
-        if l.value() > 0.0 {
-            e.scale(T::c(1.0) / l)
-        } else {
-            V2::zero()
-        }
-    };
+    let half_da = T::c(0.5) * da;
+    let mut unit_prev = grad[d - 1];
     for m in 0..d {
-        let prev = v[(m + d - 1) % d];
-        let next = v[(m + 1) % d];
-        let ga = V2::new(next.y - prev.y, prev.x - next.x).scale(T::c(0.5) * da);
-        let gp = (unit(v[m] - prev) - unit(next - v[m])).scale(dp);
-        grad[m] = ga + gp;
+        let prev = v[if m == 0 { d - 1 } else { m - 1 }];
+        let next = v[if m + 1 == d { 0 } else { m + 1 }];
+        let unit = grad[m];
+        grad[m] =
+            V2::new(next.y - prev.y, prev.x - next.x).scale(half_da) + (unit_prev - unit).scale(dp);
+        unit_prev = unit;
     }
     (energy, area, perimeter)
 }
@@ -451,8 +454,8 @@ impl Spv {
                 grad: V2::zero(),
             },
         );
-        for (t, tri) in tris.iter().zip(self.tris.iter_mut()) {
-            let p = t.map(|c| V2::from_f64(mesh.image_position(positions, c)));
+        for (c, tri) in mesh.corner_positions().iter().zip(self.tris.iter_mut()) {
+            let p = c.map(V2::from_f64);
             let (u, jac) = circumcentre_jacobian(p[0], p[1], p[2]);
             tri.rel = [u, u + (p[0] - p[1]), u + (p[0] - p[2])];
             tri.jac = jac;

@@ -69,13 +69,12 @@ fn check_forces(spv: &mut Spv, pos: &[Vec2], h: f64) -> Result<(), TestCaseError
         p[i][alpha] = pos[i][alpha];
         -(ep - em) / (2.0 * h)
     };
-    for i in 0..pos.len() {
-        for alpha in 0..2 {
+    for (i, fi) in f.iter().enumerate() {
+        for (alpha, &fa) in fi.iter().enumerate() {
             let fd = (4.0 * diff(&mut p, i, alpha, 0.5 * h) - diff(&mut p, i, alpha, h)) / 3.0;
             prop_assert!(
-                (fd - f[i][alpha]).abs() <= 1e-7 * scale,
-                "cell {i} component {alpha}: force {} vs finite difference {fd} (scale {scale})",
-                f[i][alpha]
+                (fd - fa).abs() <= 1e-7 * scale,
+                "cell {i} component {alpha}: force {fa} vs finite difference {fd} (scale {scale})"
             );
         }
     }
