@@ -132,13 +132,17 @@ impl Integrator {
         out: &mut Vec<Vec2>,
     ) -> Result<(), Error> {
         let (v0, inv_zeta) = (self.drive.speed(), 1.0 / self.drive.friction());
+        let active = potential.active_count();
         let forces = self.forces(potential, state)?;
         out.clear();
         out.extend(
             forces
                 .iter()
                 .zip(&state.orientations)
-                .map(|(f, &th)| Vec2::new(th.cos(), th.sin()) * v0 + f * inv_zeta),
+                .enumerate()
+                .map(|(i, (f, &th))| {
+                    Vec2::new(th.cos(), th.sin()) * speed(i, active, v0) + f * inv_zeta
+                }),
         );
         Ok(())
     }
@@ -158,15 +162,18 @@ impl Integrator {
             self.compute_forces(potential, state)?;
         }
         let limit = MAX_STEP_FRACTION * potential.smallest_size();
+        let active = potential.active_count();
         match self.scheme {
             Scheme::EulerMaruyama => {
-                for ((r, f), &th) in state
+                for (i, ((r, f), &th)) in state
                     .positions
                     .iter_mut()
                     .zip(&self.forces)
                     .zip(&state.orientations)
+                    .enumerate()
                 {
-                    *r += (Vec2::new(th.cos(), th.sin()) * v0 + f * inv_zeta) * dt;
+                    let v = speed(i, active, v0);
+                    *r += (Vec2::new(th.cos(), th.sin()) * v + f * inv_zeta) * dt;
                 }
                 self.rotate(state);
             }
@@ -178,8 +185,10 @@ impl Integrator {
                         .iter()
                         .zip(&self.forces)
                         .zip(&state.orientations)
-                        .map(|((r, f), &th)| {
-                            r + (Vec2::new(th.cos(), th.sin()) * v0 + f * inv_zeta) * dt
+                        .enumerate()
+                        .map(|(i, ((r, f), &th))| {
+                            let v = speed(i, active, v0);
+                            r + (Vec2::new(th.cos(), th.sin()) * v + f * inv_zeta) * dt
                         }),
                 );
                 self.old_orientations.clear();
@@ -190,8 +199,9 @@ impl Integrator {
                 let half = 0.5 * dt;
                 for i in 0..n {
                     let (a, b) = (self.old_orientations[i], state.orientations[i]);
-                    let u0 = Vec2::new(a.cos(), a.sin()) * v0 + self.forces[i] * inv_zeta;
-                    let u1 = Vec2::new(b.cos(), b.sin()) * v0 + self.predicted_forces[i] * inv_zeta;
+                    let v = speed(i, active, v0);
+                    let u0 = Vec2::new(a.cos(), a.sin()) * v + self.forces[i] * inv_zeta;
+                    let u1 = Vec2::new(b.cos(), b.sin()) * v + self.predicted_forces[i] * inv_zeta;
                     state.positions[i] += (u0 + u1) * half;
                 }
             }
@@ -201,7 +211,8 @@ impl Integrator {
         self.check_step(state, limit)
     }
 
-    /// The exact angle update, with the streams of this step.
+    /// The exact angle update, with the streams of this step (passive particles turn too, so
+    /// every cell's stream is the same whatever the model).
     fn rotate(&self, state: &mut State) {
         let amplitude = (2.0 * self.dt / self.drive.persistence_time()).sqrt();
         for (c, chunk) in state.orientations.chunks_mut(CHUNK).enumerate() {
@@ -245,4 +256,11 @@ impl Integrator {
         }
         Ok(())
     }
+}
+
+/// Self-propulsion speed of particle `i`: `v0` for the first `active` particles (cells), 0 for
+/// the passive rest (the boundary ring of an open SPV sheet).
+#[inline]
+fn speed(i: usize, active: usize, v0: f64) -> f64 {
+    if i < active { v0 } else { 0.0 }
 }

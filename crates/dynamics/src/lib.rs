@@ -37,7 +37,10 @@ pub use checkpoint::{read_checkpoint, write_checkpoint};
 pub use error::Error;
 pub use integrate::{Integrator, MAX_STEP_FRACTION, Scheme};
 pub use minimise::{Minimised, Minimiser, minimise};
-pub use packing::{SoftDiskPacking, soft_disk_packing};
+pub use packing::{
+    SoftDiskPacking, SpvLayout, SpvPacking, SpvRecipe, soft_disk_packing, spv_open_sheet,
+    spv_periodic_packing,
+};
 pub use run::{Frame, Observer, run};
 
 /// The active drive: friction `ζ` (force·time/length), self-propulsion speed `v0` (length/time)

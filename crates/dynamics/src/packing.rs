@@ -2,7 +2,7 @@
 
 use rand::RngExt;
 use swirl_geometry::PeriodicBox;
-use swirl_models::{SoftDisks, Vec2};
+use swirl_models::{PaperBoundary, SoftDisks, Spv, SpvCells, Vec2};
 
 use crate::noise::{Purpose, stream};
 use crate::{Error, Minimised, Minimiser, minimise};
@@ -71,6 +71,250 @@ pub fn soft_disk_packing(
     Ok(SoftDiskPacking {
         domain,
         radii,
+        positions,
+        minimised,
+    })
+}
+
+/// How SPV cell centres are placed before minimisation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum SpvLayout {
+    /// Uniform random centres (Poisson points: many small and many-sided tiles at first).
+    Random,
+    /// A triangular lattice of the mean cell area with every centre displaced uniformly within
+    /// ±0.3 lattice spacings in x and y (the default: relaxes much faster than random points).
+    #[default]
+    JitteredLattice,
+}
+
+/// A relaxed SPV configuration: the cells, their positions at the energy minimum, and (for an
+/// open sheet) the number of boundary particles that follow the cells in `positions`.
+#[derive(Debug, Clone)]
+pub struct SpvPacking {
+    /// The periodic box, or `None` for an open sheet.
+    pub domain: Option<PeriodicBox>,
+    /// Target areas and perimeters, stiffnesses.
+    pub cells: SpvCells,
+    /// Number of boundary particles (0 in a periodic box); they follow the cells in `positions`,
+    /// counter-clockwise.
+    pub boundary_particles: usize,
+    /// Positions at the energy minimum (unfolded: use them as they are).
+    pub positions: Vec<Vec2>,
+    /// What the minimiser reached.
+    pub minimised: Minimised,
+}
+
+impl SpvPacking {
+    /// The SPV potential of this packing (`boundary` is used only for an open sheet).
+    pub fn potential(&self, boundary: PaperBoundary) -> Result<Spv, Error> {
+        Ok(match self.domain {
+            Some(b) => Spv::periodic(b, self.cells.clone())?,
+            None => Spv::open(self.cells.clone(), self.boundary_particles, boundary)?,
+        })
+    }
+}
+
+/// Parameters shared by the SPV packings: `n` cells with target areas `A0_i = π·U[1 − s/2,
+/// 1 + s/2]` (mean cell radius 1; the paper's `s = 0.3`), shape index `p0`, stiffnesses `K`, `Γ`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpvRecipe {
+    /// Number of cells `N`.
+    pub cells: usize,
+    /// Shape index `p0 = P0/√A0`.
+    pub shape_index: f64,
+    /// Relative spread `s` of the target areas, in `[0, 2)`.
+    pub area_spread: f64,
+    /// Area stiffness `K`.
+    pub area_stiffness: f64,
+    /// Perimeter stiffness `Γ`.
+    pub perimeter_stiffness: f64,
+    /// Initial placement of the centres.
+    pub layout: SpvLayout,
+}
+
+impl SpvRecipe {
+    /// The paper's SPV cells (PHYSICS.md §8): `p0 = 3.6`, 30 % spread, `K = Γ = 1`.
+    pub fn paper(cells: usize) -> Self {
+        Self {
+            cells,
+            shape_index: 3.6,
+            area_spread: 0.3,
+            area_stiffness: 1.0,
+            perimeter_stiffness: 1.0,
+            layout: SpvLayout::JitteredLattice,
+        }
+    }
+
+    fn target_areas(&self, rng: &mut impl rand::Rng) -> Result<Vec<f64>, Error> {
+        if self.cells == 0 {
+            return Err(Error::InvalidParameter {
+                name: "number of cells",
+                value: 0.0,
+                expected: "at least 1",
+            });
+        }
+        let s = self.area_spread;
+        if !(s.is_finite() && (0.0..2.0).contains(&s)) {
+            return Err(Error::InvalidParameter {
+                name: "area spread",
+                value: s,
+                expected: "in [0, 2) (A0 = π·U[1 − s/2, 1 + s/2])",
+            });
+        }
+        Ok((0..self.cells)
+            .map(|_| std::f64::consts::PI * (1.0 + s * (rng.random::<f64>() - 0.5)))
+            .collect())
+    }
+}
+
+/// Centres for `n` cells of mean area `a` around the origin: the `n` triangular-lattice sites
+/// nearest to it (open sheet) or a lattice filling a square box of side `l` (periodic), displaced
+/// as `layout` says.
+fn centres(
+    n: usize,
+    a: f64,
+    layout: SpvLayout,
+    box_side: Option<f64>,
+    rng: &mut impl rand::Rng,
+) -> Vec<Vec2> {
+    let spacing = (2.0 * a / 3f64.sqrt()).sqrt();
+    let jitter =
+        |rng: &mut dyn FnMut() -> f64| Vec2::new(rng() - 0.5, rng() - 0.5) * (0.6 * spacing);
+    let mut uniform = || rng.random::<f64>();
+    match (layout, box_side) {
+        (SpvLayout::Random, Some(l)) => (0..n)
+            .map(|_| Vec2::new(uniform() * l, uniform() * l))
+            .collect(),
+        (SpvLayout::JitteredLattice, Some(l)) => {
+            // As many rows as columns of a square grid of n sites; offset rows make it
+            // triangular-like in a square box.
+            let side = (n as f64).sqrt().ceil() as usize;
+            let d = l / side as f64;
+            (0..n)
+                .map(|i| {
+                    let (x, y) = ((i % side) as f64, (i / side) as f64);
+                    let offset = 0.5 * (i / side % 2) as f64;
+                    Vec2::new((x + offset + 0.25) * d, (y + 0.5) * d)
+                        + jitter(&mut uniform) * (d / spacing)
+                })
+                .collect()
+        }
+        (layout, None) => {
+            let radius = (n as f64 * a / std::f64::consts::PI).sqrt();
+            let h = spacing * 3f64.sqrt() / 2.0;
+            let rows = (radius / h).ceil() as i64 + 2;
+            let cols = (radius / spacing).ceil() as i64 + 2;
+            let mut sites: Vec<Vec2> = (-rows..=rows)
+                .flat_map(|j| {
+                    (-cols..=cols).map(move |i| {
+                        Vec2::new(
+                            (i as f64 + 0.5 * (j.rem_euclid(2)) as f64) * spacing,
+                            j as f64 * h,
+                        )
+                    })
+                })
+                .collect();
+            sites.sort_by(|p, q| p.norm_squared().total_cmp(&q.norm_squared()));
+            sites.truncate(n);
+            for s in &mut sites {
+                *s += match layout {
+                    SpvLayout::JitteredLattice => jitter(&mut uniform),
+                    // Random: a strong displacement of the lattice, so the sheet stays compact.
+                    SpvLayout::Random => jitter(&mut uniform) * 1.6,
+                };
+            }
+            sites
+        }
+    }
+}
+
+/// A relaxed periodic SPV packing: `recipe.cells` cells in a square box of area `Σ A0_i`
+/// (confluent), centres placed by `recipe.layout`, then FIRE to `max |F| < tolerance`.
+pub fn spv_periodic_packing(
+    recipe: &SpvRecipe,
+    seed: u64,
+    tolerance: f64,
+) -> Result<SpvPacking, Error> {
+    let mut rng = stream(seed, Purpose::Packing, 0, 0);
+    let a0 = recipe.target_areas(&mut rng)?;
+    let area: f64 = a0.iter().sum();
+    let l = area.sqrt();
+    let domain = PeriodicBox::square(l)?;
+    let cells = SpvCells::new(
+        a0,
+        recipe.shape_index,
+        recipe.area_stiffness,
+        recipe.perimeter_stiffness,
+    )?;
+    let mut positions = centres(
+        recipe.cells,
+        area / recipe.cells as f64,
+        recipe.layout,
+        Some(l),
+        &mut rng,
+    );
+    let mut spv = Spv::periodic(domain, cells.clone())?;
+    let minimised = minimise(
+        &mut spv,
+        &mut positions,
+        Minimiser::Fire,
+        tolerance,
+        2_000_000,
+    )?;
+    Ok(SpvPacking {
+        domain: Some(domain),
+        cells,
+        boundary_particles: 0,
+        positions,
+        minimised,
+    })
+}
+
+/// A relaxed open SPV sheet: `recipe.cells` cells in a disk-shaped cluster of area `Σ A0_i`,
+/// ringed by `boundary_particles` particles on a circle half a spacing outside the outermost
+/// cell (`None`: one per cell diameter `2√(Ā0/π)` of circumference — 177 for the paper's
+/// N = 3183), then FIRE with the paper's boundary `boundary` to `max |F| < tolerance`.
+pub fn spv_open_sheet(
+    recipe: &SpvRecipe,
+    boundary_particles: Option<usize>,
+    boundary: PaperBoundary,
+    seed: u64,
+    tolerance: f64,
+) -> Result<SpvPacking, Error> {
+    let mut rng = stream(seed, Purpose::Packing, 0, 0);
+    let a0 = recipe.target_areas(&mut rng)?;
+    let mean = a0.iter().sum::<f64>() / a0.len() as f64;
+    let cells = SpvCells::new(
+        a0,
+        recipe.shape_index,
+        recipe.area_stiffness,
+        recipe.perimeter_stiffness,
+    )?;
+    let mut positions = centres(recipe.cells, mean, recipe.layout, None, &mut rng);
+    let outer = positions.iter().map(|p| p.norm()).fold(0.0, f64::max);
+    let diameter = 2.0 * (mean / std::f64::consts::PI).sqrt();
+    let radius = outer + 0.5 * diameter;
+    let m = boundary_particles
+        .unwrap_or_else(|| {
+            (2.0 * std::f64::consts::PI * (outer + 0.5 * diameter) / diameter).round() as usize
+        })
+        .max(3);
+    positions.extend((0..m).map(|k| {
+        let th = 2.0 * std::f64::consts::PI * k as f64 / m as f64;
+        Vec2::new(radius * th.cos(), radius * th.sin())
+    }));
+    let mut spv = Spv::open(cells.clone(), m, boundary)?;
+    let minimised = minimise(
+        &mut spv,
+        &mut positions,
+        Minimiser::Fire,
+        tolerance,
+        2_000_000,
+    )?;
+    Ok(SpvPacking {
+        domain: None,
+        cells,
+        boundary_particles: m,
         positions,
         minimised,
     })
