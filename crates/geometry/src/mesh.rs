@@ -445,26 +445,14 @@ impl Mesh {
     /// Lawson's flip algorithm; the number of flips, or why it cannot be used.
     fn flip_to_delaunay(&mut self, positions: &[Vec2]) -> Result<usize, RebuildReason> {
         self.update_corners(positions);
-        let pos = |m: &Mesh, c: Image| coord(m.image_position(positions, c));
+        let changes = if self.domain.is_none() {
+            self.repair_hull(positions)?
+        } else {
+            0
+        };
         for c in &self.corners {
             if orient2d(coord(c[0]), coord(c[1]), coord(c[2])) <= 0.0 {
                 return Err(RebuildReason::Inverted);
-            }
-        }
-        if self.domain.is_none() {
-            // The hull stays convex at every hull cell: its first and last neighbours make a
-            // left turn. (A cell crossing a hull edge inverts a triangle, caught above.)
-            for (i, &r) in positions.iter().enumerate() {
-                if self.closed[i] {
-                    continue;
-                }
-                let fan = self.fan(i);
-                let (first, last) = (fan[0], fan[fan.len() - 1]);
-                let a = self.triangles[first.triangle as usize][(first.corner as usize + 1) % 3];
-                let b = self.triangles[last.triangle as usize][(last.corner as usize + 2) % 3];
-                if orient2d(coord(r), pos(self, a), pos(self, b)) <= 0.0 {
-                    return Err(RebuildReason::HullChanged);
-                }
             }
         }
         let mut stack = std::mem::take(&mut self.stack);
@@ -480,7 +468,7 @@ impl Mesh {
         let mut flips = 0;
         let result = loop {
             let Some((t, e)) = stack.pop() else {
-                break Ok(flips);
+                break Ok(flips + changes);
             };
             match self.flip_if_illegal(positions, t as usize, e as usize, &mut stack) {
                 Ok(false) => {}
@@ -495,6 +483,184 @@ impl Mesh {
         };
         self.stack = stack;
         result
+    }
+
+    /// Open meshes only: follows changes of the convex hull. A triangle on the hull whose apex has
+    /// crossed the hull edge is removed (the apex joins the hull); wherever the hull turns concave
+    /// at a cell, the triangle closing the dent is added (the cell leaves the hull). Returns the
+    /// number of such changes; anything else is left to the orientation check.
+    fn repair_hull(&mut self, positions: &[Vec2]) -> Result<usize, RebuildReason> {
+        let mut changes = 0;
+        let mut remove = vec![false; self.triangles.len()];
+        let mut any = false;
+        for (t, c) in self.corners.iter().enumerate() {
+            if orient2d(coord(c[0]), coord(c[1]), coord(c[2])) > 0.0 {
+                continue;
+            }
+            let hull: Vec<usize> = (0..3).filter(|&e| self.adjacent[t][e].0 == NONE).collect();
+            if hull.len() == 1 && self.closed[self.triangles[t][hull[0]].index as usize] {
+                remove[t] = true;
+                any = true;
+                changes += 1;
+            } else {
+                return Err(RebuildReason::Inverted);
+            }
+        }
+        if any {
+            self.remove_triangles(&remove);
+            self.build_fans().map_err(|_| RebuildReason::Degenerate)?;
+        }
+        for _pass in 0..16 {
+            let mut touched = vec![false; self.n];
+            let mut added = 0;
+            for b in 0..self.n {
+                if self.closed[b] || touched[b] || self.fan(b).is_empty() {
+                    continue;
+                }
+                let fan = self.fan(b);
+                let (first, last) = (fan[0], fan[fan.len() - 1]);
+                let (t0, k0) = (first.triangle as usize, first.corner as usize);
+                let (t1, k1) = (last.triangle as usize, last.corner as usize);
+                let a = self.triangles[t0][(k0 + 1) % 3];
+                let c = self.triangles[t1][(k1 + 2) % 3];
+                if touched[a.index as usize] || touched[c.index as usize] {
+                    continue;
+                }
+                let (pa, pb, pc) = (
+                    positions[a.index as usize],
+                    positions[b],
+                    positions[c.index as usize],
+                );
+                if orient2d(coord(pb), coord(pa), coord(pc)) >= 0.0 {
+                    continue;
+                }
+                // b's fan spans more than π: close it with the triangle (b, c, a). Its edge a→b is
+                // the twin of b's clockwise hull edge, b→c of its counter-clockwise one.
+                let t = self.triangles.len() as u32;
+                let me = Image {
+                    index: b as u32,
+                    shift: [0, 0],
+                };
+                self.triangles.push([me, c, a]);
+                self.corners.push([pb, pc, pa]);
+                let e0 = (k0 + 2) % 3;
+                let e1 = (k1 + 1) % 3;
+                self.adjacent
+                    .push([(NONE, 0), (t0 as u32, e0 as u8), (t1 as u32, e1 as u8)]);
+                self.adjacent[t0][e0] = (t, 1);
+                self.adjacent[t1][e1] = (t, 2);
+                for x in [a.index as usize, b, c.index as usize] {
+                    touched[x] = true;
+                }
+                added += 1;
+            }
+            if added == 0 {
+                // Each change was local and plausible, but several together (a hull edge that
+                // turned over, close points swapping) can fold the mesh: accept only an embedding.
+                if changes > 0 && !self.is_embedded(positions) {
+                    return Err(RebuildReason::HullChanged);
+                }
+                return Ok(changes);
+            }
+            changes += added;
+            self.build_fans().map_err(|_| RebuildReason::Degenerate)?;
+        }
+        Err(RebuildReason::HullChanged)
+    }
+
+    /// Whether an open mesh whose triangles are all counter-clockwise is a proper triangulation of
+    /// a convex region: every closed fan winds once around its cell, and the hull is one convex
+    /// loop that winds once. Winding numbers are counted as crossings of the +x direction by
+    /// vectors that turn counter-clockwise by less than π per step, so no trigonometry is needed.
+    fn is_embedded(&self, positions: &[Vec2]) -> bool {
+        let turns = |dirs: &mut dyn Iterator<Item = Vec2>| {
+            let v: Vec<Vec2> = dirs.collect();
+            let d = v.len();
+            let mut w = 0;
+            for k in 0..d {
+                let (p, q) = (v[k], v[(k + 1) % d]);
+                if p.x * q.y - p.y * q.x < 0.0 {
+                    return 0;
+                }
+                if p.y < 0.0 && q.y >= 0.0 {
+                    w += 1;
+                }
+            }
+            w
+        };
+        let mut next = vec![NONE; self.n];
+        let mut hull = 0;
+        for i in 0..self.n {
+            let fan = self.fan(i);
+            if fan.is_empty() {
+                return false;
+            }
+            let r = positions[i];
+            let nb = |f: &FanEntry, o: usize| {
+                self.triangles[f.triangle as usize][(f.corner as usize + o) % 3].index
+            };
+            if self.closed[i] {
+                let mut dirs = fan.iter().map(|f| positions[nb(f, 1) as usize] - r);
+                if turns(&mut dirs) != 1 {
+                    return false;
+                }
+            } else {
+                next[i] = nb(&fan[0], 1);
+                hull += 1;
+            }
+        }
+        // The hull loop, b → first neighbour of b, visits every hull cell once.
+        let Some(start) = (0..self.n).find(|&i| next[i] != NONE) else {
+            return false;
+        };
+        let mut chain = vec![start];
+        let mut b = next[start] as usize;
+        while b != start {
+            if next[b] == NONE || chain.len() > hull {
+                return false;
+            }
+            chain.push(b);
+            b = next[b] as usize;
+        }
+        if chain.len() != hull {
+            return false;
+        }
+        let m = chain.len();
+        let mut edges = (0..m).map(|k| positions[chain[(k + 1) % m]] - positions[chain[k]]);
+        turns(&mut edges) == 1
+    }
+
+    /// Drops the flagged triangles; their neighbours' edges become hull edges.
+    fn remove_triangles(&mut self, remove: &[bool]) {
+        let mut map = vec![NONE; remove.len()];
+        let mut k = 0;
+        for (t, &r) in remove.iter().enumerate() {
+            if !r {
+                map[t] = k;
+                k += 1;
+            }
+        }
+        fn keep<T>(v: &mut Vec<T>, remove: &[bool]) {
+            let mut t = 0;
+            v.retain(|_| {
+                t += 1;
+                !remove[t - 1]
+            });
+        }
+        keep(&mut self.triangles, remove);
+        keep(&mut self.corners, remove);
+        keep(&mut self.adjacent, remove);
+        for adj in &mut self.adjacent {
+            for slot in adj.iter_mut() {
+                if slot.0 != NONE {
+                    *slot = if remove[slot.0 as usize] {
+                        (NONE, 0)
+                    } else {
+                        (map[slot.0 as usize], slot.1)
+                    };
+                }
+            }
+        }
     }
 
     /// Flips edge `e` of triangle `t` if the opposite corner of its neighbour lies strictly inside

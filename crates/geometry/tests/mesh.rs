@@ -50,7 +50,9 @@ fn fan_area(m: &Mesh, pos: &[Vec2], i: usize) -> f64 {
         .sum::<f64>()
 }
 
-fn walk(periodic: bool, n: usize, steps: usize, step: f64, seed: u64) -> (u64, u64) {
+/// Random walk of `n` points; returns (flips, rebuilds, steps whose hull changed without a
+/// rebuild).
+fn walk(periodic: bool, n: usize, steps: usize, step: f64, seed: u64) -> (u64, u64, u64) {
     let l = (n as f64).sqrt();
     let domain = PeriodicBox::square(l).unwrap();
     let mut rng = Pcg64::seed_from_u64(seed);
@@ -65,13 +67,21 @@ fn walk(periodic: bool, n: usize, steps: usize, step: f64, seed: u64) -> (u64, u
         }
     };
     let mut mesh = build(&pos);
+    let hull = |m: &Mesh| (0..n).map(|i| m.is_closed(i)).collect::<Vec<bool>>();
+    let mut local_hull_changes = 0;
     for s in 0..steps {
+        let before = hull(&mesh);
         for p in pos.iter_mut() {
             *p += Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * step;
         }
-        if let Repair::Rebuilt(r) = mesh.repair(&pos).unwrap() {
+        let outcome = mesh.repair(&pos).unwrap();
+        if !matches!(outcome, Repair::Rebuilt(_)) && hull(&mesh) != before {
+            local_hull_changes += 1;
+        }
+        if let Repair::Rebuilt(r) = outcome {
             // Random points come arbitrarily close, so an independent move can carry one across
-            // an edge, and in the open plane the hull changes; flips must handle the rest.
+            // an edge (or, on the hull, make several changes at once that fold the mesh); flips
+            // and single hull updates must handle the rest.
             assert!(
                 r == RebuildReason::Inverted || (!periodic && r == RebuildReason::HullChanged),
                 "step {s}: {r:?}"
@@ -96,12 +106,16 @@ fn walk(periodic: bool, n: usize, steps: usize, step: f64, seed: u64) -> (u64, u
         }
         assert!((total - l * l).abs() < 1e-9 * l * l);
     }
-    (mesh.stats().flips, mesh.stats().rebuilds)
+    (
+        mesh.stats().flips,
+        mesh.stats().rebuilds,
+        local_hull_changes,
+    )
 }
 
 #[test]
 fn periodic_random_walk_of_ten_thousand_steps_matches_fresh_builds() {
-    let (flips, rebuilds) = walk(true, 64, 10_000, 0.02, 1);
+    let (flips, rebuilds, _) = walk(true, 64, 10_000, 0.02, 1);
     // Flips do nearly all the work: fewer than 1 % of the steps need a rebuild (79 here).
     assert!(flips > 1000, "{flips} flips");
     assert!(rebuilds < 100, "{rebuilds} rebuilds");
@@ -109,14 +123,20 @@ fn periodic_random_walk_of_ten_thousand_steps_matches_fresh_builds() {
 
 #[test]
 fn open_random_walk_matches_fresh_builds() {
-    let (flips, _) = walk(false, 64, 3000, 0.02, 2);
+    // The hull of random points changes often; it is followed locally, not rebuilt.
+    let (flips, _, hull_changes) = walk(false, 64, 3000, 0.02, 2);
     assert!(flips > 100, "{flips} flips");
+    assert!(
+        hull_changes > 20,
+        "{hull_changes} hull changes followed locally"
+    );
+    eprintln!("open walk: {hull_changes} hull changes followed locally");
 }
 
 #[test]
 fn large_steps_rebuild_and_stay_correct() {
     // Steps of a whole spacing invert triangles: every repair is then a rebuild.
-    let (_, rebuilds) = walk(true, 30, 200, 1.0, 3);
+    let (_, rebuilds, _) = walk(true, 30, 200, 1.0, 3);
     assert!(rebuilds > 100, "{rebuilds} rebuilds");
 }
 
