@@ -33,6 +33,34 @@ pub enum Error {
         /// Where.
         index: usize,
     },
+    /// A parameter outside its allowed range.
+    #[error("invalid {name} = {value}: must be {expected}")]
+    InvalidParameter {
+        /// Name of the parameter.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// The allowed range.
+        expected: &'static str,
+    },
+    /// A malformed input file.
+    #[error("{file}, line {line}: {what}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// The line (1-based).
+        line: usize,
+        /// What is wrong, and how to fix it.
+        what: String,
+    },
+    /// A file that could not be read.
+    #[error("{file}: {message}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The system's message.
+        message: String,
+    },
     /// From geometry.
     #[error(transparent)]
     Geometry(#[from] swirl_geometry::Error),

@@ -1,7 +1,8 @@
-//! Correlation analysis of trajectories (PHYSICS.md §4, §6), in the style of freud: an
-//! observable is configured once, fed snapshot after snapshot (`accumulate`), and read at the
-//! end with standard errors from block averaging. Snapshots come in as plain slices, so the same
-//! code serves any simulation's output.
+//! Correlation analysis of trajectories and PIV fields (PHYSICS.md §4, §6), in the style of
+//! freud: an observable is configured once, fed snapshot after snapshot (`accumulate`), and read
+//! at the end with standard errors from block averaging. Snapshots come in as plain slices, so
+//! the same code serves any simulation's output; gridded fields ([`VelocityField`], read from
+//! PIV files by [`read_piv_csv`] and [`read_imagej_piv`]) get the FFT versions.
 //!
 //! ```
 //! use swirl_analysis::VelocityStructure;
@@ -20,10 +21,16 @@
 #![warn(missing_docs)]
 
 mod error;
+mod field;
+mod pairs;
+mod piv;
 mod structure;
 mod time;
 
 pub use error::Error;
+pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
+pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};
+pub use piv::{PivData, Units, parse_imagej_piv, parse_piv_csv, read_imagej_piv, read_piv_csv};
 pub use structure::{ShellResult, VelocityStructure, block_mean_se};
 pub use time::{
     Displacements, Relaxation, TimeCorrelation, VelocityAutocorrelation, isotropic_wave_vectors,

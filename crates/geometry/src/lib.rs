@@ -34,6 +34,7 @@ mod domain;
 mod error;
 mod mesh;
 mod neighbours;
+mod pairs;
 mod qspace;
 mod tessellation;
 
@@ -41,6 +42,7 @@ pub use domain::{Domain, OpenPlane, PeriodicBox};
 pub use error::Error;
 pub use mesh::{FanEntry, Mesh, MeshStats, RebuildReason, Repair};
 pub use neighbours::{NeighbourList, brute_force_pairs};
+pub use pairs::PairVisitor;
 pub use qspace::{Phases, QLattice, Shell};
 pub use tessellation::{Image, Tessellation, circumcentre};
 

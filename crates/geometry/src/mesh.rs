@@ -764,10 +764,23 @@ mod tests {
         // Moving the centre a little keeps the topology.
         pts[0] = Vec2::new(0.1, -0.05);
         assert_eq!(m.repair(&pts).unwrap(), Repair::Unchanged);
-        // Moving it out of the square changes the hull: rebuilt.
-        pts[0] = Vec2::new(3.0, 0.0);
-        assert!(matches!(m.repair(&pts).unwrap(), Repair::Rebuilt(_)));
-        assert_eq!(m.stats().rebuilds, 1);
+        // Moving it just out of the square, across the edge between (1, 1) and (1, −1), changes
+        // the hull: the crossed triangle goes, the centre joins the hull, no rebuild.
+        pts[0] = Vec2::new(1.2, 0.0);
+        assert!(matches!(m.repair(&pts).unwrap(), Repair::Flipped(_)));
+        assert_eq!(m.stats().rebuilds, 0);
+        assert!(!m.is_closed(0));
+        assert_eq!(m.edges(), Mesh::open(&pts).unwrap().edges());
+        // Back inside, then far out (several changes at once): still the fresh triangulation.
+        for p in [
+            Vec2::new(0.1, 0.1),
+            Vec2::new(5.0, 0.3),
+            Vec2::new(-0.2, 0.0),
+        ] {
+            pts[0] = p;
+            m.repair(&pts).unwrap();
+            assert_eq!(m.edges(), Mesh::open(&pts).unwrap().edges(), "{p:?}");
+        }
     }
 
     #[test]

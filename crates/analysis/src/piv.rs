@@ -1,0 +1,535 @@
+//! Readers for PIV velocity fields: CSV (`frame,x,y,vx,vy` with a header) and the text output of
+//! the ImageJ iterative PIV plugin (one file per frame). Every rejection is an
+//! [`Error::Parse`] naming the file and line; missing or NaN vectors are masked and counted.
+
+use std::path::Path;
+
+use swirl_geometry::Vec2;
+
+use crate::{Error, FieldSeries, VelocityField};
+
+/// Units of a PIV series: the length unit of positions and the time unit (velocities are in
+/// length/time, the frame interval in time).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Units {
+    /// Length unit, e.g. `µm`.
+    pub length: String,
+    /// Time unit, e.g. `h`.
+    pub time: String,
+}
+
+impl Units {
+    /// Units from two names.
+    pub fn new(length: &str, time: &str) -> Self {
+        Self {
+            length: length.to_string(),
+            time: time.to_string(),
+        }
+    }
+}
+
+/// A PIV series as read: the fields, their units, and how many vectors were masked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PivData {
+    /// The velocity fields.
+    pub series: FieldSeries,
+    /// Units of positions, velocities and the frame interval.
+    pub units: Units,
+    /// Grid points without a (finite) vector, over all frames.
+    pub masked: usize,
+}
+
+fn parse_error(file: &str, line: usize, what: impl Into<String>) -> Error {
+    Error::Parse {
+        file: file.to_string(),
+        line,
+        what: what.into(),
+    }
+}
+
+fn read_text(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|e| Error::Io {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// A regular grid recovered from scattered coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Axis {
+    start: f64,
+    step: f64,
+    count: usize,
+}
+
+impl Axis {
+    /// The regular axis through the values `(value, line)`; an error names the first value off
+    /// the axis.
+    fn fit(values: &mut [(f64, usize)], file: &str, name: &str) -> Result<Option<Self>, Error> {
+        values.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (lo, hi) = (values[0].0, values[values.len() - 1].0);
+        let tol = 1e-6 * (hi - lo).abs().max(lo.abs()).max(1e-300);
+        let mut distinct: Vec<(f64, usize)> = Vec::new();
+        for &(v, l) in values.iter() {
+            if distinct.last().is_none_or(|d| v - d.0 > tol) {
+                distinct.push((v, l));
+            }
+        }
+        if distinct.len() == 1 {
+            return Ok(None);
+        }
+        let diffs: Vec<f64> = distinct.windows(2).map(|w| w[1].0 - w[0].0).collect();
+        let finest = diffs.iter().cloned().fold(f64::INFINITY, f64::min);
+        // The most common spacing (a few missing lines do not change it); the finest one if every
+        // value lies on that. A value off both grids is reported against the common one.
+        let common = diffs
+            .iter()
+            .map(|&d| {
+                let n = diffs.iter().filter(|&&e| (e - d).abs() <= 1e-6 * d).count();
+                (n, std::cmp::Reverse((d / finest * 1e6) as u64), d)
+            })
+            .max_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)))
+            .map(|x| x.2)
+            .unwrap_or(finest);
+        let off = |step: f64| {
+            distinct.iter().find(|&&(v, _)| {
+                let k = (v - lo) / step;
+                (k - k.round()).abs() > 1e-4
+            })
+        };
+        let step = if off(finest).is_none() {
+            finest
+        } else if let Some(&(v, l)) = off(common) {
+            return Err(parse_error(
+                file,
+                l,
+                format!(
+                    "{name} = {v} is not on the regular grid {lo} + k·{common} of the other \
+                     points (ragged or irregular grid)"
+                ),
+            ));
+        } else {
+            common
+        };
+        let count = ((hi - lo) / step).round() as usize + 1;
+        if count > 1 << 16 {
+            return Err(parse_error(
+                file,
+                distinct[1].1,
+                format!("{name} spacing {step} gives {count} grid lines (more than 65536)"),
+            ));
+        }
+        Ok(Some(Self {
+            start: lo,
+            step,
+            count,
+        }))
+    }
+
+    fn index(&self, v: f64) -> usize {
+        ((v - self.start) / self.step).round() as usize
+    }
+}
+
+/// Grid of points `(x, y, line)`; one line along an axis takes the other axis's spacing.
+fn grid(points: &[(f64, f64, usize)], file: &str) -> Result<(Axis, Axis), Error> {
+    let mut xs: Vec<(f64, usize)> = points.iter().map(|p| (p.0, p.2)).collect();
+    let mut ys: Vec<(f64, usize)> = points.iter().map(|p| (p.1, p.2)).collect();
+    let ax = Axis::fit(&mut xs, file, "x")?;
+    let ay = Axis::fit(&mut ys, file, "y")?;
+    let single = |v: f64, step: f64| Axis {
+        start: v,
+        step,
+        count: 1,
+    };
+    match (ax, ay) {
+        (Some(x), Some(y)) => Ok((x, y)),
+        (Some(x), None) => Ok((x, single(points[0].1, x.step))),
+        (None, Some(y)) => Ok((single(points[0].0, y.step), y)),
+        (None, None) => Err(parse_error(
+            file,
+            points[0].2,
+            "all vectors sit at one point: a grid needs at least two distinct positions",
+        )),
+    }
+}
+
+fn number(tok: &str, file: &str, line: usize, what: &str) -> Result<f64, Error> {
+    tok.trim().parse::<f64>().map_err(|_| {
+        parse_error(
+            file,
+            line,
+            format!("{what}: '{}' is not a number", tok.trim()),
+        )
+    })
+}
+
+/// Splits `name [unit]` or `name (unit)` into lower-case name and unit.
+fn column(header: &str) -> (String, Option<String>) {
+    let h = header.trim();
+    for (open, close) in [('[', ']'), ('(', ')')] {
+        if let (Some(a), Some(b)) = (h.find(open), h.rfind(close))
+            && a < b
+        {
+            let unit = h[a + 1..b].trim().to_string();
+            return (h[..a].trim().to_lowercase(), Some(unit));
+        }
+    }
+    (h.to_lowercase(), None)
+}
+
+/// Reads a PIV series from CSV text: a header naming the columns `frame`, `x`, `y`, `vx`, `vy`
+/// (any order, `ux`/`uy` accepted for `vx`/`vy`, other columns ignored, units optionally in
+/// brackets: `x [µm]`, `vx [µm/h]`), then one row per vector. Frame numbers must be consecutive
+/// integers; positions must lie on one regular grid shared by all frames; a grid point missing
+/// from a frame, or a NaN velocity, is masked. Units come from the header or from `units`
+/// (needed if the header has none; an error if both are given and differ). `frame_interval` is
+/// the time between frames in the time unit.
+pub fn parse_piv_csv(
+    text: &str,
+    file: &str,
+    frame_interval: f64,
+    units: Option<Units>,
+) -> Result<PivData, Error> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| (k + 1, l))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((hline, header)) = lines.next() else {
+        return Err(parse_error(
+            file,
+            1,
+            "the file is empty (a header line is required)",
+        ));
+    };
+    let cols: Vec<(String, Option<String>)> = header.split(',').map(column).collect();
+    let find = |names: &[&str]| cols.iter().position(|(c, _)| names.contains(&c.as_str()));
+    let idx = [
+        find(&["frame"]),
+        find(&["x"]),
+        find(&["y"]),
+        find(&["vx", "ux"]),
+        find(&["vy", "uy"]),
+    ];
+    let names = ["frame", "x", "y", "vx", "vy"];
+    let mut col = [0usize; 5];
+    for (k, i) in idx.iter().enumerate() {
+        match i {
+            Some(i) => col[k] = *i,
+            None => {
+                return Err(parse_error(
+                    file,
+                    hline,
+                    format!(
+                        "the header has no '{}' column (need frame,x,y,vx,vy; found: {})",
+                        names[k],
+                        header.trim()
+                    ),
+                ));
+            }
+        }
+    }
+    // Units in the header.
+    let unit = |k: usize| cols[col[k]].1.clone();
+    let header_units = match (unit(1), unit(2), unit(3), unit(4)) {
+        (None, None, None, None) => None,
+        (Some(lx), Some(ly), Some(vx), Some(vy)) => {
+            if lx != ly || vx != vy {
+                return Err(parse_error(
+                    file,
+                    hline,
+                    format!(
+                        "x and y, and vx and vy, must share units (got [{lx}], [{ly}], [{vx}], [{vy}])"
+                    ),
+                ));
+            }
+            let Some((vl, vt)) = vx.split_once('/') else {
+                return Err(parse_error(
+                    file,
+                    hline,
+                    format!("velocity unit [{vx}] must read length/time, e.g. [µm/h]"),
+                ));
+            };
+            if vl.trim() != lx {
+                return Err(parse_error(
+                    file,
+                    hline,
+                    format!("velocity unit [{vx}] does not use the position unit [{lx}]"),
+                ));
+            }
+            Some(Units::new(&lx, vt.trim()))
+        }
+        _ => {
+            return Err(parse_error(
+                file,
+                hline,
+                "units must be given for all of x, y, vx, vy or for none",
+            ));
+        }
+    };
+    let units = match (header_units, units) {
+        (Some(h), Some(u)) if h != u => {
+            return Err(parse_error(
+                file,
+                hline,
+                format!(
+                    "the header's units ({}, {}) differ from those given ({}, {})",
+                    h.length, h.time, u.length, u.time
+                ),
+            ));
+        }
+        (Some(h), _) => h,
+        (None, Some(u)) => u,
+        (None, None) => {
+            return Err(parse_error(
+                file,
+                hline,
+                "no units: name them in the header (x [µm], vx [µm/h]) or pass them",
+            ));
+        }
+    };
+    let need = col.iter().max().copied().unwrap_or(0) + 1;
+    let mut rows: Vec<(i64, f64, f64, Vec2, usize)> = Vec::new();
+    for (line, text) in lines {
+        let fields: Vec<&str> = text.split(',').collect();
+        if fields.len() < need {
+            return Err(parse_error(
+                file,
+                line,
+                format!("{} columns, the header needs {need}", fields.len()),
+            ));
+        }
+        let frame = number(fields[col[0]], file, line, "frame")?;
+        if !(frame.is_finite() && frame >= 0.0 && frame.fract() == 0.0 && frame < 1e9) {
+            return Err(parse_error(
+                file,
+                line,
+                format!("frame {frame} is not a non-negative integer"),
+            ));
+        }
+        let x = number(fields[col[1]], file, line, "x")?;
+        let y = number(fields[col[2]], file, line, "y")?;
+        if !(x.is_finite() && y.is_finite() && x.abs() < 1e15 && y.abs() < 1e15) {
+            return Err(parse_error(
+                file,
+                line,
+                format!("position ({x}, {y}) is not finite"),
+            ));
+        }
+        let vx = number(fields[col[3]], file, line, "vx")?;
+        let vy = number(fields[col[4]], file, line, "vy")?;
+        if vx.is_infinite() || vy.is_infinite() {
+            return Err(parse_error(
+                file,
+                line,
+                format!("velocity ({vx}, {vy}) is infinite (NaN marks a missing vector)"),
+            ));
+        }
+        rows.push((frame as i64, x, y, Vec2::new(vx, vy), line));
+    }
+    if rows.is_empty() {
+        return Err(parse_error(file, hline, "no data rows after the header"));
+    }
+    let points: Vec<(f64, f64, usize)> = rows.iter().map(|r| (r.1, r.2, r.4)).collect();
+    let (ax, ay) = grid(&points, file)?;
+    let first = rows.iter().map(|r| r.0).min().unwrap_or(0);
+    let last = rows.iter().map(|r| r.0).max().unwrap_or(0);
+    let frames = (last - first + 1) as usize;
+    if frames > rows.len() {
+        return Err(parse_error(
+            file,
+            rows[0].4,
+            format!(
+                "frames {first} to {last} but only {} rows: frames are missing",
+                rows.len()
+            ),
+        ));
+    }
+    let cells = ax.count * ay.count;
+    let mut data = vec![Vec2::new(f64::NAN, f64::NAN); frames * cells];
+    let mut seen = vec![0usize; frames * cells];
+    let mut present = vec![false; frames];
+    for &(f, x, y, v, line) in &rows {
+        let k = (f - first) as usize * cells + ay.index(y) * ax.count + ax.index(x);
+        if seen[k] != 0 {
+            return Err(parse_error(
+                file,
+                line,
+                format!(
+                    "a second vector for frame {f} at ({x}, {y}) (first at line {})",
+                    seen[k]
+                ),
+            ));
+        }
+        seen[k] = line;
+        data[k] = v;
+        present[(f - first) as usize] = true;
+    }
+    if let Some(k) = present.iter().position(|p| !p) {
+        return Err(parse_error(
+            file,
+            rows[0].4,
+            format!(
+                "frame {} is missing: frame numbers must be consecutive",
+                first + k as i64
+            ),
+        ));
+    }
+    let mut out = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let v = data[f * cells..(f + 1) * cells].to_vec();
+        match VelocityField::new(
+            ax.count,
+            ay.count,
+            [ax.step, ay.step],
+            Vec2::new(ax.start, ay.start),
+            v,
+        ) {
+            Ok(field) => out.push(field),
+            Err(e) => {
+                return Err(parse_error(
+                    file,
+                    rows[0].4,
+                    format!("frame {}: {e}", first + f as i64),
+                ));
+            }
+        }
+    }
+    let series = FieldSeries::new(out, frame_interval)?;
+    Ok(PivData {
+        masked: series.masked_count(),
+        series,
+        units,
+    })
+}
+
+/// [`parse_piv_csv`] on a file.
+pub fn read_piv_csv(
+    path: &Path,
+    frame_interval: f64,
+    units: Option<Units>,
+) -> Result<PivData, Error> {
+    let text = read_text(path)?;
+    parse_piv_csv(&text, &path.display().to_string(), frame_interval, units)
+}
+
+/// One frame of the ImageJ iterative PIV plugin's text output: whitespace-separated rows whose
+/// first four columns are `x y ux uy` (pixels; `ux, uy` the displacement over one frame
+/// interval), `#` comments allowed. Velocities become `u·pixel_size/frame_interval`, positions
+/// `x·pixel_size`. NaN vectors are masked.
+pub fn parse_imagej_piv(
+    text: &str,
+    file: &str,
+    pixel_size: f64,
+    frame_interval: f64,
+) -> Result<VelocityField, Error> {
+    for (name, v) in [
+        ("pixel size", pixel_size),
+        ("frame interval", frame_interval),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::InvalidParameter {
+                name,
+                value: v,
+                expected: "finite and positive",
+            });
+        }
+    }
+    let mut rows: Vec<(f64, f64, Vec2, usize)> = Vec::new();
+    for (k, l) in text.lines().enumerate() {
+        let line = k + 1;
+        let t = l.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let f: Vec<&str> = t.split_whitespace().collect();
+        if f.len() < 4 {
+            return Err(parse_error(
+                file,
+                line,
+                format!("{} columns, need at least 4 (x y ux uy)", f.len()),
+            ));
+        }
+        let x = number(f[0], file, line, "x")?;
+        let y = number(f[1], file, line, "y")?;
+        if !(x.is_finite() && y.is_finite() && x.abs() < 1e15 && y.abs() < 1e15) {
+            return Err(parse_error(
+                file,
+                line,
+                format!("position ({x}, {y}) is not finite"),
+            ));
+        }
+        let ux = number(f[2], file, line, "ux")?;
+        let uy = number(f[3], file, line, "uy")?;
+        if ux.is_infinite() || uy.is_infinite() {
+            return Err(parse_error(file, line, "infinite displacement"));
+        }
+        rows.push((x, y, Vec2::new(ux, uy), line));
+    }
+    if rows.is_empty() {
+        return Err(parse_error(file, 1, "no vectors in the file"));
+    }
+    let points: Vec<(f64, f64, usize)> = rows.iter().map(|r| (r.0, r.1, r.3)).collect();
+    let (ax, ay) = grid(&points, file)?;
+    let mut v = vec![Vec2::new(f64::NAN, f64::NAN); ax.count * ay.count];
+    let mut seen = vec![0usize; v.len()];
+    let scale = pixel_size / frame_interval;
+    for &(x, y, u, line) in &rows {
+        let k = ay.index(y) * ax.count + ax.index(x);
+        if seen[k] != 0 {
+            return Err(parse_error(
+                file,
+                line,
+                format!("a second vector at ({x}, {y}) (first at line {})", seen[k]),
+            ));
+        }
+        seen[k] = line;
+        v[k] = u * scale;
+    }
+    VelocityField::new(
+        ax.count,
+        ay.count,
+        [ax.step * pixel_size, ay.step * pixel_size],
+        Vec2::new(ax.start, ay.start) * pixel_size,
+        v,
+    )
+    .map_err(|e| parse_error(file, rows[0].3, e.to_string()))
+}
+
+/// Reads one ImageJ PIV file per frame, in the order given (see [`parse_imagej_piv`]); all
+/// frames must share one grid.
+pub fn read_imagej_piv(
+    paths: &[&Path],
+    pixel_size: f64,
+    frame_interval: f64,
+    units: Units,
+) -> Result<PivData, Error> {
+    let mut frames: Vec<VelocityField> = Vec::with_capacity(paths.len());
+    for path in paths {
+        let name = path.display().to_string();
+        let f = parse_imagej_piv(&read_text(path)?, &name, pixel_size, frame_interval)?;
+        if let Some(first) = frames.first()
+            && (first.shape() != f.shape() || first.spacing() != f.spacing())
+        {
+            return Err(parse_error(
+                &name,
+                1,
+                format!(
+                    "grid {:?} with spacing {:?} differs from the first frame's {:?}, {:?}",
+                    f.shape(),
+                    f.spacing(),
+                    first.shape(),
+                    first.spacing()
+                ),
+            ));
+        }
+        frames.push(f);
+    }
+    let series = FieldSeries::new(frames, frame_interval)?;
+    Ok(PivData {
+        masked: series.masked_count(),
+        series,
+        units,
+    })
+}

@@ -1,0 +1,291 @@
+//! Gridded fields and pair correlations against independent values: the direct Fourier sum, a
+//! synthetic Gaussian field's prescribed spectrum and its exact inverse transform, brute-force
+//! pair and time averages, and the Rayleigh distribution.
+
+use rand::{RngExt, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
+use rand_pcg::Pcg64;
+use swirl_analysis::{
+    FieldSeries, GridCorrelation, GridStructure, SpeedDistribution, VelocityCorrelation,
+    VelocityField, VelocityStructure, synthetic_field,
+};
+use swirl_geometry::{OpenPlane, PeriodicBox, Vec2};
+
+fn random_field(
+    nx: usize,
+    ny: usize,
+    spacing: [f64; 2],
+    masked: usize,
+    seed: u64,
+) -> VelocityField {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut v: Vec<Vec2> = (0..nx * ny)
+        .map(|_| Vec2::new(rng.random::<f64>() - 0.3, rng.random::<f64>() - 0.6))
+        .collect();
+    for _ in 0..masked {
+        let k = rng.random_range(0..nx * ny);
+        v[k] = Vec2::new(f64::NAN, 0.0);
+    }
+    VelocityField::new(nx, ny, spacing, Vec2::new(3.0, -2.0), v).unwrap()
+}
+
+#[test]
+fn grid_fft_equals_the_direct_sum_with_masks() {
+    for (nx, ny, masked) in [(12usize, 9usize, 0usize), (16, 10, 7), (7, 13, 20)] {
+        let f = random_field(nx, ny, [1.5, 1.1], masked, nx as u64);
+        let q_max = std::f64::consts::PI / 1.5;
+        let mut fft = GridStructure::new(&f, q_max, false).unwrap();
+        fft.accumulate(&f).unwrap();
+        fft.accumulate(&f).unwrap();
+        // The direct sum over the present vectors only, in the box the grid spans.
+        let b = PeriodicBox::new(nx as f64 * 1.5, ny as f64 * 1.1).unwrap();
+        let mut direct = VelocityStructure::new(b, q_max).unwrap();
+        let (pos, vel): (Vec<Vec2>, Vec<Vec2>) = f
+            .positions()
+            .into_iter()
+            .zip(f.velocity().iter().copied())
+            .filter(|(_, v)| v.x.is_finite())
+            .unzip();
+        direct.accumulate(&pos, &vel).unwrap();
+        direct.accumulate(&pos, &vel).unwrap();
+        let (a, d) = (fft.result(2).unwrap(), direct.result(2).unwrap());
+        assert_eq!(a.q, d.q);
+        for (x, y) in a.mean.iter().zip(&d.mean) {
+            assert!((x - y).abs() <= 1e-12 * y.abs().max(1e-3), "{x} vs {y}");
+        }
+        assert_eq!(fft.masked(), 2 * f.masked_count());
+    }
+    // Beyond Nyquist: an error.
+    let f = random_field(8, 8, [1.0, 1.0], 0, 1);
+    assert!(GridStructure::new(&f, 3.3, false).is_err());
+}
+
+/// Spectra of the synthetic-field tests: continuum-like longitudinal and transverse parts.
+fn g_long(q: f64) -> f64 {
+    0.5 / (1.0 + 9.0 * q * q)
+}
+fn g_trans(q: f64) -> f64 {
+    0.5 / (1.0 + 2.0 * q * q)
+}
+
+#[test]
+fn synthetic_field_reproduces_its_spectrum_and_correlation() {
+    let (nx, ny, d) = (45usize, 39usize, 1.0);
+    let frames: Vec<VelocityField> = (0..200)
+        .map(|s| synthetic_field(nx, ny, [d, d], g_long, g_trans, s).unwrap())
+        .collect();
+    // G(q): every lattice vector's expectation is G(|q|), so a shell's is their mean.
+    let q_max = 2.0;
+    let mut g = GridStructure::new(&frames[0], q_max, false).unwrap();
+    for f in &frames {
+        g.accumulate(f).unwrap();
+    }
+    let r = g.result(20).unwrap();
+    let lattice = g.lattice();
+    let expected: Vec<f64> = lattice
+        .vectors()
+        .iter()
+        .map(|q| g_long(q.norm()) + g_trans(q.norm()))
+        .collect();
+    for (s, want) in lattice.radial_average(&expected).into_iter().enumerate() {
+        let z = (r.mean[s] - want) / r.standard_error[s];
+        assert!(
+            z.abs() < 3.0,
+            "shell {s} (q = {}): {} vs {want}, z = {z}",
+            r.q[s],
+            r.mean[s]
+        );
+    }
+    // C_vv(Δ) = N⁻¹ Σ_q G(q) cos(q·Δ) (q ≠ 0, odd grid: no Nyquist lines), binned with the
+    // number of pairs at each lag inside the window.
+    let n = (nx * ny) as f64;
+    let exact = |dx: i64, dy: i64| {
+        let mut c = 0.0;
+        for iy in 0..ny as i64 {
+            for ix in 0..nx as i64 {
+                let m = if 2 * ix > nx as i64 {
+                    ix - nx as i64
+                } else {
+                    ix
+                };
+                let k = if 2 * iy > ny as i64 {
+                    iy - ny as i64
+                } else {
+                    iy
+                };
+                if m == 0 && k == 0 {
+                    continue;
+                }
+                let q = Vec2::new(
+                    std::f64::consts::TAU * m as f64 / (nx as f64 * d),
+                    std::f64::consts::TAU * k as f64 / (ny as f64 * d),
+                );
+                let qn = q.norm();
+                c += (g_long(qn) + g_trans(qn)) * (q.x * dx as f64 * d + q.y * dy as f64 * d).cos();
+            }
+        }
+        c / n
+    };
+    let (r_max, width) = (8.0, 0.73);
+    let mut c = GridCorrelation::new(&frames[0], r_max, width).unwrap();
+    for f in &frames {
+        c.accumulate(f).unwrap();
+    }
+    let res = c.result(20).unwrap();
+    let bins = (r_max / width).ceil() as usize;
+    let mut sum = vec![0.0; bins];
+    let mut weight = vec![0.0; bins];
+    for dy in -(ny as i64 - 1)..ny as i64 {
+        for dx in -(nx as i64 - 1)..nx as i64 {
+            let r = ((dx * dx + dy * dy) as f64).sqrt() * d;
+            if r == 0.0 || r >= r_max {
+                continue;
+            }
+            let w = ((nx as i64 - dx.abs()) * (ny as i64 - dy.abs())) as f64;
+            let b = (r / width) as usize;
+            sum[b] += w * exact(dx, dy);
+            weight[b] += w;
+        }
+    }
+    let mut checked = 0;
+    for (k, &rr) in res.r.iter().enumerate() {
+        let b = (rr / width) as usize;
+        let want = sum[b] / weight[b];
+        let z = (res.mean[k] - want) / res.standard_error[k];
+        assert!(
+            z.abs() < 3.0,
+            "r = {rr}: {} vs {want} (z = {z})",
+            res.mean[k]
+        );
+        checked += 1;
+    }
+    assert!(checked >= 10);
+    // ⟨|v|²⟩ = C(0).
+    let msv = exact(0, 0);
+    assert!((res.mean_square_velocity - msv).abs() < 0.02 * msv);
+}
+
+#[test]
+fn pair_binning_equals_the_grid_estimator_and_brute_force() {
+    // Non-periodic: the particle estimator in the open plane on the grid points equals the FFT
+    // estimator exactly (same pairs, same bins).
+    let f = random_field(14, 11, [1.0, 1.0], 0, 5);
+    let (r_max, w) = (6.0, 0.73);
+    let mut grid = GridCorrelation::new(&f, r_max, w).unwrap();
+    let mut pairs = VelocityCorrelation::new(OpenPlane, r_max, w).unwrap();
+    for _ in 0..2 {
+        grid.accumulate(&f).unwrap();
+        pairs.accumulate(&f.positions(), f.velocity()).unwrap();
+    }
+    let (a, b) = (grid.result(2).unwrap(), pairs.result(2).unwrap());
+    assert_eq!(a.r, b.r);
+    for (x, y) in a.mean.iter().zip(&b.mean) {
+        assert!((x - y).abs() < 1e-12 * y.abs().max(1e-3), "{x} vs {y}");
+    }
+    for (x, y) in a.normalised.iter().zip(&b.normalised) {
+        assert!((x - y).abs() < 1e-12 * y.abs().max(1e-3));
+    }
+    // Periodic: against an O(N²) minimum-image pair average.
+    let mut rng = Pcg64::seed_from_u64(9);
+    let l = 12.0;
+    let bx = PeriodicBox::square(l).unwrap();
+    let pos: Vec<Vec2> = (0..300)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    let vel: Vec<Vec2> = pos
+        .iter()
+        .map(|p| Vec2::new((p.x * 0.5).cos(), p.y.sin()))
+        .collect();
+    let mut c = VelocityCorrelation::new(bx, 5.0, 0.5).unwrap();
+    c.accumulate(&pos, &vel).unwrap();
+    c.accumulate(&pos, &vel).unwrap();
+    let res = c.result(2).unwrap();
+    use swirl_geometry::Domain;
+    let mut sum = [0.0; 10];
+    let mut cnt = [0.0; 10];
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let r = bx.displacement(pos[i], pos[j]).norm();
+            if r < 5.0 {
+                let b = (r / 0.5) as usize;
+                sum[b] += vel[i].dot(&vel[j]);
+                cnt[b] += 1.0;
+            }
+        }
+    }
+    for (k, &rr) in res.r.iter().enumerate() {
+        let b = (rr / 0.5) as usize;
+        assert!((res.mean[k] - sum[b] / cnt[b]).abs() < 1e-12);
+    }
+    assert!(VelocityCorrelation::new(bx, 6.5, 0.5).is_err());
+}
+
+#[test]
+fn masked_time_autocorrelation_equals_brute_force() {
+    let mut frames = Vec::new();
+    for t in 0..23 {
+        frames.push(random_field(
+            5,
+            4,
+            [1.0, 1.0],
+            if t % 3 == 0 { 4 } else { 0 },
+            100 + t,
+        ));
+    }
+    let s = FieldSeries::new(frames.clone(), 0.5).unwrap();
+    let c = s.velocity_autocorrelation(8).unwrap();
+    for l in 0..=8 {
+        // Per point: mean of v(t)·v(t+l) over pairs where both are present; then over points.
+        let mut per_point = Vec::new();
+        for k in 0..20 {
+            let (mut sum, mut n) = (0.0, 0.0);
+            for t in 0..23 - l {
+                let (a, b) = (frames[t].velocity()[k], frames[t + l].velocity()[k]);
+                if a.x.is_finite() && b.x.is_finite() {
+                    sum += a.dot(&b);
+                    n += 1.0;
+                }
+            }
+            if n > 0.0 {
+                per_point.push(sum / n);
+            }
+        }
+        let want = per_point.iter().sum::<f64>() / per_point.len() as f64;
+        assert!((c.value[l] - want).abs() < 1e-12, "lag {l}");
+        assert!((c.lag[l] - 0.5 * l as f64).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn speed_distribution_of_gaussian_velocities_is_rayleigh() {
+    // 2-D Gaussian velocities: s = |v|/rms has p(s) = 2s e^{−s²}, so a bin [a, b) holds
+    // e^{−a²} − e^{−b²}.
+    let mut rng = Pcg64::seed_from_u64(2);
+    let mut h = SpeedDistribution::new(30, 3.0).unwrap();
+    for _ in 0..50 {
+        let v: Vec<Vec2> = (0..2000)
+            .map(|_| {
+                Vec2::new(
+                    StandardNormal.sample(&mut rng),
+                    StandardNormal.sample(&mut rng),
+                )
+            })
+            .collect();
+        h.accumulate(&v).unwrap();
+    }
+    let d = h.result().unwrap();
+    let n = d.samples as f64;
+    for (s, p) in d.s.iter().zip(&d.density) {
+        let (a, b) = (s - 0.05, s + 0.05);
+        let want = (-a * a).exp() - (-b * b).exp();
+        let se = (want * (1.0 - want) / n).sqrt();
+        // Per-snapshot rms normalisation shifts s by O(1/√2000): within 4 SE plus 1 %.
+        assert!(
+            (p * 0.1 - want).abs() < 4.0 * se + 0.01 * want,
+            "s = {s}: {} vs {want}",
+            p * 0.1
+        );
+    }
+    assert!((d.beyond - (-9.0f64).exp()).abs() < 1e-4);
+    assert!(h.accumulate(&[Vec2::zeros(); 3]).is_err());
+}
