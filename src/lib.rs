@@ -1,6 +1,8 @@
 //! swirl: mechanics of dense active matter and confluent cell sheets.
 //!
-//! This facade re-exports the workspace's crates; the cross-crate tests live in `tests/`.
+//! This facade re-exports the workspace's crates and runs scenes ([`scene`]: a TOML file naming
+//! the model, the dynamics, what to measure and what to predict); the cross-crate tests live in
+//! `tests/`.
 //!
 //! ```
 //! use swirl::geometry::{PeriodicBox, Tessellation, Vec2};
@@ -15,3 +17,5 @@ pub use swirl_dynamics as dynamics;
 pub use swirl_geometry as geometry;
 pub use swirl_models as models;
 pub use swirl_modes as modes;
+
+pub mod scene;

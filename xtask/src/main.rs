@@ -4,11 +4,14 @@
 //!   checks, prints a table, writes `target/validate/report.json` and `report.md`, and exits
 //!   non-zero if any check fails.
 //! * `cargo xtask bench [--quick]`: error-against-run-time tables in `target/bench/`.
+//! * `cargo xtask run SCENE.toml [--out DIR]`: runs a scene (see `scenes/`), with plots.
 
 mod bench;
 mod checks;
+mod plot;
 mod reference;
 mod report;
+mod run;
 mod validate;
 
 use std::process::ExitCode;
@@ -23,6 +26,10 @@ commands:
       Writes target/validate/report.json and report.md; exits 1 if a check fails.
   bench [--quick]
       Error against run time for each numerical knob; tables in target/bench/.
+  run SCENE.toml [--out DIR] [--no-plots]
+      Run a scene (scenes/ has the built-in ones): results.json, one CSV per observable and SVG
+      plots beside their predictions, in DIR (default target/runs/NAME). Resumes from the
+      checkpoint in DIR/.work if one is there.
   help
       Print this message.";
 
@@ -37,6 +44,7 @@ fn main() -> ExitCode {
             }
         },
         Some("bench") => bench::run(&args[1..]),
+        Some("run") => run::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             ExitCode::SUCCESS

@@ -46,5 +46,18 @@ pub use pairs::PairVisitor;
 pub use qspace::{Phases, QLattice, Shell};
 pub use tessellation::{Image, Tessellation, circumcentre};
 
+/// How many Delaunay/Voronoi structures this process has built (tessellations and meshes,
+/// rebuilds included): for tests that must show a computation never triangulated anything.
+pub fn triangulations_built() -> u64 {
+    TRIANGULATIONS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+pub(crate) static TRIANGULATIONS: std::sync::atomic::AtomicU64 =
+    std::sync::atomic::AtomicU64::new(0);
+
+pub(crate) fn count_triangulation() {
+    TRIANGULATIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// Two-dimensional vector of the workspace's public API (`nalgebra::Vector2<f64>`).
 pub type Vec2 = nalgebra::Vector2<f64>;

@@ -160,6 +160,7 @@ impl Mesh {
     /// `spade`. Needs at least three points that are not all collinear.
     pub fn open(positions: &[Vec2]) -> Result<Self, Error> {
         validate(positions, "an open mesh")?;
+        crate::count_triangulation();
         let n = positions.len();
         let sites = positions
             .iter()

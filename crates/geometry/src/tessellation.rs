@@ -124,6 +124,7 @@ impl Tessellation {
     /// always symmetric.
     pub fn periodic(domain: &PeriodicBox, positions: &[Vec2]) -> Result<Self, Error> {
         validate(positions, "a periodic tessellation")?;
+        crate::count_triangulation();
         let folded: Vec<Vec2> = positions.iter().map(|p| domain.wrap(*p)).collect();
         let (lx, ly) = (domain.lx(), domain.ly());
         let n = folded.len();
@@ -332,6 +333,7 @@ impl Tessellation {
     /// input yields no triangles: every cell is a boundary cell with no tile vertices.
     pub fn open(positions: &[Vec2]) -> Result<Self, Error> {
         validate(positions, "an open tessellation")?;
+        crate::count_triangulation();
         let n = positions.len();
         let sites: Vec<Site> = positions
             .iter()

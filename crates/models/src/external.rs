@@ -38,6 +38,7 @@ impl Potential for Free {
         Ok(0.0)
     }
     fn hessian(&mut self, _: &[Vec2]) -> Result<BlockHessian, Error> {
+        crate::count_hessian();
         Ok(BlockHessian::zeros(self.n))
     }
     fn contacts(&mut self, _: &[Vec2]) -> Result<Vec<[u32; 2]>, Error> {
@@ -105,6 +106,7 @@ impl Potential for HarmonicTrap {
         self.energy(positions)
     }
     fn hessian(&mut self, _: &[Vec2]) -> Result<BlockHessian, Error> {
+        crate::count_hessian();
         let mut h = BlockHessian::zeros(self.n);
         for i in 0..self.n {
             h.add_diagonal(i, [self.stiffness, 0.0, 0.0, self.stiffness]);

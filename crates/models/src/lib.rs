@@ -71,6 +71,18 @@ pub trait Potential {
     fn smallest_size(&self) -> f64;
 }
 
+/// How many Hessians this process has assembled (any model): for tests that must show a
+/// computation never built one.
+pub fn hessians_built() -> u64 {
+    HESSIANS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+static HESSIANS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+pub(crate) fn count_hessian() {
+    HESSIANS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+}
+
 pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), Error> {
     if expected == got {
         Ok(())

@@ -148,6 +148,7 @@ impl<D: Domain> Potential for SoftDisks<D> {
     }
 
     fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error> {
+        crate::count_hessian();
         let k = self.stiffness;
         let mut h = BlockHessian::zeros(self.radii.len());
         self.for_contacts(positions, |i, j, d, r, overlap| {

@@ -622,6 +622,7 @@ impl Spv {
         &mut self,
         positions: &[Vec2],
     ) -> Result<Vec<(u32, u32, [f64; 4])>, Error> {
+        crate::count_hessian();
         self.prepare(positions)?;
         let mesh = self.mesh.as_ref().expect("prepared");
         let n = self.cells.len();

@@ -134,15 +134,15 @@ impl DenseModes {
             });
         }
         let rho = (-dt / tau).exp();
+        let one_minus_rho = -(-dt / tau).exp_m1();
         self.weighted(lattice, domain, positions, |l| {
             let h = l * dt / friction;
             let s = 1.0 - h;
-            let chain = if h == 0.0 {
-                1.0
-            } else {
-                1.0 + h * h * (1.0 + s * rho) / ((1.0 - s * s) * (1.0 - s * rho))
-                    - 2.0 * h * rho / (1.0 - s * rho)
-            };
+            // Written without cancellation: 1 − s² = h(2 − h) and 1 − sρ = (1 − ρ) + hρ, so a
+            // near-zero mode (h ~ 1e-19, where s rounds to 1) gives 1, not 0/0.
+            let one_minus_s_rho = one_minus_rho + h * rho;
+            let chain = 1.0 + h * (1.0 + s * rho) / ((2.0 - h) * one_minus_s_rho)
+                - 2.0 * h * rho / one_minus_s_rho;
             0.5 * speed * speed * chain
         })
     }

@@ -165,3 +165,42 @@ fn triangular_lattice_dynamical_matrix_and_moduli() {
         m.bulk + m.shear
     );
 }
+
+/// The Euler–Maruyama chain's G(q) on a Hessian with one eigenvalue λ (cells in a harmonic trap,
+/// K = λI): Σ_ν |ξ_ν(q)|² = 2 gives G = v0²·chain(λ), against the textbook form of the chain
+/// variance `1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)` where it has no cancellation, its
+/// limit 1 at λ → 0 (where that form is 0/0), and the continuous 1/(1 + λτ/ζ) as dt → 0.
+#[test]
+fn euler_chain_structure_is_stable_at_zero_modes() {
+    let b = PeriodicBox::square(6.0).unwrap();
+    let pos: Vec<Vec2> = (0..9)
+        .map(|i| Vec2::new((i % 3) as f64 * 2.0 + 0.3, (i / 3) as f64 * 2.0 + 0.7))
+        .collect();
+    let q = QLattice::new(&b, 2.0).unwrap();
+    let (v0, tau, zeta) = (0.7, 3.0, 1.5);
+    let act = Activity::new(zeta, v0, tau).unwrap();
+    let g = |lambda: f64, dt: f64| {
+        let mut trap = swirl_models::HarmonicTrap::new(9, lambda, Vec2::zeros()).unwrap();
+        let h = trap.hessian(&pos).unwrap();
+        DenseModes::new(&h)
+            .unwrap()
+            .structure_euler(&q, &b, &pos, &act, dt)
+            .unwrap()
+    };
+    let textbook = |lambda: f64, dt: f64| {
+        let (h, rho) = (lambda * dt / zeta, (-dt / tau).exp());
+        let s = 1.0 - h;
+        1.0 + h * h * (1.0 + s * rho) / ((1.0 - s * s) * (1.0 - s * rho))
+            - 2.0 * h * rho / (1.0 - s * rho)
+    };
+    for x in g(0.8, 0.1) {
+        assert!((x / (v0 * v0) - textbook(0.8, 0.1)).abs() < 1e-13);
+    }
+    for x in g(1e-300, 0.01) {
+        assert!((x / (v0 * v0) - 1.0).abs() < 1e-13, "{x}");
+    }
+    let cont = 1.0 / (1.0 + 0.8 * tau / zeta);
+    for x in g(0.8, 1e-5) {
+        assert!((x / (v0 * v0) - cont).abs() < 1e-4 * cont);
+    }
+}

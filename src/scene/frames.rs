@@ -1,0 +1,157 @@
+//! Snapshots streamed to disk during a run, read back for the analysis: the run holds no
+//! trajectory in memory, and a restart from a checkpoint truncates the stream to the snapshots the
+//! checkpoint had seen, so nothing is counted twice.
+//!
+//! Layout (little-endian): magic `SWIRLFR1`, `n: u64`, then fixed-size records
+//! `step: u64, 2n position coordinates, 2n velocity components` (all `f64` bit patterns).
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use swirl_geometry::Vec2;
+
+use super::SceneError;
+
+const MAGIC: &[u8; 8] = b"SWIRLFR1";
+const HEADER: u64 = 16;
+
+/// An append-only file of snapshots `(step, positions, velocities)` of `n` cells.
+#[derive(Debug)]
+pub struct FrameStore {
+    path: PathBuf,
+    n: usize,
+    writer: BufWriter<File>,
+    count: u64,
+}
+
+fn io(path: &Path, e: std::io::Error) -> SceneError {
+    SceneError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+impl FrameStore {
+    fn record_len(n: usize) -> u64 {
+        8 + 32 * n as u64
+    }
+
+    /// A new, empty store (an existing file is replaced).
+    pub fn create(path: &Path, n: usize) -> Result<Self, SceneError> {
+        let mut f = File::create(path).map_err(|e| io(path, e))?;
+        f.write_all(MAGIC).map_err(|e| io(path, e))?;
+        f.write_all(&(n as u64).to_le_bytes())
+            .map_err(|e| io(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            n,
+            writer: BufWriter::new(f),
+            count: 0,
+        })
+    }
+
+    /// Reopens a store, keeping its first `keep` records and dropping any after them (written
+    /// after the checkpoint being resumed). Fewer than `keep` records is an error.
+    pub fn resume(path: &Path, n: usize, keep: u64) -> Result<Self, SceneError> {
+        let mut f = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(|e| io(path, e))?;
+        let mut head = [0u8; 16];
+        f.read_exact(&mut head).map_err(|e| io(path, e))?;
+        if &head[..8] != MAGIC
+            || u64::from_le_bytes(head[8..].try_into().expect("8 bytes")) != n as u64
+        {
+            return Err(SceneError::Run(format!(
+                "{}: not a snapshot file of {n} cells; delete the output directory to start over",
+                path.display()
+            )));
+        }
+        let len = f.metadata().map_err(|e| io(path, e))?.len();
+        let have = (len.saturating_sub(HEADER)) / Self::record_len(n);
+        if have < keep {
+            return Err(SceneError::Run(format!(
+                "{}: {have} snapshots on disk but the checkpoint expects {keep}; delete the \
+                 output directory to start over",
+                path.display()
+            )));
+        }
+        let end = HEADER + keep * Self::record_len(n);
+        f.set_len(end).map_err(|e| io(path, e))?;
+        f.seek(SeekFrom::Start(end)).map_err(|e| io(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            n,
+            writer: BufWriter::new(f),
+            count: keep,
+        })
+    }
+
+    /// Appends one snapshot.
+    pub fn push(
+        &mut self,
+        step: u64,
+        positions: &[Vec2],
+        velocities: &[Vec2],
+    ) -> Result<(), SceneError> {
+        let mut buf = Vec::with_capacity(Self::record_len(self.n) as usize);
+        buf.extend_from_slice(&step.to_le_bytes());
+        for v in positions.iter().chain(velocities) {
+            buf.extend_from_slice(&v.x.to_bits().to_le_bytes());
+            buf.extend_from_slice(&v.y.to_bits().to_le_bytes());
+        }
+        self.writer.write_all(&buf).map_err(|e| io(&self.path, e))?;
+        self.count += 1;
+        Ok(())
+    }
+
+    /// Snapshots written.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// Flushes and fsyncs (before a checkpoint is written).
+    pub fn sync(&mut self) -> Result<(), SceneError> {
+        self.writer.flush().map_err(|e| io(&self.path, e))?;
+        self.writer
+            .get_ref()
+            .sync_all()
+            .map_err(|e| io(&self.path, e))
+    }
+
+    /// Reads every snapshot back in order, calling `each(step, positions, velocities)`.
+    pub fn for_each(
+        &mut self,
+        mut each: impl FnMut(u64, &[Vec2], &[Vec2]) -> Result<(), SceneError>,
+    ) -> Result<(), SceneError> {
+        self.sync()?;
+        let f = File::open(&self.path).map_err(|e| io(&self.path, e))?;
+        let mut r = BufReader::new(f);
+        r.seek(SeekFrom::Start(HEADER))
+            .map_err(|e| io(&self.path, e))?;
+        let mut buf = vec![0u8; Self::record_len(self.n) as usize];
+        let mut pos = vec![Vec2::zeros(); self.n];
+        let mut vel = vec![Vec2::zeros(); self.n];
+        let word = |b: &[u8], k: usize| {
+            f64::from_bits(u64::from_le_bytes(
+                b[8 * k..8 * k + 8].try_into().expect("8 bytes"),
+            ))
+        };
+        for _ in 0..self.count {
+            r.read_exact(&mut buf).map_err(|e| io(&self.path, e))?;
+            let step = u64::from_le_bytes(buf[..8].try_into().expect("8 bytes"));
+            let body = &buf[8..];
+            for (i, p) in pos.iter_mut().enumerate() {
+                *p = Vec2::new(word(body, 2 * i), word(body, 2 * i + 1));
+            }
+            let off = 2 * self.n;
+            for (i, v) in vel.iter_mut().enumerate() {
+                *v = Vec2::new(word(body, off + 2 * i), word(body, off + 2 * i + 1));
+            }
+            each(step, &pos, &vel)?;
+        }
+        Ok(())
+    }
+}

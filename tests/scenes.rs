@@ -1,0 +1,177 @@
+//! Scenes end to end: parsing errors that name the key, byte-identical reruns, a run interrupted
+//! and resumed giving the same bits, and a soft-disk scene whose simulated G(q) agrees with the
+//! mode prediction within 3 standard errors.
+
+use std::path::PathBuf;
+
+use swirl::scene::{Scene, SceneError, run_scene};
+
+fn dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("swirl-scene-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+const SMALL: &str = r#"
+name = "small"
+seed = 9
+[model]
+kind = "soft_disks"
+box_side = 16.0
+[dynamics]
+effective_temperature = 1e-3
+persistence_time = 2.0
+dt = 0.01
+transient = 5.0
+duration = 40.0
+snapshot_interval = 0.5
+checkpoint_interval = 4.0
+[observables]
+velocity_structure = { q_max = 2.0, blocks = 4 }
+velocity_correlation = { r_max = 6.0, bin_width = 0.5, blocks = 4 }
+velocity_autocorrelation = { max_lag = 5.0 }
+mean_square_displacement = { max_lag = 10.0 }
+self_intermediate_scattering = { max_lag = 10.0 }
+speed_distribution = { bins = 20 }
+trajectory = { every = 10 }
+"#;
+
+#[test]
+fn errors_name_the_key_and_the_range() {
+    let cases = [
+        (SMALL.replace("dt = 0.01", "dt = -0.01"), "dynamics.dt"),
+        (
+            SMALL.replace("box_side = 16.0", "box_side = 16.0\ncells = 5"),
+            "model.cells",
+        ),
+        (SMALL.replace("seed = 9", "seed = 9\ncolour = 3"), "colour"),
+        (
+            SMALL.replace("blocks = 4 }\nvelocity_c", "blocks = 1 }\nvelocity_c"),
+            "velocity_structure.blocks",
+        ),
+        (
+            SMALL.replace(
+                "effective_temperature = 1e-3",
+                "effective_temperature = 1e-3\nspeed = 1.0",
+            ),
+            "dynamics.speed",
+        ),
+        (
+            SMALL.replace("snapshot_interval = 0.5", "snapshot_interval = 0.005"),
+            "dynamics.snapshot_interval",
+        ),
+        (
+            SMALL.replace("r_max = 6.0", "r_max = nan"),
+            "velocity_correlation.r_max",
+        ),
+        (
+            SMALL.replace("kind = \"soft_disks\"", "kind = \"foam\""),
+            "foam",
+        ),
+    ];
+    for (text, key) in cases {
+        let e = Scene::from_toml(&text, "s.toml").unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains(key), "{key}: {msg}");
+        assert!(msg.starts_with("s.toml"), "{msg}");
+        assert!(matches!(
+            e,
+            SceneError::Value { .. } | SceneError::Syntax { .. }
+        ));
+    }
+}
+
+#[test]
+fn reruns_and_resumed_runs_give_the_same_bytes() {
+    let scene = Scene::from_toml(SMALL, "small.toml").unwrap();
+    let (a, b, c) = (dir("a"), dir("b"), dir("c"));
+    run_scene(&scene, &a, &mut |_, _| {}).unwrap();
+    run_scene(&scene, &b, &mut |_, _| {}).unwrap();
+    // Interrupt a third run part-way (after several checkpoints), then resume it.
+    let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_scene(&scene, &c, &mut |done, _| {
+            if done >= 2600 {
+                panic!("simulated crash");
+            }
+        })
+    }));
+    assert!(interrupted.is_err());
+    assert!(
+        !c.join("results.json").exists(),
+        "no result before the run finished"
+    );
+    let resumed = run_scene(&scene, &c, &mut |_, _| {}).unwrap();
+    assert!(resumed.resumed_from_step.is_some_and(|s| s > 0));
+    for f in [
+        "velocity_structure.csv",
+        "velocity_correlation.csv",
+        "velocity_autocorrelation.csv",
+        "mean_square_displacement.csv",
+        "self_intermediate_scattering.csv",
+        "speed_distribution.csv",
+        "trajectory.xyz",
+    ] {
+        let x = std::fs::read(a.join(f)).unwrap();
+        assert_eq!(
+            x,
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between reruns"
+        );
+        assert_eq!(
+            x,
+            std::fs::read(c.join(f)).unwrap(),
+            "{f} differs after resuming"
+        );
+    }
+    // results.json records whether the run resumed; everything else matches.
+    let strip = |p: &PathBuf| {
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(p.join("results.json")).unwrap()).unwrap();
+        v["resumed_from_step"] = serde_json::Value::Null;
+        v
+    };
+    assert_eq!(strip(&a), strip(&c));
+    for d in [a, b, c] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn soft_disk_scene_g_agrees_with_the_modes() {
+    // 286 disks at T_eff = 5e-5 (linear regime), τ = 20: 200 τ measured.
+    let text = r#"
+        name = "three-ways"
+        seed = 21
+        [model]
+        kind = "soft_disks"
+        box_side = 30.0
+        relax_tolerance = 1e-12
+        [dynamics]
+        effective_temperature = 5e-5
+        persistence_time = 20.0
+        transient = 400.0
+        duration = 4000.0
+        snapshot_interval = 1.0
+        [observables]
+        velocity_structure = { q_max = 1.2, blocks = 40 }
+        [predictions]
+        modes = true
+        continuum = true
+    "#;
+    let scene = Scene::from_toml(text, "three-ways.toml").unwrap();
+    let d = dir("three-ways");
+    let res = run_scene(&scene, &d, &mut |_, _| {}).unwrap();
+    let g = &res.curves[0];
+    let modes = &g.predictions.iter().find(|p| p.0 == "modes").unwrap().1;
+    for (k, m) in modes.iter().enumerate() {
+        let z = (g.y[k] - m) / g.se[k];
+        assert!(
+            z.abs() < 3.0,
+            "shell {k} (q = {}): {} vs modes {} (z = {z})",
+            g.x[k],
+            g.y[k],
+        );
+    }
+    assert!(res.moduli.is_some());
+    std::fs::remove_dir_all(d).unwrap();
+}
