@@ -167,7 +167,7 @@ fn soft_disk_scene_g_agrees_with_the_modes() {
         let z = (g.y[k] - m) / g.se[k];
         assert!(
             z.abs() < 3.0,
-            "shell {k} (q = {}): {} vs modes {} (z = {z})",
+            "shell {k} (q = {}): {} vs modes {m} (z = {z})",
             g.x[k],
             g.y[k],
         );
