@@ -92,12 +92,16 @@ fn io_err(path: &Path, e: std::io::Error) -> SceneError {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename.
+/// Writes `bytes` to `path` through a temporary file (fsynced) and a rename, so that a crash
+/// never leaves a partial file under the final name.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
+    use std::io::Write;
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| io_err(&tmp, e))?;
+    let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
+    f.sync_all().map_err(|e| io_err(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 

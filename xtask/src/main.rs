@@ -5,9 +5,11 @@
 //!   non-zero if any check fails.
 //! * `cargo xtask bench [--quick]`: error-against-run-time tables in `target/bench/`.
 //! * `cargo xtask run SCENE.toml [--out DIR]`: runs a scene (see `scenes/`), with plots.
+//! * `cargo xtask inspect CONFIG --model soft|spv ...`: checks one configuration.
 
 mod bench;
 mod checks;
+mod inspect;
 mod plot;
 mod reference;
 mod report;
@@ -30,6 +32,10 @@ commands:
       Run a scene (scenes/ has the built-in ones): results.json, one CSV per observable and SVG
       plots beside their predictions, in DIR (default target/runs/NAME). Resumes from the
       checkpoint in DIR/.work if one is there.
+  inspect CONFIG --model soft|spv [--box LX,LY] [model flags] [--minimise] [--modes]
+      Energy, forces, tile areas/perimeters of one configuration (extended XYZ, SAMoS text or an
+      `x y [size]` table), optionally minimised, with the Hessian spectrum and B, μ; JSON in
+      target/inspect/. `cargo xtask inspect --help` lists the flags.
   help
       Print this message.";
 
@@ -45,6 +51,7 @@ fn main() -> ExitCode {
         },
         Some("bench") => bench::run(&args[1..]),
         Some("run") => run::run(&args[1..]),
+        Some("inspect") => inspect::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             ExitCode::SUCCESS
