@@ -254,7 +254,7 @@ fn parse_xyz(text: &str, file: &str) -> Result<Configuration, ConfigError> {
                 format!("particle count {n} out of range [1, 5·10⁷]"),
             ));
         }
-        if k + 1 + n >= lines.len() + 1 || k + 1 >= lines.len() {
+        if k + 2 + n > lines.len() {
             return Err(err(
                 file,
                 line,
@@ -294,7 +294,7 @@ fn parse_xyz(text: &str, file: &str) -> Result<Configuration, ConfigError> {
         // Columns from Properties (default species:S:1:pos:R:3).
         let props = get("properties").unwrap_or("species:S:1:pos:R:3");
         let p: Vec<&str> = props.split(':').collect();
-        if p.len() % 3 != 0 {
+        if !p.len().is_multiple_of(3) {
             return Err(err(
                 file,
                 line + 1,
