@@ -62,6 +62,8 @@ pub struct RunResults {
     pub moduli: Option<[f64; 4]>,
     /// Measured `⟨|v|²⟩` over all snapshots.
     pub mean_square_velocity: f64,
+    /// Its standard error (block averaging in 20 blocks of snapshots, or fewer if short).
+    pub mean_square_velocity_se: f64,
     /// Continuum `⟨|v|²⟩` with the two cut-offs `(2π/a, 2√π/a)`, when asked for.
     pub continuum_mean_square_velocity: Option<[f64; 2]>,
     /// `τ_α` and whether it was reached (`false`: at least this long).
@@ -404,7 +406,8 @@ pub fn run_scene(
         initial_max_force,
         initial_energy,
         moduli: fitted.map(|m| [m.bulk, m.bulk_se, m.shear, m.shear_se]),
-        mean_square_velocity: msv,
+        mean_square_velocity: msv.0,
+        mean_square_velocity_se: msv.1,
         continuum_mean_square_velocity: continuum_msv,
         tau_alpha,
         snapshots: frames.count(),
@@ -418,7 +421,7 @@ pub fn run_scene(
     Ok(res)
 }
 
-type Analysis = (Vec<Curve>, f64, Option<(f64, bool)>);
+type Analysis = (Vec<Curve>, (f64, f64), Option<(f64, bool)>);
 
 /// Every requested observable, in one pass over the snapshot stream.
 fn analyse(
@@ -460,12 +463,12 @@ fn analyse(
         None => None,
     };
     let mut xyz = o.trajectory.as_ref().map(|t| (t.every, String::new()));
-    let mut msv_sum = 0.0;
+    let mut msv_series = Vec::new();
     let mut count = 0u64;
     frames.for_each(|step, pos, vel| {
         // Cells only: the boundary ring of an open sheet is not measured.
         let (p, v) = (&pos[..cells], &vel[..cells]);
-        msv_sum += v.iter().map(|x| x.norm_squared()).sum::<f64>() / cells as f64;
+        msv_series.push(v.iter().map(|x| x.norm_squared()).sum::<f64>() / cells as f64);
         if let Some(g) = &mut g {
             g.accumulate(p, v).map_err(run_err)?;
         }
@@ -583,7 +586,9 @@ fn analyse(
     if let Some((_, text)) = &xyz {
         write_atomic(&out.join("trajectory.xyz"), text.as_bytes())?;
     }
-    Ok((curves, msv_sum / count.max(1) as f64, tau_alpha))
+    let msv =
+        swirl_analysis::block_mean_se(&msv_series, 20.min(msv_series.len())).map_err(run_err)?;
+    Ok((curves, msv, tau_alpha))
 }
 
 /// One extended-XYZ frame (OVITO reads `Lattice`, `Properties` and `pbc`).

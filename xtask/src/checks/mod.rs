@@ -3,6 +3,7 @@
 mod continuum;
 mod dynamics;
 mod geometry;
+mod physics;
 
 use crate::validate::Check;
 
@@ -12,5 +13,6 @@ pub fn all() -> Vec<Check> {
     v.extend(geometry::checks());
     v.extend(continuum::checks());
     v.extend(dynamics::checks());
+    v.extend(physics::checks());
     v
 }
