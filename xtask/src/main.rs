@@ -9,6 +9,7 @@
 
 mod bench;
 mod checks;
+mod fuzz;
 mod inspect;
 mod plot;
 mod reference;
@@ -36,6 +37,9 @@ commands:
       Energy, forces, tile areas/perimeters of one configuration (extended XYZ, SAMoS text or an
       `x y [size]` table), optionally minimised, with the Hessian spectrum and B, μ; JSON in
       target/inspect/. `cargo xtask inspect --help` lists the flags.
+  fuzz [--cases N | --quick]
+      Property-based fuzzing of every reader (scenes, configurations, PIV): counts panics and
+      rejections that do not name the file; both must be 0. Report in target/fuzz/.
   help
       Print this message.";
 
@@ -52,6 +56,7 @@ fn main() -> ExitCode {
         Some("bench") => bench::run(&args[1..]),
         Some("run") => run::run(&args[1..]),
         Some("inspect") => inspect::run(&args[1..]),
+        Some("fuzz") => fuzz::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             ExitCode::SUCCESS
