@@ -106,7 +106,8 @@ pub struct Model {
     pub bending: Option<f64>,
     /// SPV open: number of boundary particles (default one per cell diameter of circumference).
     pub boundary_particles: Option<usize>,
-    /// Force tolerance of the initial minimisation (default 1e-10).
+    /// Force tolerance of the initial minimisation (default 1e-10 times the stiffness `k`, or the
+    /// larger of `K` and `Γ`).
     pub relax_tolerance: Option<f64>,
 }
 
@@ -441,13 +442,23 @@ impl Scene {
                         "too small to hold one disk at this packing fraction",
                     ));
                 }
-                c.range(
-                    "model.polydispersity",
-                    m.polydispersity.unwrap_or(0.3),
-                    0.0,
-                    1.9,
-                    "must be in [0, 1.9]",
-                )?;
+                let p = m.polydispersity.unwrap_or(0.3);
+                c.range("model.polydispersity", p, 0.0, 1.9, "must be in [0, 1.9]")?;
+                // The neighbour list's range (contact distance plus skin) must fit in half the box.
+                let range = 2.0 * (1.0 + p / 2.0) + 0.3;
+                if l <= 2.0 * range {
+                    return Err(c.fail(
+                        "model.box_side",
+                        l,
+                        &format!(
+                            "must exceed {:.2} (twice the largest contact distance plus skin) so \
+                             that no disk meets two images of another; at this packing fraction \
+                             that means N ≥ {}",
+                            2.0 * range,
+                            (phi * 4.0 * range * range / std::f64::consts::PI).ceil()
+                        ),
+                    ));
+                }
                 c.range(
                     "model.stiffness",
                     m.stiffness.unwrap_or(1.0),
@@ -506,13 +517,15 @@ impl Scene {
                 }
             }
         }
-        c.range(
-            "model.relax_tolerance",
-            m.relax_tolerance.unwrap_or(1e-10),
-            1e-14,
-            1.0,
-            "must be in [1e-14, 1]",
-        )?;
+        if let Some(t) = m.relax_tolerance {
+            c.range(
+                "model.relax_tolerance",
+                t,
+                1e-14,
+                1.0,
+                "must be in [1e-14, 1]",
+            )?;
+        }
         let d = &self.dynamics;
         c.positive("dynamics.friction", d.friction)?;
         match (d.speed, d.effective_temperature) {

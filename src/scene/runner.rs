@@ -132,7 +132,28 @@ struct Packing {
 
 fn pack(scene: &Scene) -> Result<Packing, SceneError> {
     let m = &scene.model;
-    let tol = m.relax_tolerance.unwrap_or(1e-10);
+    // Default: 1e-10 of the force scale (k, or the larger SPV stiffness), above the rounding
+    // floor of the forces however stiff the model.
+    let scale = match m.kind {
+        ModelKind::SoftDisks => m.stiffness.unwrap_or(1.0),
+        ModelKind::Spv => m
+            .area_stiffness
+            .unwrap_or(1.0)
+            .max(m.perimeter_stiffness.unwrap_or(1.0))
+            .max(1e-300),
+    };
+    let tol = m.relax_tolerance.unwrap_or(1e-10 * scale);
+    let context = |e: swirl_dynamics::Error| {
+        SceneError::Run(format!(
+            "relaxing the initial packing: {e}{}",
+            match m.kind {
+                ModelKind::Spv if m.shape_index.unwrap_or(3.6) > 3.81 => {
+                    " (p0 > 3.81: the SPV sheet is a fluid, with no rigid minimum to relax into)"
+                }
+                _ => "",
+            }
+        ))
+    };
     match m.kind {
         ModelKind::SoftDisks => {
             let l = m.box_side.expect("checked");
@@ -145,7 +166,7 @@ fn pack(scene: &Scene) -> Result<Packing, SceneError> {
                 scene.seed,
                 tol,
             )
-            .map_err(run_err)?;
+            .map_err(context)?;
             let n = p.radii.len();
             Ok(Packing {
                 model: Model::Disks(SoftDisks::new(p.domain, p.radii, k).map_err(run_err)?),
@@ -175,7 +196,7 @@ fn pack(scene: &Scene) -> Result<Packing, SceneError> {
                     spv_open_sheet(&recipe, m.boundary_particles, boundary, scene.seed, tol)
                 }
             }
-            .map_err(run_err)?;
+            .map_err(context)?;
             let spv = p.potential(boundary).map_err(run_err)?;
             let area = p.cells.target_areas().iter().sum::<f64>() / p.cells.len() as f64;
             Ok(Packing {
