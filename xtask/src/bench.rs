@@ -68,6 +68,213 @@ fn continuum(quick: bool) -> Result<Vec<Row>, String> {
     Ok(rows)
 }
 
+/// Integrators in a harmonic trap (k = ζ = τ = v0 = 1, 2000 independent cells, 100 time units
+/// after a burn-in of 10): stationary <|r|²> against the continuous-time value
+/// ζv0²τ/(k(1 + kτ/ζ)) = 1/2, for Euler–Maruyama and stochastic Heun, dt up to the stability
+/// bound 2ζ/k. The error is |measured − exact|/exact (its statistical part is the SE column).
+fn integrators(quick: bool) -> Result<Vec<TableRow>, String> {
+    use swirl::dynamics::{Drive, Integrator, Scheme, State};
+    use swirl::models::{HarmonicTrap, Vec2};
+    let dts: &[f64] = if quick {
+        &[0.05, 0.2]
+    } else {
+        &[0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 1.5]
+    };
+    let cells = 2000;
+    let mut rows = Vec::new();
+    for scheme in [Scheme::EulerMaruyama, Scheme::Heun] {
+        for &dt in dts {
+            let e = |e: swirl::dynamics::Error| e.to_string();
+            let drive = Drive::new(1.0, 1.0, 1.0).map_err(e)?;
+            let mut trap =
+                HarmonicTrap::new(cells, 1.0, Vec2::zeros()).map_err(|x| x.to_string())?;
+            let mut state = State::new(vec![Vec2::zeros(); cells], 7).map_err(e)?;
+            let mut integ = Integrator::new(drive, dt, scheme, 7).map_err(e)?;
+            let t0 = Instant::now();
+            for _ in 0..(10.0 / dt).ceil() as usize {
+                integ.step(&mut state, &mut trap).map_err(e)?;
+            }
+            let steps = (100.0 / dt).ceil() as usize;
+            let mut acc = vec![0.0; cells];
+            for _ in 0..steps {
+                integ.step(&mut state, &mut trap).map_err(e)?;
+                for (a, r) in acc.iter_mut().zip(&state.positions) {
+                    *a += r.norm_squared();
+                }
+            }
+            let seconds = t0.elapsed().as_secs_f64();
+            let per: Vec<f64> = acc.iter().map(|a| a / steps as f64).collect();
+            let m = per.iter().sum::<f64>() / cells as f64;
+            let var = per.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (cells - 1) as f64;
+            rows.push(TableRow {
+                knob: format!("{scheme:?}"),
+                setting: dt,
+                error: ((m - 0.5) / 0.5).abs(),
+                standard_error: (var / cells as f64).sqrt() / 0.5,
+                seconds,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// Normal modes: dense eigendecomposition against the sparse solve for G(q) (q ≤ 1) on soft-disk
+/// packings at φ = 1; error = max relative difference of the sparse G from the dense one (the
+/// dense path only while it takes seconds), time per path.
+fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
+    use swirl::dynamics::soft_disk_packing;
+    use swirl::geometry::QLattice;
+    use swirl::models::{Potential, SoftDisks};
+    use swirl::modes::{Activity, DenseModes, sparse_structure};
+    let sides: &[f64] = if quick {
+        &[20.0]
+    } else {
+        &[40.0, 56.0, 80.0, 100.0, 177.0]
+    };
+    let act = Activity::new(1.0, 1.0, 20.0).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for &l in sides {
+        let p = soft_disk_packing(l, 1.0, 0.3, 1.0, 5, 1e-10).map_err(|e| e.to_string())?;
+        let n = p.radii.len();
+        let mut disks =
+            SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
+        let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
+        let lat = QLattice::new(&p.domain, 1.0).map_err(|e| e.to_string())?;
+        let t0 = Instant::now();
+        let sparse =
+            sparse_structure(&h, &lat, &p.domain, &p.positions, &act).map_err(|e| e.to_string())?;
+        let ts = t0.elapsed().as_secs_f64();
+        let mut error = f64::NAN;
+        if n <= 1500 {
+            let t0 = Instant::now();
+            let dense = DenseModes::new(&h)
+                .and_then(|m| m.structure(&lat, &p.domain, &p.positions, &act))
+                .map_err(|e| e.to_string())?;
+            let td = t0.elapsed().as_secs_f64();
+            error = sparse
+                .iter()
+                .zip(&dense)
+                .map(|(a, b)| ((a - b) / b).abs())
+                .fold(0.0, f64::max);
+            rows.push(TableRow {
+                knob: "dense eigen".into(),
+                setting: n as f64,
+                error: 0.0,
+                standard_error: 0.0,
+                seconds: td,
+            });
+        }
+        rows.push(TableRow {
+            knob: "sparse Cholesky".into(),
+            setting: n as f64,
+            error,
+            standard_error: 0.0,
+            seconds: ts,
+        });
+    }
+    Ok(rows)
+}
+
+/// Statistics: standard error of G(q) at the lowest shell against the number of snapshots, for
+/// 286 soft disks at T_eff = 5e-4, τ = 20, a snapshot every time unit (time: simulated wall time
+/// to produce them); 10 blocks.
+fn statistics(quick: bool) -> Result<Vec<TableRow>, String> {
+    use swirl::analysis::{VelocityStructure, block_mean_se};
+    use swirl::dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
+    use swirl::models::SoftDisks;
+    let e = |e: swirl::dynamics::Error| e.to_string();
+    let p = soft_disk_packing(30.0, 1.0, 0.3, 1.0, 3, 1e-10).map_err(e)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| x.to_string())?;
+    let drive = Drive::from_effective_temperature(1.0, 5e-4, 20.0).map_err(e)?;
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 3).map_err(e)?;
+    let mut state = State::new(p.positions.clone(), 3).map_err(e)?;
+    let mut g = VelocityStructure::new(p.domain, 0.5).map_err(|x| x.to_string())?;
+    let counts: &[usize] = if quick {
+        &[100, 200]
+    } else {
+        &[100, 200, 400, 800, 1600, 3200]
+    };
+    let total = *counts.last().expect("non-empty");
+    let mut series = Vec::new();
+    let mut v = Vec::new();
+    let t0 = Instant::now();
+    for _ in 0..20_000 {
+        integ.step(&mut state, &mut disks).map_err(e)?;
+    }
+    let mut rows = Vec::new();
+    for k in 1..=total {
+        for _ in 0..100 {
+            integ.step(&mut state, &mut disks).map_err(e)?;
+        }
+        integ.velocities(&mut disks, &state, &mut v).map_err(e)?;
+        g.accumulate(&state.positions, &v)
+            .map_err(|x| x.to_string())?;
+        series.push(g.last().expect("accumulated")[0]);
+        if counts.contains(&k) {
+            let (m, se) = block_mean_se(&series, 10).map_err(|x| x.to_string())?;
+            rows.push(TableRow {
+                knob: "snapshots".into(),
+                setting: k as f64,
+                error: se / m,
+                standard_error: 0.0,
+                seconds: t0.elapsed().as_secs_f64(),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+#[derive(Serialize)]
+struct TableRow {
+    knob: String,
+    setting: f64,
+    error: f64,
+    standard_error: f64,
+    seconds: f64,
+}
+
+fn table(md: &mut String, title: &str, note: &str, setting: &str, rows: &[TableRow]) {
+    md.push_str(&format!(
+        "\n## {title}\n\n{note}\n\n| knob | {setting} | rel. error | SE | wall time / s |\n|---|---|---|---|---|\n"
+    ));
+    for r in rows {
+        md.push_str(&format!(
+            "| {} | {} | {:.2e} | {:.1e} | {:.3} |\n",
+            r.knob, r.setting, r.error, r.standard_error, r.seconds
+        ));
+    }
+}
+
+/// An error-against-time plot (log10 of both) of a table.
+fn plot_table(name: &str, rows: &[TableRow], dir: &std::path::Path) -> Result<(), String> {
+    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob.as_str()).collect();
+    knobs.dedup();
+    for k in knobs {
+        let sel: Vec<&TableRow> = rows
+            .iter()
+            .filter(|r| r.knob == k && r.error > 0.0 && r.seconds > 0.0)
+            .collect();
+        if sel.len() < 2 {
+            continue;
+        }
+        let curve = swirl::scene::Curve {
+            name: format!("{name}_{}", k.replace(' ', "_")),
+            x_label: "log10 wall time / s".into(),
+            y_label: "log10 relative error".into(),
+            x: sel.iter().map(|r| r.seconds.log10()).collect(),
+            y: sel.iter().map(|r| r.error.log10()).collect(),
+            se: vec![0.0; sel.len()],
+            predictions: Vec::new(),
+        };
+        crate::plot::curve(
+            &curve,
+            &format!("{name}: {k}"),
+            &dir.join(format!("{}.svg", curve.name)),
+        )?;
+    }
+    Ok(())
+}
+
 /// Runs the benchmark tables; `--quick` runs a smoke subset.
 pub fn run(args: &[String]) -> ExitCode {
     let quick = match args {
@@ -103,9 +310,48 @@ pub fn run(args: &[String]) -> ExitCode {
             r.setting, r.error, r.micros
         ));
     }
-    print!("{md}");
+    let extra = [
+        (
+            "integrator",
+            integrators(quick),
+            "Integrators",
+            "Harmonic trap, k = ζ = τ = v0 = 1, 2000 cells over 100 time units: |<|r|²> − 1/2|/(1/2); dt up to the stability bound 2ζ/k = 2.",
+            "dt",
+        ),
+        (
+            "modes",
+            modes(quick),
+            "Normal modes: dense eigen vs sparse solve for G(q), q ≤ 1",
+            "Soft disks at φ = 1, τ = 20: the sparse path's max relative difference from the dense one.",
+            "N",
+        ),
+        (
+            "statistics",
+            statistics(quick),
+            "Statistics: snapshots vs standard error of G(q)",
+            "286 soft disks, T_eff = 5e-4, τ = 20, a snapshot every time unit; relative SE of G at the lowest shell (10 blocks); time includes the simulation.",
+            "snapshots",
+        ),
+    ];
     let dir = target_dir().join("bench");
-    let json = serde_json::json!({ "cores": cores, "rows": rows });
+    let mut tables = serde_json::Map::new();
+    for (name, rows, title, note, setting) in extra {
+        let rows = match rows {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {name}: {e}");
+                return ExitCode::from(1);
+            }
+        };
+        table(&mut md, title, note, setting, &rows);
+        if let Err(e) = plot_table(name, &rows, &dir) {
+            eprintln!("error: plotting {name}: {e}");
+            return ExitCode::from(1);
+        }
+        tables.insert(name.to_string(), serde_json::json!(rows));
+    }
+    print!("{md}");
+    let json = serde_json::json!({ "cores": cores, "continuum": rows, "tables": tables });
     let written = write_atomic(&dir.join("bench.md"), md.as_bytes())
         .and_then(|_| write_atomic(&dir.join("bench.json"), json.to_string().as_bytes()));
     if let Err(e) = written {
