@@ -31,12 +31,19 @@
 //! unless set, time in units of the scene's `dt`-free time).
 
 mod frames;
+mod piv;
 mod runner;
 
 pub use frames::FrameStore;
+pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
 pub use runner::{Curve, RunResults, run_scene};
 
 use serde::{Deserialize, Serialize};
+
+/// Whether a scene file's text is a PIV scene (it has a `[piv]` table) rather than a simulation.
+pub fn is_piv_scene(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("piv"))
+}
 
 /// What went wrong with a scene: reading it, checking it, or running it.
 #[derive(Debug, thiserror::Error)]

@@ -29,6 +29,11 @@ pub fn run(args: &[String]) -> ExitCode {
     let Some(scene_path) = scene_path else {
         return usage("run needs a scene file (see scenes/)");
     };
+    if let Ok(text) = std::fs::read_to_string(&scene_path)
+        && swirl::scene::is_piv_scene(&text)
+    {
+        return run_piv(&scene_path, &text, out, plots);
+    }
     let scene = match Scene::read(&scene_path) {
         Ok(s) => s,
         Err(e) => {
@@ -104,4 +109,61 @@ pub fn run(args: &[String]) -> ExitCode {
 fn usage(msg: &str) -> ExitCode {
     eprintln!("error: {msg}\nusage: cargo xtask run SCENE.toml [--out DIR] [--no-plots]");
     ExitCode::from(2)
+}
+
+fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool) -> ExitCode {
+    use swirl::scene::{PivScene, run_piv_scene};
+    let scene = match PivScene::from_toml(text, &path.display().to_string()) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = out.unwrap_or_else(|| crate::report::target_dir().join("runs").join(&scene.name));
+    let base = path.parent().unwrap_or(std::path::Path::new("."));
+    let res = match run_piv_scene(&scene, base, &out) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if plots {
+        let dir = out.join("plots");
+        if let Err(e) = std::fs::create_dir_all(&dir) {
+            eprintln!("error: {}: {e}", dir.display());
+            return ExitCode::FAILURE;
+        }
+        for c in &res.curves {
+            let title = format!("{}: {}", scene.name, c.name.replace('_', " "));
+            if let Err(e) = plot::curve(c, &title, &dir.join(format!("{}.svg", c.name))) {
+                eprintln!("error: plotting {}: {e}", c.name);
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    let [xi, xse, xlo, xhi] = res.xi_transverse;
+    let [tau, tse, tlo, thi] = res.persistence_time;
+    let (lu, tu) = (&scene.piv.length_unit, &scene.piv.time_unit);
+    println!(
+        "{}: {} frames, {} masked vectors",
+        scene.name, res.frames, res.masked
+    );
+    if let Some(g) = &scene.piv.synthetic {
+        println!(
+            "  put in: ξ_T = {} {lu}, (B+μ)/μ = {}",
+            g.xi_transverse, scene.fit.modulus_ratio
+        );
+    }
+    println!(
+        "  ξ_T = {xi:.3} ± {xse:.3} {lu} (95 %: {xlo:.3} – {xhi:.3}), v0/v̄ = {:.3}",
+        res.speed_ratio
+    );
+    println!(
+        "  τ = {tau:.4} ± {tse:.4} {tu} (95 %: {tlo:.4} – {thi:.4}), μ/ζ = {:.4} {lu}²/{tu}",
+        res.shear_over_friction
+    );
+    println!("  outputs in {}", out.display());
+    ExitCode::SUCCESS
 }

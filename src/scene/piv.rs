@@ -1,0 +1,401 @@
+//! PIV scenes: velocity fields from a file or a synthetic generator, their G(q) (each frame
+//! normalised by its rms), C_vv(r) and autocorrelation, and the paper's two-step fit (ξ_T at fixed
+//! (B+μ)/μ, then τ at fixed ξ_T; PHYSICS.md §6).
+//!
+//! ```toml
+//! name = "piv-fit-synthetic"
+//! seed = 7
+//! [piv]
+//! synthetic = { nx = 54, ny = 40, spacing = 16.0, frames = 288, xi_transverse = 40.0 }
+//! frame_interval = 0.16667          # time between frames (h)
+//! length_unit = "µm"
+//! time_unit = "h"
+//! [fit]
+//! modulus_ratio = 4.3
+//! ```
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use swirl_analysis::{
+    FieldSeries, GridCorrelation, GridStructure, Units, read_piv_csv, synthetic_field,
+};
+use swirl_continuum::Cutoff;
+use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time};
+
+use super::runner::write_atomic;
+use super::{Curve, SceneError};
+
+/// A synthetic field: continuum-shaped spectra `G_L ∝ 1/(1 + ξ_L²q²)`, `G_T ∝ 1/(1 + ξ_T²q²)` with
+/// `ξ_L² = r ξ_T²`, independent frames.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Synthetic {
+    /// Grid points along x.
+    pub nx: usize,
+    /// Grid points along y.
+    pub ny: usize,
+    /// Grid spacing (length unit).
+    pub spacing: f64,
+    /// Number of frames.
+    pub frames: usize,
+    /// Transverse correlation length `ξ_T` put in (length unit).
+    pub xi_transverse: f64,
+    /// Correlation time of successive frames (time unit): each frame is
+    /// `ρ·previous + √(1 − ρ²)·fresh`, `ρ = e^{−Δt/t_c}`, which keeps G(q) and makes the
+    /// autocorrelation `e^{−t/t_c}`. Default: independent frames.
+    pub correlation_time: Option<f64>,
+}
+
+/// Where the fields come from, and their units.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PivSource {
+    /// A generated field (give this or `csv`).
+    pub synthetic: Option<Synthetic>,
+    /// A CSV file `frame,x,y,vx,vy` (relative to the scene file).
+    pub csv: Option<String>,
+    /// Time between frames.
+    pub frame_interval: f64,
+    /// Length unit (if the CSV header does not name it).
+    #[serde(default = "um")]
+    pub length_unit: String,
+    /// Time unit.
+    #[serde(default = "hours")]
+    pub time_unit: String,
+}
+
+fn um() -> String {
+    "µm".into()
+}
+fn hours() -> String {
+    "h".into()
+}
+
+/// Fit settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PivFit {
+    /// `(B+μ)/μ` held fixed (default 4.3, the paper's).
+    #[serde(default = "ratio")]
+    pub modulus_ratio: f64,
+    /// Microscopic length `a` (default: the grid spacing, with the mode-count cut-off `2√π/a`).
+    pub cell_size: Option<f64>,
+    /// Largest lag of the autocorrelation fit, in frames (default a tenth of the frames).
+    pub max_lag: Option<usize>,
+    /// Blocks of frames for the standard errors (default 12).
+    #[serde(default = "twelve")]
+    pub blocks: usize,
+}
+
+fn ratio() -> f64 {
+    4.3
+}
+fn twelve() -> usize {
+    12
+}
+
+/// A PIV scene.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PivScene {
+    /// Name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Seed of the synthetic generator.
+    #[serde(default)]
+    pub seed: u64,
+    /// The data.
+    pub piv: PivSource,
+    /// The fit.
+    pub fit: PivFit,
+}
+
+/// What a PIV scene produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct PivResults {
+    /// The scene.
+    pub scene: PivScene,
+    /// Frames analysed.
+    pub frames: usize,
+    /// Masked vectors over all frames.
+    pub masked: usize,
+    /// Fitted `ξ_T` with its standard error and 95 % interval.
+    pub xi_transverse: [f64; 4],
+    /// Implied `v0/v̄`.
+    pub speed_ratio: f64,
+    /// Fitted `τ` with its standard error and interval.
+    pub persistence_time: [f64; 4],
+    /// `μ/ζ = ξ_T²/τ`.
+    pub shear_over_friction: f64,
+    /// Curves: G(q), C_vv(r), autocorrelation.
+    pub curves: Vec<Curve>,
+}
+
+fn bad(file: &str, key: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
+    SceneError::Value {
+        file: file.into(),
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+impl PivScene {
+    /// Parses and checks a PIV scene.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, SceneError> {
+        let s: PivScene = toml::from_str(text).map_err(|e| SceneError::Syntax {
+            file: file.into(),
+            message: e.to_string(),
+        })?;
+        let p = &s.piv;
+        match (&p.synthetic, &p.csv) {
+            (Some(g), None) => {
+                if g.nx < 4 || g.ny < 4 || g.nx * g.ny > 1 << 22 {
+                    return Err(bad(
+                        file,
+                        "piv.synthetic.nx",
+                        g.nx,
+                        "nx, ny ≥ 4 and nx·ny ≤ 2^22",
+                    ));
+                }
+                if !(g.spacing.is_finite() && g.spacing > 0.0) {
+                    return Err(bad(file, "piv.synthetic.spacing", g.spacing, "must be > 0"));
+                }
+                if !(2..=100_000).contains(&g.frames) {
+                    return Err(bad(
+                        file,
+                        "piv.synthetic.frames",
+                        g.frames,
+                        "must be in [2, 100000]",
+                    ));
+                }
+                if !(g.xi_transverse.is_finite() && g.xi_transverse > 0.0) {
+                    return Err(bad(
+                        file,
+                        "piv.synthetic.xi_transverse",
+                        g.xi_transverse,
+                        "must be > 0",
+                    ));
+                }
+                if let Some(tc) = g.correlation_time
+                    && !(tc.is_finite() && tc > 0.0)
+                {
+                    return Err(bad(
+                        file,
+                        "piv.synthetic.correlation_time",
+                        tc,
+                        "must be > 0",
+                    ));
+                }
+            }
+            (None, Some(_)) => {}
+            _ => {
+                return Err(bad(
+                    file,
+                    "piv",
+                    "synthetic/csv",
+                    "give exactly one of `synthetic` and `csv`",
+                ));
+            }
+        }
+        if !(p.frame_interval.is_finite() && p.frame_interval > 0.0) {
+            return Err(bad(
+                file,
+                "piv.frame_interval",
+                p.frame_interval,
+                "must be > 0",
+            ));
+        }
+        let f = &s.fit;
+        if !(f.modulus_ratio.is_finite() && f.modulus_ratio >= 1.0) {
+            return Err(bad(
+                file,
+                "fit.modulus_ratio",
+                f.modulus_ratio,
+                "must be ≥ 1 ((B+μ)/μ)",
+            ));
+        }
+        if let Some(a) = f.cell_size
+            && !(a.is_finite() && a > 0.0)
+        {
+            return Err(bad(file, "fit.cell_size", a, "must be > 0"));
+        }
+        if f.blocks < 2 {
+            return Err(bad(file, "fit.blocks", f.blocks, "must be at least 2"));
+        }
+        Ok(s)
+    }
+}
+
+fn run_err(e: impl std::fmt::Display) -> SceneError {
+    SceneError::Run(e.to_string())
+}
+
+/// Runs a PIV scene into `out`: `results.json` and one CSV per curve. `base` is the directory
+/// relative to which a CSV source is found.
+pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivResults, SceneError> {
+    std::fs::create_dir_all(out).map_err(|e| SceneError::Io {
+        path: out.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let p = &scene.piv;
+    let series = match (&p.synthetic, &p.csv) {
+        (Some(g), _) => {
+            let (t2, r) = (g.xi_transverse.powi(2), scene.fit.modulus_ratio);
+            let rho = g
+                .correlation_time
+                .map_or(0.0, |tc| (-p.frame_interval / tc).exp());
+            let fresh = (1.0 - rho * rho).sqrt();
+            let mut frames: Vec<swirl_analysis::VelocityField> = Vec::with_capacity(g.frames);
+            for k in 0..g.frames {
+                let f = synthetic_field(
+                    g.nx,
+                    g.ny,
+                    [g.spacing, g.spacing],
+                    |q| 0.5 / (1.0 + r * t2 * q * q),
+                    |q| 0.5 / (1.0 + t2 * q * q),
+                    scene.seed.wrapping_add(k as u64),
+                )
+                .map_err(run_err)?;
+                let f = match frames.last() {
+                    Some(prev) if rho > 0.0 => {
+                        let v = prev
+                            .velocity()
+                            .iter()
+                            .zip(f.velocity())
+                            .map(|(a, b)| a * rho + b * fresh)
+                            .collect();
+                        let (nx, ny) = f.shape();
+                        swirl_analysis::VelocityField::new(nx, ny, f.spacing(), f.origin(), v)
+                            .map_err(run_err)?
+                    }
+                    _ => f,
+                };
+                frames.push(f);
+            }
+            FieldSeries::new(frames, p.frame_interval).map_err(run_err)?
+        }
+        (None, Some(csv)) => {
+            let units = Units::new(&p.length_unit, &p.time_unit);
+            read_piv_csv(&base.join(csv), p.frame_interval, Some(units))
+                .map_err(run_err)?
+                .series
+        }
+        (None, None) => unreachable!("checked"),
+    };
+    let first = &series.frames()[0];
+    let spacing = first.spacing()[0].max(first.spacing()[1]);
+    let f = &scene.fit;
+    let blocks = f.blocks.min(series.frames().len());
+    let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true).map_err(run_err)?;
+    let (nx, ny) = first.shape();
+    let r_max = 0.5 * (nx.min(ny) as f64) * spacing;
+    let mut c = GridCorrelation::new(first, r_max, spacing).map_err(run_err)?;
+    for frame in series.frames() {
+        g.accumulate(frame).map_err(run_err)?;
+        c.accumulate(frame).map_err(run_err)?;
+    }
+    let gs = g.result(blocks).map_err(run_err)?;
+    let cs = c.result(blocks).map_err(run_err)?;
+    let max_lag = f
+        .max_lag
+        .unwrap_or(series.frames().len() / 10)
+        .clamp(1, series.frames().len() - 1);
+    let auto = series.velocity_autocorrelation(max_lag).map_err(run_err)?;
+    let opts = FitOptions {
+        modulus_ratio: f.modulus_ratio,
+        cell_size: f.cell_size.unwrap_or(spacing),
+        cutoff: if f.cell_size.is_some() {
+            Cutoff::Paper
+        } else {
+            Cutoff::ModeCount
+        },
+        ..FitOptions::default()
+    };
+    let xi = fit_correlation_length(&gs.q, &gs.mean, Some(&gs.standard_error), &opts)
+        .map_err(run_err)?;
+    let norm = auto.normalised();
+    let c0 = auto.value[0];
+    let sigma: Vec<f64> = auto
+        .standard_error
+        .iter()
+        .map(|s| (s / c0).max(1e-12))
+        .collect();
+    let tau = fit_persistence_time(
+        &auto.lag,
+        &norm,
+        Some(&sigma),
+        xi.xi_transverse.value,
+        &opts,
+    )
+    .map_err(run_err)?;
+    let fitted_g: Vec<f64> = {
+        let t2 = xi.xi_transverse.value.powi(2);
+        let l2 = f.modulus_ratio * t2;
+        let r = xi.speed_ratio;
+        gs.q.iter()
+            .map(|q| 0.5 * r * r * (1.0 / (1.0 + l2 * q * q) + 1.0 / (1.0 + t2 * q * q)))
+            .collect()
+    };
+    let fit4 =
+        |x: &swirl_continuum::fits::Fit| [x.value, x.standard_error, x.interval[0], x.interval[1]];
+    let res = PivResults {
+        scene: scene.clone(),
+        frames: series.frames().len(),
+        masked: series.masked_count(),
+        xi_transverse: fit4(&xi.xi_transverse),
+        speed_ratio: xi.speed_ratio,
+        persistence_time: fit4(&tau.persistence_time),
+        shear_over_friction: tau.shear_over_friction,
+        curves: vec![
+            Curve {
+                name: "velocity_structure".into(),
+                x_label: format!("q [1/{}]", p.length_unit),
+                y_label: "G(q)/<|v|²>".into(),
+                x: gs.q.clone(),
+                y: gs.mean.clone(),
+                se: gs.standard_error.clone(),
+                predictions: vec![("continuum fit".into(), fitted_g)],
+            },
+            Curve {
+                name: "velocity_correlation".into(),
+                x_label: format!("r [{}]", p.length_unit),
+                y_label: "C_vv(r)/<|v|²>".into(),
+                x: cs.r,
+                y: cs.normalised,
+                se: cs.normalised_standard_error,
+                predictions: Vec::new(),
+            },
+            Curve {
+                name: "velocity_autocorrelation".into(),
+                x_label: format!("t [{}]", p.time_unit),
+                y_label: "<v(t)·v(0)>/<|v|²>".into(),
+                x: auto.lag.clone(),
+                se: sigma,
+                y: norm,
+                predictions: Vec::new(),
+            },
+        ],
+    };
+    let json = serde_json::to_string_pretty(&res).map_err(run_err)?;
+    write_atomic(&out.join("results.json"), json.as_bytes())?;
+    for c in &res.curves {
+        let mut csv = format!("{},{},standard_error", c.x_label, c.y_label);
+        for (l, _) in &c.predictions {
+            csv.push_str(&format!(",{l}"));
+        }
+        csv.push('\n');
+        for k in 0..c.x.len() {
+            csv.push_str(&format!("{:e},{:e},{:e}", c.x[k], c.y[k], c.se[k]));
+            for (_, v) in &c.predictions {
+                csv.push_str(&format!(",{:e}", v[k]));
+            }
+            csv.push('\n');
+        }
+        write_atomic(&out.join(format!("{}.csv", c.name)), csv.as_bytes())?;
+    }
+    Ok(res)
+}
