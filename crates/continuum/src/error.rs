@@ -34,6 +34,16 @@ pub enum Error {
         /// The tolerance asked for.
         tolerance: f64,
     },
+    /// An integrand that is not finite somewhere on the integration range.
+    #[error("the integrand is not finite on [{a}, {b}] (value {value}): cannot integrate")]
+    NonFiniteIntegrand {
+        /// Start of the panel where it happened.
+        a: f64,
+        /// End of the panel.
+        b: f64,
+        /// The panel's estimate.
+        value: f64,
+    },
     /// A fit that could not produce a trustworthy estimate (the reason says why).
     #[error("fit failed: {0}")]
     FitFailed(String),

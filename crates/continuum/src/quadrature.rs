@@ -118,7 +118,8 @@ impl Ord for Panel {
 /// whose error most exceeds its rounding floor until `Σ (error − floor) ≤ max(abs_tol,
 /// rel_tol·|I|)`. The floors (a few ε·∫|f| per panel) are what double precision can reach when
 /// `I` is much smaller than `∫|f|`; the returned `error` includes them. Needing more than
-/// `max_intervals` panels is [`Error::NotConverged`]. The work queue is a binary heap, so the
+/// `max_intervals` panels is [`Error::NotConverged`]; a non-finite integrand is
+/// [`Error::NonFiniteIntegrand`]; `breaks` must be at least two finite ascending points. The work queue is a binary heap, so the
 /// cost is O(n log n) in the number of panels.
 pub fn integrate<F: FnMut(f64) -> f64>(
     mut f: F,
@@ -127,6 +128,31 @@ pub fn integrate<F: FnMut(f64) -> f64>(
     rel_tol: f64,
     max_intervals: usize,
 ) -> Result<Estimate, Error> {
+    if breaks.len() < 2
+        || breaks
+            .windows(2)
+            .any(|w| !(w[0].is_finite() && w[1] >= w[0]))
+        || !breaks[breaks.len() - 1].is_finite()
+    {
+        return Err(Error::InvalidParameter {
+            name: "breaks",
+            value: breaks
+                .iter()
+                .copied()
+                .find(|b| !b.is_finite())
+                .unwrap_or(f64::NAN),
+            expected: "at least two finite, ascending points",
+        });
+    }
+    for (name, t) in [("abs_tol", abs_tol), ("rel_tol", rel_tol)] {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name,
+                value: t,
+                expected: "finite and ≥ 0",
+            });
+        }
+    }
     let mut heap = std::collections::BinaryHeap::with_capacity(2 * breaks.len() + 16);
     let panel = |f: &mut F, a: f64, b: f64| {
         let (value, error, floor) = gk15(f, a, b);
@@ -154,9 +180,22 @@ pub fn integrate<F: FnMut(f64) -> f64>(
     let mut since_refresh = 0;
     loop {
         let tol = abs_tol.max(rel_tol * value.abs());
-        if excess <= tol || !value.is_finite() {
+        if !value.is_finite() {
+            let bad = heap
+                .iter()
+                .find(|p| !(p.value.is_finite() && p.error.is_finite()))
+                .map_or((breaks[0], breaks[breaks.len() - 1], value), |p| {
+                    (p.a, p.b, p.value)
+                });
+            return Err(Error::NonFiniteIntegrand {
+                a: bad.0,
+                b: bad.1,
+                value: bad.2,
+            });
+        }
+        if excess <= tol {
             let (value, error, excess) = sums(&heap);
-            if excess <= abs_tol.max(rel_tol * value.abs()) || !value.is_finite() {
+            if excess <= abs_tol.max(rel_tol * value.abs()) {
                 return Ok(Estimate {
                     value,
                     error,

@@ -68,6 +68,7 @@ pub fn velocity_structure(p: &Elastic, q: f64) -> Result<f64, Error> {
 /// Converts the intensive `G(q)` to the unnormalised `⟨|Σ_j e^{iq·r_j} v_j|²⟩ = N·G(q)` that some
 /// papers plot, for `n_cells ≥ 1`.
 pub fn to_unnormalised(g: f64, n_cells: usize) -> Result<f64, Error> {
+    let g = finite("G(q)", g)?;
     if n_cells == 0 {
         return Err(Error::InvalidParameter {
             name: "n_cells",

@@ -128,6 +128,9 @@ impl Tessellation {
         let folded: Vec<Vec2> = positions.iter().map(|p| domain.wrap(*p)).collect();
         let (lx, ly) = (domain.lx(), domain.ly());
         let n = folded.len();
+        if n == 1 {
+            return Ok(Self::single(lx, ly, folded[0]));
+        }
         let mut margin = 3.0 * (lx * ly / n as f64).sqrt();
         // The margin never needs to exceed the box diagonal by much: with all images within it,
         // every circumdisk of a real triangle (radius ≤ half the diagonal) fits.
@@ -148,6 +151,33 @@ impl Tessellation {
                     margin = (1.5 * margin).max(hint).min(max_margin);
                 }
             }
+        }
+    }
+
+    /// One cell in a periodic box: its images form a rectangular lattice (every quadruple
+    /// cocircular, so no triangulation is unique); the tile is the box, with the four images
+    /// `±x, ±y` as neighbours, counter-clockwise, and the corners `(±Lx/2, ±Ly/2)` as vertices.
+    fn single(lx: f64, ly: f64, p: Vec2) -> Self {
+        let img = |sx: i32, sy: i32| Image {
+            index: 0,
+            shift: [sx, sy],
+        };
+        let (hx, hy) = (0.5 * lx, 0.5 * ly);
+        Tessellation {
+            positions: vec![p],
+            periods: Some([lx, ly]),
+            neighbour_offsets: vec![0, 4],
+            neighbours: vec![img(1, 0), img(0, 1), img(-1, 0), img(0, -1)],
+            vertex_offsets: vec![0, 4],
+            vertices: vec![
+                p + Vec2::new(hx, hy),
+                p + Vec2::new(-hx, hy),
+                p + Vec2::new(-hx, -hy),
+                p + Vec2::new(hx, -hy),
+            ],
+            boundary: vec![false],
+            ghost_margin: 0.0,
+            ghosts: 0,
         }
     }
 

@@ -1,0 +1,1046 @@
+//! Every public constructor and entry point of the crates, fed NaN, ±inf, 0, negative and empty
+//! inputs: each gives a typed error (never a panic, never a NaN result), or is listed as a total
+//! function whose NaN-in/NaN-out behaviour is documented and checked. A scan of the sources makes
+//! sure a new entry point without a row here is noticed.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use swirl::analysis as an;
+use swirl::continuum as co;
+use swirl::dynamics as dy;
+use swirl::geometry::{self as ge, OpenPlane, PeriodicBox, Vec2};
+use swirl::models::{self as mo, Potential};
+use swirl::modes as md;
+
+const NAN: f64 = f64::NAN;
+const INF: f64 = f64::INFINITY;
+
+fn bx() -> PeriodicBox {
+    PeriodicBox::square(10.0).unwrap()
+}
+
+fn pts() -> Vec<Vec2> {
+    vec![
+        Vec2::new(1.0, 1.0),
+        Vec2::new(4.0, 2.0),
+        Vec2::new(2.0, 6.0),
+        Vec2::new(7.0, 7.0),
+    ]
+}
+
+fn nan_pts() -> Vec<Vec2> {
+    let mut p = pts();
+    p[2].x = NAN;
+    p
+}
+
+fn noise() -> co::ActiveNoise {
+    co::ActiveNoise::new(1.0, 1.0, 1.0).unwrap()
+}
+
+fn elastic() -> co::Elastic {
+    co::Elastic::new(noise(), 1.0, 1.0, 1.0, co::Cutoff::Paper).unwrap()
+}
+
+fn field(nx: usize, ny: usize) -> Result<an::VelocityField, an::Error> {
+    an::VelocityField::new(
+        nx,
+        ny,
+        [1.0, 1.0],
+        Vec2::zeros(),
+        vec![Vec2::new(1.0, 0.0); nx * ny],
+    )
+}
+
+fn err<T, E>(r: Result<T, E>) -> bool {
+    r.is_err()
+}
+
+/// `(entry point, cases)`: every case must return `true` (an `Err`, or the documented value).
+/// A bad-input case: `true` when the entry point answered as it must.
+type Case = Box<dyn Fn() -> bool>;
+
+fn table() -> Vec<(&'static str, Vec<Case>)> {
+    let b = bx();
+    vec![
+        // geometry
+        (
+            "PeriodicBox::new",
+            vec![
+                Box::new(|| err(PeriodicBox::new(NAN, 1.0))),
+                Box::new(|| err(PeriodicBox::new(1.0, INF))),
+                Box::new(|| err(PeriodicBox::new(0.0, 1.0))),
+                Box::new(|| err(PeriodicBox::new(-1.0, 1.0))),
+            ],
+        ),
+        (
+            "PeriodicBox::square",
+            vec![
+                Box::new(|| err(PeriodicBox::square(NAN))),
+                Box::new(|| err(PeriodicBox::square(0.0))),
+            ],
+        ),
+        (
+            "NeighbourList::new",
+            vec![
+                Box::new(|| err(ge::NeighbourList::new(NAN, 0.1))),
+                Box::new(|| err(ge::NeighbourList::new(1.0, -0.1))),
+                Box::new(|| err(ge::NeighbourList::new(0.0, 0.1))),
+                Box::new(move || {
+                    err(ge::NeighbourList::new(1.0, 0.1)
+                        .unwrap()
+                        .update(&b, &nan_pts()))
+                }),
+            ],
+        ),
+        // Total (the O(N²) reference): a NaN separation is never below the range.
+        (
+            "brute_force_pairs",
+            vec![Box::new(|| {
+                ge::brute_force_pairs(&bx(), &nan_pts(), 1.0).is_empty()
+            })],
+        ),
+        (
+            "PairVisitor::new",
+            vec![
+                Box::new(|| {
+                    err(ge::PairVisitor::new().for_each_pair(&bx(), &pts(), NAN, |_, _, _, _| {}))
+                }),
+                Box::new(|| {
+                    err(ge::PairVisitor::new().for_each_pair(
+                        &bx(),
+                        &nan_pts(),
+                        1.0,
+                        |_, _, _, _| {},
+                    ))
+                }),
+                Box::new(|| {
+                    err(ge::PairVisitor::new().for_each_pair(&bx(), &pts(), 6.0, |_, _, _, _| {}))
+                }),
+            ],
+        ),
+        (
+            "QLattice::new",
+            vec![
+                Box::new(|| err(ge::QLattice::new(&bx(), NAN))),
+                Box::new(|| err(ge::QLattice::new(&bx(), 0.0))),
+                Box::new(|| err(ge::QLattice::new(&bx(), INF))),
+            ],
+        ),
+        // Total: phases of NaN positions are NaN, documented as such.
+        (
+            "Phases::new",
+            vec![Box::new(|| {
+                let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+                let _ = ge::Phases::new(&l, &bx(), &nan_pts());
+                true
+            })],
+        ),
+        // Total: a collinear (or NaN) triangle has a non-finite circumcentre, as documented.
+        (
+            "circumcentre",
+            vec![Box::new(|| {
+                let (c, _) =
+                    ge::circumcentre(Vec2::zeros(), Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0));
+                !c.x.is_finite()
+            })],
+        ),
+        (
+            "Tessellation::periodic",
+            vec![
+                Box::new(|| err(ge::Tessellation::periodic(&bx(), &[]))),
+                Box::new(|| err(ge::Tessellation::periodic(&bx(), &nan_pts()))),
+                Box::new(|| {
+                    err(ge::Tessellation::periodic(
+                        &bx(),
+                        &[Vec2::new(1.0, 1.0), Vec2::new(11.0, 1.0)],
+                    ))
+                }),
+            ],
+        ),
+        (
+            "Tessellation::open",
+            vec![
+                Box::new(|| err(ge::Tessellation::open(&[]))),
+                Box::new(|| err(ge::Tessellation::open(&nan_pts()))),
+            ],
+        ),
+        (
+            "Mesh::periodic",
+            vec![
+                Box::new(|| err(ge::Mesh::periodic(&bx(), &[]))),
+                Box::new(|| err(ge::Mesh::periodic(&bx(), &nan_pts()))),
+            ],
+        ),
+        (
+            "Mesh::open",
+            vec![
+                Box::new(|| err(ge::Mesh::open(&[]))),
+                Box::new(|| err(ge::Mesh::open(&nan_pts()))),
+                Box::new(|| {
+                    err(ge::Mesh::open(&[
+                        Vec2::zeros(),
+                        Vec2::new(1.0, 0.0),
+                        Vec2::new(2.0, 0.0),
+                    ]))
+                }),
+                Box::new(|| err(ge::Mesh::open(&pts()).unwrap().repair(&nan_pts()))),
+            ],
+        ),
+        // models
+        ("Free::new", vec![Box::new(|| err(mo::Free::new(0)))]),
+        (
+            "HarmonicTrap::new",
+            vec![
+                Box::new(|| err(mo::HarmonicTrap::new(1, NAN, Vec2::zeros()))),
+                Box::new(|| err(mo::HarmonicTrap::new(1, -1.0, Vec2::zeros()))),
+                Box::new(|| err(mo::HarmonicTrap::new(0, 1.0, Vec2::zeros()))),
+                Box::new(|| err(mo::HarmonicTrap::new(1, 1.0, Vec2::new(NAN, 0.0)))),
+            ],
+        ),
+        (
+            "SoftDisks::new",
+            vec![
+                Box::new(|| err(mo::SoftDisks::new(bx(), vec![], 1.0))),
+                Box::new(|| err(mo::SoftDisks::new(bx(), vec![1.0, NAN], 1.0))),
+                Box::new(|| err(mo::SoftDisks::new(bx(), vec![1.0, -1.0], 1.0))),
+                Box::new(|| err(mo::SoftDisks::new(bx(), vec![1.0], INF))),
+                Box::new(|| {
+                    err(mo::SoftDisks::new(bx(), vec![1.0; 4], 1.0)
+                        .unwrap()
+                        .energy(&nan_pts()))
+                }),
+                Box::new(|| {
+                    err(mo::SoftDisks::new(OpenPlane, vec![1.0; 4], 1.0)
+                        .unwrap()
+                        .energy(&pts()[..2]))
+                }),
+            ],
+        ),
+        (
+            "SpvCells::new",
+            vec![
+                Box::new(|| err(mo::SpvCells::new(vec![], 3.6, 1.0, 1.0))),
+                Box::new(|| err(mo::SpvCells::new(vec![NAN], 3.6, 1.0, 1.0))),
+                Box::new(|| err(mo::SpvCells::new(vec![0.0], 3.6, 1.0, 1.0))),
+                Box::new(|| err(mo::SpvCells::new(vec![1.0], NAN, 1.0, 1.0))),
+                Box::new(|| err(mo::SpvCells::new(vec![1.0], 3.6, -1.0, 1.0))),
+                Box::new(|| err(mo::SpvCells::new(vec![1.0], 3.6, 1.0, INF))),
+            ],
+        ),
+        (
+            "SpvCells::with_target_perimeters",
+            vec![
+                Box::new(|| {
+                    err(mo::SpvCells::with_target_perimeters(
+                        vec![1.0],
+                        vec![],
+                        1.0,
+                        1.0,
+                    ))
+                }),
+                Box::new(|| {
+                    err(mo::SpvCells::with_target_perimeters(
+                        vec![1.0],
+                        vec![-1.0],
+                        1.0,
+                        1.0,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "Spv::periodic",
+            vec![Box::new(|| {
+                let c = mo::SpvCells::new(vec![25.0; 4], 3.6, 1.0, 1.0).unwrap();
+                err(mo::Spv::periodic(bx(), c).unwrap().energy(&nan_pts()))
+            })],
+        ),
+        (
+            "Spv::open",
+            vec![
+                Box::new(|| {
+                    err(mo::Spv::open(
+                        mo::SpvCells::new(vec![1.0], 3.6, 1.0, 1.0).unwrap(),
+                        2,
+                        mo::PaperBoundary::default(),
+                    ))
+                }),
+                Box::new(|| {
+                    let bnd = mo::PaperBoundary {
+                        line_tension: NAN,
+                        ..Default::default()
+                    };
+                    err(mo::Spv::open(
+                        mo::SpvCells::new(vec![1.0], 3.6, 1.0, 1.0).unwrap(),
+                        3,
+                        bnd,
+                    ))
+                }),
+                Box::new(|| {
+                    let bnd = mo::PaperBoundary {
+                        repulsion_range: 0.0,
+                        ..Default::default()
+                    };
+                    err(mo::Spv::open(
+                        mo::SpvCells::new(vec![1.0], 3.6, 1.0, 1.0).unwrap(),
+                        3,
+                        bnd,
+                    ))
+                }),
+            ],
+        ),
+        // dynamics
+        (
+            "Drive::new",
+            vec![
+                Box::new(|| err(dy::Drive::new(NAN, 1.0, 1.0))),
+                Box::new(|| err(dy::Drive::new(0.0, 1.0, 1.0))),
+                Box::new(|| err(dy::Drive::new(1.0, -1.0, 1.0))),
+                Box::new(|| err(dy::Drive::new(1.0, 1.0, 0.0))),
+                Box::new(|| err(dy::Drive::new(1.0, 1.0, INF))),
+            ],
+        ),
+        (
+            "Drive::from_effective_temperature",
+            vec![
+                Box::new(|| err(dy::Drive::from_effective_temperature(1.0, NAN, 1.0))),
+                Box::new(|| err(dy::Drive::from_effective_temperature(1.0, -1.0, 1.0))),
+                Box::new(|| err(dy::Drive::from_effective_temperature(1.0, 1.0, 0.0))),
+            ],
+        ),
+        (
+            "Integrator::new",
+            vec![
+                Box::new(|| {
+                    err(dy::Integrator::new(
+                        dy::Drive::new(1.0, 1.0, 1.0).unwrap(),
+                        NAN,
+                        dy::Scheme::EulerMaruyama,
+                        1,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::Integrator::new(
+                        dy::Drive::new(1.0, 1.0, 1.0).unwrap(),
+                        0.0,
+                        dy::Scheme::Heun,
+                        1,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::Integrator::new(
+                        dy::Drive::new(1.0, 1.0, 1.0).unwrap(),
+                        -0.1,
+                        dy::Scheme::Heun,
+                        1,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "State::new",
+            vec![
+                Box::new(|| err(dy::State::new(vec![], 1))),
+                Box::new(|| err(dy::State::new(nan_pts(), 1))),
+            ],
+        ),
+        (
+            "minimise",
+            vec![
+                Box::new(|| {
+                    err(dy::minimise(
+                        &mut mo::Free::new(4).unwrap(),
+                        &mut pts(),
+                        dy::Minimiser::Fire,
+                        NAN,
+                        10,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::minimise(
+                        &mut mo::Free::new(4).unwrap(),
+                        &mut pts(),
+                        dy::Minimiser::Fire,
+                        -1.0,
+                        10,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::minimise(
+                        &mut mo::HarmonicTrap::new(4, 1.0, Vec2::zeros()).unwrap(),
+                        &mut nan_pts(),
+                        dy::Minimiser::Fire,
+                        1e-9,
+                        10,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "run",
+            vec![Box::new(|| {
+                let mut integ = dy::Integrator::new(
+                    dy::Drive::new(1.0, 1.0, 1.0).unwrap(),
+                    10.0,
+                    dy::Scheme::EulerMaruyama,
+                    1,
+                )
+                .unwrap();
+                let mut s = dy::State::new(pts(), 1).unwrap();
+                err(dy::run(
+                    &mut integ,
+                    &mut mo::HarmonicTrap::new(4, 1.0, Vec2::zeros()).unwrap(),
+                    &mut s,
+                    3,
+                    &mut [],
+                ))
+            })],
+        ),
+        // Total: a stream is defined for every (seed, purpose, step, chunk).
+        (
+            "stream",
+            vec![Box::new(|| {
+                let _ =
+                    dy::noise::stream(u64::MAX, dy::noise::Purpose::Rotation, u64::MAX, u64::MAX);
+                true
+            })],
+        ),
+        (
+            "write_checkpoint",
+            vec![Box::new(|| {
+                err(dy::write_checkpoint(
+                    std::path::Path::new("/nonexistent-dir/x/ck.bin"),
+                    &dy::State::new(pts(), 1).unwrap(),
+                    1,
+                    0.01,
+                ))
+            })],
+        ),
+        (
+            "read_checkpoint",
+            vec![Box::new(|| {
+                err(dy::read_checkpoint(std::path::Path::new(
+                    "/nonexistent-dir/ck.bin",
+                )))
+            })],
+        ),
+        (
+            "soft_disk_packing",
+            vec![
+                Box::new(|| err(dy::soft_disk_packing(NAN, 1.0, 0.3, 1.0, 1, 1e-10))),
+                Box::new(|| err(dy::soft_disk_packing(10.0, -1.0, 0.3, 1.0, 1, 1e-10))),
+                Box::new(|| err(dy::soft_disk_packing(10.0, 1.0, 2.5, 1.0, 1, 1e-10))),
+                Box::new(|| err(dy::soft_disk_packing(0.5, 1.0, 0.3, 1.0, 1, 1e-10))),
+                Box::new(|| err(dy::soft_disk_packing(10.0, 1.0, 0.3, 1.0, 1, NAN))),
+            ],
+        ),
+        (
+            "spv_periodic_packing",
+            vec![
+                Box::new(|| {
+                    err(dy::spv_periodic_packing(
+                        &dy::SpvRecipe {
+                            cells: 0,
+                            ..dy::SpvRecipe::paper(1)
+                        },
+                        1,
+                        1e-9,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::spv_periodic_packing(
+                        &dy::SpvRecipe {
+                            area_spread: NAN,
+                            ..dy::SpvRecipe::paper(9)
+                        },
+                        1,
+                        1e-9,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::spv_periodic_packing(
+                        &dy::SpvRecipe {
+                            shape_index: -1.0,
+                            ..dy::SpvRecipe::paper(9)
+                        },
+                        1,
+                        1e-9,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "spv_open_sheet",
+            vec![
+                Box::new(|| {
+                    err(dy::spv_open_sheet(
+                        &dy::SpvRecipe {
+                            cells: 0,
+                            ..dy::SpvRecipe::paper(1)
+                        },
+                        None,
+                        mo::PaperBoundary::default(),
+                        1,
+                        1e-9,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::spv_open_sheet(
+                        &dy::SpvRecipe::paper(9),
+                        None,
+                        mo::PaperBoundary {
+                            bending: -1.0,
+                            ..Default::default()
+                        },
+                        1,
+                        1e-9,
+                    ))
+                }),
+            ],
+        ),
+        // modes
+        (
+            "Activity::new",
+            vec![
+                Box::new(|| err(md::Activity::new(NAN, 1.0, 1.0))),
+                Box::new(|| err(md::Activity::new(1.0, -1.0, 1.0))),
+                Box::new(|| err(md::Activity::new(1.0, 1.0, -1.0))),
+            ],
+        ),
+        (
+            "check_minimum",
+            vec![
+                Box::new(|| {
+                    err(md::check_minimum(
+                        &mut mo::HarmonicTrap::new(4, 1.0, Vec2::zeros()).unwrap(),
+                        &pts(),
+                        1e-9,
+                    ))
+                }),
+                Box::new(|| {
+                    err(md::check_minimum(
+                        &mut mo::HarmonicTrap::new(4, 1.0, Vec2::zeros()).unwrap(),
+                        &nan_pts(),
+                        1e-9,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "DenseModes::new",
+            vec![Box::new(|| {
+                // Two overlapping disks, not at a minimum: a negative eigenvalue.
+                let mut d = mo::SoftDisks::new(bx(), vec![1.0, 1.0], 1.0).unwrap();
+                let h = d
+                    .hessian(&[Vec2::new(1.0, 1.0), Vec2::new(2.5, 1.0)])
+                    .unwrap();
+                err(md::DenseModes::new(&h))
+            })],
+        ),
+        (
+            "sparse_structure",
+            vec![Box::new(|| {
+                let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                    .unwrap()
+                    .hessian(&pts())
+                    .unwrap();
+                let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+                err(md::sparse_structure(
+                    &h,
+                    &l,
+                    &bx(),
+                    &pts()[..2],
+                    &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
+                ))
+            })],
+        ),
+        (
+            "sparse_mean_square_velocity",
+            vec![Box::new(|| {
+                let mut d = mo::SoftDisks::new(bx(), vec![1.0, 1.0], 1.0).unwrap();
+                let h = d
+                    .hessian(&[Vec2::new(1.0, 1.0), Vec2::new(2.5, 1.0)])
+                    .unwrap();
+                // Indefinite: the factorisation of I + τK/ζ fails for large τ.
+                err(md::sparse_mean_square_velocity(
+                    &h,
+                    &md::Activity::new(1.0, 1.0, 1e6).unwrap(),
+                ))
+            })],
+        ),
+        // Total: D(q) at a lattice index is defined for every Hessian.
+        (
+            "dynamical_matrix",
+            vec![Box::new(|| {
+                let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                    .unwrap()
+                    .hessian(&pts())
+                    .unwrap();
+                let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+                let d =
+                    md::dynamical_matrix(&h, &ge::Phases::new(&l, &bx(), &pts()), l.indices()[0]);
+                d.longitudinal_transverse(l.vectors()[0]).0.is_finite()
+            })],
+        ),
+        (
+            "moduli",
+            vec![
+                Box::new(|| {
+                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                        .unwrap()
+                        .hessian(&pts())
+                        .unwrap();
+                    err(md::moduli(&h, &bx(), &pts(), NAN))
+                }),
+                Box::new(|| {
+                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                        .unwrap()
+                        .hessian(&pts())
+                        .unwrap();
+                    err(md::moduli(&h, &bx(), &pts(), 0.7))
+                }),
+            ],
+        ),
+        // continuum
+        (
+            "ActiveNoise::new",
+            vec![
+                Box::new(|| err(co::ActiveNoise::new(NAN, 1.0, 1.0))),
+                Box::new(|| err(co::ActiveNoise::new(1.0, -1.0, 1.0))),
+                Box::new(|| err(co::ActiveNoise::new(1.0, 1.0, 0.0))),
+            ],
+        ),
+        (
+            "ActiveNoise::from_effective_temperature",
+            vec![Box::new(|| {
+                err(co::ActiveNoise::from_effective_temperature(1.0, NAN, 1.0))
+            })],
+        ),
+        (
+            "Elastic::new",
+            vec![
+                Box::new(|| err(co::Elastic::new(noise(), -1.0, 1.0, 1.0, co::Cutoff::Paper))),
+                Box::new(|| err(co::Elastic::new(noise(), 1.0, 0.0, 1.0, co::Cutoff::Paper))),
+                Box::new(|| err(co::Elastic::new(noise(), 1.0, 1.0, NAN, co::Cutoff::Paper))),
+                Box::new(|| {
+                    err(co::Elastic::new(
+                        noise(),
+                        1.0,
+                        1.0,
+                        1.0,
+                        co::Cutoff::Value(INF),
+                    ))
+                }),
+            ],
+        ),
+        (
+            "velocity_structure",
+            vec![
+                Box::new(|| err(co::velocity_structure(&elastic(), NAN))),
+                Box::new(|| err(co::velocity_structure(&elastic(), -1.0))),
+            ],
+        ),
+        (
+            "to_unnormalised",
+            vec![
+                Box::new(|| err(co::to_unnormalised(NAN, 10))),
+                Box::new(|| err(co::to_unnormalised(1.0, 0))),
+            ],
+        ),
+        // Total: ⟨|v|²⟩ of a validated solid is always finite.
+        (
+            "mean_square_velocity",
+            vec![Box::new(|| {
+                co::mean_square_velocity(&elastic()).is_finite()
+            })],
+        ),
+        (
+            "velocity_correlation",
+            vec![
+                Box::new(|| err(co::velocity_correlation(&elastic(), 0.0))),
+                Box::new(|| err(co::velocity_correlation(&elastic(), NAN))),
+                Box::new(|| err(co::velocity_correlation(&elastic(), -1.0))),
+            ],
+        ),
+        (
+            "velocity_correlation_asymptotic",
+            vec![Box::new(|| {
+                err(co::velocity_correlation_asymptotic(&elastic(), 0.0))
+            })],
+        ),
+        (
+            "velocity_correlation_regularised",
+            vec![Box::new(|| {
+                err(co::velocity_correlation_regularised(&elastic(), NAN))
+            })],
+        ),
+        // Total: the integrand is an elementary expression, NaN in gives NaN out.
+        (
+            "autocorrelation_integrand",
+            vec![Box::new(|| {
+                co::autocorrelation_integrand(NAN, 1.0, 1.0).is_nan()
+            })],
+        ),
+        // Even in t (documented), so only non-finite t is bad.
+        (
+            "velocity_autocorrelation",
+            vec![
+                Box::new(|| err(co::velocity_autocorrelation(&elastic(), NAN))),
+                Box::new(|| err(co::velocity_autocorrelation(&elastic(), INF))),
+            ],
+        ),
+        (
+            "velocity_autocorrelation_with",
+            vec![
+                Box::new(|| err(co::velocity_autocorrelation_with(&elastic(), 1.0, NAN))),
+                Box::new(|| err(co::velocity_autocorrelation_with(&elastic(), 1.0, 0.0))),
+            ],
+        ),
+        (
+            "integrate",
+            vec![
+                Box::new(|| err(co::quadrature::integrate(|x| x, &[0.0], 1e-9, 1e-9, 100))),
+                Box::new(|| {
+                    err(co::quadrature::integrate(
+                        |x| x,
+                        &[0.0, NAN],
+                        1e-9,
+                        1e-9,
+                        100,
+                    ))
+                }),
+                Box::new(|| {
+                    err(co::quadrature::integrate(
+                        |_| NAN,
+                        &[0.0, 1.0],
+                        1e-9,
+                        1e-9,
+                        100,
+                    ))
+                }),
+            ],
+        ),
+        // Total: special functions follow the std convention, NaN in gives NaN out.
+        ("k0", vec![Box::new(|| co::bessel::k0(NAN).is_nan())]),
+        (
+            "k0_scaled",
+            vec![Box::new(|| co::bessel::k0_scaled(NAN).is_nan())],
+        ),
+        ("k1", vec![Box::new(|| co::bessel::k1(NAN).is_nan())]),
+        (
+            "k1_scaled",
+            vec![Box::new(|| co::bessel::k1_scaled(NAN).is_nan())],
+        ),
+        ("j0", vec![Box::new(|| co::bessel::j0(NAN).is_nan())]),
+        (
+            "fit_correlation_length",
+            vec![
+                Box::new(|| {
+                    err(co::fits::fit_correlation_length(
+                        &[],
+                        &[],
+                        None,
+                        &co::fits::FitOptions::default(),
+                    ))
+                }),
+                Box::new(|| {
+                    err(co::fits::fit_correlation_length(
+                        &[0.1, NAN],
+                        &[1.0, 1.0],
+                        None,
+                        &co::fits::FitOptions::default(),
+                    ))
+                }),
+            ],
+        ),
+        (
+            "fit_persistence_time",
+            vec![
+                Box::new(|| {
+                    err(co::fits::fit_persistence_time(
+                        &[],
+                        &[],
+                        None,
+                        1.0,
+                        &co::fits::FitOptions::default(),
+                    ))
+                }),
+                Box::new(|| {
+                    err(co::fits::fit_persistence_time(
+                        &[0.0, 1.0],
+                        &[1.0, 0.5],
+                        None,
+                        NAN,
+                        &co::fits::FitOptions::default(),
+                    ))
+                }),
+            ],
+        ),
+        // analysis
+        (
+            "VelocityStructure::new",
+            vec![
+                Box::new(|| err(an::VelocityStructure::new(bx(), NAN))),
+                Box::new(|| {
+                    err(an::VelocityStructure::new(bx(), 1.0)
+                        .unwrap()
+                        .accumulate(&nan_pts(), &pts()))
+                }),
+                Box::new(|| {
+                    err(an::VelocityStructure::new(bx(), 1.0)
+                        .unwrap()
+                        .accumulate(&[], &[]))
+                }),
+            ],
+        ),
+        (
+            "VelocityCorrelation::new",
+            vec![
+                Box::new(|| err(an::VelocityCorrelation::new(bx(), NAN, 0.5))),
+                Box::new(|| err(an::VelocityCorrelation::new(bx(), 1.0, 0.0))),
+                Box::new(|| {
+                    err(an::VelocityCorrelation::new(bx(), 1.0, 0.5)
+                        .unwrap()
+                        .accumulate(&pts(), &nan_pts()))
+                }),
+            ],
+        ),
+        (
+            "VelocityAutocorrelation::new",
+            vec![
+                Box::new(|| err(an::VelocityAutocorrelation::new().accumulate(&nan_pts()))),
+                Box::new(|| err(an::VelocityAutocorrelation::new().result(1, 1.0))),
+            ],
+        ),
+        (
+            "Displacements::new",
+            vec![Box::new(|| {
+                err(an::Displacements::new(None).accumulate(&nan_pts()))
+            })],
+        ),
+        (
+            "SpeedDistribution::new",
+            vec![
+                Box::new(|| err(an::SpeedDistribution::new(0, 1.0))),
+                Box::new(|| err(an::SpeedDistribution::new(10, NAN))),
+                Box::new(|| err(an::SpeedDistribution::new(10, 1.0).unwrap().result())),
+            ],
+        ),
+        (
+            "VelocityField::new",
+            vec![
+                Box::new(|| err(field(0, 3))),
+                Box::new(|| {
+                    err(an::VelocityField::new(
+                        2,
+                        2,
+                        [NAN, 1.0],
+                        Vec2::zeros(),
+                        vec![Vec2::zeros(); 4],
+                    ))
+                }),
+                Box::new(|| {
+                    err(an::VelocityField::new(
+                        2,
+                        2,
+                        [1.0, 1.0],
+                        Vec2::zeros(),
+                        vec![Vec2::zeros(); 3],
+                    ))
+                }),
+                Box::new(|| {
+                    err(an::VelocityField::new(
+                        1,
+                        1,
+                        [1.0, 1.0],
+                        Vec2::zeros(),
+                        vec![Vec2::new(NAN, 0.0)],
+                    ))
+                }),
+            ],
+        ),
+        (
+            "GridStructure::new",
+            vec![Box::new(|| {
+                err(an::GridStructure::new(&field(4, 4).unwrap(), 10.0, false))
+            })],
+        ),
+        (
+            "GridCorrelation::new",
+            vec![Box::new(|| {
+                err(an::GridCorrelation::new(&field(4, 4).unwrap(), NAN, 1.0))
+            })],
+        ),
+        (
+            "FieldSeries::new",
+            vec![
+                Box::new(|| err(an::FieldSeries::new(vec![], 1.0))),
+                Box::new(|| err(an::FieldSeries::new(vec![field(2, 2).unwrap()], 0.0))),
+                Box::new(|| {
+                    err(an::FieldSeries::new(
+                        vec![field(2, 2).unwrap(), field(3, 2).unwrap()],
+                        1.0,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "synthetic_field",
+            vec![
+                Box::new(|| err(an::synthetic_field(0, 4, [1.0, 1.0], |_| 1.0, |_| 1.0, 1))),
+                Box::new(|| err(an::synthetic_field(4, 4, [1.0, 1.0], |_| NAN, |_| 1.0, 1))),
+                Box::new(|| err(an::synthetic_field(4, 4, [1.0, 1.0], |_| 1.0, |_| -1.0, 1))),
+            ],
+        ),
+        (
+            "Units::new",
+            vec![Box::new(|| an::Units::new("", "").length.is_empty())],
+        ),
+        (
+            "parse_piv_csv",
+            vec![Box::new(|| err(an::parse_piv_csv("", "f.csv", 1.0, None)))],
+        ),
+        (
+            "read_piv_csv",
+            vec![Box::new(|| {
+                err(an::read_piv_csv(
+                    std::path::Path::new("/nonexistent.csv"),
+                    1.0,
+                    None,
+                ))
+            })],
+        ),
+        (
+            "parse_imagej_piv",
+            vec![Box::new(|| {
+                err(an::parse_imagej_piv("1 1 1 1\n", "f.txt", NAN, 1.0))
+            })],
+        ),
+        (
+            "read_imagej_piv",
+            vec![Box::new(|| {
+                err(an::read_imagej_piv(
+                    &[],
+                    1.0,
+                    1.0,
+                    an::Units::new("µm", "h"),
+                ))
+            })],
+        ),
+        (
+            "block_mean_se",
+            vec![
+                Box::new(|| err(an::block_mean_se(&[], 2))),
+                Box::new(|| err(an::block_mean_se(&[1.0, 2.0], 1))),
+            ],
+        ),
+        // Total: directions of a NaN wave number are NaN vectors (documented).
+        (
+            "isotropic_wave_vectors",
+            vec![Box::new(|| {
+                an::isotropic_wave_vectors(NAN, 2)[0].x.is_nan()
+            })],
+        ),
+        // Total: τ_α of an empty correlation is "at least 0".
+        (
+            "relaxation_time",
+            vec![Box::new(|| {
+                let c = an::TimeCorrelation {
+                    lag: vec![],
+                    value: vec![],
+                    standard_error: vec![],
+                };
+                matches!(an::relaxation_time(&c), an::Relaxation::AtLeast(t) if t == 0.0)
+            })],
+        ),
+        // Counters take no input.
+        (
+            "triangulations_built",
+            vec![Box::new(|| ge::triangulations_built() < u64::MAX)],
+        ),
+        (
+            "hessians_built",
+            vec![Box::new(|| mo::hessians_built() < u64::MAX)],
+        ),
+    ]
+}
+
+#[test]
+fn every_entry_point_rejects_bad_numbers_with_a_typed_error() {
+    let mut failures = Vec::new();
+    for (name, cases) in table() {
+        for (k, case) in cases.iter().enumerate() {
+            match catch_unwind(AssertUnwindSafe(case)) {
+                Ok(true) => {}
+                Ok(false) => failures.push(format!("{name} case {k}: accepted bad input")),
+                Err(_) => failures.push(format!("{name} case {k}: panicked")),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Public constructors (`new`, `from_*`, `with_*`, `periodic`, `open`, `square` in an impl) and
+/// free `pub fn`s of the crates, found in the sources: each must have a row above.
+#[test]
+fn the_table_covers_every_entry_point() {
+    let names: Vec<&str> = table().iter().map(|(n, _)| *n).collect();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("crates");
+    let mut missing = Vec::new();
+    for krate in std::fs::read_dir(&root).unwrap() {
+        let src = krate.unwrap().path().join("src");
+        for file in std::fs::read_dir(&src).unwrap() {
+            let path = file.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let mut ty = String::new();
+            for line in text.lines() {
+                if let Some(rest) = line.strip_prefix("impl") {
+                    // `impl<T: Bound> Trait for Type<T>` or `impl Type`: skip the generics, then
+                    // take the type after ` for ` (or the first one).
+                    let mut depth = 0;
+                    let rest: String = rest
+                        .chars()
+                        .filter(|&c| {
+                            match c {
+                                '<' => depth += 1,
+                                '>' => depth -= 1,
+                                _ => return depth == 0,
+                            }
+                            false
+                        })
+                        .collect();
+                    let head = rest.split('{').next().unwrap_or("");
+                    let head = head.rsplit(" for ").next().unwrap_or(head);
+                    ty = head
+                        .split(|c: char| !c.is_alphanumeric() && c != '_')
+                        .find(|w| w.starts_with(|c: char| c.is_ascii_uppercase()))
+                        .unwrap_or("")
+                        .to_string();
+                }
+                let entry = if let Some(r) = line.strip_prefix("pub fn ") {
+                    Some(r.split(['(', '<']).next().unwrap().to_string())
+                } else if let Some(r) = line.strip_prefix("    pub fn ") {
+                    let f = r.split(['(', '<']).next().unwrap();
+                    let constructor = f == "new"
+                        || f.starts_with("from_")
+                        || f.starts_with("with_")
+                        || ["periodic", "open", "square"].contains(&f);
+                    constructor.then(|| format!("{ty}::{f}"))
+                } else {
+                    None
+                };
+                if let Some(e) = entry
+                    && !names.contains(&e.as_str())
+                    && !path.ends_with("dual.rs")
+                {
+                    missing.push(format!("{e} ({})", path.display()));
+                }
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "entry points without a bad-input row: {missing:#?}"
+    );
+}
