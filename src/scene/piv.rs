@@ -23,7 +23,7 @@ use swirl_analysis::{
 use swirl_continuum::Cutoff;
 use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time};
 
-use super::runner::write_atomic;
+use super::runner::{write_atomic, write_curves};
 use super::{Curve, SceneError};
 
 /// A synthetic field: continuum-shaped spectra `G_L ∝ 1/(1 + ξ_L²q²)`, `G_T ∝ 1/(1 + ξ_T²q²)` with
@@ -382,20 +382,6 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     };
     let json = serde_json::to_string_pretty(&res).map_err(run_err)?;
     write_atomic(&out.join("results.json"), json.as_bytes())?;
-    for c in &res.curves {
-        let mut csv = format!("{},{},standard_error", c.x_label, c.y_label);
-        for (l, _) in &c.predictions {
-            csv.push_str(&format!(",{l}"));
-        }
-        csv.push('\n');
-        for k in 0..c.x.len() {
-            csv.push_str(&format!("{:e},{:e},{:e}", c.x[k], c.y[k], c.se[k]));
-            for (_, v) in &c.predictions {
-                csv.push_str(&format!(",{:e}", v[k]));
-            }
-            csv.push('\n');
-        }
-        write_atomic(&out.join(format!("{}.csv", c.name)), csv.as_bytes())?;
-    }
+    write_curves(&res.curves, out)?;
     Ok(res)
 }

@@ -658,7 +658,13 @@ fn write_outputs(res: &RunResults, out: &Path) -> Result<(), SceneError> {
             .map_err(run_err)?
             .as_bytes(),
     )?;
-    for c in &res.curves {
+    write_curves(&res.curves, out)?;
+    Ok(())
+}
+
+/// One CSV per curve: `x, y, standard_error, predictions…`, written atomically.
+pub(crate) fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
+    for c in curves {
         let mut csv = format!("{},{},standard_error", c.x_label, c.y_label);
         for (label, _) in &c.predictions {
             csv.push_str(&format!(",{label}"));

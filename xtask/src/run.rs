@@ -61,19 +61,9 @@ pub fn run(args: &[String]) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    if plots {
-        let dir = out.join("plots");
-        if let Err(e) = std::fs::create_dir_all(&dir) {
-            eprintln!("error: {}: {e}", dir.display());
-            return ExitCode::FAILURE;
-        }
-        for c in &res.curves {
-            let title = format!("{}: {}", scene.name, c.name.replace('_', " "));
-            if let Err(e) = plot::curve(c, &title, &dir.join(format!("{}.svg", c.name))) {
-                eprintln!("error: plotting {}: {e}", c.name);
-                return ExitCode::FAILURE;
-            }
-        }
+    if plots && let Err(e) = plot_all(&res.curves, &scene.name, &out) {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
     }
     println!(
         "{}: {} particles, {} snapshots, v0 = {:.4}, T_eff = {:.3e}{}",
@@ -129,19 +119,9 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
             return ExitCode::FAILURE;
         }
     };
-    if plots {
-        let dir = out.join("plots");
-        if let Err(e) = std::fs::create_dir_all(&dir) {
-            eprintln!("error: {}: {e}", dir.display());
-            return ExitCode::FAILURE;
-        }
-        for c in &res.curves {
-            let title = format!("{}: {}", scene.name, c.name.replace('_', " "));
-            if let Err(e) = plot::curve(c, &title, &dir.join(format!("{}.svg", c.name))) {
-                eprintln!("error: plotting {}: {e}", c.name);
-                return ExitCode::FAILURE;
-            }
-        }
+    if plots && let Err(e) = plot_all(&res.curves, &scene.name, &out) {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
     }
     let [xi, xse, xlo, xhi] = res.xi_transverse;
     let [tau, tse, tlo, thi] = res.persistence_time;
@@ -166,4 +146,20 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     );
     println!("  outputs in {}", out.display());
     ExitCode::SUCCESS
+}
+
+/// One SVG per curve in `out/plots`.
+fn plot_all(
+    curves: &[swirl::scene::Curve],
+    name: &str,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    let dir = out.join("plots");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for c in curves {
+        let title = format!("{name}: {}", c.name.replace('_', " "));
+        plot::curve(c, &title, &dir.join(format!("{}.svg", c.name)))
+            .map_err(|e| format!("plotting {}: {e}", c.name))?;
+    }
+    Ok(())
 }

@@ -15,7 +15,7 @@ use std::sync::Arc;
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 
 use crate::pairs::BinnedSeries;
-use crate::{Error, RadialResult, ShellResult, TimeCorrelation, block_mean_se};
+use crate::{Error, RadialResult, ShellResult, TimeCorrelation};
 
 /// One velocity field on an `nx × ny` grid of spacing `(dx, dy)` (length units).
 #[derive(Debug, Clone, PartialEq)]
@@ -157,6 +157,19 @@ impl VelocityField {
     }
 }
 
+/// An error unless `frame` is on the grid `(nx, ny, spacing)` of the first frame.
+fn same_grid(template: (usize, usize, [f64; 2]), frame: &VelocityField) -> Result<(), Error> {
+    let (nx, ny, spacing) = template;
+    if frame.nx != nx || frame.ny != ny || frame.spacing != spacing {
+        return Err(Error::LengthMismatch {
+            what: "grid points of the frame (grid differs from the first frame's)",
+            expected: nx * ny,
+            got: frame.nx * frame.ny,
+        });
+    }
+    Ok(())
+}
+
 /// 2-D FFT of row-major `nx × ny` data in place (forward: `Σ_k x_k e^{−2πi(m ix/nx + n iy/ny)}`).
 struct Fft2 {
     nx: usize,
@@ -271,14 +284,8 @@ impl GridStructure {
 
     /// Adds one frame (same grid as the template).
     pub fn accumulate(&mut self, frame: &VelocityField) -> Result<(), Error> {
-        let (nx, ny, spacing) = self.template;
-        if frame.nx != nx || frame.ny != ny || frame.spacing != spacing {
-            return Err(Error::LengthMismatch {
-                what: "grid points of the frame (grid differs from the first frame's)",
-                expected: nx * ny,
-                got: frame.nx * frame.ny,
-            });
-        }
+        let (nx, ny, _) = self.template;
+        same_grid(self.template, frame)?;
         let valid = frame.valid_count();
         self.masked += frame.velocity.len() - valid;
         let scale = if self.normalise {
@@ -319,21 +326,7 @@ impl GridStructure {
 
     /// Mean over frames per shell, standard errors from `blocks` blocks of consecutive frames.
     pub fn result(&self, blocks: usize) -> Result<ShellResult, Error> {
-        let shells = self.lattice.shells();
-        let mut mean = Vec::with_capacity(shells.len());
-        let mut se = Vec::with_capacity(shells.len());
-        for s in 0..shells.len() {
-            let series: Vec<f64> = self.snapshots.iter().map(|g| g[s]).collect();
-            let (m, e) = block_mean_se(&series, blocks)?;
-            mean.push(m);
-            se.push(e);
-        }
-        Ok(ShellResult {
-            q: shells.iter().map(|s| s.q).collect(),
-            mean,
-            standard_error: se,
-            snapshots: self.snapshots.len(),
-        })
+        crate::structure::shell_result(&self.lattice, &self.snapshots, blocks)
     }
 }
 
@@ -399,14 +392,8 @@ impl GridCorrelation {
 
     /// Adds one frame.
     pub fn accumulate(&mut self, frame: &VelocityField) -> Result<(), Error> {
-        let (nx, ny, spacing) = self.template;
-        if frame.nx != nx || frame.ny != ny || frame.spacing != spacing {
-            return Err(Error::LengthMismatch {
-                what: "grid points of the frame (grid differs from the first frame's)",
-                expected: nx * ny,
-                got: frame.nx * frame.ny,
-            });
-        }
+        let (nx, ny, _) = self.template;
+        same_grid(self.template, frame)?;
         let px = 2 * nx;
         for b in &mut self.bufs {
             b.fill(Complex64::new(0.0, 0.0));

@@ -63,6 +63,29 @@ pub fn block_mean_se(series: &[f64], blocks: usize) -> Result<(f64, f64), Error>
     Ok((m, (var / blocks as f64).sqrt()))
 }
 
+/// Block-averaged mean and standard error per shell of per-snapshot shell averages.
+pub(crate) fn shell_result(
+    lattice: &QLattice,
+    snapshots: &[Vec<f64>],
+    blocks: usize,
+) -> Result<ShellResult, Error> {
+    let shells = lattice.shells();
+    let mut mean = Vec::with_capacity(shells.len());
+    let mut se = Vec::with_capacity(shells.len());
+    for s in 0..shells.len() {
+        let series: Vec<f64> = snapshots.iter().map(|g| g[s]).collect();
+        let (m, e) = block_mean_se(&series, blocks)?;
+        mean.push(m);
+        se.push(e);
+    }
+    Ok(ShellResult {
+        q: shells.iter().map(|s| s.q).collect(),
+        mean,
+        standard_error: se,
+        snapshots: snapshots.len(),
+    })
+}
+
 impl VelocityStructure {
     /// For the vectors of `domain`'s lattice with `|q| ≤ q_max`.
     pub fn new(domain: PeriodicBox, q_max: f64) -> Result<Self, Error> {
@@ -84,29 +107,8 @@ impl VelocityStructure {
 
     /// Adds one snapshot.
     pub fn accumulate(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
+        crate::pairs::check_snapshot(positions, velocities)?;
         let n = positions.len();
-        if velocities.len() != n {
-            return Err(Error::LengthMismatch {
-                what: "velocities",
-                expected: n,
-                got: velocities.len(),
-            });
-        }
-        if n == 0 {
-            return Err(Error::NotEnoughData {
-                what: "cells in the snapshot",
-                have: 0,
-                need: 1,
-            });
-        }
-        for (i, (r, v)) in positions.iter().zip(velocities).enumerate() {
-            if !(r.x.is_finite() && r.y.is_finite() && v.x.is_finite() && v.y.is_finite()) {
-                return Err(Error::NonFinite {
-                    what: "position or velocity",
-                    index: i,
-                });
-            }
-        }
         let idx = self.lattice.indices();
         let mmax = idx.iter().map(|i| i[0].abs()).max().unwrap_or(0) as usize;
         let nmax = idx.iter().map(|i| i[1]).max().unwrap_or(0) as usize;
@@ -197,20 +199,6 @@ impl VelocityStructure {
     /// Mean over the snapshots per shell, with standard errors from `blocks` blocks of
     /// consecutive snapshots (choose blocks longer than the correlation time).
     pub fn result(&self, blocks: usize) -> Result<ShellResult, Error> {
-        let shells = self.lattice.shells();
-        let mut mean = Vec::with_capacity(shells.len());
-        let mut se = Vec::with_capacity(shells.len());
-        for s in 0..shells.len() {
-            let series: Vec<f64> = self.snapshots.iter().map(|g| g[s]).collect();
-            let (m, e) = block_mean_se(&series, blocks)?;
-            mean.push(m);
-            se.push(e);
-        }
-        Ok(ShellResult {
-            q: shells.iter().map(|s| s.q).collect(),
-            mean,
-            standard_error: se,
-            snapshots: self.snapshots.len(),
-        })
+        shell_result(&self.lattice, &self.snapshots, blocks)
     }
 }

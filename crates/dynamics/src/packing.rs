@@ -145,6 +145,15 @@ impl SpvRecipe {
         }
     }
 
+    fn cells(&self, target_areas: Vec<f64>) -> Result<SpvCells, Error> {
+        Ok(SpvCells::new(
+            target_areas,
+            self.shape_index,
+            self.area_stiffness,
+            self.perimeter_stiffness,
+        )?)
+    }
+
     fn target_areas(&self, rng: &mut impl rand::Rng) -> Result<Vec<f64>, Error> {
         if self.cells == 0 {
             return Err(Error::InvalidParameter {
@@ -240,12 +249,7 @@ pub fn spv_periodic_packing(
     let area: f64 = a0.iter().sum();
     let l = area.sqrt();
     let domain = PeriodicBox::square(l)?;
-    let cells = SpvCells::new(
-        a0,
-        recipe.shape_index,
-        recipe.area_stiffness,
-        recipe.perimeter_stiffness,
-    )?;
+    let cells = recipe.cells(a0)?;
     let mut positions = centres(
         recipe.cells,
         area / recipe.cells as f64,
@@ -284,12 +288,7 @@ pub fn spv_open_sheet(
     let mut rng = stream(seed, Purpose::Packing, 0, 0);
     let a0 = recipe.target_areas(&mut rng)?;
     let mean = a0.iter().sum::<f64>() / a0.len() as f64;
-    let cells = SpvCells::new(
-        a0,
-        recipe.shape_index,
-        recipe.area_stiffness,
-        recipe.perimeter_stiffness,
-    )?;
+    let cells = recipe.cells(a0)?;
     let mut positions = centres(recipe.cells, mean, recipe.layout, None, &mut rng);
     let outer = positions.iter().map(|p| p.norm()).fold(0.0, f64::max);
     let diameter = 2.0 * (mean / std::f64::consts::PI).sqrt();

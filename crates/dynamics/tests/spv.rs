@@ -5,32 +5,11 @@
 use swirl_dynamics::{
     Drive, Integrator, Scheme, SpvLayout, SpvRecipe, State, spv_open_sheet, spv_periodic_packing,
 };
-use swirl_geometry::{Image, Mesh};
+use swirl_geometry::Mesh;
 use swirl_models::{PaperBoundary, Potential, Spv, Vec2};
 
 fn max_norm(f: &[Vec2]) -> f64 {
     f.iter().map(|v| v.norm()).fold(0.0, f64::max)
-}
-
-/// Directed edges `(a, b, shift_b − shift_a)`, sorted: equal for two meshes of the same positions
-/// exactly when the triangulations are.
-fn directed_edges(m: &Mesh) -> Vec<(u32, u32, [i32; 2])> {
-    let mut out: Vec<_> = m
-        .triangles()
-        .iter()
-        .flat_map(|t: &[Image; 3]| {
-            (0..3).map(move |e| {
-                let (a, b) = (t[(e + 1) % 3], t[(e + 2) % 3]);
-                (
-                    a.index,
-                    b.index,
-                    [b.shift[0] - a.shift[0], b.shift[1] - a.shift[1]],
-                )
-            })
-        })
-        .collect();
-    out.sort_unstable();
-    out
 }
 
 #[test]
@@ -86,8 +65,8 @@ fn run_and_compare(spv: &mut Spv, positions: Vec<Vec2>, steps: u64, v0: f64) -> 
             None => Mesh::open(&state.positions).unwrap(),
         };
         assert_eq!(
-            directed_edges(spv.mesh().unwrap()),
-            directed_edges(&fresh),
+            spv.mesh().unwrap().directed_edges(),
+            fresh.directed_edges(),
             "step {s}: {:?}",
             spv.mesh_stats()
         );

@@ -102,6 +102,19 @@ fn add(a: [i32; 2], b: [i32; 2]) -> [i32; 2] {
     [a[0] + b[0], a[1] + b[1]]
 }
 
+/// `r_index + shift·L` (just `r_index` in the open plane).
+#[inline]
+fn image(domain: Option<&PeriodicBox>, positions: &[Vec2], c: Image) -> Vec2 {
+    let p = positions[c.index as usize];
+    match domain {
+        Some(b) => Vec2::new(
+            p.x + c.shift[0] as f64 * b.lx(),
+            p.y + c.shift[1] as f64 * b.ly(),
+        ),
+        None => p,
+    }
+}
+
 fn degenerate(what: &str) -> Error {
     Error::Triangulation(format!(
         "the Delaunay triangulation is not unique here ({what}): four or more points are exactly \
@@ -245,19 +258,13 @@ impl Mesh {
     }
 
     fn update_corners(&mut self, positions: &[Vec2]) {
-        let corner = |c: Image| {
-            let p = positions[c.index as usize];
-            match &self.domain {
-                Some(b) => Vec2::new(
-                    p.x + c.shift[0] as f64 * b.lx(),
-                    p.y + c.shift[1] as f64 * b.ly(),
-                ),
-                None => p,
-            }
-        };
+        let domain = self.domain;
         self.corners.clear();
-        self.corners
-            .extend(self.triangles.iter().map(|t| t.map(corner)));
+        self.corners.extend(
+            self.triangles
+                .iter()
+                .map(|t| t.map(|c| image(domain.as_ref(), positions, c))),
+        );
     }
 
     /// Orders the corners of every cell counter-clockwise around it.
@@ -374,14 +381,25 @@ impl Mesh {
     /// Position of a corner, `r_index + shift·L`.
     #[inline]
     pub fn image_position(&self, positions: &[Vec2], c: Image) -> Vec2 {
-        let p = positions[c.index as usize];
-        match &self.domain {
-            Some(b) => Vec2::new(
-                p.x + c.shift[0] as f64 * b.lx(),
-                p.y + c.shift[1] as f64 * b.ly(),
-            ),
-            None => p,
-        }
+        image(self.domain.as_ref(), positions, c)
+    }
+
+    /// Directed edges `(a, b, shift_b − shift_a)` of all triangles, sorted. They do not depend on
+    /// the frame of each triangle, so two meshes of the same positions have equal lists exactly
+    /// when their triangulations are equal.
+    pub fn directed_edges(&self) -> Vec<(u32, u32, [i32; 2])> {
+        let mut out: Vec<_> = self
+            .triangles
+            .iter()
+            .flat_map(|t| {
+                (0..3).map(move |e| {
+                    let (a, b) = (t[(e + 1) % 3], t[(e + 2) % 3]);
+                    (a.index, b.index, sub(b.shift, a.shift))
+                })
+            })
+            .collect();
+        out.sort_unstable();
+        out
     }
 
     /// Delaunay edges as sorted, distinct index pairs `[i, j]`, `i < j` (edges between two images

@@ -6,27 +6,6 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use swirl_geometry::{Mesh, PeriodicBox, RebuildReason, Repair, Tessellation, Vec2, circumcentre};
 
-/// Directed edges `(a, b, shift_b − shift_a)`, sorted: frame independent, so two meshes of the same
-/// positions agree exactly when their triangulations do.
-fn directed_edges(m: &Mesh) -> Vec<(u32, u32, [i32; 2])> {
-    let mut out: Vec<_> = m
-        .triangles()
-        .iter()
-        .flat_map(|t| {
-            (0..3).map(move |e| {
-                let (a, b) = (t[(e + 1) % 3], t[(e + 2) % 3]);
-                (
-                    a.index,
-                    b.index,
-                    [b.shift[0] - a.shift[0], b.shift[1] - a.shift[1]],
-                )
-            })
-        })
-        .collect();
-    out.sort_unstable();
-    out
-}
-
 /// Tile area of cell `i` from the mesh fan (shoelace over circumcentres in the cell's frame).
 fn fan_area(m: &Mesh, pos: &[Vec2], i: usize) -> f64 {
     let r = pos[i];
@@ -89,8 +68,8 @@ fn walk(periodic: bool, n: usize, steps: usize, step: f64, seed: u64) -> (u64, u
         }
         let fresh = build(&pos);
         assert_eq!(
-            directed_edges(&mesh),
-            directed_edges(&fresh),
+            mesh.directed_edges(),
+            fresh.directed_edges(),
             "step {s}: repaired mesh differs from a fresh build ({:?})",
             mesh.stats()
         );
@@ -152,8 +131,8 @@ fn folding_positions_is_detected() {
     pos[7].x += 6.0;
     assert!(matches!(mesh.repair(&pos).unwrap(), Repair::Rebuilt(_)));
     assert_eq!(
-        directed_edges(&mesh),
-        directed_edges(&Mesh::periodic(&domain, &pos).unwrap())
+        mesh.directed_edges(),
+        Mesh::periodic(&domain, &pos).unwrap().directed_edges()
     );
 }
 
