@@ -1,8 +1,11 @@
-//! Criterion benchmarks: one full Euler–Maruyama (and Heun) step of soft disks at φ = 1.
+//! Criterion benchmarks: one full Euler–Maruyama (and Heun) step of soft disks at φ = 1, at the
+//! paper's N = 3183 and at N = 10⁵ on one and two threads; one SPV step at N = 3183.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use swirl_dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
-use swirl_models::SoftDisks;
+use swirl_dynamics::{
+    Drive, Integrator, Scheme, SpvRecipe, State, soft_disk_packing, spv_periodic_packing,
+};
+use swirl_models::{PaperBoundary, SoftDisks, Vec2};
 
 fn step(c: &mut Criterion) {
     let mut g = c.benchmark_group("soft_disk_step");
@@ -22,5 +25,46 @@ fn step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step);
+/// 10⁵ disks at φ = 1 (random positions, so the step is all overlaps: the cost, not the physics).
+fn step_large(c: &mut Criterion) {
+    use rand::{RngExt, SeedableRng};
+    let mut g = c.benchmark_group("soft_disk_step_1e5");
+    g.sample_size(20);
+    let n = 100_000;
+    let l = (n as f64 * std::f64::consts::PI).sqrt();
+    let b = swirl_geometry::PeriodicBox::square(l).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
+    let pos: Vec<Vec2> = (0..n)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    let radii: Vec<f64> = (0..n).map(|_| 0.85 + 0.3 * rng.random::<f64>()).collect();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut disks = SoftDisks::new(b, radii.clone(), 1.0).unwrap();
+        let drive = Drive::from_effective_temperature(1.0, 0.005, 20.0).unwrap();
+        let mut integ = Integrator::new(drive, 0.001, Scheme::EulerMaruyama, 1).unwrap();
+        let mut state = State::new(pos.clone(), 1).unwrap();
+        g.bench_with_input(BenchmarkId::new("threads", threads), &(), |bch, _| {
+            pool.install(|| bch.iter(|| integ.step(&mut state, &mut disks).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+/// One Euler–Maruyama step of the paper's SPV cells (N = 3183, p0 = 3.6), periodic.
+fn step_spv(c: &mut Criterion) {
+    let p = spv_periodic_packing(&SpvRecipe::paper(3183), 1, 1e-6).unwrap();
+    let mut spv = p.potential(PaperBoundary::default()).unwrap();
+    let drive = Drive::from_effective_temperature(1.0, 0.005, 20.0).unwrap();
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 1).unwrap();
+    let mut state = State::new(p.positions.clone(), 1).unwrap();
+    c.bench_function("spv_step/3183", |b| {
+        b.iter(|| integ.step(&mut state, &mut spv).unwrap())
+    });
+}
+
+criterion_group!(benches, step, step_large, step_spv);
 criterion_main!(benches);

@@ -165,15 +165,28 @@ impl Integrator {
         let active = potential.active_count();
         match self.scheme {
             Scheme::EulerMaruyama => {
-                for (i, ((r, f), &th)) in state
-                    .positions
-                    .iter_mut()
-                    .zip(&self.forces)
-                    .zip(&state.orientations)
-                    .enumerate()
-                {
+                let update = |(i, ((r, f), &th)): (usize, ((&mut Vec2, &Vec2), &f64))| {
                     let v = speed(i, active, v0);
                     *r += (Vec2::new(th.cos(), th.sin()) * v + f * inv_zeta) * dt;
+                };
+                // Every cell's update is independent: the same bits on any number of threads.
+                if n >= PARALLEL_CELLS {
+                    use rayon::prelude::*;
+                    state
+                        .positions
+                        .par_iter_mut()
+                        .zip(self.forces.par_iter())
+                        .zip(state.orientations.par_iter())
+                        .enumerate()
+                        .for_each(update);
+                } else {
+                    state
+                        .positions
+                        .iter_mut()
+                        .zip(&self.forces)
+                        .zip(&state.orientations)
+                        .enumerate()
+                        .for_each(update);
                 }
                 self.rotate(state);
             }
@@ -215,12 +228,28 @@ impl Integrator {
     /// every cell's stream is the same whatever the model).
     fn rotate(&self, state: &mut State) {
         let amplitude = (2.0 * self.dt / self.drive.persistence_time()).sqrt();
-        for (c, chunk) in state.orientations.chunks_mut(CHUNK).enumerate() {
-            let mut rng = stream(self.seed, Purpose::Rotation, state.step, c as u64);
+        let (seed, step) = (self.seed, state.step);
+        // One stream per chunk of CHUNK cells: chunks can turn in parallel.
+        let turn = |(c, chunk): (usize, &mut [f64])| {
+            let mut rng = stream(seed, Purpose::Rotation, step, c as u64);
             for th in chunk {
                 let xi: f64 = StandardNormal.sample(&mut rng);
                 *th += amplitude * xi;
             }
+        };
+        if state.orientations.len() >= PARALLEL_CELLS {
+            use rayon::prelude::*;
+            state
+                .orientations
+                .par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(turn);
+        } else {
+            state
+                .orientations
+                .chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(turn);
         }
     }
 
@@ -257,6 +286,10 @@ impl Integrator {
         Ok(())
     }
 }
+
+/// Cells from which the Euler–Maruyama update and the angle update run in parallel (rayon); the
+/// work per cell is independent, so the bits never depend on the thread count.
+pub const PARALLEL_CELLS: usize = 20_000;
 
 /// Self-propulsion speed of particle `i`: `v0` for the first `active` particles (cells), 0 for
 /// the passive rest (the boundary ring of an open SPV sheet).

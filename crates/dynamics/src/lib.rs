@@ -35,7 +35,7 @@ use swirl_models::Vec2;
 
 pub use checkpoint::{read_checkpoint, write_checkpoint};
 pub use error::Error;
-pub use integrate::{Integrator, MAX_STEP_FRACTION, Scheme};
+pub use integrate::{Integrator, MAX_STEP_FRACTION, PARALLEL_CELLS, Scheme};
 pub use minimise::{Minimised, Minimiser, minimise};
 pub use packing::{
     SoftDiskPacking, SpvLayout, SpvPacking, SpvRecipe, soft_disk_packing, spv_open_sheet,

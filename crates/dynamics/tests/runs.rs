@@ -194,3 +194,39 @@ fn drive_from_effective_temperature_names_the_bad_parameter() {
     let d = Drive::from_effective_temperature(2.0, 0.005, 20.0).unwrap();
     assert!((d.effective_temperature() - 0.005).abs() < 1e-18);
 }
+
+/// Above the parallel threshold (2·10⁴ disks) forces, updates and angle turns run on rayon: one
+/// thread and two give the same bits.
+#[test]
+fn one_and_two_threads_give_the_same_trajectory() {
+    use rand::{RngExt, SeedableRng};
+    let l = 260.0;
+    let b = PeriodicBox::square(l).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(8);
+    let n = 21_000;
+    assert!(n >= swirl_dynamics::PARALLEL_CELLS && n >= swirl_models::PARALLEL_DISKS);
+    let pos: Vec<Vec2> = (0..n)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    let radii: Vec<f64> = (0..n).map(|_| 0.85 + 0.3 * rng.random::<f64>()).collect();
+    let run_on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut disks = SoftDisks::new(b, radii.clone(), 1.0).unwrap();
+            let drive = Drive::new(1.0, 0.1, 1.0).unwrap();
+            let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 3).unwrap();
+            let mut state = State::new(pos.clone(), 3).unwrap();
+            for _ in 0..30 {
+                integ.step(&mut state, &mut disks).unwrap();
+            }
+            let mut f = vec![Vec2::zeros(); n];
+            let e = disks.forces(&state.positions, &mut f).unwrap();
+            (state.positions, state.orientations, f, e)
+        })
+    };
+    let (a, b2) = (run_on(1), run_on(2));
+    assert!(a.0 == b2.0 && a.1 == b2.1 && a.2 == b2.2 && a.3.to_bits() == b2.3.to_bits());
+}

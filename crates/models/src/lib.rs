@@ -28,7 +28,7 @@ mod voronoi;
 pub use error::Error;
 pub use external::{Free, HarmonicTrap};
 pub use hessian::{Block, BlockHessian};
-pub use soft_disks::SoftDisks;
+pub use soft_disks::{PARALLEL_DISKS, SoftDisks};
 pub use swirl_geometry::Vec2;
 pub use voronoi::{PaperBoundary, Spv, SpvCells};
 

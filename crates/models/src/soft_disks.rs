@@ -17,7 +17,28 @@ pub struct SoftDisks<D: Domain> {
     radii: Vec<f64>,
     stiffness: f64,
     list: NeighbourList,
+    parallel: Parallel,
 }
+
+/// Workspace of the parallel force path: one force per pair, then each disk's sum over its
+/// pairs in a fixed order, so the bits do not depend on the number of threads.
+#[derive(Debug, Clone, Default)]
+struct Parallel {
+    /// List build the incidence below belongs to.
+    built_for: u64,
+    pair_force: Vec<Vec2>,
+    chunk_energy: Vec<f64>,
+    /// For disk i, `incident[offsets[i]..offsets[i+1]]` holds `(pair, sign)`.
+    offsets: Vec<u32>,
+    incident: Vec<(u32, f64)>,
+}
+
+/// Disks from which forces are computed in parallel (rayon). Below it the serial pair loop is
+/// faster; the choice depends on N only, never on the thread count.
+pub const PARALLEL_DISKS: usize = 20_000;
+
+/// Pairs per parallel work item (fixed, so that the energy's summation order is fixed).
+const PAIR_CHUNK: usize = 4096;
 
 impl<D: Domain> SoftDisks<D> {
     /// Disks with the given radii (finite, > 0) and stiffness `k` (finite, > 0) in `domain`.
@@ -56,6 +77,7 @@ impl<D: Domain> SoftDisks<D> {
             radii,
             stiffness,
             list,
+            parallel: Parallel::default(),
         })
     }
 
@@ -113,7 +135,70 @@ impl<D: Domain> SoftDisks<D> {
     }
 }
 
-impl<D: Domain> Potential for SoftDisks<D> {
+impl<D: Domain + Sync> SoftDisks<D> {
+    /// The force loop for large N: pair forces in parallel chunks, then per-disk sums over its
+    /// pairs in ascending pair order. Same bits on any number of threads.
+    fn forces_parallel(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
+        use rayon::prelude::*;
+        let n = self.radii.len();
+        let pairs = self.list.pairs();
+        let par = &mut self.parallel;
+        if par.built_for != self.list.builds() || par.offsets.len() != n + 1 {
+            par.built_for = self.list.builds();
+            par.offsets.clear();
+            par.offsets.resize(n + 1, 0);
+            for &[i, j] in pairs {
+                par.offsets[i as usize + 1] += 1;
+                par.offsets[j as usize + 1] += 1;
+            }
+            for i in 0..n {
+                par.offsets[i + 1] += par.offsets[i];
+            }
+            let mut fill = par.offsets.clone();
+            par.incident.clear();
+            par.incident.resize(2 * pairs.len(), (0, 0.0));
+            for (p, &[i, j]) in pairs.iter().enumerate() {
+                // F_i = −f_p, F_j = +f_p.
+                par.incident[fill[i as usize] as usize] = (p as u32, -1.0);
+                fill[i as usize] += 1;
+                par.incident[fill[j as usize] as usize] = (p as u32, 1.0);
+                fill[j as usize] += 1;
+            }
+        }
+        let k = self.stiffness;
+        let (domain, radii) = (&self.domain, &self.radii);
+        par.pair_force.resize(pairs.len(), Vec2::zeros());
+        par.chunk_energy
+            .resize(pairs.len().div_ceil(PAIR_CHUNK), 0.0);
+        par.pair_force
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(pairs.par_chunks(PAIR_CHUNK))
+            .zip(par.chunk_energy.par_iter_mut())
+            .for_each(|((out, pp), e)| {
+                let mut sum = 0.0;
+                for (f, &[i, j]) in out.iter_mut().zip(pp) {
+                    let (i, j) = (i as usize, j as usize);
+                    let d = domain.displacement(positions[i], positions[j]);
+                    let r = d.norm_squared().sqrt();
+                    let overlap = (radii[i] + radii[j] - r).max(0.0);
+                    sum += overlap * overlap;
+                    *f = d * if r > 0.0 { k * overlap / r } else { 0.0 };
+                }
+                *e = sum;
+            });
+        let (offsets, incident, pair_force) = (&par.offsets, &par.incident, &par.pair_force);
+        forces.par_iter_mut().enumerate().for_each(|(i, f)| {
+            let mut s = Vec2::zeros();
+            for &(p, sign) in &incident[offsets[i] as usize..offsets[i + 1] as usize] {
+                s += pair_force[p as usize] * sign;
+            }
+            *f = s;
+        });
+        0.5 * k * par.chunk_energy.iter().sum::<f64>()
+    }
+}
+
+impl<D: Domain + Sync> Potential for SoftDisks<D> {
     fn len(&self) -> usize {
         self.radii.len()
     }
@@ -128,6 +213,9 @@ impl<D: Domain> Potential for SoftDisks<D> {
         check_len("forces", self.radii.len(), forces.len())?;
         check_len("positions", self.radii.len(), positions.len())?;
         self.list.update(&self.domain, positions)?;
+        if self.radii.len() >= PARALLEL_DISKS {
+            return Ok(self.forces_parallel(positions, forces));
+        }
         forces.fill(Vec2::zeros());
         let k = self.stiffness;
         let mut e = 0.0;

@@ -163,3 +163,36 @@ fn bad_input_is_a_typed_error() {
             .is_err()
     );
 }
+
+/// Above `PARALLEL_DISKS` the forces come from the parallel two-phase loop; they equal a plain
+/// serial accumulation over the sorted pairs bit for bit, and the energy to rounding.
+#[test]
+fn parallel_forces_equal_the_serial_sum() {
+    use rand::{RngExt, SeedableRng};
+    let l = 260.0;
+    let b = PeriodicBox::square(l).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(4);
+    let n = swirl_models::PARALLEL_DISKS + 500;
+    let pos: Vec<Vec2> = (0..n)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    let radii: Vec<f64> = (0..n).map(|_| 0.85 + 0.3 * rng.random::<f64>()).collect();
+    let mut disks = SoftDisks::new(b, radii.clone(), 1.5).unwrap();
+    let mut f = vec![Vec2::zeros(); n];
+    let e = disks.forces(&pos, &mut f).unwrap();
+    let mut want = vec![Vec2::zeros(); n];
+    let mut e_want = 0.0;
+    use swirl_geometry::Domain;
+    for [i, j] in swirl_geometry::brute_force_pairs(&b, &pos, 2.3) {
+        let (i, j) = (i as usize, j as usize);
+        let d = b.displacement(pos[i], pos[j]);
+        let r = d.norm_squared().sqrt();
+        let overlap = (radii[i] + radii[j] - r).max(0.0);
+        e_want += overlap * overlap;
+        let g = d * if r > 0.0 { 1.5 * overlap / r } else { 0.0 };
+        want[i] -= g;
+        want[j] += g;
+    }
+    assert_eq!(f, want);
+    assert!((e - 0.75 * e_want).abs() < 1e-12 * e);
+}
