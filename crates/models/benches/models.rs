@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use std::hint::black_box;
 use swirl_geometry::PeriodicBox;
-use swirl_models::{Potential, SoftDisks, Spv, SpvCells, Vec2};
+use swirl_models::{PaperBoundary, Potential, SoftDisks, Spv, SpvCells, Vec2};
 
 /// `n` disks, radii uniform in [0.85, 1.15], at φ = 1 (box side from Σπσ² = L²), random positions.
 fn disks(n: usize) -> (SoftDisks<PeriodicBox>, Vec<Vec2>) {
@@ -85,5 +85,52 @@ fn spv_forces(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, forces, spv_forces);
+/// The paper's open sheet: 3183 cells on a jittered triangular lattice in a disk, ringed by 177
+/// boundary particles; forces after small moves, as in `spv_forces`.
+fn spv_open_forces(c: &mut Criterion) {
+    let mut rng = Pcg64::seed_from_u64(6);
+    let n = 3183;
+    let a0: Vec<f64> = (0..n)
+        .map(|_| std::f64::consts::PI * (0.85 + 0.3 * rng.random::<f64>()))
+        .collect();
+    let spacing = (2.0 * std::f64::consts::PI / 3f64.sqrt()).sqrt();
+    let mut sites: Vec<Vec2> = (-40i32..=40)
+        .flat_map(|j| {
+            (-40i32..=40).map(move |i| {
+                Vec2::new(
+                    (i as f64 + 0.5 * j.rem_euclid(2) as f64) * spacing,
+                    j as f64 * spacing * 3f64.sqrt() / 2.0,
+                )
+            })
+        })
+        .collect();
+    sites.sort_by(|p, q| p.norm_squared().total_cmp(&q.norm_squared()));
+    sites.truncate(n);
+    for s in &mut sites {
+        *s += Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * (0.3 * spacing);
+    }
+    let outer = sites.iter().map(|p| p.norm()).fold(0.0, f64::max) + 1.0;
+    let m = 177;
+    sites.extend((0..m).map(|k| {
+        let th = std::f64::consts::TAU * k as f64 / m as f64;
+        Vec2::new(outer * th.cos(), outer * th.sin())
+    }));
+    let cells = SpvCells::new(a0, 3.6, 1.0, 1.0).unwrap();
+    let mut p = Spv::open(cells, m, PaperBoundary::default()).unwrap();
+    let mut f = vec![Vec2::zeros(); sites.len()];
+    p.forces(&sites, &mut f).unwrap();
+    let mut sign = 1.0;
+    c.bench_function("spv_open_forces/3183", |b| {
+        b.iter(|| {
+            for (r, fi) in sites.iter_mut().zip(&f) {
+                *r += fi * (1e-3 * sign);
+            }
+            sign = -sign;
+            p.forces(black_box(&sites), &mut f).unwrap()
+        })
+    });
+    eprintln!("spv open: {:?}", p.mesh_stats());
+}
+
+criterion_group!(benches, forces, spv_forces, spv_open_forces);
 criterion_main!(benches);
