@@ -1,14 +1,20 @@
 //! The velocity structure factor `G(q) = ⟨|v(q)|²⟩`, `v(q) = N^{-1/2} Σ_j e^{iq·r_j} v_j`,
 //! radially averaged over the shells of the box's q-lattice.
 
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 
 use crate::Error;
 
 /// Accumulates `G(q)` over snapshots: per snapshot, `|v(q)|²` on every lattice vector with
 /// `|q| ≤ q_max`, radially averaged; the shell averages of each snapshot are kept (a few kB), so
-/// the standard error can come from block averaging at the end. Cost per snapshot O(N · N_q)
-/// with no trig call per (cell, q) pair (phases by recurrence over the lattice indices).
+/// the standard error can come from block averaging at the end. With fewer than 400 lattice
+/// vectors the sums are direct, O(N · N_q), with no trig call per (cell, q) pair (phases by
+/// recurrence over the lattice indices); with more, a type-1 non-uniform FFT (Gaussian gridding
+/// on a twice-oversampled grid) gives them in O(N w² + M log M), equal to the direct sum to
+/// ~1e-15 of the largest `|v(q)|²` (designed for 1e-14).
 #[derive(Debug, Clone)]
 pub struct VelocityStructure {
     domain: PeriodicBox,
@@ -18,6 +24,204 @@ pub struct VelocityStructure {
     sums: Vec<[f64; 4]>,
     work: Blocks,
     per_vector: Vec<f64>,
+    nufft: Option<Nufft>,
+}
+
+/// Lattice vectors per snapshot from which the gridded transform (NUFFT) replaces the direct sum.
+const NUFFT_VECTORS: usize = 400;
+
+/// Type-1 non-uniform FFT by Gaussian gridding (Greengard & Lee 2004): each cell's velocity is
+/// spread onto an oversampled periodic grid (ratio 2) with a Gaussian of variance 2τ, the grid is
+/// Fourier transformed, and the Gaussian's transform divided out:
+/// `Σ_j v_j e^{−i(mθ_j + nφ_j)} = f̂(m, n)/(ĝ(m) ĝ(n))`, `ĝ(m) = √(τ/π) e^{−m²τ}`. Spreading is cut at
+/// `w` grid points each side and τ balances the cut against aliasing at relative error ~1e-14
+/// (`w² = 2 ln²(1/ε)/π²`, `τ = (w h)²/(4 ln(1/ε))`, `h = 2π/M`).
+#[derive(Clone)]
+struct Nufft {
+    size: [usize; 2],
+    width: usize,
+    tau: [f64; 2],
+    grids: [Vec<Complex64>; 2],
+    /// Real spreading grid, `(v_x, v_y)` interleaved, padded by `w` on every side so that each
+    /// particle's stencil is `2w + 1` contiguous runs (folded back periodically afterwards).
+    spread: Vec<[f64; 2]>,
+    row: Arc<dyn Fft<f64>>,
+    col: Arc<dyn Fft<f64>>,
+    column: Vec<Complex64>,
+    /// `e^{−k²h²/4τ}` for `k = −w … w`, per axis (the fixed factor of fast Gaussian gridding).
+    fixed: [Vec<f64>; 2],
+    /// Per lattice vector: grid index and the deconvolution factor 1/(ĝ(m)ĝ(n) M_x M_y).
+    targets: Vec<(usize, f64)>,
+}
+
+impl std::fmt::Debug for Nufft {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Nufft({:?}, width {})", self.size, self.width)
+    }
+}
+
+impl Nufft {
+    fn new(lattice: &QLattice) -> Self {
+        let idx = lattice.indices();
+        let mmax = idx.iter().map(|i| i[0].unsigned_abs()).max().unwrap_or(0) as usize;
+        let nmax = idx.iter().map(|i| i[1].unsigned_abs()).max().unwrap_or(0) as usize;
+        let ln_eps = 14.0 * std::f64::consts::LN_10;
+        let width = ((2.0f64).sqrt() * ln_eps / std::f64::consts::PI).ceil() as usize;
+        // Oversampling ≥ 2, at least enough grid for the stencil, rounded up to a 2·3·5·7-smooth
+        // length so that the FFT needs no prime-size (Rader) passes.
+        let smooth = |mut m: usize| loop {
+            let mut r = m;
+            for p in [2, 3, 5, 7] {
+                while r % p == 0 {
+                    r /= p;
+                }
+            }
+            if r == 1 {
+                return m;
+            }
+            m += 1;
+        };
+        let size = [
+            smooth((4 * mmax + 2).max(2 * width + 2)),
+            smooth((4 * nmax + 2).max(2 * width + 2)),
+        ];
+        let tau = size.map(|m| {
+            let h = std::f64::consts::TAU / m as f64;
+            (width as f64 * h).powi(2) / (4.0 * ln_eps)
+        });
+        let mut planner = FftPlanner::new();
+        let g =
+            |m: i32, t: f64| (t / std::f64::consts::PI).sqrt() * (-(m as f64).powi(2) * t).exp();
+        let targets = idx
+            .iter()
+            .map(|&[m, n]| {
+                let k = n.rem_euclid(size[1] as i32) as usize * size[0]
+                    + m.rem_euclid(size[0] as i32) as usize;
+                (
+                    k,
+                    1.0 / (g(m, tau[0]) * g(n, tau[1]) * (size[0] * size[1]) as f64),
+                )
+            })
+            .collect();
+        Self {
+            size,
+            width,
+            tau,
+            grids: [
+                vec![Complex64::new(0.0, 0.0); size[0] * size[1]],
+                vec![Complex64::new(0.0, 0.0); size[0] * size[1]],
+            ],
+            spread: vec![[0.0; 2]; (size[0] + 2 * width) * (size[1] + 2 * width)],
+            row: planner.plan_fft_forward(size[0]),
+            col: planner.plan_fft_forward(size[1]),
+            column: vec![Complex64::new(0.0, 0.0); size[1]],
+            fixed: [0, 1].map(|a| {
+                let h = std::f64::consts::TAU / size[a] as f64;
+                (-(width as i64)..=width as i64)
+                    .map(|k| (-((k as f64) * h).powi(2) / (4.0 * tau[a])).exp())
+                    .collect()
+            }),
+            targets,
+        }
+    }
+
+    /// `|Σ_j e^{iq·r_j} v_j|²` for every lattice vector, into `out`.
+    fn power(
+        &mut self,
+        domain: &PeriodicBox,
+        positions: &[Vec2],
+        velocities: &[Vec2],
+        out: &mut [f64],
+    ) {
+        let [mx, my] = self.size;
+        let w = self.width as i64;
+        self.spread.fill([0.0; 2]);
+        let tau = std::f64::consts::TAU;
+        let (lx, ly) = (domain.lx(), domain.ly());
+        let (hx, hy) = (tau / mx as f64, tau / my as f64);
+        let span = 2 * self.width + 1;
+        let (mut ex, mut ey) = (vec![0.0; span], vec![0.0; span]);
+        let px = mx + 2 * self.width;
+        for (r, v) in positions.iter().zip(velocities) {
+            // Angles in [0, 2π) and the nearest grid points.
+            let th = (r.x / lx).rem_euclid(1.0) * tau;
+            let ph = (r.y / ly).rem_euclid(1.0) * tau;
+            // The grid point at or below (clamped, should rounding give M).
+            let ax = ((th / hx).floor() as i64).clamp(0, mx as i64 - 1);
+            let ay = ((ph / hy).floor() as i64).clamp(0, my as i64 - 1);
+            // Fast Gaussian gridding: with d0 = x_a − θ (a the nearest grid point below) and
+            // d = d0 + k h, e^{−d²/4τ} = e^{−d0²/4τ} · (e^{−d0 h/2τ})^k · e^{−k²h²/4τ}: three
+            // exponentials per axis instead of 2w + 1.
+            let gauss = |out: &mut [f64], d0: f64, h: f64, t: f64, fixed: &[f64]| {
+                let base = (-d0 * d0 / (4.0 * t)).exp();
+                let step = (-d0 * h / (2.0 * t)).exp();
+                let back = 1.0 / step;
+                let c = w as usize;
+                out[c] = base * fixed[c];
+                let (mut up, mut down) = (base, base);
+                for k in 1..=c {
+                    up *= step;
+                    down *= back;
+                    out[c + k] = up * fixed[c + k];
+                    out[c - k] = down * fixed[c - k];
+                }
+            };
+            gauss(
+                &mut ex,
+                ax as f64 * hx - th,
+                hx,
+                self.tau[0],
+                &self.fixed[0],
+            );
+            gauss(
+                &mut ey,
+                ay as f64 * hy - ph,
+                hy,
+                self.tau[1],
+                &self.fixed[1],
+            );
+            // Padded coordinates: grid point ax − w + a sits at padded column ax + a.
+            let (ax, ay) = (ax as usize, ay as usize);
+            for (b, &gy) in ey.iter().enumerate() {
+                let start = (ay + b) * px + ax;
+                let line = &mut self.spread[start..start + span];
+                let (sx, sy) = (v.x * gy, v.y * gy);
+                for (p, &gx) in line.iter_mut().zip(&ex) {
+                    p[0] += sx * gx;
+                    p[1] += sy * gx;
+                }
+            }
+        }
+        // Fold the padding back onto the periodic grid.
+        for g in &mut self.grids {
+            g.fill(Complex64::new(0.0, 0.0));
+        }
+        let wu = self.width;
+        for (pr, row) in self.spread.chunks(px).enumerate() {
+            let iy = (pr + my - wu % my) % my;
+            let base = iy * mx;
+            for (pc, p) in row.iter().enumerate() {
+                let ix = (pc + mx - wu % mx) % mx;
+                self.grids[0][base + ix].re += p[0];
+                self.grids[1][base + ix].re += p[1];
+            }
+        }
+        for g in &mut self.grids {
+            self.row.process(g);
+            for ix in 0..mx {
+                for iy in 0..my {
+                    self.column[iy] = g[iy * mx + ix];
+                }
+                self.col.process(&mut self.column);
+                for iy in 0..my {
+                    g[iy * mx + ix] = self.column[iy];
+                }
+            }
+        }
+        for (o, &(k, c)) in out.iter_mut().zip(&self.targets) {
+            *o = c * c * (self.grids[0][k].norm_sqr() + self.grids[1][k].norm_sqr());
+        }
+    }
 }
 
 /// Per-block phase tables of [`VelocityStructure::accumulate`].
@@ -94,6 +298,7 @@ impl VelocityStructure {
             domain,
             sums: vec![[0.0; 4]; lattice.vectors().len()],
             per_vector: vec![0.0; lattice.vectors().len()],
+            nufft: (lattice.vectors().len() >= NUFFT_VECTORS).then(|| Nufft::new(&lattice)),
             lattice,
             snapshots: Vec::new(),
             work: Blocks::default(),
@@ -109,6 +314,16 @@ impl VelocityStructure {
     pub fn accumulate(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
         crate::pairs::check_snapshot(positions, velocities)?;
         let n = positions.len();
+        if let Some(nu) = &mut self.nufft {
+            nu.power(&self.domain, positions, velocities, &mut self.per_vector);
+            let inv_n = 1.0 / n as f64;
+            for g in &mut self.per_vector {
+                *g *= inv_n;
+            }
+            self.snapshots
+                .push(self.lattice.radial_average(&self.per_vector));
+            return Ok(());
+        }
         let idx = self.lattice.indices();
         let mmax = idx.iter().map(|i| i[0].abs()).max().unwrap_or(0) as usize;
         let nmax = idx.iter().map(|i| i[1]).max().unwrap_or(0) as usize;
@@ -200,5 +415,54 @@ impl VelocityStructure {
     /// consecutive snapshots (choose blocks longer than the correlation time).
     pub fn result(&self, blocks: usize) -> Result<ShellResult, Error> {
         shell_result(&self.lattice, &self.snapshots, blocks)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The gridded transform against the direct recurrence sum, per lattice vector.
+    #[test]
+    fn nufft_equals_the_direct_sum() {
+        let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut u = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (lx, ly, n, q) in [
+            (100.0, 100.0, 3183, std::f64::consts::PI),
+            (37.0, 61.0, 500, 2.5),
+        ] {
+            let b = PeriodicBox::new(lx, ly).unwrap();
+            // Unwrapped positions (some outside the box) and correlated-looking velocities.
+            let pos: Vec<Vec2> = (0..n)
+                .map(|_| Vec2::new(u() * lx * 1.3 - 0.1 * lx, u() * ly))
+                .collect();
+            let vel: Vec<Vec2> = pos
+                .iter()
+                .map(|p| Vec2::new((0.3 * p.y).sin() + u() - 0.5, u() - 0.5))
+                .collect();
+            let mut fast = VelocityStructure::new(b, q).unwrap();
+            assert!(fast.nufft.is_some());
+            let mut direct = fast.clone();
+            direct.nufft = None;
+            fast.accumulate(&pos, &vel).unwrap();
+            let per_fast = fast.per_vector.clone();
+            direct.accumulate(&pos, &vel).unwrap();
+            let scale = direct.per_vector.iter().cloned().fold(0.0, f64::max);
+            let worst = per_fast
+                .iter()
+                .zip(&direct.per_vector)
+                .map(|(a, b)| (a - b).abs() / scale)
+                .fold(0.0, f64::max);
+            // Designed for 1e-14; measured 4e-16 and 1e-15.
+            assert!(
+                worst < 1e-13,
+                "{lx}×{ly}: worst relative difference {worst:e}"
+            );
+        }
     }
 }
