@@ -72,7 +72,7 @@ impl Nufft {
         let smooth = |mut m: usize| loop {
             let mut r = m;
             for p in [2, 3, 5, 7] {
-                while r % p == 0 {
+                while r.is_multiple_of(p) {
                     r /= p;
                 }
             }
