@@ -20,25 +20,21 @@ pub struct SoftDisks<D: Domain> {
     parallel: Parallel,
 }
 
-/// Workspace of the parallel force path: one force per pair, then each disk's sum over its
-/// pairs in a fixed order, so the bits do not depend on the number of threads.
+/// Workspace of the parallel force path: the pair list is cut into [`FORCE_BLOCKS`] fixed
+/// blocks, each summed into its own force buffer; the buffers are then added in block order. The
+/// blocks do not depend on the thread count, so neither do the bits.
 #[derive(Debug, Clone, Default)]
 struct Parallel {
-    /// List build the incidence below belongs to.
-    built_for: u64,
-    pair_force: Vec<Vec2>,
-    chunk_energy: Vec<f64>,
-    /// For disk i, `incident[offsets[i]..offsets[i+1]]` holds `(pair, sign)`.
-    offsets: Vec<u32>,
-    incident: Vec<(u32, f64)>,
+    buffers: Vec<Vec<Vec2>>,
+    energy: Vec<f64>,
 }
 
-/// Disks from which forces are computed in parallel (rayon). Below it the serial pair loop is
-/// faster; the choice depends on N only, never on the thread count.
+/// Disks from which forces are computed by the blocked (parallel) path. Below it the plain pair
+/// loop; the choice depends on N only, never on the thread count.
 pub const PARALLEL_DISKS: usize = 20_000;
 
-/// Pairs per parallel work item (fixed, so that the energy's summation order is fixed).
-const PAIR_CHUNK: usize = 4096;
+/// Fixed number of pair blocks of the parallel path (so at most this many threads share it).
+const FORCE_BLOCKS: usize = 2;
 
 impl<D: Domain> SoftDisks<D> {
     /// Disks with the given radii (finite, > 0) and stiffness `k` (finite, > 0) in `domain`.
@@ -135,66 +131,69 @@ impl<D: Domain> SoftDisks<D> {
     }
 }
 
+/// Forces of `pairs` added into `forces` (branch-free: a pair that does not touch contributes
+/// exactly zero, its overlap clamped at 0); returns `Σ overlap²`.
+fn pair_loop<D: Domain>(
+    domain: &D,
+    radii: &[f64],
+    k: f64,
+    positions: &[Vec2],
+    pairs: &[[u32; 2]],
+    forces: &mut [Vec2],
+) -> f64 {
+    let mut e = 0.0;
+    for &[i, j] in pairs {
+        let (i, j) = (i as usize, j as usize);
+        let d = domain.displacement(positions[i], positions[j]);
+        let r = d.norm_squared().sqrt();
+        let overlap = (radii[i] + radii[j] - r).max(0.0);
+        e += overlap * overlap;
+        // F_j = k·overlap·d/r, F_i = −F_j (r = 0 with overlap > 0 has no direction: skipped).
+        let f = d * if r > 0.0 { k * overlap / r } else { 0.0 };
+        forces[i] -= f;
+        forces[j] += f;
+    }
+    e
+}
+
 impl<D: Domain + Sync> SoftDisks<D> {
-    /// The force loop for large N: pair forces in parallel chunks, then per-disk sums over its
-    /// pairs in ascending pair order. Same bits on any number of threads.
+    /// The force loop for large N: [`FORCE_BLOCKS`] fixed blocks of the pair list, each into its
+    /// own buffer (in parallel), then the buffers added in order. Same bits on any thread count.
     fn forces_parallel(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
         use rayon::prelude::*;
         let n = self.radii.len();
         let pairs = self.list.pairs();
         let par = &mut self.parallel;
-        if par.built_for != self.list.builds() || par.offsets.len() != n + 1 {
-            par.built_for = self.list.builds();
-            par.offsets.clear();
-            par.offsets.resize(n + 1, 0);
-            for &[i, j] in pairs {
-                par.offsets[i as usize + 1] += 1;
-                par.offsets[j as usize + 1] += 1;
-            }
-            for i in 0..n {
-                par.offsets[i + 1] += par.offsets[i];
-            }
-            let mut fill = par.offsets.clone();
-            par.incident.clear();
-            par.incident.resize(2 * pairs.len(), (0, 0.0));
-            for (p, &[i, j]) in pairs.iter().enumerate() {
-                // F_i = −f_p, F_j = +f_p.
-                par.incident[fill[i as usize] as usize] = (p as u32, -1.0);
-                fill[i as usize] += 1;
-                par.incident[fill[j as usize] as usize] = (p as u32, 1.0);
-                fill[j as usize] += 1;
-            }
-        }
-        let k = self.stiffness;
-        let (domain, radii) = (&self.domain, &self.radii);
-        par.pair_force.resize(pairs.len(), Vec2::zeros());
-        par.chunk_energy
-            .resize(pairs.len().div_ceil(PAIR_CHUNK), 0.0);
-        par.pair_force
-            .par_chunks_mut(PAIR_CHUNK)
-            .zip(pairs.par_chunks(PAIR_CHUNK))
-            .zip(par.chunk_energy.par_iter_mut())
-            .for_each(|((out, pp), e)| {
-                let mut sum = 0.0;
-                for (f, &[i, j]) in out.iter_mut().zip(pp) {
-                    let (i, j) = (i as usize, j as usize);
-                    let d = domain.displacement(positions[i], positions[j]);
-                    let r = d.norm_squared().sqrt();
-                    let overlap = (radii[i] + radii[j] - r).max(0.0);
-                    sum += overlap * overlap;
-                    *f = d * if r > 0.0 { k * overlap / r } else { 0.0 };
-                }
-                *e = sum;
+        par.buffers.resize(FORCE_BLOCKS, Vec::new());
+        par.energy.resize(FORCE_BLOCKS, 0.0);
+        let per = pairs.len().div_ceil(FORCE_BLOCKS).max(1);
+        let (domain, radii, k) = (&self.domain, &self.radii, self.stiffness);
+        par.buffers
+            .par_iter_mut()
+            .zip(par.energy.par_iter_mut())
+            .enumerate()
+            .for_each(|(b, (buf, e))| {
+                buf.clear();
+                buf.resize(n, Vec2::zeros());
+                let lo = (b * per).min(pairs.len());
+                let hi = ((b + 1) * per).min(pairs.len());
+                *e = pair_loop(domain, radii, k, positions, &pairs[lo..hi], buf);
             });
-        let (offsets, incident, pair_force) = (&par.offsets, &par.incident, &par.pair_force);
-        forces.par_iter_mut().enumerate().for_each(|(i, f)| {
-            let mut s = Vec2::zeros();
-            for &(p, sign) in &incident[offsets[i] as usize..offsets[i + 1] as usize] {
-                s += pair_force[p as usize] * sign;
-            }
-            *f = s;
-        });
-        0.5 * k * par.chunk_energy.iter().sum::<f64>()
+        let buffers = &par.buffers;
+        forces
+            .par_chunks_mut(4096)
+            .enumerate()
+            .for_each(|(c, out)| {
+                let off = c * 4096;
+                for (i, f) in out.iter_mut().enumerate() {
+                    let mut s = buffers[0][off + i];
+                    for b in &buffers[1..] {
+                        s += b[off + i];
+                    }
+                    *f = s;
+                }
+            });
+        0.5 * k * par.energy.iter().sum::<f64>()
     }
 }
 
@@ -217,22 +216,15 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
             return Ok(self.forces_parallel(positions, forces));
         }
         forces.fill(Vec2::zeros());
-        let k = self.stiffness;
-        let mut e = 0.0;
-        // Branch-free over the candidate pairs: whether a pair touches is unpredictable, so every
-        // pair is evaluated and a non-touching one contributes exactly zero (overlap clamped at 0).
-        for &[i, j] in self.list.pairs() {
-            let (i, j) = (i as usize, j as usize);
-            let d = self.domain.displacement(positions[i], positions[j]);
-            let r = d.norm_squared().sqrt();
-            let overlap = (self.radii[i] + self.radii[j] - r).max(0.0);
-            e += overlap * overlap;
-            // F_j = k·overlap·d/r, F_i = −F_j (r = 0 with overlap > 0 has no direction: skipped).
-            let f = d * if r > 0.0 { k * overlap / r } else { 0.0 };
-            forces[i] -= f;
-            forces[j] += f;
-        }
-        Ok(0.5 * k * e)
+        let e = pair_loop(
+            &self.domain,
+            &self.radii,
+            self.stiffness,
+            positions,
+            self.list.pairs(),
+            forces,
+        );
+        Ok(0.5 * self.stiffness * e)
     }
 
     fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error> {

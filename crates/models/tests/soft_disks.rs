@@ -164,8 +164,8 @@ fn bad_input_is_a_typed_error() {
     );
 }
 
-/// Above `PARALLEL_DISKS` the forces come from the parallel two-phase loop; they equal a plain
-/// serial accumulation over the sorted pairs bit for bit, and the energy to rounding.
+/// Above `PARALLEL_DISKS` the forces come from the blocked parallel loop; they equal a plain
+/// serial accumulation over the sorted pairs to rounding.
 #[test]
 fn parallel_forces_equal_the_serial_sum() {
     use rand::{RngExt, SeedableRng};
@@ -193,6 +193,9 @@ fn parallel_forces_equal_the_serial_sum() {
         want[i] -= g;
         want[j] += g;
     }
-    assert_eq!(f, want);
+    let scale = want.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for (a, b) in f.iter().zip(&want) {
+        assert!((a - b).norm() <= 1e-14 * scale);
+    }
     assert!((e - 0.75 * e_want).abs() < 1e-12 * e);
 }

@@ -22,6 +22,34 @@ fn triangular(nx: usize, ny: usize, a: f64) -> (PeriodicBox, Vec<Vec2>) {
     (b, p)
 }
 
+/// Shortest Voronoi edge of the tessellation (open tiles included: a flip there hands a short
+/// edge to the neighbouring cells). At a zero-length edge (a T1 point) the perimeters, and so the
+/// forces, have a kink: finite differences across it measure the jump, not a derivative, so
+/// configurations within `1e-3` of one are skipped by the difference tests.
+fn shortest_edge(domain: Option<&PeriodicBox>, pos: &[Vec2]) -> f64 {
+    let t = match domain {
+        Some(b) => Tessellation::periodic(b, pos).unwrap(),
+        None => Tessellation::open(pos).unwrap(),
+    };
+    (0..pos.len())
+        .flat_map(|i| {
+            let v = t.vertices(i).to_vec();
+            let d = v.len();
+            let closed = !t.is_boundary(i);
+            (0..d)
+                .filter(move |&k| closed || k + 1 < d)
+                .map(move |k| (v[(k + 1) % d] - v[k]).norm())
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether some pair sits within `1e-3` of the open boundary's repulsion range, where the
+/// repulsion's second derivative jumps by its stiffness (its forces stay continuous).
+fn near_repulsion_edge(pos: &[Vec2]) -> bool {
+    let a = PaperBoundary::default().repulsion_range;
+    (0..pos.len()).any(|i| (i + 1..pos.len()).any(|j| ((pos[j] - pos[i]).norm() - a).abs() < 1e-3))
+}
+
 fn max_norm(f: &[Vec2]) -> f64 {
     f.iter().map(|v| v.norm()).fold(0.0, f64::max)
 }
@@ -174,6 +202,7 @@ proptest! {
         (b, pos, a0) in periodic_config(),
         p0 in 3.0..4.2f64,
     ) {
+        prop_assume!(shortest_edge(Some(&b), &pos) > 1e-3);
         let mut spv = Spv::periodic(b, SpvCells::new(a0, p0, 1.0, 0.8).unwrap()).unwrap();
         check_forces(&mut spv, &pos, 1e-6)?;
         // Total force zero; energy unchanged by a translation and by relabelling.
@@ -191,6 +220,7 @@ proptest! {
         (pos, m, a0) in open_config(),
         p0 in 3.0..4.2f64,
     ) {
+        prop_assume!(shortest_edge(None, &pos) > 1e-3);
         let cells = SpvCells::new(a0, p0, 1.0, 0.8).unwrap();
         let mut spv = Spv::open(cells, m, PaperBoundary::default()).unwrap();
         check_forces(&mut spv, &pos, 1e-6)?;
@@ -217,6 +247,7 @@ proptest! {
 
     #[test]
     fn periodic_hessian_is_the_force_jacobian((b, pos, a0) in periodic_config()) {
+        prop_assume!(shortest_edge(Some(&b), &pos) > 1e-3);
         let mut spv = Spv::periodic(b, SpvCells::new(a0, 3.7, 1.0, 0.8).unwrap()).unwrap();
         check_hessian(&mut spv, &pos, 1e-5)?;
         // Translation invariance: every row of K sums to zero in each component.
@@ -230,6 +261,7 @@ proptest! {
 
     #[test]
     fn open_hessian_is_the_force_jacobian((pos, m, a0) in open_config()) {
+        prop_assume!(shortest_edge(None, &pos) > 1e-3 && !near_repulsion_edge(&pos));
         let cells = SpvCells::new(a0, 3.7, 1.0, 0.8).unwrap();
         let mut spv = Spv::open(cells, m, PaperBoundary::default()).unwrap();
         check_hessian(&mut spv, &pos, 1e-5)?;
