@@ -116,3 +116,60 @@ fn sigkill_and_restart_give_the_uninterrupted_bits() {
     );
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// A scene large enough for the parallel paths (2.1·10⁴ disks), run by the binary with
+/// `RAYON_NUM_THREADS` = 1 and 2: byte-identical result files.
+#[test]
+fn one_and_two_threads_write_the_same_bytes() {
+    let base = std::env::temp_dir().join(format!("swirl-threads-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let scene = base.join("threads.toml");
+    std::fs::write(
+        &scene,
+        r#"
+name = "threads"
+seed = 3
+[model]
+kind = "soft_disks"
+box_side = 363.0
+packing_fraction = 0.5
+relax_tolerance = 1e-6
+[dynamics]
+speed = 0.05
+persistence_time = 2.0
+duration = 2.0
+snapshot_interval = 0.5
+[observables]
+velocity_structure = { q_max = 0.2, blocks = 2 }
+speed_distribution = { bins = 20 }
+"#,
+    )
+    .unwrap();
+    let run_with = |threads: &str| {
+        let out = base.join(format!("out-{threads}"));
+        let ok = Command::new(env!("CARGO_BIN_EXE_swirl"))
+            .arg("run")
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", threads)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok, "run on {threads} thread(s) failed");
+        [
+            "results.json",
+            "velocity_structure.csv",
+            "speed_distribution.csv",
+        ]
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+    };
+    let (one, two) = (run_with("1"), run_with("2"));
+    let particles: serde_json::Value = serde_json::from_slice(&one[0]).unwrap();
+    assert!(particles["particles"].as_u64().unwrap() >= 20_000);
+    assert_eq!(one, two, "result files differ between 1 and 2 threads");
+    std::fs::remove_dir_all(&base).unwrap();
+}

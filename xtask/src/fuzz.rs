@@ -1,8 +1,8 @@
 //! `cargo xtask fuzz [--cases N | --quick]`: property-based fuzzing of every reader (scenes,
 //! configurations, PIV CSV, ImageJ PIV) with proptest — arbitrary bytes, and mutations of valid
 //! files (truncation, deleted and duplicated lines, swapped columns, NaN/inf/huge/garbage tokens,
-//! duplicated keys). Counts panics (must be 0) and rejections that fail to name the file (must be
-//! 0); writes `target/fuzz/report.json`.
+//! duplicated keys). Counts panics (must be 0) and rejections that fail to name the file and the
+//! line or key (must be 0); writes `target/fuzz/report.json`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::process::ExitCode;
@@ -216,6 +216,7 @@ struct Row {
     panics: u64,
     unnamed_rejections: u64,
     example_panic: Option<String>,
+    example_unnamed: Option<String>,
 }
 
 /// Runs the fuzzer.
@@ -253,6 +254,7 @@ pub fn run(args: &[String]) -> ExitCode {
             panics: 0,
             unnamed_rejections: 0,
             example_panic: None,
+            example_unnamed: None,
         };
         let config = Config {
             cases,
@@ -278,8 +280,11 @@ pub fn run(args: &[String]) -> ExitCode {
                 Ok(Ok(())) => row.accepted += 1,
                 Ok(Err(msg)) => {
                     row.rejected += 1;
-                    if !msg.contains(r.file) {
+                    // The file, and where in it: a line (readers, TOML syntax) or a key.
+                    let located = msg.contains("line") || msg.contains('`');
+                    if !msg.contains(r.file) || !located {
                         row.unnamed_rejections += 1;
+                        row.example_unnamed.get_or_insert(msg);
                     }
                 }
                 Err(_) => {
@@ -302,6 +307,9 @@ pub fn run(args: &[String]) -> ExitCode {
         );
         if let Some(p) = &r.example_panic {
             println!("  panic on: {p:?}");
+        }
+        if let Some(m) = &r.example_unnamed {
+            println!("  rejection without file and line/key: {m}");
         }
     }
     let json = serde_json::to_string_pretty(&rows).expect("serialisable");
