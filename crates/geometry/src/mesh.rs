@@ -67,8 +67,10 @@ pub enum RebuildReason {
     Degenerate,
 }
 
-/// Delaunay triangulation of `N` cells (periodic or open) that survives between steps; see the
-/// [module documentation](self).
+/// Delaunay triangulation of `N` cells (periodic or open) that survives between steps: corners
+/// are images of the caller's unfolded positions, [`Mesh::repair`] restores the Delaunay property
+/// after the cells move (Lawson flips with robust predicates, local hull updates in the open
+/// plane) and rebuilds with `spade` only where flips cannot work.
 ///
 /// Triangles are counter-clockwise. Edge `e` of a triangle joins its corners `e+1` and `e+2`
 /// (mod 3). The fan of a cell lists the triangles around it counter-clockwise; for a cell on the

@@ -204,7 +204,10 @@ struct Tri {
     grad: V2<f64>,
 }
 
-/// The SPV model; see the [module documentation](self).
+/// The SPV model: `V = Σ_i (K/2)(A_i − A0_i)² + (Γ/2)(P_i − P0_i)²` over the Voronoi tiles of the
+/// cells (with the factor ½: cellGPU leaves it out, so its forces are twice these), forces by the
+/// chain rule through the tile vertices (circumcentres of Delaunay triangles), the triangulation
+/// kept between evaluations and repaired by flips, and an exact sparse Hessian.
 ///
 /// Positions are the caller's unfolded coordinates (a periodic box is handled through the
 /// mesh's image shifts, never by folding). With the open boundary the position array holds the
