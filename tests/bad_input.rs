@@ -569,6 +569,21 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 ))
             })],
         ),
+        (
+            "stochastic_mean_square_velocity",
+            vec![Box::new(|| {
+                let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                    .unwrap()
+                    .hessian(&pts())
+                    .unwrap();
+                err(md::stochastic_mean_square_velocity(
+                    &h,
+                    &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
+                    0,
+                    1,
+                ))
+            })],
+        ),
         // Total: D(q) at a lattice index is defined for every Hessian.
         (
             "dynamical_matrix",

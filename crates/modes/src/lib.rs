@@ -38,7 +38,9 @@ pub use dense::DenseModes;
 pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
 pub use error::Error;
 
-pub use sparse::{sparse_mean_square_velocity, sparse_structure};
+pub use sparse::{
+    TraceEstimate, sparse_mean_square_velocity, sparse_structure, stochastic_mean_square_velocity,
+};
 
 /// The active drive of the mode predictions: friction `ζ` (force·time/length), self-propulsion
 /// speed `v0` (length/time) and persistence time `τ` (time; `τ = 0` is the uncorrelated limit).

@@ -118,3 +118,58 @@ pub fn sparse_mean_square_velocity(h: &BlockHessian, drive: &Activity) -> Result
     }
     Ok(0.5 * drive.speed * drive.speed / h.cells() as f64 * trace)
 }
+
+/// A stochastic estimate with its standard error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceEstimate {
+    /// The estimate.
+    pub value: f64,
+    /// Its standard error (sample standard deviation over the probes / √probes).
+    pub standard_error: f64,
+    /// Probe vectors used.
+    pub probes: usize,
+}
+
+/// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` for large N by Hutchinson's estimator: the mean of
+/// `zᵀ(I + τK/ζ)⁻¹z` over `probes` Rademacher vectors `z` (entries ±1 from a `rand_pcg` stream of
+/// `seed`), with one sparse Cholesky factorisation and the solves in batches. Unbiased; the
+/// standard error comes from the scatter of the probes. Needs at least 2 probes.
+pub fn stochastic_mean_square_velocity(
+    h: &BlockHessian,
+    drive: &Activity,
+    probes: usize,
+    seed: u64,
+) -> Result<TraceEstimate, Error> {
+    use rand::{RngExt, SeedableRng};
+    if probes < 2 {
+        return Err(Error::InvalidParameter {
+            name: "probes",
+            value: probes as f64,
+            expected: "at least 2 (for a standard error)",
+        });
+    }
+    let m = 2 * h.cells();
+    let llt = factorise(h, drive.friction, drive.persistence_time)?;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mut samples = Vec::with_capacity(probes);
+    let mut done = 0;
+    while done < probes {
+        let w = BATCH.min(probes - done);
+        let z = Mat::<f64>::from_fn(m, w, |_, _| if rng.random::<bool>() { 1.0 } else { -1.0 });
+        let mut x = z.clone();
+        llt.solve_in_place(x.as_mut());
+        for k in 0..w {
+            samples.push((0..m).map(|r| z[(r, k)] * x[(r, k)]).sum::<f64>());
+        }
+        done += w;
+    }
+    let pre = 0.5 * drive.speed * drive.speed / h.cells() as f64;
+    let n = samples.len() as f64;
+    let mean = samples.iter().sum::<f64>() / n;
+    let var = samples.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    Ok(TraceEstimate {
+        value: pre * mean,
+        standard_error: pre * (var / n).sqrt(),
+        probes,
+    })
+}

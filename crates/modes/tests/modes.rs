@@ -204,3 +204,28 @@ fn euler_chain_structure_is_stable_at_zero_modes() {
         assert!((x / (v0 * v0) - cont).abs() < 1e-4 * cont);
     }
 }
+
+/// Hutchinson's estimate of ⟨|v|²⟩ against the exact trace, within 3 standard errors, and its
+/// standard error falling as 1/√probes.
+#[test]
+fn stochastic_trace_agrees_with_the_exact_one() {
+    let (_, _, h, _) = packing();
+    let act = Activity::new(1.0, 1.0, 20.0).unwrap();
+    let exact = sparse_mean_square_velocity(&h, &act).unwrap();
+    let a = stochastic_mean_square_velocity(&h, &act, 256, 1).unwrap();
+    assert!(
+        (a.value - exact).abs() < 3.0 * a.standard_error,
+        "{a:?} vs {exact}"
+    );
+    let b = stochastic_mean_square_velocity(&h, &act, 1024, 2).unwrap();
+    assert!(
+        (b.value - exact).abs() < 3.0 * b.standard_error,
+        "{b:?} vs {exact}"
+    );
+    let ratio = a.standard_error / b.standard_error;
+    assert!(
+        (ratio - 2.0).abs() < 0.4,
+        "SE ratio {ratio} for 4× the probes"
+    );
+    assert!(stochastic_mean_square_velocity(&h, &act, 1, 1).is_err());
+}
