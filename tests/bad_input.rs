@@ -584,6 +584,25 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 ))
             })],
         ),
+        (
+            "lowest_modes",
+            vec![
+                Box::new(|| {
+                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                        .unwrap()
+                        .hessian(&pts())
+                        .unwrap();
+                    err(md::lowest_modes(&h, 0, 0.1))
+                }),
+                Box::new(|| {
+                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+                        .unwrap()
+                        .hessian(&pts())
+                        .unwrap();
+                    err(md::lowest_modes(&h, 2, NAN))
+                }),
+            ],
+        ),
         // Total: D(q) at a lattice index is defined for every Hessian.
         (
             "dynamical_matrix",

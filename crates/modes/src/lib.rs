@@ -39,7 +39,8 @@ pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
 pub use error::Error;
 
 pub use sparse::{
-    TraceEstimate, sparse_mean_square_velocity, sparse_structure, stochastic_mean_square_velocity,
+    TraceEstimate, lowest_modes, sparse_mean_square_velocity, sparse_structure,
+    stochastic_mean_square_velocity,
 };
 
 /// The active drive of the mode predictions: friction `ζ` (force·time/length), self-propulsion

@@ -173,3 +173,113 @@ pub fn stochastic_mean_square_velocity(
         probes,
     })
 }
+
+/// The shift-inverted operator `(I + K/σ)⁻¹` through one sparse Cholesky factorisation.
+struct ShiftInvert {
+    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    n: usize,
+}
+
+impl std::fmt::Debug for ShiftInvert {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ShiftInvert({})", self.n)
+    }
+}
+
+impl faer::matrix_free::LinOp<f64> for ShiftInvert {
+    fn apply_scratch(&self, _: usize, _: faer::Par) -> faer::dyn_stack::StackReq {
+        faer::dyn_stack::StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.n
+    }
+    fn ncols(&self) -> usize {
+        self.n
+    }
+    fn apply(
+        &self,
+        mut out: faer::MatMut<'_, f64>,
+        rhs: faer::MatRef<'_, f64>,
+        _: faer::Par,
+        _: &mut faer::dyn_stack::MemStack,
+    ) {
+        out.copy_from(rhs);
+        self.llt.solve_in_place(out.as_mut());
+    }
+    fn conj_apply(
+        &self,
+        out: faer::MatMut<'_, f64>,
+        rhs: faer::MatRef<'_, f64>,
+        par: faer::Par,
+        stack: &mut faer::dyn_stack::MemStack,
+    ) {
+        self.apply(out, rhs, par, stack);
+    }
+}
+
+/// The `count` lowest normal modes of `K`, by shift-invert Krylov–Schur (faer's
+/// `partial_self_adjoint_eigen` on `(I + K/σ)⁻¹`, whose largest eigenvalues `1/(1 + λ/σ)` belong
+/// to the smallest `λ`). `shift` σ (force/length, > 0) should be of the order of the eigenvalues
+/// wanted. Returns the eigenvalues ascending and the `2N × count` eigenvectors (column-major, one
+/// column per mode, coordinates `(x_0, y_0, x_1, …)`); an error if fewer than `count` converged.
+pub fn lowest_modes(
+    h: &BlockHessian,
+    count: usize,
+    shift: f64,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), Error> {
+    let m = 2 * h.cells();
+    if count == 0 || count >= m {
+        return Err(Error::InvalidParameter {
+            name: "count",
+            value: count as f64,
+            expected: "between 1 and 2N − 1",
+        });
+    }
+    if !(shift.is_finite() && shift > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "shift",
+            value: shift,
+            expected: "finite and positive",
+        });
+    }
+    // factorise builds I + (τ/ζ)K: τ/ζ = 1/σ.
+    let op = ShiftInvert {
+        llt: factorise(h, shift, 1.0)?,
+        n: m,
+    };
+    let params = faer::matrix_free::eigen::PartialEigenParams::default();
+    let par = faer::Par::Seq;
+    let mut buf = faer::dyn_stack::MemBuffer::new(
+        faer::matrix_free::eigen::partial_self_adjoint_eigen_scratch(&op, count, par, params),
+    );
+    let mut vecs = Mat::<f64>::zeros(m, count);
+    let mut vals = vec![0.0; count];
+    // A fixed, generic start vector (no randomness: the same modes every call).
+    let v0 = faer::Col::<f64>::from_fn(m, |i| 1.0 + 0.5 * ((i as f64) * 0.754_877_666).sin());
+    let info = faer::matrix_free::eigen::partial_self_adjoint_eigen(
+        vecs.as_mut(),
+        &mut vals,
+        &op,
+        v0.as_ref(),
+        1e-12,
+        par,
+        faer::dyn_stack::MemStack::new(&mut buf),
+        params,
+    );
+    if info.n_converged_eigen < count {
+        return Err(Error::LinearAlgebra(format!(
+            "shift-invert Krylov–Schur converged {} of {count} modes; try a shift closer to them",
+            info.n_converged_eigen
+        )));
+    }
+    let mut modes: Vec<(f64, Vec<f64>)> = vals
+        .iter()
+        .enumerate()
+        .map(|(k, &mu)| {
+            let lambda = shift * (1.0 / mu - 1.0);
+            (lambda, (0..m).map(|r| vecs[(r, k)]).collect())
+        })
+        .collect();
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(modes.into_iter().unzip())
+}

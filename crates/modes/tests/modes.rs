@@ -229,3 +229,32 @@ fn stochastic_trace_agrees_with_the_exact_one() {
     );
     assert!(stochastic_mean_square_velocity(&h, &act, 1, 1).is_err());
 }
+
+/// Shift-invert Krylov–Schur: the lowest modes of a 509-disk packing equal the dense ones
+/// (eigenvalues to 1e-9, and each vector is an eigenvector: |Kv − λv| ≤ 1e-8).
+#[test]
+fn lowest_modes_by_shift_invert_match_the_dense_spectrum() {
+    let (_, _, h, _) = packing();
+    let dense = DenseModes::new(&h).unwrap();
+    let count = 16;
+    let (vals, vecs) = lowest_modes(&h, count, 0.01).unwrap();
+    for (k, (a, b)) in vals.iter().zip(dense.eigenvalues()).enumerate() {
+        assert!((a - b).abs() < 1e-9, "mode {k}: {a} vs dense {b}");
+    }
+    let n = h.cells();
+    for (l, v) in vals.iter().zip(&vecs) {
+        let x: Vec<Vec2> = (0..n).map(|i| Vec2::new(v[2 * i], v[2 * i + 1])).collect();
+        let mut y = vec![Vec2::zeros(); n];
+        h.mul(&x, &mut y);
+        let r: f64 = x
+            .iter()
+            .zip(&y)
+            .map(|(x, y)| (y - x * *l).norm_squared())
+            .sum::<f64>()
+            .sqrt();
+        let norm: f64 = x.iter().map(|x| x.norm_squared()).sum::<f64>().sqrt();
+        assert!(r <= 1e-8 * norm, "residual {r}");
+    }
+    assert!(lowest_modes(&h, 0, 0.01).is_err());
+    assert!(lowest_modes(&h, 4, -1.0).is_err());
+}
