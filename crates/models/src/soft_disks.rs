@@ -166,7 +166,16 @@ impl<D: Domain + Sync> SoftDisks<D> {
         let par = &mut self.parallel;
         par.buffers.resize(FORCE_BLOCKS, Vec::new());
         par.energy.resize(FORCE_BLOCKS, 0.0);
-        let per = pairs.len().div_ceil(FORCE_BLOCKS).max(1);
+        // Blocks by the first disk of each pair (the list is sorted by (i, j)), not by position in
+        // the list: which pairs are in the list beyond the cut-off depends on when it was last
+        // rebuilt, and such pairs contribute exact zeros, so this split gives bits that depend on
+        // the positions alone (a restarted run, with a fresh list, repeats them).
+        let bounds: Vec<usize> = (0..=FORCE_BLOCKS)
+            .map(|b| {
+                let first = (b * n / FORCE_BLOCKS) as u32;
+                pairs.partition_point(|p| p[0] < first)
+            })
+            .collect();
         let (domain, radii, k) = (&self.domain, &self.radii, self.stiffness);
         par.buffers
             .par_iter_mut()
@@ -175,9 +184,14 @@ impl<D: Domain + Sync> SoftDisks<D> {
             .for_each(|(b, (buf, e))| {
                 buf.clear();
                 buf.resize(n, Vec2::zeros());
-                let lo = (b * per).min(pairs.len());
-                let hi = ((b + 1) * per).min(pairs.len());
-                *e = pair_loop(domain, radii, k, positions, &pairs[lo..hi], buf);
+                *e = pair_loop(
+                    domain,
+                    radii,
+                    k,
+                    positions,
+                    &pairs[bounds[b]..bounds[b + 1]],
+                    buf,
+                );
             });
         let buffers = &par.buffers;
         forces

@@ -199,3 +199,38 @@ fn parallel_forces_equal_the_serial_sum() {
     }
     assert!((e - 0.75 * e_want).abs() < 1e-12 * e);
 }
+
+/// The forces depend on the positions alone, not on when the neighbour list was last built: a
+/// list kept from earlier positions and a fresh one give the same bits (what makes a restarted
+/// run, whose list is fresh, repeat the uninterrupted one), on the serial and the parallel path.
+#[test]
+fn forces_do_not_depend_on_the_list_history() {
+    use rand::{RngExt, SeedableRng};
+    for n in [3000usize, swirl_models::PARALLEL_DISKS + 500] {
+        let l = (n as f64 * std::f64::consts::PI).sqrt();
+        let b = PeriodicBox::square(l).unwrap();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(n as u64);
+        let p0: Vec<Vec2> = (0..n)
+            .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+            .collect();
+        let p1: Vec<Vec2> = p0
+            .iter()
+            .map(|p| p + Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 0.1)
+            .collect();
+        let radii: Vec<f64> = (0..n).map(|_| 0.85 + 0.3 * rng.random::<f64>()).collect();
+        let mut kept = SoftDisks::new(b, radii.clone(), 1.0).unwrap();
+        let mut f = vec![Vec2::zeros(); n];
+        kept.forces(&p0, &mut f).unwrap();
+        let e_kept = kept.forces(&p1, &mut f).unwrap();
+        assert_eq!(
+            kept.list_builds(),
+            1,
+            "the move must stay within half the skin"
+        );
+        let mut fresh = SoftDisks::new(b, radii, 1.0).unwrap();
+        let mut g = vec![Vec2::zeros(); n];
+        let e_fresh = fresh.forces(&p1, &mut g).unwrap();
+        assert_eq!(f, g, "n = {n}");
+        assert_eq!(e_kept.to_bits(), e_fresh.to_bits(), "n = {n}");
+    }
+}
