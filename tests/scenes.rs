@@ -34,6 +34,9 @@ mean_square_displacement = { max_lag = 10.0 }
 self_intermediate_scattering = { max_lag = 10.0 }
 speed_distribution = { bins = 20 }
 trajectory = { every = 10 }
+[predictions]
+modes = true
+moduli = true
 "#;
 
 #[test]

@@ -14,8 +14,8 @@ use swirl_continuum::{
     velocity_correlation, velocity_structure,
 };
 use swirl_dynamics::{
-    Drive, Integrator, Scheme, SpvLayout, SpvRecipe, State, read_checkpoint, soft_disk_packing,
-    spv_open_sheet, spv_periodic_packing, write_checkpoint,
+    Drive, Integrator, Minimiser, Scheme, SpvLayout, SpvRecipe, State, minimise, read_checkpoint,
+    soft_disk_packing, spv_open_sheet, spv_periodic_packing, write_checkpoint,
 };
 use swirl_geometry::{Domain, OpenPlane, PeriodicBox, QLattice, Vec2};
 use swirl_models::{PaperBoundary, Potential, SoftDisks, Spv};
@@ -128,6 +128,8 @@ struct Packing {
     /// Mean cell radius (length unit of F_s's default q) and area per cell.
     area_per_cell: f64,
     cells: usize,
+    /// Force tolerance of the relaxations.
+    relax_tolerance: f64,
 }
 
 fn pack(scene: &Scene) -> Result<Packing, SceneError> {
@@ -174,6 +176,7 @@ fn pack(scene: &Scene) -> Result<Packing, SceneError> {
                 positions: p.positions,
                 area_per_cell: l * l / n as f64,
                 cells: n,
+                relax_tolerance: tol,
             })
         }
         ModelKind::Spv => {
@@ -205,6 +208,7 @@ fn pack(scene: &Scene) -> Result<Packing, SceneError> {
                 domain: p.domain,
                 positions: p.positions,
                 area_per_cell: area,
+                relax_tolerance: tol,
             })
         }
     }
@@ -266,53 +270,13 @@ pub fn run_scene(
     let v0 = drive.speed();
     let activity = Activity::new(d.friction, v0, d.persistence_time).map_err(run_err)?;
 
-    // Predictions from the Hessian of the initial minimum, only when asked for.
-    let mut predicted_g: Option<Vec<f64>> = None;
-    let mut fitted: Option<Moduli> = None;
+    // Predictions (modes, moduli) come from the Hessian of the snapshot at the end of the
+    // transient, relaxed at v0 = 0 (the paper's protocol), and only when asked for.
     let built_hessian = pr.modes || pr.moduli || pr.continuum;
     let lattice = match (&o.velocity_structure, packing.domain) {
         (Some(s), Some(b)) => Some(QLattice::new(&b, s.q_max).map_err(run_err)?),
         _ => None,
     };
-    if built_hessian {
-        let b = packing.domain.expect("checked: periodic");
-        check_minimum(packing.model.potential(), &packing.positions, 1e-6).map_err(run_err)?;
-        let h = packing
-            .model
-            .potential()
-            .hessian(&packing.positions)
-            .map_err(run_err)?;
-        if pr.modes {
-            let lat = lattice.as_ref().expect("checked: velocity_structure asked");
-            let per_vector = if n <= 2500 {
-                let modes = DenseModes::new(&h).map_err(run_err)?;
-                match d.integrator {
-                    IntegratorKind::EulerMaruyama => {
-                        modes.structure_euler(lat, &b, &packing.positions, &activity, d.dt)
-                    }
-                    IntegratorKind::Heun => modes.structure(lat, &b, &packing.positions, &activity),
-                }
-            } else {
-                sparse_structure(&h, lat, &b, &packing.positions, &activity)
-            }
-            .map_err(run_err)?;
-            predicted_g = Some(lat.radial_average(&per_vector));
-        }
-        if pr.moduli || pr.continuum {
-            fitted = Some(moduli(&h, &b, &packing.positions, pr.q_fit).map_err(run_err)?);
-        }
-        lap("predictions", &mut clock);
-    }
-    let a = packing.area_per_cell.sqrt();
-    let continuum = match (&fitted, pr.continuum) {
-        (Some(m), true) => {
-            let noise = ActiveNoise::new(d.friction, v0, d.persistence_time).map_err(run_err)?;
-            let e = |cut| Elastic::new(noise, m.bulk.max(0.0), m.shear, a, cut).map_err(run_err);
-            Some((e(Cutoff::Paper)?, e(Cutoff::ModeCount)?))
-        }
-        _ => None,
-    };
-
     // The run.
     let scheme = match d.integrator {
         IntegratorKind::EulerMaruyama => Scheme::EulerMaruyama,
@@ -329,6 +293,17 @@ pub fn run_scene(
     };
     let checkpoint = work.join("checkpoint.bin");
     let stream = work.join("frames.bin");
+    let relaxed = work.join("relaxed.bin");
+    // The working files belong to one scene: if the directory holds another's (or an edited
+    // one's), they are dropped and the run starts over.
+    let fingerprint = work.join("scene.json");
+    let this = serde_json::to_string(scene).map_err(run_err)?;
+    if std::fs::read_to_string(&fingerprint).ok().as_deref() != Some(this.as_str()) {
+        for f in [&checkpoint, &stream, &relaxed] {
+            let _ = std::fs::remove_file(f);
+        }
+        write_atomic(&fingerprint, this.as_bytes())?;
+    }
     let snapshots_at = |step: u64| step.saturating_sub(transient) / every;
     let (mut state, mut frames, resumed) = match read_checkpoint(&checkpoint) {
         Ok((s, seed, dt))
@@ -339,17 +314,41 @@ pub fn run_scene(
             let step = s.step;
             (s, f, Some(step))
         }
-        _ => (
-            State::new(packing.positions.clone(), scene.seed).map_err(run_err)?,
-            FrameStore::create(&stream, n)?,
-            None,
-        ),
+        _ => {
+            // A fresh start: no snapshot of an earlier attempt may stand in for this run's.
+            let _ = std::fs::remove_file(&relaxed);
+            (
+                State::new(packing.positions.clone(), scene.seed).map_err(run_err)?,
+                FrameStore::create(&stream, n)?,
+                None,
+            )
+        }
     };
+    let tolerance = packing.relax_tolerance;
+    let (domain, area_per_cell) = (packing.domain, packing.area_per_cell);
     let potential = packing.model.potential();
     integ.check_stability(potential, &state).map_err(run_err)?;
     let mut velocities = Vec::new();
     let tick = (total / 200).max(1);
-    while state.step < total {
+    let mut predictions: Option<Predicted> = None;
+    loop {
+        if built_hessian && predictions.is_none() && state.step >= transient {
+            predictions = Some(predict(
+                potential,
+                &state,
+                transient,
+                &relaxed,
+                tolerance,
+                scene,
+                domain,
+                lattice.as_ref(),
+                &activity,
+            )?);
+            lap("predictions", &mut clock);
+        }
+        if state.step >= total {
+            break;
+        }
         integ.step(&mut state, potential).map_err(run_err)?;
         let s = state.step;
         if s > transient && (s - transient).is_multiple_of(every) {
@@ -368,6 +367,17 @@ pub fn run_scene(
     }
     frames.sync()?;
     progress(total, total);
+    let (predicted_g, fitted) = predictions.map_or((None, None), |p| (p.structure, p.moduli));
+    let a = area_per_cell.sqrt();
+    let continuum = match (&fitted, pr.continuum) {
+        (Some(m), true) => {
+            let noise = ActiveNoise::new(d.friction, v0, d.persistence_time).map_err(run_err)?;
+            let e = |cut| Elastic::new(noise, m.bulk.max(0.0), m.shear, a, cut).map_err(run_err);
+            Some((e(Cutoff::Paper)?, e(Cutoff::ModeCount)?))
+        }
+        _ => None,
+    };
+
     let mesh = match &packing.model {
         Model::Spv(s) => {
             let m = s.mesh_stats();
@@ -440,6 +450,80 @@ pub fn run_scene(
     };
     write_outputs(&res, out)?;
     Ok(res)
+}
+
+/// What the Hessian of the relaxed snapshot predicts.
+struct Predicted {
+    structure: Option<Vec<f64>>,
+    moduli: Option<Moduli>,
+}
+
+/// Relaxes the snapshot at the end of the transient (kept in `relaxed` so that a resumed run
+/// uses the same one) and computes the requested predictions from its Hessian.
+#[allow(clippy::too_many_arguments)]
+fn predict(
+    potential: &mut dyn Potential,
+    state: &State,
+    transient: u64,
+    relaxed: &Path,
+    tolerance: f64,
+    scene: &Scene,
+    domain: Option<PeriodicBox>,
+    lattice: Option<&QLattice>,
+    activity: &Activity,
+) -> Result<Predicted, SceneError> {
+    let (pr, d) = (&scene.predictions, &scene.dynamics);
+    let positions = match read_checkpoint(relaxed) {
+        Ok((s, seed, dt)) if seed == scene.seed && dt == d.dt && s.len() == state.len() => {
+            s.positions
+        }
+        _ if state.step == transient => {
+            let mut p = state.positions.clone();
+            minimise(potential, &mut p, Minimiser::Fire, tolerance, 2_000_000).map_err(|e| {
+                SceneError::Run(format!("relaxing the snapshot for the normal modes: {e}"))
+            })?;
+            let snap = State::new(p.clone(), scene.seed).map_err(run_err)?;
+            write_checkpoint(relaxed, &snap, scene.seed, d.dt).map_err(run_err)?;
+            p
+        }
+        _ => {
+            return Err(SceneError::Run(format!(
+                "{} is missing or foreign, so the resumed run cannot repeat its normal modes; \
+                 delete the output directory to start over",
+                relaxed.display()
+            )));
+        }
+    };
+    let b = domain.expect("checked: periodic");
+    check_minimum(potential, &positions, 1e-6 + 10.0 * tolerance).map_err(run_err)?;
+    let h = potential.hessian(&positions).map_err(run_err)?;
+    let structure = match (pr.modes, lattice) {
+        (true, Some(lat)) => {
+            let per_vector = if positions.len() <= 2500 {
+                let modes = DenseModes::new(&h).map_err(run_err)?;
+                match d.integrator {
+                    IntegratorKind::EulerMaruyama => {
+                        modes.structure_euler(lat, &b, &positions, activity, d.dt)
+                    }
+                    IntegratorKind::Heun => modes.structure(lat, &b, &positions, activity),
+                }
+            } else {
+                sparse_structure(&h, lat, &b, &positions, activity)
+            }
+            .map_err(run_err)?;
+            Some(lat.radial_average(&per_vector))
+        }
+        _ => None,
+    };
+    let fitted = if pr.moduli || pr.continuum {
+        Some(moduli(&h, &b, &positions, pr.q_fit).map_err(run_err)?)
+    } else {
+        None
+    };
+    Ok(Predicted {
+        structure,
+        moduli: fitted,
+    })
 }
 
 type Analysis = (Vec<Curve>, (f64, f64), Option<(f64, bool)>);
