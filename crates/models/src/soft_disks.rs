@@ -170,9 +170,14 @@ impl<D: Domain + Sync> SoftDisks<D> {
         // the list: which pairs are in the list beyond the cut-off depends on when it was last
         // rebuilt, and such pairs contribute exact zeros, so this split gives bits that depend on
         // the positions alone (a restarted run, with a fresh list, repeats them).
+        // A pair belongs to its smaller index, so with labels in random order (as packings give
+        // them) a fraction 1 − (1 − i/N)² of the pairs has its first disk below i: the block
+        // edges sit where that fraction is b/B, which balances the blocks without looking at the
+        // list (whose extra pairs depend on history).
         let bounds: Vec<usize> = (0..=FORCE_BLOCKS)
             .map(|b| {
-                let first = (b * n / FORCE_BLOCKS) as u32;
+                let share = b as f64 / FORCE_BLOCKS as f64;
+                let first = ((1.0 - (1.0 - share).sqrt()) * n as f64).round() as u32;
                 pairs.partition_point(|p| p[0] < first)
             })
             .collect();
