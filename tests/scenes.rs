@@ -178,3 +178,24 @@ fn soft_disk_scene_g_agrees_with_the_modes() {
     assert!(res.moduli.is_some());
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// Every built-in scene in `scenes/` parses and passes its range checks.
+#[test]
+fn built_in_scenes_are_valid() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let name = path.display().to_string();
+            if swirl::scene::is_piv_scene(&text) {
+                swirl::scene::PivScene::from_toml(&text, &name).unwrap();
+            } else {
+                Scene::from_toml(&text, &name).unwrap();
+            }
+            count += 1;
+        }
+    }
+    assert!(count >= 6, "{count} scenes");
+}
