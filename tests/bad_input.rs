@@ -42,6 +42,22 @@ fn elastic() -> co::Elastic {
     co::Elastic::new(noise(), 1.0, 1.0, 1.0, co::Cutoff::Paper).unwrap()
 }
 
+/// K = I for four cells in a harmonic trap.
+fn trap_hessian() -> mo::BlockHessian {
+    mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
+        .unwrap()
+        .hessian(&pts())
+        .unwrap()
+}
+
+/// Two overlapping disks, not at a minimum: an indefinite Hessian.
+fn overlapping_pair_hessian() -> mo::BlockHessian {
+    mo::SoftDisks::new(bx(), vec![1.0, 1.0], 1.0)
+        .unwrap()
+        .hessian(&[Vec2::new(1.0, 1.0), Vec2::new(2.5, 1.0)])
+        .unwrap()
+}
+
 fn field(nx: usize, ny: usize) -> Result<an::VelocityField, an::Error> {
     an::VelocityField::new(
         nx,
@@ -531,20 +547,14 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             "DenseModes::new",
             vec![Box::new(|| {
                 // Two overlapping disks, not at a minimum: a negative eigenvalue.
-                let mut d = mo::SoftDisks::new(bx(), vec![1.0, 1.0], 1.0).unwrap();
-                let h = d
-                    .hessian(&[Vec2::new(1.0, 1.0), Vec2::new(2.5, 1.0)])
-                    .unwrap();
+                let h = overlapping_pair_hessian();
                 err(md::DenseModes::new(&h))
             })],
         ),
         (
             "sparse_structure",
             vec![Box::new(|| {
-                let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                    .unwrap()
-                    .hessian(&pts())
-                    .unwrap();
+                let h = trap_hessian();
                 let l = ge::QLattice::new(&bx(), 1.0).unwrap();
                 err(md::sparse_structure(
                     &h,
@@ -558,10 +568,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         (
             "sparse_mean_square_velocity",
             vec![Box::new(|| {
-                let mut d = mo::SoftDisks::new(bx(), vec![1.0, 1.0], 1.0).unwrap();
-                let h = d
-                    .hessian(&[Vec2::new(1.0, 1.0), Vec2::new(2.5, 1.0)])
-                    .unwrap();
+                let h = overlapping_pair_hessian();
                 // Indefinite: the factorisation of I + τK/ζ fails for large τ.
                 err(md::sparse_mean_square_velocity(
                     &h,
@@ -572,10 +579,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         (
             "stochastic_mean_square_velocity",
             vec![Box::new(|| {
-                let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                    .unwrap()
-                    .hessian(&pts())
-                    .unwrap();
+                let h = trap_hessian();
                 err(md::stochastic_mean_square_velocity(
                     &h,
                     &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
@@ -588,17 +592,11 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             "lowest_modes",
             vec![
                 Box::new(|| {
-                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                        .unwrap()
-                        .hessian(&pts())
-                        .unwrap();
+                    let h = trap_hessian();
                     err(md::lowest_modes(&h, 0, 0.1))
                 }),
                 Box::new(|| {
-                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                        .unwrap()
-                        .hessian(&pts())
-                        .unwrap();
+                    let h = trap_hessian();
                     err(md::lowest_modes(&h, 2, NAN))
                 }),
             ],
@@ -607,10 +605,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         (
             "dynamical_matrix",
             vec![Box::new(|| {
-                let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                    .unwrap()
-                    .hessian(&pts())
-                    .unwrap();
+                let h = trap_hessian();
                 let l = ge::QLattice::new(&bx(), 1.0).unwrap();
                 let d =
                     md::dynamical_matrix(&h, &ge::Phases::new(&l, &bx(), &pts()), l.indices()[0]);
@@ -621,17 +616,11 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             "moduli",
             vec![
                 Box::new(|| {
-                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                        .unwrap()
-                        .hessian(&pts())
-                        .unwrap();
+                    let h = trap_hessian();
                     err(md::moduli(&h, &bx(), &pts(), NAN))
                 }),
                 Box::new(|| {
-                    let h = mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
-                        .unwrap()
-                        .hessian(&pts())
-                        .unwrap();
+                    let h = trap_hessian();
                     err(md::moduli(&h, &bx(), &pts(), 0.7))
                 }),
             ],
