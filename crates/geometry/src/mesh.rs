@@ -527,9 +527,11 @@ impl Mesh {
                 return Err(RebuildReason::Inverted);
             }
         }
+        // A fan that no longer links up means the hull changed in a way the local updates do not
+        // follow (in a handful of cells, removing one hull triangle can split a fan).
         if any {
             self.remove_triangles(&remove);
-            self.build_fans().map_err(|_| RebuildReason::Degenerate)?;
+            self.build_fans().map_err(|_| RebuildReason::HullChanged)?;
         }
         for _pass in 0..16 {
             let mut touched = vec![false; self.n];
@@ -584,7 +586,7 @@ impl Mesh {
                 return Ok(changes);
             }
             changes += added;
-            self.build_fans().map_err(|_| RebuildReason::Degenerate)?;
+            self.build_fans().map_err(|_| RebuildReason::HullChanged)?;
         }
         Err(RebuildReason::HullChanged)
     }
