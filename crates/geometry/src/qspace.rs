@@ -154,7 +154,9 @@ mod tests {
 #[derive(Debug, Clone)]
 pub struct Phases {
     mmax: i32,
-    nmax: i32,
+    // Power-major: entry (power, cell) at `power * cells + cell`, so that a loop over the cells
+    // for one vector reads contiguous memory.
+    cells: usize,
     x: Vec<[f64; 2]>,
     y: Vec<[f64; 2]>,
 }
@@ -175,35 +177,37 @@ impl Phases {
             .max()
             .unwrap_or(0);
         let (wm, wn) = ((2 * mmax + 1) as usize, (nmax + 1) as usize);
-        let mut x = vec![[0.0; 2]; positions.len() * wm];
-        let mut y = vec![[0.0; 2]; positions.len() * wn];
+        let cells = positions.len();
+        let mut x = vec![[0.0; 2]; cells * wm];
+        let mut y = vec![[0.0; 2]; cells * wn];
         let tau = std::f64::consts::TAU;
         let mul = |a: [f64; 2], b: [f64; 2]| [a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]];
         for (j, r) in positions.iter().enumerate() {
             let (sx, cx) = (tau * r.x / domain.lx()).sin_cos();
             let (sy, cy) = (tau * r.y / domain.ly()).sin_cos();
-            let row = &mut x[j * wm..(j + 1) * wm];
-            row[mmax as usize] = [1.0, 0.0];
-            for m in 1..=mmax as usize {
-                row[mmax as usize + m] = mul(row[mmax as usize + m - 1], [cx, sx]);
-                let p = row[mmax as usize + m];
-                row[mmax as usize - m] = [p[0], -p[1]];
+            let c = mmax as usize;
+            let mut p = [1.0, 0.0];
+            x[c * cells + j] = p;
+            for m in 1..=c {
+                p = mul(p, [cx, sx]);
+                x[(c + m) * cells + j] = p;
+                x[(c - m) * cells + j] = [p[0], -p[1]];
             }
-            let row = &mut y[j * wn..(j + 1) * wn];
-            row[0] = [1.0, 0.0];
+            let mut p = [1.0, 0.0];
+            y[j] = p;
             for n in 1..wn {
-                row[n] = mul(row[n - 1], [cy, sy]);
+                p = mul(p, [cy, sy]);
+                y[n * cells + j] = p;
             }
         }
-        Self { mmax, nmax, x, y }
+        Self { mmax, cells, x, y }
     }
 
     /// `(cos q·r_j, sin q·r_j)` for the vector with lattice indices `[m, n]`.
     #[inline]
     pub fn get(&self, j: usize, [m, n]: [i32; 2]) -> (f64, f64) {
-        let (wm, wn) = ((2 * self.mmax + 1) as usize, (self.nmax + 1) as usize);
-        let a = self.x[j * wm + (m + self.mmax) as usize];
-        let b = self.y[j * wn + n as usize];
+        let a = self.x[(m + self.mmax) as usize * self.cells + j];
+        let b = self.y[n as usize * self.cells + j];
         (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
     }
 }

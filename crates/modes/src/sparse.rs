@@ -10,15 +10,8 @@ use swirl_models::BlockHessian;
 
 use crate::{Activity, Error};
 
-/// Right-hand sides solved together.
-const BATCH: usize = 64;
-
-/// `I + (τ/ζ) K` as a faer sparse matrix (lower triangle), factorised.
-fn factorise(
-    h: &BlockHessian,
-    friction: f64,
-    tau: f64,
-) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>, Error> {
+/// `I + (τ/ζ) K` as a faer sparse matrix (lower triangle).
+fn assemble(h: &BlockHessian, friction: f64, tau: f64) -> Result<SparseColMat<usize, f64>, Error> {
     let m = 2 * h.cells();
     let s = tau / friction;
     let mut t: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(3 * m + 4 * h.upper().len());
@@ -35,19 +28,221 @@ fn factorise(
         t.push(Triplet::new(2 * j + 1, 2 * i, s * b[1]));
         t.push(Triplet::new(2 * j + 1, 2 * i + 1, s * b[3]));
     }
-    let a = SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &t)
-        .map_err(|e| Error::LinearAlgebra(format!("sparse assembly: {e:?}")))?;
-    a.sp_cholesky(Side::Lower).map_err(|e| {
-        Error::LinearAlgebra(format!(
-            "I + τK/ζ is not positive definite ({e:?}): the Hessian has a negative eigenvalue, so the configuration is not a minimum"
-        ))
-    })
+    SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &t)
+        .map_err(|e| Error::LinearAlgebra(format!("sparse assembly: {e:?}")))
+}
+
+fn not_positive_definite(e: impl std::fmt::Debug) -> Error {
+    Error::LinearAlgebra(format!(
+        "I + τK/ζ is not positive definite ({e:?}): the Hessian has a negative eigenvalue, so the configuration is not a minimum"
+    ))
+}
+
+/// `I + (τ/ζ) K`, factorised for solves.
+fn factorise(
+    h: &BlockHessian,
+    friction: f64,
+    tau: f64,
+) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>, Error> {
+    assemble(h, friction, tau)?
+        .sp_cholesky(Side::Lower)
+        .map_err(not_positive_definite)
+}
+
+/// Right-hand sides carried together through the forward substitution of [`Forward`]: each row
+/// of the work array holds one entry of every right-hand side, so the updates are contiguous.
+const LANES: usize = 16;
+
+/// One supernode of the Cholesky factor: columns `start..start + width` of `L`, which share the
+/// row pattern below their diagonal block.
+struct Supernode {
+    start: usize,
+    width: usize,
+    /// The diagonal block (its lower triangle is `L`), column-major `width × width`.
+    diagonal: Vec<f64>,
+    /// Row indices (permuted numbering) below the diagonal block.
+    pattern: Vec<usize>,
+    /// `L` on those rows, row-major `pattern.len() × width`.
+    below: Vec<f64>,
+}
+
+/// The Cholesky factor `P(I + τK/ζ)Pᵀ = LLᵀ` (faer's supernodal factorisation with its AMD
+/// ordering `P`), kept for quadratic forms: `bᵀ(I + τK/ζ)⁻¹b = |L⁻¹Pb|²` needs the forward
+/// substitution alone, half the work of a solve.
+struct Forward {
+    /// `position[r]`: the permuted index of original row `r`.
+    position: Vec<usize>,
+    supernodes: Vec<Supernode>,
+}
+
+impl Forward {
+    fn new(h: &BlockHessian, friction: f64, tau: f64) -> Result<Self, Error> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::sparse::linalg::SupernodalThreshold;
+        use faer::sparse::linalg::cholesky::{
+            CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering,
+            factorize_symbolic_cholesky, supernodal::SupernodalLltRef,
+        };
+        let a = assemble(h, friction, tau)?;
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+                .map_err(|e| Error::LinearAlgebra(format!("sparse Cholesky ordering: {e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = faer::Par::Seq;
+        let mut buf = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|_| Error::LinearAlgebra("sparse Cholesky: out of memory".into()))?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .map_err(not_positive_definite)?;
+        let m = a.nrows();
+        let position = match symbolic.perm() {
+            Some(p) => p.arrays().1.to_vec(),
+            None => (0..m).collect(),
+        };
+        let SymbolicCholeskyRaw::Supernodal(sym) = symbolic.raw() else {
+            return Err(Error::LinearAlgebra(
+                "sparse Cholesky: faer returned a simplicial factor where a supernodal one was asked for".into(),
+            ));
+        };
+        let factor = SupernodalLltRef::<usize, f64>::new(sym, &values);
+        let supernodes = (0..sym.n_supernodes())
+            .map(|s| {
+                let node = factor.supernode(s);
+                let l = node.val();
+                let width = l.ncols();
+                let pattern: Vec<usize> = node.pattern().to_vec();
+                Supernode {
+                    start: node.start(),
+                    width,
+                    diagonal: (0..width * width)
+                        .map(|k| l[(k % width, k / width)])
+                        .collect(),
+                    below: (0..pattern.len() * width)
+                        .map(|k| l[(width + k / width, k % width)])
+                        .collect(),
+                    pattern,
+                }
+            })
+            .collect();
+        Ok(Self {
+            position,
+            supernodes,
+        })
+    }
+
+    /// `|L⁻¹Pb_k|² = b_kᵀ(I + τK/ζ)⁻¹b_k` for `count` right-hand sides, [`LANES`] at a time:
+    /// `fill(first, lanes, rhs)` writes `b_first … b_{first+lanes−1}` into lanes `0..lanes` of the
+    /// zeroed `rhs` (rows in the original numbering).
+    fn forms(&self, count: usize, mut fill: impl FnMut(usize, usize, &mut Rhs<'_>)) -> Vec<f64> {
+        let m = self.position.len();
+        let mut y = vec![[0.0; LANES]; m];
+        let mut out = Vec::with_capacity(count);
+        for first in (0..count).step_by(LANES) {
+            let lanes = LANES.min(count - first);
+            y.fill([0.0; LANES]);
+            fill(
+                first,
+                lanes,
+                &mut Rhs {
+                    y: &mut y,
+                    position: &self.position,
+                },
+            );
+            self.substitute(&mut y);
+            let mut sums = [0.0; LANES];
+            for row in &y {
+                for (s, v) in sums.iter_mut().zip(row) {
+                    *s += v * v;
+                }
+            }
+            out.extend_from_slice(&sums[..lanes]);
+        }
+        out
+    }
+
+    /// `y ← L⁻¹y`, supernode by supernode; with AVX2 where the processor has it (the same
+    /// operations in the same order, so the same bits, only wider).
+    fn substitute(&self, y: &mut [[f64; LANES]]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked on the line above.
+            unsafe { self.substitute_avx2(y) };
+            return;
+        }
+        self.substitute_portable(y);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn substitute_avx2(&self, y: &mut [[f64; LANES]]) {
+        self.substitute_portable(y);
+    }
+
+    #[inline(always)]
+    fn substitute_portable(&self, y: &mut [[f64; LANES]]) {
+        for node in &self.supernodes {
+            let w = node.width;
+            let (head, tail) = y.split_at_mut(node.start + w);
+            let top = &mut head[node.start..];
+            for c in 0..w {
+                let inv = 1.0 / node.diagonal[c * w + c];
+                let yc = top[c].map(|v| v * inv);
+                top[c] = yc;
+                let column = &node.diagonal[c * w + c + 1..(c + 1) * w];
+                for (row, l) in top[c + 1..].iter_mut().zip(column) {
+                    for (t, v) in row.iter_mut().zip(&yc) {
+                        *t -= l * v;
+                    }
+                }
+            }
+            let top = &head[node.start..];
+            for (&i, l) in node.pattern.iter().zip(node.below.chunks_exact(w)) {
+                let row = &mut tail[i - node.start - w];
+                let mut acc = *row;
+                for (lc, yc) in l.iter().zip(top) {
+                    for (a, v) in acc.iter_mut().zip(yc) {
+                        *a -= lc * v;
+                    }
+                }
+                *row = acc;
+            }
+        }
+    }
+}
+
+/// A batch of right-hand sides being filled for [`Forward::forms`].
+struct Rhs<'a> {
+    y: &'a mut [[f64; LANES]],
+    position: &'a [usize],
+}
+
+impl Rhs<'_> {
+    /// Entry `row` (original numbering) of the right-hand side in `lane`.
+    #[inline]
+    fn set(&mut self, row: usize, lane: usize, value: f64) {
+        self.y[self.position[row]][lane] = value;
+    }
 }
 
 /// `G(q) = (v0²/2N) Σ_α e_α(q)† (I + τK/ζ)⁻¹ e_α(q)` for every lattice vector (length²/time²),
 /// with `e_α(q)` holding `e^{iq·r_j}` in component α of every cell. Real arithmetic: for a real
-/// symmetric matrix `e†A⁻¹e = cᵀA⁻¹c + sᵀA⁻¹s` with `e = c + is`. One factorisation serves every
-/// `q`; the right-hand sides are solved in batches of 64.
+/// symmetric matrix `e†A⁻¹e = cᵀA⁻¹c + sᵀA⁻¹s` with `e = c + is`. One sparse Cholesky
+/// factorisation `A = PᵀLLᵀP` serves every `q`, and each form is `|L⁻¹Pb|²`: a forward
+/// substitution, no back substitution.
 pub fn sparse_structure(
     h: &BlockHessian,
     lattice: &QLattice,
@@ -63,59 +258,43 @@ pub fn sparse_structure(
             expected: "the number of cells of the Hessian",
         });
     }
-    let llt = factorise(h, drive.friction, drive.persistence_time)?;
+    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
     let phases = Phases::new(lattice, domain, positions);
     let idx = lattice.indices();
     let pre = 0.5 * drive.speed * drive.speed / n as f64;
-    let mut out = Vec::with_capacity(idx.len());
-    // Per q: four columns (cos, sin) × (x, y).
-    for chunk in idx.chunks(BATCH / 4) {
-        let mut rhs = Mat::<f64>::zeros(2 * n, 4 * chunk.len());
-        for (k, &mn) in chunk.iter().enumerate() {
+    // Per q: four right-hand sides, (cos, sin) × (x, y); a batch holds whole vectors q.
+    const _: () = assert!(LANES.is_multiple_of(4));
+    let forms = factor.forms(4 * idx.len(), |first, lanes, rhs| {
+        for k in 0..lanes / 4 {
+            let mn = idx[first / 4 + k];
             for j in 0..n {
                 let (c, s) = phases.get(j, mn);
-                rhs[(2 * j, 4 * k)] = c;
-                rhs[(2 * j, 4 * k + 1)] = s;
-                rhs[(2 * j + 1, 4 * k + 2)] = c;
-                rhs[(2 * j + 1, 4 * k + 3)] = s;
+                rhs.set(2 * j, 4 * k, c);
+                rhs.set(2 * j, 4 * k + 1, s);
+                rhs.set(2 * j + 1, 4 * k + 2, c);
+                rhs.set(2 * j + 1, 4 * k + 3, s);
             }
         }
-        let mut sol = rhs.clone();
-        llt.solve_in_place(sol.as_mut());
-        for k in 0..chunk.len() {
-            let mut g = 0.0;
-            for col in 4 * k..4 * k + 4 {
-                // Only the non-zero rows of the right-hand side contribute.
-                let a = col % 4 / 2; // component: 0 = x, 1 = y
-                for j in 0..n {
-                    g += rhs[(2 * j + a, col)] * sol[(2 * j + a, col)];
-                }
-            }
-            out.push(pre * g);
-        }
-    }
-    Ok(out)
+    });
+    Ok(forms
+        .chunks_exact(4)
+        .map(|f| pre * f.iter().sum::<f64>())
+        .collect())
 }
 
-/// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` (length²/time²), exactly, by solving for the columns of
-/// the identity in batches (cost ~ 2N solves).
+/// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` (length²/time²), exactly: `tr A⁻¹ = Σ_k |L⁻¹P e_k|²`
+/// over the columns of the identity (cost ~ 2N forward substitutions).
 pub fn sparse_mean_square_velocity(h: &BlockHessian, drive: &Activity) -> Result<f64, Error> {
     let m = 2 * h.cells();
-    let llt = factorise(h, drive.friction, drive.persistence_time)?;
-    let mut trace = 0.0;
-    let mut start = 0;
-    while start < m {
-        let w = BATCH.min(m - start);
-        let mut e = Mat::<f64>::zeros(m, w);
-        for k in 0..w {
-            e[(start + k, k)] = 1.0;
-        }
-        llt.solve_in_place(e.as_mut());
-        for k in 0..w {
-            trace += e[(start + k, k)];
-        }
-        start += w;
-    }
+    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
+    let trace: f64 = factor
+        .forms(m, |first, lanes, rhs| {
+            for lane in 0..lanes {
+                rhs.set(first + lane, lane, 1.0);
+            }
+        })
+        .iter()
+        .sum();
     Ok(0.5 * drive.speed * drive.speed / h.cells() as f64 * trace)
 }
 
@@ -149,20 +328,16 @@ pub fn stochastic_mean_square_velocity(
         });
     }
     let m = 2 * h.cells();
-    let llt = factorise(h, drive.friction, drive.persistence_time)?;
+    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-    let mut samples = Vec::with_capacity(probes);
-    let mut done = 0;
-    while done < probes {
-        let w = BATCH.min(probes - done);
-        let z = Mat::<f64>::from_fn(m, w, |_, _| if rng.random::<bool>() { 1.0 } else { -1.0 });
-        let mut x = z.clone();
-        llt.solve_in_place(x.as_mut());
-        for k in 0..w {
-            samples.push((0..m).map(|r| z[(r, k)] * x[(r, k)]).sum::<f64>());
+    // zᵀA⁻¹z = |L⁻¹Pz|²; the probes are drawn one after another, entry by entry.
+    let samples = factor.forms(probes, |_, lanes, rhs| {
+        for lane in 0..lanes {
+            for r in 0..m {
+                rhs.set(r, lane, if rng.random::<bool>() { 1.0 } else { -1.0 });
+            }
         }
-        done += w;
-    }
+    });
     let pre = 0.5 * drive.speed * drive.speed / h.cells() as f64;
     let n = samples.len() as f64;
     let mean = samples.iter().sum::<f64>() / n;
@@ -282,4 +457,48 @@ pub fn lowest_modes(
         .collect();
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(modes.into_iter().unzip())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 substitution performs the portable one's operations in the same order: the same
+    /// bits on every processor. Checked against `L⁻¹` applied column by column as well.
+    #[test]
+    fn wide_and_portable_substitutions_agree_bit_for_bit() {
+        let p = swirl_dynamics::soft_disk_packing(12.0, 1.0, 0.3, 1.0, 3, 1e-12).unwrap();
+        let mut disks = swirl_models::SoftDisks::new(p.domain, p.radii.clone(), 1.0).unwrap();
+        let h = swirl_models::Potential::hessian(&mut disks, &p.positions).unwrap();
+        let f = Forward::new(&h, 1.0, 20.0).unwrap();
+        let m = f.position.len();
+        let y0: Vec<[f64; LANES]> = (0..m)
+            .map(|r| std::array::from_fn(|k| ((r * 31 + k * 17) % 23) as f64 - 11.0))
+            .collect();
+        let (mut a, mut b) = (y0.clone(), y0.clone());
+        f.substitute(&mut a);
+        f.substitute_portable(&mut b);
+        assert!(
+            a.iter()
+                .flatten()
+                .zip(b.iter().flatten())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        );
+        // |L⁻¹Pb|² = bᵀA⁻¹b against faer's full solve.
+        let llt = factorise(&h, 1.0, 20.0).unwrap();
+        let forms = f.forms(3, |_, lanes, rhs| {
+            for lane in 0..lanes {
+                for r in 0..m {
+                    rhs.set(r, lane, ((r * (lane + 2)) % 7) as f64 - 3.0);
+                }
+            }
+        });
+        for (lane, form) in forms.iter().enumerate() {
+            let b = Mat::<f64>::from_fn(m, 1, |r, _| ((r * (lane + 2)) % 7) as f64 - 3.0);
+            let mut x = b.clone();
+            llt.solve_in_place(x.as_mut());
+            let direct: f64 = (0..m).map(|r| b[(r, 0)] * x[(r, 0)]).sum();
+            assert!((form / direct - 1.0).abs() < 1e-12, "{form} vs {direct}");
+        }
+    }
 }
