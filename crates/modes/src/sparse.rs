@@ -145,15 +145,23 @@ impl Forward {
     }
 
     /// `|L⁻¹Pb_k|² = b_kᵀ(I + τK/ζ)⁻¹b_k` for `count` right-hand sides, [`LANES`] at a time:
-    /// `fill(first, lanes, rhs)` writes `b_first … b_{first+lanes−1}` into lanes `0..lanes` of the
-    /// zeroed `rhs` (rows in the original numbering).
-    fn forms(&self, count: usize, mut fill: impl FnMut(usize, usize, &mut Rhs<'_>)) -> Vec<f64> {
+    /// `fill(first, lanes, rhs)` writes `b_first … b_{first+lanes−1}` into lanes `0..lanes` of
+    /// `rhs` (rows in the original numbering). With `Fill::Zeroed` the batch is zeroed first;
+    /// with `Fill::Whole` the caller writes every lane of every row itself (zeros included).
+    fn forms(
+        &self,
+        count: usize,
+        mode: Fill,
+        mut fill: impl FnMut(usize, usize, &mut Rhs<'_>),
+    ) -> Vec<f64> {
         let m = self.position.len();
         let mut y = vec![[0.0; LANES]; m];
         let mut out = Vec::with_capacity(count);
         for first in (0..count).step_by(LANES) {
             let lanes = LANES.min(count - first);
-            y.fill([0.0; LANES]);
+            if mode == Fill::Zeroed {
+                y.fill([0.0; LANES]);
+            }
             fill(
                 first,
                 lanes,
@@ -162,38 +170,33 @@ impl Forward {
                     position: &self.position,
                 },
             );
-            self.substitute(&mut y);
-            let mut sums = [0.0; LANES];
-            for row in &y {
-                for (s, v) in sums.iter_mut().zip(row) {
-                    *s += v * v;
-                }
-            }
+            let sums = self.substitute(&mut y);
             out.extend_from_slice(&sums[..lanes]);
         }
         out
     }
 
-    /// `y ← L⁻¹y`, supernode by supernode; with AVX2 where the processor has it (the same
-    /// operations in the same order, so the same bits, only wider).
-    fn substitute(&self, y: &mut [[f64; LANES]]) {
+    /// `y ← L⁻¹y`, supernode by supernode, returning `Σ_r y_r²` per lane (each row is added as
+    /// soon as it is final); with AVX2 where the processor has it (the same operations in the
+    /// same order, so the same bits, only wider).
+    fn substitute(&self, y: &mut [[f64; LANES]]) -> [f64; LANES] {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, checked on the line above.
-            unsafe { self.substitute_avx2(y) };
-            return;
+            return unsafe { self.substitute_avx2(y) };
         }
-        self.substitute_portable(y);
+        self.substitute_portable(y)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn substitute_avx2(&self, y: &mut [[f64; LANES]]) {
-        self.substitute_portable(y);
+    fn substitute_avx2(&self, y: &mut [[f64; LANES]]) -> [f64; LANES] {
+        self.substitute_portable(y)
     }
 
     #[inline(always)]
-    fn substitute_portable(&self, y: &mut [[f64; LANES]]) {
+    fn substitute_portable(&self, y: &mut [[f64; LANES]]) -> [f64; LANES] {
+        let mut sums = [0.0; LANES];
         for node in &self.supernodes {
             let w = node.width;
             let (head, tail) = y.split_at_mut(node.start + w);
@@ -202,6 +205,9 @@ impl Forward {
                 let inv = 1.0 / node.diagonal[c * w + c];
                 let yc = top[c].map(|v| v * inv);
                 top[c] = yc;
+                for (s, v) in sums.iter_mut().zip(&yc) {
+                    *s += v * v;
+                }
                 let column = &node.diagonal[c * w + c + 1..(c + 1) * w];
                 for (row, l) in top[c + 1..].iter_mut().zip(column) {
                     for (t, v) in row.iter_mut().zip(&yc) {
@@ -221,7 +227,15 @@ impl Forward {
                 *row = acc;
             }
         }
+        sums
     }
+}
+
+/// Whether [`Forward::forms`] zeroes each batch before filling it.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Fill {
+    Zeroed,
+    Whole,
 }
 
 /// A batch of right-hand sides being filled for [`Forward::forms`].
@@ -235,6 +249,12 @@ impl Rhs<'_> {
     #[inline]
     fn set(&mut self, row: usize, lane: usize, value: f64) {
         self.y[self.position[row]][lane] = value;
+    }
+
+    /// Every lane of row `row` (original numbering).
+    #[inline]
+    fn set_row(&mut self, row: usize, values: [f64; LANES]) {
+        self.y[self.position[row]] = values;
     }
 }
 
@@ -264,16 +284,18 @@ pub fn sparse_structure(
     let pre = 0.5 * drive.speed * drive.speed / n as f64;
     // Per q: four right-hand sides, (cos, sin) × (x, y); a batch holds whole vectors q.
     const _: () = assert!(LANES.is_multiple_of(4));
-    let forms = factor.forms(4 * idx.len(), |first, lanes, rhs| {
-        for k in 0..lanes / 4 {
-            let mn = idx[first / 4 + k];
-            for j in 0..n {
+    // Cell by cell, so that each row of the batch is written once, whole.
+    let forms = factor.forms(4 * idx.len(), Fill::Whole, |first, lanes, rhs| {
+        let vectors = &idx[first / 4..(first + lanes) / 4];
+        for j in 0..n {
+            let (mut x, mut y) = ([0.0; LANES], [0.0; LANES]);
+            for (k, &mn) in vectors.iter().enumerate() {
                 let (c, s) = phases.get(j, mn);
-                rhs.set(2 * j, 4 * k, c);
-                rhs.set(2 * j, 4 * k + 1, s);
-                rhs.set(2 * j + 1, 4 * k + 2, c);
-                rhs.set(2 * j + 1, 4 * k + 3, s);
+                (x[4 * k], x[4 * k + 1]) = (c, s);
+                (y[4 * k + 2], y[4 * k + 3]) = (c, s);
             }
+            rhs.set_row(2 * j, x);
+            rhs.set_row(2 * j + 1, y);
         }
     });
     Ok(forms
@@ -288,7 +310,7 @@ pub fn sparse_mean_square_velocity(h: &BlockHessian, drive: &Activity) -> Result
     let m = 2 * h.cells();
     let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
     let trace: f64 = factor
-        .forms(m, |first, lanes, rhs| {
+        .forms(m, Fill::Zeroed, |first, lanes, rhs| {
             for lane in 0..lanes {
                 rhs.set(first + lane, lane, 1.0);
             }
@@ -331,7 +353,7 @@ pub fn stochastic_mean_square_velocity(
     let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     // zᵀA⁻¹z = |L⁻¹Pz|²; the probes are drawn one after another, entry by entry.
-    let samples = factor.forms(probes, |_, lanes, rhs| {
+    let samples = factor.forms(probes, Fill::Zeroed, |_, lanes, rhs| {
         for lane in 0..lanes {
             for r in 0..m {
                 rhs.set(r, lane, if rng.random::<bool>() { 1.0 } else { -1.0 });
@@ -476,17 +498,19 @@ mod tests {
             .map(|r| std::array::from_fn(|k| ((r * 31 + k * 17) % 23) as f64 - 11.0))
             .collect();
         let (mut a, mut b) = (y0.clone(), y0.clone());
-        f.substitute(&mut a);
-        f.substitute_portable(&mut b);
+        let sa = f.substitute(&mut a);
+        let sb = f.substitute_portable(&mut b);
+        let same = |x: &f64, y: &f64| x.to_bits() == y.to_bits();
         assert!(
             a.iter()
                 .flatten()
                 .zip(b.iter().flatten())
-                .all(|(x, y)| x.to_bits() == y.to_bits())
+                .all(|(x, y)| same(x, y))
         );
+        assert!(sa.iter().zip(&sb).all(|(x, y)| same(x, y)));
         // |L⁻¹Pb|² = bᵀA⁻¹b against faer's full solve.
         let llt = factorise(&h, 1.0, 20.0).unwrap();
-        let forms = f.forms(3, |_, lanes, rhs| {
+        let forms = f.forms(3, Fill::Zeroed, |_, lanes, rhs| {
             for lane in 0..lanes {
                 for r in 0..m {
                     rhs.set(r, lane, ((r * (lane + 2)) % 7) as f64 - 3.0);
