@@ -1,6 +1,6 @@
 //! Real-space velocity correlations from pair binning, and the speed distribution.
 
-use swirl_geometry::{Domain, PairVisitor, Vec2};
+use swirl_geometry::{Block, Domain, PairVisitor, Vec2};
 
 use crate::Error;
 
@@ -145,6 +145,25 @@ pub(crate) fn check_bins(r_max: f64, bin_width: f64) -> Result<usize, Error> {
     Ok(bins)
 }
 
+/// Fixed parts of a [`VelocityCorrelation`] snapshot (independent of the thread count).
+const PARTS: usize = 8;
+
+/// Bins the pairs of one block: `v_i·v_j` and a count into the bin of their separation, the
+/// overflow bin for candidates at or beyond `r_max`.
+#[inline]
+fn bin_block(b: &Block<'_, Vec2>, binning: &SquaredBins, acc: &mut [[f64; 2]]) {
+    for (s, (pi, vi)) in b.a.iter().zip(b.a_payload).enumerate() {
+        let first = if b.same { s + 1 } else { 0 };
+        let (xi, yi) = (pi[0] - b.shift[0], pi[1] - b.shift[1]);
+        for (pj, vj) in b.b[first..].iter().zip(&b.b_payload[first..]) {
+            let (dx, dy) = (pj[0] - xi, pj[1] - yi);
+            let a = &mut acc[binning.bin(dx * dx + dy * dy)];
+            a[0] += vi.x * vj.x + vi.y * vj.y;
+            a[1] += 1.0;
+        }
+    }
+}
+
 /// `C_vv(r) = ⟨v_i·v_j⟩` over pairs `i ≠ j` at separation `r` (minimum image), binned in shells of
 /// width `bin_width` up to `r_max`, accumulated over snapshots (PHYSICS.md §6). Pairs are found
 /// with a cell list ([`PairVisitor`]): O(N · density · r_max²) per snapshot, not O(N²).
@@ -159,41 +178,83 @@ pub struct VelocityCorrelation<D: Domain> {
     binning: SquaredBins,
 }
 
-/// Bins of `r` found from `r²` without a square root: a table over `r²` fine enough that each of
-/// its cells holds at most one bin edge gives the bin up to one, and one comparison with the
-/// squared edge settles it. Bin `bins` is the overflow (`r ≥ r_max`).
+/// Bins of `r` found from `r²`. Bin `b` holds `edge_b ≤ r² < edge_{b+1}` with
+/// `edge_b = (b·Δr)²` and `edge_bins = r_max²`; bin `bins` is the overflow (`r ≥ r_max`).
+/// Up to a few hundred bins, no square root: a table over `r²`, with cells narrower than the
+/// smallest gap between squared edges, holds for each cell the bin of its lowest `r²` and the edge
+/// above it, so one look-up and one comparison settle any `r²`. With more bins (the table would
+/// grow as bins²) the bin comes from `√r²/Δr`, corrected against the squared edges.
 #[derive(Debug, Clone)]
 struct SquaredBins {
-    table: Vec<u32>,
+    /// Per cell: (the next squared edge above the cell's lowest bin, that bin); empty when the
+    /// square-root path is used.
+    table: Vec<(f64, u32)>,
     scale: f64,
+    last: f64,
     edges2: Vec<f64>,
+    inv_width: f64,
 }
+
+/// `2^52`: adding it to `0 ≤ x < 2^52` leaves `round(x)` in the low mantissa bits.
+const ROUND: f64 = 4_503_599_627_370_496.0;
+
+/// Largest table of [`SquaredBins`] (entries).
+const TABLE_CELLS: usize = 1 << 17;
 
 impl SquaredBins {
     fn new(r_max: f64, width: f64, bins: usize) -> Self {
         let r2max = r_max * r_max;
-        // Consecutive squared edges are at least width² apart.
-        let cells = (2.0 * r2max / (width * width)).ceil() as usize + 2;
-        let scale = cells as f64 / r2max;
-        let mut table: Vec<u32> = (0..cells)
-            .map(|k| (((k as f64 / scale).sqrt() / width) as usize).min(bins - 1) as u32)
-            .collect();
-        table.push(bins as u32);
         let mut edges2: Vec<f64> = (0..=bins).map(|b| (b as f64 * width).powi(2)).collect();
         edges2[bins] = r2max;
         edges2.push(f64::INFINITY);
+        // Consecutive squared edges are at least width² apart; cells are half that.
+        let cells = (2.0 * (r_max / width).powi(2)).ceil() + 2.0;
+        let mut table = Vec::new();
+        let mut scale = 0.0;
+        if cells <= TABLE_CELLS as f64 {
+            let cells = cells as usize;
+            scale = cells as f64 / r2max;
+            let mut b = 0;
+            for k in 0..cells + 3 {
+                // Every r² that lands in cell k (k = round(r²·scale), rounding included) is at
+                // least `lo`.
+                let lo = ((k as f64 - 0.5) / scale * (1.0 - 1e-12)).max(0.0);
+                while edges2[b + 1] <= lo {
+                    b += 1;
+                }
+                table.push((edges2[b + 1], b as u32));
+            }
+        }
         Self {
+            last: table.len().saturating_sub(1) as f64,
             table,
             scale,
             edges2,
+            inv_width: 1.0 / width,
         }
     }
 
+    /// The bin of `r²` (finite, ≥ 0).
     #[inline]
     fn bin(&self, r2: f64) -> usize {
-        let k = ((r2 * self.scale) as usize).min(self.table.len() - 1);
-        let b = self.table[k] as usize;
-        b + usize::from(r2 >= self.edges2[b + 1])
+        if self.table.is_empty() {
+            return self.bin_by_root(r2);
+        }
+        let x = (r2 * self.scale).min(self.last) + ROUND;
+        let (edge, b) = self.table[(x.to_bits() & ((1 << 52) - 1)) as usize];
+        b as usize + usize::from(r2 >= edge)
+    }
+
+    fn bin_by_root(&self, r2: f64) -> usize {
+        let bins = self.edges2.len() - 2;
+        let mut b = ((r2.sqrt() * self.inv_width) as usize).min(bins);
+        while self.edges2[b] > r2 {
+            b -= 1;
+        }
+        while self.edges2[b + 1] <= r2 {
+            b += 1;
+        }
+        b
     }
 }
 
@@ -228,40 +289,37 @@ impl<D: Domain> VelocityCorrelation<D> {
             .collect()
     }
 
-    /// Adds one snapshot.
+    /// Adds one snapshot. The cell rows are split into [`PARTS`] fixed parts, each binned into its
+    /// own histogram (in parallel where rayon has threads) and the histograms summed in part
+    /// order: the same bits whatever the thread count.
     pub fn accumulate(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
+        use rayon::prelude::*;
         check_snapshot(positions, velocities)?;
-        // One overflow bin takes the candidate pairs beyond r_max, and four interleaved copies of
-        // the histogram keep successive additions to one bin (the overflow bin, above all) from
-        // waiting on each other. The closure owns copies of everything it reads.
-        const COPIES: usize = 4;
         let bins = self.bins;
-        let stride = bins + 1;
-        let mut acc = vec![[0.0; 2]; COPIES * stride];
         let binning = &self.binning;
-        let r2max = self.r_max * self.r_max;
-        let out = &mut acc;
-        let mut copy = 0;
-        self.visitor.for_each_candidate_with(
-            &self.domain,
-            positions,
-            velocities,
-            self.r_max,
-            move |vi, vj, _, r2| {
-                if r2 < r2max {
-                    copy = (copy + 1) % COPIES;
-                    let a = &mut out[copy * stride + binning.bin(r2)];
-                    a[0] += vi.dot(&vj);
-                    a[1] += 1.0;
+        let blocks = self
+            .visitor
+            .blocks(&self.domain, positions, velocities, self.r_max)?;
+        let rows = blocks.len();
+        let per = rows.div_ceil(PARTS).max(1);
+        let parts: Vec<Vec<[f64; 2]>> = (0..PARTS)
+            .into_par_iter()
+            .map(|part| {
+                // Sum and count per bin; one overflow bin (index `bins`) takes the candidates
+                // beyond r_max, so the inner loop has no branch. Counts are exact in f64.
+                let mut acc = vec![[0.0; 2]; bins + 1];
+                for row in (part * per).min(rows)..((part + 1) * per).min(rows) {
+                    blocks.for_each_block(row, |b| bin_block(&b, binning, &mut acc));
                 }
-            },
-        )?;
+                acc
+            })
+            .collect();
         let mut sums = vec![0.0; bins];
         let mut counts = vec![0.0; bins];
-        for c in 0..COPIES {
+        for acc in &parts {
             for b in 0..bins {
-                sums[b] += acc[c * stride + b][0];
-                counts[b] += acc[c * stride + b][1];
+                sums[b] += acc[b][0];
+                counts[b] += acc[b][1];
             }
         }
         let msv =
@@ -364,5 +422,49 @@ impl SpeedDistribution {
             beyond: self.beyond as f64 / t,
             samples: self.total,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SquaredBins;
+
+    /// The table look-up equals the definition (the largest `b` with `edge_b ≤ r²`, overflow at
+    /// `r_max²`) everywhere, above all at the edges and one rounding step either side of them.
+    #[test]
+    fn squared_bins_match_their_definition() {
+        for &(r_max, width) in &[
+            (25.0_f64, 0.5_f64),
+            (6.0, 0.73),
+            (1.0, 1.0),
+            (3e4, 0.37),
+            (1e-3, 1e-4),
+            (50.0, 0.01),
+        ] {
+            let bins = (r_max / width).ceil() as usize;
+            let t = SquaredBins::new(r_max, width, bins);
+            let mut edges: Vec<f64> = (0..=bins).map(|b| (b as f64 * width).powi(2)).collect();
+            edges[bins] = r_max * r_max;
+            let exact = |r2: f64| edges.partition_point(|&e| e <= r2) - 1;
+            let mut probes = vec![0.0, f64::MIN_POSITIVE, 1e300, f64::MAX];
+            for &e in &edges {
+                probes.extend([e, e.next_up(), e.next_down().max(0.0), 1.5 * e, 0.999 * e]);
+            }
+            let mut s = 1u64;
+            for _ in 0..20000 {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                probes.push((s >> 11) as f64 / (1u64 << 53) as f64 * 1.2 * r_max * r_max);
+            }
+            assert_eq!(t.table.is_empty(), bins > 250, "{bins} bins");
+            for r2 in probes {
+                assert_eq!(
+                    t.bin(r2),
+                    exact(r2),
+                    "r² = {r2:e}, r_max {r_max}, width {width}"
+                );
+            }
+        }
     }
 }

@@ -289,3 +289,33 @@ fn speed_distribution_of_gaussian_velocities_is_rayleigh() {
     assert!((d.beyond - (-9.0f64).exp()).abs() < 1e-4);
     assert!(h.accumulate(&[Vec2::zeros(); 3]).is_err());
 }
+
+#[test]
+fn pair_binning_gives_the_same_bits_on_one_thread_and_two() {
+    let mut rng = Pcg64::seed_from_u64(12);
+    let l = 60.0;
+    let bx = PeriodicBox::square(l).unwrap();
+    let pos: Vec<Vec2> = (0..2000)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    let vel: Vec<Vec2> = (0..2000)
+        .map(|_| Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5))
+        .collect();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut c = VelocityCorrelation::new(bx, 20.0, 0.5).unwrap();
+            c.accumulate(&pos, &vel).unwrap();
+            c.accumulate(&pos, &vel).unwrap();
+            c.result(2).unwrap()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(!a.mean.is_empty());
+    for (x, y) in a.mean.iter().zip(&b.mean) {
+        assert_eq!(x.to_bits(), y.to_bits());
+    }
+}

@@ -42,7 +42,7 @@ pub use domain::{Domain, OpenPlane, PeriodicBox};
 pub use error::Error;
 pub use mesh::{FanEntry, Mesh, MeshStats, RebuildReason, Repair};
 pub use neighbours::{NeighbourList, brute_force_pairs};
-pub use pairs::PairVisitor;
+pub use pairs::{Block, CellBlocks, PairVisitor};
 pub use qspace::{Phases, QLattice, Shell};
 pub use tessellation::{Image, Tessellation, circumcentre};
 

@@ -5,8 +5,9 @@ use crate::domain::check_finite;
 use crate::{Domain, Error, Vec2};
 
 /// Visits all pairs `i < j` (in no particular order) closer than `r_max`, with a cell list of side
-/// `≈ r_max/2` and a half stencil: each pair once, in O(N · density · r_max²). Owns its workspace, so
-/// repeated calls allocate nothing once warm.
+/// `≈ r_max/SUB` and a half stencil from which the cell pairs that cannot hold a close pair are
+/// dropped: each pair once, in O(N · density · r_max²). Owns its workspace, so repeated calls
+/// allocate little once warm.
 #[derive(Debug, Clone, Default)]
 pub struct PairVisitor {
     start: Vec<u32>,
@@ -16,7 +17,140 @@ pub struct PairVisitor {
 }
 
 /// Cells per range of the visitor (the stencil spans `±SUB` cells).
-const SUB: usize = 2;
+const SUB: usize = 4;
+
+/// One stencil offset between two cells, with what is known of the distances between their points.
+#[derive(Debug, Clone, Copy)]
+struct Offset {
+    dx: i64,
+    dy: i64,
+    /// Every pair of points in the two cells is closer than `r_max`.
+    inside: bool,
+}
+
+/// A block of candidate pairs handed out by [`CellBlocks::for_each_block`]: the points of one cell
+/// (`a`) against those of another or the same cell (`b`), positions in cell order with their
+/// payloads. `b`'s positions plus `shift` are in `a`'s frame, so `b[t] + shift − a[s]` is the
+/// separation (the minimum image in a periodic box). With `same`, `a` and `b` are one cell and
+/// only the pairs `t > s` belong to the block. With `inside`, every pair of the block is closer
+/// than `r_max` (no distance test is needed).
+#[derive(Debug, Clone, Copy)]
+pub struct Block<'a, P> {
+    /// Positions of the first cell's points.
+    pub a: &'a [[f64; 2]],
+    /// Their payloads.
+    pub a_payload: &'a [P],
+    /// Positions of the second cell's points.
+    pub b: &'a [[f64; 2]],
+    /// Their payloads.
+    pub b_payload: &'a [P],
+    /// Added to `b`'s positions to bring them into `a`'s frame.
+    pub shift: [f64; 2],
+    /// `a` and `b` are the same cell: only pairs `t > s`.
+    pub same: bool,
+    /// Every pair of the block is closer than `r_max`.
+    pub inside: bool,
+}
+
+/// Points sorted into a cell list, ready to be visited block by block
+/// ([`PairVisitor::blocks`]). Rows `0..len()` partition the pairs: every pair closer than `r_max`
+/// lies in exactly one block of exactly one row, so rows may be visited in any order or in
+/// parallel and their results combined in row order.
+#[derive(Debug)]
+pub struct CellBlocks<'a, P> {
+    sorted: &'a [[f64; 2]],
+    start: &'a [u32],
+    load: Vec<P>,
+    nx: usize,
+    ny: usize,
+    periods: Option<[f64; 2]>,
+    stencil: Vec<Offset>,
+    /// Small periodic boxes: one row per point, pairs by minimum image.
+    brute: Option<Vec<[f64; 2]>>,
+}
+
+impl<P: Copy> CellBlocks<'_, P> {
+    /// Number of rows (cells, or points in a box too small for a cell list).
+    pub fn len(&self) -> usize {
+        match &self.brute {
+            Some(p) => p.len(),
+            None => self.nx * self.ny,
+        }
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Calls `each` for every block of row `row`.
+    pub fn for_each_block(&self, row: usize, mut each: impl FnMut(Block<'_, P>)) {
+        if let Some(pts) = &self.brute {
+            // Box too small for the stencil: point `row` against each later point, by minimum
+            // image, one pair per block.
+            let [lx, ly] = self.periods.unwrap_or([0.0, 0.0]);
+            let p = pts[row];
+            for (t, q) in pts.iter().enumerate().skip(row + 1) {
+                let fold = |d: f64, l: f64| d - l * (d / l).round();
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                each(Block {
+                    a: &pts[row..row + 1],
+                    a_payload: &self.load[row..row + 1],
+                    b: &pts[t..t + 1],
+                    b_payload: &self.load[t..t + 1],
+                    shift: [fold(dx, lx) - dx, fold(dy, ly) - dy],
+                    same: false,
+                    inside: false,
+                });
+            }
+            return;
+        }
+        let (nx, ny) = (self.nx, self.ny);
+        let (cx, cy) = ((row % nx) as i64, (row / nx) as i64);
+        let span = |c: usize| self.start[c] as usize..self.start[c + 1] as usize;
+        let own = span(row);
+        if own.is_empty() {
+            return;
+        }
+        for o in &self.stencil {
+            let (mut bx, mut by) = (cx + o.dx, cy + o.dy);
+            let mut shift = [0.0, 0.0];
+            match self.periods {
+                Some([lx, ly]) => {
+                    if bx < 0 {
+                        bx += nx as i64;
+                        shift[0] = -lx;
+                    } else if bx >= nx as i64 {
+                        bx -= nx as i64;
+                        shift[0] = lx;
+                    }
+                    if by >= ny as i64 {
+                        by -= ny as i64;
+                        shift[1] = ly;
+                    }
+                }
+                None => {
+                    if bx < 0 || bx >= nx as i64 || by >= ny as i64 {
+                        continue;
+                    }
+                }
+            }
+            let other = span(by as usize * nx + bx as usize);
+            if other.is_empty() {
+                continue;
+            }
+            each(Block {
+                a: &self.sorted[own.clone()],
+                a_payload: &self.load[own.clone()],
+                b: &self.sorted[other.clone()],
+                b_payload: &self.load[other],
+                shift,
+                same: o.dx == 0 && o.dy == 0,
+                inside: o.inside,
+            });
+        }
+    }
+}
 
 impl PairVisitor {
     /// An empty visitor.
@@ -49,8 +183,7 @@ impl PairVisitor {
 
     /// Like [`PairVisitor::for_each_pair`], but calls `each(i, j, d, r²)` for every *candidate*
     /// pair of the cell stencil — a superset of the pairs within `r_max`, each unordered pair at
-    /// most once, in either order — and leaves the test `r² < r_max²` to the caller. Accumulators
-    /// that can discard far pairs without a branch (an overflow bin) run faster this way.
+    /// most once, in either order — and leaves the test `r² < r_max²` to the caller.
     pub fn for_each_candidate<D: Domain + ?Sized>(
         &mut self,
         domain: &D,
@@ -75,6 +208,32 @@ impl PairVisitor {
         r_max: f64,
         mut each: impl FnMut(P, P, Vec2, f64),
     ) -> Result<(), Error> {
+        let blocks = self.blocks(domain, positions, payload, r_max)?;
+        for row in 0..blocks.len() {
+            blocks.for_each_block(row, |b| {
+                for (s, (pi, &i)) in b.a.iter().zip(b.a_payload).enumerate() {
+                    let first = if b.same { s + 1 } else { 0 };
+                    for (pj, &j) in b.b[first..].iter().zip(&b.b_payload[first..]) {
+                        let d = Vec2::new(pj[0] + b.shift[0] - pi[0], pj[1] + b.shift[1] - pi[1]);
+                        each(i, j, d, d.x * d.x + d.y * d.y);
+                    }
+                }
+            });
+        }
+        Ok(())
+    }
+
+    /// Sorts the points (with their `payload`) into a cell list for pairs closer than `r_max`
+    /// (finite, positive; at most half of each period in a periodic box), to be visited block by
+    /// block, row by row ([`CellBlocks`]): the form for tight kernels and for splitting the work
+    /// into fixed parts.
+    pub fn blocks<D: Domain + ?Sized, P: Copy>(
+        &mut self,
+        domain: &D,
+        positions: &[Vec2],
+        payload: &[P],
+        r_max: f64,
+    ) -> Result<CellBlocks<'_, P>, Error> {
         if payload.len() != positions.len() {
             return Err(Error::InvalidParameter {
                 name: "payload length",
@@ -100,21 +259,13 @@ impl PairVisitor {
                 limit: 0.5 * lx.min(ly),
             });
         }
-        if n < 2 {
-            return Ok(());
-        }
-        let folded: Vec<Vec2>;
-        let pts: &[Vec2] = if periods.is_some() {
-            folded = positions.iter().map(|p| domain.wrap(*p)).collect();
-            &folded
-        } else {
-            positions
-        };
+        let pts: Vec<Vec2> = positions.iter().map(|p| domain.wrap(*p)).collect();
         let (lo, extent) = match periods {
             Some([lx, ly]) => (Vec2::zeros(), Vec2::new(lx, ly)),
+            None if n == 0 => (Vec2::zeros(), Vec2::zeros()),
             None => {
                 let (mut lo, mut hi) = (pts[0], pts[0]);
-                for p in pts {
+                for p in &pts {
                     lo = lo.inf(p);
                     hi = hi.sup(p);
                 }
@@ -125,14 +276,16 @@ impl PairVisitor {
         let cells_along = |e: f64| ((e / side).floor() as usize).clamp(1, 1 << 12);
         let (nx, ny) = (cells_along(extent.x), cells_along(extent.y));
         if periods.is_some() && (nx < 2 * SUB + 1 || ny < 2 * SUB + 1) {
-            // Too few cells for a stencil without repeats: all pairs, minimum image.
-            for i in 0..n {
-                for j in i + 1..n {
-                    let d = domain.displacement(pts[i], pts[j]);
-                    each(payload[i], payload[j], d, d.norm_squared());
-                }
-            }
-            return Ok(());
+            return Ok(CellBlocks {
+                sorted: &[],
+                start: &[],
+                load: payload.to_vec(),
+                nx: 0,
+                ny: 0,
+                periods,
+                stencil: Vec::new(),
+                brute: Some(pts.iter().map(|p| [p.x, p.y]).collect()),
+            });
         }
         let (sx, sy) = (
             nx as f64 / extent.x.max(1e-300),
@@ -165,59 +318,42 @@ impl PairVisitor {
                 .map(|&i| [pts[i as usize].x, pts[i as usize].y]),
         );
         let load: Vec<P> = self.order.iter().map(|&i| payload[i as usize]).collect();
+        // The half stencil, without the offsets whose cells are too far apart to hold a close
+        // pair. Cell sides are (wx, wy); a point's cell may be off by one rounding step, which
+        // the margin covers.
+        let (wx, wy) = (extent.x / nx as f64, extent.y / ny as f64);
+        let margin = 1e-9 * (extent.x + extent.y + r_max);
         let k = SUB as i64;
-        for cy in 0..ny as i64 {
-            for cx in 0..nx as i64 {
-                let a = (cy as usize) * nx + cx as usize;
-                let (a0, a1) = (self.start[a] as usize, self.start[a + 1] as usize);
-                if a0 == a1 {
+        let mut stencil = Vec::new();
+        for dy in 0..=k {
+            for dx in -k..=k {
+                if dy == 0 && dx < 0 {
                     continue;
                 }
-                for dy in 0..=k {
-                    for dx in -k..=k {
-                        if dy == 0 && dx < 0 {
-                            continue;
-                        }
-                        let (mut bx, mut by) = (cx + dx, cy + dy);
-                        let mut shift = [0.0, 0.0];
-                        match periods {
-                            Some([lx, ly]) => {
-                                if bx < 0 {
-                                    bx += nx as i64;
-                                    shift[0] = -lx;
-                                } else if bx >= nx as i64 {
-                                    bx -= nx as i64;
-                                    shift[0] = lx;
-                                }
-                                if by >= ny as i64 {
-                                    by -= ny as i64;
-                                    shift[1] = ly;
-                                }
-                            }
-                            None => {
-                                if bx < 0 || bx >= nx as i64 || by >= ny as i64 {
-                                    continue;
-                                }
-                            }
-                        }
-                        let b = (by as usize) * nx + bx as usize;
-                        let (b0, b1) = (self.start[b] as usize, self.start[b + 1] as usize);
-                        let same = dx == 0 && dy == 0;
-                        for s in a0..a1 {
-                            let pi = self.sorted[s];
-                            let i = load[s];
-                            let first = if same { s + 1 } else { b0 };
-                            for (pj, &j) in self.sorted[first..b1].iter().zip(&load[first..b1]) {
-                                let d =
-                                    Vec2::new(pj[0] + shift[0] - pi[0], pj[1] + shift[1] - pi[1]);
-                                each(i, j, d, d.x * d.x + d.y * d.y);
-                            }
-                        }
-                    }
+                let gap = |d: i64, w: f64| (d.abs() - 1).max(0) as f64 * w;
+                let span = |d: i64, w: f64| (d.abs() + 1) as f64 * w;
+                let nearest = gap(dx, wx).hypot(gap(dy, wy));
+                if nearest - margin >= r_max {
+                    continue;
                 }
+                let farthest = span(dx, wx).hypot(span(dy, wy));
+                stencil.push(Offset {
+                    dx,
+                    dy,
+                    inside: farthest + margin < r_max,
+                });
             }
         }
-        Ok(())
+        Ok(CellBlocks {
+            sorted: &self.sorted,
+            start: &self.start,
+            load,
+            nx,
+            ny,
+            periods,
+            stencil,
+            brute: None,
+        })
     }
 }
 
