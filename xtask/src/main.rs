@@ -3,7 +3,8 @@
 //! * `cargo xtask validate [--quick | --full] [--only NAME] [--list]`: runs the named validation
 //!   checks, prints a table, writes `target/validate/report.json` and `report.md`, and exits
 //!   non-zero if any check fails.
-//! * `cargo xtask bench [--quick]`: error-against-run-time tables in `target/bench/`.
+//! * `cargo xtask bench [--quick | --numpy]`: error-against-run-time tables in `target/bench/`;
+//!   `--numpy` times the dense eigendecomposition against numpy's `eigh`.
 //! * `cargo xtask run SCENE.toml [--out DIR]`: runs a scene (see `scenes/`), with plots.
 //! * `cargo xtask inspect CONFIG --model soft|spv ...`: checks one configuration.
 
@@ -27,8 +28,10 @@ commands:
       Run the validation checks (default set; --quick is the CI subset; --full adds paper-scale
       runs). --only NAME runs one check, --list prints the checks and exits.
       Writes target/validate/report.json and report.md; exits 1 if a check fails.
-  bench [--quick]
+  bench [--quick | --numpy]
       Error against run time for each numerical knob; tables in target/bench/.
+      --numpy: the dense eigendecomposition at N = 3183 against numpy's eigh (needs python3
+      and numpy; minutes).
   run SCENE.toml [--out DIR] [--no-plots]
       Run a scene (scenes/ has the built-in ones): results.json, one CSV per observable and SVG
       plots beside their predictions, in DIR (default target/runs/NAME). Resumes from the
