@@ -24,11 +24,10 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     cell_fill: Vec<u32>,
-    sorted: Vec<u32>,
-    sorted_pos: Vec<[f64; 2]>,
+    sorted: Vec<Point>,
+    /// Candidate pairs as found (before sorting); only its first `found` entries are valid.
     scratch: Vec<[u32; 2]>,
-    gather_pos: Vec<[f64; 2]>,
-    gather_idx: Vec<u32>,
+    found: usize,
 }
 
 impl NeighbourList {
@@ -58,10 +57,8 @@ impl NeighbourList {
             cell_start: Vec::new(),
             cell_fill: Vec::new(),
             sorted: Vec::new(),
-            sorted_pos: Vec::new(),
             scratch: Vec::new(),
-            gather_pos: Vec::new(),
-            gather_idx: Vec::new(),
+            found: 0,
         })
     }
 
@@ -138,34 +135,46 @@ impl NeighbourList {
         Ok(())
     }
 
-    /// Puts the pairs in canonical `(i, j)` order by a two-pass stable radix sort (on `j`, then
-    /// on `i`), so that sums over them do not depend on when the list was built.
+    /// Puts the pairs in canonical `(i, j)` order, so that sums over them do not depend on when
+    /// the list was built: a counting sort on `i`, then an insertion sort of each `i`'s few
+    /// partners.
     fn sort_pairs(&mut self, n: usize) {
-        let mut counts = std::mem::take(&mut self.cell_fill);
-        let mut pass = |from: &[[u32; 2]], to: &mut Vec<[u32; 2]>, key: usize| {
-            counts.clear();
-            counts.resize(n + 1, 0);
-            for p in from {
-                counts[p[key] as usize + 1] += 1;
+        let found = &self.scratch[..self.found];
+        let counts = &mut self.cell_fill;
+        counts.clear();
+        counts.resize(n + 1, 0);
+        for p in found {
+            counts[p[0] as usize + 1] += 1;
+        }
+        for i in 0..n {
+            counts[i + 1] += counts[i];
+        }
+        let to = &mut self.pairs;
+        to.clear();
+        to.resize(found.len(), [0, 0]);
+        for p in found {
+            let slot = &mut counts[p[0] as usize];
+            to[*slot as usize] = *p;
+            *slot += 1;
+        }
+        // counts[i] is now the end of i's run (and the start of i + 1's).
+        let mut start = 0;
+        for &end in &counts[..n] {
+            let run = &mut to[start..end as usize];
+            for k in 1..run.len() {
+                let mut m = k;
+                while m > 0 && run[m - 1][1] > run[m][1] {
+                    run.swap(m - 1, m);
+                    m -= 1;
+                }
             }
-            for i in 0..n {
-                counts[i + 1] += counts[i];
-            }
-            to.clear();
-            to.resize(from.len(), [0, 0]);
-            for p in from {
-                let slot = &mut counts[p[key] as usize];
-                to[*slot as usize] = *p;
-                *slot += 1;
-            }
-        };
-        pass(&self.pairs, &mut self.scratch, 1);
-        pass(&self.scratch, &mut self.pairs, 0);
-        self.cell_fill = counts;
+            start = end as usize;
+        }
     }
 
     fn build_cells<D: Domain + ?Sized>(&mut self, domain: &D, positions: &[Vec2]) {
         let n = positions.len();
+        self.found = 0;
         if n < 2 {
             return;
         }
@@ -177,7 +186,9 @@ impl NeighbourList {
                 let nx = (lx / range).floor() as usize;
                 let ny = (ly / range).floor() as usize;
                 if nx < 3 || ny < 3 {
-                    push_brute_force(domain, positions, range, &mut self.pairs);
+                    self.scratch.clear();
+                    push_brute_force(domain, positions, range, &mut self.scratch);
+                    self.found = self.scratch.len();
                     return;
                 }
                 (
@@ -229,122 +240,132 @@ impl NeighbourList {
         for c in 0..ncell {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        // Counting sort into cell order: indices and folded coordinates side by side, so the pair
-        // loop below reads contiguous memory.
+        // Counting sort into cell order (row by row): folded coordinates with the index, so the
+        // pair loop below reads one contiguous array.
         self.sorted.clear();
-        self.sorted.resize(n, 0);
-        self.sorted_pos.clear();
-        self.sorted_pos.resize(n, [0.0; 2]);
+        self.sorted.resize(n, Point::default());
         self.cell_fill.clear();
         self.cell_fill.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
             let slot = &mut self.cell_fill[c as usize];
             let q = domain.wrap(positions[i]);
-            self.sorted[*slot as usize] = i as u32;
-            self.sorted_pos[*slot as usize] = [q.x, q.y];
+            self.sorted[*slot as usize] = Point {
+                x: q.x,
+                y: q.y,
+                index: i as u32,
+            };
             *slot += 1;
         }
-        let periods = domain.periods().unwrap_or([0.0, 0.0]);
-        // Half stencil: the cell itself and four of its eight neighbours. Across a periodic edge
-        // the neighbour cell's points are shifted by one period, so distances need no minimum
-        // image (valid because the range is below half the box and there are ≥ 3 cells a side).
-        const STENCIL: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+        let [lx, ly] = domain.periods().unwrap_or([0.0, 0.0]);
         let start = &self.cell_start;
-        let span = |c: usize| start[c] as usize..start[c + 1] as usize;
-        // The neighbour cell of (cx, cy) at stencil offset (ox, oy), with the period shift its
-        // points need, or None past an open edge.
-        let target = |cx: usize, cy: usize, (ox, oy): (isize, isize)| {
-            let (mut tx, mut ty) = (cx as isize + ox, cy as isize + oy);
-            let mut shift = [0.0, 0.0];
-            if periodic {
-                if tx < 0 {
-                    tx += nx as isize;
-                    shift[0] = -periods[0];
-                } else if tx >= nx as isize {
-                    tx -= nx as isize;
-                    shift[0] = periods[0];
+        let at = |cx: usize, cy: usize| start[cy * nx + cx] as usize;
+        // Half stencil: the cell itself, its right neighbour and the three cells above. Cells are
+        // sorted row by row, so a cell and its right neighbour are one contiguous run, and so
+        // are the three cells above, except where a periodic edge cuts a run in two: then the
+        // far part is its own run, shifted by a period. Distances need no minimum image (the
+        // range is below half the box and there are ≥ 3 cells a side).
+        let len_of = |cx: usize, cy: usize| cell_len(start, nx, cx, cy);
+        let cell = |cx: usize, cy: usize| at(cx, cy)..at(cx, cy) + len_of(cx, cy);
+        // The runs of cell (cx, cy), the first of them beginning with the cell itself.
+        let runs_of = |cx: usize, cy: usize, runs: &mut Vec<(std::ops::Range<usize>, [f64; 2])>| {
+            runs.clear();
+            if cx + 1 < nx {
+                runs.push((at(cx, cy)..at(cx + 1, cy) + len_of(cx + 1, cy), [0.0, 0.0]));
+            } else {
+                runs.push((cell(cx, cy), [0.0, 0.0]));
+                if periodic {
+                    runs.push((cell(0, cy), [lx, 0.0]));
                 }
-                if ty >= ny as isize {
-                    ty -= ny as isize;
-                    shift[1] = periods[1];
-                }
-            } else if tx < 0 || tx >= nx as isize || ty >= ny as isize {
-                return None;
             }
-            Some((ty as usize * nx + tx as usize, shift))
+            let above = if cy + 1 < ny {
+                Some((cy + 1, 0.0))
+            } else if periodic {
+                Some((0, ly))
+            } else {
+                None
+            };
+            if let Some((ay, sy)) = above {
+                let (lo, hi) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+                runs.push((at(lo, ay)..at(hi, ay) + len_of(hi, ay), [0.0, sy]));
+                if periodic && cx == 0 {
+                    runs.push((cell(nx - 1, ay), [-lx, sy]));
+                }
+                if periodic && cx == nx - 1 {
+                    runs.push((cell(0, ay), [lx, sy]));
+                }
+            }
         };
-        // Room for every candidate at once, so that the pair loops below only write.
-        let mut candidates = 0;
-        for cy in 0..ny {
-            for cx in 0..nx {
-                let m = span(cy * nx + cx).len();
-                candidates += m * m.saturating_sub(1) / 2;
-                for o in STENCIL {
-                    if let Some((t, _)) = target(cx, cy, o) {
-                        candidates += m * span(t).len();
-                    }
-                }
-            }
-        }
-        self.pairs.resize(candidates, [0, 0]);
-        let (pos, idx) = (&self.sorted_pos[..], &self.sorted[..]);
-        let buf = &mut self.pairs[..];
-        let (gather_pos, gather_idx) = (&mut self.gather_pos, &mut self.gather_idx);
+        let mut runs = Vec::with_capacity(4);
+        let pts = &self.sorted[..];
+        // Candidates go to `scratch`, which only ever grows: room for a cell's candidates is
+        // made before its loops, which then only write.
+        let buf = &mut self.scratch;
         let mut len = 0;
         for cy in 0..ny {
             for cx in 0..nx {
-                let own = span(cy * nx + cx);
-                // The four stencil cells' points, shifted into this cell's frame, side by side.
-                gather_pos.clear();
-                gather_idx.clear();
-                for o in STENCIL {
-                    if let Some((t, shift)) = target(cx, cy, o) {
-                        gather_pos.extend(
-                            pos[span(t)]
-                                .iter()
-                                .map(|q| [q[0] + shift[0], q[1] + shift[1]]),
-                        );
-                        gather_idx.extend_from_slice(&idx[span(t)]);
-                    }
+                let own = cell(cx, cy);
+                let m = own.len();
+                if m == 0 {
+                    continue;
                 }
-                for a in own.clone() {
-                    let rest = a + 1..own.end;
+                runs_of(cx, cy, &mut runs);
+                let need =
+                    m * runs[0].0.len() + runs[1..].iter().map(|r| m * r.0.len()).sum::<usize>();
+                if buf.len() < len + need {
+                    buf.resize((len + need).max(2 * buf.len()), [0, 0]);
+                }
+                for a in own {
+                    let p = pts[a];
+                    // The first run starts with this cell: only the points after `a`.
                     push_close(
                         buf,
                         &mut len,
-                        (pos[a], idx[a]),
-                        (&pos[rest.clone()], &idx[rest]),
+                        p,
+                        [0.0, 0.0],
+                        &pts[a + 1..runs[0].0.end],
                         range2,
                     );
-                    push_close(
-                        buf,
-                        &mut len,
-                        (pos[a], idx[a]),
-                        (gather_pos, gather_idx),
-                        range2,
-                    );
+                    for (r, shift) in &runs[1..] {
+                        push_close(buf, &mut len, p, *shift, &pts[r.clone()], range2);
+                    }
                 }
             }
         }
-        self.pairs.truncate(len);
+        self.found = len;
     }
 }
 
-/// Writes `[min(i, j), max(i, j)]` at `buf[*len]` for every `j` closer than `sqrt(range2)` to
-/// `p`. Branch-free: each candidate is written and `len` advanced only if it is close.
+/// A point in cell order: folded coordinates and its index.
+#[derive(Debug, Clone, Copy, Default)]
+struct Point {
+    x: f64,
+    y: f64,
+    index: u32,
+}
+
+/// Number of points in cell `(cx, cy)`.
+#[inline]
+fn cell_len(start: &[u32], nx: usize, cx: usize, cy: usize) -> usize {
+    (start[cy * nx + cx + 1] - start[cy * nx + cx]) as usize
+}
+
+/// Writes `[min(i, j), max(i, j)]` at `buf[*len]` for every `q` in `others` with `q + shift`
+/// closer than `sqrt(range2)` to `p`. Branch-free: each candidate is written and `len` advanced
+/// only if it is close.
 #[inline]
 fn push_close(
     buf: &mut [[u32; 2]],
     len: &mut usize,
-    (p, i): ([f64; 2], u32),
-    (others, other_idx): (&[[f64; 2]], &[u32]),
+    p: Point,
+    shift: [f64; 2],
+    others: &[Point],
     range2: f64,
 ) {
-    let (x, y) = (p[0], p[1]);
+    let (x, y, i) = (p.x - shift[0], p.y - shift[1], p.index);
     let mut n = *len;
-    for (q, &j) in others.iter().zip(other_idx) {
-        let (dx, dy) = (q[0] - x, q[1] - y);
-        buf[n] = [i.min(j), i.max(j)];
+    for q in others {
+        let (dx, dy) = (q.x - x, q.y - y);
+        buf[n] = [i.min(q.index), i.max(q.index)];
         n += usize::from(dx * dx + dy * dy < range2);
     }
     *len = n;
