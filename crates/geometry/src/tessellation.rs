@@ -233,26 +233,20 @@ impl Tessellation {
                 total - dt.num_vertices()
             )));
         }
-        let spade_pos = |p: Point2<f64>| Vec2::new(p.x, p.y);
-        // Circumcentre per face, and how far its circumdisk reaches beyond the box.
-        let mut centres = vec![Vec2::zeros(); dt.num_all_faces()];
-        let mut overshoot = vec![f64::INFINITY; dt.num_all_faces()];
-        for f in dt.inner_faces() {
-            let [a, b, c] = f.positions();
-            let (cc, r2) = circumcentre(spade_pos(a), spade_pos(b), spade_pos(c));
-            let r = r2.sqrt();
-            let o = (r - cc.x)
-                .max(cc.x + r - lx)
-                .max(r - cc.y)
-                .max(cc.y + r - ly);
-            centres[f.index()] = cc;
-            overshoot[f.index()] = if o.is_finite() { o } else { f64::INFINITY };
-        }
         // Walk the real vertices in spade's order, recording each cell's span, then compact the
-        // spans into index order. A face touching a real cell whose circumdisk leaves the ghost
-        // region (or the outer face) means the margin is too small.
+        // spans into index order. spade lists a vertex's out-edges counter-clockwise, so the
+        // face left of out-edge k is the triangle (cell, n_k, n_{k+1}); its circumcentre is
+        // computed once, on the first visit, from our own coordinates (faces of ghosts alone are
+        // never needed). A face touching a real cell whose circumdisk leaves the ghost region
+        // (or the outer face) means the margin is too small.
+        let image_pos = |im: Image| {
+            let p = folded[im.index as usize];
+            Vec2::new(p.x + im.shift[0] as f64 * lx, p.y + im.shift[1] as f64 * ly)
+        };
+        let mut centres = vec![Vec2::new(f64::NAN, f64::NAN); dt.num_all_faces()];
         let mut nbs: Vec<Image> = Vec::with_capacity(6 * n + 6);
         let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
+        let mut faces: Vec<usize> = Vec::with_capacity(16);
         let mut span = vec![(0u32, 0u32); n];
         let mut needed = 0.0_f64;
         for v in dt.vertices() {
@@ -260,14 +254,36 @@ impl Tessellation {
             if id >= n {
                 continue;
             }
-            let start = nbs.len() as u32;
+            let start = nbs.len();
+            faces.clear();
             for e in v.out_edges() {
                 let face = e.face();
-                needed = needed.max(overshoot[face.index()]);
+                if face.is_outer() {
+                    needed = f64::INFINITY;
+                }
+                faces.push(face.index());
                 nbs.push(images[e.to().data().id as usize]);
-                verts.push(centres[face.index()]);
             }
-            span[id] = (start, nbs.len() as u32);
+            let d = nbs.len() - start;
+            let r = folded[id];
+            for (k, &f) in faces.iter().enumerate() {
+                if centres[f].x.is_nan() && needed.is_finite() {
+                    let (b, c) = (
+                        image_pos(nbs[start + k]),
+                        image_pos(nbs[start + (k + 1) % d]),
+                    );
+                    let (cc, r2) = circumcentre(r, b, c);
+                    let rad = r2.sqrt();
+                    let o = (rad - cc.x)
+                        .max(cc.x + rad - lx)
+                        .max(rad - cc.y)
+                        .max(cc.y + rad - ly);
+                    needed = needed.max(if o.is_finite() { o } else { f64::INFINITY });
+                    centres[f] = cc;
+                }
+                verts.push(centres[f]);
+            }
+            span[id] = (start as u32, nbs.len() as u32);
         }
         if needed > m {
             return Ok(Err(needed));
@@ -300,7 +316,7 @@ impl Tessellation {
     fn merge_one_sided_edges(&mut self) {
         let n = self.len();
         let scale = self.periods.map_or(1.0, |[lx, ly]| lx.max(ly));
-        let tiny = 1e-9 * scale;
+        let tiny2 = (1e-9 * scale).powi(2);
         // An edge whose Voronoi edge has positive length is a unique Delaunay edge, present in
         // both fans (every fan was verified to be Delaunay for the periodic set), so only
         // zero-length edges need the reciprocity look-up.
@@ -310,7 +326,8 @@ impl Tessellation {
             let d = verts.len();
             for (k, nb) in self.neighbours(i).iter().enumerate() {
                 // The edge shared with neighbour k joins vertex k−1 and vertex k.
-                if (verts[k] - verts[(k + d - 1) % d]).norm() > tiny {
+                let previous = if k == 0 { d - 1 } else { k - 1 };
+                if (verts[k] - verts[previous]).norm_squared() > tiny2 {
                     continue;
                 }
                 let back = Image {
