@@ -257,6 +257,59 @@ fn moduli_two_ways() -> Result<Outcome, String> {
     })
 }
 
+/// Modes against the continuum at the lowest shell, where the continuum theory applies, to
+/// first order in τ: both reduce to `(1 − G/v0²)/τ = (λ_L + λ_T)/2ζ` (for the modes exactly
+/// `tr D(q)`), the continuum with the packing's own B and μ. Tolerance: 3× the change of the
+/// continuum value when B and μ move by their fit standard errors. (At finite τ the two differ by
+/// the spread of a plane wave over the modes; that is physics and is reported by the G(q)
+/// checks, not tested here.)
+fn continuum_low_q() -> Result<Outcome, String> {
+    use swirl::continuum::{ActiveNoise, Cutoff, Elastic, velocity_structure};
+    use swirl::modes::{Activity, sparse_structure};
+    let p = swirl::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
+        .map_err(|e| e.to_string())?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
+    let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
+    let m = moduli(&h, &p.domain, &p.positions, 1.5).map_err(|e| e.to_string())?;
+    let lattice = QLattice::new(&p.domain, 0.5).map_err(|e| e.to_string())?;
+    let small = 1e-6;
+    let cont = |b: f64, mu: f64| -> Result<f64, String> {
+        let noise = ActiveNoise::new(1.0, 1.0, small).map_err(|e| e.to_string())?;
+        let e =
+            Elastic::new(noise, b.max(0.0), mu, 1.0, Cutoff::Paper).map_err(|e| e.to_string())?;
+        // Averaged over the shell's vectors, like the modes.
+        let per: Vec<f64> = lattice
+            .vectors()
+            .iter()
+            .map(|q| velocity_structure(&e, q.norm()).map(|g| (1.0 - g) / small))
+            .collect::<Result<_, _>>()
+            .map_err(|e| e.to_string())?;
+        Ok(lattice.radial_average(&per)[0])
+    };
+    let c0 = cont(m.bulk, m.shear)?;
+    let spread = (cont(m.bulk + m.bulk_se, m.shear)? - c0).abs()
+        + (cont(m.bulk, m.shear + m.shear_se)? - c0).abs();
+    let drive = Activity::new(1.0, 1.0, small).map_err(|e| e.to_string())?;
+    let g = sparse_structure(&h, &lattice, &p.domain, &p.positions, &drive)
+        .map_err(|e| e.to_string())?;
+    let modes = (1.0 - lattice.radial_average(&g)[0]) / small;
+    Ok(Outcome {
+        measured: modes,
+        reference: c0,
+        tolerance: 3.0 * spread,
+        detail: format!(
+            "{} soft disks, lowest shell q = {:.3}: (1 − G/v0²)/τ as τ → 0, modes vs continuum \
+             with B = {:.3} ± {:.3}, μ = {:.3} ± {:.3}",
+            p.positions.len(),
+            lattice.shells()[0].q,
+            m.bulk,
+            m.bulk_se,
+            m.shear,
+            m.shear_se
+        ),
+    })
+}
+
 /// SPV: simulated G(q) against the SPV's own normal modes (its exact Hessian), continuum with its
 /// own moduli reported beside.
 fn spv_against_modes() -> Result<Outcome, String> {
@@ -321,6 +374,12 @@ pub fn checks() -> Vec<Check> {
             level: Level::Default,
             what: "<|v|²> of the run = exact Euler–Maruyama mode sum within 3 SE",
             run: mean_square_velocity,
+        },
+        Check {
+            name: "soft_disks_modes_vs_continuum_low_q",
+            level: Level::Quick,
+            what: "modes = continuum (own B, μ) at the lowest shell to first order in τ, within 3× the moduli's fit error",
+            run: continuum_low_q,
         },
         Check {
             name: "moduli_two_ways",
