@@ -23,6 +23,12 @@ fn run(text: &str, name: &str) -> Result<RunResults, String> {
 }
 
 fn soft_disk_scene(tau: f64, t_eff: f64, side: f64, duration: f64) -> String {
+    soft_disk_scene_after(tau, t_eff, side, (10.0 * tau).max(200.0), duration)
+}
+
+/// The soft-disk validation scene with an explicit `transient` (time units discarded; the modes
+/// come from its last snapshot relaxed at v0 = 0).
+fn soft_disk_scene_after(tau: f64, t_eff: f64, side: f64, transient: f64, duration: f64) -> String {
     format!(
         r#"
 name = "validate-soft-disks-tau{tau}-T{t_eff}"
@@ -42,8 +48,7 @@ velocity_structure = {{ q_max = 1.2, blocks = 20 }}
 [predictions]
 modes = true
 continuum = true
-"#,
-        transient = (10.0 * tau).max(200.0),
+"#
     )
 }
 
@@ -342,9 +347,13 @@ continuum = true
     Ok(o)
 }
 
-/// The paper-scale comparison (`--full`): 3183 disks at T_eff = 0.005, τ = 20, 5·10⁴ time units.
+/// The paper-scale comparison (`--full`): 3183 disks at T_eff = 0.005, τ = 20, 5·10⁴ time units
+/// after the paper's transient of 2500, whose last snapshot, relaxed, gives the modes.
 fn paper_soft_disks() -> Result<Outcome, String> {
-    let res = run(&soft_disk_scene(20.0, 0.005, 100.0, 50_000.0), "paper.toml")?;
+    let res = run(
+        &soft_disk_scene_after(20.0, 0.005, 100.0, 2500.0, 50_000.0),
+        "paper.toml",
+    )?;
     g_against_modes(&res, "3183 soft disks, τ = 20, T_eff = 0.005 (paper)")
 }
 
