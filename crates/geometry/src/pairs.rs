@@ -272,9 +272,16 @@ impl PairVisitor {
                 (lo, hi - lo)
             }
         };
-        let side = r_max / SUB as f64;
-        let cells_along = |e: f64| ((e / side).floor() as usize).clamp(1, 1 << 12);
-        let (nx, ny) = (cells_along(extent.x), cells_along(extent.y));
+        let mut side = r_max / SUB as f64;
+        let cells_along = |e: f64, side: f64| ((e / side).floor() as usize).clamp(1, 1 << 12);
+        let (mut nx, mut ny) = (cells_along(extent.x, side), cells_along(extent.y, side));
+        // A sparse open cloud (two clusters far apart, say) would ask for a huge, nearly empty
+        // grid: cells grow until there are at most ~4 per point. Larger cells only widen the
+        // candidate set; the stencil still covers r_max.
+        while periods.is_none() && nx * ny > 4 * n + 16 {
+            side *= 2.0;
+            (nx, ny) = (cells_along(extent.x, side), cells_along(extent.y, side));
+        }
         if periods.is_some() && (nx < 2 * SUB + 1 || ny < 2 * SUB + 1) {
             return Ok(CellBlocks {
                 sorted: &[],
@@ -367,6 +374,39 @@ mod tests {
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Two clusters far apart in the open plane: the grid stays small (cells grow) and the pairs
+    /// are still those of the O(N²) search.
+    #[test]
+    fn sparse_open_clouds_keep_a_small_grid() {
+        let mut s = 3;
+        let pos: Vec<Vec2> = (0..200)
+            .map(|k| {
+                let far = if k % 2 == 0 { 0.0 } else { 1e6 };
+                Vec2::new(far + 5.0 * lcg(&mut s), far + 5.0 * lcg(&mut s))
+            })
+            .collect();
+        let mut v = PairVisitor::new();
+        let mut got = Vec::new();
+        v.for_each_pair(&OpenPlane, &pos, 1.0, |i, j, _, _| got.push((i, j)))
+            .unwrap();
+        assert!(
+            v.start.len() <= 4 * pos.len() + 17,
+            "{} cells",
+            v.start.len() - 1
+        );
+        got.sort();
+        let mut want = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                if (pos[j] - pos[i]).norm_squared() < 1.0 {
+                    want.push((i, j));
+                }
+            }
+        }
+        assert!(!want.is_empty());
+        assert_eq!(got, want);
     }
 
     #[test]
