@@ -19,21 +19,18 @@ pub struct PairVisitor {
 /// Cells per range of the visitor (the stencil spans `±SUB` cells).
 const SUB: usize = 4;
 
-/// One stencil offset between two cells, with what is known of the distances between their points.
+/// One stencil offset between two cells.
 #[derive(Debug, Clone, Copy)]
 struct Offset {
     dx: i64,
     dy: i64,
-    /// Every pair of points in the two cells is closer than `r_max`.
-    inside: bool,
 }
 
 /// A block of candidate pairs handed out by [`CellBlocks::for_each_block`]: the points of one cell
 /// (`a`) against those of another or the same cell (`b`), positions in cell order with their
 /// payloads. `b`'s positions plus `shift` are in `a`'s frame, so `b[t] + shift − a[s]` is the
 /// separation (the minimum image in a periodic box). With `same`, `a` and `b` are one cell and
-/// only the pairs `t > s` belong to the block. With `inside`, every pair of the block is closer
-/// than `r_max` (no distance test is needed).
+/// only the pairs `t > s` belong to the block.
 #[derive(Debug, Clone, Copy)]
 pub struct Block<'a, P> {
     /// Positions of the first cell's points.
@@ -48,8 +45,6 @@ pub struct Block<'a, P> {
     pub shift: [f64; 2],
     /// `a` and `b` are the same cell: only pairs `t > s`.
     pub same: bool,
-    /// Every pair of the block is closer than `r_max`.
-    pub inside: bool,
 }
 
 /// Points sorted into a cell list, ready to be visited block by block
@@ -100,7 +95,6 @@ impl<P: Copy> CellBlocks<'_, P> {
                     b_payload: &self.load[t..t + 1],
                     shift: [fold(dx, lx) - dx, fold(dy, ly) - dy],
                     same: false,
-                    inside: false,
                 });
             }
             return;
@@ -146,7 +140,6 @@ impl<P: Copy> CellBlocks<'_, P> {
                 b_payload: &self.load[other],
                 shift,
                 same: o.dx == 0 && o.dy == 0,
-                inside: o.inside,
             });
         }
     }
@@ -338,17 +331,9 @@ impl PairVisitor {
                     continue;
                 }
                 let gap = |d: i64, w: f64| (d.abs() - 1).max(0) as f64 * w;
-                let span = |d: i64, w: f64| (d.abs() + 1) as f64 * w;
-                let nearest = gap(dx, wx).hypot(gap(dy, wy));
-                if nearest - margin >= r_max {
-                    continue;
+                if gap(dx, wx).hypot(gap(dy, wy)) - margin < r_max {
+                    stencil.push(Offset { dx, dy });
                 }
-                let farthest = span(dx, wx).hypot(span(dy, wy));
-                stencil.push(Offset {
-                    dx,
-                    dy,
-                    inside: farthest + margin < r_max,
-                });
             }
         }
         Ok(CellBlocks {
