@@ -566,6 +566,35 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             })],
         ),
         (
+            "sparse_structure_euler",
+            vec![
+                Box::new(|| {
+                    let h = trap_hessian();
+                    let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+                    err(md::sparse_structure_euler(
+                        &h,
+                        &l,
+                        &bx(),
+                        &pts()[..2],
+                        &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
+                        0.01,
+                    ))
+                }),
+                Box::new(|| {
+                    let h = trap_hessian();
+                    let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+                    err(md::sparse_structure_euler(
+                        &h,
+                        &l,
+                        &bx(),
+                        &pts(),
+                        &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
+                        NAN,
+                    ))
+                }),
+            ],
+        ),
+        (
             "sparse_mean_square_velocity",
             vec![Box::new(|| {
                 let h = overlapping_pair_hessian();

@@ -19,7 +19,9 @@ use swirl_dynamics::{
 };
 use swirl_geometry::{Domain, OpenPlane, PeriodicBox, QLattice, Vec2};
 use swirl_models::{PaperBoundary, Potential, SoftDisks, Spv};
-use swirl_modes::{Activity, DenseModes, Moduli, check_minimum, moduli, sparse_structure};
+use swirl_modes::{
+    Activity, DenseModes, Moduli, check_minimum, moduli, sparse_structure, sparse_structure_euler,
+};
 
 use super::{Boundary, FrameStore, IntegratorKind, ModelKind, Scene, SceneError};
 
@@ -508,7 +510,12 @@ fn predict(
                     IntegratorKind::Heun => modes.structure(lat, &b, &positions, activity),
                 }
             } else {
-                sparse_structure(&h, lat, &b, &positions, activity)
+                match d.integrator {
+                    IntegratorKind::EulerMaruyama => {
+                        sparse_structure_euler(&h, lat, &b, &positions, activity, d.dt)
+                    }
+                    IntegratorKind::Heun => sparse_structure(&h, lat, &b, &positions, activity),
+                }
             }
             .map_err(run_err)?;
             Some(lat.radial_average(&per_vector))

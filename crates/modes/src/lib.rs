@@ -40,7 +40,7 @@ pub use error::Error;
 
 pub use sparse::{
     TraceEstimate, lowest_modes, sparse_mean_square_velocity, sparse_structure,
-    stochastic_mean_square_velocity,
+    sparse_structure_euler, stochastic_mean_square_velocity,
 };
 
 /// The active drive of the mode predictions: friction `ζ` (force·time/length), self-propulsion

@@ -270,18 +270,86 @@ pub fn sparse_structure(
     positions: &[Vec2],
     drive: &Activity,
 ) -> Result<Vec<f64>, Error> {
-    let n = h.cells();
-    if positions.len() != n {
+    let n = check_positions(h, positions)?;
+    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
+    let pre = 0.5 * drive.speed * drive.speed / n as f64;
+    Ok(plane_wave_forms(&factor, lattice, domain, positions)
+        .into_iter()
+        .map(|f| pre * f)
+        .collect())
+}
+
+/// The same prediction for the Euler–Maruyama chain with step `dt` that a simulation actually
+/// runs (the sparse counterpart of [`crate::DenseModes::structure_euler`]). Its per-mode weight,
+/// with `h = λ dt/ζ`, `ρ = e^{−dt/τ}`, splits into partial fractions,
+/// `1 + h(1 + (1−h)ρ)/((2 − h)(1 − ρ + hρ)) − 2hρ/(1 − ρ + hρ)
+///   = c/(2 − h) + (2ρ/(1+ρ))/(1 + hρ/(1 − ρ))`, `c = 2(1 − ρ)/(1 + ρ)`,
+/// so that
+/// `G(q) = (v0²/2N) Σ_α [(c/2) e†(I − (dt/2ζ)K)⁻¹e + (2ρ/(1+ρ)) e†(I + τ'K/ζ)⁻¹e]`,
+/// `τ' = ρ dt/(1 − ρ)` (→ τ − dt/2): two factorisations. `I − (dt/2ζ)K` is positive definite
+/// exactly when `dt` is below the stability bound `2ζ/λ_max`; above it, an error.
+pub fn sparse_structure_euler(
+    h: &BlockHessian,
+    lattice: &QLattice,
+    domain: &PeriodicBox,
+    positions: &[Vec2],
+    drive: &Activity,
+    dt: f64,
+) -> Result<Vec<f64>, Error> {
+    let n = check_positions(h, positions)?;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "dt",
+            value: dt,
+            expected: "finite and positive",
+        });
+    }
+    let (friction, tau) = (drive.friction, drive.persistence_time);
+    let rho = (-dt / tau).exp();
+    let one_minus_rho = -(-dt / tau).exp_m1();
+    // τ' = ρ dt/(1 − ρ); for τ = 0 (ρ = 0) the chain's noise is white and τ' = 0.
+    let tau_shifted = if one_minus_rho > 0.0 {
+        rho * dt / one_minus_rho
+    } else {
+        tau
+    };
+    let relaxing = Forward::new(h, friction, tau_shifted)?;
+    let stiff = Forward::new(h, friction, -0.5 * dt).map_err(|_| Error::InvalidParameter {
+        name: "dt",
+        value: dt,
+        expected: "below the Euler–Maruyama stability bound 2ζ/λ_max (I − (dt/2ζ)K is not positive definite)",
+    })?;
+    let pre = 0.5 * drive.speed * drive.speed / n as f64;
+    let (c, d) = (2.0 * one_minus_rho / (1.0 + rho), 2.0 * rho / (1.0 + rho));
+    let a = plane_wave_forms(&stiff, lattice, domain, positions);
+    let b = plane_wave_forms(&relaxing, lattice, domain, positions);
+    Ok(a.iter()
+        .zip(&b)
+        .map(|(a, b)| pre * (0.5 * c * a + d * b))
+        .collect())
+}
+
+fn check_positions(h: &BlockHessian, positions: &[Vec2]) -> Result<usize, Error> {
+    if positions.len() != h.cells() {
         return Err(Error::InvalidParameter {
             name: "number of positions",
             value: positions.len() as f64,
             expected: "the number of cells of the Hessian",
         });
     }
-    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
+    Ok(h.cells())
+}
+
+/// `Σ_α e_α(q)† A⁻¹ e_α(q)` for every lattice vector, `A` the factorised matrix.
+fn plane_wave_forms(
+    factor: &Forward,
+    lattice: &QLattice,
+    domain: &PeriodicBox,
+    positions: &[Vec2],
+) -> Vec<f64> {
+    let n = positions.len();
     let phases = Phases::new(lattice, domain, positions);
     let idx = lattice.indices();
-    let pre = 0.5 * drive.speed * drive.speed / n as f64;
     // Per q: four right-hand sides, (cos, sin) × (x, y); a batch holds whole vectors q.
     const _: () = assert!(LANES.is_multiple_of(4));
     // Cell by cell, so that each row of the batch is written once, whole.
@@ -298,10 +366,7 @@ pub fn sparse_structure(
             rhs.set_row(2 * j + 1, y);
         }
     });
-    Ok(forms
-        .chunks_exact(4)
-        .map(|f| pre * f.iter().sum::<f64>())
-        .collect())
+    forms.chunks_exact(4).map(|f| f.iter().sum()).collect()
 }
 
 /// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` (length²/time²), exactly: `tr A⁻¹ = Σ_k |L⁻¹P e_k|²`

@@ -258,3 +258,32 @@ fn lowest_modes_by_shift_invert_match_the_dense_spectrum() {
     assert!(lowest_modes(&h, 0, 0.01).is_err());
     assert!(lowest_modes(&h, 4, -1.0).is_err());
 }
+
+#[test]
+fn sparse_euler_chain_equals_the_dense_one() {
+    let (b, pos, h, _) = packing();
+    let modes = DenseModes::new(&h).unwrap();
+    let q = QLattice::new(&b, 2.0).unwrap();
+    let lmax = *modes.eigenvalues().last().unwrap();
+    for &(tau, dt) in &[
+        (20.0, 0.01),
+        (2.0, 0.1),
+        (0.0, 0.05),
+        (1e6, 0.01),
+        (20.0, 1.9 / lmax),
+    ] {
+        let drive = Activity::new(1.0, 0.3, tau).unwrap();
+        let dense = modes.structure_euler(&q, &b, &pos, &drive, dt).unwrap();
+        let sparse = sparse_structure_euler(&h, &q, &b, &pos, &drive, dt).unwrap();
+        let worst = dense
+            .iter()
+            .zip(&sparse)
+            .map(|(a, s)| ((a - s) / a).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-8, "τ = {tau}, dt = {dt}: {worst:e}");
+    }
+    // Above the stability bound 2ζ/λ_max: refused.
+    let drive = Activity::new(1.0, 0.3, 20.0).unwrap();
+    assert!(sparse_structure_euler(&h, &q, &b, &pos, &drive, 2.1 / lmax).is_err());
+    assert!(sparse_structure_euler(&h, &q, &b, &pos, &drive, f64::NAN).is_err());
+}
