@@ -3,8 +3,11 @@
 //!
 //! The 3-standard-error checks of G(q) run in the linear regime (T_eff = 5·10⁻⁵), where the
 //! harmonic mode prediction is exact up to statistics. At the paper's T_eff = 0.005 the simulated
-//! G(q) of these small packings lies a few per cent above the harmonic prediction (anharmonic
-//! contacts); `--full` runs that comparison at the paper's scale and reports it.
+//! G(q) lies a few per cent above the harmonic prediction (anharmonic contacts); `--full` runs
+//! that comparison at the paper's scale, and it fails: with 3183 disks, τ = 20, 5·10⁴ time units
+//! after a transient of 2500, G is 1.5 % above the exact Euler–Maruyama mode prediction at the
+//! lowest shell and up to 4.6 % above it near q = 0.9 (|z| up to 19). The integrator's own
+//! correction, included in that prediction, is only 0.01–0.65 % there.
 
 use swirl::geometry::{PeriodicBox, QLattice, Vec2};
 use swirl::models::{BlockHessian, Potential, SoftDisks};
