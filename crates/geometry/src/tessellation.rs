@@ -62,6 +62,38 @@ pub(crate) fn site(p: Vec2, id: u32) -> Site {
     }
 }
 
+/// spade's bulk load begins by sorting its input by (squared distance from the input's mean,
+/// descending; then x; then y), computing the distance afresh in every comparison. Handing it the
+/// sites already in that order, with each key computed once, lets its sort find the input sorted
+/// in one pass; the triangulation does not depend on the input order. (The mean spade computes
+/// from the new order can differ from ours in the last bit; should that reorder a near tie,
+/// spade just sorts as before.)
+fn presort_for_bulk_load(sites: &mut Vec<Site>) {
+    // As spade: the sum of positions in input order times 1/n; distance² = (c − p)·(c − p).
+    let (mut cx, mut cy) = (0.0, 0.0);
+    for e in sites.iter() {
+        (cx, cy) = (cx + e.p.x, cy + e.p.y);
+    }
+    let inv = 1.0 / sites.len() as f64;
+    let (cx, cy) = (cx * inv, cy * inv);
+    // Descending distance² (≥ 0, so ordered as its bits), then ascending x, then y.
+    let mut order: Vec<(u64, u32)> = sites
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let (dx, dy) = (cx - e.p.x, cy - e.p.y);
+            (!(dx * dx + dy * dy).to_bits(), k as u32)
+        })
+        .collect();
+    order.sort_unstable_by(|a, b| {
+        let (pa, pb) = (sites[a.1 as usize].p, sites[b.1 as usize].p);
+        a.0.cmp(&b.0)
+            .then(pa.x.total_cmp(&pb.x))
+            .then(pa.y.total_cmp(&pb.y))
+    });
+    *sites = order.iter().map(|&(_, k)| sites[k as usize]).collect();
+}
+
 /// Circumcentre of the triangle `(a, b, c)`, computed relative to `a`, and its squared radius.
 /// Returns non-finite values for a collinear triangle.
 #[inline]
@@ -199,6 +231,10 @@ impl Tessellation {
             .map(|(i, &p)| site(p, i as u32))
             .collect();
         for (i, &p) in folded.iter().enumerate() {
+            // Points farther than m from every edge have no image within the margin.
+            if m < p.x && p.x < lx - m && m < p.y && p.y < ly - m {
+                continue;
+            }
             for sy in -ky..=ky {
                 let y = p.y + sy as f64 * ly;
                 if y < -m || y > ly + m {
@@ -222,6 +258,7 @@ impl Tessellation {
         }
         let ghosts = images.len() - n;
         let total = sites.len();
+        presort_for_bulk_load(&mut sites);
         let dt: DelaunayTriangulation<Site> = DelaunayTriangulation::bulk_load(sites)
             .map_err(|e| Error::Triangulation(format!("{e:?}")))?;
         if dt.num_vertices() != total {
