@@ -18,5 +18,6 @@ pub use swirl_geometry as geometry;
 pub use swirl_models as models;
 pub use swirl_modes as modes;
 
+pub mod compare;
 pub mod config;
 pub mod scene;

@@ -43,6 +43,19 @@ fn elastic() -> co::Elastic {
 }
 
 /// K = I for four cells in a harmonic trap.
+/// `sparse_structure_euler` on the trap's Hessian with the given positions and step.
+fn euler_chain(positions: &[Vec2], dt: f64) -> bool {
+    let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+    err(md::sparse_structure_euler(
+        &trap_hessian(),
+        &l,
+        &bx(),
+        positions,
+        &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
+        dt,
+    ))
+}
+
 fn trap_hessian() -> mo::BlockHessian {
     mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
         .unwrap()
@@ -568,30 +581,9 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         (
             "sparse_structure_euler",
             vec![
-                Box::new(|| {
-                    let h = trap_hessian();
-                    let l = ge::QLattice::new(&bx(), 1.0).unwrap();
-                    err(md::sparse_structure_euler(
-                        &h,
-                        &l,
-                        &bx(),
-                        &pts()[..2],
-                        &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
-                        0.01,
-                    ))
-                }),
-                Box::new(|| {
-                    let h = trap_hessian();
-                    let l = ge::QLattice::new(&bx(), 1.0).unwrap();
-                    err(md::sparse_structure_euler(
-                        &h,
-                        &l,
-                        &bx(),
-                        &pts(),
-                        &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
-                        NAN,
-                    ))
-                }),
+                // Too few positions; a NaN step.
+                Box::new(|| euler_chain(&pts()[..2], 0.01)),
+                Box::new(|| euler_chain(&pts(), NAN)),
             ],
         ),
         (

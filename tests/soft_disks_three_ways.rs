@@ -12,12 +12,12 @@
 //!    the lowest shell for τ = 20 here: physics of the disordered packing, not a numerical error.
 
 use swirl::analysis::VelocityStructure;
-use swirl::continuum::{ActiveNoise, Cutoff, Elastic, velocity_structure};
+use swirl::compare::low_q_first_order;
 use swirl::dynamics::{
     Drive, Error, Frame, Integrator, Observer, Scheme, State, run, soft_disk_packing,
 };
 use swirl::models::{Potential, SoftDisks};
-use swirl::modes::{Activity, DenseModes, check_minimum, moduli, sparse_structure};
+use swirl::modes::{Activity, DenseModes, check_minimum};
 
 struct Snapshots<'a>(&'a mut VelocityStructure, u64);
 
@@ -99,30 +99,8 @@ fn simulation_modes_and_continuum_agree() {
     // First order in τ at the lowest shell, continuum with the packing's own moduli.
     // The continuum is averaged over the shell's vectors exactly like the modes (a shell mixes
     // |q| = Δ and √2Δ; evaluating at the mean |q| instead would be off by 3 %).
-    let small = 1e-6;
-    let m = moduli(&h, &p.domain, &p.positions, 1.5).unwrap();
-    let cont = |b: f64, mu: f64| {
-        let noise = ActiveNoise::new(1.0, 1.0, small).unwrap();
-        let e = Elastic::new(noise, b.max(0.0), mu, 1.0, Cutoff::Paper).unwrap();
-        let per_vector: Vec<f64> = lattice
-            .vectors()
-            .iter()
-            .map(|q| (1.0 - velocity_structure(&e, q.norm()).unwrap()) / small)
-            .collect();
-        lattice.radial_average(&per_vector)[0]
-    };
-    let c0 = cont(m.bulk, m.shear);
-    let spread = (cont(m.bulk + m.bulk_se, m.shear) - c0).abs()
-        + (cont(m.bulk, m.shear + m.shear_se) - c0).abs();
-    let g_modes = sparse_structure(
-        &h,
-        &lattice,
-        &p.domain,
-        &p.positions,
-        &Activity::new(1.0, 1.0, small).unwrap(),
-    )
-    .unwrap();
-    let d_modes = (1.0 - lattice.radial_average(&g_modes)[0]) / small;
+    let low = low_q_first_order(&h, &p.domain, &p.positions, &lattice, 1.5).unwrap();
+    let (m, d_modes, c0, spread) = (&low.moduli, low.modes, low.continuum, low.spread);
     eprintln!(
         "B = {:.3} ± {:.3}, μ = {:.3} ± {:.3}; (1 − G/v0²)/τ at q₁: modes {d_modes:.5}, continuum {c0:.5} ± {spread:.5}",
         m.bulk, m.bulk_se, m.shear, m.shear_se

@@ -272,39 +272,18 @@ fn moduli_two_ways() -> Result<Outcome, String> {
 /// the spread of a plane wave over the modes; that is physics and is reported by the G(q)
 /// checks, not tested here.)
 fn continuum_low_q() -> Result<Outcome, String> {
-    use swirl::continuum::{ActiveNoise, Cutoff, Elastic, velocity_structure};
-    use swirl::modes::{Activity, sparse_structure};
     let p = swirl::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
         .map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
     let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
-    let m = moduli(&h, &p.domain, &p.positions, 1.5).map_err(|e| e.to_string())?;
     let lattice = QLattice::new(&p.domain, 0.5).map_err(|e| e.to_string())?;
-    let small = 1e-6;
-    let cont = |b: f64, mu: f64| -> Result<f64, String> {
-        let noise = ActiveNoise::new(1.0, 1.0, small).map_err(|e| e.to_string())?;
-        let e =
-            Elastic::new(noise, b.max(0.0), mu, 1.0, Cutoff::Paper).map_err(|e| e.to_string())?;
-        // Averaged over the shell's vectors, like the modes.
-        let per: Vec<f64> = lattice
-            .vectors()
-            .iter()
-            .map(|q| velocity_structure(&e, q.norm()).map(|g| (1.0 - g) / small))
-            .collect::<Result<_, _>>()
-            .map_err(|e| e.to_string())?;
-        Ok(lattice.radial_average(&per)[0])
-    };
-    let c0 = cont(m.bulk, m.shear)?;
-    let spread = (cont(m.bulk + m.bulk_se, m.shear)? - c0).abs()
-        + (cont(m.bulk, m.shear + m.shear_se)? - c0).abs();
-    let drive = Activity::new(1.0, 1.0, small).map_err(|e| e.to_string())?;
-    let g = sparse_structure(&h, &lattice, &p.domain, &p.positions, &drive)
+    let low = swirl::compare::low_q_first_order(&h, &p.domain, &p.positions, &lattice, 1.5)
         .map_err(|e| e.to_string())?;
-    let modes = (1.0 - lattice.radial_average(&g)[0]) / small;
+    let m = &low.moduli;
     Ok(Outcome {
-        measured: modes,
-        reference: c0,
-        tolerance: 3.0 * spread,
+        measured: low.modes,
+        reference: low.continuum,
+        tolerance: 3.0 * low.spread,
         detail: format!(
             "{} soft disks, lowest shell q = {:.3}: (1 − G/v0²)/τ as τ → 0, modes vs continuum \
              with B = {:.3} ± {:.3}, μ = {:.3} ± {:.3}",
