@@ -28,6 +28,8 @@ pub struct NeighbourList {
     /// Candidate pairs as found (before sorting); only its first `found` entries are valid.
     scratch: Vec<[u32; 2]>,
     found: usize,
+    /// The partners `j` of each `i`, grouped by `i` (in the order found).
+    partners: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -59,6 +61,7 @@ impl NeighbourList {
             sorted: Vec::new(),
             scratch: Vec::new(),
             found: 0,
+            partners: Vec::new(),
         })
     }
 
@@ -149,26 +152,33 @@ impl NeighbourList {
         for i in 0..n {
             counts[i + 1] += counts[i];
         }
+        let partners = &mut self.partners;
+        partners.clear();
+        partners.resize(found.len(), 0);
+        // Two halves of the list interleaved: runs of pairs with the same `i` would otherwise
+        // make each slot update wait for the previous one. The order within a run is arbitrary.
+        let mut place = |p: &[u32; 2]| {
+            let slot = &mut counts[p[0] as usize];
+            partners[*slot as usize] = p[1];
+            *slot += 1;
+        };
+        let (a, b) = found.split_at(found.len() / 2);
+        for (p, q) in a.iter().zip(b) {
+            place(p);
+            place(q);
+        }
+        if let Some(p) = b.get(a.len()) {
+            place(p);
+        }
+        // counts[i] is now the end of i's run (and the start of i + 1's).
         let to = &mut self.pairs;
         to.clear();
         to.resize(found.len(), [0, 0]);
-        for p in found {
-            let slot = &mut counts[p[0] as usize];
-            to[*slot as usize] = *p;
-            *slot += 1;
-        }
-        // counts[i] is now the end of i's run (and the start of i + 1's).
         let mut start = 0;
-        for &end in &counts[..n] {
-            let run = &mut to[start..end as usize];
-            for k in 1..run.len() {
-                let mut m = k;
-                while m > 0 && run[m - 1][1] > run[m][1] {
-                    run.swap(m - 1, m);
-                    m -= 1;
-                }
-            }
-            start = end as usize;
+        for (i, &end) in counts[..n].iter().enumerate() {
+            let end = end as usize;
+            sort_run(i as u32, &partners[start..end], &mut to[start..end]);
+            start = end;
         }
     }
 
@@ -343,6 +353,36 @@ struct Point {
     index: u32,
 }
 
+/// Writes `[i, j]` for the partners `js` of `i` into `out` in increasing `j`. The partners are
+/// distinct, so each one's place is the number of partners below it: counted without branches
+/// over a padded block of 8 or 16 for the usual few partners (insertion sorts mispredicted).
+#[inline]
+fn sort_run(i: u32, js: &[u32], out: &mut [[u32; 2]]) {
+    match js.len() {
+        0 => {}
+        1 => out[0] = [i, js[0]],
+        m if m <= 8 => rank_sort::<8>(i, js, out),
+        m if m <= 16 => rank_sort::<16>(i, js, out),
+        _ => {
+            for (o, &j) in out.iter_mut().zip(js) {
+                *o = [i, j];
+            }
+            out.sort_unstable_by_key(|p| p[1]);
+        }
+    }
+}
+
+/// [`sort_run`] for `js.len() ≤ B`, by ranks counted over a block padded with `u32::MAX`.
+#[inline]
+fn rank_sort<const B: usize>(i: u32, js: &[u32], out: &mut [[u32; 2]]) {
+    let mut pad = [u32::MAX; B];
+    pad[..js.len()].copy_from_slice(js);
+    for &j in js {
+        let rank: u32 = pad.iter().map(|&u| u32::from(u < j)).sum();
+        out[rank as usize] = [i, j];
+    }
+}
+
 /// Number of points in cell `(cx, cy)`.
 #[inline]
 fn cell_len(start: &[u32], nx: usize, cx: usize, cy: usize) -> usize {
@@ -394,6 +434,33 @@ fn push_brute_force<D: Domain + ?Sized>(
             if domain.displacement(ri, rj).norm_squared() < range * range {
                 out.push([i as u32, j as u32]);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sort_run;
+
+    #[test]
+    fn runs_of_every_length_come_out_sorted() {
+        // Every branch of `sort_run` (1, ≤ 8, ≤ 16, longer), partners in scrambled order and
+        // including u32::MAX − 1 next to the padding value.
+        for m in 0..40u32 {
+            let js: Vec<u32> = (0..m)
+                .map(|k| {
+                    if k == 0 {
+                        u32::MAX - 1
+                    } else {
+                        (k * 7919) % 1009 + 3 * k
+                    }
+                })
+                .collect();
+            let mut out = vec![[0, 0]; js.len()];
+            sort_run(5, &js, &mut out);
+            let mut want: Vec<[u32; 2]> = js.iter().map(|&j| [5, j]).collect();
+            want.sort_unstable();
+            assert_eq!(out, want, "run of {m}");
         }
     }
 }

@@ -117,8 +117,9 @@ proptest! {
         let pts = scale(&unit, extent, extent * 0.3);
         let mut list = NeighbourList::new(range, 0.0).unwrap();
         list.update(&OpenPlane, &pts).unwrap();
+        // Already in canonical (i, j) order.
         prop_assert_eq!(
-            sorted(list.pairs().to_vec()),
+            list.pairs().to_vec(),
             sorted(brute_force_pairs(&OpenPlane, &pts, range))
         );
     }
