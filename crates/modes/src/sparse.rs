@@ -58,8 +58,11 @@ const LANES: usize = 16;
 struct Supernode {
     start: usize,
     width: usize,
-    /// The diagonal block (its lower triangle is `L`), column-major `width × width`.
-    diagonal: Vec<f64>,
+    /// The strict lower triangle of the diagonal block, row by row: row `r` holds
+    /// `L[r, 0..r]` and starts at `r(r − 1)/2`.
+    lower: Vec<f64>,
+    /// `1/L[r, r]` for the rows of the diagonal block.
+    inverse_diagonal: Vec<f64>,
     /// Row indices (permuted numbering) below the diagonal block.
     pattern: Vec<usize>,
     /// `L` on those rows, row-major `pattern.len() × width`.
@@ -128,9 +131,11 @@ impl Forward {
                 Supernode {
                     start: node.start(),
                     width,
-                    diagonal: (0..width * width)
-                        .map(|k| l[(k % width, k / width)])
+                    lower: (0..width)
+                        .flat_map(|r| (0..r).map(move |c| (r, c)))
+                        .map(|(r, c)| l[(r, c)])
                         .collect(),
+                    inverse_diagonal: (0..width).map(|r| 1.0 / l[(r, r)]).collect(),
                     below: (0..pattern.len() * width)
                         .map(|k| l[(width + k / width, k % width)])
                         .collect(),
@@ -201,33 +206,39 @@ impl Forward {
             let w = node.width;
             let (head, tail) = y.split_at_mut(node.start + w);
             let top = &mut head[node.start..];
-            for c in 0..w {
-                let inv = 1.0 / node.diagonal[c * w + c];
-                let yc = top[c].map(|v| v * inv);
-                top[c] = yc;
-                for (s, v) in sums.iter_mut().zip(&yc) {
-                    *s += v * v;
+            // Row by row: each row's updates are summed in a register block and the row is
+            // written once (the same operations, in the same order, as column by column).
+            for r in 0..w {
+                let (done, rest) = top.split_at_mut(r);
+                let l = &node.lower[r * r.saturating_sub(1) / 2..][..r];
+                let mut acc = rest[0];
+                subtract_products(&mut acc, l, done);
+                let inv = node.inverse_diagonal[r];
+                for (a, s) in acc.iter_mut().zip(sums.iter_mut()) {
+                    *a *= inv;
+                    *s += *a * *a;
                 }
-                let column = &node.diagonal[c * w + c + 1..(c + 1) * w];
-                for (row, l) in top[c + 1..].iter_mut().zip(column) {
-                    for (t, v) in row.iter_mut().zip(&yc) {
-                        *t -= l * v;
-                    }
-                }
+                rest[0] = acc;
             }
             let top = &head[node.start..];
             for (&i, l) in node.pattern.iter().zip(node.below.chunks_exact(w)) {
                 let row = &mut tail[i - node.start - w];
                 let mut acc = *row;
-                for (lc, yc) in l.iter().zip(top) {
-                    for (a, v) in acc.iter_mut().zip(yc) {
-                        *a -= lc * v;
-                    }
-                }
+                subtract_products(&mut acc, l, top);
                 *row = acc;
             }
         }
         sums
+    }
+}
+
+/// `acc ← acc − Σ_c l_c y_c`, lane by lane, subtracting in the order of `c`.
+#[inline(always)]
+fn subtract_products(acc: &mut [f64; LANES], l: &[f64], ys: &[[f64; LANES]]) {
+    for (lc, yc) in l.iter().zip(ys) {
+        for (a, v) in acc.iter_mut().zip(yc) {
+            *a -= lc * v;
+        }
     }
 }
 
