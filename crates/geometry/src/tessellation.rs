@@ -29,9 +29,12 @@ pub struct Image {
 pub struct Tessellation {
     positions: Vec<Vec2>,
     periods: Option<[f64; 2]>,
-    neighbour_offsets: Vec<u32>,
+    /// Cell `i`'s neighbours are `neighbours[a..b]` for `[a, b] = neighbour_spans[i]` (the spans
+    /// follow the triangulation's vertex order, not the cells' indices).
+    neighbour_spans: Vec<[u32; 2]>,
     neighbours: Vec<Image>,
-    vertex_offsets: Vec<u32>,
+    /// Cell `i`'s tile vertices are `vertices[a..b]` for `[a, b] = vertex_spans[i]`.
+    vertex_spans: Vec<[u32; 2]>,
     vertices: Vec<Vec2>,
     boundary: Vec<bool>,
     ghost_margin: f64,
@@ -198,9 +201,9 @@ impl Tessellation {
         Tessellation {
             positions: vec![p],
             periods: Some([lx, ly]),
-            neighbour_offsets: vec![0, 4],
+            neighbour_spans: vec![[0, 4]],
             neighbours: vec![img(1, 0), img(0, 1), img(-1, 0), img(0, -1)],
-            vertex_offsets: vec![0, 4],
+            vertex_spans: vec![[0, 4]],
             vertices: vec![
                 p + Vec2::new(hx, hy),
                 p + Vec2::new(-hx, hy),
@@ -284,7 +287,7 @@ impl Tessellation {
         let mut nbs: Vec<Image> = Vec::with_capacity(6 * n + 6);
         let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
         let mut faces: Vec<usize> = Vec::with_capacity(16);
-        let mut span = vec![(0u32, 0u32); n];
+        let mut span = vec![[0u32, 0u32]; n];
         let mut needed = 0.0_f64;
         for v in dt.vertices() {
             let id = v.data().id as usize;
@@ -320,29 +323,23 @@ impl Tessellation {
                 }
                 verts.push(centres[f]);
             }
-            span[id] = (start as u32, nbs.len() as u32);
+            span[id] = [start as u32, nbs.len() as u32];
         }
         if needed > m {
             return Ok(Err(needed));
         }
+        // Kept in the walk's order: each cell's span says where its entries are.
         let mut t = Tessellation {
             positions: folded.to_vec(),
             periods: Some([lx, ly]),
-            neighbour_offsets: Vec::with_capacity(n + 1),
-            neighbours: Vec::with_capacity(nbs.len()),
-            vertex_offsets: Vec::new(),
-            vertices: Vec::with_capacity(verts.len()),
+            neighbour_spans: span.clone(),
+            neighbours: nbs,
+            vertex_spans: span,
+            vertices: verts,
             boundary: vec![false; n],
             ghost_margin: m,
             ghosts,
         };
-        t.neighbour_offsets.push(0);
-        for &(a, b) in &span {
-            t.neighbours.extend_from_slice(&nbs[a as usize..b as usize]);
-            t.vertices.extend_from_slice(&verts[a as usize..b as usize]);
-            t.neighbour_offsets.push(t.neighbours.len() as u32);
-        }
-        t.vertex_offsets = t.neighbour_offsets.clone();
         t.merge_one_sided_edges();
         Ok(Ok(t))
     }
@@ -375,7 +372,7 @@ impl Tessellation {
                     if drop_entry.is_empty() {
                         drop_entry = vec![false; self.neighbours.len()];
                     }
-                    drop_entry[self.neighbour_offsets[i] as usize + k] = true;
+                    drop_entry[self.neighbour_spans[i][0] as usize + k] = true;
                 }
             }
         }
@@ -387,9 +384,10 @@ impl Tessellation {
         // whose generators become (i, n_{k−1}, n_{k+1}) once n_k is gone.
         let mut neighbours = Vec::with_capacity(self.neighbours.len());
         let mut vertices = Vec::with_capacity(self.vertices.len());
-        let mut offsets = vec![0u32];
+        let mut spans = Vec::with_capacity(n);
         for i in 0..n {
-            let base = self.neighbour_offsets[i] as usize;
+            let base = self.neighbour_spans[i][0] as usize;
+            let first = neighbours.len() as u32;
             let nbs = self.neighbours(i);
             let verts = self.vertices(i);
             let d = nbs.len();
@@ -401,12 +399,12 @@ impl Tessellation {
                     vertices.push(verts[k]);
                 }
             }
-            offsets.push(neighbours.len() as u32);
+            spans.push([first, neighbours.len() as u32]);
         }
         self.neighbours = neighbours;
         self.vertices = vertices;
-        self.vertex_offsets = offsets.clone();
-        self.neighbour_offsets = offsets;
+        self.vertex_spans = spans.clone();
+        self.neighbour_spans = spans;
     }
 
     /// Voronoi tessellation of points in the open plane, restricted to the Delaunay triangulation
@@ -436,9 +434,9 @@ impl Tessellation {
         let mut t = Tessellation {
             positions: positions.to_vec(),
             periods: None,
-            neighbour_offsets: vec![0],
+            neighbour_spans: Vec::with_capacity(n),
             neighbours: Vec::with_capacity(6 * n),
-            vertex_offsets: vec![0],
+            vertex_spans: Vec::with_capacity(n),
             vertices: Vec::with_capacity(6 * n),
             boundary: vec![false; n],
             ghost_margin: 0.0,
@@ -446,11 +444,7 @@ impl Tessellation {
         };
         for v in dt.vertices() {
             let id = v.data().id as usize;
-            debug_assert_eq!(
-                id,
-                t.neighbour_offsets.len() - 1,
-                "bulk_load_stable keeps order"
-            );
+            debug_assert_eq!(id, t.neighbour_spans.len(), "bulk_load_stable keeps order");
             let edges: Vec<_> = v.out_edges().collect();
             let d = edges.len();
             // Start right after an outer face, if there is one, so the open gap comes last.
@@ -459,6 +453,7 @@ impl Tessellation {
                 .position(|e| e.face().is_outer())
                 .map_or(0, |k| (k + 1) % d.max(1));
             t.boundary[id] = edges.iter().any(|e| e.face().is_outer()) || d == 0;
+            let (first_nb, first_vertex) = (t.neighbours.len() as u32, t.vertices.len() as u32);
             for s in 0..d {
                 let e = edges[(start + s) % d];
                 t.neighbours.push(Image {
@@ -471,8 +466,9 @@ impl Tessellation {
                     t.vertices.push(circumcentre(p(a), p(b), p(c)).0);
                 }
             }
-            t.neighbour_offsets.push(t.neighbours.len() as u32);
-            t.vertex_offsets.push(t.vertices.len() as u32);
+            t.neighbour_spans
+                .push([first_nb, t.neighbours.len() as u32]);
+            t.vertex_spans.push([first_vertex, t.vertices.len() as u32]);
         }
         Ok(t)
     }
@@ -513,14 +509,16 @@ impl Tessellation {
     /// Voronoi neighbours of cell `i` (Delaunay edges), counter-clockwise.
     #[inline]
     pub fn neighbours(&self, i: usize) -> &[Image] {
-        &self.neighbours[self.neighbour_offsets[i] as usize..self.neighbour_offsets[i + 1] as usize]
+        let [a, b] = self.neighbour_spans[i];
+        &self.neighbours[a as usize..b as usize]
     }
 
     /// Tile vertices of cell `i`, counter-clockwise; vertex `k` is the circumcentre of
     /// `(r_i, n_k, n_{k+1})` (indices modulo the neighbour count).
     #[inline]
     pub fn vertices(&self, i: usize) -> &[Vec2] {
-        &self.vertices[self.vertex_offsets[i] as usize..self.vertex_offsets[i + 1] as usize]
+        let [a, b] = self.vertex_spans[i];
+        &self.vertices[a as usize..b as usize]
     }
 
     /// The three generators `[i, n_k, n_{k+1}]` whose circumcentre is tile vertex `k` of cell `i`,
