@@ -288,6 +288,7 @@ impl Tessellation {
         let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
         let mut faces: Vec<usize> = Vec::with_capacity(16);
         let mut span = vec![[0u32, 0u32]; n];
+        let mut walk: Vec<u32> = Vec::with_capacity(n);
         let mut needed = 0.0_f64;
         for v in dt.vertices() {
             let id = v.data().id as usize;
@@ -324,6 +325,7 @@ impl Tessellation {
                 verts.push(centres[f]);
             }
             span[id] = [start as u32, nbs.len() as u32];
+            walk.push(id as u32);
         }
         if needed > m {
             return Ok(Err(needed));
@@ -340,14 +342,16 @@ impl Tessellation {
             ghost_margin: m,
             ghosts,
         };
-        t.merge_one_sided_edges();
+        t.merge_one_sided_edges(&walk);
         Ok(Ok(t))
     }
 
     /// Removes neighbour entries that are not reciprocated. This happens only across Voronoi edges
     /// of zero length (an exactly cocircular quadruple split one way in one periodic copy and the
     /// other way in another); removing the entry merges the two coincident tile vertices.
-    fn merge_one_sided_edges(&mut self) {
+    /// `order` lists the cells in the order their entries are stored, so that the scan reads
+    /// memory in sequence.
+    fn merge_one_sided_edges(&mut self, order: &[u32]) {
         let n = self.len();
         let scale = self.periods.map_or(1.0, |[lx, ly]| lx.max(ly));
         let tiny2 = (1e-9 * scale).powi(2);
@@ -355,7 +359,7 @@ impl Tessellation {
         // both fans (every fan was verified to be Delaunay for the periodic set), so only
         // zero-length edges need the reciprocity look-up.
         let mut drop_entry: Vec<bool> = Vec::new();
-        for i in 0..n {
+        for i in order.iter().map(|&i| i as usize) {
             let verts = self.vertices(i);
             let d = verts.len();
             for (k, nb) in self.neighbours(i).iter().enumerate() {
@@ -379,7 +383,7 @@ impl Tessellation {
         if drop_entry.is_empty() {
             return;
         }
-        // Rebuild the CSR arrays without the dropped entries. Neighbour k and vertex k−1 go
+        // Rebuild the arrays (in index order) without the dropped entries. Neighbour k and vertex k−1 go
         // together: vertex k−1 is (i, n_{k−1}, n_k) and coincides with vertex k = (i, n_k, n_{k+1}),
         // whose generators become (i, n_{k−1}, n_{k+1}) once n_k is gone.
         let mut neighbours = Vec::with_capacity(self.neighbours.len());
