@@ -41,10 +41,13 @@ pub struct Tessellation {
     ghosts: usize,
 }
 
+/// A point handed to spade: its position, the index of the cell it is (an image of), and the
+/// image's shift in periods (zero for a real point). 24 bytes, as without the shift.
 #[derive(Clone, Copy)]
 pub(crate) struct Site {
     p: Point2<f64>,
     pub(crate) id: u32,
+    shift: [i16; 2],
 }
 
 impl HasPosition for Site {
@@ -58,10 +61,17 @@ impl HasPosition for Site {
 /// moves a point by less than 2e-43 length units.
 #[inline]
 pub(crate) fn site(p: Vec2, id: u32) -> Site {
+    image_site(p, id, [0, 0])
+}
+
+/// [`site`] for the image of cell `id` shifted by `shift` periods.
+#[inline]
+fn image_site(p: Vec2, id: u32, shift: [i16; 2]) -> Site {
     let flush = |x: f64| if x.abs() < 1e-40 { 0.0 } else { x };
     Site {
         p: Point2::new(flush(p.x), flush(p.y)),
         id,
+        shift,
     }
 }
 
@@ -220,14 +230,17 @@ impl Tessellation {
     /// larger margin, `needed` being the smallest one this attempt has shown to be necessary.
     fn try_periodic(lx: f64, ly: f64, folded: &[Vec2], m: f64) -> Result<Result<Self, f64>, Error> {
         let n = folded.len();
-        let kx = (m / lx).ceil() as i32;
-        let ky = (m / ly).ceil() as i32;
-        let mut images: Vec<Image> = (0..n as u32)
-            .map(|index| Image {
-                index,
-                shift: [0, 0],
-            })
-            .collect();
+        let (kx, ky) = ((m / lx).ceil(), (m / ly).ceil());
+        // Shifts are stored in 16 bits: a margin of more than 32767 periods (a box some 10⁹
+        // times longer than wide) is refused rather than filled with millions of images.
+        if kx.max(ky) > f64::from(i16::MAX) {
+            return Err(Error::InvalidParameter {
+                name: "box aspect ratio Lx/Ly",
+                value: lx / ly,
+                expected: "a box whose ghost margin spans at most 32767 periods (sides within a factor ~1e9 of each other)",
+            });
+        }
+        let (kx, ky) = (kx as i16, ky as i16);
         let mut sites: Vec<Site> = folded
             .iter()
             .enumerate()
@@ -239,7 +252,7 @@ impl Tessellation {
                 continue;
             }
             for sy in -ky..=ky {
-                let y = p.y + sy as f64 * ly;
+                let y = p.y + f64::from(sy) * ly;
                 if y < -m || y > ly + m {
                     continue;
                 }
@@ -247,20 +260,16 @@ impl Tessellation {
                     if sx == 0 && sy == 0 {
                         continue;
                     }
-                    let x = p.x + sx as f64 * lx;
+                    let x = p.x + f64::from(sx) * lx;
                     if x < -m || x > lx + m {
                         continue;
                     }
-                    sites.push(site(Vec2::new(x, y), images.len() as u32));
-                    images.push(Image {
-                        index: i as u32,
-                        shift: [sx, sy],
-                    });
+                    sites.push(image_site(Vec2::new(x, y), i as u32, [sx, sy]));
                 }
             }
         }
-        let ghosts = images.len() - n;
         let total = sites.len();
+        let ghosts = total - n;
         presort_for_bulk_load(&mut sites);
         let dt: DelaunayTriangulation<Site> = DelaunayTriangulation::bulk_load(sites)
             .map_err(|e| Error::Triangulation(format!("{e:?}")))?;
@@ -273,16 +282,13 @@ impl Tessellation {
                 total - dt.num_vertices()
             )));
         }
-        // Walk the real vertices in spade's order, recording each cell's span, then compact the
-        // spans into index order. spade lists a vertex's out-edges counter-clockwise, so the
-        // face left of out-edge k is the triangle (cell, n_k, n_{k+1}); its circumcentre is
-        // computed once, on the first visit, from our own coordinates (faces of ghosts alone are
-        // never needed). A face touching a real cell whose circumdisk leaves the ghost region
-        // (or the outer face) means the margin is too small.
-        let image_pos = |im: Image| {
-            let p = folded[im.index as usize];
-            Vec2::new(p.x + im.shift[0] as f64 * lx, p.y + im.shift[1] as f64 * ly)
-        };
+        // Walk the real vertices in spade's order, recording each cell's span. spade lists a
+        // vertex's out-edges counter-clockwise, so the face left of out-edge k is the triangle
+        // (cell, n_k, n_{k+1}); its circumcentre is computed once, on the first visit, from the
+        // sites' coordinates (faces of ghosts alone are never needed). A face touching a real
+        // cell whose circumdisk leaves the ghost region (or the outer face) means the margin is
+        // too small.
+        let mut around: Vec<Vec2> = Vec::with_capacity(16);
         let mut centres = vec![Vec2::new(f64::NAN, f64::NAN); dt.num_all_faces()];
         let mut nbs: Vec<Image> = Vec::with_capacity(6 * n + 6);
         let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
@@ -290,30 +296,34 @@ impl Tessellation {
         let mut span = vec![[0u32, 0u32]; n];
         let mut walk: Vec<u32> = Vec::with_capacity(n);
         let mut needed = 0.0_f64;
+        let at = |s: &Site| Vec2::new(s.p.x, s.p.y);
         for v in dt.vertices() {
-            let id = v.data().id as usize;
-            if id >= n {
+            let own = *v.data();
+            if own.shift != [0, 0] {
                 continue;
             }
+            let id = own.id as usize;
             let start = nbs.len();
             faces.clear();
+            around.clear();
             for e in v.out_edges() {
                 let face = e.face();
                 if face.is_outer() {
                     needed = f64::INFINITY;
                 }
                 faces.push(face.index());
-                nbs.push(images[e.to().data().id as usize]);
+                let to = *e.to().data();
+                nbs.push(Image {
+                    index: to.id,
+                    shift: to.shift.map(i32::from),
+                });
+                around.push(at(&to));
             }
-            let d = nbs.len() - start;
-            let r = folded[id];
+            let d = faces.len();
+            let r = at(&own);
             for (k, &f) in faces.iter().enumerate() {
                 if centres[f].x.is_nan() && needed.is_finite() {
-                    let (b, c) = (
-                        image_pos(nbs[start + k]),
-                        image_pos(nbs[start + (k + 1) % d]),
-                    );
-                    let (cc, r2) = circumcentre(r, b, c);
+                    let (cc, r2) = circumcentre(r, around[k], around[(k + 1) % d]);
                     let rad = r2.sqrt();
                     let o = (rad - cc.x)
                         .max(cc.x + rad - lx)
@@ -675,6 +685,20 @@ mod tests {
             .filter(|&k| (v[k] - v[(k + d - 1) % d]).norm() > 1e-12)
             .count();
         assert_eq!(edges, 4, "{:?}", t.neighbours(0));
+    }
+
+    #[test]
+    fn needle_boxes_are_refused() {
+        // The ghost margin, three mean spacings, is 2e5 periods of the short side.
+        let b = PeriodicBox::new(1e-10, 1.0).unwrap();
+        let pts = [Vec2::new(0.0, 0.1), Vec2::new(0.0, 0.6)];
+        assert!(matches!(
+            Tessellation::periodic(&b, &pts),
+            Err(Error::InvalidParameter {
+                name: "box aspect ratio Lx/Ly",
+                ..
+            })
+        ));
     }
 
     #[test]
