@@ -139,8 +139,8 @@ impl NeighbourList {
     }
 
     /// Puts the pairs in canonical `(i, j)` order, so that sums over them do not depend on when
-    /// the list was built: a counting sort on `i`, then an insertion sort of each `i`'s few
-    /// partners.
+    /// the list was built: a counting sort on `i`, then each `i`'s few partners sorted by
+    /// [`sort_run`].
     fn sort_pairs(&mut self, n: usize) {
         let found = &self.scratch[..self.found];
         let counts = &mut self.cell_fill;

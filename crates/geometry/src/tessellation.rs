@@ -393,9 +393,9 @@ impl Tessellation {
         if drop_entry.is_empty() {
             return;
         }
-        // Rebuild the arrays (in index order) without the dropped entries. Neighbour k and vertex k−1 go
-        // together: vertex k−1 is (i, n_{k−1}, n_k) and coincides with vertex k = (i, n_k, n_{k+1}),
-        // whose generators become (i, n_{k−1}, n_{k+1}) once n_k is gone.
+        // Rebuild the arrays (in index order) without the dropped entries. Neighbour k and vertex
+        // k−1 go together: vertex k−1 is (i, n_{k−1}, n_k) and coincides with vertex
+        // k = (i, n_k, n_{k+1}), whose generators become (i, n_{k−1}, n_{k+1}) once n_k is gone.
         let mut neighbours = Vec::with_capacity(self.neighbours.len());
         let mut vertices = Vec::with_capacity(self.vertices.len());
         let mut spans = Vec::with_capacity(n);

@@ -8,6 +8,15 @@
 //! after a transient of 2500, G is 1.5 % above the exact Euler–Maruyama mode prediction at the
 //! lowest shell and up to 4.6 % above it near q = 0.9 (|z| up to 19). The integrator's own
 //! correction, included in that prediction, is only 0.01–0.65 % there.
+//!
+//! Where the harmonic regime ends (509 disks, τ = 20, 10⁴ time units, modes from the t = 2500
+//! snapshot relaxed): at T_eff = 5·10⁻⁷ and 5·10⁻⁶ the simulated G/v0² agree to four digits
+//! (linear response), and a run four times longer brings every shell within 1.8 SE and 0.4 % of
+//! the modes. At T_eff = 2·10⁻⁴ only the shell already 2.3 % high in the linear runs (q = 0.34,
+//! the same noise) moves, to 3.4 %; from 5·10⁻⁴ to the paper's 5·10⁻³ G lies 2–8 % above the
+//! modes at nearly every shell (|z| up to 15). Inherent structures relaxed from snapshots at
+//! t = 2500 … 12 500 (T_eff = 5·10⁻³) give predictions within 1–3 % of one another, all below the
+//! simulation: the excess is not the choice of snapshot.
 
 use swirl::geometry::{PeriodicBox, QLattice, Vec2};
 use swirl::models::{BlockHessian, Potential, SoftDisks};
