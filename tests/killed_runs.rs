@@ -1,9 +1,11 @@
-//! A run killed with SIGKILL at arbitrary moments, and restarted each time, ends with the same
+//! A run killed with SIGKILL at a spread of moments, and restarted each time, ends with the same
 //! bytes as an uninterrupted run; at no moment does a final output file exist in partial form.
+//! The moments are the run's own (a step, a checkpoint, an output being written), reached through
+//! the binary's test-only `SWIRL_PAUSE_AT`, so the outcome does not depend on the machine's speed.
 
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::time::Duration;
+use std::process::{Command, Stdio};
 
 const SCENE: &str = r#"
 name = "killed"
@@ -34,15 +36,50 @@ const OUTPUTS: [&str; 5] = [
 ];
 
 fn run(scene: &Path, out: &Path) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_swirl"))
-        .arg("run")
+    launch(scene, out, None)
+}
+
+/// Starts the binary; with `pause`, it stops at that moment (`SWIRL_PAUSE_AT`, test-only) and
+/// says so on stderr.
+fn launch(scene: &Path, out: &Path, pause: Option<&str>) -> std::process::Child {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_swirl"));
+    cmd.arg("run")
         .arg(scene)
         .arg("--out")
         .arg(out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the swirl binary starts")
+        .env_remove("SWIRL_PAUSE_AT")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    if let Some(moment) = pause {
+        cmd.env("SWIRL_PAUSE_AT", moment).stderr(Stdio::piped());
+    }
+    cmd.spawn().expect("the swirl binary starts")
+}
+
+/// Runs until the binary pauses at `moment`, then sends SIGKILL. Returns whether it paused (a run
+/// that ends first was not killed).
+fn kill_at(scene: &Path, out: &Path, moment: &str) -> bool {
+    let mut child = launch(scene, out, Some(moment));
+    let stderr = BufReader::new(child.stderr.take().expect("piped"));
+    let at = stderr
+        .lines()
+        .map_while(Result::ok)
+        .find_map(|l| l.strip_prefix("swirl: paused at ").map(str::to_string));
+    if at.is_some() {
+        child.kill().expect("SIGKILL"); // SIGKILL on Unix
+    }
+    let status = child.wait().unwrap();
+    match at {
+        Some(at) => assert_eq!(at, moment, "paused at another moment"),
+        None => assert!(status.success(), "the run failed before {moment}: {status}"),
+    }
+    if let Some(name) = moment.strip_prefix("write:") {
+        assert!(
+            out.join(format!("{name}.tmp")).exists(),
+            "{name} is written through a temporary"
+        );
+    }
+    status.code().is_none()
 }
 
 /// Every final output present is complete: JSON parses, CSV and XYZ end with a newline and have
@@ -91,24 +128,32 @@ fn sigkill_and_restart_give_the_uninterrupted_bits() {
     let (clean, killed): (PathBuf, PathBuf) = (base.join("clean"), base.join("killed"));
     assert!(run(&scene, &clean).wait().unwrap().success());
     let reference = results(&clean);
-    // Kill at a spread of moments (deterministic "random" delays), checking the outputs each time.
+    // Kill at a spread of moments, each reached by the run's own progress, not by a clock:
+    // dt = 0.01, so the transient ends at step 1000, checkpoints fall every 1000 steps up to
+    // 30 000 and the run ends at 31 000; each restart resumes from the last checkpoint.
+    let moments = [
+        "step:500",                     // before the first checkpoint (in the transient)
+        "checkpoint:3000",              // right after a checkpoint
+        "step:11234",                   // between checkpoints, snapshots part-buffered
+        "step:30999",                   // after the last checkpoint, before the last snapshot
+        "write:trajectory.xyz",         // an output's temporary written, not yet renamed
+        "write:velocity_structure.csv", // the same, later in the writing
+        "finished",                     // every output written
+    ];
     let mut kills = 0;
-    for delay_ms in [150u64, 420, 90, 700, 260, 530, 1100] {
-        let mut child = run(&scene, &killed);
-        std::thread::sleep(Duration::from_millis(delay_ms));
-        if child.try_wait().unwrap().is_none() {
-            child.kill().unwrap(); // SIGKILL on Unix
-            kills += 1;
-        }
-        child.wait().unwrap();
+    for moment in moments {
+        kills += usize::from(kill_at(&scene, &killed, moment));
         check_complete(&killed);
     }
-    assert!(
-        kills >= 3,
-        "the run finished before it could be killed ({kills} kills)"
-    );
+    assert_eq!(kills, moments.len(), "every moment is reached and killed");
     assert!(run(&scene, &killed).wait().unwrap().success());
     check_complete(&killed);
+    let last: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(killed.join("results.json")).unwrap()).unwrap();
+    assert_eq!(
+        last["resumed_from_step"], 30_000,
+        "the last run resumes from the last checkpoint"
+    );
     assert_eq!(
         results(&killed),
         reference,
@@ -154,8 +199,8 @@ speed_distribution = { bins = 20 }
             .arg("--out")
             .arg(&out)
             .env("RAYON_NUM_THREADS", threads)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
             .status()
             .unwrap()
             .success();

@@ -31,6 +31,7 @@
 //! unless set, time in units of the scene's `dt`-free time).
 
 mod frames;
+mod pause;
 mod piv;
 mod runner;
 

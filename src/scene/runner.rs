@@ -106,6 +106,7 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> 
     let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
     f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
     f.sync_all().map_err(|e| io_err(&tmp, e))?;
+    super::pause::at_write(path);
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
@@ -353,6 +354,7 @@ pub fn run_scene(
         }
         integ.step(&mut state, potential).map_err(run_err)?;
         let s = state.step;
+        super::pause::at_step(s);
         if s > transient && (s - transient).is_multiple_of(every) {
             integ
                 .velocities(potential, &state, &mut velocities)
@@ -362,6 +364,7 @@ pub fn run_scene(
         if s.is_multiple_of(ck_every) && s < total {
             frames.sync()?;
             write_checkpoint(&checkpoint, &state, scene.seed, d.dt).map_err(run_err)?;
+            super::pause::at_checkpoint(s);
         }
         if s.is_multiple_of(tick) {
             progress(s, total);
@@ -451,6 +454,7 @@ pub fn run_scene(
         seconds,
     };
     write_outputs(&res, out)?;
+    super::pause::at_finish();
     Ok(res)
 }
 
