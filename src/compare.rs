@@ -4,9 +4,9 @@
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic, velocity_structure};
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
-use swirl_modes::{Activity, Moduli, moduli, sparse_structure};
+use swirl_modes::{Chain, Drive, ModePredictor, Moduli, Solver, moduli};
 
-/// What went wrong in a comparison: an error of the modes or of the continuum crate.
+/// What went wrong in a comparison: an error of the modes, the continuum or the models crate.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
     /// From the modes crate.
@@ -15,6 +15,9 @@ pub enum CompareError {
     /// From the continuum crate.
     #[error(transparent)]
     Continuum(#[from] swirl_continuum::Error),
+    /// From the models crate (the drive).
+    #[error(transparent)]
+    Models(#[from] swirl_models::Error),
 }
 
 /// Normal modes against the continuum theory at the lowest shell, to first order in τ.
@@ -58,13 +61,12 @@ pub fn low_q_first_order(
     let continuum = cont(m.bulk, m.shear)?;
     let spread = (cont(m.bulk + m.bulk_se, m.shear)? - continuum).abs()
         + (cont(m.bulk, m.shear + m.shear_se)? - continuum).abs();
-    let g = sparse_structure(
-        h,
-        lattice,
-        domain,
-        positions,
-        &Activity::new(1.0, 1.0, small)?,
-    )?;
+    let g = ModePredictor::new(
+        Drive::new(1.0, 1.0, small)?,
+        Chain::Continuous,
+        Solver::Sparse,
+    )?
+    .structure(h, lattice, domain, positions)?;
     Ok(LowQ {
         modes: (1.0 - lattice.radial_average(&g)[0]) / small,
         continuum,

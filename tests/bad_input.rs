@@ -43,17 +43,20 @@ fn elastic() -> co::Elastic {
 }
 
 /// K = I for four cells in a harmonic trap.
-/// `sparse_structure_euler` on the trap's Hessian with the given positions and step.
+/// The sparse Euler-chain `G(q)` on the trap's Hessian with the given positions and step.
 fn euler_chain(positions: &[Vec2], dt: f64) -> bool {
     let l = ge::QLattice::new(&bx(), 1.0).unwrap();
-    err(md::sparse_structure_euler(
-        &trap_hessian(),
-        &l,
-        &bx(),
-        positions,
-        &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
-        dt,
-    ))
+    let chain = md::Chain::EulerMaruyama { dt };
+    let drive = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+    // A bad dt is refused when the predictor is made, too few positions when it is asked.
+    md::ModePredictor::new(drive, chain, md::Solver::Sparse)
+        .and_then(|p| p.structure(&trap_hessian(), &l, &bx(), positions))
+        .is_err()
+}
+
+/// A predictor of the continuous-time chain with `solver` and `drive`.
+fn predictor(drive: md::Drive, solver: md::Solver) -> md::ModePredictor {
+    md::ModePredictor::new(drive, md::Chain::Continuous, solver).unwrap()
 }
 
 fn trap_hessian() -> mo::BlockHessian {
@@ -326,7 +329,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 Box::new(|| err(dy::Drive::new(NAN, 1.0, 1.0))),
                 Box::new(|| err(dy::Drive::new(0.0, 1.0, 1.0))),
                 Box::new(|| err(dy::Drive::new(1.0, -1.0, 1.0))),
-                Box::new(|| err(dy::Drive::new(1.0, 1.0, 0.0))),
+                Box::new(|| err(dy::Drive::new(1.0, 1.0, -1.0))),
                 Box::new(|| err(dy::Drive::new(1.0, 1.0, INF))),
             ],
         ),
@@ -362,6 +365,15 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                         dy::Drive::new(1.0, 1.0, 1.0).unwrap(),
                         -0.1,
                         dy::Scheme::Heun,
+                        1,
+                    ))
+                }),
+                // τ = 0 is a drive the mode predictions take, not one to integrate.
+                Box::new(|| {
+                    err(dy::Integrator::new(
+                        dy::Drive::new(1.0, 1.0, 0.0).unwrap(),
+                        0.01,
+                        dy::Scheme::EulerMaruyama,
                         1,
                     ))
                 }),
@@ -530,14 +542,6 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         ),
         // modes
         (
-            "Activity::new",
-            vec![
-                Box::new(|| err(md::Activity::new(NAN, 1.0, 1.0))),
-                Box::new(|| err(md::Activity::new(1.0, -1.0, 1.0))),
-                Box::new(|| err(md::Activity::new(1.0, 1.0, -1.0))),
-            ],
-        ),
-        (
             "check_minimum",
             vec![
                 Box::new(|| {
@@ -565,21 +569,32 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             })],
         ),
         (
-            "sparse_structure",
-            vec![Box::new(|| {
-                let h = trap_hessian();
-                let l = ge::QLattice::new(&bx(), 1.0).unwrap();
-                err(md::sparse_structure(
-                    &h,
-                    &l,
-                    &bx(),
-                    &pts()[..2],
-                    &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
-                ))
-            })],
+            "ModePredictor::structure",
+            [md::Solver::Sparse, md::Solver::Dense]
+                .map(|solver| -> Case {
+                    Box::new(move || {
+                        let h = trap_hessian();
+                        let l = ge::QLattice::new(&bx(), 1.0).unwrap();
+                        let drive = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+                        err(predictor(drive, solver).structure(&h, &l, &bx(), &pts()[..2]))
+                    })
+                })
+                .into(),
         ),
         (
-            "sparse_structure_euler",
+            "ModePredictor::new",
+            [NAN, 0.0, -0.01, INF]
+                .map(|dt| -> Case {
+                    Box::new(move || {
+                        let drive = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+                        let chain = md::Chain::EulerMaruyama { dt };
+                        err(md::ModePredictor::new(drive, chain, md::Solver::Auto))
+                    })
+                })
+                .into(),
+        ),
+        (
+            "ModePredictor (Euler chain)",
             vec![
                 // Too few positions; a NaN step.
                 Box::new(|| euler_chain(&pts()[..2], 0.01)),
@@ -587,15 +602,18 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
-            "sparse_mean_square_velocity",
-            vec![Box::new(|| {
-                let h = overlapping_pair_hessian();
-                // Indefinite: the factorisation of I + τK/ζ fails for large τ.
-                err(md::sparse_mean_square_velocity(
-                    &h,
-                    &md::Activity::new(1.0, 1.0, 1e6).unwrap(),
-                ))
-            })],
+            "ModePredictor::mean_square_velocity",
+            [md::Solver::Sparse, md::Solver::Dense]
+                .map(|solver| -> Case {
+                    Box::new(move || {
+                        let h = overlapping_pair_hessian();
+                        // Indefinite: the factorisation of I + τK/ζ fails for large τ, and the
+                        // dense path finds the negative eigenvalue.
+                        let drive = md::Drive::new(1.0, 1.0, 1e6).unwrap();
+                        err(predictor(drive, solver).mean_square_velocity(&h))
+                    })
+                })
+                .into(),
         ),
         (
             "stochastic_mean_square_velocity",
@@ -603,7 +621,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 let h = trap_hessian();
                 err(md::stochastic_mean_square_velocity(
                     &h,
-                    &md::Activity::new(1.0, 1.0, 1.0).unwrap(),
+                    &md::Drive::new(1.0, 1.0, 1.0).unwrap(),
                     0,
                     1,
                 ))

@@ -17,7 +17,7 @@ use swirl::dynamics::{
     Drive, Error, Frame, Integrator, Observer, Scheme, State, run, soft_disk_packing,
 };
 use swirl::models::{Potential, SoftDisks};
-use swirl::modes::{Activity, DenseModes, check_minimum};
+use swirl::modes::{Chain, ModePredictor, Solver, check_minimum};
 
 struct Snapshots<'a>(&'a mut VelocityStructure, u64);
 
@@ -67,15 +67,10 @@ fn simulation_modes_and_continuum_agree() {
     let measured = g.result(40).unwrap();
 
     let lattice = g.lattice().clone();
-    let modes = DenseModes::new(&h).unwrap();
-    let euler = modes
-        .structure_euler(
-            &lattice,
-            &p.domain,
-            &p.positions,
-            &Activity::new(1.0, v0, tau).unwrap(),
-            dt,
-        )
+    let drive = Drive::new(1.0, v0, tau).unwrap();
+    let euler = ModePredictor::new(drive, Chain::EulerMaruyama { dt }, Solver::Dense)
+        .unwrap()
+        .structure(&h, &lattice, &p.domain, &p.positions)
         .unwrap();
     let predicted = lattice.radial_average(&euler);
     let mut worst: f64 = 0.0;

@@ -19,9 +19,7 @@ use swirl_dynamics::{
 };
 use swirl_geometry::{Domain, OpenPlane, PeriodicBox, QLattice, Vec2};
 use swirl_models::{PaperBoundary, Potential, SoftDisks, Spv};
-use swirl_modes::{
-    Activity, DenseModes, Moduli, check_minimum, moduli, sparse_structure, sparse_structure_euler,
-};
+use swirl_modes::{Chain, ModePredictor, Moduli, Solver, check_minimum, moduli};
 
 use super::{Boundary, FrameStore, IntegratorKind, ModelKind, Scene, SceneError};
 
@@ -271,7 +269,13 @@ pub fn run_scene(
     }
     .map_err(run_err)?;
     let v0 = drive.speed();
-    let activity = Activity::new(d.friction, v0, d.persistence_time).map_err(run_err)?;
+    // The prediction is for the chain the run integrates: the exact Euler–Maruyama chain, or
+    // continuous time for Heun (whose bias is O(dt²)).
+    let chain = match d.integrator {
+        IntegratorKind::EulerMaruyama => Chain::EulerMaruyama { dt: d.dt },
+        IntegratorKind::Heun => Chain::Continuous,
+    };
+    let predictor = ModePredictor::new(drive, chain, Solver::Auto).map_err(run_err)?;
 
     // Predictions (modes, moduli) come from the Hessian of the snapshot at the end of the
     // transient, relaxed at v0 = 0 (the paper's protocol), and only when asked for.
@@ -345,7 +349,7 @@ pub fn run_scene(
                 scene,
                 domain,
                 lattice.as_ref(),
-                &activity,
+                &predictor,
             )?);
             lap("predictions", &mut clock);
         }
@@ -376,7 +380,7 @@ pub fn run_scene(
     let a = area_per_cell.sqrt();
     let continuum = match (&fitted, pr.continuum) {
         (Some(m), true) => {
-            let noise = ActiveNoise::new(d.friction, v0, d.persistence_time).map_err(run_err)?;
+            let noise = ActiveNoise::try_from(drive).map_err(run_err)?;
             let e = |cut| Elastic::new(noise, m.bulk.max(0.0), m.shear, a, cut).map_err(run_err);
             Some((e(Cutoff::Paper)?, e(Cutoff::ModeCount)?))
         }
@@ -476,7 +480,7 @@ fn predict(
     scene: &Scene,
     domain: Option<PeriodicBox>,
     lattice: Option<&QLattice>,
-    activity: &Activity,
+    predictor: &ModePredictor,
 ) -> Result<Predicted, SceneError> {
     let (pr, d) = (&scene.predictions, &scene.dynamics);
     let positions = match read_checkpoint(relaxed) {
@@ -505,23 +509,9 @@ fn predict(
     let h = potential.hessian(&positions).map_err(run_err)?;
     let structure = match (pr.modes, lattice) {
         (true, Some(lat)) => {
-            let per_vector = if positions.len() <= 2500 {
-                let modes = DenseModes::new(&h).map_err(run_err)?;
-                match d.integrator {
-                    IntegratorKind::EulerMaruyama => {
-                        modes.structure_euler(lat, &b, &positions, activity, d.dt)
-                    }
-                    IntegratorKind::Heun => modes.structure(lat, &b, &positions, activity),
-                }
-            } else {
-                match d.integrator {
-                    IntegratorKind::EulerMaruyama => {
-                        sparse_structure_euler(&h, lat, &b, &positions, activity, d.dt)
-                    }
-                    IntegratorKind::Heun => sparse_structure(&h, lat, &b, &positions, activity),
-                }
-            }
-            .map_err(run_err)?;
+            let per_vector = predictor
+                .structure(&h, lat, &b, &positions)
+                .map_err(run_err)?;
             Some(lat.radial_average(&per_vector))
         }
         _ => None,

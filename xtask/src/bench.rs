@@ -85,7 +85,7 @@ fn integrators(quick: bool) -> Result<Vec<TableRow>, String> {
     for scheme in [Scheme::EulerMaruyama, Scheme::Heun] {
         for &dt in dts {
             let e = |e: swirl::dynamics::Error| e.to_string();
-            let drive = Drive::new(1.0, 1.0, 1.0).map_err(e)?;
+            let drive = Drive::new(1.0, 1.0, 1.0).map_err(|e| e.to_string())?;
             let mut trap =
                 HarmonicTrap::new(cells, 1.0, Vec2::zeros()).map_err(|x| x.to_string())?;
             let mut state = State::new(vec![Vec2::zeros(); cells], 7).map_err(e)?;
@@ -125,13 +125,16 @@ fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
     use swirl::dynamics::soft_disk_packing;
     use swirl::geometry::QLattice;
     use swirl::models::{Potential, SoftDisks};
-    use swirl::modes::{Activity, DenseModes, sparse_structure};
+    use swirl::modes::{Chain, Drive, ModePredictor, Solver};
     let sides: &[f64] = if quick {
         &[20.0]
     } else {
         &[40.0, 56.0, 80.0, 100.0, 177.0]
     };
-    let act = Activity::new(1.0, 1.0, 20.0).map_err(|e| e.to_string())?;
+    let act = Drive::new(1.0, 1.0, 20.0).map_err(|e| e.to_string())?;
+    let predictor =
+        |solver| ModePredictor::new(act, Chain::Continuous, solver).map_err(|e| e.to_string());
+    let (sparse_path, dense_path) = (predictor(Solver::Sparse)?, predictor(Solver::Dense)?);
     let mut rows = Vec::new();
     for &l in sides {
         let p = soft_disk_packing(l, 1.0, 0.3, 1.0, 5, 1e-10).map_err(|e| e.to_string())?;
@@ -141,14 +144,15 @@ fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
         let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
         let lat = QLattice::new(&p.domain, 1.0).map_err(|e| e.to_string())?;
         let t0 = Instant::now();
-        let sparse =
-            sparse_structure(&h, &lat, &p.domain, &p.positions, &act).map_err(|e| e.to_string())?;
+        let sparse = sparse_path
+            .structure(&h, &lat, &p.domain, &p.positions)
+            .map_err(|e| e.to_string())?;
         let ts = t0.elapsed().as_secs_f64();
         let mut error = f64::NAN;
         if n <= 1500 {
             let t0 = Instant::now();
-            let dense = DenseModes::new(&h)
-                .and_then(|m| m.structure(&lat, &p.domain, &p.positions, &act))
+            let dense = dense_path
+                .structure(&h, &lat, &p.domain, &p.positions)
                 .map_err(|e| e.to_string())?;
             let td = t0.elapsed().as_secs_f64();
             error = sparse
@@ -185,7 +189,7 @@ fn statistics(quick: bool) -> Result<Vec<TableRow>, String> {
     let e = |e: swirl::dynamics::Error| e.to_string();
     let p = soft_disk_packing(30.0, 1.0, 0.3, 1.0, 3, 1e-10).map_err(e)?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| x.to_string())?;
-    let drive = Drive::from_effective_temperature(1.0, 5e-4, 20.0).map_err(e)?;
+    let drive = Drive::from_effective_temperature(1.0, 5e-4, 20.0).map_err(|e| e.to_string())?;
     let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 3).map_err(e)?;
     let mut state = State::new(p.positions.clone(), 3).map_err(e)?;
     let mut g = VelocityStructure::new(p.domain, 0.5).map_err(|x| x.to_string())?;

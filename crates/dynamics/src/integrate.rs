@@ -44,9 +44,12 @@ pub struct Integrator {
 }
 
 impl Integrator {
-    /// An integrator with time step `dt > 0` and the random streams of `seed`.
+    /// An integrator with time step `dt > 0` and the random streams of `seed`. The drive's `τ`
+    /// must be positive (a [`Drive`] with `τ = 0` is the uncorrelated limit of the mode
+    /// predictions, not something to integrate).
     pub fn new(drive: Drive, dt: f64, scheme: Scheme, seed: u64) -> Result<Self, Error> {
         crate::error::positive("dt", dt)?;
+        crate::error::positive("persistence_time", drive.persistence_time())?;
         Ok(Self {
             drive,
             dt,

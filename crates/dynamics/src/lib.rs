@@ -42,70 +42,8 @@ pub use packing::{
     spv_periodic_packing,
 };
 pub use run::{Frame, Observer, run};
-
-/// The active drive: friction `ζ` (force·time/length), self-propulsion speed `v0` (length/time)
-/// and persistence time `τ = 1/D_r` (time), with `⟨n(t)·n(0)⟩ = e^{−|t|/τ}`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Drive {
-    friction: f64,
-    speed: f64,
-    persistence_time: f64,
-}
-
-impl Drive {
-    /// `ζ > 0`, `v0 ≥ 0`, `τ > 0`, all finite.
-    pub fn new(friction: f64, speed: f64, persistence_time: f64) -> Result<Self, Error> {
-        error::positive("friction", friction)?;
-        error::positive("persistence_time", persistence_time)?;
-        if !(speed.is_finite() && speed >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "speed",
-                value: speed,
-                expected: "finite and non-negative",
-            });
-        }
-        Ok(Self {
-            friction,
-            speed,
-            persistence_time,
-        })
-    }
-
-    /// From the effective temperature `T_eff = ζ v0² τ/2`: `v0 = sqrt(2 T_eff/(ζ τ))`.
-    pub fn from_effective_temperature(
-        friction: f64,
-        effective_temperature: f64,
-        persistence_time: f64,
-    ) -> Result<Self, Error> {
-        if !(effective_temperature.is_finite() && effective_temperature >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "effective_temperature",
-                value: effective_temperature,
-                expected: "finite and non-negative",
-            });
-        }
-        // A bad ζ or τ makes v0 non-finite too; `new` checks ζ and τ first and names them.
-        let v0 = (2.0 * effective_temperature / friction).sqrt() / persistence_time.sqrt();
-        Self::new(friction, v0, persistence_time)
-    }
-
-    /// Friction `ζ`.
-    pub fn friction(&self) -> f64 {
-        self.friction
-    }
-    /// Self-propulsion speed `v0`.
-    pub fn speed(&self) -> f64 {
-        self.speed
-    }
-    /// Persistence time `τ`.
-    pub fn persistence_time(&self) -> f64 {
-        self.persistence_time
-    }
-    /// Effective temperature `T_eff = ζ v0² τ/2`.
-    pub fn effective_temperature(&self) -> f64 {
-        0.5 * self.friction * self.speed * self.speed * self.persistence_time
-    }
-}
+/// The active drive (ζ, v0, τ), the same type the mode predictions take.
+pub use swirl_models::Drive;
 
 /// The state of a run: positions (unwrapped: never folded into the box, so displacements are
 /// real), orientations `θ_i` (radians) and the step counter. The random streams are fixed by

@@ -187,7 +187,7 @@ fn drive_from_effective_temperature_names_the_bad_parameter() {
         (1.0, 0.01, f64::INFINITY, "persistence_time"),
     ] {
         match Drive::from_effective_temperature(zeta, t, tau) {
-            Err(Error::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
+            Err(swirl_models::Error::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
             other => panic!("{other:?}"),
         }
     }

@@ -1,6 +1,7 @@
 //! Interaction potentials of swirl (PHYSICS.md §2): energy, forces and the sparse Hessian of
 //! soft harmonic disks ([`SoftDisks`]) and of the self-propelled Voronoi model ([`Spv`]), periodic
-//! or with the paper's open boundary.
+//! or with the paper's open boundary, and the active [`Drive`] (ζ, v0, τ) that the dynamics and
+//! the mode predictions share.
 //!
 //! ```
 //! use swirl_models::{Potential, SoftDisks, Vec2};
@@ -18,6 +19,7 @@
 
 #![warn(missing_docs)]
 
+mod drive;
 mod dual;
 mod error;
 mod external;
@@ -25,6 +27,7 @@ mod hessian;
 mod soft_disks;
 mod voronoi;
 
+pub use drive::Drive;
 pub use error::Error;
 pub use external::{Free, HarmonicTrap};
 pub use hessian::{Block, BlockHessian};

@@ -620,12 +620,14 @@ fn add_entry(col: &mut Vec<(u32, [f64; 2])>, c: u32, d: V2<Dual>) {
 
 impl Spv {
     /// Full (unsymmetrised) Hessian columns `(row cell, column cell, K_rc)`: column `c` is
-    /// `−∂F/∂r_c`, differentiated exactly through the analytic forces.
-    pub(crate) fn hessian_blocks(
+    /// `−∂F/∂r_c`, differentiated exactly through the analytic forces. Each block is handed to
+    /// `each` as it is computed and nothing is stored, so a caller that needs only sums of the
+    /// entries (the stiffness bound) builds no Hessian.
+    pub(crate) fn visit_hessian_blocks(
         &mut self,
         positions: &[Vec2],
-    ) -> Result<Vec<(u32, u32, [f64; 4])>, Error> {
-        crate::count_hessian();
+        mut each: impl FnMut(u32, u32, [f64; 4]),
+    ) -> Result<(), Error> {
         self.prepare(positions)?;
         let mesh = self.mesh.as_ref().expect("prepared");
         let n = self.cells.len();
@@ -638,7 +640,6 @@ impl Spv {
             yy: Dual::c(m.yy),
         };
         let lift_v = |v: V2<f64>| V2::new(Dual::c(v.x), Dual::c(v.y));
-        let mut out = Vec::new();
         // Triangles around cell i, differentiated: (index, vertex relative to corners, ∂h/∂r).
         type Star = (u32, [V2<Dual>; 3], [M2<Dual>; 3]);
         let mut star: Vec<Star> = Vec::new();
@@ -709,14 +710,25 @@ impl Spv {
                     .iter()
                     .find(|(k, _)| k == c)
                     .map_or([0.0; 2], |e| e.1);
-                out.push((*c, i as u32, [x[0], y[0], x[1], y[1]]));
+                each(*c, i as u32, [x[0], y[0], x[1], y[1]]);
             }
             for (c, y) in &cols[1] {
                 if !cols[0].iter().any(|(k, _)| k == c) {
-                    out.push((*c, i as u32, [0.0, y[0], 0.0, y[1]]));
+                    each(*c, i as u32, [0.0, y[0], 0.0, y[1]]);
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The blocks of [`Self::visit_hessian_blocks`], collected (a Hessian built: counted).
+    pub(crate) fn hessian_blocks(
+        &mut self,
+        positions: &[Vec2],
+    ) -> Result<Vec<(u32, u32, [f64; 4])>, Error> {
+        crate::count_hessian();
+        let mut out = Vec::new();
+        self.visit_hessian_blocks(positions, |r, c, b| out.push((r, c, b)))?;
         Ok(out)
     }
 
@@ -829,13 +841,14 @@ impl Potential for Spv {
     }
 
     fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
-        // Gershgorin: |λ| ≤ max_row Σ_col |K_row,col|.
+        // Gershgorin: |λ| ≤ max_row Σ_col |K_row,col|, summed block by block as the exact
+        // entries are computed; no Hessian is stored or counted (the cost of one evaluation).
         let mut rows = vec![0.0_f64; 2 * self.total()];
-        for (r, _, b) in self.hessian_blocks(positions)? {
+        self.visit_hessian_blocks(positions, |r, _, b| {
             let r = r as usize;
             rows[2 * r] += b[0].abs() + b[1].abs();
             rows[2 * r + 1] += b[2].abs() + b[3].abs();
-        }
+        })?;
         Ok(rows.into_iter().fold(0.0, f64::max))
     }
 

@@ -4,7 +4,7 @@ use faer::{Mat, Side};
 use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
-use crate::{Activity, Error};
+use crate::{Drive, Error, velocity_variance};
 
 /// Eigenvalues `λ_ν` (ascending, force/length) and orthonormal eigenvectors `ξ_ν` of a Hessian.
 /// Eigenvalues with `|λ| ≤ 1e-9 λ_max` count as zero modes (the two translations of a periodic
@@ -54,12 +54,12 @@ impl DenseModes {
     }
 
     /// Mode energies `E_ν = ζ v0² τ / (4 (1 + λ_ν τ/ζ))` (energy units), zero modes taken at λ = 0.
-    pub fn mode_energies(&self, drive: &Activity) -> Vec<f64> {
+    pub fn mode_energies(&self, drive: &Drive) -> Vec<f64> {
         // E_ν = λ⟨a²⟩/2 = (ζ τ/2) ⟨ȧ²⟩.
-        let scale = 0.5 * drive.friction * drive.persistence_time;
+        let scale = 0.5 * drive.friction() * drive.persistence_time();
         self.eigenvalues
             .iter()
-            .map(|&l| scale * drive.velocity_variance(l.max(0.0)))
+            .map(|&l| scale * velocity_variance(drive, l.max(0.0)))
             .collect()
     }
 
@@ -99,14 +99,14 @@ impl DenseModes {
 
     /// Mode prediction of the velocity structure factor for every lattice vector:
     /// `G(q) = Σ_ν ⟨ȧ_ν²⟩ |ξ_ν(q)|²`, `⟨ȧ_ν²⟩ = v0²/(2(1 + λ_ν τ/ζ))` (length²/time²).
-    pub fn structure(
+    pub(crate) fn structure(
         &self,
         lattice: &QLattice,
         domain: &PeriodicBox,
         positions: &[Vec2],
-        drive: &Activity,
+        drive: &Drive,
     ) -> Result<Vec<f64>, Error> {
-        self.weighted(lattice, domain, positions, |l| drive.velocity_variance(l))
+        self.weighted(lattice, domain, positions, |l| velocity_variance(drive, l))
     }
 
     /// The same prediction for the Euler–Maruyama chain with step `dt` instead of the
@@ -116,35 +116,40 @@ impl DenseModes {
     /// (`⟨b_m b_l⟩ = ρ^{|m−l|}/2`) is
     /// `⟨u²⟩ = (v0²/2) [1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)]`,
     /// which tends to `v0²/(2(1 + λτ/ζ))` as `dt → 0`. Needs `0 < h < 2` for every mode.
-    pub fn structure_euler(
+    pub(crate) fn structure_euler(
         &self,
         lattice: &QLattice,
         domain: &PeriodicBox,
         positions: &[Vec2],
-        drive: &Activity,
+        drive: &Drive,
         dt: f64,
     ) -> Result<Vec<f64>, Error> {
-        let (friction, speed, tau) = (drive.friction, drive.speed, drive.persistence_time);
+        let w = self.euler_weight(drive, dt)?;
+        self.weighted(lattice, domain, positions, |l| w.of(l))
+    }
+
+    /// The Euler–Maruyama chain's per-mode velocity variance, after checking that `dt` is below
+    /// the stability bound of every mode.
+    pub(crate) fn euler_weight(&self, drive: &Drive, dt: f64) -> Result<EulerWeight, Error> {
         let lmax = self.eigenvalues.last().copied().unwrap_or(0.0);
-        if !(dt.is_finite() && dt > 0.0 && lmax * dt / friction < 2.0) {
+        if !(dt.is_finite() && dt > 0.0 && lmax * dt / drive.friction() < 2.0) {
             return Err(Error::InvalidParameter {
                 name: "dt",
                 value: dt,
                 expected: "positive and below the stability bound 2ζ/λ_max",
             });
         }
-        let rho = (-dt / tau).exp();
-        let one_minus_rho = -(-dt / tau).exp_m1();
-        self.weighted(lattice, domain, positions, |l| {
-            let h = l * dt / friction;
-            let s = 1.0 - h;
-            // Written without cancellation: 1 − s² = h(2 − h) and 1 − sρ = (1 − ρ) + hρ, so a
-            // near-zero mode (h ~ 1e-19, where s rounds to 1) gives 1, not 0/0.
-            let one_minus_s_rho = one_minus_rho + h * rho;
-            let chain = 1.0 + h * (1.0 + s * rho) / ((2.0 - h) * one_minus_s_rho)
-                - 2.0 * h * rho / one_minus_s_rho;
-            0.5 * speed * speed * chain
-        })
+        Ok(EulerWeight::new(drive, dt))
+    }
+
+    /// `(1/N) Σ_ν w(λ_ν)` (the mean over cells of `Σ` over each cell's two components).
+    pub(crate) fn mean_weight(&self, weight: impl Fn(f64) -> f64) -> f64 {
+        let n = (self.eigenvalues.len() / 2) as f64;
+        self.eigenvalues
+            .iter()
+            .map(|&l| weight(l.max(0.0)))
+            .sum::<f64>()
+            / n
     }
 
     /// `Σ_ν w(λ_ν) |ξ_ν(q)|²` for any per-mode weight `w(λ)` (negative rounding-level eigenvalues
@@ -165,5 +170,42 @@ impl DenseModes {
         Ok((0..p.nrows())
             .map(|k| (0..p.ncols()).map(|v| w[v] * p[(k, v)]).sum())
             .collect())
+    }
+}
+
+/// The stationary velocity variance of one mode of the Euler–Maruyama chain with step `dt`: with
+/// `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`,
+/// `⟨u²⟩ = (v0²/2) [1 + h(1 + sρ)/((2 − h)(1 − sρ)) − 2hρ/(1 − sρ)]` (length²/time²).
+pub(crate) struct EulerWeight {
+    friction: f64,
+    speed: f64,
+    dt: f64,
+    rho: f64,
+    one_minus_rho: f64,
+}
+
+impl EulerWeight {
+    fn new(drive: &Drive, dt: f64) -> Self {
+        let tau = drive.persistence_time();
+        Self {
+            friction: drive.friction(),
+            speed: drive.speed(),
+            dt,
+            rho: (-dt / tau).exp(),
+            one_minus_rho: -(-dt / tau).exp_m1(),
+        }
+    }
+
+    /// `⟨u²⟩` of a mode of stiffness `l ≥ 0`.
+    pub(crate) fn of(&self, l: f64) -> f64 {
+        let (rho, speed) = (self.rho, self.speed);
+        let h = l * self.dt / self.friction;
+        let s = 1.0 - h;
+        // Written without cancellation: 1 − s² = h(2 − h) and 1 − sρ = (1 − ρ) + hρ, so a
+        // near-zero mode (h ~ 1e-19, where s rounds to 1) gives 1, not 0/0.
+        let one_minus_s_rho = self.one_minus_rho + h * rho;
+        let chain = 1.0 + h * (1.0 + s * rho) / ((2.0 - h) * one_minus_s_rho)
+            - 2.0 * h * rho / one_minus_s_rho;
+        0.5 * speed * speed * chain
     }
 }

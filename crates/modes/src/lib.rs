@@ -8,7 +8,7 @@
 //! ```
 //! use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 //! use swirl_models::{HarmonicTrap, Potential};
-//! use swirl_modes::{Activity, DenseModes, sparse_structure};
+//! use swirl_modes::{Chain, DenseModes, Drive, ModePredictor, Solver};
 //!
 //! // Two cells, each alone in a trap of stiffness 1: four modes of λ = 1. With τ = ζ = v0 = 1,
 //! // every mode carries <ȧ²> = v0²/(2(1 + λτ/ζ)) = 1/4, so G(q) = 2 · 1/4 = 1/2 for all q.
@@ -17,11 +17,14 @@
 //! let h = HarmonicTrap::new(2, 1.0, Vec2::zeros())?.hessian(&pos)?;
 //! let modes = DenseModes::new(&h)?;
 //! let q = QLattice::new(&b, 1.0)?;
-//! let drive = Activity::new(1.0, 1.0, 1.0)?;
-//! let g = modes.structure(&q, &b, &pos, &drive)?;
-//! assert!(g.iter().all(|g| (g - 0.5).abs() < 1e-12));
-//! let g2 = sparse_structure(&h, &q, &b, &pos, &drive)?;
-//! assert!(g2.iter().all(|g| (g - 0.5).abs() < 1e-12));
+//! let drive = Drive::new(1.0, 1.0, 1.0)?;
+//! for solver in [Solver::Dense, Solver::Sparse] {
+//!     let predictor = ModePredictor::new(drive, Chain::Continuous, solver)?;
+//!     let g = predictor.structure(&h, &q, &b, &pos)?;
+//!     assert!(g.iter().all(|g| (g - 0.5).abs() < 1e-12));
+//! }
+//! // The eigenvalues themselves, for whoever wants the modes.
+//! assert!(DenseModes::new(&h)?.eigenvalues().iter().all(|l| (l - 1.0).abs() < 1e-12));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -31,6 +34,7 @@ mod check;
 mod dense;
 mod dynamical;
 mod error;
+mod predictor;
 mod sparse;
 
 pub use check::{MinimumReport, check_minimum};
@@ -38,49 +42,16 @@ pub use dense::DenseModes;
 pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
 pub use error::Error;
 
-pub use sparse::{
-    TraceEstimate, lowest_modes, sparse_mean_square_velocity, sparse_structure,
-    sparse_structure_euler, stochastic_mean_square_velocity,
-};
+pub use predictor::{Chain, ModePredictor, Solver};
+pub use sparse::{TraceEstimate, lowest_modes, stochastic_mean_square_velocity};
 
-/// The active drive of the mode predictions: friction `ζ` (force·time/length), self-propulsion
-/// speed `v0` (length/time) and persistence time `τ` (time; `τ = 0` is the uncorrelated limit).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Activity {
-    friction: f64,
-    speed: f64,
-    persistence_time: f64,
-}
+/// The active drive (ζ, v0, τ), the same type the dynamics integrates; `τ = 0` is the
+/// uncorrelated limit.
+pub use swirl_models::Drive;
 
-impl Activity {
-    /// `ζ > 0`, `v0 ≥ 0`, `τ ≥ 0`, all finite.
-    pub fn new(friction: f64, speed: f64, persistence_time: f64) -> Result<Self, Error> {
-        for (name, v, zero_ok) in [
-            ("friction", friction, false),
-            ("speed", speed, true),
-            ("persistence_time", persistence_time, true),
-        ] {
-            if !(v.is_finite() && (v > 0.0 || zero_ok && v == 0.0)) {
-                return Err(Error::InvalidParameter {
-                    name,
-                    value: v,
-                    expected: if zero_ok {
-                        "finite and non-negative"
-                    } else {
-                        "finite and positive"
-                    },
-                });
-            }
-        }
-        Ok(Self {
-            friction,
-            speed,
-            persistence_time,
-        })
-    }
-
-    /// `⟨ȧ²⟩ = v0²/(2(1 + λτ/ζ))` of a mode of stiffness `λ ≥ 0`.
-    pub(crate) fn velocity_variance(&self, lambda: f64) -> f64 {
-        0.5 * self.speed * self.speed / (1.0 + lambda * self.persistence_time / self.friction)
-    }
+/// `⟨ȧ²⟩ = v0²/(2(1 + λτ/ζ))` (length²/time²) of a mode of stiffness `λ ≥ 0` under the
+/// continuous-time dynamics.
+pub(crate) fn velocity_variance(drive: &Drive, lambda: f64) -> f64 {
+    let v0 = drive.speed();
+    0.5 * v0 * v0 / (1.0 + lambda * drive.persistence_time() / drive.friction())
 }

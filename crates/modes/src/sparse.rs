@@ -8,7 +8,7 @@ use faer::sparse::{SparseColMat, Triplet};
 use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
-use crate::{Activity, Error};
+use crate::{Drive, Error};
 
 /// `I + (τ/ζ) K` as a faer sparse matrix (lower triangle).
 fn assemble(h: &BlockHessian, friction: f64, tau: f64) -> Result<SparseColMat<usize, f64>, Error> {
@@ -274,16 +274,16 @@ impl Rhs<'_> {
 /// symmetric matrix `e†A⁻¹e = cᵀA⁻¹c + sᵀA⁻¹s` with `e = c + is`. One sparse Cholesky
 /// factorisation `A = PᵀLLᵀP` serves every `q`, and each form is `|L⁻¹Pb|²`: a forward
 /// substitution, no back substitution.
-pub fn sparse_structure(
+pub(crate) fn sparse_structure(
     h: &BlockHessian,
     lattice: &QLattice,
     domain: &PeriodicBox,
     positions: &[Vec2],
-    drive: &Activity,
+    drive: &Drive,
 ) -> Result<Vec<f64>, Error> {
     let n = check_positions(h, positions)?;
-    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
-    let pre = 0.5 * drive.speed * drive.speed / n as f64;
+    let factor = Forward::new(h, drive.friction(), drive.persistence_time())?;
+    let pre = 0.5 * drive.speed() * drive.speed() / n as f64;
     Ok(plane_wave_forms(&factor, lattice, domain, positions)
         .into_iter()
         .map(|f| pre * f)
@@ -299,45 +299,66 @@ pub fn sparse_structure(
 /// `G(q) = (v0²/2N) Σ_α [(c/2) e†(I − (dt/2ζ)K)⁻¹e + (2ρ/(1+ρ)) e†(I + τ'K/ζ)⁻¹e]`,
 /// `τ' = ρ dt/(1 − ρ)` (→ τ − dt/2): two factorisations. `I − (dt/2ζ)K` is positive definite
 /// exactly when `dt` is below the stability bound `2ζ/λ_max`; above it, an error.
-pub fn sparse_structure_euler(
+pub(crate) fn sparse_structure_euler(
     h: &BlockHessian,
     lattice: &QLattice,
     domain: &PeriodicBox,
     positions: &[Vec2],
-    drive: &Activity,
+    drive: &Drive,
     dt: f64,
 ) -> Result<Vec<f64>, Error> {
     let n = check_positions(h, positions)?;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(Error::InvalidParameter {
-            name: "dt",
-            value: dt,
-            expected: "finite and positive",
-        });
-    }
-    let (friction, tau) = (drive.friction, drive.persistence_time);
-    let rho = (-dt / tau).exp();
-    let one_minus_rho = -(-dt / tau).exp_m1();
-    // τ' = ρ dt/(1 − ρ); for τ = 0 (ρ = 0) the chain's noise is white and τ' = 0.
-    let tau_shifted = if one_minus_rho > 0.0 {
-        rho * dt / one_minus_rho
-    } else {
-        tau
-    };
-    let relaxing = Forward::new(h, friction, tau_shifted)?;
-    let stiff = Forward::new(h, friction, -0.5 * dt).map_err(|_| Error::InvalidParameter {
-        name: "dt",
-        value: dt,
-        expected: "below the Euler–Maruyama stability bound 2ζ/λ_max (I − (dt/2ζ)K is not positive definite)",
-    })?;
-    let pre = 0.5 * drive.speed * drive.speed / n as f64;
-    let (c, d) = (2.0 * one_minus_rho / (1.0 + rho), 2.0 * rho / (1.0 + rho));
-    let a = plane_wave_forms(&stiff, lattice, domain, positions);
-    let b = plane_wave_forms(&relaxing, lattice, domain, positions);
+    let split = EulerSplit::new(h, drive, dt)?;
+    let pre = 0.5 * drive.speed() * drive.speed() / n as f64;
+    let a = plane_wave_forms(&split.stiff, lattice, domain, positions);
+    let b = plane_wave_forms(&split.relaxing, lattice, domain, positions);
     Ok(a.iter()
         .zip(&b)
-        .map(|(a, b)| pre * (0.5 * c * a + d * b))
+        .map(|(a, b)| pre * (0.5 * split.c * a + split.d * b))
         .collect())
+}
+
+/// The Euler chain's weight in partial fractions, `(c/2)/(1 − h/2) + d/(1 + hρ/(1 − ρ))`: the two
+/// factorised matrices `I − (dt/2ζ)K` (`stiff`) and `I + τ'K/ζ` (`relaxing`) and the constants
+/// `c = 2(1 − ρ)/(1 + ρ)`, `d = 2ρ/(1 + ρ)`.
+struct EulerSplit {
+    stiff: Forward,
+    relaxing: Forward,
+    c: f64,
+    d: f64,
+}
+
+impl EulerSplit {
+    fn new(h: &BlockHessian, drive: &Drive, dt: f64) -> Result<Self, Error> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                value: dt,
+                expected: "finite and positive",
+            });
+        }
+        let (friction, tau) = (drive.friction(), drive.persistence_time());
+        let rho = (-dt / tau).exp();
+        let one_minus_rho = -(-dt / tau).exp_m1();
+        // τ' = ρ dt/(1 − ρ); for τ = 0 (ρ = 0) the chain's noise is white and τ' = 0.
+        let tau_shifted = if one_minus_rho > 0.0 {
+            rho * dt / one_minus_rho
+        } else {
+            tau
+        };
+        let relaxing = Forward::new(h, friction, tau_shifted)?;
+        let stiff = Forward::new(h, friction, -0.5 * dt).map_err(|_| Error::InvalidParameter {
+            name: "dt",
+            value: dt,
+            expected: "below the Euler–Maruyama stability bound 2ζ/λ_max (I − (dt/2ζ)K is not positive definite)",
+        })?;
+        Ok(Self {
+            stiff,
+            relaxing,
+            c: 2.0 * one_minus_rho / (1.0 + rho),
+            d: 2.0 * rho / (1.0 + rho),
+        })
+    }
 }
 
 fn check_positions(h: &BlockHessian, positions: &[Vec2]) -> Result<usize, Error> {
@@ -382,18 +403,36 @@ fn plane_wave_forms(
 
 /// `⟨|v|²⟩ = (v0²/2N) tr (I + τK/ζ)⁻¹` (length²/time²), exactly: `tr A⁻¹ = Σ_k |L⁻¹P e_k|²`
 /// over the columns of the identity (cost ~ 2N forward substitutions).
-pub fn sparse_mean_square_velocity(h: &BlockHessian, drive: &Activity) -> Result<f64, Error> {
-    let m = 2 * h.cells();
-    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
-    let trace: f64 = factor
+pub(crate) fn sparse_mean_square_velocity(h: &BlockHessian, drive: &Drive) -> Result<f64, Error> {
+    let factor = Forward::new(h, drive.friction(), drive.persistence_time())?;
+    let v0 = drive.speed();
+    Ok(0.5 * v0 * v0 / h.cells() as f64 * trace(&factor))
+}
+
+/// The Euler–Maruyama chain's `⟨|v|²⟩ = (v0²/2N) [(c/2) tr(I − (dt/2ζ)K)⁻¹ + d tr(I + τ'K/ζ)⁻¹]`
+/// (the partial fractions of [`sparse_structure_euler`]), exactly.
+pub(crate) fn sparse_mean_square_velocity_euler(
+    h: &BlockHessian,
+    drive: &Drive,
+    dt: f64,
+) -> Result<f64, Error> {
+    let split = EulerSplit::new(h, drive, dt)?;
+    let v0 = drive.speed();
+    let traces = 0.5 * split.c * trace(&split.stiff) + split.d * trace(&split.relaxing);
+    Ok(0.5 * v0 * v0 / h.cells() as f64 * traces)
+}
+
+/// `tr A⁻¹ = Σ_k |L⁻¹P e_k|²` over the columns of the identity.
+fn trace(factor: &Forward) -> f64 {
+    let m = factor.position.len();
+    factor
         .forms(m, Fill::Zeroed, |first, lanes, rhs| {
             for lane in 0..lanes {
                 rhs.set(first + lane, lane, 1.0);
             }
         })
         .iter()
-        .sum();
-    Ok(0.5 * drive.speed * drive.speed / h.cells() as f64 * trace)
+        .sum()
 }
 
 /// A stochastic estimate with its standard error.
@@ -413,7 +452,7 @@ pub struct TraceEstimate {
 /// standard error comes from the scatter of the probes. Needs at least 2 probes.
 pub fn stochastic_mean_square_velocity(
     h: &BlockHessian,
-    drive: &Activity,
+    drive: &Drive,
     probes: usize,
     seed: u64,
 ) -> Result<TraceEstimate, Error> {
@@ -426,7 +465,7 @@ pub fn stochastic_mean_square_velocity(
         });
     }
     let m = 2 * h.cells();
-    let factor = Forward::new(h, drive.friction, drive.persistence_time)?;
+    let factor = Forward::new(h, drive.friction(), drive.persistence_time())?;
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     // zᵀA⁻¹z = |L⁻¹Pz|²; the probes are drawn one after another, entry by entry.
     let samples = factor.forms(probes, Fill::Zeroed, |_, lanes, rhs| {
@@ -436,7 +475,7 @@ pub fn stochastic_mean_square_velocity(
             }
         }
     });
-    let pre = 0.5 * drive.speed * drive.speed / h.cells() as f64;
+    let pre = 0.5 * drive.speed() * drive.speed() / h.cells() as f64;
     let n = samples.len() as f64;
     let mean = samples.iter().sum::<f64>() / n;
     let var = samples.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n - 1.0);

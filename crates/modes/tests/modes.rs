@@ -6,6 +6,25 @@ use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
 use swirl_models::{Potential, SoftDisks};
 use swirl_modes::*;
 
+/// `G(q)` at every vector of `q` by the predictor with `chain` and `solver`.
+fn structure(
+    h: &swirl_models::BlockHessian,
+    (q, b, pos): (&QLattice, &PeriodicBox, &[Vec2]),
+    drive: Drive,
+    chain: Chain,
+    solver: Solver,
+) -> Result<Vec<f64>, Error> {
+    ModePredictor::new(drive, chain, solver)?.structure(h, q, b, pos)
+}
+
+/// `⟨|v|²⟩` by the predictor with `chain` and `solver`.
+fn msv(h: &swirl_models::BlockHessian, drive: Drive, chain: Chain, solver: Solver) -> f64 {
+    ModePredictor::new(drive, chain, solver)
+        .unwrap()
+        .mean_square_velocity(h)
+        .unwrap()
+}
+
 /// A minimised soft-disk packing at φ = 1 in a box of side 40 (N = 509), and its Hessian.
 fn packing() -> (
     PeriodicBox,
@@ -35,19 +54,17 @@ fn dense_and_sparse_agree_and_complete() {
         assert!((s - 2.0).abs() < 1e-11, "Σ|ξ(q)|² = {s}");
     }
     let v0 = 0.3;
-    for g in modes
-        .structure(&q, &b, &pos, &Activity::new(1.0, v0, 0.0).unwrap())
-        .unwrap()
-    {
-        assert!((g / (v0 * v0) - 1.0).abs() < 1e-11);
-    }
-    for g in sparse_structure(&h, &q, &b, &pos, &Activity::new(1.0, v0, 0.0).unwrap()).unwrap() {
-        assert!((g / (v0 * v0) - 1.0).abs() < 1e-13);
+    let white = Drive::new(1.0, v0, 0.0).unwrap();
+    let at = (&q, &b, &pos[..]);
+    for (solver, tol) in [(Solver::Dense, 1e-11), (Solver::Sparse, 1e-13)] {
+        for g in structure(&h, at, white, Chain::Continuous, solver).unwrap() {
+            assert!((g / (v0 * v0) - 1.0).abs() < tol, "{solver:?}");
+        }
     }
     // τ = 20: dense mode sum against the sparse solve, every q.
-    let drive = Activity::new(1.0, v0, 20.0).unwrap();
-    let dense = modes.structure(&q, &b, &pos, &drive).unwrap();
-    let sparse = sparse_structure(&h, &q, &b, &pos, &drive).unwrap();
+    let drive = Drive::new(1.0, v0, 20.0).unwrap();
+    let dense = structure(&h, at, drive, Chain::Continuous, Solver::Dense).unwrap();
+    let sparse = structure(&h, at, drive, Chain::Continuous, Solver::Sparse).unwrap();
     let worst = dense
         .iter()
         .zip(&sparse)
@@ -55,7 +72,7 @@ fn dense_and_sparse_agree_and_complete() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-8, "dense vs sparse: {worst:e}");
     // <|v|²> = (v0²/2N) tr (I + τK/ζ)⁻¹ against the mode sum Σ_ν <ȧ_ν²> / N.
-    let tr = sparse_mean_square_velocity(&h, &drive).unwrap();
+    let tr = msv(&h, drive, Chain::Continuous, Solver::Sparse);
     let sum: f64 = modes
         .eigenvalues()
         .iter()
@@ -63,6 +80,11 @@ fn dense_and_sparse_agree_and_complete() {
         .sum::<f64>()
         / pos.len() as f64;
     assert!((tr / sum - 1.0).abs() < 1e-10, "{tr} vs {sum}");
+    let dense_msv = msv(&h, drive, Chain::Continuous, Solver::Dense);
+    assert!(
+        (dense_msv / sum - 1.0).abs() < 1e-14,
+        "{dense_msv} vs {sum}"
+    );
 }
 
 #[test]
@@ -72,7 +94,7 @@ fn mode_energies_and_their_limits() {
     let (zeta, t_eff) = (1.0f64, 0.005f64);
     for tau in [1e-8f64, 1e8] {
         let v0 = (2.0 * t_eff / (zeta * tau)).sqrt();
-        let e = modes.mode_energies(&Activity::new(zeta, v0, tau).unwrap());
+        let e = modes.mode_energies(&Drive::new(zeta, v0, tau).unwrap());
         for (&l, &e) in modes.eigenvalues().iter().zip(&e) {
             let x = l.max(0.0) * tau / zeta;
             // E/(T_eff/2) = 1/(1 + λτ/ζ) and E/(ζ²v0²/4λ) = x/(1 + x): the limits up to the
@@ -178,14 +200,12 @@ fn euler_chain_structure_is_stable_at_zero_modes() {
         .collect();
     let q = QLattice::new(&b, 2.0).unwrap();
     let (v0, tau, zeta) = (0.7, 3.0, 1.5);
-    let act = Activity::new(zeta, v0, tau).unwrap();
+    let act = Drive::new(zeta, v0, tau).unwrap();
     let g = |lambda: f64, dt: f64| {
         let mut trap = swirl_models::HarmonicTrap::new(9, lambda, Vec2::zeros()).unwrap();
         let h = trap.hessian(&pos).unwrap();
-        DenseModes::new(&h)
-            .unwrap()
-            .structure_euler(&q, &b, &pos, &act, dt)
-            .unwrap()
+        let chain = Chain::EulerMaruyama { dt };
+        structure(&h, (&q, &b, &pos), act, chain, Solver::Dense).unwrap()
     };
     let textbook = |lambda: f64, dt: f64| {
         let (h, rho) = (lambda * dt / zeta, (-dt / tau).exp());
@@ -210,8 +230,8 @@ fn euler_chain_structure_is_stable_at_zero_modes() {
 #[test]
 fn stochastic_trace_agrees_with_the_exact_one() {
     let (_, _, h, _) = packing();
-    let act = Activity::new(1.0, 1.0, 20.0).unwrap();
-    let exact = sparse_mean_square_velocity(&h, &act).unwrap();
+    let act = Drive::new(1.0, 1.0, 20.0).unwrap();
+    let exact = msv(&h, act, Chain::Continuous, Solver::Sparse);
     let a = stochastic_mean_square_velocity(&h, &act, 256, 1).unwrap();
     assert!(
         (a.value - exact).abs() < 3.0 * a.standard_error,
@@ -272,18 +292,36 @@ fn sparse_euler_chain_equals_the_dense_one() {
         (1e6, 0.01),
         (20.0, 1.9 / lmax),
     ] {
-        let drive = Activity::new(1.0, 0.3, tau).unwrap();
-        let dense = modes.structure_euler(&q, &b, &pos, &drive, dt).unwrap();
-        let sparse = sparse_structure_euler(&h, &q, &b, &pos, &drive, dt).unwrap();
+        let drive = Drive::new(1.0, 0.3, tau).unwrap();
+        let chain = Chain::EulerMaruyama { dt };
+        let at = (&q, &b, &pos[..]);
+        let dense = structure(&h, at, drive, chain, Solver::Dense).unwrap();
+        let sparse = structure(&h, at, drive, chain, Solver::Sparse).unwrap();
         let worst = dense
             .iter()
             .zip(&sparse)
             .map(|(a, s)| ((a - s) / a).abs())
             .fold(0.0, f64::max);
         assert!(worst < 1e-8, "τ = {tau}, dt = {dt}: {worst:e}");
+        // ⟨|v|²⟩ of the chain: the sparse traces of the partial fractions against the dense
+        // mode sum of the chain weight.
+        let (d, s) = (
+            msv(&h, drive, chain, Solver::Dense),
+            msv(&h, drive, chain, Solver::Sparse),
+        );
+        assert!(
+            (d / s - 1.0).abs() < 1e-9,
+            "τ = {tau}, dt = {dt}: {d} vs {s}"
+        );
     }
-    // Above the stability bound 2ζ/λ_max: refused.
-    let drive = Activity::new(1.0, 0.3, 20.0).unwrap();
-    assert!(sparse_structure_euler(&h, &q, &b, &pos, &drive, 2.1 / lmax).is_err());
-    assert!(sparse_structure_euler(&h, &q, &b, &pos, &drive, f64::NAN).is_err());
+    // Above the stability bound 2ζ/λ_max: refused, by both paths.
+    let drive = Drive::new(1.0, 0.3, 20.0).unwrap();
+    for solver in [Solver::Dense, Solver::Sparse] {
+        let chain = Chain::EulerMaruyama { dt: 2.1 / lmax };
+        assert!(structure(&h, (&q, &b, &pos), drive, chain, solver).is_err());
+        let p = ModePredictor::new(drive, chain, solver).unwrap();
+        assert!(p.mean_square_velocity(&h).is_err());
+    }
+    let nan = Chain::EulerMaruyama { dt: f64::NAN };
+    assert!(ModePredictor::new(drive, nan, Solver::Sparse).is_err());
 }

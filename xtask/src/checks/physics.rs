@@ -20,7 +20,7 @@
 
 use swirl::geometry::{PeriodicBox, QLattice, Vec2};
 use swirl::models::{BlockHessian, Potential, SoftDisks};
-use swirl::modes::{DenseModes, moduli};
+use swirl::modes::{Chain, Drive, ModePredictor, Solver, moduli};
 use swirl::scene::{RunResults, Scene, run_scene};
 
 use crate::report::target_dir;
@@ -136,22 +136,12 @@ fn mean_square_velocity() -> Result<Outcome, String> {
         .map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
     let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
-    let modes = DenseModes::new(&h).map_err(|e| e.to_string())?;
     let (dt, v0) = (0.01, res.speed);
-    let rho = (-dt / tau).exp();
-    let one_minus_rho = -(-dt / tau).exp_m1();
     let n = p.positions.len() as f64;
-    let exact = modes
-        .eigenvalues()
-        .iter()
-        .map(|&l| {
-            let h = l.max(0.0) * dt;
-            let s = 1.0 - h;
-            let d = one_minus_rho + h * rho;
-            0.5 * v0 * v0 * (1.0 + h * (1.0 + s * rho) / ((2.0 - h) * d) - 2.0 * h * rho / d)
-        })
-        .sum::<f64>()
-        / n;
+    let drive = Drive::new(1.0, v0, tau).map_err(|e| e.to_string())?;
+    let exact = ModePredictor::new(drive, Chain::EulerMaruyama { dt }, Solver::Dense)
+        .and_then(|m| m.mean_square_velocity(&h))
+        .map_err(|e| e.to_string())?;
     let [b, _, mu, _] = res.moduli.unwrap_or([f64::NAN; 4]);
     let a = (30.0f64 * 30.0 / n).sqrt();
     let xi_t = (mu * tau).sqrt();
