@@ -18,6 +18,8 @@ pub use swirl_geometry as geometry;
 pub use swirl_models as models;
 pub use swirl_modes as modes;
 
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod compare;
 pub mod config;
 pub mod scene;

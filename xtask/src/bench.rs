@@ -270,7 +270,7 @@ fn plot_table(name: &str, rows: &[TableRow], dir: &std::path::Path) -> Result<()
             se: vec![0.0; sel.len()],
             predictions: Vec::new(),
         };
-        crate::plot::curve(
+        swirl::cli::plot::curve(
             &curve,
             &format!("{name}: {k}"),
             &dir.join(format!("{}.svg", curve.name)),

@@ -5,17 +5,16 @@
 //!   non-zero if any check fails.
 //! * `cargo xtask bench [--quick | --numpy]`: error-against-run-time tables in `target/bench/`;
 //!   `--numpy` times the dense eigendecomposition against numpy's `eigh`.
-//! * `cargo xtask run SCENE.toml [--out DIR]`: runs a scene (see `scenes/`), with plots.
+//! * `cargo xtask run SCENE.toml [--out DIR]`: runs a scene (see `scenes/`), with plots; the
+//!   same code as the installed `swirl run` (`swirl::cli`).
 //! * `cargo xtask inspect CONFIG --model soft|spv ...`: checks one configuration.
 
 mod bench;
 mod checks;
 mod fuzz;
 mod inspect;
-mod plot;
 mod reference;
 mod report;
-mod run;
 mod validate;
 
 use std::process::ExitCode;
@@ -34,8 +33,8 @@ commands:
       and numpy; minutes).
   run SCENE.toml [--out DIR] [--no-plots]
       Run a scene (scenes/ has the built-in ones): results.json, one CSV per observable and SVG
-      plots beside their predictions, in DIR (default target/runs/NAME). Resumes from the
-      checkpoint in DIR/.work if one is there.
+      plots beside their predictions, in DIR (default runs/NAME). Resumes from the checkpoint in
+      DIR/.work if one is there. The same as `swirl run` (`cargo xtask run --help`).
   inspect CONFIG --model soft|spv [--box LX,LY] [model flags] [--minimise] [--modes]
       Energy, forces, tile areas/perimeters of one configuration (extended XYZ, SAMoS text or an
       `x y [size]` table), optionally minimised, with the Hessian spectrum and B, μ; JSON in
@@ -57,7 +56,8 @@ fn main() -> ExitCode {
             }
         },
         Some("bench") => bench::run(&args[1..]),
-        Some("run") => run::run(&args[1..]),
+        // The user-facing commands live in the library (`swirl::cli`), shared with `swirl`.
+        Some("run") => swirl::cli::main_from(["swirl".to_string()].into_iter().chain(args)),
         Some("inspect") => inspect::run(&args[1..]),
         Some("fuzz") => fuzz::run(&args[1..]),
         Some("help" | "--help" | "-h") => {

@@ -1,36 +1,33 @@
-//! `cargo xtask run SCENE.toml [--out DIR]`: runs a scene with a progress bar, then plots each
-//! measured curve beside its predictions.
+//! `swirl run SCENE.toml [--out DIR] [--no-plots]` (also `cargo xtask run`): runs a scene with a
+//! progress bar, then plots each measured curve beside its predictions.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::scene::{Scene, run_scene};
 use indicatif::{ProgressBar, ProgressStyle};
-use swirl::scene::{Scene, run_scene};
 
-use crate::plot;
+use super::plot;
 
-/// Parses `SCENE.toml [--out DIR] [--no-plots]` and runs it.
-pub fn run(args: &[String]) -> ExitCode {
-    let mut scene_path: Option<PathBuf> = None;
-    let mut out: Option<PathBuf> = None;
-    let mut plots = true;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--out" => match it.next() {
-                Some(d) => out = Some(PathBuf::from(d)),
-                None => return usage("--out needs a directory"),
-            },
-            "--no-plots" => plots = false,
-            s if s.starts_with("--") => return usage(&format!("unknown option '{s}' for run")),
-            s => scene_path = Some(PathBuf::from(s)),
-        }
-    }
-    let Some(scene_path) = scene_path else {
-        return usage("run needs a scene file (see scenes/)");
-    };
+/// `swirl run SCENE.toml [--out DIR] [--no-plots]`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The scene file (TOML; `scenes/` has the built-in ones).
+    pub scene: PathBuf,
+    /// Output folder (default `runs/NAME`). A run resumes from the checkpoint in `DIR/.work`
+    /// if one of the same scene is there.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write no SVG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Runs a scene with a progress bar, then plots each measured curve beside its predictions.
+pub fn run(args: &RunArgs) -> ExitCode {
+    let (scene_path, out, plots) = (args.scene.clone(), args.out.clone(), !args.no_plots);
     if let Ok(text) = std::fs::read_to_string(&scene_path)
-        && swirl::scene::is_piv_scene(&text)
+        && crate::scene::is_piv_scene(&text)
     {
         return run_piv(&scene_path, &text, out, plots);
     }
@@ -41,7 +38,7 @@ pub fn run(args: &[String]) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let out = out.unwrap_or_else(|| crate::report::target_dir().join("runs").join(&scene.name));
+    let out = out.unwrap_or_else(|| super::default_out(&scene.name));
     let bar = ProgressBar::new(1);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
@@ -96,13 +93,8 @@ pub fn run(args: &[String]) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn usage(msg: &str) -> ExitCode {
-    eprintln!("error: {msg}\nusage: cargo xtask run SCENE.toml [--out DIR] [--no-plots]");
-    ExitCode::from(2)
-}
-
 fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool) -> ExitCode {
-    use swirl::scene::{PivScene, run_piv_scene};
+    use crate::scene::{PivScene, run_piv_scene};
     let scene = match PivScene::from_toml(text, &path.display().to_string()) {
         Ok(s) => s,
         Err(e) => {
@@ -110,7 +102,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
             return ExitCode::from(2);
         }
     };
-    let out = out.unwrap_or_else(|| crate::report::target_dir().join("runs").join(&scene.name));
+    let out = out.unwrap_or_else(|| super::default_out(&scene.name));
     let base = path.parent().unwrap_or(std::path::Path::new("."));
     let res = match run_piv_scene(&scene, base, &out) {
         Ok(r) => r,
@@ -150,7 +142,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
 
 /// One SVG per curve in `out/plots`.
 fn plot_all(
-    curves: &[swirl::scene::Curve],
+    curves: &[crate::scene::Curve],
     name: &str,
     out: &std::path::Path,
 ) -> Result<(), String> {

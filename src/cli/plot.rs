@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
+use crate::scene::Curve;
 use plotters::prelude::*;
-use swirl::scene::Curve;
 
 const COLOURS: [RGBColor; 4] = [
     RGBColor(213, 94, 0),

@@ -1,0 +1,67 @@
+//! The command line, shared by the installed `swirl` binary and `cargo xtask`: one typed struct
+//! per command (clap derive), so `--help` is generated and both entry points run the same code
+//! with the same defaults.
+//!
+//! ```
+//! use clap::Parser;
+//! let cli = swirl::cli::Cli::try_parse_from(["swirl", "run", "scene.toml", "--no-plots"]).unwrap();
+//! let swirl::cli::Command::Run(run) = cli.command;
+//! assert_eq!(run.scene, std::path::PathBuf::from("scene.toml"));
+//! assert!(run.no_plots && run.out.is_none());
+//! ```
+
+pub mod plot;
+mod run;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use run::RunArgs;
+
+/// `swirl`: mechanics of dense active matter and confluent cell sheets.
+#[derive(Debug, Parser)]
+#[command(
+    name = "swirl",
+    version,
+    about = "Mechanics of dense active matter and confluent cell sheets: simulations, normal modes, continuum theory, PIV"
+)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scene (a simulation, or a PIV analysis when the file has a `[piv]` table).
+    Run(RunArgs),
+}
+
+/// The default output folder of a scene named `name`: `runs/NAME`, relative to the working
+/// directory (the same for `swirl run` and `cargo xtask run`).
+pub fn default_out(name: &str) -> PathBuf {
+    Path::new("runs").join(name)
+}
+
+/// Parses `args` (the first is the program name) and runs the command. Usage errors exit with
+/// 2 (clap's message), failed runs with 1.
+pub fn main_from<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match cli.command {
+        Command::Run(a) => run::run(&a),
+    }
+}

@@ -1,0 +1,85 @@
+//! The `swirl` binary: generated help, the version, usage errors, and a PIV scene run through it
+//! writing the same bytes as the library's runner.
+
+use std::process::{Command, Output};
+
+fn swirl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swirl"))
+        .args(args)
+        .output()
+        .expect("the swirl binary starts")
+}
+
+#[test]
+fn version_help_and_usage_errors() {
+    let v = swirl(&["--version"]);
+    assert!(v.status.success());
+    assert_eq!(
+        String::from_utf8(v.stdout).unwrap().trim(),
+        format!("swirl {}", env!("CARGO_PKG_VERSION"))
+    );
+    for args in [&["--help"][..], &["run", "--help"], &["help", "run"]] {
+        let h = swirl(args);
+        assert!(h.status.success(), "{args:?}");
+        let text = String::from_utf8(h.stdout).unwrap();
+        assert!(text.contains("Usage: swirl"), "{args:?}: {text}");
+    }
+    let run_help = String::from_utf8(swirl(&["run", "--help"]).stdout).unwrap();
+    for flag in ["--out <DIR>", "--no-plots", "<SCENE>"] {
+        assert!(run_help.contains(flag), "run --help lacks {flag}");
+    }
+    // Usage errors exit with 2 and say what was wrong.
+    for (args, says) in [
+        (&["run"][..], "<SCENE>"),
+        (&["run", "x.toml", "--bogus"], "--bogus"),
+        (&["fly"], "fly"),
+    ] {
+        let o = swirl(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8(o.stderr).unwrap().contains(says),
+            "{args:?}"
+        );
+    }
+    // A scene that does not exist: a run error naming the file, exit 2.
+    let o = swirl(&["run", "no-such-scene.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8(o.stderr)
+            .unwrap()
+            .contains("no-such-scene.toml")
+    );
+}
+
+#[test]
+fn a_piv_scene_runs_from_the_binary_as_from_the_library() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("scenes/piv-fit-synthetic.toml");
+    let base = std::env::temp_dir().join(format!("swirl-cli-piv-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (bin, lib) = (base.join("bin"), base.join("lib"));
+    let o = swirl(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        bin.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(swirl::scene::is_piv_scene(&text));
+    let scene = swirl::scene::PivScene::from_toml(&text, "piv-fit-synthetic.toml").unwrap();
+    swirl::scene::run_piv_scene(&scene, path.parent().unwrap(), &lib).unwrap();
+    for f in ["results.json", "velocity_structure.csv"] {
+        assert_eq!(
+            std::fs::read(bin.join(f)).unwrap(),
+            std::fs::read(lib.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert_eq!(
+        swirl::cli::default_out("x"),
+        std::path::PathBuf::from("runs/x")
+    );
+    std::fs::remove_dir_all(&base).unwrap();
+}
