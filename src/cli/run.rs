@@ -51,17 +51,10 @@ pub fn run(args: &RunArgs) -> ExitCode {
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    let res = match result {
+    let res = match plotted(result, |r| &r.curves, &scene.name, &out, plots) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
+        Err(code) => return code,
     };
-    if plots && let Err(e) = plot_all(&res.curves, &scene.name, &out) {
-        eprintln!("error: {e}");
-        return ExitCode::FAILURE;
-    }
     println!(
         "{}: {} particles, {} snapshots, v0 = {:.4}, T_eff = {:.3e}{}",
         scene.name,
@@ -104,17 +97,11 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     };
     let out = out.unwrap_or_else(|| super::default_out(&scene.name));
     let base = path.parent().unwrap_or(std::path::Path::new("."));
-    let res = match run_piv_scene(&scene, base, &out) {
+    let result = run_piv_scene(&scene, base, &out);
+    let res = match plotted(result, |r| &r.curves, &scene.name, &out, plots) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
+        Err(code) => return code,
     };
-    if plots && let Err(e) = plot_all(&res.curves, &scene.name, &out) {
-        eprintln!("error: {e}");
-        return ExitCode::FAILURE;
-    }
     let [xi, xse, xlo, xhi] = res.xi_transverse;
     let [tau, tse, tlo, thi] = res.persistence_time;
     let (lu, tu) = (&scene.piv.length_unit, &scene.piv.time_unit);
@@ -138,6 +125,26 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     );
     println!("  outputs in {}", out.display());
     ExitCode::SUCCESS
+}
+
+/// The run's results, their curves plotted into `out/plots` unless `plots` is off; an error of
+/// the run or of the plots is said on stderr and becomes exit code 1.
+fn plotted<T>(
+    result: Result<T, crate::scene::SceneError>,
+    curves: fn(&T) -> &[crate::scene::Curve],
+    name: &str,
+    out: &std::path::Path,
+    plots: bool,
+) -> Result<T, ExitCode> {
+    let fail = |e: &dyn std::fmt::Display| {
+        eprintln!("error: {e}");
+        ExitCode::FAILURE
+    };
+    let res = result.map_err(|e| fail(&e))?;
+    if plots {
+        plot_all(curves(&res), name, out).map_err(|e| fail(&e))?;
+    }
+    Ok(res)
 }
 
 /// One SVG per curve in `out/plots`.
