@@ -32,7 +32,11 @@ fn outcome(text: &str) -> String {
     match r {
         Ok(_) => "finished".to_string(),
         Err(e) => {
-            assert!(matches!(e, SceneError::Value { .. } | SceneError::Run(_)));
+            // Never a file or syntax error: the scene itself is well-formed.
+            assert!(!matches!(
+                e,
+                SceneError::Io { .. } | SceneError::Syntax { .. }
+            ));
             e.to_string()
         }
     }

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use swirl::scene::{Scene, SceneError, run_scene};
+use swirl::scene::{Observable, Prediction, Scene, SceneError, run_scene};
 
 fn dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("swirl-scene-{tag}-{}", std::process::id()));
@@ -164,8 +164,8 @@ fn soft_disk_scene_g_agrees_with_the_modes() {
     let scene = Scene::from_toml(text, "three-ways.toml").unwrap();
     let d = dir("three-ways");
     let res = run_scene(&scene, &d, &mut |_, _| {}).unwrap();
-    let g = &res.curves[0];
-    let modes = &g.predictions.iter().find(|p| p.0 == "modes").unwrap().1;
+    let g = res.curve(Observable::VelocityStructure).unwrap();
+    let modes = g.prediction(Prediction::Modes).unwrap();
     for (k, m) in modes.iter().enumerate() {
         let z = (g.y[k] - m) / g.se[k];
         assert!(

@@ -65,19 +65,22 @@ pub fn run(args: &RunArgs) -> ExitCode {
         res.resumed_from_step
             .map_or(String::new(), |s| format!(" (resumed from step {s})"))
     );
-    if let Some([b, bse, mu, muse]) = res.moduli {
+    if let Some(m) = res.moduli {
+        let (b, bse, mu, muse) = (m.bulk, m.bulk_se, m.shear, m.shear_se);
         println!("  B = {b:.4} ± {bse:.4}, μ = {mu:.4} ± {muse:.4}");
     }
     println!(
         "  <|v|²> = {:.5e}{}",
         res.mean_square_velocity,
         res.continuum_mean_square_velocity
-            .map_or(String::new(), |[p, m]| format!(
-                " (continuum: {p:.5e} with q_m = 2π/a, {m:.5e} with 2√π/a)"
+            .map_or(String::new(), |c| format!(
+                " (continuum: {:.5e} with q_m = 2π/a, {:.5e} with 2√π/a)",
+                c.paper_cutoff, c.mode_count_cutoff
             ))
     );
-    if let Some((t, reached)) = res.tau_alpha {
-        println!("  τ_α {} {t}", if reached { "=" } else { "≥" });
+    if let Some(t) = res.tau_alpha {
+        let at_least = if t.reached { "=" } else { "≥" };
+        println!("  τ_α {at_least} {}", t.value);
     }
     for (stage, s) in &res.seconds {
         println!("  {stage}: {s:.2} s");

@@ -64,7 +64,7 @@ impl FrameStore {
         if &head[..8] != MAGIC
             || u64::from_le_bytes(head[8..].try_into().expect("8 bytes")) != n as u64
         {
-            return Err(SceneError::Run(format!(
+            return Err(SceneError::Resume(format!(
                 "{}: not a snapshot file of {n} cells; delete the output directory to start over",
                 path.display()
             )));
@@ -72,7 +72,7 @@ impl FrameStore {
         let len = f.metadata().map_err(|e| io(path, e))?.len();
         let have = (len.saturating_sub(HEADER)) / Self::record_len(n);
         if have < keep {
-            return Err(SceneError::Run(format!(
+            return Err(SceneError::Resume(format!(
                 "{}: {have} snapshots on disk but the checkpoint expects {keep}; delete the \
                  output directory to start over",
                 path.display()

@@ -30,14 +30,23 @@
 //! names the key and the allowed range. Units are the simulation's (mean cell radius 1, ζ = 1
 //! unless set, time in units of the scene's `dt`-free time).
 
+mod build;
 mod frames;
+mod observe;
+mod output;
 mod pause;
 mod piv;
+mod predict;
+mod results;
 mod runner;
 
 pub use frames::FrameStore;
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
-pub use runner::{Curve, RunResults, run_scene};
+pub use results::{
+    AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
+    Prediction, RunResults,
+};
+pub use runner::run_scene;
 
 use serde::{Deserialize, Serialize};
 
@@ -77,9 +86,42 @@ pub enum SceneError {
         /// The allowed range.
         allowed: String,
     },
-    /// The run failed (a physics error from one of the crates, with its reason).
+    /// From the geometry crate (the message is the source's).
     #[error("{0}")]
-    Run(String),
+    Geometry(#[from] swirl_geometry::Error),
+    /// From the models crate.
+    #[error("{0}")]
+    Models(#[from] swirl_models::Error),
+    /// From the dynamics crate.
+    #[error("{0}")]
+    Dynamics(#[from] swirl_dynamics::Error),
+    /// From the modes crate.
+    #[error("{0}")]
+    Modes(#[from] swirl_modes::Error),
+    /// From the analysis crate.
+    #[error("{0}")]
+    Analysis(#[from] swirl_analysis::Error),
+    /// From the continuum crate.
+    #[error("{0}")]
+    Continuum(#[from] swirl_continuum::Error),
+    /// Writing JSON.
+    #[error("{0}")]
+    Json(#[from] serde_json::Error),
+    /// A relaxation failed: which one, the minimiser's error, and a hint of the likely cause.
+    #[error("relaxing {what}: {source}{hint}")]
+    Relax {
+        /// Which configuration (`the initial packing`, `the snapshot for the normal modes`).
+        what: &'static str,
+        /// Why it failed.
+        #[source]
+        source: swirl_dynamics::Error,
+        /// A hint (empty, or ` (p0 > 3.81: …)`).
+        hint: &'static str,
+    },
+    /// The output directory's working files cannot continue this run (the message says which
+    /// file and how to start over).
+    #[error("{0}")]
+    Resume(String),
 }
 
 /// The model and its initial packing.

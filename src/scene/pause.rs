@@ -58,10 +58,30 @@ fn hold(what: &str) -> ! {
     }
 }
 
-/// Pauses if the moment is step `s` integrated.
-pub(crate) fn at_step(s: u64) {
-    if moment() == Some(&Moment::Step(s)) {
-        hold(&format!("step:{s}"));
+/// An observer for the run loop that pauses once step `N` is integrated, before the other
+/// observers see it (list it first); `None` unless the moment is a step.
+pub(crate) fn step_observer() -> Option<StepPause> {
+    match moment() {
+        Some(&Moment::Step(n)) if n > 0 => Some(StepPause(n)),
+        _ => None,
+    }
+}
+
+/// See [`step_observer`].
+pub(crate) struct StepPause(u64);
+
+impl swirl_dynamics::Observer for StepPause {
+    fn every(&self) -> u64 {
+        self.0
+    }
+    fn wants_velocities(&self) -> bool {
+        false
+    }
+    fn observe(&mut self, frame: &swirl_dynamics::Frame<'_>) -> Result<(), swirl_dynamics::Error> {
+        if frame.step == self.0 {
+            hold(&format!("step:{}", self.0));
+        }
+        Ok(())
     }
 }
 

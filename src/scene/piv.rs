@@ -23,7 +23,7 @@ use swirl_analysis::{
 use swirl_continuum::Cutoff;
 use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time};
 
-use super::runner::{write_atomic, write_curves};
+use super::output::{write_atomic, write_curves};
 use super::{Curve, SceneError};
 
 /// A synthetic field: continuum-shaped spectra `G_L ∝ 1/(1 + ξ_L²q²)`, `G_T ∝ 1/(1 + ξ_T²q²)` with
@@ -230,10 +230,6 @@ impl PivScene {
     }
 }
 
-fn run_err(e: impl std::fmt::Display) -> SceneError {
-    SceneError::Run(e.to_string())
-}
-
 /// Runs a PIV scene into `out`: `results.json` and one CSV per curve. `base` is the directory
 /// relative to which a CSV source is found.
 pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivResults, SceneError> {
@@ -258,8 +254,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
                     |q| 0.5 / (1.0 + r * t2 * q * q),
                     |q| 0.5 / (1.0 + t2 * q * q),
                     scene.seed.wrapping_add(k as u64),
-                )
-                .map_err(run_err)?;
+                )?;
                 let f = match frames.last() {
                     Some(prev) if rho > 0.0 => {
                         let v = prev
@@ -269,20 +264,17 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
                             .map(|(a, b)| a * rho + b * fresh)
                             .collect();
                         let (nx, ny) = f.shape();
-                        swirl_analysis::VelocityField::new(nx, ny, f.spacing(), f.origin(), v)
-                            .map_err(run_err)?
+                        swirl_analysis::VelocityField::new(nx, ny, f.spacing(), f.origin(), v)?
                     }
                     _ => f,
                 };
                 frames.push(f);
             }
-            FieldSeries::new(frames, p.frame_interval).map_err(run_err)?
+            FieldSeries::new(frames, p.frame_interval)?
         }
         (None, Some(csv)) => {
             let units = Units::new(&p.length_unit, &p.time_unit);
-            read_piv_csv(&base.join(csv), p.frame_interval, Some(units))
-                .map_err(run_err)?
-                .series
+            read_piv_csv(&base.join(csv), p.frame_interval, Some(units))?.series
         }
         (None, None) => unreachable!("checked"),
     };
@@ -290,21 +282,21 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     let spacing = first.spacing()[0].max(first.spacing()[1]);
     let f = &scene.fit;
     let blocks = f.blocks.min(series.frames().len());
-    let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true).map_err(run_err)?;
+    let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true)?;
     let (nx, ny) = first.shape();
     let r_max = 0.5 * (nx.min(ny) as f64) * spacing;
-    let mut c = GridCorrelation::new(first, r_max, spacing).map_err(run_err)?;
+    let mut c = GridCorrelation::new(first, r_max, spacing)?;
     for frame in series.frames() {
-        g.accumulate(frame).map_err(run_err)?;
-        c.accumulate(frame).map_err(run_err)?;
+        g.accumulate(frame)?;
+        c.accumulate(frame)?;
     }
-    let gs = g.result(blocks).map_err(run_err)?;
-    let cs = c.result(blocks).map_err(run_err)?;
+    let gs = g.result(blocks)?;
+    let cs = c.result(blocks)?;
     let max_lag = f
         .max_lag
         .unwrap_or(series.frames().len() / 10)
         .clamp(1, series.frames().len() - 1);
-    let auto = series.velocity_autocorrelation(max_lag).map_err(run_err)?;
+    let auto = series.velocity_autocorrelation(max_lag)?;
     let opts = FitOptions {
         modulus_ratio: f.modulus_ratio,
         cell_size: f.cell_size.unwrap_or(spacing),
@@ -315,8 +307,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         },
         ..FitOptions::default()
     };
-    let xi = fit_correlation_length(&gs.q, &gs.mean, Some(&gs.standard_error), &opts)
-        .map_err(run_err)?;
+    let xi = fit_correlation_length(&gs.q, &gs.mean, Some(&gs.standard_error), &opts)?;
     let norm = auto.normalised();
     let c0 = auto.value[0];
     let sigma: Vec<f64> = auto
@@ -330,8 +321,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         Some(&sigma),
         xi.xi_transverse.value,
         &opts,
-    )
-    .map_err(run_err)?;
+    )?;
     let fitted_g: Vec<f64> = {
         let t2 = xi.xi_transverse.value.powi(2);
         let l2 = f.modulus_ratio * t2;
@@ -380,7 +370,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             },
         ],
     };
-    let json = serde_json::to_string_pretty(&res).map_err(run_err)?;
+    let json = serde_json::to_string_pretty(&res)?;
     write_atomic(&out.join("results.json"), json.as_bytes())?;
     write_curves(&res.curves, out)?;
     Ok(res)

@@ -77,6 +77,10 @@ pub enum Error {
     /// An error from the geometry crate.
     #[error(transparent)]
     Geometry(#[from] swirl_geometry::Error),
+    /// An observer's own error (writing a snapshot, say), kept whole as the source so that the
+    /// caller can take it back with `downcast`.
+    #[error("{0}")]
+    Observer(Box<dyn std::error::Error + Send + Sync>),
     /// An I/O error while writing or reading a checkpoint.
     #[error("I/O error on {path}: {source}")]
     Io {

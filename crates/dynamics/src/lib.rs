@@ -41,7 +41,7 @@ pub use packing::{
     SoftDiskPacking, SpvLayout, SpvPacking, SpvRecipe, soft_disk_packing, spv_open_sheet,
     spv_periodic_packing,
 };
-pub use run::{Frame, Observer, run};
+pub use run::{Frame, Observer, continue_run, run};
 /// The active drive (ζ, v0, τ), the same type the mode predictions take.
 pub use swirl_models::Drive;
 

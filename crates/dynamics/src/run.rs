@@ -13,7 +13,8 @@ pub struct Frame<'a> {
     pub time: f64,
     /// Unwrapped positions.
     pub positions: &'a [Vec2],
-    /// Velocities `v_i = v0 n_i + F_i/ζ` at this state.
+    /// Velocities `v_i = v0 n_i + F_i/ζ` at this state (length/time); empty unless an observer
+    /// due at this step [wants them](Observer::wants_velocities).
     pub velocities: &'a [Vec2],
     /// Orientations `θ_i`.
     pub orientations: &'a [f64],
@@ -25,12 +26,17 @@ pub trait Observer {
     fn every(&self) -> u64;
     /// Looks at a state whose step is a positive multiple of [`Observer::every`].
     fn observe(&mut self, frame: &Frame<'_>) -> Result<(), Error>;
+    /// Whether [`Frame::velocities`] must be filled when this observer looks (default: yes). A
+    /// checkpoint writer or a progress bar says no, so its steps cost no velocity evaluation.
+    fn wants_velocities(&self) -> bool {
+        true
+    }
 }
 
 /// Takes `steps` steps, calling each observer after every step whose index is a multiple of its
 /// interval (never at the starting state, so a run resumed from a checkpoint observes no state
-/// twice). Velocities are computed only at steps where some observer looks, from the forces the
-/// next step needs anyway.
+/// twice), in the order given. Velocities are computed only at steps where an observer that
+/// wants them looks, from the forces the next step needs anyway.
 pub fn run(
     integrator: &mut Integrator,
     potential: &mut dyn Potential,
@@ -46,14 +52,37 @@ pub fn run(
         });
     }
     integrator.check_stability(potential, state)?;
+    continue_run(integrator, potential, state, steps, observers)
+}
+
+/// [`run`] without its stability check: for a run that the caller continues after starting it
+/// with [`run`] (or checking it with [`Integrator::check_stability`]) and doing something else
+/// in between, such as relaxing a snapshot. The check evaluates the potential, which is not
+/// free for a kept mesh; the steps are the same as one [`run`] of all of them.
+pub fn continue_run(
+    integrator: &mut Integrator,
+    potential: &mut dyn Potential,
+    state: &mut State,
+    steps: u64,
+    observers: &mut [&mut dyn Observer],
+) -> Result<(), Error> {
+    if observers.iter().any(|o| o.every() == 0) {
+        return Err(Error::InvalidParameter {
+            name: "observer interval",
+            value: 0.0,
+            expected: "at least 1 step",
+        });
+    }
     let mut velocities = Vec::new();
     for _ in 0..steps {
         integrator.step(state, potential)?;
-        let due = observers
-            .iter()
-            .any(|o| state.step.is_multiple_of(o.every()));
-        if due {
-            integrator.velocities(potential, state, &mut velocities)?;
+        let step = state.step;
+        let due = |o: &dyn Observer| step.is_multiple_of(o.every());
+        if observers.iter().any(|o| due(&**o)) {
+            velocities.clear();
+            if observers.iter().any(|o| due(&**o) && o.wants_velocities()) {
+                integrator.velocities(potential, state, &mut velocities)?;
+            }
             let frame = Frame {
                 step: state.step,
                 time: state.step as f64 * integrator.dt(),

@@ -1,8 +1,8 @@
 //! Minimisation, reproducibility, checkpoints and the stability guards.
 
 use swirl_dynamics::{
-    Drive, Error, Frame, Integrator, Minimiser, Observer, Scheme, State, minimise, read_checkpoint,
-    run, soft_disk_packing, write_checkpoint,
+    Drive, Error, Frame, Integrator, Minimiser, Observer, Scheme, State, continue_run, minimise,
+    read_checkpoint, run, soft_disk_packing, write_checkpoint,
 };
 use swirl_geometry::PeriodicBox;
 use swirl_models::{HarmonicTrap, Potential, SoftDisks, Vec2};
@@ -91,6 +91,62 @@ fn same_seed_same_bits_and_velocities_are_consistent() {
         let step = s26.positions[i] - s25[i];
         assert!((step - v25[i] * 0.01).norm() <= 1e-14 * (1.0 + s25[i].norm()));
     }
+}
+
+/// Counts its calls and records whether it was handed velocities; it declines them.
+struct Ticker {
+    every: u64,
+    calls: u64,
+    saw_velocities: bool,
+}
+
+impl Observer for Ticker {
+    fn every(&self) -> u64 {
+        self.every
+    }
+    fn wants_velocities(&self) -> bool {
+        false
+    }
+    fn observe(&mut self, f: &Frame<'_>) -> Result<(), Error> {
+        self.calls += 1;
+        self.saw_velocities |= !f.velocities.is_empty();
+        Ok(())
+    }
+}
+
+/// `run` for 120 steps then `continue_run` for 180 gives the bits of one `run` of 300, and an
+/// observer that declines velocities gets none unless another one due at the same step wants
+/// them.
+#[test]
+fn a_run_continued_equals_one_run_and_velocities_only_when_wanted() {
+    let (straight, rec) = trajectory(9, 300, Scheme::EulerMaruyama);
+    let (b, radii, pos) = small_packing();
+    let mut disks = SoftDisks::new(b, radii, 1.0).unwrap();
+    let drive = Drive::from_effective_temperature(1.0, 0.02, 2.0).unwrap();
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 9).unwrap();
+    let mut state = State::new(pos, 9).unwrap();
+    let mut alone = Ticker {
+        every: 7,
+        calls: 0,
+        saw_velocities: false,
+    };
+    run(&mut integ, &mut disks, &mut state, 120, &mut [&mut alone]).unwrap();
+    assert_eq!((alone.calls, alone.saw_velocities), (17, false));
+    let mut again = Recorder {
+        every: 25,
+        frames: Vec::new(),
+    };
+    let mut beside = Ticker {
+        every: 25,
+        calls: 0,
+        saw_velocities: false,
+    };
+    let obs: &mut [&mut dyn Observer] = &mut [&mut beside, &mut again];
+    continue_run(&mut integ, &mut disks, &mut state, 180, obs).unwrap();
+    assert_eq!(state, straight);
+    // Steps 125 … 300 of the straight run's frames, velocities included.
+    assert_eq!(again.frames[..], rec.frames[4..]);
+    assert_eq!((beside.calls, beside.saw_velocities), (8, true));
 }
 
 #[test]

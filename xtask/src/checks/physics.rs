@@ -21,7 +21,7 @@
 use swirl::geometry::{PeriodicBox, QLattice, Vec2};
 use swirl::models::{BlockHessian, Potential, SoftDisks};
 use swirl::modes::{Chain, Drive, ModePredictor, Solver, moduli};
-use swirl::scene::{RunResults, Scene, run_scene};
+use swirl::scene::{Observable, Prediction, RunResults, Scene, run_scene};
 
 use crate::report::target_dir;
 use crate::validate::{Check, Level, Outcome};
@@ -68,17 +68,11 @@ continuum = true
 /// shell in the detail.
 fn g_against_modes(res: &RunResults, what: &str) -> Result<Outcome, String> {
     let g = res
-        .curves
-        .iter()
-        .find(|c| c.name == "velocity_structure")
+        .curve(Observable::VelocityStructure)
         .ok_or("no G(q) in the run")?;
-    let pred = |label: &str| {
-        g.predictions
-            .iter()
-            .find(|p| p.0.starts_with(label))
-            .map(|p| p.1.clone())
-    };
-    let modes = pred("modes").ok_or("no mode prediction")?;
+    let modes = g
+        .prediction(Prediction::Modes)
+        .ok_or("no mode prediction")?;
     let (mut worst, mut at) = (0.0_f64, 0);
     for (k, m) in modes.iter().enumerate() {
         let z = (g.y[k] - m) / g.se[k];
@@ -86,12 +80,14 @@ fn g_against_modes(res: &RunResults, what: &str) -> Result<Outcome, String> {
             (worst, at) = (z, k);
         }
     }
-    let cont = pred("continuum").map_or(String::new(), |c| {
-        format!(
-            "; lowest shell q = {:.3}: simulated {:.4e}, modes {:.4e}, continuum {:.4e}",
-            g.x[0], g.y[0], modes[0], c[0]
-        )
-    });
+    let cont = g
+        .prediction(Prediction::Continuum)
+        .map_or(String::new(), |c| {
+            format!(
+                "; lowest shell q = {:.3}: simulated {:.4e}, modes {:.4e}, continuum {:.4e}",
+                g.x[0], g.y[0], modes[0], c[0]
+            )
+        });
     Ok(Outcome {
         measured: worst.abs(),
         reference: 0.0,
@@ -142,10 +138,14 @@ fn mean_square_velocity() -> Result<Outcome, String> {
     let exact = ModePredictor::new(drive, Chain::EulerMaruyama { dt }, Solver::Dense)
         .and_then(|m| m.mean_square_velocity(&h))
         .map_err(|e| e.to_string())?;
-    let [b, _, mu, _] = res.moduli.unwrap_or([f64::NAN; 4]);
+    let (b, mu) = res
+        .moduli
+        .map_or((f64::NAN, f64::NAN), |m| (m.bulk, m.shear));
     let a = (30.0f64 * 30.0 / n).sqrt();
     let xi_t = (mu * tau).sqrt();
-    let cont = res.continuum_mean_square_velocity.unwrap_or([f64::NAN; 2]);
+    let cont = res
+        .continuum_mean_square_velocity
+        .map_or([f64::NAN; 2], |c| [c.paper_cutoff, c.mode_count_cutoff]);
     Ok(Outcome {
         measured: res.mean_square_velocity / (v0 * v0),
         reference: exact / (v0 * v0),
@@ -321,7 +321,8 @@ continuum = true
 "#;
     let res = run(text, "spv.toml")?;
     let mut o = g_against_modes(&res, "300 SPV cells, p0 = 3.6, τ = 20, T_eff = 5e-5")?;
-    if let Some([b, _, mu, _]) = res.moduli {
+    if let Some(m) = res.moduli {
+        let (b, mu) = (m.bulk, m.shear);
         o.detail
             .push_str(&format!("; SPV moduli B = {b:.3}, μ = {mu:.3}"));
     }

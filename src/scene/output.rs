@@ -1,0 +1,100 @@
+//! Writing a run's outputs: every file through a temporary name and a rename, so a killed run
+//! never leaves a partial file under a final name.
+
+use std::path::{Path, PathBuf};
+
+use swirl_geometry::{Domain, PeriodicBox, Vec2};
+
+use super::{Curve, RunResults, SceneError};
+
+pub(crate) fn io_err(path: &Path, e: std::io::Error) -> SceneError {
+    SceneError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file (fsynced) and a rename, so that a crash
+/// never leaves a partial file under the final name.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
+    use std::io::Write;
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
+    f.sync_all().map_err(|e| io_err(&tmp, e))?;
+    super::pause::at_write(path);
+    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+}
+
+/// One extended-XYZ frame (OVITO reads `Lattice`, `Properties` and `pbc`): positions wrapped
+/// into the box, velocities, and `Time` in simulation time units from step 0 (the transient
+/// included).
+pub(crate) fn append_xyz(
+    text: &mut String,
+    time: f64,
+    pos: &[Vec2],
+    vel: &[Vec2],
+    domain: Option<&PeriodicBox>,
+) {
+    use std::fmt::Write;
+    let _ = writeln!(text, "{}", pos.len());
+    match domain {
+        Some(b) => {
+            let _ = writeln!(
+                text,
+                "Lattice=\"{} 0 0 0 {} 0 0 0 1\" Properties=species:S:1:pos:R:2:velo:R:2 Time={time} pbc=\"T T F\"",
+                b.lx(),
+                b.ly()
+            );
+        }
+        None => {
+            let _ = writeln!(
+                text,
+                "Properties=species:S:1:pos:R:2:velo:R:2 Time={time} pbc=\"F F F\""
+            );
+        }
+    }
+    for (p, v) in pos.iter().zip(vel) {
+        let p = domain.map_or(*p, |b| b.wrap(*p));
+        let _ = writeln!(text, "C {:.10} {:.10} {:.10e} {:.10e}", p.x, p.y, v.x, v.y);
+    }
+}
+
+/// `results.json`, `timing.json` and the curves' CSVs.
+pub(crate) fn write_outputs(res: &RunResults, out: &Path) -> Result<(), SceneError> {
+    let json = serde_json::to_string_pretty(res)?;
+    write_atomic(&out.join("results.json"), json.as_bytes())?;
+    let timing: serde_json::Map<String, serde_json::Value> = res
+        .seconds
+        .iter()
+        .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+        .collect();
+    write_atomic(
+        &out.join("timing.json"),
+        serde_json::to_string_pretty(&timing)?.as_bytes(),
+    )?;
+    write_curves(&res.curves, out)?;
+    Ok(())
+}
+
+/// One CSV per curve: `x, y, standard_error, predictions…`, written atomically.
+pub(crate) fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
+    for c in curves {
+        let mut csv = format!("{},{},standard_error", c.x_label, c.y_label);
+        for (label, _) in &c.predictions {
+            csv.push_str(&format!(",{label}"));
+        }
+        csv.push('\n');
+        for k in 0..c.x.len() {
+            csv.push_str(&format!("{:e},{:e},{:e}", c.x[k], c.y[k], c.se[k]));
+            for (_, p) in &c.predictions {
+                csv.push_str(&format!(",{:e}", p[k]));
+            }
+            csv.push('\n');
+        }
+        write_atomic(&out.join(format!("{}.csv", c.name)), csv.as_bytes())?;
+    }
+    Ok(())
+}

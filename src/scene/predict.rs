@@ -1,0 +1,182 @@
+//! Predictions beside the measurements: the normal modes and moduli from the Hessian of the
+//! snapshot at the end of the transient, relaxed at `v0 = 0` (the paper's protocol), and the
+//! continuum theory with those moduli.
+
+use std::path::Path;
+
+use swirl_continuum::{
+    ActiveNoise, Cutoff, Elastic, mean_square_velocity, velocity_autocorrelation,
+    velocity_correlation, velocity_structure,
+};
+use swirl_dynamics::{Drive, Minimiser, State, minimise, read_checkpoint, write_checkpoint};
+use swirl_geometry::{PeriodicBox, QLattice, Vec2};
+use swirl_models::Potential;
+use swirl_modes::{ModePredictor, Moduli, check_minimum, moduli};
+
+use super::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
+use super::{Curve, Scene, SceneError};
+
+/// Where and how the predictions are made.
+pub(crate) struct Predictor<'a> {
+    pub(crate) scene: &'a Scene,
+    /// The relaxed snapshot, kept so that a resumed run predicts from the same one.
+    pub(crate) relaxed: &'a Path,
+    /// The step at which the transient ends.
+    pub(crate) transient: u64,
+    /// Force tolerance of the relaxation.
+    pub(crate) tolerance: f64,
+    pub(crate) domain: Option<PeriodicBox>,
+    pub(crate) lattice: Option<&'a QLattice>,
+    pub(crate) modes: ModePredictor,
+}
+
+/// What the Hessian of the relaxed snapshot predicts.
+#[derive(Default)]
+pub(crate) struct Predicted {
+    /// Shell-averaged mode `G(q)`.
+    pub(crate) structure: Option<Vec<f64>>,
+    pub(crate) moduli: Option<Moduli>,
+}
+
+impl Predictor<'_> {
+    /// Whether the scene asks for anything that needs the Hessian.
+    pub(crate) fn wanted(&self) -> bool {
+        let pr = &self.scene.predictions;
+        pr.modes || pr.moduli || pr.continuum
+    }
+
+    /// Relaxes the snapshot `state` (at the end of the transient) or reads it back, and computes
+    /// the requested predictions from its Hessian.
+    pub(crate) fn compute(
+        &self,
+        potential: &mut dyn Potential,
+        state: &State,
+    ) -> Result<Predicted, SceneError> {
+        let pr = &self.scene.predictions;
+        let positions = self.relaxed_snapshot(potential, state)?;
+        let b = self.domain.expect("checked: periodic");
+        check_minimum(potential, &positions, 1e-6 + 10.0 * self.tolerance)?;
+        let h = potential.hessian(&positions)?;
+        let structure = match (pr.modes, self.lattice) {
+            (true, Some(lat)) => {
+                let per_vector = self.modes.structure(&h, lat, &b, &positions)?;
+                Some(lat.radial_average(&per_vector))
+            }
+            _ => None,
+        };
+        let fitted = if pr.moduli || pr.continuum {
+            Some(moduli(&h, &b, &positions, pr.q_fit)?)
+        } else {
+            None
+        };
+        Ok(Predicted {
+            structure,
+            moduli: fitted,
+        })
+    }
+
+    fn relaxed_snapshot(
+        &self,
+        potential: &mut dyn Potential,
+        state: &State,
+    ) -> Result<Vec<Vec2>, SceneError> {
+        let (seed, dt) = (self.scene.seed, self.scene.dynamics.dt);
+        match read_checkpoint(self.relaxed) {
+            Ok((s, s_seed, s_dt)) if s_seed == seed && s_dt == dt && s.len() == state.len() => {
+                Ok(s.positions)
+            }
+            _ if state.step == self.transient => {
+                let mut p = state.positions.clone();
+                minimise(
+                    potential,
+                    &mut p,
+                    Minimiser::Fire,
+                    self.tolerance,
+                    2_000_000,
+                )
+                .map_err(|e| SceneError::Relax {
+                    what: "the snapshot for the normal modes",
+                    source: e,
+                    hint: "",
+                })?;
+                let snap = State::new(p.clone(), seed)?;
+                write_checkpoint(self.relaxed, &snap, seed, dt)?;
+                Ok(p)
+            }
+            _ => Err(SceneError::Resume(format!(
+                "{} is missing or foreign, so the resumed run cannot repeat its normal modes; \
+                 delete the output directory to start over",
+                self.relaxed.display()
+            ))),
+        }
+    }
+}
+
+/// The continuum solid with the fitted moduli, with the paper's cut-off and with the mode-count
+/// one, when the scene asks for the continuum.
+pub(crate) fn continuum(
+    scene: &Scene,
+    drive: Drive,
+    fitted: Option<&Moduli>,
+    area_per_cell: f64,
+) -> Result<Option<(Elastic, Elastic)>, SceneError> {
+    let (Some(m), true) = (fitted, scene.predictions.continuum) else {
+        return Ok(None);
+    };
+    let a = area_per_cell.sqrt();
+    let noise = ActiveNoise::try_from(drive)?;
+    let e = |cut| Elastic::new(noise, m.bulk.max(0.0), m.shear, a, cut);
+    Ok(Some((e(Cutoff::Paper)?, e(Cutoff::ModeCount)?)))
+}
+
+/// Draws the predictions beside the curves they belong to: the modes' `G(q)`, and the
+/// continuum's `G(q)`, `C_vv(r)` and `⟨v(t)·v(0)⟩` (paper cut-off). Returns the continuum
+/// `⟨|v|²⟩` with both cut-offs.
+pub(crate) fn attach(
+    curves: &mut [Curve],
+    modes_structure: Option<&Vec<f64>>,
+    continuum: Option<&(Elastic, Elastic)>,
+    lattice: Option<&QLattice>,
+) -> Result<Option<ContinuumMeanSquareVelocity>, SceneError> {
+    let is = |c: &Curve, o: Observable| c.name == o.name();
+    if let (Some(g), Some(c)) = (
+        modes_structure,
+        curves
+            .iter_mut()
+            .find(|c| is(c, Observable::VelocityStructure)),
+    ) {
+        c.predictions
+            .push((Prediction::Modes.label().to_string(), g.clone()));
+    }
+    let Some((paper, count)) = continuum else {
+        return Ok(None);
+    };
+    for c in curves.iter_mut() {
+        let pred: Result<Vec<f64>, _> = if is(c, Observable::VelocityStructure) {
+            // Averaged over each shell's vectors, not taken at the shell's mean |q|.
+            let lat = lattice.expect("velocity_structure has a lattice");
+            let per: Result<Vec<f64>, _> = lat
+                .vectors()
+                .iter()
+                .map(|q| velocity_structure(paper, q.norm()))
+                .collect();
+            per.map(|p| lat.radial_average(&p))
+        } else if is(c, Observable::VelocityCorrelation) {
+            c.x.iter()
+                .map(|&r| velocity_correlation(paper, r))
+                .collect()
+        } else if is(c, Observable::VelocityAutocorrelation) {
+            c.x.iter()
+                .map(|&t| velocity_autocorrelation(paper, t).map(|e| e.value))
+                .collect()
+        } else {
+            continue;
+        };
+        c.predictions
+            .push((Prediction::Continuum.label().to_string(), pred?));
+    }
+    Ok(Some(ContinuumMeanSquareVelocity {
+        paper_cutoff: mean_square_velocity(paper),
+        mode_count_cutoff: mean_square_velocity(count),
+    }))
+}

@@ -1,0 +1,187 @@
+//! What a run produces: typed results for programs, and the curves written as CSV and plotted.
+
+use serde::Serialize;
+
+use super::Scene;
+
+/// A measured curve with its standard errors and the predictions drawn beside it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Curve {
+    /// File stem and plot title, e.g. `velocity_structure` ([`Observable::name`] for a scene's
+    /// observables).
+    pub name: String,
+    /// Axis labels with units.
+    pub x_label: String,
+    /// Axis labels with units.
+    pub y_label: String,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Measured values.
+    pub y: Vec<f64>,
+    /// Their standard errors (zero where not estimated).
+    pub se: Vec<f64>,
+    /// Predictions `(label, values at x)`; the labels of a scene's are [`Prediction::label`].
+    pub predictions: Vec<(String, Vec<f64>)>,
+}
+
+impl Curve {
+    /// The values of `prediction` at `x`, if the curve carries it.
+    pub fn prediction(&self, prediction: Prediction) -> Option<&[f64]> {
+        let label = prediction.label();
+        self.predictions
+            .iter()
+            .find(|(l, _)| l == label)
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+/// The trajectory observables a scene can ask for, each one curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Observable {
+    /// `G(q)`, radially averaged over the q-lattice's shells.
+    VelocityStructure,
+    /// `C_vv(r)`.
+    VelocityCorrelation,
+    /// `⟨v(t)·v(0)⟩`.
+    VelocityAutocorrelation,
+    /// `F_s(q, t)`.
+    SelfIntermediateScattering,
+    /// `⟨|Δr(t)|²⟩`.
+    MeanSquareDisplacement,
+    /// The distribution of `|v|/√⟨|v|²⟩`.
+    SpeedDistribution,
+}
+
+impl Observable {
+    /// The scene key, the CSV file stem and the curve's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::VelocityStructure => "velocity_structure",
+            Self::VelocityCorrelation => "velocity_correlation",
+            Self::VelocityAutocorrelation => "velocity_autocorrelation",
+            Self::SelfIntermediateScattering => "self_intermediate_scattering",
+            Self::MeanSquareDisplacement => "mean_square_displacement",
+            Self::SpeedDistribution => "speed_distribution",
+        }
+    }
+}
+
+/// The predictions a scene draws beside its curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Prediction {
+    /// The normal-mode prediction (`G(q)`), for the chain the run integrates.
+    Modes,
+    /// The continuum theory with the packing's own `B`, `μ` and the paper's cut-off `2π/a`.
+    Continuum,
+}
+
+impl Prediction {
+    /// The label in CSV headers, plot legends and `results.json`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Modes => "modes",
+            Self::Continuum => "continuum (q_m = 2π/a)",
+        }
+    }
+}
+
+/// `B`, `μ` (force/length in 2-D, per cell) from `D(q)` with their fit standard errors.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FittedModuli {
+    /// Bulk modulus `B`.
+    pub bulk: f64,
+    /// Its standard error.
+    pub bulk_se: f64,
+    /// Shear modulus `μ`.
+    pub shear: f64,
+    /// Its standard error.
+    pub shear_se: f64,
+}
+
+impl From<swirl_modes::Moduli> for FittedModuli {
+    fn from(m: swirl_modes::Moduli) -> Self {
+        Self {
+            bulk: m.bulk,
+            bulk_se: m.bulk_se,
+            shear: m.shear,
+            shear_se: m.shear_se,
+        }
+    }
+}
+
+/// The continuum `⟨|v|²⟩` (length²/time²) with the two cut-offs of PHYSICS.md.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContinuumMeanSquareVelocity {
+    /// With `q_m = 2π/a` (the paper's).
+    pub paper_cutoff: f64,
+    /// With `q_m = 2√π/a` (one mode per cell and component).
+    pub mode_count_cutoff: f64,
+}
+
+/// `τ_α` (time), the first time `F_s(q, t)` falls below `1/e`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AlphaRelaxation {
+    /// `τ_α`, or the longest lag measured when `F_s` never fell that far.
+    pub value: f64,
+    /// Whether `F_s` reached `1/e` (`false`: `τ_α` is at least `value`).
+    pub reached: bool,
+}
+
+/// What the SPV model's kept Delaunay mesh did during the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct MeshCounts {
+    /// Repairs (calls that found the mesh no longer Delaunay).
+    pub repairs: u64,
+    /// Edge flips.
+    pub flips: u64,
+    /// Full rebuilds.
+    pub rebuilds: u64,
+}
+
+/// Everything a run produced (also written as `results.json`; run times go to `timing.json` so
+/// that two runs of one scene give byte-identical result files).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResults {
+    /// The scene as run.
+    pub scene: Scene,
+    /// Number of particles (cells, plus boundary particles of an open sheet).
+    pub particles: usize,
+    /// Self-propulsion speed `v0` used.
+    pub speed: f64,
+    /// Effective temperature `ζ v0² τ/2`.
+    pub effective_temperature: f64,
+    /// Max |F| and energy of the initial minimum.
+    pub initial_max_force: f64,
+    /// Energy of the initial minimum.
+    pub initial_energy: f64,
+    /// `B`, `μ` and their standard errors, when asked for.
+    pub moduli: Option<FittedModuli>,
+    /// Measured `⟨|v|²⟩` over all snapshots.
+    pub mean_square_velocity: f64,
+    /// Its standard error (block averaging in 20 blocks of snapshots, or fewer if short).
+    pub mean_square_velocity_se: f64,
+    /// Continuum `⟨|v|²⟩` with the two cut-offs, when asked for.
+    pub continuum_mean_square_velocity: Option<ContinuumMeanSquareVelocity>,
+    /// `τ_α`, when `F_s` was asked for.
+    pub tau_alpha: Option<AlphaRelaxation>,
+    /// Snapshots analysed.
+    pub snapshots: u64,
+    /// Whether a Hessian was assembled (only when modes or moduli were asked for).
+    pub built_hessian: bool,
+    /// Repair/flip/rebuild counts of an SPV triangulation.
+    pub mesh: Option<MeshCounts>,
+    /// Whether the run resumed from a checkpoint.
+    pub resumed_from_step: Option<u64>,
+    /// The curves.
+    pub curves: Vec<Curve>,
+    /// Wall-clock seconds of the stages (kept out of `results.json`).
+    #[serde(skip)]
+    pub seconds: Vec<(String, f64)>,
+}
+
+impl RunResults {
+    /// The curve of `observable`, if the scene asked for it.
+    pub fn curve(&self, observable: Observable) -> Option<&Curve> {
+        self.curves.iter().find(|c| c.name == observable.name())
+    }
+}
