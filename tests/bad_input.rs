@@ -59,6 +59,25 @@ fn predictor(drive: md::Drive, solver: md::Solver) -> md::ModePredictor {
     md::ModePredictor::new(drive, md::Chain::Continuous, solver).unwrap()
 }
 
+/// An integrator and a 4-cell state for the run-loop rows.
+fn trap_run_parts() -> (dy::Integrator, dy::State) {
+    let drive = dy::Drive::new(1.0, 1.0, 1.0).unwrap();
+    let integ = dy::Integrator::new(drive, 0.01, dy::Scheme::EulerMaruyama, 1).unwrap();
+    (integ, dy::State::new(pts(), 1).unwrap())
+}
+
+/// An observer with the invalid interval 0.
+struct EveryZero;
+
+impl dy::Observer for EveryZero {
+    fn every(&self) -> u64 {
+        0
+    }
+    fn observe(&mut self, _: &dy::Frame<'_>) -> Result<(), dy::Error> {
+        Ok(())
+    }
+}
+
 fn trap_hessian() -> mo::BlockHessian {
     mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())
         .unwrap()
@@ -437,6 +456,30 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                     &mut [],
                 ))
             })],
+        ),
+        (
+            "continue_run",
+            vec![
+                // An observer that asks to look every 0 steps.
+                Box::new(|| {
+                    let (mut integ, mut s) = trap_run_parts();
+                    let mut never = EveryZero;
+                    let trap = &mut mo::HarmonicTrap::new(4, 1.0, Vec2::zeros()).unwrap();
+                    err(dy::continue_run(
+                        &mut integ,
+                        trap,
+                        &mut s,
+                        3,
+                        &mut [&mut never],
+                    ))
+                }),
+                // A state of 4 cells under a potential of 3.
+                Box::new(|| {
+                    let (mut integ, mut s) = trap_run_parts();
+                    let trap = &mut mo::HarmonicTrap::new(3, 1.0, Vec2::zeros()).unwrap();
+                    err(dy::continue_run(&mut integ, trap, &mut s, 3, &mut []))
+                }),
+            ],
         ),
         // Total: a stream is defined for every (seed, purpose, step, chunk).
         (

@@ -18,7 +18,14 @@ fn version_help_and_usage_errors() {
         String::from_utf8(v.stdout).unwrap().trim(),
         format!("swirl {}", env!("CARGO_PKG_VERSION"))
     );
-    for args in [&["--help"][..], &["run", "--help"], &["help", "run"]] {
+    for args in [
+        &["--help"][..],
+        &["run", "--help"],
+        &["help", "run"],
+        &["inspect", "--help"],
+        &["validate", "--help"],
+        &["bench", "--help"],
+    ] {
         let h = swirl(args);
         assert!(h.status.success(), "{args:?}");
         let text = String::from_utf8(h.stdout).unwrap();
@@ -28,11 +35,22 @@ fn version_help_and_usage_errors() {
     for flag in ["--out <DIR>", "--no-plots", "<SCENE>"] {
         assert!(run_help.contains(flag), "run --help lacks {flag}");
     }
+    let top = String::from_utf8(swirl(&["--help"]).stdout).unwrap();
+    for command in ["run", "inspect", "validate", "bench"] {
+        assert!(top.contains(command), "--help lacks {command}");
+    }
     // Usage errors exit with 2 and say what was wrong.
     for (args, says) in [
         (&["run"][..], "<SCENE>"),
         (&["run", "x.toml", "--bogus"], "--bogus"),
         (&["fly"], "fly"),
+        (&["validate", "--quick", "--full"], "--full"),
+        (&["validate", "--only", "no_such_check"], "no_such_check"),
+        (&["inspect", "x.xyz", "--model", "foam"], "foam"),
+        (
+            &["inspect", "x.xyz", "--model", "soft", "--box", "3"],
+            "LX,LY",
+        ),
     ] {
         let o = swirl(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");

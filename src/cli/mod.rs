@@ -5,20 +5,27 @@
 //! ```
 //! use clap::Parser;
 //! let cli = swirl::cli::Cli::try_parse_from(["swirl", "run", "scene.toml", "--no-plots"]).unwrap();
-//! let swirl::cli::Command::Run(run) = cli.command;
+//! let swirl::cli::Command::Run(run) = cli.command else { panic!("a run") };
 //! assert_eq!(run.scene, std::path::PathBuf::from("scene.toml"));
 //! assert!(run.no_plots && run.out.is_none());
 //! ```
 
+mod bench;
+mod inspect;
 pub mod plot;
+pub mod report;
 mod run;
+mod validate;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub use bench::BenchArgs;
+pub use inspect::{InspectArgs, InspectModel};
 pub use run::RunArgs;
+pub use validate::ValidateArgs;
 
 /// `swirl`: mechanics of dense active matter and confluent cell sheets.
 #[derive(Debug, Parser)]
@@ -38,12 +45,18 @@ pub struct Cli {
 pub enum Command {
     /// Run a scene (a simulation, or a PIV analysis when the file has a `[piv]` table).
     Run(RunArgs),
+    /// Energy, forces, tiles, minimum, modes and moduli of one configuration file.
+    Inspect(InspectArgs),
+    /// Run the validation checks: each measured number against an independent reference.
+    Validate(ValidateArgs),
+    /// Error against run time for each numerical knob.
+    Bench(BenchArgs),
 }
 
 /// The default output folder of a scene named `name`: `runs/NAME`, relative to the working
 /// directory (the same for `swirl run` and `cargo xtask run`).
 pub fn default_out(name: &str) -> PathBuf {
-    Path::new("runs").join(name)
+    report::output_root().join(name)
 }
 
 /// Parses `args` (the first is the program name) and runs the command. Usage errors exit with
@@ -63,5 +76,8 @@ where
     };
     match cli.command {
         Command::Run(a) => run::run(&a),
+        Command::Inspect(a) => inspect::run(&a),
+        Command::Validate(a) => validate::run(&a),
+        Command::Bench(a) => bench::run(&a),
     }
 }

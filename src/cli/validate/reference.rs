@@ -3,7 +3,7 @@
 
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic};
 
-const JSON: &str = include_str!("../../crates/continuum/tests/data/continuum.json");
+const JSON: &str = include_str!("../../../crates/continuum/tests/data/continuum.json");
 
 fn num(v: &serde_json::Value) -> Result<f64, String> {
     v.as_str()

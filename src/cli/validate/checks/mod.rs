@@ -5,7 +5,7 @@ mod dynamics;
 mod geometry;
 mod physics;
 
-use crate::validate::Check;
+use crate::cli::validate::Check;
 
 /// Every check, in the order they run.
 pub fn all() -> Vec<Check> {

@@ -4,7 +4,7 @@
 use swirl_dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
 use swirl_models::{Free, HarmonicTrap, Potential, SoftDisks, Vec2};
 
-use crate::validate::{Check, Level, Outcome};
+use crate::cli::validate::{Check, Level, Outcome};
 
 fn mean_se(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;

@@ -18,17 +18,20 @@
 //! t = 2500 … 12 500 (T_eff = 5·10⁻³) give predictions within 1–3 % of one another, all below the
 //! simulation: the excess is not the choice of snapshot.
 
-use swirl::geometry::{PeriodicBox, QLattice, Vec2};
-use swirl::models::{BlockHessian, Potential, SoftDisks};
-use swirl::modes::{Chain, Drive, ModePredictor, Solver, moduli};
-use swirl::scene::{Observable, Prediction, RunResults, Scene, run_scene};
+use crate::geometry::{PeriodicBox, QLattice, Vec2};
+use crate::models::{BlockHessian, Potential, SoftDisks};
+use crate::modes::{Chain, Drive, ModePredictor, Solver, moduli};
+use crate::scene::{Observable, Prediction, RunResults, Scene, run_scene};
 
-use crate::report::target_dir;
-use crate::validate::{Check, Level, Outcome};
+use crate::cli::report::output_root;
+use crate::cli::validate::{Check, Level, Outcome};
 
 fn run(text: &str, name: &str) -> Result<RunResults, String> {
     let scene = Scene::from_toml(text, name).map_err(|e| e.to_string())?;
-    let out = target_dir().join("validate").join("runs").join(&scene.name);
+    let out = output_root()
+        .join("validate")
+        .join("runs")
+        .join(&scene.name);
     // A fresh run every time: no resuming from an earlier validation's checkpoint.
     let _ = std::fs::remove_dir_all(&out);
     run_scene(&scene, &out, &mut |_, _| {}).map_err(|e| e.to_string())
@@ -128,7 +131,7 @@ fn soft_disks_tau200() -> Result<Outcome, String> {
 fn mean_square_velocity() -> Result<Outcome, String> {
     let tau = 20.0;
     let res = run(&soft_disk_scene(tau, 5e-5, 30.0, 4000.0), "soft-disks.toml")?;
-    let p = swirl::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
+    let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
         .map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
     let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
@@ -241,7 +244,7 @@ fn dense_moduli(h: &BlockHessian, b: &PeriodicBox, pos: &[Vec2], q_fit: f64) -> 
 /// B and μ of a 509-disk packing: the sparse D(q) of `moduli` against a direct dense double sum
 /// (to 1e-9), with the two fits reported.
 fn moduli_two_ways() -> Result<Outcome, String> {
-    let p = swirl::dynamics::soft_disk_packing(40.0, 1.0, 0.3, 1.0, 17, 1e-12)
+    let p = crate::dynamics::soft_disk_packing(40.0, 1.0, 0.3, 1.0, 17, 1e-12)
         .map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
     let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
@@ -271,12 +274,12 @@ fn moduli_two_ways() -> Result<Outcome, String> {
 /// the spread of a plane wave over the modes; that is physics and is reported by the G(q)
 /// checks, not tested here.)
 fn continuum_low_q() -> Result<Outcome, String> {
-    let p = swirl::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
+    let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
         .map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
     let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
     let lattice = QLattice::new(&p.domain, 0.5).map_err(|e| e.to_string())?;
-    let low = swirl::compare::low_q_first_order(&h, &p.domain, &p.positions, &lattice, 1.5)
+    let low = crate::compare::low_q_first_order(&h, &p.domain, &p.positions, &lattice, 1.5)
         .map_err(|e| e.to_string())?;
     let m = &low.moduli;
     Ok(Outcome {

@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use swirl_geometry::{NeighbourList, PeriodicBox, Tessellation, Vec2, brute_force_pairs};
 
-use crate::validate::{Check, Level, Outcome};
+use crate::cli::validate::{Check, Level, Outcome};
 
 const N_RANDOM: usize = 3000;
 

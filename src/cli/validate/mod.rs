@@ -6,8 +6,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::checks;
-use crate::report::{target_dir, write_atomic};
+mod checks;
+pub(crate) mod reference;
+
+use crate::cli::report::{output_root, write_atomic};
 
 /// Which checks a run selects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -57,43 +59,37 @@ struct Row {
     detail: String,
 }
 
-/// Parsed command-line options of `validate`.
-pub struct Options {
-    level: Level,
-    only: Option<String>,
-    list: bool,
+/// `swirl validate [--quick | --full] [--only NAME] [--list]`: the validation checks, each a
+/// measured number against an independent reference; a table on stdout and
+/// `runs/validate/report.{json,md}`; exit code 1 if any check fails.
+#[derive(Debug, Default, clap::Args)]
+pub struct ValidateArgs {
+    /// Only the fast subset that CI runs (minutes on 2 cores).
+    #[arg(long, conflicts_with = "full")]
+    pub quick: bool,
+    /// Add the paper-scale runs (hours).
+    #[arg(long)]
+    pub full: bool,
+    /// Run the one check of this name (see --list).
+    #[arg(long, value_name = "NAME")]
+    pub only: Option<String>,
+    /// List the checks with their level and exit.
+    #[arg(long)]
+    pub list: bool,
 }
 
-impl Options {
-    /// Parses `[--quick | --full] [--only NAME] [--list]`.
-    pub fn parse(args: &[String]) -> Result<Self, String> {
-        let mut opts = Options {
-            level: Level::Default,
-            only: None,
-            list: false,
-        };
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            match a.as_str() {
-                "--quick" => opts.level = Level::Quick,
-                "--full" => opts.level = Level::Full,
-                "--list" => opts.list = true,
-                "--only" => {
-                    opts.only = Some(
-                        it.next()
-                            .ok_or("--only needs a check name (see --list)")?
-                            .clone(),
-                    )
-                }
-                other => return Err(format!("unknown option '{other}' for validate")),
-            }
+impl ValidateArgs {
+    fn level(&self) -> Level {
+        match (self.quick, self.full) {
+            (true, _) => Level::Quick,
+            (_, true) => Level::Full,
+            _ => Level::Default,
         }
-        Ok(opts)
     }
 }
 
 /// Runs the selected checks, prints the table, writes the report; exit code 1 on any failure.
-pub fn run(opts: &Options) -> ExitCode {
+pub fn run(opts: &ValidateArgs) -> ExitCode {
     let all = checks::all();
     if opts.list {
         for c in &all {
@@ -105,19 +101,17 @@ pub fn run(opts: &Options) -> ExitCode {
         Some(name) => match all.iter().find(|c| c.name == name) {
             Some(c) => vec![c],
             None => {
-                eprintln!(
-                    "error: no check named '{name}'; `cargo xtask validate --list` shows them"
-                );
+                eprintln!("error: no check named '{name}'; `swirl validate --list` shows them");
                 return ExitCode::from(2);
             }
         },
-        None => all.iter().filter(|c| c.level <= opts.level).collect(),
+        None => all.iter().filter(|c| c.level <= opts.level()).collect(),
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!(
         "swirl validate: {} checks ({:?} level), {cores} cores\n",
         selected.len(),
-        opts.level
+        opts.level()
     );
     println!(
         "{:<34} {:>14} {:>14} {:>10} {:>6} {:>8}",
@@ -126,26 +120,7 @@ pub fn run(opts: &Options) -> ExitCode {
     let started = Instant::now();
     let mut rows = Vec::new();
     for c in selected {
-        let t0 = Instant::now();
-        let result = std::panic::catch_unwind(c.run);
-        let seconds = t0.elapsed().as_secs_f64();
-        let row = match result {
-            Ok(Ok(o)) => {
-                let passed = (o.measured - o.reference).abs() <= o.tolerance;
-                Row {
-                    name: c.name,
-                    what: c.what,
-                    measured: o.measured,
-                    reference: o.reference,
-                    tolerance: o.tolerance,
-                    passed,
-                    seconds,
-                    detail: o.detail,
-                }
-            }
-            Ok(Err(msg)) => failed(c, seconds, msg),
-            Err(_) => failed(c, seconds, "panicked (see message above)".into()),
-        };
+        let row = run_one(c);
         println!(
             "{:<34} {:>14.6e} {:>14.6e} {:>10.2e} {:>6} {:>8.3}   {}",
             row.name,
@@ -165,7 +140,7 @@ pub fn run(opts: &Options) -> ExitCode {
         rows.len() - failures,
         failures
     );
-    if let Err(e) = write_reports(&rows, opts.level, cores, total) {
+    if let Err(e) = write_reports(&rows, opts.level(), cores, total) {
         eprintln!("error: could not write the report: {e}");
         return ExitCode::from(1);
     }
@@ -173,6 +148,27 @@ pub fn run(opts: &Options) -> ExitCode {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
+    }
+}
+
+/// Runs one check; an error or a panic is a failed row with the message.
+fn run_one(c: &Check) -> Row {
+    let t0 = Instant::now();
+    let result = std::panic::catch_unwind(c.run);
+    let seconds = t0.elapsed().as_secs_f64();
+    match result {
+        Ok(Ok(o)) => Row {
+            name: c.name,
+            what: c.what,
+            passed: (o.measured - o.reference).abs() <= o.tolerance,
+            measured: o.measured,
+            reference: o.reference,
+            tolerance: o.tolerance,
+            seconds,
+            detail: o.detail,
+        },
+        Ok(Err(msg)) => failed(c, seconds, msg),
+        Err(_) => failed(c, seconds, "panicked (see message above)".into()),
     }
 }
 
@@ -190,7 +186,7 @@ fn failed(c: &Check, seconds: f64, msg: String) -> Row {
 }
 
 fn write_reports(rows: &[Row], level: Level, cores: usize, total: f64) -> std::io::Result<()> {
-    let dir = target_dir().join("validate");
+    let dir = output_root().join("validate");
     #[derive(Serialize)]
     struct Report<'a> {
         level: Level,

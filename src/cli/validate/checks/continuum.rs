@@ -5,7 +5,7 @@ use swirl_continuum::{
     velocity_correlation_regularised, velocity_structure,
 };
 
-use crate::validate::{Check, Level, Outcome};
+use crate::cli::validate::{Check, Level, Outcome};
 
 /// The soft-disk solid of the paper: ζ = v0 = a = 1, B = 1.684, μ = 0.51, q_m = 2π/a.
 fn soft_disks(tau: f64) -> Result<Elastic, String> {
@@ -87,7 +87,7 @@ fn regularised_origin() -> Result<Outcome, String> {
 fn reference_autocorrelation() -> Result<Outcome, String> {
     let mut worst: f64 = 0.0;
     let mut count = 0;
-    for (p, t, want) in crate::reference::autocorrelation_cases()? {
+    for (p, t, want) in crate::cli::validate::reference::autocorrelation_cases()? {
         let got = velocity_autocorrelation(&p, t).map_err(|e| e.to_string())?;
         worst = worst.max(rel(got.value, want));
         count += 1;

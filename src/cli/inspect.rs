@@ -1,32 +1,21 @@
-//! `cargo xtask inspect CONFIG --model soft|spv [options]`: energy, forces, tile areas and
+//! `swirl inspect CONFIG --model soft|spv [options]` (also `cargo xtask inspect`): energy, forces, tile areas and
 //! perimeters of one configuration from swirl or another code, optionally minimised, with the
 //! Hessian spectrum and the moduli.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::config::{Configuration, read_configuration};
+use crate::dynamics::{Minimiser, minimise};
+use crate::geometry::{OpenPlane, PeriodicBox, Vec2};
+use crate::models::{PaperBoundary, Potential, SoftDisks, Spv, SpvCells};
+use crate::modes::{DenseModes, moduli};
 use serde::Serialize;
-use swirl::config::{Configuration, read_configuration};
-use swirl::dynamics::{Minimiser, minimise};
-use swirl::geometry::{OpenPlane, PeriodicBox, Vec2};
-use swirl::models::{PaperBoundary, Potential, SoftDisks, Spv, SpvCells};
-use swirl::modes::{DenseModes, moduli};
-
-const USAGE: &str = "\
-usage: cargo xtask inspect CONFIG --model soft|spv [--box LX,LY] [--k K] [--radius R]
-                           [--p0 P0] [--a0 A0] [--ka K] [--kp G] [--boundary-particles M]
-                           [--minimise] [--modes] [--out FILE]
-  CONFIG: extended XYZ, SAMoS text (# id type radius x y ...), or a plain `x y [size]` table.
-  soft: radii from the file's radius/size column, else --radius (default 1); stiffness --k (1).
-  spv:  target areas from a table's size column, else --a0 (default: box area / N, or π);
-        shape index --p0 (3.6), area stiffness --ka (1), perimeter stiffness --kp (1). Without
-        a box, the last M particles (--boundary-particles M) are the paper's boundary ring.
-  The box comes from --box or the file's Lattice; none means the open plane.";
 
 #[derive(Serialize)]
 struct Report {
     file: String,
-    format: swirl::config::Format,
+    format: crate::config::Format,
     model: String,
     particles: usize,
     domain: Option<[f64; 2]>,
@@ -54,67 +43,82 @@ struct Modes {
     shear: Option<[f64; 2]>,
 }
 
-struct Args {
-    config: PathBuf,
-    model: String,
-    domain: Option<[f64; 2]>,
-    values: std::collections::HashMap<String, f64>,
-    boundary: Option<usize>,
-    minimise: bool,
-    modes: bool,
-    out: Option<PathBuf>,
+/// Which potential `inspect` evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InspectModel {
+    /// Soft harmonic disks.
+    Soft,
+    /// The self-propelled Voronoi model.
+    Spv,
 }
 
-fn parse(args: &[String]) -> Result<Args, String> {
-    let mut a = Args {
-        config: PathBuf::new(),
-        model: String::new(),
-        domain: None,
-        values: Default::default(),
-        boundary: None,
-        minimise: false,
-        modes: false,
-        out: None,
-    };
-    let mut config = None;
-    let mut it = args.iter();
-    while let Some(x) = it.next() {
-        let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
-        match x.as_str() {
-            "--model" => a.model = value("--model")?,
-            "--box" => {
-                let v = value("--box")?;
-                let p: Vec<f64> = v
-                    .split(',')
-                    .map(|s| s.trim().parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| format!("--box {v}: expected LX,LY"))?;
-                if p.len() != 2 || p.iter().any(|&l| !(l.is_finite() && l > 0.0)) {
-                    return Err(format!("--box {v}: expected two positive lengths LX,LY"));
-                }
-                a.domain = Some([p[0], p[1]]);
-            }
-            "--k" | "--radius" | "--p0" | "--a0" | "--ka" | "--kp" => {
-                let v = value(x)?;
-                let f: f64 = v.parse().map_err(|_| format!("{x} {v}: not a number"))?;
-                a.values.insert(x.trim_start_matches("--").to_string(), f);
-            }
-            "--boundary-particles" => {
-                let v = value(x)?;
-                a.boundary = Some(v.parse().map_err(|_| format!("{x} {v}: not a count"))?);
-            }
-            "--minimise" | "--minimize" => a.minimise = true,
-            "--modes" => a.modes = true,
-            "--out" => a.out = Some(PathBuf::from(value("--out")?)),
-            s if s.starts_with("--") => return Err(format!("unknown option '{s}'")),
-            s => config = Some(PathBuf::from(s)),
+/// `swirl inspect CONFIG --model soft|spv …`: energy, forces, tile areas and perimeters of one
+/// configuration from swirl or another code (extended XYZ, SAMoS text, or a plain `x y [size]`
+/// table), optionally minimised, with the Hessian spectrum and `B`, `μ`; JSON in
+/// `runs/inspect/` unless `--out`.
+#[derive(Debug, clap::Args)]
+pub struct InspectArgs {
+    /// The configuration file.
+    pub config: PathBuf,
+    /// The potential.
+    #[arg(long, value_enum)]
+    pub model: InspectModel,
+    /// Periodic box `LX,LY` (default: the file's Lattice; none means the open plane).
+    #[arg(long = "box", value_name = "LX,LY", value_parser = parse_box)]
+    pub domain: Option<[f64; 2]>,
+    /// Soft disks: stiffness `k`.
+    #[arg(long, default_value_t = 1.0)]
+    pub k: f64,
+    /// Soft disks: one radius for every disk (default: the file's radius/size column, else 1).
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// SPV: shape index `p0`.
+    #[arg(long, default_value_t = 3.6)]
+    pub p0: f64,
+    /// SPV: one target area `A0` for every cell (default: a table's size column, else the box
+    /// area / N, or π in the open plane).
+    #[arg(long)]
+    pub a0: Option<f64>,
+    /// SPV: area stiffness `K`.
+    #[arg(long, default_value_t = 1.0)]
+    pub ka: f64,
+    /// SPV: perimeter stiffness `Γ`.
+    #[arg(long, default_value_t = 1.0)]
+    pub kp: f64,
+    /// SPV in the open plane: the last M particles are the paper's boundary ring.
+    #[arg(long, value_name = "M")]
+    pub boundary_particles: Option<usize>,
+    /// Minimise (FIRE) and report the minimum too.
+    #[arg(long, visible_alias = "minimize")]
+    pub minimise: bool,
+    /// The Hessian spectrum and the moduli (of the minimum, with --minimise).
+    #[arg(long)]
+    pub modes: bool,
+    /// The JSON report's path (default `runs/inspect/STEM.json`).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+impl InspectModel {
+    /// `soft` or `spv`, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Soft => "soft",
+            Self::Spv => "spv",
         }
     }
-    a.config = config.ok_or("inspect needs a configuration file")?;
-    if a.model != "soft" && a.model != "spv" {
-        return Err(format!("--model must be soft or spv (got '{}')", a.model));
+}
+
+fn parse_box(v: &str) -> Result<[f64; 2], String> {
+    let p: Vec<f64> = v
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{v}: expected LX,LY"))?;
+    if p.len() != 2 || p.iter().any(|&l| !(l.is_finite() && l > 0.0)) {
+        return Err(format!("{v}: expected two positive lengths LX,LY"));
     }
-    Ok(a)
+    Ok([p[0], p[1]])
 }
 
 enum Model {
@@ -133,21 +137,20 @@ impl Model {
     }
 }
 
-fn build(a: &Args, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), String> {
+fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), String> {
     let domain = match a.domain.or(c.domain) {
         Some([lx, ly]) => Some(PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?),
         None => None,
     };
     let n = c.positions.len();
-    let get = |k: &str, d: f64| a.values.get(k).copied().unwrap_or(d);
-    let e = |e: swirl::models::Error| e.to_string();
-    if a.model == "soft" {
-        let radii = match (&c.sizes, a.values.get("radius")) {
+    let e = |e: crate::models::Error| e.to_string();
+    if a.model == InspectModel::Soft {
+        let radii = match (&c.sizes, a.radius) {
             (Some(s), None) => s.clone(),
-            (_, Some(&r)) => vec![r; n],
+            (_, Some(r)) => vec![r; n],
             (None, None) => vec![1.0; n],
         };
-        let k = get("k", 1.0);
+        let k = a.k;
         return Ok(match domain {
             Some(b) => (
                 Model::Periodic(SoftDisks::new(b, radii, k).map_err(e)?),
@@ -161,7 +164,7 @@ fn build(a: &Args, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), St
     }
     let ring = match domain {
         Some(_) => 0,
-        None => a.boundary.ok_or(
+        None => a.boundary_particles.ok_or(
             "SPV in the open plane needs --boundary-particles M (the last M particles form the \
              ring), or give a box with --box LX,LY",
         )?,
@@ -173,12 +176,12 @@ fn build(a: &Args, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), St
     }
     let cells = n - ring;
     let default_a0 = domain.map_or(std::f64::consts::PI, |b| b.lx() * b.ly() / n as f64);
-    let a0 = match (&c.sizes, a.values.get("a0")) {
-        (_, Some(&x)) => vec![x; cells],
-        (Some(s), None) if c.format == swirl::config::Format::Table => s[..cells].to_vec(),
+    let a0 = match (&c.sizes, a.a0) {
+        (_, Some(x)) => vec![x; cells],
+        (Some(s), None) if c.format == crate::config::Format::Table => s[..cells].to_vec(),
         _ => vec![default_a0; cells],
     };
-    let spv_cells = SpvCells::new(a0, get("p0", 3.6), get("ka", 1.0), get("kp", 1.0)).map_err(e)?;
+    let spv_cells = SpvCells::new(a0, a.p0, a.ka, a.kp).map_err(e)?;
     let spv = match domain {
         Some(b) => Spv::periodic(b, spv_cells),
         None => Spv::open(spv_cells, ring, PaperBoundary::default()),
@@ -188,19 +191,8 @@ fn build(a: &Args, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), St
 }
 
 /// Runs `inspect`.
-pub fn run(args: &[String]) -> ExitCode {
-    if args.iter().any(|a| a == "--help" || a == "-h") {
-        println!("{USAGE}");
-        return ExitCode::SUCCESS;
-    }
-    let a = match parse(args) {
-        Ok(a) => a,
-        Err(m) => {
-            eprintln!("error: {m}\n\n{USAGE}");
-            return ExitCode::from(2);
-        }
-    };
-    match inspect(&a) {
+pub fn run(a: &InspectArgs) -> ExitCode {
+    match inspect(a) {
         Ok(()) => ExitCode::SUCCESS,
         Err(m) => {
             eprintln!("error: {m}");
@@ -209,7 +201,7 @@ pub fn run(args: &[String]) -> ExitCode {
     }
 }
 
-fn inspect(a: &Args) -> Result<(), String> {
+fn inspect(a: &InspectArgs) -> Result<(), String> {
     let c = read_configuration(&a.config).map_err(|e| e.to_string())?;
     let (mut model, domain) = build(a, &c)?;
     let mut pos = c.positions.clone();
@@ -227,7 +219,7 @@ fn inspect(a: &Args) -> Result<(), String> {
         "{}: {n} particles ({:?}), model {}",
         a.config.display(),
         c.format,
-        a.model
+        a.model.name()
     );
     println!("  energy = {energy:.10e}, max |F| = {max_force:.3e}");
     let minimised = if a.minimise {
@@ -295,7 +287,7 @@ fn inspect(a: &Args) -> Result<(), String> {
     let report = Report {
         file: a.config.display().to_string(),
         format: c.format,
-        model: a.model.clone(),
+        model: a.model.name().to_string(),
         particles: n,
         domain: domain.map(|b| [b.lx(), b.ly()]),
         energy,
@@ -310,7 +302,7 @@ fn inspect(a: &Args) -> Result<(), String> {
             .config
             .file_stem()
             .map_or("config".into(), |s| s.to_string_lossy().to_string());
-        crate::report::target_dir()
+        crate::cli::report::output_root()
             .join("inspect")
             .join(format!("{stem}.json"))
     });
@@ -318,7 +310,7 @@ fn inspect(a: &Args) -> Result<(), String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    crate::report::write_atomic(&out, json.as_bytes()).map_err(|e| e.to_string())?;
+    crate::cli::report::write_atomic(&out, json.as_bytes()).map_err(|e| e.to_string())?;
     println!("  report in {}", out.display());
     Ok(())
 }

@@ -1,5 +1,5 @@
-//! `cargo xtask bench`: error against run time for each numerical knob, as tables (Markdown and
-//! JSON under `target/bench/`), with the machine's core count in the header.
+//! `swirl bench` (also `cargo xtask bench`): error against run time for each numerical knob, as
+//! tables (Markdown and JSON under `runs/bench/`), with the machine's core count in the header.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -7,8 +7,21 @@ use std::time::Instant;
 use serde::Serialize;
 use swirl_continuum::velocity_autocorrelation_with;
 
-use crate::reference::autocorrelation_cases;
-use crate::report::{target_dir, write_atomic};
+use crate::cli::report::{output_root, write_atomic};
+use crate::cli::validate::reference::autocorrelation_cases;
+
+/// `swirl bench [--quick | --numpy]`: error against run time for each numerical knob, tables in
+/// `runs/bench/`.
+#[derive(Debug, Default, clap::Args)]
+pub struct BenchArgs {
+    /// A short run of each table (seconds).
+    #[arg(long, conflicts_with = "numpy")]
+    pub quick: bool,
+    /// The dense eigendecomposition at N = 3183 against numpy's `eigh` (needs python3 with
+    /// numpy; minutes).
+    #[arg(long)]
+    pub numpy: bool,
+}
 
 #[derive(Serialize)]
 struct Row {
@@ -73,8 +86,8 @@ fn continuum(quick: bool) -> Result<Vec<Row>, String> {
 /// ζv0²τ/(k(1 + kτ/ζ)) = 1/2, for Euler–Maruyama and stochastic Heun, dt up to the stability
 /// bound 2ζ/k. The error is |measured − exact|/exact (its statistical part is the SE column).
 fn integrators(quick: bool) -> Result<Vec<TableRow>, String> {
-    use swirl::dynamics::{Drive, Integrator, Scheme, State};
-    use swirl::models::{HarmonicTrap, Vec2};
+    use crate::dynamics::{Drive, Integrator, Scheme, State};
+    use crate::models::{HarmonicTrap, Vec2};
     let dts: &[f64] = if quick {
         &[0.05, 0.2]
     } else {
@@ -84,7 +97,7 @@ fn integrators(quick: bool) -> Result<Vec<TableRow>, String> {
     let mut rows = Vec::new();
     for scheme in [Scheme::EulerMaruyama, Scheme::Heun] {
         for &dt in dts {
-            let e = |e: swirl::dynamics::Error| e.to_string();
+            let e = |e: crate::dynamics::Error| e.to_string();
             let drive = Drive::new(1.0, 1.0, 1.0).map_err(|e| e.to_string())?;
             let mut trap =
                 HarmonicTrap::new(cells, 1.0, Vec2::zeros()).map_err(|x| x.to_string())?;
@@ -122,10 +135,10 @@ fn integrators(quick: bool) -> Result<Vec<TableRow>, String> {
 /// packings at φ = 1; error = max relative difference of the sparse G from the dense one (the
 /// dense path only while it takes seconds), time per path.
 fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
-    use swirl::dynamics::soft_disk_packing;
-    use swirl::geometry::QLattice;
-    use swirl::models::{Potential, SoftDisks};
-    use swirl::modes::{Chain, Drive, ModePredictor, Solver};
+    use crate::dynamics::soft_disk_packing;
+    use crate::geometry::QLattice;
+    use crate::models::{Potential, SoftDisks};
+    use crate::modes::{Chain, Drive, ModePredictor, Solver};
     let sides: &[f64] = if quick {
         &[20.0]
     } else {
@@ -183,10 +196,10 @@ fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
 /// 286 soft disks at T_eff = 5e-4, τ = 20, a snapshot every time unit (time: simulated wall time
 /// to produce them); 10 blocks.
 fn statistics(quick: bool) -> Result<Vec<TableRow>, String> {
-    use swirl::analysis::{VelocityStructure, block_mean_se};
-    use swirl::dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
-    use swirl::models::SoftDisks;
-    let e = |e: swirl::dynamics::Error| e.to_string();
+    use crate::analysis::{VelocityStructure, block_mean_se};
+    use crate::dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
+    use crate::models::SoftDisks;
+    let e = |e: crate::dynamics::Error| e.to_string();
     let p = soft_disk_packing(30.0, 1.0, 0.3, 1.0, 3, 1e-10).map_err(e)?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| x.to_string())?;
     let drive = Drive::from_effective_temperature(1.0, 5e-4, 20.0).map_err(|e| e.to_string())?;
@@ -261,7 +274,7 @@ fn plot_table(name: &str, rows: &[TableRow], dir: &std::path::Path) -> Result<()
         if sel.len() < 2 {
             continue;
         }
-        let curve = swirl::scene::Curve {
+        let curve = crate::scene::Curve {
             name: format!("{name}_{}", k.replace(' ', "_")),
             x_label: "log10 wall time / s".into(),
             y_label: "log10 relative error".into(),
@@ -270,7 +283,7 @@ fn plot_table(name: &str, rows: &[TableRow], dir: &std::path::Path) -> Result<()
             se: vec![0.0; sel.len()],
             predictions: Vec::new(),
         };
-        swirl::cli::plot::curve(
+        crate::cli::plot::curve(
             &curve,
             &format!("{name}: {k}"),
             &dir.join(format!("{}.svg", curve.name)),
@@ -280,19 +293,19 @@ fn plot_table(name: &str, rows: &[TableRow], dir: &std::path::Path) -> Result<()
 }
 
 /// The dense path against numpy: faer's sequential `self_adjoint_eigen` (through
-/// [`swirl::modes::DenseModes`]) and `numpy.linalg.eigh` with one BLAS thread, on the Hessian of
+/// [`crate::modes::DenseModes`]) and `numpy.linalg.eigh` with one BLAS thread, on the Hessian of
 /// the same N = 3183 soft-disk packing (the paper's, box side 100, φ = 1), `repeats` times each,
 /// medians. numpy is only called as an outside program (`python3` with numpy installed), never
-/// a dependency. Writes `target/bench/eigh.md`.
+/// a dependency. Writes `runs/bench/eigh.md`.
 fn against_numpy(repeats: usize) -> Result<String, String> {
-    use swirl::dynamics::soft_disk_packing;
-    use swirl::models::{Potential, SoftDisks};
-    use swirl::modes::DenseModes;
+    use crate::dynamics::soft_disk_packing;
+    use crate::models::{Potential, SoftDisks};
+    use crate::modes::DenseModes;
     let p = soft_disk_packing(100.0, 1.0, 0.3, 1.0, 1, 1e-10).map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
     let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
     let m = 2 * h.cells();
-    let dir = target_dir().join("bench");
+    let dir = output_root().join("bench");
     let matrix = dir.join(format!("hessian_{}.f64", h.cells()));
     let bytes: Vec<u8> = h.to_dense().iter().flat_map(|x| x.to_le_bytes()).collect();
     write_atomic(&matrix, &bytes).map_err(|e| e.to_string())?;
@@ -363,27 +376,20 @@ fn against_numpy(repeats: usize) -> Result<String, String> {
 
 /// Runs the benchmark tables; `--quick` runs a smoke subset; `--numpy` only compares the dense
 /// eigendecomposition with numpy's (minutes).
-pub fn run(args: &[String]) -> ExitCode {
-    let quick = match args {
-        [] => false,
-        [a] if a == "--quick" => true,
-        [a] if a == "--numpy" => {
-            return match against_numpy(2) {
-                Ok(md) => {
-                    print!("{md}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            };
-        }
-        _ => {
-            eprintln!("error: bench takes --quick or --numpy");
-            return ExitCode::from(2);
-        }
-    };
+pub fn run(args: &BenchArgs) -> ExitCode {
+    if args.numpy {
+        return match against_numpy(2) {
+            Ok(md) => {
+                print!("{md}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        };
+    }
+    let quick = args.quick;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let rows = match continuum(quick) {
         Ok(r) => r,
@@ -432,7 +438,7 @@ pub fn run(args: &[String]) -> ExitCode {
             "snapshots",
         ),
     ];
-    let dir = target_dir().join("bench");
+    let dir = output_root().join("bench");
     let mut tables = serde_json::Map::new();
     for (name, rows, title, note, setting) in extra {
         let rows = match rows {
