@@ -101,3 +101,31 @@ fn a_piv_scene_runs_from_the_binary_as_from_the_library() {
     );
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// `swirl bench --quick` from an empty working directory (no `runs/` yet) writes its tables and
+/// plots, and the continuum quadrature keeps its promise there: at every relative tolerance the
+/// error against the 20-digit reference values is below that tolerance.
+#[test]
+fn bench_quick_runs_in_a_fresh_folder() {
+    let cwd = std::env::temp_dir().join(format!("swirl-cli-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cwd);
+    std::fs::create_dir_all(&cwd).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_swirl"))
+        .args(["bench", "--quick"])
+        .current_dir(&cwd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = cwd.join("runs/bench");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("bench.json")).unwrap()).unwrap();
+    let rows = json["continuum"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        let (tol, err) = (r["setting"].as_f64().unwrap(), r["error"].as_f64().unwrap());
+        assert!(err <= tol, "rel_tol {tol}: error {err}");
+    }
+    assert!(dir.join("bench.md").exists());
+    assert!(dir.join("integrator_EulerMaruyama.svg").exists());
+    std::fs::remove_dir_all(&cwd).unwrap();
+}

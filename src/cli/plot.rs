@@ -12,7 +12,8 @@ const COLOURS: [RGBColor; 4] = [
     RGBColor(204, 121, 167),
 ];
 
-/// Draws `curve` to `path` (written to a temporary name, then renamed).
+/// Draws `curve` to `path` (its folder created if missing; written to a temporary name, then
+/// renamed).
 pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
     let mut svg = String::new();
     {
@@ -81,6 +82,9 @@ pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
             .draw()
             .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
