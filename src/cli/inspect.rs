@@ -10,6 +10,8 @@ use crate::dynamics::{Minimiser, minimise};
 use crate::geometry::{OpenPlane, PeriodicBox, Vec2};
 use crate::models::{PaperBoundary, Potential, SoftDisks, Spv, SpvCells};
 use crate::modes::{DenseModes, moduli};
+// The defaults of the scene schema, so that a file inspected and a scene run agree.
+use crate::scene::{SoftDiskModel, SpvModel};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -67,23 +69,23 @@ pub struct InspectArgs {
     #[arg(long = "box", value_name = "LX,LY", value_parser = parse_box)]
     pub domain: Option<[f64; 2]>,
     /// Soft disks: stiffness `k`.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = SoftDiskModel::new(1.0).stiffness)]
     pub k: f64,
     /// Soft disks: one radius for every disk (default: the file's radius/size column, else 1).
     #[arg(long)]
     pub radius: Option<f64>,
     /// SPV: shape index `p0`.
-    #[arg(long, default_value_t = 3.6)]
+    #[arg(long, default_value_t = SpvModel::new(4).shape_index)]
     pub p0: f64,
     /// SPV: one target area `A0` for every cell (default: a table's size column, else the box
     /// area / N, or π in the open plane).
     #[arg(long)]
     pub a0: Option<f64>,
     /// SPV: area stiffness `K`.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = SpvModel::new(4).area_stiffness)]
     pub ka: f64,
     /// SPV: perimeter stiffness `Γ`.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = SpvModel::new(4).perimeter_stiffness)]
     pub kp: f64,
     /// SPV in the open plane: the last M particles are the paper's boundary ring.
     #[arg(long, value_name = "M")]

@@ -10,7 +10,8 @@ use swirl_models::{PaperBoundary, Potential, SoftDisks, Spv};
 use swirl_modes::{Chain, ModePredictor, Solver};
 
 use super::results::MeshCounts;
-use super::{Boundary, IntegratorKind, ModelKind, Scene, SceneError};
+use super::schema::{self, SoftDiskModel, SpvBoundary, SpvModel};
+use super::{IntegratorKind, Scene, SceneError};
 
 /// The potential of a scene.
 pub(crate) enum Model {
@@ -42,87 +43,76 @@ pub(crate) struct Packing {
 
 /// Builds the model and relaxes its initial packing (the paper's protocol, PHYSICS.md §8).
 pub(crate) fn pack(scene: &Scene) -> Result<Packing, SceneError> {
-    let m = &scene.model;
-    // Default: 1e-10 of the force scale (k, or the larger SPV stiffness), above the rounding
-    // floor of the forces however stiff the model.
-    let scale = match m.kind {
-        ModelKind::SoftDisks => m.stiffness.unwrap_or(1.0),
-        ModelKind::Spv => m
-            .area_stiffness
-            .unwrap_or(1.0)
-            .max(m.perimeter_stiffness.unwrap_or(1.0))
-            .max(1e-300),
+    let tol = scene.model.relax_tolerance();
+    match &scene.model {
+        schema::Model::SoftDisks(m) => pack_soft_disks(m, scene.seed, tol),
+        schema::Model::Spv(m) => pack_spv(m, scene.seed, tol),
+    }
+}
+
+fn relaxing_failed(hint: &'static str) -> impl Fn(swirl_dynamics::Error) -> SceneError {
+    move |e| SceneError::Relax {
+        what: "the initial packing",
+        source: e,
+        hint,
+    }
+}
+
+fn pack_soft_disks(m: &SoftDiskModel, seed: u64, tol: f64) -> Result<Packing, SceneError> {
+    let (l, k) = (m.box_side, m.stiffness);
+    let p = soft_disk_packing(l, m.packing_fraction, m.polydispersity, k, seed, tol)
+        .map_err(relaxing_failed(""))?;
+    let n = p.radii.len();
+    Ok(Packing {
+        model: Model::Disks(SoftDisks::new(p.domain, p.radii, k)?),
+        domain: Some(p.domain),
+        positions: p.positions,
+        area_per_cell: l * l / n as f64,
+        cells: n,
+        relax_tolerance: tol,
+    })
+}
+
+fn pack_spv(m: &SpvModel, seed: u64, tol: f64) -> Result<Packing, SceneError> {
+    let recipe = SpvRecipe {
+        cells: m.cells,
+        shape_index: m.shape_index,
+        area_spread: m.area_spread,
+        area_stiffness: m.area_stiffness,
+        perimeter_stiffness: m.perimeter_stiffness,
+        layout: SpvLayout::JitteredLattice,
     };
-    let tol = m.relax_tolerance.unwrap_or(1e-10 * scale);
-    let context = |e: swirl_dynamics::Error| {
-        let hint = match m.kind {
-            ModelKind::Spv if m.shape_index.unwrap_or(3.6) > 3.81 => {
-                " (p0 > 3.81: the SPV sheet is a fluid, with no rigid minimum to relax into)"
-            }
-            _ => "",
-        };
-        SceneError::Relax {
-            what: "the initial packing",
-            source: e,
-            hint,
-        }
+    let hint = if m.shape_index > 3.81 {
+        " (p0 > 3.81: the SPV sheet is a fluid, with no rigid minimum to relax into)"
+    } else {
+        ""
     };
-    match m.kind {
-        ModelKind::SoftDisks => {
-            let l = m.box_side.expect("checked");
-            let k = m.stiffness.unwrap_or(1.0);
-            let p = soft_disk_packing(
-                l,
-                m.packing_fraction.unwrap_or(1.0),
-                m.polydispersity.unwrap_or(0.3),
-                k,
-                scene.seed,
-                tol,
-            )
-            .map_err(context)?;
-            let n = p.radii.len();
-            Ok(Packing {
-                model: Model::Disks(SoftDisks::new(p.domain, p.radii, k)?),
-                domain: Some(p.domain),
-                positions: p.positions,
-                area_per_cell: l * l / n as f64,
-                cells: n,
-                relax_tolerance: tol,
-            })
+    let (p, boundary) = match &m.boundary {
+        SpvBoundary::Periodic => {
+            let boundary = PaperBoundary::default();
+            (spv_periodic_packing(&recipe, seed, tol), boundary)
         }
-        ModelKind::Spv => {
-            let recipe = SpvRecipe {
-                cells: m.cells.expect("checked"),
-                shape_index: m.shape_index.unwrap_or(3.6),
-                area_spread: m.area_spread.unwrap_or(0.3),
-                area_stiffness: m.area_stiffness.unwrap_or(1.0),
-                perimeter_stiffness: m.perimeter_stiffness.unwrap_or(1.0),
-                layout: SpvLayout::JitteredLattice,
-            };
+        SpvBoundary::Open(sheet) => {
             let boundary = PaperBoundary {
-                line_tension: m.line_tension.unwrap_or(0.3),
-                bending: m.bending.unwrap_or(0.5),
+                line_tension: sheet.line_tension,
+                bending: sheet.bending,
                 ..PaperBoundary::default()
             };
-            let p = match m.boundary.unwrap_or(Boundary::Periodic) {
-                Boundary::Periodic => spv_periodic_packing(&recipe, scene.seed, tol),
-                Boundary::Open => {
-                    spv_open_sheet(&recipe, m.boundary_particles, boundary, scene.seed, tol)
-                }
-            }
-            .map_err(context)?;
-            let spv = p.potential(boundary)?;
-            let area = p.cells.target_areas().iter().sum::<f64>() / p.cells.len() as f64;
-            Ok(Packing {
-                cells: p.cells.len(),
-                model: Model::Spv(spv),
-                domain: p.domain,
-                positions: p.positions,
-                area_per_cell: area,
-                relax_tolerance: tol,
-            })
+            let ring = sheet.boundary_particles;
+            (spv_open_sheet(&recipe, ring, boundary, seed, tol), boundary)
         }
-    }
+    };
+    let p = p.map_err(relaxing_failed(hint))?;
+    let spv = p.potential(boundary)?;
+    let area = p.cells.target_areas().iter().sum::<f64>() / p.cells.len() as f64;
+    Ok(Packing {
+        cells: p.cells.len(),
+        model: Model::Spv(spv),
+        domain: p.domain,
+        positions: p.positions,
+        area_per_cell: area,
+        relax_tolerance: tol,
+    })
 }
 
 impl Model {
@@ -153,12 +143,7 @@ impl Packing {
 
 /// The drive of the scene's `[dynamics]`: `v0` given, or from `T_eff`.
 pub(crate) fn drive(scene: &Scene) -> Result<Drive, SceneError> {
-    let d = &scene.dynamics;
-    Ok(match (d.speed, d.effective_temperature) {
-        (Some(v), _) => Drive::new(d.friction, v, d.persistence_time)?,
-        (None, Some(t)) => Drive::from_effective_temperature(d.friction, t, d.persistence_time)?,
-        _ => unreachable!("checked"),
-    })
+    Ok(scene.dynamics.drive()?)
 }
 
 /// The integrator of the scene's `[dynamics]`.

@@ -134,15 +134,6 @@ pub struct PivResults {
     pub curves: Vec<Curve>,
 }
 
-fn bad(file: &str, key: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
-    SceneError::Value {
-        file: file.into(),
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
-
 impl PivScene {
     /// Parses and checks a PIV scene.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, SceneError> {
@@ -150,31 +141,21 @@ impl PivScene {
             file: file.into(),
             message: e.to_string(),
         })?;
+        let c = super::check::Checker { file };
         let p = &s.piv;
         match (&p.synthetic, &p.csv) {
             (Some(g), None) => {
                 if g.nx < 4 || g.ny < 4 || g.nx * g.ny > 1 << 22 {
-                    return Err(bad(
-                        file,
-                        "piv.synthetic.nx",
-                        g.nx,
-                        "nx, ny ≥ 4 and nx·ny ≤ 2^22",
-                    ));
+                    return Err(c.fail("piv.synthetic.nx", g.nx, "nx, ny ≥ 4 and nx·ny ≤ 2^22"));
                 }
                 if !(g.spacing.is_finite() && g.spacing > 0.0) {
-                    return Err(bad(file, "piv.synthetic.spacing", g.spacing, "must be > 0"));
+                    return Err(c.fail("piv.synthetic.spacing", g.spacing, "must be > 0"));
                 }
                 if !(2..=100_000).contains(&g.frames) {
-                    return Err(bad(
-                        file,
-                        "piv.synthetic.frames",
-                        g.frames,
-                        "must be in [2, 100000]",
-                    ));
+                    return Err(c.fail("piv.synthetic.frames", g.frames, "must be in [2, 100000]"));
                 }
                 if !(g.xi_transverse.is_finite() && g.xi_transverse > 0.0) {
-                    return Err(bad(
-                        file,
+                    return Err(c.fail(
                         "piv.synthetic.xi_transverse",
                         g.xi_transverse,
                         "must be > 0",
@@ -183,18 +164,12 @@ impl PivScene {
                 if let Some(tc) = g.correlation_time
                     && !(tc.is_finite() && tc > 0.0)
                 {
-                    return Err(bad(
-                        file,
-                        "piv.synthetic.correlation_time",
-                        tc,
-                        "must be > 0",
-                    ));
+                    return Err(c.fail("piv.synthetic.correlation_time", tc, "must be > 0"));
                 }
             }
             (None, Some(_)) => {}
             _ => {
-                return Err(bad(
-                    file,
+                return Err(c.fail(
                     "piv",
                     "synthetic/csv",
                     "give exactly one of `synthetic` and `csv`",
@@ -202,17 +177,11 @@ impl PivScene {
             }
         }
         if !(p.frame_interval.is_finite() && p.frame_interval > 0.0) {
-            return Err(bad(
-                file,
-                "piv.frame_interval",
-                p.frame_interval,
-                "must be > 0",
-            ));
+            return Err(c.fail("piv.frame_interval", p.frame_interval, "must be > 0"));
         }
         let f = &s.fit;
         if !(f.modulus_ratio.is_finite() && f.modulus_ratio >= 1.0) {
-            return Err(bad(
-                file,
+            return Err(c.fail(
                 "fit.modulus_ratio",
                 f.modulus_ratio,
                 "must be ≥ 1 ((B+μ)/μ)",
@@ -221,10 +190,10 @@ impl PivScene {
         if let Some(a) = f.cell_size
             && !(a.is_finite() && a > 0.0)
         {
-            return Err(bad(file, "fit.cell_size", a, "must be > 0"));
+            return Err(c.fail("fit.cell_size", a, "must be > 0"));
         }
         if f.blocks < 2 {
-            return Err(bad(file, "fit.blocks", f.blocks, "must be at least 2"));
+            return Err(c.fail("fit.blocks", f.blocks, "must be at least 2"));
         }
         Ok(s)
     }

@@ -36,6 +36,18 @@ pub const PARALLEL_DISKS: usize = 20_000;
 /// Fixed number of pair blocks of the parallel path (so at most this many threads share it).
 const FORCE_BLOCKS: usize = 2;
 
+/// The neighbour list's skin, in units of the mean radius.
+pub const SKIN_FRACTION: f64 = 0.3;
+
+impl SoftDisks<swirl_geometry::PeriodicBox> {
+    /// The smallest side of a square periodic box that disks of largest radius `max_radius` and
+    /// mean radius `mean_radius` (length) accept: twice the neighbour list's range
+    /// `2 max σ + 0.3·mean σ`, so that no disk meets two images of another. A box must exceed it.
+    pub fn smallest_box_side(max_radius: f64, mean_radius: f64) -> f64 {
+        2.0 * (2.0 * max_radius + SKIN_FRACTION * mean_radius)
+    }
+}
+
 impl<D: Domain> SoftDisks<D> {
     /// Disks with the given radii (finite, > 0) and stiffness `k` (finite, > 0) in `domain`.
     pub fn new(domain: D, radii: Vec<f64>, stiffness: f64) -> Result<Self, Error> {
@@ -67,7 +79,7 @@ impl<D: Domain> SoftDisks<D> {
         }
         let max = radii.iter().cloned().fold(0.0, f64::max);
         let mean = radii.iter().sum::<f64>() / radii.len() as f64;
-        let list = NeighbourList::new(2.0 * max, 0.3 * mean)?;
+        let list = NeighbourList::new(2.0 * max, SKIN_FRACTION * mean)?;
         Ok(Self {
             domain,
             radii,

@@ -1,0 +1,443 @@
+//! From the scene file to the typed [`Scene`]: the TOML is parsed into a raw form (the flat
+//! `[model]` table as written), then each section is checked by its own function, which names
+//! the key, the value and the allowed range of anything wrong and applies the section's
+//! defaults. Limits that belong to a crate (the smallest box soft disks accept) are asked of it.
+
+use serde::Deserialize;
+use swirl_models::SoftDisks;
+
+use super::SceneError;
+use super::schema::{
+    Dynamics, Model, Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary,
+    SpvModel,
+};
+
+/// The scene file as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScene {
+    name: String,
+    #[serde(default)]
+    description: String,
+    seed: u64,
+    model: RawModel,
+    dynamics: Dynamics,
+    #[serde(default)]
+    observables: Observables,
+    #[serde(default)]
+    predictions: Predictions,
+}
+
+/// `[model]` as written: one flat table for both models, so that a key of the other model is
+/// named as such.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    kind: Kind,
+    box_side: Option<f64>,
+    packing_fraction: Option<f64>,
+    polydispersity: Option<f64>,
+    stiffness: Option<f64>,
+    cells: Option<usize>,
+    shape_index: Option<f64>,
+    area_spread: Option<f64>,
+    area_stiffness: Option<f64>,
+    perimeter_stiffness: Option<f64>,
+    boundary: Option<Boundary>,
+    line_tension: Option<f64>,
+    bending: Option<f64>,
+    boundary_particles: Option<usize>,
+    relax_tolerance: Option<f64>,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum Kind {
+    SoftDisks,
+    Spv,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum Boundary {
+    Periodic,
+    Open,
+}
+
+/// Range checks, each naming its key.
+pub(crate) struct Checker<'a> {
+    pub(crate) file: &'a str,
+}
+
+impl Checker<'_> {
+    pub(crate) fn fail(
+        &self,
+        key: &str,
+        value: impl std::fmt::Display,
+        allowed: &str,
+    ) -> SceneError {
+        SceneError::Value {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    pub(crate) fn positive(&self, key: &str, x: f64) -> Result<(), SceneError> {
+        if x.is_finite() && x > 0.0 {
+            Ok(())
+        } else {
+            Err(self.fail(key, x, "must be finite and > 0"))
+        }
+    }
+
+    fn non_negative(&self, key: &str, x: f64) -> Result<(), SceneError> {
+        if x.is_finite() && x >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.fail(key, x, "must be finite and ≥ 0"))
+        }
+    }
+
+    fn range(&self, key: &str, x: f64, lo: f64, hi: f64, allowed: &str) -> Result<(), SceneError> {
+        if x.is_finite() && x >= lo && x <= hi {
+            Ok(())
+        } else {
+            Err(self.fail(key, x, allowed))
+        }
+    }
+
+    fn forbid<T>(&self, key: &str, x: &Option<T>, why: &str) -> Result<(), SceneError> {
+        match x {
+            Some(_) => Err(self.fail(key, "(set)", why)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Parses and checks a scene; `file` names it in errors.
+pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
+    let raw: RawScene = toml::from_str(text).map_err(|e| SceneError::Syntax {
+        file: file.to_string(),
+        message: e.to_string(),
+    })?;
+    let c = Checker { file };
+    let model = model(&c, &raw.model)?;
+    dynamics(&c, &raw.dynamics)?;
+    observables(&c, &raw.observables, &raw.dynamics)?;
+    predictions(&c, &raw.predictions, &raw.observables, &model)?;
+    Ok(Scene {
+        name: raw.name,
+        description: raw.description,
+        seed: raw.seed,
+        model,
+        dynamics: raw.dynamics,
+        observables: raw.observables,
+        predictions: raw.predictions,
+    })
+}
+
+fn model(c: &Checker, m: &RawModel) -> Result<Model, SceneError> {
+    let model = match m.kind {
+        Kind::SoftDisks => Model::SoftDisks(soft_disks(c, m)?),
+        Kind::Spv => Model::Spv(spv(c, m)?),
+    };
+    if let Some(t) = m.relax_tolerance {
+        c.range(
+            "model.relax_tolerance",
+            t,
+            1e-14,
+            1.0,
+            "must be in [1e-14, 1]",
+        )?;
+    }
+    Ok(model)
+}
+
+fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
+    let why = "applies to `kind = \"spv\"` only";
+    c.forbid("model.cells", &m.cells, why)?;
+    c.forbid("model.shape_index", &m.shape_index, why)?;
+    c.forbid("model.area_spread", &m.area_spread, why)?;
+    c.forbid("model.area_stiffness", &m.area_stiffness, why)?;
+    c.forbid("model.perimeter_stiffness", &m.perimeter_stiffness, why)?;
+    c.forbid("model.boundary", &m.boundary, why)?;
+    c.forbid("model.line_tension", &m.line_tension, why)?;
+    c.forbid("model.bending", &m.bending, why)?;
+    c.forbid("model.boundary_particles", &m.boundary_particles, why)?;
+    let Some(l) = m.box_side else {
+        return Err(c.fail(
+            "model.box_side",
+            "(missing)",
+            "soft disks need the box side",
+        ));
+    };
+    let d = SoftDiskModel::new(l);
+    let out = SoftDiskModel {
+        packing_fraction: m.packing_fraction.unwrap_or(d.packing_fraction),
+        polydispersity: m.polydispersity.unwrap_or(d.polydispersity),
+        stiffness: m.stiffness.unwrap_or(d.stiffness),
+        relax_tolerance: m.relax_tolerance,
+        ..d
+    };
+    c.range("model.box_side", l, 1.0, 1e5, "must be in [1, 1e5]")?;
+    let phi = out.packing_fraction;
+    let key = "model.packing_fraction";
+    c.range(key, phi, 1e-3, 3.0, "must be in [0.001, 3]")?;
+    let n = (phi * l * l / std::f64::consts::PI).round();
+    if n < 1.0 {
+        return Err(c.fail(
+            "model.box_side",
+            l,
+            "too small to hold one disk at this packing fraction",
+        ));
+    }
+    let p = out.polydispersity;
+    c.range("model.polydispersity", p, 0.0, 1.9, "must be in [0, 1.9]")?;
+    // Radii are uniform in [1 − p/2, 1 + p/2]: the largest 1 + p/2, the mean 1.
+    let smallest = SoftDisks::smallest_box_side(1.0 + p / 2.0, 1.0);
+    if l <= smallest {
+        let range = smallest / 2.0;
+        return Err(c.fail(
+            "model.box_side",
+            l,
+            &format!(
+                "must exceed {smallest:.2} (twice the largest contact distance plus skin) so \
+                 that no disk meets two images of another; at this packing fraction that means \
+                 N ≥ {}",
+                (phi * 4.0 * range * range / std::f64::consts::PI).ceil()
+            ),
+        ));
+    }
+    let k = out.stiffness;
+    c.range("model.stiffness", k, 1e-6, 1e6, "must be in [1e-6, 1e6]")?;
+    Ok(out)
+}
+
+fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
+    let why = "applies to `kind = \"soft_disks\"` only";
+    c.forbid("model.box_side", &m.box_side, why)?;
+    c.forbid("model.packing_fraction", &m.packing_fraction, why)?;
+    c.forbid("model.polydispersity", &m.polydispersity, why)?;
+    c.forbid("model.stiffness", &m.stiffness, why)?;
+    let Some(n) = m.cells else {
+        return Err(c.fail("model.cells", "(missing)", "SPV needs the number of cells"));
+    };
+    if !(4..=2_000_000).contains(&n) {
+        return Err(c.fail("model.cells", n, "must be in [4, 2000000]"));
+    }
+    let d = SpvModel::new(n);
+    let out = SpvModel {
+        shape_index: m.shape_index.unwrap_or(d.shape_index),
+        area_spread: m.area_spread.unwrap_or(d.area_spread),
+        area_stiffness: m.area_stiffness.unwrap_or(d.area_stiffness),
+        perimeter_stiffness: m.perimeter_stiffness.unwrap_or(d.perimeter_stiffness),
+        relax_tolerance: m.relax_tolerance,
+        ..d
+    };
+    let p0 = out.shape_index;
+    c.range("model.shape_index", p0, 0.0, 10.0, "must be in [0, 10]")?;
+    let s = out.area_spread;
+    c.range("model.area_spread", s, 0.0, 1.9, "must be in [0, 1.9]")?;
+    c.non_negative("model.area_stiffness", out.area_stiffness)?;
+    c.non_negative("model.perimeter_stiffness", out.perimeter_stiffness)?;
+    Ok(SpvModel {
+        boundary: spv_boundary(c, m)?,
+        ..out
+    })
+}
+
+fn spv_boundary(c: &Checker, m: &RawModel) -> Result<SpvBoundary, SceneError> {
+    if m.boundary != Some(Boundary::Open) {
+        let why = "applies to `boundary = \"open\"` only";
+        c.forbid("model.line_tension", &m.line_tension, why)?;
+        c.forbid("model.bending", &m.bending, why)?;
+        c.forbid("model.boundary_particles", &m.boundary_particles, why)?;
+        return Ok(SpvBoundary::Periodic);
+    }
+    let d = OpenSheet::default();
+    let sheet = OpenSheet {
+        line_tension: m.line_tension.unwrap_or(d.line_tension),
+        bending: m.bending.unwrap_or(d.bending),
+        boundary_particles: m.boundary_particles,
+    };
+    c.non_negative("model.line_tension", sheet.line_tension)?;
+    c.non_negative("model.bending", sheet.bending)?;
+    if let Some(k) = sheet.boundary_particles
+        && k < 3
+    {
+        return Err(c.fail("model.boundary_particles", k, "must be at least 3"));
+    }
+    Ok(SpvBoundary::Open(sheet))
+}
+
+fn dynamics(c: &Checker, d: &Dynamics) -> Result<(), SceneError> {
+    c.positive("dynamics.friction", d.friction)?;
+    match (d.speed, d.effective_temperature) {
+        (Some(v), None) => c.non_negative("dynamics.speed", v)?,
+        (None, Some(t)) => c.non_negative("dynamics.effective_temperature", t)?,
+        _ => {
+            return Err(c.fail(
+                "dynamics.speed",
+                "(both or neither)",
+                "give exactly one of `speed` and `effective_temperature`",
+            ));
+        }
+    }
+    let tau = d.persistence_time;
+    let key = "dynamics.persistence_time";
+    c.range(key, tau, 1e-9, 1e9, "must be in [1e-9, 1e9]")?;
+    c.positive("dynamics.dt", d.dt)?;
+    c.non_negative("dynamics.transient", d.transient)?;
+    c.positive("dynamics.duration", d.duration)?;
+    c.positive("dynamics.snapshot_interval", d.snapshot_interval)?;
+    let every = (d.snapshot_interval / d.dt).round();
+    if every < 1.0 || ((every * d.dt) - d.snapshot_interval).abs() > 1e-9 * d.snapshot_interval {
+        return Err(c.fail(
+            "dynamics.snapshot_interval",
+            d.snapshot_interval,
+            "must be a whole number of time steps dt",
+        ));
+    }
+    if (d.duration + d.transient) / d.dt > 1e12 {
+        return Err(c.fail(
+            "dynamics.duration",
+            d.duration,
+            "needs more than 10^12 steps: raise dt or shorten the run",
+        ));
+    }
+    if (d.duration / d.snapshot_interval).floor() < 2.0 {
+        return Err(c.fail(
+            "dynamics.duration",
+            d.duration,
+            "must hold at least two snapshot intervals",
+        ));
+    }
+    if let Some(ci) = d.checkpoint_interval {
+        c.positive("dynamics.checkpoint_interval", ci)?;
+    }
+    Ok(())
+}
+
+fn observables(c: &Checker, o: &Observables, d: &Dynamics) -> Result<(), SceneError> {
+    let snapshots = (d.duration / d.snapshot_interval).floor();
+    let need_blocks = |key: &str, blocks: usize| {
+        if blocks < 2 || blocks as f64 > snapshots {
+            Err(c.fail(
+                key,
+                blocks,
+                &format!("must be in [2, number of snapshots = {snapshots}]"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    if let Some(s) = &o.velocity_structure {
+        let key = "observables.velocity_structure.q_max";
+        c.range(key, s.q_max, 1e-6, 100.0, "must be in (0, 100]")?;
+        need_blocks("observables.velocity_structure.blocks", s.blocks)?;
+    }
+    if let Some(s) = &o.velocity_correlation {
+        c.positive("observables.velocity_correlation.r_max", s.r_max)?;
+        c.positive("observables.velocity_correlation.bin_width", s.bin_width)?;
+        if s.r_max / s.bin_width > 1e5 {
+            return Err(c.fail(
+                "observables.velocity_correlation.bin_width",
+                s.bin_width,
+                "gives more than 10^5 bins",
+            ));
+        }
+        need_blocks("observables.velocity_correlation.blocks", s.blocks)?;
+    }
+    time_correlations(c, o, d)?;
+    if let Some(h) = &o.speed_distribution {
+        if !(1..=100_000).contains(&h.bins) {
+            return Err(c.fail(
+                "observables.speed_distribution.bins",
+                h.bins,
+                "must be in [1, 100000]",
+            ));
+        }
+        let key = "observables.speed_distribution.s_max";
+        c.range(key, h.s_max, 1e-3, 1e3, "must be in [0.001, 1000]")?;
+    }
+    if let Some(t) = &o.trajectory
+        && t.every == 0
+    {
+        return Err(c.fail("observables.trajectory.every", 0, "must be at least 1"));
+    }
+    Ok(())
+}
+
+fn time_correlations(c: &Checker, o: &Observables, d: &Dynamics) -> Result<(), SceneError> {
+    for (key, s) in [
+        ("velocity_autocorrelation", &o.velocity_autocorrelation),
+        (
+            "self_intermediate_scattering",
+            &o.self_intermediate_scattering,
+        ),
+        ("mean_square_displacement", &o.mean_square_displacement),
+    ] {
+        let Some(s) = s else { continue };
+        if let Some(l) = s.max_lag {
+            c.range(
+                &format!("observables.{key}.max_lag"),
+                l,
+                d.snapshot_interval,
+                d.duration - d.snapshot_interval,
+                "must be between one snapshot interval and the duration less one interval",
+            )?;
+        }
+        if let Some(q) = s.q {
+            if key != "self_intermediate_scattering" {
+                return Err(c.fail(
+                    &format!("observables.{key}.q"),
+                    q,
+                    "applies to self_intermediate_scattering only",
+                ));
+            }
+            let key = format!("observables.{key}.q");
+            c.range(&key, q, 1e-6, 1e3, "must be in (0, 1000]")?;
+        }
+    }
+    Ok(())
+}
+
+fn predictions(
+    c: &Checker,
+    p: &Predictions,
+    o: &Observables,
+    model: &Model,
+) -> Result<(), SceneError> {
+    c.range(
+        "predictions.q_fit",
+        p.q_fit,
+        1e-3,
+        100.0,
+        "must be in (0, 100]",
+    )?;
+    let open = !model.is_periodic();
+    if open && (p.modes || p.moduli || p.continuum) {
+        return Err(c.fail(
+            "predictions",
+            "modes/moduli/continuum",
+            "need a periodic box (the q-lattice): not available for the open sheet",
+        ));
+    }
+    if open && o.velocity_structure.is_some() {
+        return Err(c.fail(
+            "observables.velocity_structure",
+            "(set)",
+            "needs a periodic box: use velocity_correlation for the open sheet",
+        ));
+    }
+    if p.modes && o.velocity_structure.is_none() {
+        return Err(c.fail(
+            "predictions.modes",
+            true,
+            "predicts G(q): ask for observables.velocity_structure too",
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,366 @@
+//! The scene schema as types: a tagged model (soft disks | SPV, the SPV boundary periodic | an
+//! open sheet), the dynamics, the observables and the predictions. Each section's defaults are
+//! written once, in its `Default` (or, for a model whose size has no default, its `new`).
+//!
+//! The TOML keeps its flat `[model]` table (`kind = "soft_disks"` or `"spv"` beside the
+//! parameters); [`super::check`] turns it into these types, naming the key of anything wrong.
+
+use serde::{Deserialize, Serialize};
+use swirl_models::PaperBoundary;
+
+/// A whole scene (see the module docs of [`crate::scene`] for the file).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    /// Name (used in outputs).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Model and packing.
+    pub model: Model,
+    /// Dynamics.
+    pub dynamics: Dynamics,
+    /// Measurements.
+    pub observables: Observables,
+    /// Predictions.
+    pub predictions: Predictions,
+}
+
+/// The model and its initial packing (PHYSICS.md §2, §8). Serialised flat, as in the scene
+/// file, every value filled in.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Model {
+    /// Soft harmonic disks in a square periodic box.
+    SoftDisks(SoftDiskModel),
+    /// The self-propelled Voronoi model.
+    Spv(SpvModel),
+}
+
+impl Model {
+    /// Force tolerance of the relaxations (force): the scene's `relax_tolerance`, else 1e-10 of
+    /// the force scale (`k`, or the larger of `K` and `Γ`), above the rounding floor of the
+    /// forces however stiff the model.
+    pub fn relax_tolerance(&self) -> f64 {
+        let (given, scale) = match self {
+            Model::SoftDisks(m) => (m.relax_tolerance, m.stiffness),
+            Model::Spv(m) => (
+                m.relax_tolerance,
+                m.area_stiffness.max(m.perimeter_stiffness).max(1e-300),
+            ),
+        };
+        given.unwrap_or(1e-10 * scale)
+    }
+
+    /// Whether the model lives in a periodic box (soft disks, periodic SPV).
+    pub fn is_periodic(&self) -> bool {
+        !matches!(
+            self,
+            Model::Spv(SpvModel {
+                boundary: SpvBoundary::Open(_),
+                ..
+            })
+        )
+    }
+}
+
+/// Soft disks: `N = round(φL²/π)` disks of radii uniform in `[1 − p/2, 1 + p/2]` (mean 1).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SoftDiskModel {
+    /// Side `L` of the square periodic box (length).
+    pub box_side: f64,
+    /// Packing fraction φ (the paper's 1).
+    pub packing_fraction: f64,
+    /// Radius polydispersity `p` (0.3).
+    pub polydispersity: f64,
+    /// Stiffness `k` (force/length; 1).
+    pub stiffness: f64,
+    /// Force tolerance of the initial minimisation (default: see [`Model::relax_tolerance`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relax_tolerance: Option<f64>,
+}
+
+impl SoftDiskModel {
+    /// The paper's disks in a box of side `box_side`: φ = 1, p = 0.3, k = 1.
+    pub fn new(box_side: f64) -> Self {
+        Self {
+            box_side,
+            packing_fraction: 1.0,
+            polydispersity: 0.3,
+            stiffness: 1.0,
+            relax_tolerance: None,
+        }
+    }
+}
+
+/// The SPV model: `N` cells of target areas `A0 = π·U[1 − s/2, 1 + s/2]` and shape index `p0`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpvModel {
+    /// Number of cells `N`.
+    pub cells: usize,
+    /// Shape index `p0 = P0/√A0` (3.6, the paper's text; its scripts use ≈ 3.50).
+    pub shape_index: f64,
+    /// Relative spread `s` of the target areas (0.3).
+    pub area_spread: f64,
+    /// Area stiffness `K` (1).
+    pub area_stiffness: f64,
+    /// Perimeter stiffness `Γ` (1).
+    pub perimeter_stiffness: f64,
+    /// Periodic square box of area Σ A0, or the paper's open sheet.
+    #[serde(flatten)]
+    pub boundary: SpvBoundary,
+    /// Force tolerance of the initial minimisation (default: see [`Model::relax_tolerance`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relax_tolerance: Option<f64>,
+}
+
+impl SpvModel {
+    /// `cells` cells with the paper's parameters in a periodic box.
+    pub fn new(cells: usize) -> Self {
+        Self {
+            cells,
+            shape_index: 3.6,
+            area_spread: 0.3,
+            area_stiffness: 1.0,
+            perimeter_stiffness: 1.0,
+            boundary: SpvBoundary::Periodic,
+            relax_tolerance: None,
+        }
+    }
+}
+
+/// The SPV sheet's boundary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "boundary", rename_all = "snake_case")]
+pub enum SpvBoundary {
+    /// A periodic square box of area Σ A0.
+    Periodic,
+    /// A disk-shaped sheet ringed by the paper's boundary particles.
+    Open(OpenSheet),
+}
+
+/// The open sheet's ring (PHYSICS.md §2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OpenSheet {
+    /// Line tension λ of the ring (the paper's 0.3).
+    pub line_tension: f64,
+    /// Bending stiffness κ of the ring (the paper's 0.5).
+    pub bending: f64,
+    /// Number of boundary particles (default: one per cell diameter of circumference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub boundary_particles: Option<usize>,
+}
+
+impl Default for OpenSheet {
+    fn default() -> Self {
+        let b = PaperBoundary::default();
+        Self {
+            line_tension: b.line_tension,
+            bending: b.bending,
+            boundary_particles: None,
+        }
+    }
+}
+
+/// The active dynamics (PHYSICS.md §1).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dynamics {
+    /// Friction ζ (1).
+    #[serde(default = "defaults::friction")]
+    pub friction: f64,
+    /// Self-propulsion speed `v0` (give this or `effective_temperature`).
+    pub speed: Option<f64>,
+    /// Effective temperature `T_eff = ζ v0² τ/2` (give this or `speed`).
+    pub effective_temperature: Option<f64>,
+    /// Persistence time τ.
+    pub persistence_time: f64,
+    /// Time step (the paper's 0.01).
+    #[serde(default = "defaults::dt")]
+    pub dt: f64,
+    /// Time discarded before measuring (0).
+    #[serde(default)]
+    pub transient: f64,
+    /// Time measured.
+    pub duration: f64,
+    /// `"euler-maruyama"` (the paper's) or `"heun"`.
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Time between snapshots (1).
+    #[serde(default = "defaults::snapshot_interval")]
+    pub snapshot_interval: f64,
+    /// Time between checkpoints (default: a tenth of the duration).
+    pub checkpoint_interval: Option<f64>,
+}
+
+/// The defaults of [`Dynamics`] whose section has required keys (so no `Default`).
+mod defaults {
+    pub(super) fn friction() -> f64 {
+        1.0
+    }
+    pub(super) fn dt() -> f64 {
+        0.01
+    }
+    pub(super) fn snapshot_interval() -> f64 {
+        1.0
+    }
+}
+
+impl Dynamics {
+    /// The drive: `v0` given, or from `T_eff` (the checker makes sure exactly one is given).
+    pub fn drive(&self) -> Result<swirl_models::Drive, swirl_models::Error> {
+        use swirl_models::Drive;
+        let (zeta, tau) = (self.friction, self.persistence_time);
+        match (self.speed, self.effective_temperature) {
+            (Some(v), None) => Drive::new(zeta, v, tau),
+            (None, Some(t)) => Drive::from_effective_temperature(zeta, t, tau),
+            _ => Err(swirl_models::Error::InvalidParameter {
+                name: "dynamics.speed / dynamics.effective_temperature",
+                value: f64::NAN,
+                expected: "exactly one of the two given",
+            }),
+        }
+    }
+}
+
+/// Integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Euler–Maruyama.
+    #[default]
+    EulerMaruyama,
+    /// Stochastic Heun.
+    Heun,
+}
+
+/// `G(q)` settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StructureSettings {
+    /// Largest `|q|` (π).
+    pub q_max: f64,
+    /// Blocks of snapshots for the standard errors (10).
+    pub blocks: usize,
+}
+
+impl Default for StructureSettings {
+    fn default() -> Self {
+        Self {
+            q_max: std::f64::consts::PI,
+            blocks: 10,
+        }
+    }
+}
+
+/// `C_vv(r)` settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CorrelationSettings {
+    /// Largest `r` (10; at most half the box).
+    pub r_max: f64,
+    /// Bin width (0.5).
+    pub bin_width: f64,
+    /// Blocks of snapshots for the standard errors (10).
+    pub blocks: usize,
+}
+
+impl Default for CorrelationSettings {
+    fn default() -> Self {
+        Self {
+            r_max: 10.0,
+            bin_width: 0.5,
+            blocks: 10,
+        }
+    }
+}
+
+/// Settings of a time correlation.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LagSettings {
+    /// Largest lag (time units; default a tenth of the duration).
+    pub max_lag: Option<f64>,
+    /// Wave number of `F_s(q, t)` (default 2π, one mean cell radius; only for
+    /// `self_intermediate_scattering`).
+    pub q: Option<f64>,
+}
+
+/// Speed histogram settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HistogramSettings {
+    /// Number of bins (50).
+    pub bins: usize,
+    /// Upper end of `|v|/√⟨|v|²⟩` (4).
+    pub s_max: f64,
+}
+
+impl Default for HistogramSettings {
+    fn default() -> Self {
+        Self {
+            bins: 50,
+            s_max: 4.0,
+        }
+    }
+}
+
+/// Trajectory output settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrajectorySettings {
+    /// Write every k-th snapshot (1).
+    pub every: usize,
+}
+
+impl Default for TrajectorySettings {
+    fn default() -> Self {
+        Self { every: 1 }
+    }
+}
+
+/// What to measure. Nothing is computed that is not listed.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Observables {
+    /// `G(q)`.
+    pub velocity_structure: Option<StructureSettings>,
+    /// `C_vv(r)`.
+    pub velocity_correlation: Option<CorrelationSettings>,
+    /// `⟨v(t)·v(0)⟩`.
+    pub velocity_autocorrelation: Option<LagSettings>,
+    /// `F_s(q, t)` and `τ_α`.
+    pub self_intermediate_scattering: Option<LagSettings>,
+    /// Mean square displacement.
+    pub mean_square_displacement: Option<LagSettings>,
+    /// Distribution of `|v|/√⟨|v|²⟩`.
+    pub speed_distribution: Option<HistogramSettings>,
+    /// Extended-XYZ trajectory (OVITO).
+    pub trajectory: Option<TrajectorySettings>,
+}
+
+/// Which predictions to compute beside the measurements.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Predictions {
+    /// Mode-predicted `G(q)` from the Hessian of the relaxed snapshot (periodic only).
+    pub modes: bool,
+    /// `B` and `μ` from `D(q)` (periodic only).
+    pub moduli: bool,
+    /// Continuum `G(q)`, `C_vv(r)` and `⟨v(t)·v(0)⟩` with the measured `B`, `μ` (implies `moduli`).
+    pub continuum: bool,
+    /// Largest `|q|` of the moduli fit (the paper's 1.5).
+    pub q_fit: f64,
+}
+
+impl Default for Predictions {
+    fn default() -> Self {
+        Self {
+            modes: false,
+            moduli: false,
+            continuum: false,
+            q_fit: 1.5,
+        }
+    }
+}
