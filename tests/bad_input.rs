@@ -6,6 +6,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use swirl::analysis as an;
+use swirl::analysis::TrajectoryObservable as _;
 use swirl::continuum as co;
 use swirl::dynamics as dy;
 use swirl::geometry::{self as ge, OpenPlane, PeriodicBox, Vec2};
@@ -890,12 +891,12 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 Box::new(|| {
                     err(an::VelocityStructure::new(bx(), 1.0)
                         .unwrap()
-                        .accumulate(&nan_pts(), &pts()))
+                        .accumulate(&an::Snapshot::new(&nan_pts(), &pts())))
                 }),
                 Box::new(|| {
                     err(an::VelocityStructure::new(bx(), 1.0)
                         .unwrap()
-                        .accumulate(&[], &[]))
+                        .accumulate(&an::Snapshot::new(&[], &[])))
                 }),
             ],
         ),
@@ -907,21 +908,24 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 Box::new(|| {
                     err(an::VelocityCorrelation::new(bx(), 1.0, 0.5)
                         .unwrap()
-                        .accumulate(&pts(), &nan_pts()))
+                        .accumulate(&an::Snapshot::new(&pts(), &nan_pts())))
                 }),
             ],
         ),
         (
             "VelocityAutocorrelation::new",
             vec![
-                Box::new(|| err(an::VelocityAutocorrelation::new().accumulate(&nan_pts()))),
+                Box::new(|| {
+                    err(an::VelocityAutocorrelation::new()
+                        .accumulate(&an::Snapshot::new(&[], &nan_pts())))
+                }),
                 Box::new(|| err(an::VelocityAutocorrelation::new().result(1, 1.0))),
             ],
         ),
         (
             "Displacements::new",
             vec![Box::new(|| {
-                err(an::Displacements::new(None).accumulate(&nan_pts()))
+                err(an::Displacements::new(None).accumulate(&an::Snapshot::new(&nan_pts(), &[])))
             })],
         ),
         (

@@ -11,7 +11,7 @@
 //!    modes (Jensen: 1/(1+τλ) averaged over the spread exceeds its value at the mean), 16 % at
 //!    the lowest shell for τ = 20 here: physics of the disordered packing, not a numerical error.
 
-use swirl::analysis::VelocityStructure;
+use swirl::analysis::{Snapshot, TrajectoryObservable, VelocityStructure};
 use swirl::compare::low_q_first_order;
 use swirl::dynamics::{
     Drive, Error, Frame, Integrator, Observer, Scheme, State, run, soft_disk_packing,
@@ -27,7 +27,7 @@ impl Observer for Snapshots<'_> {
     }
     fn observe(&mut self, f: &Frame<'_>) -> Result<(), Error> {
         self.0
-            .accumulate(f.positions, f.velocities)
+            .accumulate(&Snapshot::new(f.positions, f.velocities))
             .expect("valid snapshot");
         Ok(())
     }

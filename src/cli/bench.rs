@@ -5,6 +5,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use serde::Serialize;
+
+use crate::analysis::TrajectoryObservable as _;
 use swirl_continuum::velocity_autocorrelation_with;
 
 use crate::cli::report::{output_root, write_atomic};
@@ -224,7 +226,7 @@ fn statistics(quick: bool) -> Result<Vec<TableRow>, String> {
             integ.step(&mut state, &mut disks).map_err(e)?;
         }
         integ.velocities(&mut disks, &state, &mut v).map_err(e)?;
-        g.accumulate(&state.positions, &v)
+        g.accumulate(&crate::analysis::Snapshot::new(&state.positions, &v))
             .map_err(|x| x.to_string())?;
         series.push(g.last().expect("accumulated")[0]);
         if counts.contains(&k) {

@@ -4,8 +4,9 @@
 use std::path::Path;
 
 use swirl_analysis::{
-    Displacements, Relaxation, SpeedDistribution, TimeCorrelation, VelocityAutocorrelation,
-    VelocityCorrelation, VelocityStructure, isotropic_wave_vectors, relaxation_time,
+    Displacements, Relaxation, Snapshot, SpeedDistribution, TimeCorrelation, TrajectoryObservable,
+    VelocityAutocorrelation, VelocityCorrelation, VelocityStructure, isotropic_wave_vectors,
+    relaxation_time,
 };
 use swirl_dynamics::{Error, Frame, Observer, State, write_checkpoint};
 use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
@@ -216,30 +217,29 @@ impl<'a> Observables<'a> {
     fn accumulate(&mut self, step: u64, pos: &[Vec2], vel: &[Vec2]) -> Result<(), SceneError> {
         // Cells only: the boundary ring of an open sheet is not measured.
         let cells = self.cells;
-        let (p, v) = (&pos[..cells], &vel[..cells]);
+        let time = step as f64 * self.scene.dynamics.dt;
+        let snapshot = Snapshot::new(&pos[..cells], &vel[..cells]).at(time);
+        let v = snapshot.velocities;
         self.msv_series
             .push(v.iter().map(|x| x.norm_squared()).sum::<f64>() / cells as f64);
-        if let Some(g) = &mut self.g {
-            g.accumulate(p, v)?;
-        }
-        match &mut self.cvv {
-            Some(Pairs::Periodic(c)) => c.accumulate(p, v)?,
-            Some(Pairs::Open(c)) => c.accumulate(p, v)?,
-            None => {}
-        }
-        if let Some(a) = &mut self.auto {
-            a.accumulate(v)?;
-        }
-        if let Some(x) = &mut self.disp {
-            x.accumulate(p)?;
-        }
-        if let Some(h) = &mut self.speeds {
-            h.accumulate(v)?;
+        let cvv: Option<&mut dyn TrajectoryObservable> = match &mut self.cvv {
+            Some(Pairs::Periodic(c)) => Some(c),
+            Some(Pairs::Open(c)) => Some(c),
+            None => None,
+        };
+        let all: [Option<&mut dyn TrajectoryObservable>; 5] = [
+            self.g.as_mut().map(|o| o as _),
+            cvv,
+            self.auto.as_mut().map(|o| o as _),
+            self.disp.as_mut().map(|o| o as _),
+            self.speeds.as_mut().map(|o| o as _),
+        ];
+        for o in all.into_iter().flatten() {
+            o.accumulate(&snapshot)?;
         }
         if let Some((k, text)) = &mut self.xyz
             && self.count.is_multiple_of(*k as u64)
         {
-            let time = step as f64 * self.scene.dynamics.dt;
             append_xyz(text, time, pos, vel, self.domain.as_ref());
         }
         self.count += 1;

@@ -5,8 +5,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use swirl_analysis::{
-    FieldSeries, GridCorrelation, GridStructure, VelocityCorrelation, VelocityStructure,
-    synthetic_field,
+    FieldSeries, GridCorrelation, GridStructure, Snapshot, TrajectoryObservable,
+    VelocityCorrelation, VelocityStructure, synthetic_field,
 };
 use swirl_geometry::{PeriodicBox, Vec2};
 
@@ -21,11 +21,11 @@ fn structure(c: &mut Criterion) {
         .collect();
     let mut g = VelocityStructure::new(b, std::f64::consts::PI).unwrap();
     c.bench_function("velocity_structure_3183_q_le_pi", |bch| {
-        bch.iter(|| g.accumulate(&pos, &vel).unwrap())
+        bch.iter(|| g.accumulate(&Snapshot::new(&pos, &vel)).unwrap())
     });
     let mut cvv = VelocityCorrelation::new(b, 25.0, 0.5).unwrap();
     c.bench_function("velocity_correlation_3183_r_le_25", |bch| {
-        bch.iter(|| cvv.accumulate(&pos, &vel).unwrap())
+        bch.iter(|| cvv.accumulate(&Snapshot::new(&pos, &vel)).unwrap())
     });
 }
 

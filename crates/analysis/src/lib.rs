@@ -1,18 +1,19 @@
 //! Correlation analysis of trajectories and PIV fields (PHYSICS.md §4, §6), in the style of
-//! freud: an observable is configured once, fed snapshot after snapshot (`accumulate`), and read
+//! freud: an observable is configured once, fed [`Snapshot`] after snapshot
+//! ([`TrajectoryObservable::accumulate`]), and read
 //! at the end with standard errors from block averaging. Snapshots come in as plain slices, so
 //! the same code serves any simulation's output; gridded fields ([`VelocityField`], read from
 //! PIV files by [`read_piv_csv`] and [`read_imagej_piv`]) get the FFT versions.
 //!
 //! ```
-//! use swirl_analysis::VelocityStructure;
+//! use swirl_analysis::{Snapshot, TrajectoryObservable, VelocityStructure};
 //! use swirl_geometry::{PeriodicBox, Vec2};
 //!
 //! // One cell moving with v = (1, 0): |v(q)|² = |v|²/N = 1 at every q.
 //! let b = PeriodicBox::square(10.0)?;
 //! let mut g = VelocityStructure::new(b, 2.0)?;
-//! g.accumulate(&[Vec2::new(3.0, 4.0)], &[Vec2::new(1.0, 0.0)])?;
-//! g.accumulate(&[Vec2::new(5.0, 1.0)], &[Vec2::new(0.0, 1.0)])?;
+//! g.accumulate(&Snapshot::new(&[Vec2::new(3.0, 4.0)], &[Vec2::new(1.0, 0.0)]))?;
+//! g.accumulate(&Snapshot::new(&[Vec2::new(5.0, 1.0)], &[Vec2::new(0.0, 1.0)]).at(1.0))?;
 //! let r = g.result(2)?;
 //! assert!(r.mean.iter().all(|&m| (m - 1.0).abs() < 1e-12));
 //! # Ok::<(), swirl_analysis::Error>(())
@@ -24,6 +25,7 @@ mod error;
 mod field;
 mod pairs;
 mod piv;
+mod snapshot;
 mod structure;
 mod time;
 
@@ -31,6 +33,7 @@ pub use error::Error;
 pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
 pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};
 pub use piv::{PivData, Units, parse_imagej_piv, parse_piv_csv, read_imagej_piv, read_piv_csv};
+pub use snapshot::{Snapshot, TrajectoryObservable};
 pub use structure::{ShellResult, VelocityStructure, block_mean_se};
 pub use time::{
     Displacements, Relaxation, TimeCorrelation, VelocityAutocorrelation, isotropic_wave_vectors,

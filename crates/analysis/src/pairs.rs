@@ -292,7 +292,7 @@ impl<D: Domain> VelocityCorrelation<D> {
     /// Adds one snapshot. The cell rows are split into [`PARTS`] fixed parts, each binned into its
     /// own histogram (in parallel where rayon has threads) and the histograms summed in part
     /// order: the same bits whatever the thread count.
-    pub fn accumulate(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
+    fn add(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
         use rayon::prelude::*;
         check_snapshot(positions, velocities)?;
         let bins = self.bins;
@@ -377,7 +377,7 @@ impl SpeedDistribution {
     }
 
     /// Adds one snapshot of velocities (all zero: an error, there is no scale).
-    pub fn accumulate(&mut self, velocities: &[Vec2]) -> Result<(), Error> {
+    fn add(&mut self, velocities: &[Vec2]) -> Result<(), Error> {
         check_snapshot(velocities, velocities)?;
         let msv =
             velocities.iter().map(|v| v.norm_squared()).sum::<f64>() / velocities.len() as f64;
@@ -422,6 +422,18 @@ impl SpeedDistribution {
             beyond: self.beyond as f64 / t,
             samples: self.total,
         })
+    }
+}
+
+impl<D: Domain> crate::TrajectoryObservable for VelocityCorrelation<D> {
+    fn accumulate(&mut self, snapshot: &crate::Snapshot<'_>) -> Result<(), Error> {
+        self.add(snapshot.positions, snapshot.velocities)
+    }
+}
+
+impl crate::TrajectoryObservable for SpeedDistribution {
+    fn accumulate(&mut self, snapshot: &crate::Snapshot<'_>) -> Result<(), Error> {
+        self.add(snapshot.velocities)
     }
 }
 

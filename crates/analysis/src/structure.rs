@@ -311,7 +311,7 @@ impl VelocityStructure {
     }
 
     /// Adds one snapshot.
-    pub fn accumulate(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
+    fn add(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
         crate::pairs::check_snapshot(positions, velocities)?;
         let n = positions.len();
         if let Some(nu) = &mut self.nufft {
@@ -418,6 +418,12 @@ impl VelocityStructure {
     }
 }
 
+impl crate::TrajectoryObservable for VelocityStructure {
+    fn accumulate(&mut self, snapshot: &crate::Snapshot<'_>) -> Result<(), Error> {
+        self.add(snapshot.positions, snapshot.velocities)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -449,9 +455,9 @@ mod tests {
             assert!(fast.nufft.is_some());
             let mut direct = fast.clone();
             direct.nufft = None;
-            fast.accumulate(&pos, &vel).unwrap();
+            fast.add(&pos, &vel).unwrap();
             let per_fast = fast.per_vector.clone();
-            direct.accumulate(&pos, &vel).unwrap();
+            direct.add(&pos, &vel).unwrap();
             let scale = direct.per_vector.iter().cloned().fold(0.0, f64::max);
             let worst = per_fast
                 .iter()

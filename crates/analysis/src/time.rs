@@ -99,7 +99,7 @@ impl VelocityAutocorrelation {
     }
 
     /// Adds the velocities of one frame (all frames equally spaced in time).
-    pub fn accumulate(&mut self, velocities: &[Vec2]) -> Result<(), Error> {
+    fn add(&mut self, velocities: &[Vec2]) -> Result<(), Error> {
         let n = self.frames.first().map_or(velocities.len(), Vec::len);
         if n == 0 {
             return Err(Error::NotEnoughData {
@@ -168,7 +168,7 @@ impl Displacements {
     }
 
     /// Adds one frame of positions (wrapped or not).
-    pub fn accumulate(&mut self, positions: &[Vec2]) -> Result<(), Error> {
+    fn add(&mut self, positions: &[Vec2]) -> Result<(), Error> {
         if self.unwrapped.is_empty() {
             if positions.is_empty() {
                 return Err(Error::NotEnoughData {
@@ -322,5 +322,19 @@ pub fn relaxation_time(fs: &TimeCorrelation) -> Relaxation {
     match fs.value.iter().position(|&f| f < 0.5) {
         Some(l) => Relaxation::Reached(fs.lag[l]),
         None => Relaxation::AtLeast(*fs.lag.last().unwrap_or(&0.0)),
+    }
+}
+
+impl crate::TrajectoryObservable for VelocityAutocorrelation {
+    fn accumulate(&mut self, snapshot: &crate::Snapshot<'_>) -> Result<(), Error> {
+        crate::snapshot::refuse_ids(snapshot)?;
+        self.add(snapshot.velocities)
+    }
+}
+
+impl crate::TrajectoryObservable for Displacements {
+    fn accumulate(&mut self, snapshot: &crate::Snapshot<'_>) -> Result<(), Error> {
+        crate::snapshot::refuse_ids(snapshot)?;
+        self.add(snapshot.positions)
     }
 }

@@ -6,8 +6,8 @@ use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
 use swirl_analysis::{
-    FieldSeries, GridCorrelation, GridStructure, SpeedDistribution, VelocityCorrelation,
-    VelocityField, VelocityStructure, synthetic_field,
+    FieldSeries, GridCorrelation, GridStructure, Snapshot, SpeedDistribution, TrajectoryObservable,
+    VelocityCorrelation, VelocityField, VelocityStructure, synthetic_field,
 };
 use swirl_geometry::{OpenPlane, PeriodicBox, Vec2};
 
@@ -46,8 +46,8 @@ fn grid_fft_equals_the_direct_sum_with_masks() {
             .zip(f.velocity().iter().copied())
             .filter(|(_, v)| v.x.is_finite())
             .unzip();
-        direct.accumulate(&pos, &vel).unwrap();
-        direct.accumulate(&pos, &vel).unwrap();
+        direct.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
+        direct.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
         let (a, d) = (fft.result(2).unwrap(), direct.result(2).unwrap());
         assert_eq!(a.q, d.q);
         for (x, y) in a.mean.iter().zip(&d.mean) {
@@ -175,7 +175,9 @@ fn pair_binning_equals_the_grid_estimator_and_brute_force() {
     let mut pairs = VelocityCorrelation::new(OpenPlane, r_max, w).unwrap();
     for _ in 0..2 {
         grid.accumulate(&f).unwrap();
-        pairs.accumulate(&f.positions(), f.velocity()).unwrap();
+        pairs
+            .accumulate(&Snapshot::new(&f.positions(), f.velocity()))
+            .unwrap();
     }
     let (a, b) = (grid.result(2).unwrap(), pairs.result(2).unwrap());
     assert_eq!(a.r, b.r);
@@ -197,8 +199,8 @@ fn pair_binning_equals_the_grid_estimator_and_brute_force() {
         .map(|p| Vec2::new((p.x * 0.5).cos(), p.y.sin()))
         .collect();
     let mut c = VelocityCorrelation::new(bx, 5.0, 0.5).unwrap();
-    c.accumulate(&pos, &vel).unwrap();
-    c.accumulate(&pos, &vel).unwrap();
+    c.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
+    c.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
     let res = c.result(2).unwrap();
     use swirl_geometry::Domain;
     let mut sum = [0.0; 10];
@@ -271,7 +273,7 @@ fn speed_distribution_of_gaussian_velocities_is_rayleigh() {
                 )
             })
             .collect();
-        h.accumulate(&v).unwrap();
+        h.accumulate(&Snapshot::new(&[], &v)).unwrap();
     }
     let d = h.result().unwrap();
     let n = d.samples as f64;
@@ -287,7 +289,10 @@ fn speed_distribution_of_gaussian_velocities_is_rayleigh() {
         );
     }
     assert!((d.beyond - (-9.0f64).exp()).abs() < 1e-4);
-    assert!(h.accumulate(&[Vec2::zeros(); 3]).is_err());
+    assert!(
+        h.accumulate(&Snapshot::new(&[], &[Vec2::zeros(); 3]))
+            .is_err()
+    );
 }
 
 #[test]
@@ -308,8 +313,8 @@ fn pair_binning_gives_the_same_bits_on_one_thread_and_two() {
             .unwrap();
         pool.install(|| {
             let mut c = VelocityCorrelation::new(bx, 20.0, 0.5).unwrap();
-            c.accumulate(&pos, &vel).unwrap();
-            c.accumulate(&pos, &vel).unwrap();
+            c.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
+            c.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
             c.result(2).unwrap()
         })
     };

@@ -4,7 +4,7 @@
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal, Uniform};
 use rand_pcg::Pcg64;
-use swirl_analysis::VelocityStructure;
+use swirl_analysis::{Snapshot, TrajectoryObservable, VelocityStructure};
 use swirl_geometry::{PeriodicBox, Vec2};
 
 #[test]
@@ -24,7 +24,7 @@ fn uncorrelated_velocities_give_flat_g() {
         let vel: Vec<Vec2> = (0..400)
             .map(|_| Vec2::new(normal.sample(&mut rng), normal.sample(&mut rng)))
             .collect();
-        g.accumulate(&pos, &vel).unwrap();
+        g.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
     }
     let r = g.result(20).unwrap();
     // <|v(q)|²> = <|v|²> = 2·0.49 for every q; count how many shells lie within 3 SE.
@@ -53,7 +53,7 @@ fn plane_wave_puts_all_weight_on_its_vector_and_matches_the_direct_sum() {
         .collect();
     let vel: Vec<Vec2> = pos.iter().map(|r| u * k.dot(r).cos()).collect();
     let mut g = VelocityStructure::new(b, 3.0).unwrap();
-    g.accumulate(&pos, &vel).unwrap();
+    g.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
     // Per-vector check through shells: only the shell containing k carries weight, and there
     // exactly N|u|²/4 / count.
     let lat = g.lattice().clone();
@@ -82,7 +82,7 @@ fn plane_wave_puts_all_weight_on_its_vector_and_matches_the_direct_sum() {
         .map(|_| Vec2::new(uni.sample(&mut rng), uni.sample(&mut rng)) / 50.0)
         .collect();
     let mut g = VelocityStructure::new(b, 3.0).unwrap();
-    g.accumulate(&pos, &vel).unwrap();
+    g.accumulate(&Snapshot::new(&pos, &vel)).unwrap();
     let mut direct = vec![0.0; lat.vectors().len()];
     for (d, q) in direct.iter_mut().zip(lat.vectors()) {
         let (mut a, mut bb) = ([0.0; 2], [0.0; 2]);
@@ -105,11 +105,14 @@ fn plane_wave_puts_all_weight_on_its_vector_and_matches_the_direct_sum() {
 fn bad_input_is_a_typed_error() {
     let b = PeriodicBox::square(10.0).unwrap();
     let mut g = VelocityStructure::new(b, 2.0).unwrap();
-    assert!(g.accumulate(&[Vec2::zeros()], &[]).is_err());
-    assert!(g.accumulate(&[], &[]).is_err());
+    assert!(g.accumulate(&Snapshot::new(&[Vec2::zeros()], &[])).is_err());
+    assert!(g.accumulate(&Snapshot::new(&[], &[])).is_err());
     assert!(
-        g.accumulate(&[Vec2::new(f64::NAN, 0.0)], &[Vec2::zeros()])
-            .is_err()
+        g.accumulate(&Snapshot::new(
+            &[Vec2::new(f64::NAN, 0.0)],
+            &[Vec2::zeros()]
+        ))
+        .is_err()
     );
     assert!(g.result(2).is_err(), "no snapshots yet");
 }

@@ -21,7 +21,7 @@ fn ornstein_uhlenbeck_autocorrelation_is_exponential() {
         .collect();
     let mut acf = VelocityAutocorrelation::new();
     for _ in 0..frames {
-        acf.accumulate(&v).unwrap();
+        acf.accumulate(&Snapshot::new(&[], &v)).unwrap();
         for x in &mut v {
             *x = *x * rho + Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)) * kick;
         }
@@ -49,7 +49,7 @@ fn brownian_msd_and_self_intermediate_scattering() {
     let mut r = vec![Vec2::zeros(); cells];
     let mut traj = Displacements::new(None);
     for _ in 0..frames {
-        traj.accumulate(&r).unwrap();
+        traj.accumulate(&Snapshot::new(&r, &[])).unwrap();
         for x in &mut r {
             *x += Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)) * step;
         }
@@ -91,7 +91,7 @@ fn a_cell_crossing_the_box_is_unwrapped() {
         let raw = Vec2::new(1.0, 2.0) + v * k as f64;
         // Folded into the box, as a simulation writing wrapped coordinates would.
         let wrapped = Vec2::new(raw.x.rem_euclid(5.0), raw.y.rem_euclid(4.0));
-        traj.accumulate(&[wrapped]).unwrap();
+        traj.accumulate(&Snapshot::new(&[wrapped], &[])).unwrap();
     }
     let msd = traj.mean_square_displacement(30, 1.0).unwrap();
     for l in 0..=30 {
@@ -127,15 +127,48 @@ fn relaxation_time_of_a_known_function() {
 #[test]
 fn bad_input_is_a_typed_error() {
     let mut acf = VelocityAutocorrelation::new();
-    acf.accumulate(&[Vec2::zeros(), Vec2::zeros()]).unwrap();
-    assert!(acf.accumulate(&[Vec2::zeros()]).is_err());
+    acf.accumulate(&Snapshot::new(&[], &[Vec2::zeros(), Vec2::zeros()]))
+        .unwrap();
     assert!(
-        acf.accumulate(&[Vec2::zeros(), Vec2::new(f64::NAN, 0.0)])
+        acf.accumulate(&Snapshot::new(&[], &[Vec2::zeros()]))
             .is_err()
+    );
+    assert!(
+        acf.accumulate(&Snapshot::new(
+            &[],
+            &[Vec2::zeros(), Vec2::new(f64::NAN, 0.0)]
+        ))
+        .is_err()
     );
     assert!(acf.result(5, 1.0).is_err(), "not enough frames");
     let mut d = Displacements::new(None);
-    assert!(d.accumulate(&[]).is_err());
-    d.accumulate(&[Vec2::zeros()]).unwrap();
+    assert!(d.accumulate(&Snapshot::new(&[], &[])).is_err());
+    d.accumulate(&Snapshot::new(&[Vec2::zeros()], &[])).unwrap();
     assert!(d.self_intermediate_scattering(&[], 0, 1.0).is_err());
+}
+
+/// The observables that follow cells by index refuse snapshots with ids (cells that divide are
+/// not followed yet); the instantaneous ones take them, and the ids change nothing.
+#[test]
+fn snapshots_with_ids_are_refused_where_cells_are_followed_by_index() {
+    let (p, v) = (
+        [Vec2::new(1.0, 2.0), Vec2::new(3.0, 1.0)],
+        [Vec2::new(0.5, 0.0); 2],
+    );
+    let ids = [7u64, 9];
+    let with_ids = Snapshot {
+        ids: Some(&ids),
+        ..Snapshot::new(&p, &v)
+    };
+    assert!(
+        VelocityAutocorrelation::new()
+            .accumulate(&with_ids)
+            .is_err()
+    );
+    assert!(Displacements::new(None).accumulate(&with_ids).is_err());
+    let mut h = SpeedDistribution::new(10, 4.0).unwrap();
+    h.accumulate(&with_ids).unwrap();
+    let mut plain = SpeedDistribution::new(10, 4.0).unwrap();
+    plain.accumulate(&Snapshot::new(&p, &v)).unwrap();
+    assert_eq!(h.result().unwrap().density, plain.result().unwrap().density);
 }
