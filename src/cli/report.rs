@@ -10,7 +10,7 @@ pub fn output_root() -> PathBuf {
 }
 
 /// Writes `contents` to `path` atomically (temporary file, fsync, rename), creating the folder.
-pub(crate) fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }

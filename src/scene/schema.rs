@@ -6,6 +6,7 @@
 //! parameters); [`super::check`] turns it into these types, naming the key of anything wrong.
 
 use serde::{Deserialize, Serialize};
+use swirl_dynamics::SpvRecipe;
 use swirl_models::PaperBoundary;
 
 /// A whole scene (see the module docs of [`crate::scene`] for the file).
@@ -116,14 +117,16 @@ pub struct SpvModel {
 }
 
 impl SpvModel {
-    /// `cells` cells with the paper's parameters in a periodic box.
+    /// `cells` cells with the paper's parameters (those of [`SpvRecipe::paper`]) in a periodic
+    /// box.
     pub fn new(cells: usize) -> Self {
+        let paper = SpvRecipe::paper(cells);
         Self {
             cells,
-            shape_index: 3.6,
-            area_spread: 0.3,
-            area_stiffness: 1.0,
-            perimeter_stiffness: 1.0,
+            shape_index: paper.shape_index,
+            area_spread: paper.area_spread,
+            area_stiffness: paper.area_stiffness,
+            perimeter_stiffness: paper.perimeter_stiffness,
             boundary: SpvBoundary::Periodic,
             relax_tolerance: None,
         }

@@ -44,6 +44,12 @@ pub fn run(
     steps: u64,
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), Error> {
+    check_intervals(observers)?;
+    integrator.check_stability(potential, state)?;
+    continue_run(integrator, potential, state, steps, observers)
+}
+
+fn check_intervals(observers: &[&mut dyn Observer]) -> Result<(), Error> {
     if observers.iter().any(|o| o.every() == 0) {
         return Err(Error::InvalidParameter {
             name: "observer interval",
@@ -51,8 +57,7 @@ pub fn run(
             expected: "at least 1 step",
         });
     }
-    integrator.check_stability(potential, state)?;
-    continue_run(integrator, potential, state, steps, observers)
+    Ok(())
 }
 
 /// [`run`] without its stability check: for a run that the caller continues after starting it
@@ -66,13 +71,7 @@ pub fn continue_run(
     steps: u64,
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), Error> {
-    if observers.iter().any(|o| o.every() == 0) {
-        return Err(Error::InvalidParameter {
-            name: "observer interval",
-            value: 0.0,
-            expected: "at least 1 step",
-        });
-    }
+    check_intervals(observers)?;
     let mut velocities = Vec::new();
     for _ in 0..steps {
         integrator.step(state, potential)?;
