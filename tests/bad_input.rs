@@ -149,7 +149,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         (
             "brute_force_pairs",
             vec![Box::new(|| {
-                ge::brute_force_pairs(&bx(), &nan_pts(), 1.0).is_empty()
+                ge::details::brute_force_pairs(&bx(), &nan_pts(), 1.0).is_empty()
             })],
         ),
         (
@@ -184,7 +184,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             "Phases::new",
             vec![Box::new(|| {
                 let l = ge::QLattice::new(&bx(), 1.0).unwrap();
-                let _ = ge::Phases::new(&l, &bx(), &nan_pts());
+                let _ = ge::details::Phases::new(&l, &bx(), &nan_pts());
                 true
             })],
         ),
@@ -192,8 +192,11 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
         (
             "circumcentre",
             vec![Box::new(|| {
-                let (c, _) =
-                    ge::circumcentre(Vec2::zeros(), Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0));
+                let (c, _) = ge::details::circumcentre(
+                    Vec2::zeros(),
+                    Vec2::new(1.0, 0.0),
+                    Vec2::new(2.0, 0.0),
+                );
                 !c.x.is_finite()
             })],
         ),
@@ -690,8 +693,11 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             vec![Box::new(|| {
                 let h = trap_hessian();
                 let l = ge::QLattice::new(&bx(), 1.0).unwrap();
-                let d =
-                    md::dynamical_matrix(&h, &ge::Phases::new(&l, &bx(), &pts()), l.indices()[0]);
+                let d = md::dynamical_matrix(
+                    &h,
+                    &ge::details::Phases::new(&l, &bx(), &pts()),
+                    l.indices()[0],
+                );
                 d.longitudinal_transverse(l.vectors()[0]).0.is_finite()
             })],
         ),

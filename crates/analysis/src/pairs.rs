@@ -1,6 +1,6 @@
 //! Real-space velocity correlations from pair binning, and the speed distribution.
 
-use swirl_geometry::{Block, Domain, PairVisitor, Vec2};
+use swirl_geometry::{CellBlock, Domain, PairVisitor, Vec2};
 
 use crate::Error;
 
@@ -151,7 +151,7 @@ const PARTS: usize = 8;
 /// Bins the pairs of one block: `v_i·v_j` and a count into the bin of their separation, the
 /// overflow bin for candidates at or beyond `r_max`.
 #[inline]
-fn bin_block(b: &Block<'_, Vec2>, binning: &SquaredBins, acc: &mut [[f64; 2]]) {
+fn bin_block(b: &CellBlock<'_, Vec2>, binning: &SquaredBins, acc: &mut [[f64; 2]]) {
     for (s, (pi, vi)) in b.a.iter().zip(b.a_payload).enumerate() {
         let first = if b.same { s + 1 } else { 0 };
         let (xi, yi) = (pi[0] - b.shift[0], pi[1] - b.shift[1]);

@@ -40,11 +40,22 @@ mod tessellation;
 
 pub use domain::{Domain, OpenPlane, PeriodicBox};
 pub use error::Error;
-pub use mesh::{FanEntry, Mesh, MeshStats, RebuildReason, Repair};
-pub use neighbours::{NeighbourList, brute_force_pairs};
-pub use pairs::{Block, CellBlocks, PairVisitor};
-pub use qspace::{Phases, QLattice, Shell};
-pub use tessellation::{Image, Tessellation, circumcentre};
+pub use mesh::{Mesh, MeshStats};
+pub use neighbours::NeighbourList;
+pub use pairs::{CellBlock, CellBlocks, PairVisitor};
+pub use qspace::{QLattice, Shell};
+pub use tessellation::Tessellation;
+
+/// What the other swirl crates and the tests share but a user of the geometry need not see (as
+/// parry's `details`): the mesh's fan entries, images and repair records, the O(N²) pair search
+/// that the tests hold the neighbour list against, the plane-wave phase tables, the
+/// circumcentre.
+pub mod details {
+    pub use crate::mesh::{FanEntry, RebuildReason, Repair};
+    pub use crate::neighbours::brute_force_pairs;
+    pub use crate::qspace::Phases;
+    pub use crate::tessellation::{Image, circumcentre};
+}
 
 /// How many Delaunay/Voronoi structures this process has built (tessellations and meshes,
 /// rebuilds included): for tests that must show a computation never triangulated anything.

@@ -17,9 +17,10 @@ use std::collections::HashMap;
 use robust::{Coord, incircle, orient2d};
 use spade::{DelaunayTriangulation, Triangulation};
 
+use crate::details::Image;
 use crate::domain::check_finite;
 use crate::tessellation::{site, validate};
-use crate::{Error, Image, PeriodicBox, Tessellation, Vec2};
+use crate::{Error, PeriodicBox, Tessellation, Vec2};
 
 const NONE: u32 = u32::MAX;
 

@@ -32,7 +32,7 @@ struct Offset {
 /// separation (the minimum image in a periodic box). With `same`, `a` and `b` are one cell and
 /// only the pairs `t > s` belong to the block.
 #[derive(Debug, Clone, Copy)]
-pub struct Block<'a, P> {
+pub struct CellBlock<'a, P> {
     /// Positions of the first cell's points.
     pub a: &'a [[f64; 2]],
     /// Their payloads.
@@ -79,7 +79,7 @@ impl<P: Copy> CellBlocks<'_, P> {
     }
 
     /// Calls `each` for every block of row `row`.
-    pub fn for_each_block(&self, row: usize, mut each: impl FnMut(Block<'_, P>)) {
+    pub fn for_each_block(&self, row: usize, mut each: impl FnMut(CellBlock<'_, P>)) {
         if let Some(pts) = &self.brute {
             // Box too small for the stencil: point `row` against each later point, by minimum
             // image, one pair per block.
@@ -88,7 +88,7 @@ impl<P: Copy> CellBlocks<'_, P> {
             for (t, q) in pts.iter().enumerate().skip(row + 1) {
                 let fold = |d: f64, l: f64| d - l * (d / l).round();
                 let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                each(Block {
+                each(CellBlock {
                     a: &pts[row..row + 1],
                     a_payload: &self.load[row..row + 1],
                     b: &pts[t..t + 1],
@@ -133,7 +133,7 @@ impl<P: Copy> CellBlocks<'_, P> {
             if other.is_empty() {
                 continue;
             }
-            each(Block {
+            each(CellBlock {
                 a: &self.sorted[own.clone()],
                 a_payload: &self.load[own.clone()],
                 b: &self.sorted[other.clone()],

@@ -4,7 +4,8 @@
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
-use swirl_geometry::{Mesh, PeriodicBox, RebuildReason, Repair, Tessellation, Vec2, circumcentre};
+use swirl_geometry::details::{RebuildReason, Repair, circumcentre};
+use swirl_geometry::{Mesh, PeriodicBox, Tessellation, Vec2};
 
 /// Tile area of cell `i` from the mesh fan (shoelace over circumcentres in the cell's frame).
 fn fan_area(m: &Mesh, pos: &[Vec2], i: usize) -> f64 {

@@ -3,9 +3,8 @@
 //! invariance under translation and relabelling.
 
 use proptest::prelude::*;
-use swirl_geometry::{
-    Domain, Error, NeighbourList, OpenPlane, PeriodicBox, Tessellation, Vec2, brute_force_pairs,
-};
+use swirl_geometry::details::brute_force_pairs;
+use swirl_geometry::{Domain, Error, NeighbourList, OpenPlane, PeriodicBox, Tessellation, Vec2};
 
 fn sorted(mut p: Vec<[u32; 2]>) -> Vec<[u32; 2]> {
     p.sort_unstable();
@@ -55,7 +54,7 @@ fn check_tile(t: &Tessellation, i: usize, scale: f64) -> Result<(), TestCaseErro
 fn check_symmetric(t: &Tessellation) -> Result<(), TestCaseError> {
     for i in 0..t.len() {
         for nb in t.neighbours(i) {
-            let back = swirl_geometry::Image {
+            let back = swirl_geometry::details::Image {
                 index: i as u32,
                 shift: [-nb.shift[0], -nb.shift[1]],
             };

@@ -19,7 +19,8 @@
 //! exact derivative of the analytic forces (forward-mode dual numbers), assembled column by column
 //! from the cells within two Voronoi shells of each cell, so it stays sparse.
 
-use swirl_geometry::{Image, Mesh, MeshStats, NeighbourList, OpenPlane, PeriodicBox, Vec2};
+use swirl_geometry::details::Image;
+use swirl_geometry::{Mesh, MeshStats, NeighbourList, OpenPlane, PeriodicBox, Vec2};
 
 use crate::dual::{Dual, M2, Real, V2};
 use crate::{BlockHessian, Error, Potential, check_len};

@@ -183,7 +183,7 @@ fn parallel_forces_equal_the_serial_sum() {
     let mut want = vec![Vec2::zeros(); n];
     let mut e_want = 0.0;
     use swirl_geometry::Domain;
-    for [i, j] in swirl_geometry::brute_force_pairs(&b, &pos, 2.3) {
+    for [i, j] in swirl_geometry::details::brute_force_pairs(&b, &pos, 2.3) {
         let (i, j) = (i as usize, j as usize);
         let d = b.displacement(pos[i], pos[j]);
         let r = d.norm_squared().sqrt();

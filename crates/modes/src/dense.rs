@@ -1,7 +1,8 @@
 //! The dense path: full eigendecomposition of the Hessian with faer.
 
 use faer::{Mat, Side};
-use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_geometry::details::Phases;
+use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
 use crate::{Drive, Error, velocity_variance};

@@ -1,6 +1,7 @@
 //! The continuum dynamical matrix `D(q)` and the elastic moduli from its small-q eigenvalues.
 
-use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_geometry::details::Phases;
+use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
 use crate::Error;

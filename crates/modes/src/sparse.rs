@@ -5,7 +5,8 @@ use faer::Mat;
 use faer::Side;
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
-use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_geometry::details::Phases;
+use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
 use crate::{Drive, Error};

@@ -2,7 +2,8 @@
 //! triangular lattice against its analytic phonon dynamical matrix and closed-form moduli.
 
 use swirl_dynamics::soft_disk_packing;
-use swirl_geometry::{PeriodicBox, Phases, QLattice, Vec2};
+use swirl_geometry::details::Phases;
+use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::{Potential, SoftDisks};
 use swirl_modes::*;
 

@@ -4,7 +4,8 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
-use swirl_geometry::{NeighbourList, PeriodicBox, Tessellation, Vec2, brute_force_pairs};
+use swirl_geometry::details::brute_force_pairs;
+use swirl_geometry::{NeighbourList, PeriodicBox, Tessellation, Vec2};
 
 use crate::cli::validate::{Check, Level, Outcome};
 
