@@ -61,8 +61,15 @@ fn non_negative(name: &'static str, v: f64) -> Result<f64, Error> {
 pub fn velocity_structure(p: &Elastic, q: f64) -> Result<f64, Error> {
     let q = non_negative("q", q)?;
     let [l2, t2] = p.xi2();
+    Ok(p.v02() * structure_shape(l2, t2, q))
+}
+
+/// The shape of `G(q)`: `G/v0² = ½ [1/(1 + ξ_L² q²) + 1/(1 + ξ_T² q²)]` (dimensionless), from
+/// `ξ_L²`, `ξ_T²` (length²) and `q` (1/length); 1 at `q = 0`. The one form behind the theory,
+/// the fits and the PIV scene's fitted curve.
+pub fn structure_shape(xi_longitudinal2: f64, xi_transverse2: f64, q: f64) -> f64 {
     let q2 = q * q;
-    Ok(0.5 * p.v02() * (1.0 / (1.0 + l2 * q2) + 1.0 / (1.0 + t2 * q2)))
+    0.5 * (1.0 / (1.0 + xi_longitudinal2 * q2) + 1.0 / (1.0 + xi_transverse2 * q2))
 }
 
 /// Converts the intensive `G(q)` to the unnormalised `⟨|Σ_j e^{iq·r_j} v_j|²⟩ = N·G(q)` that some
@@ -149,10 +156,7 @@ pub fn velocity_correlation_regularised(p: &Elastic, r: f64) -> Result<Estimate,
     breaks.sort_unstable_by(f64::total_cmp);
     breaks.dedup();
     let v02 = p.v02();
-    let g = |q: f64| {
-        let q2 = q * q;
-        0.5 * v02 * (1.0 / (1.0 + l2 * q2) + 1.0 / (1.0 + t2 * q2))
-    };
+    let g = |q: f64| v02 * structure_shape(l2, t2, q);
     // Absolute tolerance scaled by the r = 0 value: the sum of the oscillating panels can be far
     // smaller than its terms.
     let scale = mean_square_velocity(p);
