@@ -206,69 +206,12 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         path: out.display().to_string(),
         message: e.to_string(),
     })?;
-    let p = &scene.piv;
-    let series = match (&p.synthetic, &p.csv) {
-        (Some(g), _) => {
-            let (t2, r) = (g.xi_transverse.powi(2), scene.fit.modulus_ratio);
-            let rho = g
-                .correlation_time
-                .map_or(0.0, |tc| (-p.frame_interval / tc).exp());
-            let fresh = (1.0 - rho * rho).sqrt();
-            let mut frames: Vec<swirl_analysis::VelocityField> = Vec::with_capacity(g.frames);
-            for k in 0..g.frames {
-                let f = synthetic_field(
-                    g.nx,
-                    g.ny,
-                    [g.spacing, g.spacing],
-                    |q| 0.5 / (1.0 + r * t2 * q * q),
-                    |q| 0.5 / (1.0 + t2 * q * q),
-                    scene.seed.wrapping_add(k as u64),
-                )?;
-                let f = match frames.last() {
-                    Some(prev) if rho > 0.0 => {
-                        let v = prev
-                            .velocity()
-                            .iter()
-                            .zip(f.velocity())
-                            .map(|(a, b)| a * rho + b * fresh)
-                            .collect();
-                        let (nx, ny) = f.shape();
-                        swirl_analysis::VelocityField::new(nx, ny, f.spacing(), f.origin(), v)?
-                    }
-                    _ => f,
-                };
-                frames.push(f);
-            }
-            FieldSeries::new(frames, p.frame_interval)?
-        }
-        (None, Some(csv)) => {
-            let units = Units::new(&p.length_unit, &p.time_unit);
-            read_piv_csv(&base.join(csv), p.frame_interval, Some(units))?.series
-        }
-        (None, None) => unreachable!("checked"),
-    };
-    let first = &series.frames()[0];
-    let spacing = first.spacing()[0].max(first.spacing()[1]);
+    let series = piv_series(scene, base)?;
+    let m = measure(&series, &scene.fit)?;
     let f = &scene.fit;
-    let blocks = f.blocks.min(series.frames().len());
-    let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true)?;
-    let (nx, ny) = first.shape();
-    let r_max = 0.5 * (nx.min(ny) as f64) * spacing;
-    let mut c = GridCorrelation::new(first, r_max, spacing)?;
-    for frame in series.frames() {
-        g.accumulate(frame)?;
-        c.accumulate(frame)?;
-    }
-    let gs = g.result(blocks)?;
-    let cs = c.result(blocks)?;
-    let max_lag = f
-        .max_lag
-        .unwrap_or(series.frames().len() / 10)
-        .clamp(1, series.frames().len() - 1);
-    let auto = series.velocity_autocorrelation(max_lag)?;
     let opts = FitOptions {
         modulus_ratio: f.modulus_ratio,
-        cell_size: f.cell_size.unwrap_or(spacing),
+        cell_size: f.cell_size.unwrap_or(m.spacing),
         cutoff: if f.cell_size.is_some() {
             Cutoff::Paper
         } else {
@@ -276,6 +219,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         },
         ..FitOptions::default()
     };
+    let (gs, auto) = (&m.structure, &m.autocorrelation);
     let xi = fit_correlation_length(&gs.q, &gs.mean, Some(&gs.standard_error), &opts)?;
     let norm = auto.normalised();
     let c0 = auto.value[0];
@@ -284,13 +228,8 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         .iter()
         .map(|s| (s / c0).max(1e-12))
         .collect();
-    let tau = fit_persistence_time(
-        &auto.lag,
-        &norm,
-        Some(&sigma),
-        xi.xi_transverse.value,
-        &opts,
-    )?;
+    let t_xi = xi.xi_transverse.value;
+    let tau = fit_persistence_time(&auto.lag, &norm, Some(&sigma), t_xi, &opts)?;
     let fitted_g: Vec<f64> = {
         let t2 = xi.xi_transverse.value.powi(2);
         let l2 = f.modulus_ratio * t2;
@@ -309,38 +248,124 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         speed_ratio: xi.speed_ratio,
         persistence_time: fit4(&tau.persistence_time),
         shear_over_friction: tau.shear_over_friction,
-        curves: vec![
-            Curve {
-                name: "velocity_structure".into(),
-                x_label: format!("q [1/{}]", p.length_unit),
-                y_label: "G(q)/<|v|²>".into(),
-                x: gs.q.clone(),
-                y: gs.mean.clone(),
-                se: gs.standard_error.clone(),
-                predictions: vec![("continuum fit".into(), fitted_g)],
-            },
-            Curve {
-                name: "velocity_correlation".into(),
-                x_label: format!("r [{}]", p.length_unit),
-                y_label: "C_vv(r)/<|v|²>".into(),
-                x: cs.r,
-                y: cs.normalised,
-                se: cs.normalised_standard_error,
-                predictions: Vec::new(),
-            },
-            Curve {
-                name: "velocity_autocorrelation".into(),
-                x_label: format!("t [{}]", p.time_unit),
-                y_label: "<v(t)·v(0)>/<|v|²>".into(),
-                x: auto.lag.clone(),
-                se: sigma,
-                y: norm,
-                predictions: Vec::new(),
-            },
-        ],
+        curves: piv_curves(&scene.piv, m, fitted_g, (norm, sigma)),
     };
     let json = serde_json::to_string_pretty(&res)?;
     write_atomic(&out.join("results.json"), json.as_bytes())?;
     write_curves(&res.curves, out)?;
     Ok(res)
+}
+
+/// The scene's frames: generated (synthetic Gaussian fields, correlated in time when asked), or
+/// read from its CSV file relative to `base`.
+fn piv_series(scene: &PivScene, base: &Path) -> Result<FieldSeries, SceneError> {
+    let p = &scene.piv;
+    let Some(g) = &p.synthetic else {
+        let csv = p.csv.as_ref().expect("checked: synthetic or csv");
+        let units = Units::new(&p.length_unit, &p.time_unit);
+        return Ok(read_piv_csv(&base.join(csv), p.frame_interval, Some(units))?.series);
+    };
+    let (t2, r) = (g.xi_transverse.powi(2), scene.fit.modulus_ratio);
+    let rho = g
+        .correlation_time
+        .map_or(0.0, |tc| (-p.frame_interval / tc).exp());
+    let fresh = (1.0 - rho * rho).sqrt();
+    let mut frames: Vec<swirl_analysis::VelocityField> = Vec::with_capacity(g.frames);
+    for k in 0..g.frames {
+        let f = synthetic_field(
+            g.nx,
+            g.ny,
+            [g.spacing, g.spacing],
+            |q| 0.5 / (1.0 + r * t2 * q * q),
+            |q| 0.5 / (1.0 + t2 * q * q),
+            scene.seed.wrapping_add(k as u64),
+        )?;
+        let f = match frames.last() {
+            Some(prev) if rho > 0.0 => {
+                let v = prev
+                    .velocity()
+                    .iter()
+                    .zip(f.velocity())
+                    .map(|(a, b)| a * rho + b * fresh)
+                    .collect();
+                let (nx, ny) = f.shape();
+                swirl_analysis::VelocityField::new(nx, ny, f.spacing(), f.origin(), v)?
+            }
+            _ => f,
+        };
+        frames.push(f);
+    }
+    Ok(FieldSeries::new(frames, p.frame_interval)?)
+}
+
+/// What a PIV series measures: `G(q)`, `C_vv(r)` and the velocity autocorrelation.
+struct Measured {
+    spacing: f64,
+    structure: swirl_analysis::ShellResult,
+    correlation: swirl_analysis::RadialResult,
+    autocorrelation: swirl_analysis::TimeCorrelation,
+}
+
+fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
+    let first = &series.frames()[0];
+    let spacing = first.spacing()[0].max(first.spacing()[1]);
+    let blocks = f.blocks.min(series.frames().len());
+    let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true)?;
+    let (nx, ny) = first.shape();
+    let r_max = 0.5 * (nx.min(ny) as f64) * spacing;
+    let mut c = GridCorrelation::new(first, r_max, spacing)?;
+    for frame in series.frames() {
+        g.accumulate(frame)?;
+        c.accumulate(frame)?;
+    }
+    let max_lag = f
+        .max_lag
+        .unwrap_or(series.frames().len() / 10)
+        .clamp(1, series.frames().len() - 1);
+    Ok(Measured {
+        spacing,
+        structure: g.result(blocks)?,
+        correlation: c.result(blocks)?,
+        autocorrelation: series.velocity_autocorrelation(max_lag)?,
+    })
+}
+
+/// The three curves, normalised by `⟨|v|²⟩`, in the data's units; `normalised` is the
+/// autocorrelation over its value at 0 with its errors.
+fn piv_curves(
+    p: &PivSource,
+    m: Measured,
+    fitted_g: Vec<f64>,
+    normalised: (Vec<f64>, Vec<f64>),
+) -> Vec<Curve> {
+    let (gs, cs) = (m.structure, m.correlation);
+    vec![
+        Curve {
+            name: "velocity_structure".into(),
+            x_label: format!("q [1/{}]", p.length_unit),
+            y_label: "G(q)/<|v|²>".into(),
+            x: gs.q,
+            y: gs.mean,
+            se: gs.standard_error,
+            predictions: vec![("continuum fit".into(), fitted_g)],
+        },
+        Curve {
+            name: "velocity_correlation".into(),
+            x_label: format!("r [{}]", p.length_unit),
+            y_label: "C_vv(r)/<|v|²>".into(),
+            x: cs.r,
+            y: cs.normalised,
+            se: cs.normalised_standard_error,
+            predictions: Vec::new(),
+        },
+        Curve {
+            name: "velocity_autocorrelation".into(),
+            x_label: format!("t [{}]", p.time_unit),
+            y_label: "<v(t)·v(0)>/<|v|²>".into(),
+            x: m.autocorrelation.lag,
+            se: normalised.1,
+            y: normalised.0,
+            predictions: Vec::new(),
+        },
+    ]
 }
