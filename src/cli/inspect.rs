@@ -225,64 +225,12 @@ fn inspect(a: &InspectArgs) -> Result<(), String> {
     );
     println!("  energy = {energy:.10e}, max |F| = {max_force:.3e}");
     let minimised = if a.minimise {
-        let m = minimise(
-            model.potential(),
-            &mut pos,
-            Minimiser::Fire,
-            1e-10,
-            10_000_000,
-        )
-        .map_err(|e| e.to_string())?;
-        println!(
-            "  minimised: energy = {:.10e}, max |F| = {:.3e} after {} FIRE iterations",
-            m.energy, m.max_force, m.iterations
-        );
-        Some(Minimised {
-            energy: m.energy,
-            max_force: m.max_force,
-            iterations: m.iterations,
-            positions: pos.iter().map(|r| [r.x, r.y]).collect(),
-        })
+        Some(relax(&mut model, &mut pos)?)
     } else {
         None
     };
     let modes = if a.modes {
-        if n > 4000 {
-            return Err(format!(
-                "--modes diagonalises densely: {n} particles is too many (≤ 4000)"
-            ));
-        }
-        let h = model.potential().hessian(&pos).map_err(|e| e.to_string())?;
-        let dm = DenseModes::new(&h).map_err(|e| e.to_string())?;
-        let (bulk, shear) = match domain {
-            Some(b) => match moduli(&h, &b, &pos, 1.5) {
-                Ok(m) => {
-                    println!(
-                        "  B = {:.5} ± {:.5}, μ = {:.5} ± {:.5}",
-                        m.bulk, m.bulk_se, m.shear, m.shear_se
-                    );
-                    (Some([m.bulk, m.bulk_se]), Some([m.shear, m.shear_se]))
-                }
-                Err(e) => {
-                    println!("  moduli: {e}");
-                    (None, None)
-                }
-            },
-            None => (None, None),
-        };
-        let ev = dm.eigenvalues().to_vec();
-        println!(
-            "  Hessian: {} zero modes, λ from {:.4e} to {:.4e}",
-            dm.zero_modes(),
-            ev.first().copied().unwrap_or(0.0),
-            ev.last().copied().unwrap_or(0.0)
-        );
-        Some(Modes {
-            zero_modes: dm.zero_modes(),
-            eigenvalues: ev,
-            bulk,
-            shear,
-        })
+        Some(modes(&mut model, &pos, domain)?)
     } else {
         None
     };
@@ -303,7 +251,7 @@ fn inspect(a: &InspectArgs) -> Result<(), String> {
         let stem = a
             .config
             .file_stem()
-            .map_or("config".into(), |s| s.to_string_lossy().to_string());
+            .map_or("config".into(), |s| s.to_string_lossy());
         crate::cli::report::output_root()
             .join("inspect")
             .join(format!("{stem}.json"))
@@ -315,4 +263,61 @@ fn inspect(a: &InspectArgs) -> Result<(), String> {
     crate::cli::report::write_atomic(&out, json.as_bytes()).map_err(|e| e.to_string())?;
     println!("  report in {}", out.display());
     Ok(())
+}
+
+/// FIRE to max |F| < 1e-10, reported.
+fn relax(model: &mut Model, pos: &mut [Vec2]) -> Result<Minimised, String> {
+    let m = minimise(model.potential(), pos, Minimiser::Fire, 1e-10, 10_000_000)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "  minimised: energy = {:.10e}, max |F| = {:.3e} after {} FIRE iterations",
+        m.energy, m.max_force, m.iterations
+    );
+    Ok(Minimised {
+        energy: m.energy,
+        max_force: m.max_force,
+        iterations: m.iterations,
+        positions: pos.iter().map(|r| [r.x, r.y]).collect(),
+    })
+}
+
+/// The dense Hessian spectrum and, in a periodic box, `B` and `μ` (fitted up to the scenes'
+/// default `q_fit`), reported.
+fn modes(model: &mut Model, pos: &[Vec2], domain: Option<PeriodicBox>) -> Result<Modes, String> {
+    let n = pos.len();
+    if n > 4000 {
+        return Err(format!(
+            "--modes diagonalises densely: {n} particles is too many (≤ 4000)"
+        ));
+    }
+    let h = model.potential().hessian(pos).map_err(|e| e.to_string())?;
+    let dm = DenseModes::new(&h).map_err(|e| e.to_string())?;
+    let q_fit = crate::scene::Predictions::default().q_fit;
+    let (bulk, shear) = match domain.map(|b| moduli(&h, &b, pos, q_fit)) {
+        Some(Ok(m)) => {
+            println!(
+                "  B = {:.5} ± {:.5}, μ = {:.5} ± {:.5}",
+                m.bulk, m.bulk_se, m.shear, m.shear_se
+            );
+            (Some([m.bulk, m.bulk_se]), Some([m.shear, m.shear_se]))
+        }
+        Some(Err(e)) => {
+            println!("  moduli: {e}");
+            (None, None)
+        }
+        None => (None, None),
+    };
+    let ev = dm.eigenvalues().to_vec();
+    println!(
+        "  Hessian: {} zero modes, λ from {:.4e} to {:.4e}",
+        dm.zero_modes(),
+        ev.first().copied().unwrap_or(0.0),
+        ev.last().copied().unwrap_or(0.0)
+    );
+    Ok(Modes {
+        zero_modes: dm.zero_modes(),
+        eigenvalues: ev,
+        bulk,
+        shear,
+    })
 }
