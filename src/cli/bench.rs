@@ -379,27 +379,24 @@ fn against_numpy(repeats: usize) -> Result<String, String> {
 /// Runs the benchmark tables; `--quick` runs a smoke subset; `--numpy` only compares the dense
 /// eigendecomposition with numpy's (minutes).
 pub fn run(args: &BenchArgs) -> ExitCode {
-    if args.numpy {
-        return match against_numpy(2) {
-            Ok(md) => {
-                print!("{md}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(1)
-            }
-        };
-    }
-    let quick = args.quick;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let rows = match continuum(quick) {
-        Ok(r) => r,
+    let done = if args.numpy {
+        against_numpy(2).map(|md| print!("{md}"))
+    } else {
+        all_tables(args.quick)
+    };
+    match done {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            return ExitCode::from(1);
+            ExitCode::from(1)
         }
-    };
+    }
+}
+
+/// Every table, printed and written to `runs/bench/` (Markdown, JSON, one plot per table).
+fn all_tables(quick: bool) -> Result<(), String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let rows = continuum(quick)?;
     let mut md = format!(
         "# swirl benchmarks: error against run time\n\nMachine: {cores} cores; {} build.\n\n\
          ## Continuum: velocity autocorrelation quadrature\n\n\
@@ -443,27 +440,14 @@ pub fn run(args: &BenchArgs) -> ExitCode {
     let dir = output_root().join("bench");
     let mut tables = serde_json::Map::new();
     for (name, rows, title, note, setting) in extra {
-        let rows = match rows {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("error: {name}: {e}");
-                return ExitCode::from(1);
-            }
-        };
+        let rows = rows.map_err(|e| format!("{name}: {e}"))?;
         table(&mut md, title, note, setting, &rows);
-        if let Err(e) = plot_table(name, &rows, &dir) {
-            eprintln!("error: plotting {name}: {e}");
-            return ExitCode::from(1);
-        }
+        plot_table(name, &rows, &dir).map_err(|e| format!("plotting {name}: {e}"))?;
         tables.insert(name.to_string(), serde_json::json!(rows));
     }
     print!("{md}");
     let json = serde_json::json!({ "cores": cores, "continuum": rows, "tables": tables });
-    let written = write_atomic(&dir.join("bench.md"), md.as_bytes())
-        .and_then(|_| write_atomic(&dir.join("bench.json"), json.to_string().as_bytes()));
-    if let Err(e) = written {
-        eprintln!("error: could not write the bench report: {e}");
-        return ExitCode::from(1);
-    }
-    ExitCode::SUCCESS
+    write_atomic(&dir.join("bench.md"), md.as_bytes())
+        .and_then(|_| write_atomic(&dir.join("bench.json"), json.to_string().as_bytes()))
+        .map_err(|e| format!("could not write the bench report: {e}"))
 }

@@ -219,88 +219,84 @@ struct Row {
     example_unnamed: Option<String>,
 }
 
-/// Runs the fuzzer.
-pub fn run(args: &[String]) -> ExitCode {
+/// `[--cases N | --quick]` → the number of cases per reader.
+fn parse(args: &[String]) -> Result<u32, String> {
     let mut cases: u32 = 100_000;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--quick" => cases = 2_000,
-            "--cases" => match it.next().and_then(|v| v.parse().ok()) {
-                Some(c) => cases = c,
-                None => {
-                    eprintln!("error: --cases needs a number");
-                    return ExitCode::from(2);
-                }
-            },
+            "--cases" => {
+                cases = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .ok_or("--cases needs a number")?
+            }
             other => {
-                eprintln!(
-                    "error: unknown option '{other}' for fuzz\nusage: cargo xtask fuzz [--cases N | --quick]"
-                );
-                return ExitCode::from(2);
+                return Err(format!(
+                    "unknown option '{other}' for fuzz\nusage: cargo xtask fuzz [--cases N | --quick]"
+                ));
             }
         }
     }
-    // Panics are counted, not printed.
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let mut rows = Vec::new();
-    for r in readers() {
-        let mut row = Row {
-            reader: r.name,
-            cases: 0,
-            accepted: 0,
-            rejected: 0,
-            panics: 0,
-            unnamed_rejections: 0,
-            example_panic: None,
-            example_unnamed: None,
+    Ok(cases)
+}
+
+/// `cases` generated inputs through one reader: panics, rejections, rejections that do not
+/// name the file and a line or key. The valid example must be accepted.
+fn fuzz_reader(r: &Reader, cases: u32) -> Result<Row, String> {
+    let mut row = Row {
+        reader: r.name,
+        cases: 0,
+        accepted: 0,
+        rejected: 0,
+        panics: 0,
+        unnamed_rejections: 0,
+        example_panic: None,
+        example_unnamed: None,
+    };
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::deterministic_rng(RngAlgorithm::ChaCha);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    (r.read)(r.valid, r.file)
+        .map_err(|e| format!("the valid {} example is rejected: {e}", r.name))?;
+    let strategy = inputs(r.valid);
+    for _ in 0..cases {
+        let Ok(tree) = strategy.new_tree(&mut runner) else {
+            continue;
         };
-        let config = Config {
-            cases,
-            failure_persistence: None,
-            ..Config::default()
-        };
-        let rng = TestRng::deterministic_rng(RngAlgorithm::ChaCha);
-        let mut runner = TestRunner::new_with_rng(config, rng);
-        // The valid file itself must be accepted.
-        if let Err(e) = (r.read)(r.valid, r.file) {
-            eprintln!("error: the valid {} example is rejected: {e}", r.name);
-            std::panic::set_hook(hook);
-            return ExitCode::FAILURE;
-        }
-        let strategy = inputs(r.valid);
-        for _ in 0..cases {
-            let Ok(tree) = strategy.new_tree(&mut runner) else {
-                continue;
-            };
-            let text = tree.current();
-            row.cases += 1;
-            match catch_unwind(AssertUnwindSafe(|| (r.read)(&text, r.file))) {
-                Ok(Ok(())) => row.accepted += 1,
-                Ok(Err(msg)) => {
-                    row.rejected += 1;
-                    // The file, and where in it: a line (readers, TOML syntax) or a key.
-                    let located = msg.contains("line") || msg.contains('`');
-                    if !msg.contains(r.file) || !located {
-                        row.unnamed_rejections += 1;
-                        row.example_unnamed.get_or_insert(msg);
-                    }
-                }
-                Err(_) => {
-                    row.panics += 1;
-                    row.example_panic.get_or_insert(text.clone());
+        let text = tree.current();
+        row.cases += 1;
+        match catch_unwind(AssertUnwindSafe(|| (r.read)(&text, r.file))) {
+            Ok(Ok(())) => row.accepted += 1,
+            Ok(Err(msg)) => {
+                row.rejected += 1;
+                // The file, and where in it: a line (readers, TOML syntax) or a key.
+                let located = msg.contains("line") || msg.contains('`');
+                if !msg.contains(r.file) || !located {
+                    row.unnamed_rejections += 1;
+                    row.example_unnamed.get_or_insert(msg);
                 }
             }
+            Err(_) => {
+                row.panics += 1;
+                row.example_panic.get_or_insert(text.clone());
+            }
         }
-        rows.push(row);
     }
-    std::panic::set_hook(hook);
+    Ok(row)
+}
+
+fn print_rows(rows: &[Row]) {
     println!(
         "{:<30} {:>9} {:>9} {:>9} {:>7} {:>9}",
         "reader", "cases", "accepted", "rejected", "panics", "unnamed"
     );
-    for r in &rows {
+    for r in rows {
         println!(
             "{:<30} {:>9} {:>9} {:>9} {:>7} {:>9}",
             r.reader, r.cases, r.accepted, r.rejected, r.panics, r.unnamed_rejections
@@ -312,6 +308,30 @@ pub fn run(args: &[String]) -> ExitCode {
             println!("  rejection without file and line/key: {m}");
         }
     }
+}
+
+/// Runs the fuzzer.
+pub fn run(args: &[String]) -> ExitCode {
+    let cases = match parse(args) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    // Panics are counted, not printed.
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let rows: Result<Vec<Row>, String> = readers().iter().map(|r| fuzz_reader(r, cases)).collect();
+    std::panic::set_hook(hook);
+    let rows = match rows {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    print_rows(&rows);
     let json = serde_json::to_string_pretty(&rows).expect("serialisable");
     let path = crate::report::target_dir().join("fuzz").join("report.json");
     if let Err(e) = crate::report::write_atomic(&path, json.as_bytes()) {
