@@ -230,6 +230,57 @@ fn xyz_fields(comment: &str) -> Vec<(String, String)> {
     out
 }
 
+/// The box of an extended-XYZ `Lattice="Lx 0 0 0 Ly 0 0 0 Lz"` (rectangular only) on `line`.
+fn xyz_lattice(l: &str, file: &str, line: usize) -> Result<[f64; 2], ConfigError> {
+    let v: Vec<&str> = l.split_whitespace().collect();
+    if v.len() != 9 {
+        return Err(err(file, line, "Lattice needs 9 numbers"));
+    }
+    let lx = num(v[0], file, line, "Lattice")?;
+    let ly = num(v[4], file, line, "Lattice")?;
+    let off: f64 = [v[1], v[3]]
+        .iter()
+        .map(|s| num(s, file, line, "Lattice").map(f64::abs))
+        .sum::<Result<f64, _>>()?;
+    if off != 0.0 || lx <= 0.0 || ly <= 0.0 {
+        return Err(err(
+            file,
+            line,
+            "only rectangular boxes (Lattice=\"Lx 0 0 0 Ly 0 0 0 Lz\") are supported",
+        ));
+    }
+    Ok([lx, ly])
+}
+
+/// From `Properties` on `line`: the number of columns, the first `pos` column and the radius
+/// column, if any.
+fn xyz_columns(
+    props: &str,
+    file: &str,
+    line: usize,
+) -> Result<(usize, usize, Option<usize>), ConfigError> {
+    let p: Vec<&str> = props.split(':').collect();
+    if !p.len().is_multiple_of(3) {
+        return Err(err(file, line, format!("malformed Properties '{props}'")));
+    }
+    let (mut col, mut pos_col, mut rad_col) = (0, None, None);
+    for t in p.chunks(3) {
+        let width: usize = t[2]
+            .parse()
+            .map_err(|_| err(file, line, format!("malformed Properties '{props}'")))?;
+        match t[0].to_lowercase().as_str() {
+            "pos" => pos_col = Some(col),
+            "radius" => rad_col = Some(col),
+            _ => {}
+        }
+        col += width.max(1);
+    }
+    let Some(pc) = pos_col else {
+        return Err(err(file, line, "Properties has no `pos` column"));
+    };
+    Ok((col, pc, rad_col))
+}
+
 fn parse_xyz(text: &str, file: &str) -> Result<Configuration, ConfigError> {
     let lines: Vec<&str> = text.lines().collect();
     let mut k = 0;
@@ -268,54 +319,12 @@ fn parse_xyz(text: &str, file: &str) -> Result<Configuration, ConfigError> {
                 .find(|(k, _)| k == key)
                 .map(|(_, v)| v.as_str())
         };
-        let domain = match get("lattice") {
-            Some(l) => {
-                let v: Vec<&str> = l.split_whitespace().collect();
-                if v.len() != 9 {
-                    return Err(err(file, line + 1, "Lattice needs 9 numbers"));
-                }
-                let lx = num(v[0], file, line + 1, "Lattice")?;
-                let ly = num(v[4], file, line + 1, "Lattice")?;
-                let off: f64 = [v[1], v[3]]
-                    .iter()
-                    .map(|s| num(s, file, line + 1, "Lattice").map(f64::abs))
-                    .sum::<Result<f64, _>>()?;
-                if off != 0.0 || lx <= 0.0 || ly <= 0.0 {
-                    return Err(err(
-                        file,
-                        line + 1,
-                        "only rectangular boxes (Lattice=\"Lx 0 0 0 Ly 0 0 0 Lz\") are supported",
-                    ));
-                }
-                Some([lx, ly])
-            }
-            None => None,
-        };
+        let domain = get("lattice")
+            .map(|l| xyz_lattice(l, file, line + 1))
+            .transpose()?;
         // Columns from Properties (default species:S:1:pos:R:3).
         let props = get("properties").unwrap_or("species:S:1:pos:R:3");
-        let p: Vec<&str> = props.split(':').collect();
-        if !p.len().is_multiple_of(3) {
-            return Err(err(
-                file,
-                line + 1,
-                format!("malformed Properties '{props}'"),
-            ));
-        }
-        let (mut col, mut pos_col, mut rad_col) = (0, None, None);
-        for t in p.chunks(3) {
-            let width: usize = t[2]
-                .parse()
-                .map_err(|_| err(file, line + 1, format!("malformed Properties '{props}'")))?;
-            match t[0].to_lowercase().as_str() {
-                "pos" => pos_col = Some(col),
-                "radius" => rad_col = Some(col),
-                _ => {}
-            }
-            col += width.max(1);
-        }
-        let Some(pc) = pos_col else {
-            return Err(err(file, line + 1, "Properties has no `pos` column"));
-        };
+        let (col, pc, rad_col) = xyz_columns(props, file, line + 1)?;
         let mut pos = Vec::with_capacity(n);
         let mut radii = Vec::new();
         for (j, l) in lines[k + 2..k + 2 + n.min(lines.len() - k - 2)]
