@@ -485,6 +485,21 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 }),
             ],
         ),
+        // A snapshot is plain borrowed data; the observables refuse inconsistent ones.
+        (
+            "Snapshot::new",
+            vec![
+                Box::new(|| {
+                    let b = ge::PeriodicBox::square(10.0).unwrap();
+                    let mut g = an::VelocityStructure::new(b, 1.0).unwrap();
+                    err(g.accumulate(&an::Snapshot::new(&pts(), &pts()[..2])))
+                }),
+                Box::new(|| {
+                    let mut d = an::Displacements::new(None);
+                    err(d.accumulate(&an::Snapshot::new(&[], &[])))
+                }),
+            ],
+        ),
         // Total: a stream is defined for every (seed, purpose, step, chunk).
         (
             "stream",
