@@ -114,20 +114,8 @@ impl Ord for Panel {
     }
 }
 
-/// Integrates `f` over the panels between consecutive `breaks` (ascending), bisecting the panel
-/// whose error most exceeds its rounding floor until `Σ (error − floor) ≤ max(abs_tol,
-/// rel_tol·|I|)`. The floors (a few ε·∫|f| per panel) are what double precision can reach when
-/// `I` is much smaller than `∫|f|`; the returned `error` includes them. Needing more than
-/// `max_intervals` panels is [`Error::NotConverged`]; a non-finite integrand is
-/// [`Error::NonFiniteIntegrand`]; `breaks` must be at least two finite ascending points. The work queue is a binary heap, so the
-/// cost is O(n log n) in the number of panels.
-pub fn integrate<F: FnMut(f64) -> f64>(
-    mut f: F,
-    breaks: &[f64],
-    abs_tol: f64,
-    rel_tol: f64,
-    max_intervals: usize,
-) -> Result<Estimate, Error> {
+/// `breaks` at least two finite ascending points; both tolerances finite and ≥ 0.
+fn check_integration(breaks: &[f64], abs_tol: f64, rel_tol: f64) -> Result<(), Error> {
     if breaks.len() < 2
         || breaks
             .windows(2)
@@ -153,6 +141,46 @@ pub fn integrate<F: FnMut(f64) -> f64>(
             });
         }
     }
+    Ok(())
+}
+
+/// Value, error and excess over the tolerance-limited floor of all panels, summed in heap order.
+fn sums(heap: &std::collections::BinaryHeap<Panel>) -> (f64, f64, f64) {
+    heap.iter().fold((0.0, 0.0, 0.0), |(v, e, x), p| {
+        (v + p.value, e + p.error, x + p.excess().max(0.0))
+    })
+}
+
+/// The first panel whose value or error is not finite (else the whole range).
+fn non_finite(heap: &std::collections::BinaryHeap<Panel>, breaks: &[f64], value: f64) -> Error {
+    let bad = heap
+        .iter()
+        .find(|p| !(p.value.is_finite() && p.error.is_finite()))
+        .map_or((breaks[0], breaks[breaks.len() - 1], value), |p| {
+            (p.a, p.b, p.value)
+        });
+    Error::NonFiniteIntegrand {
+        a: bad.0,
+        b: bad.1,
+        value: bad.2,
+    }
+}
+
+/// Integrates `f` over the panels between consecutive `breaks` (ascending), bisecting the panel
+/// whose error most exceeds its rounding floor until `Σ (error − floor) ≤ max(abs_tol,
+/// rel_tol·|I|)`. The floors (a few ε·∫|f| per panel) are what double precision can reach when
+/// `I` is much smaller than `∫|f|`; the returned `error` includes them. Needing more than
+/// `max_intervals` panels is [`Error::NotConverged`]; a non-finite integrand is
+/// [`Error::NonFiniteIntegrand`]; `breaks` must be at least two finite ascending points. The work queue is a binary heap, so the
+/// cost is O(n log n) in the number of panels.
+pub fn integrate<F: FnMut(f64) -> f64>(
+    mut f: F,
+    breaks: &[f64],
+    abs_tol: f64,
+    rel_tol: f64,
+    max_intervals: usize,
+) -> Result<Estimate, Error> {
+    check_integration(breaks, abs_tol, rel_tol)?;
     let mut heap = std::collections::BinaryHeap::with_capacity(2 * breaks.len() + 16);
     let panel = |f: &mut F, a: f64, b: f64| {
         let (value, error, floor) = gk15(f, a, b);
@@ -170,28 +198,13 @@ pub fn integrate<F: FnMut(f64) -> f64>(
         }
     }
     let mut evaluations = 15 * heap.len();
-    let sums = |heap: &std::collections::BinaryHeap<Panel>| {
-        heap.iter().fold((0.0, 0.0, 0.0), |(v, e, x), p| {
-            (v + p.value, e + p.error, x + p.excess().max(0.0))
-        })
-    };
     // Running sums of value and excess, refreshed exactly every so often against drift.
     let (mut value, _, mut excess) = sums(&heap);
     let mut since_refresh = 0;
     loop {
         let tol = abs_tol.max(rel_tol * value.abs());
         if !value.is_finite() {
-            let bad = heap
-                .iter()
-                .find(|p| !(p.value.is_finite() && p.error.is_finite()))
-                .map_or((breaks[0], breaks[breaks.len() - 1], value), |p| {
-                    (p.a, p.b, p.value)
-                });
-            return Err(Error::NonFiniteIntegrand {
-                a: bad.0,
-                b: bad.1,
-                value: bad.2,
-            });
+            return Err(non_finite(&heap, breaks, value));
         }
         if excess <= tol {
             let (value, error, excess) = sums(&heap);

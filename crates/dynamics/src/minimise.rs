@@ -44,68 +44,24 @@ pub fn minimise(
     max_iterations: u64,
 ) -> Result<Minimised, Error> {
     crate::error::positive("tolerance", tolerance)?;
-    let n = positions.len();
-    let mut f = vec![Vec2::zeros(); n];
-    let mut energy = potential.forces(positions, &mut f)?;
+    let mut f = vec![Vec2::zeros(); positions.len()];
+    let energy = potential.forces(positions, &mut f)?;
     let lambda = potential.max_stiffness_bound(positions)?.max(1e-300);
-    let mut iterations = 0;
-    let mut fmax = max_norm(&f);
+    let mut d = Descent {
+        potential,
+        positions,
+        fmax: max_norm(&f),
+        f,
+        energy,
+        iterations: 0,
+        tolerance,
+        max_iterations,
+    };
     match method {
-        Minimiser::SteepestDescent => {
-            let step = 1.0 / lambda;
-            while fmax >= tolerance && iterations < max_iterations {
-                for (r, fi) in positions.iter_mut().zip(&f) {
-                    *r += fi * step;
-                }
-                energy = potential.forces(positions, &mut f)?;
-                fmax = max_norm(&f);
-                iterations += 1;
-            }
-        }
-        Minimiser::Fire => {
-            let (n_min, f_inc, f_dec, alpha0, f_alpha) = (5, 1.1, 0.5, 0.1, 0.99);
-            let dt0 = 0.1 / lambda.sqrt();
-            let (dt_max, dt_min) = (10.0 * dt0, 0.02 * dt0);
-            let (mut dt, mut alpha, mut positive) = (dt0, alpha0, 0u64);
-            let mut v = vec![Vec2::zeros(); n];
-            while fmax >= tolerance && iterations < max_iterations {
-                let power: f64 = f.iter().zip(&v).map(|(a, b)| a.dot(b)).sum();
-                if power > 0.0 {
-                    positive += 1;
-                    if positive > n_min {
-                        dt = (dt * f_inc).min(dt_max);
-                        alpha *= f_alpha;
-                    }
-                } else {
-                    positive = 0;
-                    dt = (dt * f_dec).max(dt_min);
-                    alpha = alpha0;
-                    // FIRE 2.0: step back half a step and stop.
-                    for (r, vi) in positions.iter_mut().zip(&v) {
-                        *r -= vi * (0.5 * dt);
-                    }
-                    v.fill(Vec2::zeros());
-                }
-                for (vi, fi) in v.iter_mut().zip(&f) {
-                    *vi += fi * dt;
-                }
-                let vnorm = v.iter().map(|x| x.norm_squared()).sum::<f64>().sqrt();
-                let fnorm = f.iter().map(|x| x.norm_squared()).sum::<f64>().sqrt();
-                if fnorm > 0.0 {
-                    let mix = alpha * vnorm / fnorm;
-                    for (vi, fi) in v.iter_mut().zip(&f) {
-                        *vi = *vi * (1.0 - alpha) + fi * mix;
-                    }
-                }
-                for (r, vi) in positions.iter_mut().zip(&v) {
-                    *r += vi * dt;
-                }
-                energy = potential.forces(positions, &mut f)?;
-                fmax = max_norm(&f);
-                iterations += 1;
-            }
-        }
+        Minimiser::SteepestDescent => d.steepest(lambda)?,
+        Minimiser::Fire => d.fire(lambda)?,
     }
+    let (fmax, iterations) = (d.fmax, d.iterations);
     if fmax >= tolerance || !fmax.is_finite() {
         return Err(Error::Stalled {
             max_force: fmax,
@@ -114,8 +70,90 @@ pub fn minimise(
         });
     }
     Ok(Minimised {
-        energy,
+        energy: d.energy,
         max_force: fmax,
         iterations,
     })
+}
+
+/// A minimisation under way: the positions, their forces, energy and `max |F|`.
+struct Descent<'a> {
+    potential: &'a mut dyn Potential,
+    positions: &'a mut [Vec2],
+    f: Vec<Vec2>,
+    energy: f64,
+    fmax: f64,
+    iterations: u64,
+    tolerance: f64,
+    max_iterations: u64,
+}
+
+impl Descent<'_> {
+    fn going(&self) -> bool {
+        self.fmax >= self.tolerance && self.iterations < self.max_iterations
+    }
+
+    /// New forces at the moved positions; one iteration.
+    fn evaluate(&mut self) -> Result<(), Error> {
+        self.energy = self.potential.forces(self.positions, &mut self.f)?;
+        self.fmax = max_norm(&self.f);
+        self.iterations += 1;
+        Ok(())
+    }
+
+    /// `r ← r + F/λ_bound`.
+    fn steepest(&mut self, lambda: f64) -> Result<(), Error> {
+        let step = 1.0 / lambda;
+        while self.going() {
+            for (r, fi) in self.positions.iter_mut().zip(&self.f) {
+                *r += fi * step;
+            }
+            self.evaluate()?;
+        }
+        Ok(())
+    }
+
+    /// FIRE 2.0 with `dt_start = 0.1/sqrt(λ_bound)`.
+    fn fire(&mut self, lambda: f64) -> Result<(), Error> {
+        let (n_min, f_inc, f_dec, alpha0, f_alpha) = (5, 1.1, 0.5, 0.1, 0.99);
+        let dt0 = 0.1 / lambda.sqrt();
+        let (dt_max, dt_min) = (10.0 * dt0, 0.02 * dt0);
+        let (mut dt, mut alpha, mut positive) = (dt0, alpha0, 0u64);
+        let mut v = vec![Vec2::zeros(); self.f.len()];
+        while self.going() {
+            let power: f64 = self.f.iter().zip(&v).map(|(a, b)| a.dot(b)).sum();
+            if power > 0.0 {
+                positive += 1;
+                if positive > n_min {
+                    dt = (dt * f_inc).min(dt_max);
+                    alpha *= f_alpha;
+                }
+            } else {
+                positive = 0;
+                dt = (dt * f_dec).max(dt_min);
+                alpha = alpha0;
+                // FIRE 2.0: step back half a step and stop.
+                for (r, vi) in self.positions.iter_mut().zip(&v) {
+                    *r -= vi * (0.5 * dt);
+                }
+                v.fill(Vec2::zeros());
+            }
+            for (vi, fi) in v.iter_mut().zip(&self.f) {
+                *vi += fi * dt;
+            }
+            let vnorm = v.iter().map(|x| x.norm_squared()).sum::<f64>().sqrt();
+            let fnorm = self.f.iter().map(|x| x.norm_squared()).sum::<f64>().sqrt();
+            if fnorm > 0.0 {
+                let mix = alpha * vnorm / fnorm;
+                for (vi, fi) in v.iter_mut().zip(&self.f) {
+                    *vi = *vi * (1.0 - alpha) + fi * mix;
+                }
+            }
+            for (r, vi) in self.positions.iter_mut().zip(&v) {
+                *r += vi * dt;
+            }
+            self.evaluate()?;
+        }
+        Ok(())
+    }
 }
