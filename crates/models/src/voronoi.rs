@@ -265,14 +265,12 @@ fn circumcentre_jacobian<T: Real>(a: V2<T>, b: V2<T>, c: V2<T>) -> (V2<T>, [M2<T
 }
 
 /// Area, perimeter and energy of one tile from its vertices (relative to the generator, counter-
-/// clockwise), with `∂e/∂h_k` written into `grad`.
+/// clockwise), with `∂e/∂h_k` written into `grad`: targets `[A0, P0]`, stiffnesses `[K, Γ]`.
 #[inline]
 fn tile<T: Real>(
     v: &[V2<T>],
-    a0: f64,
-    p0: f64,
-    k: f64,
-    gamma: f64,
+    [a0, p0]: [f64; 2],
+    [k, gamma]: [f64; 2],
     grad: &mut [V2<T>],
 ) -> (T, T, T) {
     let d = v.len();
@@ -481,14 +479,8 @@ impl Spv {
                     .map(|f| self.tris[f.triangle as usize].rel[f.corner as usize]),
             );
             self.grads.resize(fan.len(), V2::zero());
-            let (e, a, p) = tile(
-                &self.verts,
-                self.cells.target_areas[i],
-                self.cells.target_perimeters[i],
-                k,
-                gamma,
-                &mut self.grads,
-            );
+            let target = [self.cells.target_areas[i], self.cells.target_perimeters[i]];
+            let (e, a, p) = tile(&self.verts, target, [k, gamma], &mut self.grads);
             each(i, a, p);
             energy += e;
             for (f, g) in fan.iter().zip(&self.grads) {
@@ -608,6 +600,94 @@ fn bending<T: Real>(a: V2<T>, b: V2<T>, c: V2<T>, kappa: f64) -> (T, [V2<T>; 3])
 }
 
 /// Accumulates `(cell, derivative)` entries of one Hessian column.
+/// A triangle around the differentiated cell: its index, its vertex relative to each corner,
+/// and the circumcentre's Jacobian `∂h/∂r` per corner, all carrying the derivative.
+type Star = (u32, [V2<Dual>; 3], [M2<Dual>; 3]);
+
+fn lift(m: M2<f64>) -> M2<Dual> {
+    M2 {
+        xx: Dual::c(m.xx),
+        xy: Dual::c(m.xy),
+        yx: Dual::c(m.yx),
+        yy: Dual::c(m.yy),
+    }
+}
+
+fn lift_v(v: V2<f64>) -> V2<Dual> {
+    V2::new(Dual::c(v.x), Dual::c(v.y))
+}
+
+/// The work space of one Hessian column `−∂F/∂r_iα`: the triangles around cell `i` with the
+/// derivative seeded in its component `α`, and the cells those triangles touch.
+#[derive(Default)]
+struct ColumnScratch {
+    star: Vec<Star>,
+    cells: Vec<u32>,
+    verts: Vec<V2<Dual>>,
+    grads: Vec<V2<Dual>>,
+}
+
+impl ColumnScratch {
+    /// The triangles of `i`'s fan, differentiated with respect to `r_iα`; `n` real cells.
+    fn seed_star(&mut self, mesh: &Mesh, positions: &[Vec2], i: usize, alpha: usize, n: usize) {
+        self.star.clear();
+        self.cells.clear();
+        for f in mesh.fan(i) {
+            if self.star.iter().any(|s| s.0 == f.triangle) {
+                continue;
+            }
+            let t = mesh.triangles()[f.triangle as usize];
+            let p = t.map(|c: Image| {
+                let q = mesh.image_position(positions, c);
+                let seed = if c.index as usize == i { 1.0 } else { 0.0 };
+                V2::new(
+                    Dual::new(q.x, if alpha == 0 { seed } else { 0.0 }),
+                    Dual::new(q.y, if alpha == 1 { seed } else { 0.0 }),
+                )
+            });
+            let (u, jac) = circumcentre_jacobian(p[0], p[1], p[2]);
+            self.star
+                .push((f.triangle, [u, u + (p[0] - p[1]), u + (p[0] - p[2])], jac));
+            for c in t {
+                if (c.index as usize) < n && !self.cells.contains(&c.index) {
+                    self.cells.push(c.index);
+                }
+            }
+        }
+    }
+
+    /// The tile terms of the column: every touched cell's tile gradient, differentiated, pulled
+    /// back through the circumcentres, `K_ci e_α = ∂(Jᵀ g)/∂r_iα`.
+    fn tile_terms(&mut self, spv: &Spv, mesh: &Mesh, col: &mut Vec<(u32, [f64; 2])>) {
+        let (k, gamma) = (spv.cells.area_stiffness, spv.cells.perimeter_stiffness);
+        for &j in &self.cells {
+            let fan = mesh.fan(j as usize);
+            self.verts.clear();
+            for f in fan {
+                self.verts
+                    .push(match self.star.iter().find(|s| s.0 == f.triangle) {
+                        Some(s) => s.1[f.corner as usize],
+                        None => lift_v(spv.tris[f.triangle as usize].rel[f.corner as usize]),
+                    });
+            }
+            self.grads.resize(fan.len(), V2::zero());
+            let j = j as usize;
+            let target = [spv.cells.target_areas[j], spv.cells.target_perimeters[j]];
+            tile(&self.verts, target, [k, gamma], &mut self.grads);
+            for (f, g) in fan.iter().zip(&self.grads) {
+                let t = mesh.triangles()[f.triangle as usize];
+                let jac = match self.star.iter().find(|s| s.0 == f.triangle) {
+                    Some(s) => s.2,
+                    None => spv.tris[f.triangle as usize].jac.map(lift),
+                };
+                for (c, jc) in t.iter().zip(jac) {
+                    add_entry(col, c.index, jc.t_mul(*g));
+                }
+            }
+        }
+    }
+}
+
 fn add_entry(col: &mut Vec<(u32, [f64; 2])>, c: u32, d: V2<Dual>) {
     let v = [d.x.d, d.y.d];
     match col.iter_mut().find(|(k, _)| *k == c) {
@@ -631,79 +711,13 @@ impl Spv {
     ) -> Result<(), Error> {
         self.prepare(positions)?;
         let mesh = self.mesh.as_ref().expect("prepared");
-        let n = self.cells.len();
-        let total = self.total();
-        let (k, gamma) = (self.cells.area_stiffness, self.cells.perimeter_stiffness);
-        let lift = |m: M2<f64>| M2 {
-            xx: Dual::c(m.xx),
-            xy: Dual::c(m.xy),
-            yx: Dual::c(m.yx),
-            yy: Dual::c(m.yy),
-        };
-        let lift_v = |v: V2<f64>| V2::new(Dual::c(v.x), Dual::c(v.y));
-        // Triangles around cell i, differentiated: (index, vertex relative to corners, ∂h/∂r).
-        type Star = (u32, [V2<Dual>; 3], [M2<Dual>; 3]);
-        let mut star: Vec<Star> = Vec::new();
-        let mut cells: Vec<u32> = Vec::new();
-        let mut verts: Vec<V2<Dual>> = Vec::new();
-        let mut grads: Vec<V2<Dual>> = Vec::new();
+        let mut scratch = ColumnScratch::default();
         let mut cols: [Vec<(u32, [f64; 2])>; 2] = [Vec::new(), Vec::new()];
-        for i in 0..total {
+        for i in 0..self.total() {
             for (alpha, col) in cols.iter_mut().enumerate() {
                 col.clear();
-                star.clear();
-                cells.clear();
-                for f in mesh.fan(i) {
-                    if star.iter().any(|s| s.0 == f.triangle) {
-                        continue;
-                    }
-                    let t = mesh.triangles()[f.triangle as usize];
-                    let p = t.map(|c: Image| {
-                        let q = mesh.image_position(positions, c);
-                        let seed = if c.index as usize == i { 1.0 } else { 0.0 };
-                        V2::new(
-                            Dual::new(q.x, if alpha == 0 { seed } else { 0.0 }),
-                            Dual::new(q.y, if alpha == 1 { seed } else { 0.0 }),
-                        )
-                    });
-                    let (u, jac) = circumcentre_jacobian(p[0], p[1], p[2]);
-                    star.push((f.triangle, [u, u + (p[0] - p[1]), u + (p[0] - p[2])], jac));
-                    for c in t {
-                        if (c.index as usize) < n && !cells.contains(&c.index) {
-                            cells.push(c.index);
-                        }
-                    }
-                }
-                for &j in &cells {
-                    let fan = mesh.fan(j as usize);
-                    verts.clear();
-                    for f in fan {
-                        verts.push(match star.iter().find(|s| s.0 == f.triangle) {
-                            Some(s) => s.1[f.corner as usize],
-                            None => lift_v(self.tris[f.triangle as usize].rel[f.corner as usize]),
-                        });
-                    }
-                    grads.resize(fan.len(), V2::zero());
-                    tile(
-                        &verts,
-                        self.cells.target_areas[j as usize],
-                        self.cells.target_perimeters[j as usize],
-                        k,
-                        gamma,
-                        &mut grads,
-                    );
-                    for (f, g) in fan.iter().zip(&grads) {
-                        let t = mesh.triangles()[f.triangle as usize];
-                        let jac = match star.iter().find(|s| s.0 == f.triangle) {
-                            Some(s) => s.2,
-                            None => self.tris[f.triangle as usize].jac.map(lift),
-                        };
-                        for (c, jc) in t.iter().zip(jac) {
-                            // K_ci e_α = ∂(∂V/∂r_c)/∂r_iα = ∂(Jᵀ g)/∂r_iα.
-                            add_entry(col, c.index, jc.t_mul(*g));
-                        }
-                    }
-                }
+                scratch.seed_star(mesh, positions, i, alpha, self.cells.len());
+                scratch.tile_terms(self, mesh, col);
             }
             self.boundary_columns(positions, i, &mut cols);
             for (c, x) in &cols[0] {
