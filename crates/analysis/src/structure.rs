@@ -133,8 +133,16 @@ impl Nufft {
         velocities: &[Vec2],
         out: &mut [f64],
     ) {
+        self.spread_points(domain, positions, velocities);
+        self.fold_and_transform();
+        for (o, &(k, c)) in out.iter_mut().zip(&self.targets) {
+            *o = c * c * (self.grids[0][k].norm_sqr() + self.grids[1][k].norm_sqr());
+        }
+    }
+
+    /// Spreads every velocity onto the padded grid with the Gaussian kernel.
+    fn spread_points(&mut self, domain: &PeriodicBox, positions: &[Vec2], velocities: &[Vec2]) {
         let [mx, my] = self.size;
-        let w = self.width as i64;
         self.spread.fill([0.0; 2]);
         let tau = std::f64::consts::TAU;
         let (lx, ly) = (domain.lx(), domain.ly());
@@ -149,37 +157,9 @@ impl Nufft {
             // The grid point at or below (clamped, should rounding give M).
             let ax = ((th / hx).floor() as i64).clamp(0, mx as i64 - 1);
             let ay = ((ph / hy).floor() as i64).clamp(0, my as i64 - 1);
-            // Fast Gaussian gridding: with d0 = x_a − θ (a the nearest grid point below) and
-            // d = d0 + k h, e^{−d²/4τ} = e^{−d0²/4τ} · (e^{−d0 h/2τ})^k · e^{−k²h²/4τ}: three
-            // exponentials per axis instead of 2w + 1.
-            let gauss = |out: &mut [f64], d0: f64, h: f64, t: f64, fixed: &[f64]| {
-                let base = (-d0 * d0 / (4.0 * t)).exp();
-                let step = (-d0 * h / (2.0 * t)).exp();
-                let back = 1.0 / step;
-                let c = w as usize;
-                out[c] = base * fixed[c];
-                let (mut up, mut down) = (base, base);
-                for k in 1..=c {
-                    up *= step;
-                    down *= back;
-                    out[c + k] = up * fixed[c + k];
-                    out[c - k] = down * fixed[c - k];
-                }
-            };
-            gauss(
-                &mut ex,
-                ax as f64 * hx - th,
-                hx,
-                self.tau[0],
-                &self.fixed[0],
-            );
-            gauss(
-                &mut ey,
-                ay as f64 * hy - ph,
-                hy,
-                self.tau[1],
-                &self.fixed[1],
-            );
+            let d0 = [ax as f64 * hx - th, ay as f64 * hy - ph];
+            gaussian(&mut ex, d0[0], hx, self.tau[0], &self.fixed[0]);
+            gaussian(&mut ey, d0[1], hy, self.tau[1], &self.fixed[1]);
             // Padded coordinates: grid point ax − w + a sits at padded column ax + a.
             let (ax, ay) = (ax as usize, ay as usize);
             for (b, &gy) in ey.iter().enumerate() {
@@ -192,7 +172,12 @@ impl Nufft {
                 }
             }
         }
-        // Fold the padding back onto the periodic grid.
+    }
+
+    /// Folds the padding back onto the periodic grid and takes the 2-D FFT (rows, then columns).
+    fn fold_and_transform(&mut self) {
+        let [mx, my] = self.size;
+        let px = mx + 2 * self.width;
         for g in &mut self.grids {
             g.fill(Complex64::new(0.0, 0.0));
         }
@@ -218,11 +203,33 @@ impl Nufft {
                 }
             }
         }
-        for (o, &(k, c)) in out.iter_mut().zip(&self.targets) {
-            *o = c * c * (self.grids[0][k].norm_sqr() + self.grids[1][k].norm_sqr());
-        }
     }
 }
+
+/// Fast Gaussian gridding along one axis: with `d0 = x_a − θ` (a the nearest grid point below)
+/// and `d = d0 + k h`, `e^{−d²/4τ} = e^{−d0²/4τ} · (e^{−d0 h/2τ})^k · e^{−k²h²/4τ}`: three
+/// exponentials instead of `2w + 1`; `fixed` holds `e^{−k²h²/4τ}`, `out` the `2w + 1` weights.
+#[inline]
+fn gaussian(out: &mut [f64], d0: f64, h: f64, t: f64, fixed: &[f64]) {
+    let base = (-d0 * d0 / (4.0 * t)).exp();
+    let step = (-d0 * h / (2.0 * t)).exp();
+    let back = 1.0 / step;
+    let c = out.len() / 2;
+    out[c] = base * fixed[c];
+    let (mut up, mut down) = (base, base);
+    for k in 1..=c {
+        up *= step;
+        down *= back;
+        out[c + k] = up * fixed[c + k];
+        out[c - k] = down * fixed[c - k];
+    }
+}
+
+/// Cells per block of the direct path: per block, the powers `X^m = e^{2πi m x/Lx}` are stored
+/// m-major with the cells contiguous, and `T^n = e^{2πi n y/Ly} v` likewise, so that every
+/// `q = (m, n)` is two contiguous complex dot products over the block (vectorisable), and the q
+/// sums are touched once per block rather than once per cell.
+const BLOCK: usize = 64;
 
 /// Per-block phase tables of [`VelocityStructure::accumulate`].
 #[derive(Debug, Clone, Default)]
@@ -233,6 +240,73 @@ struct Blocks {
     txi: Vec<f64>,
     tyr: Vec<f64>,
     tyi: Vec<f64>,
+}
+
+impl Blocks {
+    /// The phase tables of one block of at most [`BLOCK`] cells in a box of sides `l`; cells
+    /// past the end of a short block contribute zero.
+    fn fill(
+        &mut self,
+        (positions, velocities): (&[Vec2], &[Vec2]),
+        l: [f64; 2],
+        mmax: usize,
+        wn: usize,
+    ) {
+        for (b, (r, v)) in positions.iter().zip(velocities).enumerate() {
+            let tau = std::f64::consts::TAU;
+            // 2π x/L written as (2π x)/L, as before.
+            let (sx, cx) = (tau * r.x / l[0]).sin_cos();
+            let (sy, cy) = (tau * r.y / l[1]).sin_cos();
+            let (mut pr, mut pi) = (1.0, 0.0);
+            self.xre[mmax * BLOCK + b] = 1.0;
+            self.xim[mmax * BLOCK + b] = 0.0;
+            for m in 1..=mmax {
+                (pr, pi) = (pr * cx - pi * sx, pr * sx + pi * cx);
+                self.xre[(mmax + m) * BLOCK + b] = pr;
+                self.xim[(mmax + m) * BLOCK + b] = pi;
+                self.xre[(mmax - m) * BLOCK + b] = pr;
+                self.xim[(mmax - m) * BLOCK + b] = -pi;
+            }
+            let (mut qr, mut qi) = (1.0, 0.0);
+            for k in 0..wn {
+                if k > 0 {
+                    (qr, qi) = (qr * cy - qi * sy, qr * sy + qi * cy);
+                }
+                self.txr[k * BLOCK + b] = qr * v.x;
+                self.txi[k * BLOCK + b] = qi * v.x;
+                self.tyr[k * BLOCK + b] = qr * v.y;
+                self.tyi[k * BLOCK + b] = qi * v.y;
+            }
+        }
+        let used = positions.len();
+        for k in 0..wn {
+            for buf in [&mut self.txr, &mut self.txi, &mut self.tyr, &mut self.tyi] {
+                buf[k * BLOCK + used..(k + 1) * BLOCK].fill(0.0);
+            }
+        }
+    }
+
+    /// Adds the block's `Σ_j e^{iq·r_j} v_j` (real and imaginary, x and y) to `sums` for every
+    /// lattice index.
+    fn add_sums(&self, sums: &mut [[f64; 4]], idx: &[[i32; 2]], mmax: usize) {
+        for (s, &[m, nn]) in sums.iter_mut().zip(idx) {
+            let xo = (m + mmax as i32) as usize * BLOCK;
+            let to = nn as usize * BLOCK;
+            let (xr, xi) = (&self.xre[xo..xo + BLOCK], &self.xim[xo..xo + BLOCK]);
+            let (ar, ai) = (&self.txr[to..to + BLOCK], &self.txi[to..to + BLOCK]);
+            let (br, bi) = (&self.tyr[to..to + BLOCK], &self.tyi[to..to + BLOCK]);
+            let mut acc = [0.0; 4];
+            for b in 0..BLOCK {
+                acc[0] += xr[b] * ar[b] - xi[b] * ai[b];
+                acc[1] += xr[b] * ai[b] + xi[b] * ar[b];
+                acc[2] += xr[b] * br[b] - xi[b] * bi[b];
+                acc[3] += xr[b] * bi[b] + xi[b] * br[b];
+            }
+            for (t, a) in s.iter_mut().zip(acc) {
+                *t += a;
+            }
+        }
+    }
 }
 
 /// Shell-resolved result: `q` (1/length), mean `G` and its standard error (length²/time²).
@@ -328,14 +402,9 @@ impl VelocityStructure {
         let mmax = idx.iter().map(|i| i[0].abs()).max().unwrap_or(0) as usize;
         let nmax = idx.iter().map(|i| i[1]).max().unwrap_or(0) as usize;
         self.sums.fill([0.0; 4]);
-        let tau = std::f64::consts::TAU;
         let (lx, ly) = (self.domain.lx(), self.domain.ly());
         let (wm, wn) = (2 * mmax + 1, nmax + 1);
-        // Blocks of BLOCK cells. Per block, the powers X^m = e^{2πi m x/Lx} are stored m-major
-        // with the cells contiguous, and T^n = e^{2πi n y/Ly} v likewise, so that every q = (m, n)
-        // is two contiguous complex dot products over the block (vectorisable), and the q sums
-        // are touched once per block rather than once per cell.
-        const BLOCK: usize = 64;
+        // Blocks of BLOCK cells (see BLOCK).
         let w = &mut self.work;
         w.xre.resize(wm * BLOCK, 0.0);
         w.xim.resize(wm * BLOCK, 0.0);
@@ -344,58 +413,9 @@ impl VelocityStructure {
         }
         for start in (0..n).step_by(BLOCK) {
             let end = (start + BLOCK).min(n);
-            for (b, (r, v)) in positions[start..end]
-                .iter()
-                .zip(&velocities[start..end])
-                .enumerate()
-            {
-                let (sx, cx) = (tau * r.x / lx).sin_cos();
-                let (sy, cy) = (tau * r.y / ly).sin_cos();
-                let (mut pr, mut pi) = (1.0, 0.0);
-                w.xre[mmax * BLOCK + b] = 1.0;
-                w.xim[mmax * BLOCK + b] = 0.0;
-                for m in 1..=mmax {
-                    (pr, pi) = (pr * cx - pi * sx, pr * sx + pi * cx);
-                    w.xre[(mmax + m) * BLOCK + b] = pr;
-                    w.xim[(mmax + m) * BLOCK + b] = pi;
-                    w.xre[(mmax - m) * BLOCK + b] = pr;
-                    w.xim[(mmax - m) * BLOCK + b] = -pi;
-                }
-                let (mut qr, mut qi) = (1.0, 0.0);
-                for k in 0..wn {
-                    if k > 0 {
-                        (qr, qi) = (qr * cy - qi * sy, qr * sy + qi * cy);
-                    }
-                    w.txr[k * BLOCK + b] = qr * v.x;
-                    w.txi[k * BLOCK + b] = qi * v.x;
-                    w.tyr[k * BLOCK + b] = qr * v.y;
-                    w.tyi[k * BLOCK + b] = qi * v.y;
-                }
-            }
-            // Cells past the end of a short last block contribute zero.
-            let used = end - start;
-            for k in 0..wn {
-                for buf in [&mut w.txr, &mut w.txi, &mut w.tyr, &mut w.tyi] {
-                    buf[k * BLOCK + used..(k + 1) * BLOCK].fill(0.0);
-                }
-            }
-            for (s, &[m, nn]) in self.sums.iter_mut().zip(idx) {
-                let xo = (m + mmax as i32) as usize * BLOCK;
-                let to = nn as usize * BLOCK;
-                let (xr, xi) = (&w.xre[xo..xo + BLOCK], &w.xim[xo..xo + BLOCK]);
-                let (ar, ai) = (&w.txr[to..to + BLOCK], &w.txi[to..to + BLOCK]);
-                let (br, bi) = (&w.tyr[to..to + BLOCK], &w.tyi[to..to + BLOCK]);
-                let mut acc = [0.0; 4];
-                for b in 0..BLOCK {
-                    acc[0] += xr[b] * ar[b] - xi[b] * ai[b];
-                    acc[1] += xr[b] * ai[b] + xi[b] * ar[b];
-                    acc[2] += xr[b] * br[b] - xi[b] * bi[b];
-                    acc[3] += xr[b] * bi[b] + xi[b] * br[b];
-                }
-                for (t, a) in s.iter_mut().zip(acc) {
-                    *t += a;
-                }
-            }
+            let cells = (&positions[start..end], &velocities[start..end]);
+            w.fill(cells, [lx, ly], mmax, wn);
+            w.add_sums(&mut self.sums, idx, mmax);
         }
         let inv_n = 1.0 / n as f64;
         for (g, s) in self.per_vector.iter_mut().zip(&self.sums) {
