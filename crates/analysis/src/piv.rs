@@ -203,7 +203,36 @@ pub fn parse_piv_csv(
             "the file is empty (a header line is required)",
         ));
     };
+    let at = (file, hline);
     let cols: Vec<(String, Option<String>)> = header.split(',').map(column).collect();
+    let col = header_columns(&cols, header, at)?;
+    let units = header_units(&cols, &col, units, at)?;
+    let need = col.iter().max().copied().unwrap_or(0) + 1;
+    let mut rows: Vec<Row> = Vec::new();
+    for (line, text) in lines {
+        rows.push(data_row(text, &col, need, (file, line))?);
+    }
+    if rows.is_empty() {
+        return Err(parse_error(file, hline, "no data rows after the header"));
+    }
+    let out = fields(&rows, file)?;
+    let series = FieldSeries::new(out, frame_interval)?;
+    Ok(PivData {
+        masked: series.masked_count(),
+        series,
+        units,
+    })
+}
+
+/// One data row: frame, x, y, the velocity, and its line.
+type Row = (i64, f64, f64, Vec2, usize);
+
+/// The columns of frame, x, y, vx, vy in the header (`vx`/`ux`, `vy`/`uy`).
+fn header_columns(
+    cols: &[(String, Option<String>)],
+    header: &str,
+    (file, hline): (&str, usize),
+) -> Result<[usize; 5], Error> {
     let find = |names: &[&str]| cols.iter().position(|(c, _)| names.contains(&c.as_str()));
     let idx = [
         find(&["frame"]),
@@ -230,7 +259,16 @@ pub fn parse_piv_csv(
             }
         }
     }
-    // Units in the header.
+    Ok(col)
+}
+
+/// The units: the header's (`x [µm]`, `vx [µm/h]`), those given, or both when they agree.
+fn header_units(
+    cols: &[(String, Option<String>)],
+    col: &[usize; 5],
+    units: Option<Units>,
+    (file, hline): (&str, usize),
+) -> Result<Units, Error> {
     let unit = |k: usize| cols[col[k]].1.clone();
     let header_units = match (unit(1), unit(2), unit(3), unit(4)) {
         (None, None, None, None) => None,
@@ -268,69 +306,73 @@ pub fn parse_piv_csv(
             ));
         }
     };
-    let units = match (header_units, units) {
-        (Some(h), Some(u)) if h != u => {
-            return Err(parse_error(
-                file,
-                hline,
-                format!(
-                    "the header's units ({}, {}) differ from those given ({}, {})",
-                    h.length, h.time, u.length, u.time
-                ),
-            ));
-        }
-        (Some(h), _) => h,
-        (None, Some(u)) => u,
-        (None, None) => {
-            return Err(parse_error(
-                file,
-                hline,
-                "no units: name them in the header (x [µm], vx [µm/h]) or pass them",
-            ));
-        }
-    };
-    let need = col.iter().max().copied().unwrap_or(0) + 1;
-    let mut rows: Vec<(i64, f64, f64, Vec2, usize)> = Vec::new();
-    for (line, text) in lines {
-        let fields: Vec<&str> = text.split(',').collect();
-        if fields.len() < need {
-            return Err(parse_error(
-                file,
-                line,
-                format!("{} columns, the header needs {need}", fields.len()),
-            ));
-        }
-        let frame = number(fields[col[0]], file, line, "frame")?;
-        if !(frame.is_finite() && frame >= 0.0 && frame.fract() == 0.0 && frame < 1e9) {
-            return Err(parse_error(
-                file,
-                line,
-                format!("frame {frame} is not a non-negative integer"),
-            ));
-        }
-        let x = number(fields[col[1]], file, line, "x")?;
-        let y = number(fields[col[2]], file, line, "y")?;
-        if !(x.is_finite() && y.is_finite() && x.abs() < 1e15 && y.abs() < 1e15) {
-            return Err(parse_error(
-                file,
-                line,
-                format!("position ({x}, {y}) is not finite"),
-            ));
-        }
-        let vx = number(fields[col[3]], file, line, "vx")?;
-        let vy = number(fields[col[4]], file, line, "vy")?;
-        if vx.is_infinite() || vy.is_infinite() {
-            return Err(parse_error(
-                file,
-                line,
-                format!("velocity ({vx}, {vy}) is infinite (NaN marks a missing vector)"),
-            ));
-        }
-        rows.push((frame as i64, x, y, Vec2::new(vx, vy), line));
+    match (header_units, units) {
+        (Some(h), Some(u)) if h != u => Err(parse_error(
+            file,
+            hline,
+            format!(
+                "the header's units ({}, {}) differ from those given ({}, {})",
+                h.length, h.time, u.length, u.time
+            ),
+        )),
+        (Some(h), _) => Ok(h),
+        (None, Some(u)) => Ok(u),
+        (None, None) => Err(parse_error(
+            file,
+            hline,
+            "no units: name them in the header (x [µm], vx [µm/h]) or pass them",
+        )),
     }
-    if rows.is_empty() {
-        return Err(parse_error(file, hline, "no data rows after the header"));
+}
+
+/// One data row at `line`, checked: a frame number, a finite position, a velocity that is
+/// finite or NaN (a missing vector).
+fn data_row(
+    text: &str,
+    col: &[usize; 5],
+    need: usize,
+    (file, line): (&str, usize),
+) -> Result<Row, Error> {
+    let fields: Vec<&str> = text.split(',').collect();
+    if fields.len() < need {
+        return Err(parse_error(
+            file,
+            line,
+            format!("{} columns, the header needs {need}", fields.len()),
+        ));
     }
+    let frame = number(fields[col[0]], file, line, "frame")?;
+    if !(frame.is_finite() && frame >= 0.0 && frame.fract() == 0.0 && frame < 1e9) {
+        return Err(parse_error(
+            file,
+            line,
+            format!("frame {frame} is not a non-negative integer"),
+        ));
+    }
+    let x = number(fields[col[1]], file, line, "x")?;
+    let y = number(fields[col[2]], file, line, "y")?;
+    if !(x.is_finite() && y.is_finite() && x.abs() < 1e15 && y.abs() < 1e15) {
+        return Err(parse_error(
+            file,
+            line,
+            format!("position ({x}, {y}) is not finite"),
+        ));
+    }
+    let vx = number(fields[col[3]], file, line, "vx")?;
+    let vy = number(fields[col[4]], file, line, "vy")?;
+    if vx.is_infinite() || vy.is_infinite() {
+        return Err(parse_error(
+            file,
+            line,
+            format!("velocity ({vx}, {vy}) is infinite (NaN marks a missing vector)"),
+        ));
+    }
+    Ok((frame as i64, x, y, Vec2::new(vx, vy), line))
+}
+
+/// The rows on their grid, one field per frame (missing vectors NaN); every frame from the
+/// first to the last present, no vector given twice.
+fn fields(rows: &[Row], file: &str) -> Result<Vec<VelocityField>, Error> {
     let points: Vec<(f64, f64, usize)> = rows.iter().map(|r| (r.1, r.2, r.4)).collect();
     let (ax, ay) = grid(&points, file)?;
     let first = rows.iter().map(|r| r.0).min().unwrap_or(0);
@@ -350,7 +392,7 @@ pub fn parse_piv_csv(
     let mut data = vec![Vec2::new(f64::NAN, f64::NAN); frames * cells];
     let mut seen = vec![0usize; frames * cells];
     let mut present = vec![false; frames];
-    for &(f, x, y, v, line) in &rows {
+    for &(f, x, y, v, line) in rows {
         let k = (f - first) as usize * cells + ay.index(y) * ax.count + ax.index(x);
         if seen[k] != 0 {
             return Err(parse_error(
@@ -396,14 +438,8 @@ pub fn parse_piv_csv(
             }
         }
     }
-    let series = FieldSeries::new(out, frame_interval)?;
-    Ok(PivData {
-        masked: series.masked_count(),
-        series,
-        units,
-    })
+    Ok(out)
 }
-
 /// [`parse_piv_csv`] on a file.
 pub fn read_piv_csv(
     path: &Path,
