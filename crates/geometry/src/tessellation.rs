@@ -75,6 +75,124 @@ fn image_site(p: Vec2, id: u32, shift: [i16; 2]) -> Site {
     }
 }
 
+/// The real sites and their images within a margin `m` of a box `lx × ly` (shifts in 16 bits:
+/// a margin of more than 32767 periods, a box some 10⁹ times longer than wide, is refused
+/// rather than filled with millions of images).
+fn periodic_sites(lx: f64, ly: f64, folded: &[Vec2], m: f64) -> Result<Vec<Site>, Error> {
+    let (kx, ky) = ((m / lx).ceil(), (m / ly).ceil());
+    if kx.max(ky) > f64::from(i16::MAX) {
+        return Err(Error::InvalidParameter {
+            name: "box aspect ratio Lx/Ly",
+            value: lx / ly,
+            expected: "a box whose ghost margin spans at most 32767 periods (sides within a factor ~1e9 of each other)",
+        });
+    }
+    let (kx, ky) = (kx as i16, ky as i16);
+    let mut sites: Vec<Site> = folded
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| site(p, i as u32))
+        .collect();
+    for (i, &p) in folded.iter().enumerate() {
+        // Points farther than m from every edge have no image within the margin.
+        if m < p.x && p.x < lx - m && m < p.y && p.y < ly - m {
+            continue;
+        }
+        for sy in -ky..=ky {
+            let y = p.y + f64::from(sy) * ly;
+            if y < -m || y > ly + m {
+                continue;
+            }
+            for sx in -kx..=kx {
+                if sx == 0 && sy == 0 {
+                    continue;
+                }
+                let x = p.x + f64::from(sx) * lx;
+                if x < -m || x > lx + m {
+                    continue;
+                }
+                sites.push(image_site(Vec2::new(x, y), i as u32, [sx, sy]));
+            }
+        }
+    }
+    Ok(sites)
+}
+
+/// What the walk over the real vertices of a periodic triangulation found.
+struct PeriodicWalk {
+    neighbours: Vec<Image>,
+    vertices: Vec<Vec2>,
+    span: Vec<[u32; 2]>,
+    walk: Vec<u32>,
+    /// The margin the circumdisks of the faces touching real cells need (∞ if a real cell
+    /// touches the outer face).
+    needed: f64,
+}
+
+/// Walks the real vertices in spade's order, recording each cell's span. spade lists a vertex's
+/// out-edges counter-clockwise, so the face left of out-edge k is the triangle
+/// (cell, n_k, n_{k+1}); its circumcentre is computed once, on the first visit, from the sites'
+/// coordinates (faces of ghosts alone are never needed). A face touching a real cell whose
+/// circumdisk leaves the ghost region (or the outer face) means the margin is too small.
+fn walk_periodic(dt: &DelaunayTriangulation<Site>, n: usize, [lx, ly]: [f64; 2]) -> PeriodicWalk {
+    let mut around: Vec<Vec2> = Vec::with_capacity(16);
+    let mut centres = vec![Vec2::new(f64::NAN, f64::NAN); dt.num_all_faces()];
+    let mut nbs: Vec<Image> = Vec::with_capacity(6 * n + 6);
+    let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
+    let mut faces: Vec<usize> = Vec::with_capacity(16);
+    let mut span = vec![[0u32, 0u32]; n];
+    let mut walk: Vec<u32> = Vec::with_capacity(n);
+    let mut needed = 0.0_f64;
+    let at = |s: &Site| Vec2::new(s.p.x, s.p.y);
+    for v in dt.vertices() {
+        let own = *v.data();
+        if own.shift != [0, 0] {
+            continue;
+        }
+        let id = own.id as usize;
+        let start = nbs.len();
+        faces.clear();
+        around.clear();
+        for e in v.out_edges() {
+            let face = e.face();
+            if face.is_outer() {
+                needed = f64::INFINITY;
+            }
+            faces.push(face.index());
+            let to = *e.to().data();
+            nbs.push(Image {
+                index: to.id,
+                shift: to.shift.map(i32::from),
+            });
+            around.push(at(&to));
+        }
+        let d = faces.len();
+        let r = at(&own);
+        for (k, &f) in faces.iter().enumerate() {
+            if centres[f].x.is_nan() && needed.is_finite() {
+                let (cc, r2) = circumcentre(r, around[k], around[(k + 1) % d]);
+                let rad = r2.sqrt();
+                let o = (rad - cc.x)
+                    .max(cc.x + rad - lx)
+                    .max(rad - cc.y)
+                    .max(cc.y + rad - ly);
+                needed = needed.max(if o.is_finite() { o } else { f64::INFINITY });
+                centres[f] = cc;
+            }
+            verts.push(centres[f]);
+        }
+        span[id] = [start as u32, nbs.len() as u32];
+        walk.push(id as u32);
+    }
+    PeriodicWalk {
+        neighbours: nbs,
+        vertices: verts,
+        span,
+        walk,
+        needed,
+    }
+}
+
 /// spade's bulk load begins by sorting its input by (squared distance from the input's mean,
 /// descending; then x; then y), computing the distance afresh in every comparison. Handing it the
 /// sites already in that order, with each key computed once, lets its sort find the input sorted
@@ -230,44 +348,7 @@ impl Tessellation {
     /// larger margin, `needed` being the smallest one this attempt has shown to be necessary.
     fn try_periodic(lx: f64, ly: f64, folded: &[Vec2], m: f64) -> Result<Result<Self, f64>, Error> {
         let n = folded.len();
-        let (kx, ky) = ((m / lx).ceil(), (m / ly).ceil());
-        // Shifts are stored in 16 bits: a margin of more than 32767 periods (a box some 10⁹
-        // times longer than wide) is refused rather than filled with millions of images.
-        if kx.max(ky) > f64::from(i16::MAX) {
-            return Err(Error::InvalidParameter {
-                name: "box aspect ratio Lx/Ly",
-                value: lx / ly,
-                expected: "a box whose ghost margin spans at most 32767 periods (sides within a factor ~1e9 of each other)",
-            });
-        }
-        let (kx, ky) = (kx as i16, ky as i16);
-        let mut sites: Vec<Site> = folded
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| site(p, i as u32))
-            .collect();
-        for (i, &p) in folded.iter().enumerate() {
-            // Points farther than m from every edge have no image within the margin.
-            if m < p.x && p.x < lx - m && m < p.y && p.y < ly - m {
-                continue;
-            }
-            for sy in -ky..=ky {
-                let y = p.y + f64::from(sy) * ly;
-                if y < -m || y > ly + m {
-                    continue;
-                }
-                for sx in -kx..=kx {
-                    if sx == 0 && sy == 0 {
-                        continue;
-                    }
-                    let x = p.x + f64::from(sx) * lx;
-                    if x < -m || x > lx + m {
-                        continue;
-                    }
-                    sites.push(image_site(Vec2::new(x, y), i as u32, [sx, sy]));
-                }
-            }
-        }
+        let mut sites = periodic_sites(lx, ly, folded, m)?;
         let total = sites.len();
         let ghosts = total - n;
         presort_for_bulk_load(&mut sites);
@@ -282,77 +363,23 @@ impl Tessellation {
                 total - dt.num_vertices()
             )));
         }
-        // Walk the real vertices in spade's order, recording each cell's span. spade lists a
-        // vertex's out-edges counter-clockwise, so the face left of out-edge k is the triangle
-        // (cell, n_k, n_{k+1}); its circumcentre is computed once, on the first visit, from the
-        // sites' coordinates (faces of ghosts alone are never needed). A face touching a real
-        // cell whose circumdisk leaves the ghost region (or the outer face) means the margin is
-        // too small.
-        let mut around: Vec<Vec2> = Vec::with_capacity(16);
-        let mut centres = vec![Vec2::new(f64::NAN, f64::NAN); dt.num_all_faces()];
-        let mut nbs: Vec<Image> = Vec::with_capacity(6 * n + 6);
-        let mut verts: Vec<Vec2> = Vec::with_capacity(6 * n + 6);
-        let mut faces: Vec<usize> = Vec::with_capacity(16);
-        let mut span = vec![[0u32, 0u32]; n];
-        let mut walk: Vec<u32> = Vec::with_capacity(n);
-        let mut needed = 0.0_f64;
-        let at = |s: &Site| Vec2::new(s.p.x, s.p.y);
-        for v in dt.vertices() {
-            let own = *v.data();
-            if own.shift != [0, 0] {
-                continue;
-            }
-            let id = own.id as usize;
-            let start = nbs.len();
-            faces.clear();
-            around.clear();
-            for e in v.out_edges() {
-                let face = e.face();
-                if face.is_outer() {
-                    needed = f64::INFINITY;
-                }
-                faces.push(face.index());
-                let to = *e.to().data();
-                nbs.push(Image {
-                    index: to.id,
-                    shift: to.shift.map(i32::from),
-                });
-                around.push(at(&to));
-            }
-            let d = faces.len();
-            let r = at(&own);
-            for (k, &f) in faces.iter().enumerate() {
-                if centres[f].x.is_nan() && needed.is_finite() {
-                    let (cc, r2) = circumcentre(r, around[k], around[(k + 1) % d]);
-                    let rad = r2.sqrt();
-                    let o = (rad - cc.x)
-                        .max(cc.x + rad - lx)
-                        .max(rad - cc.y)
-                        .max(cc.y + rad - ly);
-                    needed = needed.max(if o.is_finite() { o } else { f64::INFINITY });
-                    centres[f] = cc;
-                }
-                verts.push(centres[f]);
-            }
-            span[id] = [start as u32, nbs.len() as u32];
-            walk.push(id as u32);
-        }
-        if needed > m {
-            return Ok(Err(needed));
+        let w = walk_periodic(&dt, n, [lx, ly]);
+        if w.needed > m {
+            return Ok(Err(w.needed));
         }
         // Kept in the walk's order: each cell's span says where its entries are.
         let mut t = Tessellation {
             positions: folded.to_vec(),
             periods: Some([lx, ly]),
-            neighbour_spans: span.clone(),
-            neighbours: nbs,
-            vertex_spans: span,
-            vertices: verts,
+            neighbour_spans: w.span.clone(),
+            neighbours: w.neighbours,
+            vertex_spans: w.span,
+            vertices: w.vertices,
             boundary: vec![false; n],
             ghost_margin: m,
             ghosts,
         };
-        t.merge_one_sided_edges(&walk);
+        t.merge_one_sided_edges(&w.walk);
         Ok(Ok(t))
     }
 
