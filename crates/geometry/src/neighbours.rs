@@ -183,66 +183,34 @@ impl NeighbourList {
     }
 
     fn build_cells<D: Domain + ?Sized>(&mut self, domain: &D, positions: &[Vec2]) {
-        let n = positions.len();
         self.found = 0;
-        if n < 2 {
+        if positions.len() < 2 {
             return;
         }
         let range = self.range();
-        let range2 = range * range;
-        // Grid geometry: origin, cell side and counts per direction.
-        let (origin, side, nx, ny, periodic) = match domain.periods() {
-            Some([lx, ly]) => {
-                let nx = (lx / range).floor() as usize;
-                let ny = (ly / range).floor() as usize;
-                if nx < 3 || ny < 3 {
-                    self.scratch.clear();
-                    push_brute_force(domain, positions, range, &mut self.scratch);
-                    self.found = self.scratch.len();
-                    return;
-                }
-                (
-                    Vec2::zeros(),
-                    [lx / nx as f64, ly / ny as f64],
-                    nx,
-                    ny,
-                    true,
-                )
-            }
-            None => {
-                let (mut lo, mut hi) = (positions[0], positions[0]);
-                for p in positions {
-                    lo = lo.inf(p);
-                    hi = hi.sup(p);
-                }
-                let ext = hi - lo;
-                // Cells of side `range`, doubled until there are at most ~4 cells per point so
-                // that a sparse or very elongated cloud cannot ask for a huge grid.
-                let mut s = range;
-                let cap = 4 * n + 16;
-                let count = |s: f64| {
-                    let cx = ((ext.x / s).floor() + 1.0).min(1e9);
-                    let cy = ((ext.y / s).floor() + 1.0).min(1e9);
-                    (cx, cy)
-                };
-                while {
-                    let (cx, cy) = count(s);
-                    cx * cy > cap as f64
-                } {
-                    s *= 2.0;
-                }
-                let (cx, cy) = count(s);
-                (lo, [s, s], cx as usize, cy as usize, false)
-            }
+        let Some(g) = Grid::new(domain, positions, range) else {
+            self.scratch.clear();
+            push_brute_force(domain, positions, range, &mut self.scratch);
+            self.found = self.scratch.len();
+            return;
         };
+        self.sort_into_cells(domain, positions, &g);
+        let periods = domain.periods().unwrap_or([0.0, 0.0]);
+        self.found = self.pairs_in_cells(&g, range * range, periods);
+    }
+
+    /// Counting sort into cell order (row by row): folded coordinates with the index, so the
+    /// pair loop reads one contiguous array.
+    fn sort_into_cells<D: Domain + ?Sized>(&mut self, domain: &D, positions: &[Vec2], g: &Grid) {
+        let (nx, ny) = (g.nx, g.ny);
         let ncell = nx * ny;
         self.cell_of.clear();
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         for p in positions {
-            let q = domain.wrap(*p) - origin;
-            let cx = ((q.x / side[0]) as usize).min(nx - 1);
-            let cy = ((q.y / side[1]) as usize).min(ny - 1);
+            let q = domain.wrap(*p) - g.origin;
+            let cx = ((q.x / g.side[0]) as usize).min(nx - 1);
+            let cy = ((q.y / g.side[1]) as usize).min(ny - 1);
             let c = (cy * nx + cx) as u32;
             self.cell_of.push(c);
             self.cell_start[c as usize + 1] += 1;
@@ -250,10 +218,8 @@ impl NeighbourList {
         for c in 0..ncell {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        // Counting sort into cell order (row by row): folded coordinates with the index, so the
-        // pair loop below reads one contiguous array.
         self.sorted.clear();
-        self.sorted.resize(n, Point::default());
+        self.sorted.resize(positions.len(), Point::default());
         self.cell_fill.clear();
         self.cell_fill.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
@@ -266,14 +232,19 @@ impl NeighbourList {
             };
             *slot += 1;
         }
-        let [lx, ly] = domain.periods().unwrap_or([0.0, 0.0]);
+    }
+
+    /// The candidate pairs closer than `sqrt(range2)` into `scratch`; returns how many.
+    ///
+    /// Half stencil: the cell itself, its right neighbour and the three cells above. Cells are
+    /// sorted row by row, so a cell and its right neighbour are one contiguous run, and so are
+    /// the three cells above, except where a periodic edge cuts a run in two: then the far part
+    /// is its own run, shifted by a period. Distances need no minimum image (the range is below
+    /// half the box and there are ≥ 3 cells a side).
+    fn pairs_in_cells(&mut self, g: &Grid, range2: f64, [lx, ly]: [f64; 2]) -> usize {
+        let (nx, ny, periodic) = (g.nx, g.ny, g.periodic);
         let start = &self.cell_start;
         let at = |cx: usize, cy: usize| start[cy * nx + cx] as usize;
-        // Half stencil: the cell itself, its right neighbour and the three cells above. Cells are
-        // sorted row by row, so a cell and its right neighbour are one contiguous run, and so
-        // are the three cells above, except where a periodic edge cuts a run in two: then the
-        // far part is its own run, shifted by a period. Distances need no minimum image (the
-        // range is below half the box and there are ≥ 3 cells a side).
         let len_of = |cx: usize, cy: usize| cell_len(start, nx, cx, cy);
         let cell = |cx: usize, cy: usize| at(cx, cy)..at(cx, cy) + len_of(cx, cy);
         // The runs of cell (cx, cy), the first of them beginning with the cell itself.
@@ -327,21 +298,74 @@ impl NeighbourList {
                 for a in own {
                     let p = pts[a];
                     // The first run starts with this cell: only the points after `a`.
-                    push_close(
-                        buf,
-                        &mut len,
-                        p,
-                        [0.0, 0.0],
-                        &pts[a + 1..runs[0].0.end],
-                        range2,
-                    );
+                    let first = &pts[a + 1..runs[0].0.end];
+                    push_close(buf, &mut len, p, [0.0, 0.0], first, range2);
                     for (r, shift) in &runs[1..] {
                         push_close(buf, &mut len, p, *shift, &pts[r.clone()], range2);
                     }
                 }
             }
         }
-        self.found = len;
+        len
+    }
+}
+
+/// The cell grid of the neighbour list: origin, cell sides and counts per direction.
+struct Grid {
+    origin: Vec2,
+    side: [f64; 2],
+    nx: usize,
+    ny: usize,
+    periodic: bool,
+}
+
+impl Grid {
+    /// Cells of side ≥ `range`: a periodic box's sides cut into whole cells (`None` below 3 a
+    /// side: then the O(N²) search), or, in the open plane, the points' bounding box with cells
+    /// doubled until there are at most ~4 per point, so that a sparse or very elongated cloud
+    /// cannot ask for a huge grid.
+    fn new<D: Domain + ?Sized>(domain: &D, positions: &[Vec2], range: f64) -> Option<Self> {
+        if let Some([lx, ly]) = domain.periods() {
+            let nx = (lx / range).floor() as usize;
+            let ny = (ly / range).floor() as usize;
+            if nx < 3 || ny < 3 {
+                return None;
+            }
+            return Some(Self {
+                origin: Vec2::zeros(),
+                side: [lx / nx as f64, ly / ny as f64],
+                nx,
+                ny,
+                periodic: true,
+            });
+        }
+        let (mut lo, mut hi) = (positions[0], positions[0]);
+        for p in positions {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let ext = hi - lo;
+        let mut s = range;
+        let cap = 4 * positions.len() + 16;
+        let count = |s: f64| {
+            let cx = ((ext.x / s).floor() + 1.0).min(1e9);
+            let cy = ((ext.y / s).floor() + 1.0).min(1e9);
+            (cx, cy)
+        };
+        while {
+            let (cx, cy) = count(s);
+            cx * cy > cap as f64
+        } {
+            s *= 2.0;
+        }
+        let (cx, cy) = count(s);
+        Some(Self {
+            origin: lo,
+            side: [s, s],
+            nx: cx as usize,
+            ny: cy as usize,
+            periodic: false,
+        })
     }
 }
 
