@@ -61,10 +61,11 @@ pub struct ModePredictor {
 }
 
 impl ModePredictor {
-    /// The largest number of cells that [`Solver::Auto`] diagonalises densely. At N = 3183 the
-    /// dense path takes 94 s against 0.92 s for the sparse one (2 cores, `cargo xtask bench`); at
-    /// 2500 cells and below the dense decomposition stays under a minute and gives the modes
-    /// themselves too.
+    /// The largest number of cells that [`Solver::Auto`] diagonalises densely. Not a speed
+    /// crossover: the sparse path is faster at every size measured (criterion, 2 cores: 14 ms
+    /// against 392 ms for the dense decomposition and mode sum at N = 509; 0.67 s against 94 s at
+    /// N = 3183). Up to 2500 cells the dense path stays under a minute, and its results are
+    /// those the validation was set against (the two paths agree to 1e-8 relative).
     pub const AUTO_DENSE_MAX: usize = 2500;
 
     /// A predictor for `drive` under `chain`; `dt` of the Euler chain finite and positive.
