@@ -264,15 +264,19 @@ fn circumcentre_jacobian<T: Real>(a: V2<T>, b: V2<T>, c: V2<T>) -> (V2<T>, [M2<T
     (V2::new(ux, uy), [ja, jb, jc])
 }
 
+/// A tile's `(energy, area, perimeter)`.
+type EnergyAreaPerimeter<T> = (T, T, T);
+
 /// Area, perimeter and energy of one tile from its vertices (relative to the generator, counter-
 /// clockwise), with `∂e/∂h_k` written into `grad`: targets `[A0, P0]`, stiffnesses `[K, Γ]`.
 #[inline]
 fn tile<T: Real>(
     v: &[V2<T>],
-    [a0, p0]: [f64; 2],
-    [k, gamma]: [f64; 2],
+    target: [f64; 2],
+    stiffness: [f64; 2],
     grad: &mut [V2<T>],
-) -> (T, T, T) {
+) -> EnergyAreaPerimeter<T> {
+    let ([a0, p0], [k, gamma]) = (target, stiffness);
     let d = v.len();
     let mut area = T::c(0.0);
     let mut perimeter = T::c(0.0);
