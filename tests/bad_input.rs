@@ -940,7 +940,94 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                     err(an::VelocityAutocorrelation::new()
                         .accumulate(&an::Snapshot::new(&[], &nan_pts())))
                 }),
-                Box::new(|| err(an::VelocityAutocorrelation::new().result(1, 1.0))),
+                Box::new(|| err(an::VelocityAutocorrelation::new().result(an::Lags::new(1, 1.0)))),
+            ],
+        ),
+        // Lags are plain data; the correlations check them.
+        (
+            "Lags::new",
+            vec![Box::new(|| {
+                err(an::CellCorrelation::velocity_autocorrelation(
+                    100,
+                    an::Lags::new(1, NAN),
+                ))
+            })],
+        ),
+        (
+            "Lags::with_blocks",
+            vec![Box::new(|| {
+                err(an::CellCorrelation::velocity_autocorrelation(
+                    100,
+                    an::Lags::new(1, 1.0).with_blocks(1),
+                ))
+            })],
+        ),
+        (
+            "CellCorrelation::velocity_autocorrelation",
+            vec![
+                Box::new(|| {
+                    err(an::CellCorrelation::velocity_autocorrelation(
+                        10,
+                        an::Lags::new(9, 1.0),
+                    ))
+                }),
+                Box::new(|| {
+                    err(
+                        an::CellCorrelation::velocity_autocorrelation(100, an::Lags::new(1, 1.0))
+                            .unwrap()
+                            .add_cell(&nan_pts()),
+                    )
+                }),
+            ],
+        ),
+        (
+            "CellCorrelation::mean_square_displacement",
+            vec![Box::new(|| {
+                err(
+                    an::CellCorrelation::mean_square_displacement(100, an::Lags::new(1, 1.0))
+                        .unwrap()
+                        .result(),
+                )
+            })],
+        ),
+        (
+            "CellCorrelation::self_intermediate_scattering",
+            vec![
+                Box::new(|| {
+                    err(an::CellCorrelation::self_intermediate_scattering(
+                        &[],
+                        100,
+                        an::Lags::new(1, 1.0),
+                    ))
+                }),
+                Box::new(|| {
+                    err(an::CellCorrelation::self_intermediate_scattering(
+                        &nan_pts(),
+                        100,
+                        an::Lags::new(1, 1.0),
+                    ))
+                }),
+            ],
+        ),
+        (
+            "Drift::new",
+            vec![Box::new(|| {
+                err(an::Drift::new(None).accumulate(&an::Snapshot::new(&nan_pts(), &[])))
+            })],
+        ),
+        (
+            "cell_path",
+            vec![
+                Box::new(|| err(an::cell_path(None, &nan_pts(), None))),
+                Box::new(|| err(an::cell_path(None, &pts(), Some(&[])))),
+            ],
+        ),
+        (
+            "wave_shell",
+            vec![
+                Box::new(|| err(an::wave_shell(&bx(), 6.0, NAN, 8))),
+                Box::new(|| err(an::wave_shell(&bx(), 6.0, 0.1, 0))),
+                Box::new(|| err(an::wave_shell(&bx(), NAN, 0.1, 8))),
             ],
         ),
         (
@@ -1080,6 +1167,9 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                     lag: vec![],
                     value: vec![],
                     standard_error: vec![],
+                    blocks: vec![],
+                    origins: vec![],
+                    cells: 0,
                 };
                 matches!(an::relaxation_time(&c), an::Relaxation::AtLeast(t) if t == 0.0)
             })],

@@ -96,7 +96,11 @@ fn check_complete(out: &Path) {
         } else {
             assert!(text.ends_with('\n'), "{f} ends mid-line");
             if f.ends_with(".csv") {
-                let widths: Vec<usize> = text.lines().map(|l| l.split(',').count()).collect();
+                let widths: Vec<usize> = text
+                    .lines()
+                    .filter(|l| !l.starts_with('#'))
+                    .map(|l| l.split(',').count())
+                    .collect();
                 assert!(
                     widths.windows(2).all(|w| w[0] == w[1]),
                     "{f} has ragged rows"

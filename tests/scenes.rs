@@ -71,6 +71,35 @@ fn errors_name_the_key_and_the_range() {
             SMALL.replace("kind = \"soft_disks\"", "kind = \"foam\""),
             "foam",
         ),
+        (
+            SMALL.replace(
+                "{ max_lag = 5.0 }",
+                "{ max_lag = 5.0, remove_drift = false }",
+            ),
+            "velocity_autocorrelation.remove_drift",
+        ),
+        (
+            SMALL.replace(
+                "mean_square_displacement = { max_lag = 10.0 }",
+                "mean_square_displacement = { max_lag = 10.0, shell_width = 0.5 }",
+            ),
+            "mean_square_displacement.shell_width",
+        ),
+        (
+            SMALL.replace(
+                "mean_square_displacement = { max_lag = 10.0 }",
+                "mean_square_displacement = { max_lag = 10.0, blocks = 1 }",
+            ),
+            "mean_square_displacement.blocks",
+        ),
+        // 80 snapshots, lag 60, blocks of 27 origins: one block left at the largest lag.
+        (
+            SMALL.replace(
+                "self_intermediate_scattering = { max_lag = 10.0 }",
+                "self_intermediate_scattering = { max_lag = 30.0, blocks = 3 }",
+            ),
+            "self_intermediate_scattering.blocks",
+        ),
     ];
     for (text, key) in cases {
         let e = Scene::from_toml(&text, "s.toml").unwrap_err();
@@ -198,4 +227,104 @@ fn built_in_scenes_are_valid() {
         }
     }
     assert!(count >= 6, "{count} scenes");
+}
+
+/// The CSV's data rows (after the `# ` notes and the header) as numbers, and the header.
+fn csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The outputs say what they measured: F_s's lattice shell (counted here by brute force), the
+/// G(q) shells' centres and vector counts, C_vv's every bin with its pair count, the MSD exactly
+/// 0 at lag 0; and the streamed time correlations equal the in-memory ones computed from the
+/// run's own snapshot file, bit for bit.
+#[test]
+fn outputs_state_their_conventions() {
+    use swirl::analysis::{
+        Displacements, Lags, Snapshot, TrajectoryObservable, VelocityAutocorrelation,
+    };
+    let scene = Scene::from_toml(SMALL, "small.toml").unwrap();
+    let out = dir("conventions");
+    let res = run_scene(&scene, &out, &mut |_, _| {}).unwrap();
+    let tau = std::f64::consts::TAU;
+    // F_s: the half-plane lattice vectors of the 16 × 16 box with | |q| − 2π | < π/16.
+    let dq = tau / 16.0;
+    let mut in_shell = 0;
+    for n in 0..=20i32 {
+        for m in -20i32..=20 {
+            let k = dq * ((m * m + n * n) as f64).sqrt();
+            if (n > 0 || m > 0) && k >= tau - dq / 2.0 && k < tau + dq / 2.0 {
+                in_shell += 1;
+            }
+        }
+    }
+    let a = res.tau_alpha.unwrap();
+    assert!(a.drift_removed);
+    assert_eq!(a.wave_vectors.q, tau);
+    assert_eq!(a.wave_vectors.shell_width, Some(dq));
+    assert_eq!(a.wave_vectors.in_shell, in_shell);
+    assert_eq!(a.wave_vectors.vectors, in_shell.min(32));
+    // G(q): shells centred on (s + 1)·2π/16 and holding every half-plane vector with |q| ≤ 2.
+    let (header, g) = csv(&out.join("velocity_structure.csv"));
+    assert_eq!(header[3..5], ["shell_centre", "vectors"]);
+    for (s, row) in g.iter().enumerate() {
+        assert_eq!(row[3], (s + 1) as f64 * dq);
+    }
+    let all = (0..=20i32)
+        .flat_map(|n| (-20i32..=20).map(move |m| (m, n)))
+        .filter(|&(m, n)| (n > 0 || m > 0) && dq * ((m * m + n * n) as f64).sqrt() <= 2.0)
+        .count();
+    assert_eq!(g.iter().map(|r| r[4]).sum::<f64>(), all as f64);
+    // C_vv: all 12 bins up to r_max = 6, the empty ones (closer than disks come) with 0 pairs.
+    let (header, c) = csv(&out.join("velocity_correlation.csv"));
+    assert_eq!(
+        header[3..7],
+        ["normalised", "normalised_standard_error", "pairs", "blocks"]
+    );
+    assert_eq!(c.len(), 12);
+    assert_eq!(c[0][5], 0.0, "no pair within 0.5");
+    assert!(c[0][1].is_nan());
+    assert!(c.iter().all(|r| (r[5] == 0.0) == r[1].is_nan()));
+    // MSD: exactly 0 at lag 0, and every time correlation with its block column.
+    let (_, msd) = csv(&out.join("mean_square_displacement.csv"));
+    assert_eq!((msd[0][1], msd[0][2]), (0.0, 0.0));
+    assert_eq!(msd[0][3], 10.0);
+    let (_, fs) = csv(&out.join("self_intermediate_scattering.csv"));
+    assert_eq!(fs[0][1], 1.0);
+
+    // The same correlations in memory from the run's snapshot file.
+    let n = res.particles;
+    let mut frames =
+        swirl::scene::FrameStore::resume(&out.join(".work/frames.bin"), n, res.snapshots).unwrap();
+    let b = swirl::geometry::PeriodicBox::square(16.0).unwrap();
+    let mut disp = Displacements::new(Some(b));
+    let mut acf = VelocityAutocorrelation::new();
+    frames
+        .for_each(|_, p, v| {
+            disp.accumulate(&Snapshot::new(p, v)).unwrap();
+            acf.accumulate(&Snapshot::new(p, v)).unwrap();
+            Ok(())
+        })
+        .unwrap();
+    let msd = disp.mean_square_displacement(Lags::new(20, 0.5)).unwrap();
+    let auto = acf.result(Lags::new(10, 0.5)).unwrap();
+    let curve = |o| res.curve(o).unwrap();
+    assert_eq!(curve(Observable::MeanSquareDisplacement).y, msd.value);
+    assert_eq!(
+        curve(Observable::MeanSquareDisplacement).se,
+        msd.standard_error
+    );
+    assert_eq!(curve(Observable::VelocityAutocorrelation).y, auto.value);
+    std::fs::remove_dir_all(out).unwrap();
 }

@@ -283,7 +283,7 @@ fn plot_table(name: &str, rows: &[TableRow], dir: &std::path::Path) -> Result<()
             x: sel.iter().map(|r| r.seconds.log10()).collect(),
             y: sel.iter().map(|r| r.error.log10()).collect(),
             se: vec![0.0; sel.len()],
-            predictions: Vec::new(),
+            ..Default::default()
         };
         crate::cli::plot::curve(
             &curve,

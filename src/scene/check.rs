@@ -8,8 +8,8 @@ use swirl_models::SoftDisks;
 
 use super::SceneError;
 use super::schema::{
-    Dynamics, Model, Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary,
-    SpvModel,
+    Dynamics, LagSettings, Model, Observables, OpenSheet, Predictions, Scene, SoftDiskModel,
+    SpvBoundary, SpvModel,
 };
 
 /// The scene file as written.
@@ -389,17 +389,66 @@ fn time_correlations(c: &Checker, o: &Observables, d: &Dynamics) -> Result<(), S
                 "must be between one snapshot interval and the duration less one interval",
             )?;
         }
+        lag_blocks(c, key, s, d)?;
+        only_for(c, key, "remove_drift", s.remove_drift.is_some(), FS_MSD)?;
+        only_for(c, key, "q", s.q.is_some(), FS)?;
+        only_for(c, key, "shell_width", s.shell_width.is_some(), FS)?;
+        only_for(c, key, "max_vectors", s.max_vectors.is_some(), FS)?;
         if let Some(q) = s.q {
-            if key != "self_intermediate_scattering" {
-                return Err(c.fail(
-                    &format!("observables.{key}.q"),
-                    q,
-                    "applies to self_intermediate_scattering only",
-                ));
-            }
             let key = format!("observables.{key}.q");
             c.range(&key, q, 1e-6, 1e3, "must be in (0, 1000]")?;
         }
+        if let Some(w) = s.shell_width {
+            let key = format!("observables.{key}.shell_width");
+            c.range(&key, w, 1e-9, 1e3, "must be in (0, 1000]")?;
+        }
+        if s.max_vectors == Some(0) {
+            let key = format!("observables.{key}.max_vectors");
+            return Err(c.fail(&key, 0, "must be at least 1"));
+        }
+    }
+    Ok(())
+}
+
+const FS: &[&str] = &["self_intermediate_scattering"];
+const FS_MSD: &[&str] = &["self_intermediate_scattering", "mean_square_displacement"];
+
+/// A key that applies to some time correlations only.
+fn only_for(
+    c: &Checker,
+    key: &str,
+    name: &str,
+    given: bool,
+    allowed: &[&str],
+) -> Result<(), SceneError> {
+    if given && !allowed.contains(&key) {
+        return Err(c.fail(
+            &format!("observables.{key}.{name}"),
+            "(set)",
+            &format!("applies to {} only", allowed.join(" and ")),
+        ));
+    }
+    Ok(())
+}
+
+/// At least two blocks, and the largest lag leaves two blocks of time origins:
+/// `snapshots > lag + ⌈snapshots/blocks⌉`.
+fn lag_blocks(c: &Checker, key: &str, s: &LagSettings, d: &Dynamics) -> Result<(), SceneError> {
+    let blocks = s.blocks.unwrap_or(LagSettings::BLOCKS);
+    let name = format!("observables.{key}.blocks");
+    if blocks < 2 {
+        return Err(c.fail(&name, blocks, "must be at least 2"));
+    }
+    let frames = (d.duration / d.snapshot_interval).floor() as usize;
+    let lag = (s.max_lag.unwrap_or(d.duration / 10.0) / d.snapshot_interval).round() as usize;
+    if frames <= lag + frames.div_ceil(blocks) {
+        return Err(c.fail(
+            &name,
+            blocks,
+            &format!(
+                "leaves fewer than two blocks of time origins at the largest lag ({lag} of                  {frames} snapshots): raise blocks, lower max_lag or run longer"
+            ),
+        ));
     }
     Ok(())
 }

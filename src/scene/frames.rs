@@ -16,6 +16,22 @@ use super::SceneError;
 const MAGIC: &[u8; 8] = b"SWIRLFR1";
 const HEADER: u64 = 16;
 
+/// The `k`-th f64 of a record's bytes.
+fn word(b: &[u8], k: usize) -> f64 {
+    f64::from_bits(u64::from_le_bytes(
+        b[8 * k..8 * k + 8].try_into().expect("8 bytes"),
+    ))
+}
+
+/// Some cells' series over all snapshots, cell-major ([`FrameStore::read_cells`]).
+#[derive(Debug, Clone, Default)]
+pub struct CellSeries {
+    /// Positions (length), as stored (wrapped into the box).
+    pub positions: Vec<Vec2>,
+    /// Velocities (length/time).
+    pub velocities: Vec<Vec2>,
+}
+
 /// An append-only file of snapshots `(step, positions, velocities)` of `n` cells.
 #[derive(Debug)]
 pub struct FrameStore {
@@ -121,6 +137,42 @@ impl FrameStore {
             .map_err(|e| io(&self.path, e))
     }
 
+    /// The positions and velocities of cells `cells` in every snapshot, cell-major
+    /// (`series[j · count + t]` for the `j`-th cell of the range at snapshot `t`), reading only
+    /// those cells' bytes of each record; `positions`/`velocities` say which to read (the other
+    /// comes back empty).
+    pub fn read_cells(
+        &mut self,
+        cells: std::ops::Range<usize>,
+        positions: bool,
+        velocities: bool,
+    ) -> Result<CellSeries, SceneError> {
+        self.sync()?;
+        let mut f = File::open(&self.path).map_err(|e| io(&self.path, e))?;
+        let (t, k) = (self.count as usize, cells.len());
+        let mut out = CellSeries::default();
+        let mut buf = vec![0u8; 16 * k];
+        for (want, offset, dest) in [
+            (positions, 0, &mut out.positions),
+            (velocities, self.n, &mut out.velocities),
+        ] {
+            if !want {
+                continue;
+            }
+            dest.resize(k * t, Vec2::zeros());
+            for s in 0..t {
+                let at = HEADER + s as u64 * Self::record_len(self.n) + 8;
+                let at = at + 16 * (offset + cells.start) as u64;
+                f.seek(SeekFrom::Start(at)).map_err(|e| io(&self.path, e))?;
+                f.read_exact(&mut buf).map_err(|e| io(&self.path, e))?;
+                for (j, b) in buf.chunks_exact(16).enumerate() {
+                    dest[j * t + s] = Vec2::new(word(b, 0), word(b, 1));
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// Reads every snapshot back in order, calling `each(step, positions, velocities)`.
     pub fn for_each(
         &mut self,
@@ -134,11 +186,6 @@ impl FrameStore {
         let mut buf = vec![0u8; Self::record_len(self.n) as usize];
         let mut pos = vec![Vec2::zeros(); self.n];
         let mut vel = vec![Vec2::zeros(); self.n];
-        let word = |b: &[u8], k: usize| {
-            f64::from_bits(u64::from_le_bytes(
-                b[8 * k..8 * k + 8].try_into().expect("8 bytes"),
-            ))
-        };
         for _ in 0..self.count {
             r.read_exact(&mut buf).map_err(|e| io(&self.path, e))?;
             let step = u64::from_le_bytes(buf[..8].try_into().expect("8 bytes"));

@@ -41,12 +41,13 @@ mod predict;
 mod results;
 mod runner;
 mod schema;
+mod timecorr;
 
-pub use frames::FrameStore;
+pub use frames::{CellSeries, FrameStore};
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
-    Prediction, RunResults,
+    Prediction, RunResults, WaveVectors,
 };
 pub use runner::run_scene;
 pub use schema::{

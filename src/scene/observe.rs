@@ -4,9 +4,8 @@
 use std::path::Path;
 
 use swirl_analysis::{
-    Displacements, Relaxation, Snapshot, SpeedDistribution, TimeCorrelation, TrajectoryObservable,
-    VelocityAutocorrelation, VelocityCorrelation, VelocityStructure, isotropic_wave_vectors,
-    relaxation_time,
+    Drift, Snapshot, SpeedDistribution, TrajectoryObservable, VelocityCorrelation,
+    VelocityStructure,
 };
 use swirl_dynamics::{Error, Frame, Observer, State, write_checkpoint};
 use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
@@ -14,6 +13,7 @@ use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
 use super::build::Packing;
 use super::output::{append_xyz, write_atomic};
 use super::results::{AlphaRelaxation, Observable};
+use super::timecorr::{TimeCurves, time_correlations};
 use super::{Curve, FrameStore, Scene, SceneError};
 
 /// The step schedule of a run (all in steps): snapshots every `every` after the transient,
@@ -124,19 +124,21 @@ enum Pairs {
     Open(VelocityCorrelation<OpenPlane>),
 }
 
-/// The scene's observables, fed snapshot by snapshot from the stream.
+/// The scene's observables, fed snapshot by snapshot from the stream; the time correlations
+/// afterwards, cell by cell (see the `timecorr` module).
 pub(crate) struct Observables<'a> {
     scene: &'a Scene,
     cells: usize,
     domain: Option<PeriodicBox>,
     g: Option<VelocityStructure>,
     cvv: Option<Pairs>,
-    auto: Option<VelocityAutocorrelation>,
-    disp: Option<Displacements>,
+    drift: Option<Drift>,
     speeds: Option<SpeedDistribution>,
     xyz: Option<(usize, String)>,
     msv_series: Vec<f64>,
     count: u64,
+    first_time: f64,
+    times: TimeCurves,
 }
 
 /// What the observables measured.
@@ -145,18 +147,8 @@ pub(crate) struct Measured {
     /// `⟨|v|²⟩` and its standard error.
     pub(crate) mean_square_velocity: (f64, f64),
     pub(crate) tau_alpha: Option<AlphaRelaxation>,
-}
-
-fn time_correlation_curve(o: Observable, y_label: &str, c: &TimeCorrelation) -> Curve {
-    Curve {
-        name: o.name().to_string(),
-        x_label: "t".to_string(),
-        y_label: y_label.to_string(),
-        x: c.lag.clone(),
-        y: c.value.clone(),
-        se: c.standard_error.clone(),
-        predictions: Vec::new(),
-    }
+    /// Time of the first snapshot (time units from step 0).
+    pub(crate) first_time: f64,
 }
 
 impl<'a> Observables<'a> {
@@ -184,9 +176,12 @@ impl<'a> Observables<'a> {
             )?)),
             _ => None,
         };
-        let disp = (o.self_intermediate_scattering.is_some()
-            || o.mean_square_displacement.is_some())
-        .then(|| Displacements::new(packing.domain));
+        let removes = |s: &Option<super::LagSettings>| {
+            s.as_ref().is_some_and(|s| s.remove_drift.unwrap_or(true))
+        };
+        let drift = (removes(&o.self_intermediate_scattering)
+            || removes(&o.mean_square_displacement))
+        .then(|| Drift::new(packing.domain));
         let speeds = match &o.speed_distribution {
             Some(h) => Some(SpeedDistribution::new(h.bins, h.s_max)?),
             None => None,
@@ -197,27 +192,33 @@ impl<'a> Observables<'a> {
             domain: packing.domain,
             g,
             cvv,
-            auto: o
-                .velocity_autocorrelation
-                .as_ref()
-                .map(|_| VelocityAutocorrelation::new()),
-            disp,
+            drift,
             speeds,
             xyz: o.trajectory.as_ref().map(|t| (t.every, String::new())),
             msv_series: Vec::new(),
             count: 0,
+            first_time: f64::NAN,
+            times: TimeCurves::default(),
         })
     }
 
-    /// Feeds every snapshot of `frames`, in order.
+    /// Feeds every snapshot of `frames`, in order, then computes the time correlations from
+    /// the same file, a chunk of cells at a time.
     pub(crate) fn feed(&mut self, frames: &mut FrameStore) -> Result<(), SceneError> {
-        frames.for_each(|step, pos, vel| self.accumulate(step, pos, vel))
+        frames.for_each(|step, pos, vel| self.accumulate(step, pos, vel))?;
+        let drift = self.drift.as_ref().map(Drift::path);
+        let (scene, cells, domain) = (self.scene, self.cells, self.domain);
+        self.times = time_correlations(scene, frames, cells, domain, drift, self.first_time)?;
+        Ok(())
     }
 
     fn accumulate(&mut self, step: u64, pos: &[Vec2], vel: &[Vec2]) -> Result<(), SceneError> {
         // Cells only: the boundary ring of an open sheet is not measured.
         let cells = self.cells;
         let time = step as f64 * self.scene.dynamics.dt;
+        if self.count == 0 {
+            self.first_time = time;
+        }
         let snapshot = Snapshot::new(&pos[..cells], &vel[..cells]).at(time);
         let v = snapshot.velocities;
         self.msv_series
@@ -227,11 +228,10 @@ impl<'a> Observables<'a> {
             Some(Pairs::Open(c)) => Some(c),
             None => None,
         };
-        let all: [Option<&mut dyn TrajectoryObservable>; 5] = [
+        let all: [Option<&mut dyn TrajectoryObservable>; 4] = [
             self.g.as_mut().map(|o| o as _),
             cvv,
-            self.auto.as_mut().map(|o| o as _),
-            self.disp.as_mut().map(|o| o as _),
+            self.drift.as_mut().map(|o| o as _),
             self.speeds.as_mut().map(|o| o as _),
         ];
         for o in all.into_iter().flatten() {
@@ -246,31 +246,13 @@ impl<'a> Observables<'a> {
         Ok(())
     }
 
-    /// The largest lag of a time correlation in snapshots: `max_lag` (default a tenth of the
-    /// duration), within `[1, snapshots − 1]`.
-    fn lag_of(&self, max_lag: Option<f64>) -> usize {
-        let d = &self.scene.dynamics;
-        let t = self.count as usize;
-        let l = max_lag.unwrap_or(d.duration / 10.0);
-        ((l / d.snapshot_interval).round() as usize).clamp(1, t.saturating_sub(1).max(1))
-    }
-
     /// The curves, `⟨|v|²⟩` and `τ_α`; the trajectory, if asked, is written to `out`.
-    pub(crate) fn results(&self, out: &Path) -> Result<Measured, SceneError> {
+    pub(crate) fn results(self, out: &Path) -> Result<Measured, SceneError> {
         let mut curves = Vec::new();
         self.spatial_curves(&mut curves)?;
-        let tau_alpha = self.time_curves(&mut curves)?;
+        curves.extend(self.times.curves);
         if let Some(h) = &self.speeds {
-            let r = h.result()?;
-            curves.push(Curve {
-                name: Observable::SpeedDistribution.name().into(),
-                x_label: "|v|/sqrt<|v|²>".into(),
-                y_label: "density".into(),
-                se: vec![0.0; r.s.len()],
-                x: r.s,
-                y: r.density,
-                predictions: Vec::new(),
-            });
+            curves.push(speed_curve(h)?);
         }
         if let Some((_, text)) = &self.xyz {
             write_atomic(&out.join("trajectory.xyz"), text.as_bytes())?;
@@ -280,7 +262,8 @@ impl<'a> Observables<'a> {
         Ok(Measured {
             curves,
             mean_square_velocity: msv,
-            tau_alpha,
+            tau_alpha: self.times.tau_alpha,
+            first_time: self.first_time,
         })
     }
 
@@ -288,73 +271,111 @@ impl<'a> Observables<'a> {
     fn spatial_curves(&self, curves: &mut Vec<Curve>) -> Result<(), SceneError> {
         let o = &self.scene.observables;
         if let (Some(g), Some(s)) = (&self.g, &o.velocity_structure) {
-            let r = g.result(s.blocks)?;
-            curves.push(Curve {
-                name: Observable::VelocityStructure.name().into(),
-                x_label: "q".into(),
-                y_label: "G(q)".into(),
-                x: r.q,
-                y: r.mean,
-                se: r.standard_error,
-                predictions: Vec::new(),
-            });
+            curves.push(structure_curve(&g.result(s.blocks)?, s.blocks));
         }
-        let blocks = o.velocity_correlation.as_ref().map_or(10, |s| s.blocks);
+        let settings = o.velocity_correlation.clone().unwrap_or_default();
         let radial = match &self.cvv {
-            Some(Pairs::Periodic(c)) => Some(c.result(blocks)?),
-            Some(Pairs::Open(c)) => Some(c.result(blocks)?),
+            Some(Pairs::Periodic(c)) => Some(c.result(settings.blocks)?),
+            Some(Pairs::Open(c)) => Some(c.result(settings.blocks)?),
             None => None,
         };
         if let Some(r) = radial {
-            curves.push(Curve {
-                name: Observable::VelocityCorrelation.name().into(),
-                x_label: "r".into(),
-                y_label: "C_vv(r)".into(),
-                x: r.r,
-                y: r.mean,
-                se: r.standard_error,
-                predictions: Vec::new(),
-            });
+            curves.push(correlation_curve(r, &settings));
         }
         Ok(())
     }
+}
 
-    /// `⟨v(t)·v(0)⟩`, `F_s(q, t)` (with `τ_α`) and the MSD.
-    fn time_curves(&self, curves: &mut Vec<Curve>) -> Result<Option<AlphaRelaxation>, SceneError> {
-        let (o, d) = (&self.scene.observables, &self.scene.dynamics);
-        if let (Some(a), Some(s)) = (&self.auto, &o.velocity_autocorrelation) {
-            let c = a.result(self.lag_of(s.max_lag), d.snapshot_interval)?;
-            let name = Observable::VelocityAutocorrelation;
-            curves.push(time_correlation_curve(name, "<v(t)·v(0)>", &c));
-        }
-        let mut tau_alpha = None;
-        let Some(x) = &self.disp else {
-            return Ok(None);
-        };
-        if let Some(s) = &o.self_intermediate_scattering {
-            let q = s.q.unwrap_or(std::f64::consts::TAU);
-            let vectors = isotropic_wave_vectors(q, 8);
-            let lag = self.lag_of(s.max_lag);
-            let fs = x.self_intermediate_scattering(&vectors, lag, d.snapshot_interval)?;
-            tau_alpha = Some(match relaxation_time(&fs) {
-                Relaxation::Reached(t) => AlphaRelaxation {
-                    value: t,
-                    reached: true,
-                },
-                Relaxation::AtLeast(t) => AlphaRelaxation {
-                    value: t,
-                    reached: false,
-                },
-            });
-            let name = Observable::SelfIntermediateScattering;
-            curves.push(time_correlation_curve(name, "F_s(q, t)", &fs));
-        }
-        if let Some(s) = &o.mean_square_displacement {
-            let lag = self.lag_of(s.max_lag);
-            let m = x.mean_square_displacement(lag, d.snapshot_interval)?;
-            let name = Observable::MeanSquareDisplacement;
-            curves.push(time_correlation_curve(name, "<|Δr|²>", &m));
-        }
-        Ok(tau_alpha)
+fn structure_curve(r: &swirl_analysis::ShellResult, blocks: usize) -> Curve {
+    Curve {
+        name: Observable::VelocityStructure.name().into(),
+        x_label: "q".into(),
+        y_label: "G(q)".into(),
+        x: r.q.clone(),
+        y: r.mean.clone(),
+        se: r.standard_error.clone(),
+        columns: vec![
+            ("shell_centre".into(), r.centre.clone()),
+            (
+                "vectors".into(),
+                r.vectors.iter().map(|&v| v as f64).collect(),
+            ),
+        ],
+        notes: vec![
+            "G(q) = <|v(q)|²>, v(q) = N^(-1/2) Σ_j e^(iq·r_j) v_j (velocity², length²/time²), \
+             averaged over the snapshots and the lattice vectors of each shell"
+                .into(),
+            "q: mean |q| of the shell's vectors (1/length); shell_centre: (s + 1)·2π/L, the \
+             shell holding shell_centre ± π/L; vectors: lattice vectors in the shell (half plane)"
+                .into(),
+            format!(
+                "standard_error: from {blocks} blocks of consecutive snapshots ({} snapshots)",
+                r.snapshots
+            ),
+        ],
+        predictions: Vec::new(),
     }
+}
+
+fn correlation_curve(r: swirl_analysis::RadialResult, s: &super::CorrelationSettings) -> Curve {
+    Curve {
+        name: Observable::VelocityCorrelation.name().into(),
+        x_label: "r".into(),
+        y_label: "C_vv(r)".into(),
+        x: r.r,
+        y: r.mean,
+        se: r.standard_error,
+        columns: vec![
+            ("normalised".into(), r.normalised),
+            (
+                "normalised_standard_error".into(),
+                r.normalised_standard_error,
+            ),
+            ("pairs".into(), r.pairs),
+            (
+                "blocks".into(),
+                r.blocks.iter().map(|&b| b as f64).collect(),
+            ),
+        ],
+        notes: vec![
+            "C_vv(r) = <v_i·v_j> over pairs i < j at separation in [r − w/2, r + w/2) \
+             (velocity², length²/time²); r: bin centre (length)"
+                .into(),
+            format!(
+                "bin width w = {} (length), up to r_max = {}; every bin written, a bin without \
+                 pairs with pairs = 0 and NaN values",
+                s.bin_width, s.r_max
+            ),
+            format!(
+                "normalised: C_vv(r)/<|v|²>, each snapshot by its own <|v|²> (<|v|²> = {:e}); \
+                 standard errors from {} blocks of consecutive snapshots ({} snapshots); \
+                 blocks: those whose bin holds pairs",
+                r.mean_square_velocity, s.blocks, r.snapshots
+            ),
+        ],
+        predictions: Vec::new(),
+    }
+}
+
+fn speed_curve(h: &SpeedDistribution) -> Result<Curve, SceneError> {
+    let r = h.result()?;
+    Ok(Curve {
+        name: Observable::SpeedDistribution.name().into(),
+        x_label: "|v|/sqrt<|v|²>".into(),
+        y_label: "density".into(),
+        se: vec![0.0; r.s.len()],
+        notes: vec![
+            "density: probability density of s = |v|/sqrt<|v|²>, each snapshot scaled by its \
+             own <|v|²>; s: bin centre (dimensionless)"
+                .into(),
+            format!(
+                "{} samples; a fraction {:e} lies beyond the last bin; standard_error not \
+                 estimated (0)",
+                r.samples, r.beyond
+            ),
+        ],
+        x: r.s,
+        y: r.density,
+        ..Curve::default()
+    })
 }

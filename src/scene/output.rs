@@ -79,17 +79,24 @@ pub(crate) fn write_outputs(res: &RunResults, out: &Path) -> Result<(), SceneErr
     Ok(())
 }
 
-/// One CSV per curve: `x, y, standard_error, predictions…`, written atomically.
+/// One CSV per curve, written atomically: the notes as `# ` lines (numpy's and pandas'
+/// `comment='#'`), then `x, y, standard_error, columns…, predictions…`; a value that does not
+/// exist (an empty bin) is `NaN`.
 pub(crate) fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
     for c in curves {
-        let mut csv = format!("{},{},standard_error", c.x_label, c.y_label);
-        for (label, _) in &c.predictions {
+        let mut csv = String::new();
+        for note in &c.notes {
+            csv.push_str(&format!("# {note}\n"));
+        }
+        csv.push_str(&format!("{},{},standard_error", c.x_label, c.y_label));
+        let extra: Vec<&(String, Vec<f64>)> = c.columns.iter().chain(&c.predictions).collect();
+        for (label, _) in &extra {
             csv.push_str(&format!(",{label}"));
         }
         csv.push('\n');
         for k in 0..c.x.len() {
             csv.push_str(&format!("{:e},{:e},{:e}", c.x[k], c.y[k], c.se[k]));
-            for (_, p) in &c.predictions {
+            for (_, p) in &extra {
                 csv.push_str(&format!(",{:e}", p[k]));
             }
             csv.push('\n');

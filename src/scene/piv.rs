@@ -347,6 +347,19 @@ fn piv_curves(
             x: gs.q,
             y: gs.mean,
             se: gs.standard_error,
+            columns: vec![
+                ("shell_centre".into(), gs.centre),
+                (
+                    "vectors".into(),
+                    gs.vectors.iter().map(|&v| v as f64).collect(),
+                ),
+            ],
+            notes: vec![
+                "G(q)/<|v|²>: each frame normalised by its spatial mean square speed; q: mean |q| \
+                 of the shell's lattice vectors, shell_centre its centre, vectors their number"
+                    .into(),
+                "standard_error: from blocks of consecutive frames".into(),
+            ],
             predictions: vec![("continuum fit".into(), fitted_g)],
         },
         Curve {
@@ -356,6 +369,13 @@ fn piv_curves(
             x: cs.r,
             y: cs.normalised,
             se: cs.normalised_standard_error,
+            columns: vec![("pairs".into(), cs.pairs)],
+            notes: vec![
+                "C_vv(r)/<|v|²> over pairs of unmasked grid points at separation in the bin of \
+                 centre r (one grid spacing wide); a bin without pairs has pairs = 0 and NaN"
+                    .into(),
+                "standard_error: from blocks of consecutive frames".into(),
+            ],
             predictions: Vec::new(),
         },
         Curve {
@@ -365,7 +385,13 @@ fn piv_curves(
             x: m.autocorrelation.lag,
             se: normalised.1,
             y: normalised.0,
-            predictions: Vec::new(),
+            notes: vec![
+                "<v(t)·v(0)>/<|v|²> over unmasked grid points and time origins; t: lag".into(),
+                "standard_error: scatter over grid points taken as independent (an \
+                 underestimate where the field is correlated)"
+                    .into(),
+            ],
+            ..Curve::default()
         },
     ]
 }

@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::Scene;
 
 /// A measured curve with its standard errors and the predictions drawn beside it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Curve {
     /// File stem and plot title, e.g. `velocity_structure` ([`Observable::name`] for a scene's
     /// observables).
@@ -18,8 +18,13 @@ pub struct Curve {
     pub x: Vec<f64>,
     /// Measured values.
     pub y: Vec<f64>,
-    /// Their standard errors (zero where not estimated).
+    /// Their standard errors (zero where not estimated, NaN where they cannot be).
     pub se: Vec<f64>,
+    /// Further measured columns `(header, values at x)`, e.g. counts and normalised forms.
+    pub columns: Vec<(String, Vec<f64>)>,
+    /// What each column means and its units, and how it was measured: the CSV's `# ` header
+    /// lines.
+    pub notes: Vec<String>,
     /// Predictions `(label, values at x)`; the labels of a scene's are [`Prediction::label`].
     pub predictions: Vec<(String, Vec<f64>)>,
 }
@@ -118,13 +123,33 @@ pub struct ContinuumMeanSquareVelocity {
     pub mode_count_cutoff: f64,
 }
 
-/// `τ_α` (time), the first time `F_s(q, t)` falls below `1/e`.
+/// `τ_α` (time), the first lag at which `F_s(q, t)` falls below `0.5` (PHYSICS.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AlphaRelaxation {
     /// `τ_α`, or the longest lag measured when `F_s` never fell that far.
     pub value: f64,
-    /// Whether `F_s` reached `1/e` (`false`: `τ_α` is at least `value`).
+    /// Whether `F_s` fell below `0.5` (`false`: `τ_α` is at least `value`).
     pub reached: bool,
+    /// The wave vectors `F_s` was averaged over.
+    pub wave_vectors: WaveVectors,
+    /// Whether the centre-of-mass drift was subtracted.
+    pub drift_removed: bool,
+}
+
+/// The wave vectors of `F_s(q, t)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WaveVectors {
+    /// The wave number asked for (1/length): the shell's centre.
+    pub q: f64,
+    /// Mean `|q|` of the vectors used (1/length).
+    pub mean_q: f64,
+    /// Width of the lattice shell (1/length; `None` in the open plane, where the vectors are
+    /// `vectors` directions at exactly `|q| = q`).
+    pub shell_width: Option<f64>,
+    /// Vectors used (of the half plane; `F_s` is even in q).
+    pub vectors: usize,
+    /// Lattice vectors in the shell, before thinning to `max_vectors`.
+    pub in_shell: usize,
 }
 
 /// What the SPV model's kept Delaunay mesh did during the run.
@@ -166,6 +191,11 @@ pub struct RunResults {
     pub tau_alpha: Option<AlphaRelaxation>,
     /// Snapshots analysed.
     pub snapshots: u64,
+    /// Time of the first snapshot analysed (time units from step 0, so the transient included;
+    /// the trajectory's `Time` has the same origin).
+    pub first_snapshot_time: f64,
+    /// Time between snapshots (time units): the unit step of every lag.
+    pub snapshot_interval: f64,
     /// Whether a Hessian was assembled (only when modes or moduli were asked for).
     pub built_hessian: bool,
     /// Repair/flip/rebuild counts of an SPV triangulation.

@@ -257,6 +257,8 @@ pub fn run_scene(
         continuum_mean_square_velocity: continuum_msv,
         tau_alpha: measured.tau_alpha,
         snapshots: frames.count(),
+        first_snapshot_time: measured.first_time,
+        snapshot_interval: scene.dynamics.snapshot_interval,
         built_hessian: predictor.wanted(),
         mesh: packing.model.mesh_counts(),
         resumed_from_step: resumed,

@@ -285,9 +285,28 @@ impl Default for CorrelationSettings {
 pub struct LagSettings {
     /// Largest lag (time units; default a tenth of the duration).
     pub max_lag: Option<f64>,
-    /// Wave number of `F_s(q, t)` (default 2π, one mean cell radius; only for
-    /// `self_intermediate_scattering`).
+    /// Blocks of consecutive time origins for the standard errors (default
+    /// [`LagSettings::BLOCKS`]); the largest lag must leave two of them.
+    pub blocks: Option<usize>,
+    /// Subtract the centre-of-mass displacement before measuring (default `true`, as the paper's
+    /// analysis does; only for `mean_square_displacement` and `self_intermediate_scattering`).
+    pub remove_drift: Option<bool>,
+    /// Wave number of `F_s(q, t)` (1/length; default `2π/σ̄` with `σ̄ = 1` the models' mean
+    /// radius, the paper's Methods; only for `self_intermediate_scattering`).
     pub q: Option<f64>,
+    /// Width of the lattice shell of `F_s`'s wave vectors (1/length; default `2π/L`, the
+    /// spacing of the box's q-lattice; periodic boxes only).
+    pub shell_width: Option<f64>,
+    /// Most wave vectors of `F_s`, evenly spaced in angle over the shell (default
+    /// [`LagSettings::MAX_VECTORS`]; each costs one transform per cell).
+    pub max_vectors: Option<usize>,
+}
+
+impl LagSettings {
+    /// Default blocks of time origins.
+    pub const BLOCKS: usize = 10;
+    /// Default most wave vectors of `F_s`.
+    pub const MAX_VECTORS: usize = 32;
 }
 
 /// Speed histogram settings.

@@ -431,7 +431,11 @@ impl GridCorrelation {
                 counts[b] += c;
             }
         }
-        self.series.push(sums, counts, frame.mean_square());
+        // The transform counts each pair both ways: halve sums and counts (exact, a power of
+        // two) so the counts are of unordered pairs, as the particle estimator's are.
+        let half = |v: Vec<f64>| v.into_iter().map(|x| 0.5 * x).collect();
+        self.series
+            .push(half(sums), half(counts), frame.mean_square());
         Ok(())
     }
 
@@ -569,6 +573,10 @@ impl FieldSeries {
                 .collect(),
             value,
             standard_error: se,
+            // The scatter over grid points, not time blocks (see the method's doc).
+            blocks: vec![0; max_lag + 1],
+            origins: (0..=max_lag).map(|l| t - l).collect(),
+            cells: points,
         })
     }
 }

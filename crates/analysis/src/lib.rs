@@ -21,6 +21,7 @@
 
 #![warn(missing_docs)]
 
+mod blocks;
 mod error;
 mod field;
 mod pairs;
@@ -36,6 +37,7 @@ pub use piv::{PivData, Units, parse_imagej_piv, parse_piv_csv, read_imagej_piv, 
 pub use snapshot::{Snapshot, TrajectoryObservable};
 pub use structure::{ShellResult, VelocityStructure, block_mean_se};
 pub use time::{
-    Displacements, Relaxation, TimeCorrelation, VelocityAutocorrelation, isotropic_wave_vectors,
-    relaxation_time,
+    CellCorrelation, Displacements, Drift, Lags, Relaxation, TimeCorrelation,
+    VelocityAutocorrelation, WaveShell, cell_path, isotropic_wave_vectors, relaxation_time,
+    wave_shell,
 };

@@ -8,16 +8,21 @@ use crate::Error;
 /// error, raw and normalised by each snapshot's `⟨|v|²⟩`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadialResult {
-    /// Bin centres (only bins that hold pairs in every block).
+    /// Bin centres (length), every bin up to `r_max`.
     pub r: Vec<f64>,
-    /// `C_vv(r)` (velocity² units).
+    /// `C_vv(r)` (velocity² units): the mean over the blocks of snapshots whose bin holds pairs;
+    /// NaN for a bin without pairs (closer than any two cells come).
     pub mean: Vec<f64>,
-    /// Its standard error (block averaging over snapshots).
+    /// Its standard error (block averaging over snapshots; NaN with fewer than two blocks).
     pub standard_error: Vec<f64>,
     /// `C_vv(r)/⟨|v|²⟩`, each snapshot normalised by its own mean square velocity.
     pub normalised: Vec<f64>,
     /// Its standard error.
     pub normalised_standard_error: Vec<f64>,
+    /// Pairs counted in each bin over all snapshots used (`0` for an empty bin).
+    pub pairs: Vec<f64>,
+    /// Blocks of snapshots whose bin holds pairs (the standard error's count).
+    pub blocks: Vec<usize>,
     /// `⟨|v|²⟩` over all snapshots.
     pub mean_square_velocity: f64,
     /// Snapshots used.
@@ -64,25 +69,35 @@ impl BinnedSeries {
             standard_error: Vec::new(),
             normalised: Vec::new(),
             normalised_standard_error: Vec::new(),
+            pairs: Vec::new(),
+            blocks: Vec::new(),
             mean_square_velocity: self.mean_square.iter().sum::<f64>() / t as f64,
             snapshots: t,
         };
-        'bins: for (b, &r) in centres.iter().enumerate() {
+        for (b, &r) in centres.iter().enumerate() {
             let mut raw = Vec::with_capacity(blocks);
             let mut norm = Vec::with_capacity(blocks);
+            let mut pairs = 0.0;
             for k in 0..blocks {
                 let range = k * size..(k + 1) * size;
                 let c: f64 = self.counts[range.clone()].iter().map(|x| x[b]).sum();
+                pairs += c;
                 if c == 0.0 {
-                    continue 'bins;
+                    continue;
                 }
                 raw.push(self.sums[range.clone()].iter().map(|x| x[b]).sum::<f64>() / c);
                 norm.push(self.normalised[range].iter().map(|x| x[b]).sum::<f64>() / c);
             }
+            // A bin without pairs has no value (NaN), one with pairs in a single block no error.
             let stats = |v: &[f64]| {
-                let m = v.iter().sum::<f64>() / v.len() as f64;
-                let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
-                (m, (var / v.len() as f64).sqrt())
+                let k = v.len() as f64;
+                let m = v.iter().sum::<f64>() / k;
+                let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (k - 1.0);
+                match v.len() {
+                    0 => (f64::NAN, f64::NAN),
+                    1 => (m, f64::NAN),
+                    _ => (m, (var / k).sqrt()),
+                }
             };
             let (m, e) = stats(&raw);
             let (mn, en) = stats(&norm);
@@ -91,6 +106,8 @@ impl BinnedSeries {
             out.standard_error.push(e);
             out.normalised.push(mn);
             out.normalised_standard_error.push(en);
+            out.pairs.push(pairs);
+            out.blocks.push(raw.len());
         }
         Ok(out)
     }

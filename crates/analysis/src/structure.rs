@@ -312,8 +312,12 @@ impl Blocks {
 /// Shell-resolved result: `q` (1/length), mean `G` and its standard error (length²/time²).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShellResult {
-    /// Mean `|q|` of each shell.
+    /// Mean `|q|` of each shell's vectors (1/length).
     pub q: Vec<f64>,
+    /// Each shell's centre `(s + 1)·2π/L` (1/length; see [`swirl_geometry::QLattice`]).
+    pub centre: Vec<f64>,
+    /// Lattice vectors (of the half plane) in each shell.
+    pub vectors: Vec<usize>,
     /// Mean over snapshots.
     pub mean: Vec<f64>,
     /// Standard error from block averaging.
@@ -358,6 +362,8 @@ pub(crate) fn shell_result(
     }
     Ok(ShellResult {
         q: shells.iter().map(|s| s.q).collect(),
+        centre: shells.iter().map(|s| s.centre).collect(),
+        vectors: shells.iter().map(|s| s.count).collect(),
         mean,
         standard_error: se,
         snapshots: snapshots.len(),

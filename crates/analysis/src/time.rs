@@ -1,44 +1,65 @@
-//! Time correlations over all lags at once, by FFT over time (rustfft): the velocity
-//! autocorrelation, the mean square displacement and the self-intermediate scattering function
-//! on unwrapped positions, and `τ_α`.
+//! Time correlations over all lags at once: the velocity autocorrelation, the mean square
+//! displacement and the self-intermediate scattering function (on unwrapped positions, the
+//! centre-of-mass drift removed by default), `τ_α`, and the standard errors from blocks of time
+//! origins (see the `blocks` module: cells that move together are not taken as independent).
+//!
+//! Each correlation is computed cell by cell ([`CellCorrelation`]), so a long trajectory of many
+//! cells can be streamed from disk in chunks of cells; [`VelocityAutocorrelation`] and
+//! [`Displacements`] are the in-memory forms fed snapshot by snapshot.
 
-use rustfft::FftPlanner;
+use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
-use swirl_geometry::{Domain, PeriodicBox, Vec2};
+use swirl_geometry::{Domain, PeriodicBox, QLattice, Vec2};
 
 use crate::Error;
+use crate::blocks::{BlockSums, reduce};
 
-/// `r[l] = Σ_{t=0}^{T−1−l} x(t+l) x̄(t)` for `l = 0 … max_lag`, added into `out`: zero-padded
-/// FFT to length `≥ T + max_lag`, `|X|²`, inverse FFT (cost O(T log T)).
-fn add_correlation(
-    planner: &mut FftPlanner<f64>,
-    x: &[Complex64],
-    max_lag: usize,
-    out: &mut [f64],
-) {
-    let len = (x.len() + max_lag).next_power_of_two();
-    let mut buf = vec![Complex64::new(0.0, 0.0); len];
-    buf[..x.len()].copy_from_slice(x);
-    planner.plan_fft_forward(len).process(&mut buf);
-    for z in &mut buf {
-        *z = Complex64::new(z.norm_sqr(), 0.0);
+/// The lags of a time correlation and the blocks of its standard errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lags {
+    /// Largest lag, in frames.
+    pub max_lag: usize,
+    /// Time between frames (time units).
+    pub dt: f64,
+    /// Blocks of consecutive time origins for the standard errors (≥ 2; choose blocks longer
+    /// than the correlation time and the lags of interest).
+    pub blocks: usize,
+}
+
+impl Lags {
+    /// Lags `0 … max_lag` frames `dt` apart, with the default 10 blocks.
+    pub fn new(max_lag: usize, dt: f64) -> Self {
+        Self {
+            max_lag,
+            dt,
+            blocks: 10,
+        }
     }
-    planner.plan_fft_inverse(len).process(&mut buf);
-    let inv = 1.0 / len as f64;
-    for (o, z) in out.iter_mut().zip(&buf[..=max_lag]) {
-        *o += z.re * inv;
+
+    /// The same lags with `blocks` blocks of time origins.
+    pub fn with_blocks(self, blocks: usize) -> Self {
+        Self { blocks, ..self }
     }
 }
 
-/// Result of a time correlation: lag times (time units), values, standard errors over cells.
+/// Result of a time correlation: lag times (time units), values averaged over cells and time
+/// origins, and standard errors from blocks of time origins.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeCorrelation {
-    /// Lag times `l · dt`.
+    /// Lag times `l · dt` (time units).
     pub lag: Vec<f64>,
     /// The correlation.
     pub value: Vec<f64>,
-    /// Standard error from the scatter over cells (cells taken as independent).
+    /// Standard error from the scatter of the block means (zero at lag 0 of the MSD and `F_s`,
+    /// whose values there are identities).
     pub standard_error: Vec<f64>,
+    /// Blocks of time origins that hold origins at each lag (the standard error's count; `0`
+    /// where the error is not from time blocks, as for PIV fields).
+    pub blocks: Vec<usize>,
+    /// Time origins at each lag, `T − l`.
+    pub origins: Vec<usize>,
+    /// Cells (or grid points) averaged over.
+    pub cells: usize,
 }
 
 impl TimeCorrelation {
@@ -49,34 +70,15 @@ impl TimeCorrelation {
     }
 }
 
-/// Per-cell correlations (already divided by the number of time origins) → mean and SE.
-fn mean_over_cells(per_cell: &[Vec<f64>], dt: f64) -> TimeCorrelation {
-    let n = per_cell.len() as f64;
-    let lags = per_cell[0].len();
-    let mut value = vec![0.0; lags];
-    let mut se = vec![0.0; lags];
-    for l in 0..lags {
-        let m = per_cell.iter().map(|c| c[l]).sum::<f64>() / n;
-        let var = per_cell.iter().map(|c| (c[l] - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-        value[l] = m;
-        se[l] = (var / n).sqrt();
-    }
-    TimeCorrelation {
-        lag: (0..lags).map(|l| l as f64 * dt).collect(),
-        value,
-        standard_error: se,
-    }
-}
-
-fn check_frame(what: &'static str, expected: usize, frame: &[Vec2]) -> Result<(), Error> {
-    if frame.len() != expected {
+fn check_series(what: &'static str, expected: usize, series: &[Vec2]) -> Result<(), Error> {
+    if series.len() != expected {
         return Err(Error::LengthMismatch {
             what,
             expected,
-            got: frame.len(),
+            got: series.len(),
         });
     }
-    if let Some(i) = frame
+    if let Some(i) = series
         .iter()
         .position(|v| !(v.x.is_finite() && v.y.is_finite()))
     {
@@ -85,8 +87,360 @@ fn check_frame(what: &'static str, expected: usize, frame: &[Vec2]) -> Result<()
     Ok(())
 }
 
+#[derive(Debug, Clone)]
+enum Kind {
+    Autocorrelation,
+    MeanSquareDisplacement,
+    SelfIntermediate(Vec<Vec2>),
+}
+
+/// Cells whose sums are added together before joining the total: a fixed grouping, so the bits
+/// do not depend on the thread count or on how the caller chunks the cells.
+const GROUP: usize = 32;
+
+/// One time correlation accumulated cell by cell (the streaming form): each cell's whole series
+/// is added once, and only the per-block sums (`blocks × (max_lag + 1)` numbers) are kept.
+#[derive(Debug, Clone)]
+pub struct CellCorrelation {
+    kind: Kind,
+    dt: f64,
+    total: BlockSums,
+    pending: BlockSums,
+    cells: usize,
+}
+
+impl CellCorrelation {
+    fn new(kind: Kind, frames: usize, lags: Lags) -> Result<Self, Error> {
+        if !(lags.dt.is_finite() && lags.dt > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "time between frames",
+                value: lags.dt,
+                expected: "finite and positive",
+            });
+        }
+        let total = BlockSums::new(frames, lags.max_lag, lags.blocks)?;
+        Ok(Self {
+            kind,
+            dt: lags.dt,
+            pending: total.empty_like(),
+            total,
+            cells: 0,
+        })
+    }
+
+    /// `⟨v_i(t0 + t)·v_i(t0)⟩` over cells and time origins; series are velocities
+    /// (length/time), `frames` per cell.
+    pub fn velocity_autocorrelation(frames: usize, lags: Lags) -> Result<Self, Error> {
+        Self::new(Kind::Autocorrelation, frames, lags)
+    }
+
+    /// `⟨|r_i(t0 + t) − r_i(t0)|²⟩` (length²); series are unwrapped paths (length), e.g. from
+    /// [`cell_path`].
+    pub fn mean_square_displacement(frames: usize, lags: Lags) -> Result<Self, Error> {
+        Self::new(Kind::MeanSquareDisplacement, frames, lags)
+    }
+
+    /// `F_s(q, t) = ⟨cos q·(r_i(t0 + t) − r_i(t0))⟩` averaged over the wave vectors `q`
+    /// (1/length) too; series are unwrapped paths.
+    pub fn self_intermediate_scattering(
+        q: &[Vec2],
+        frames: usize,
+        lags: Lags,
+    ) -> Result<Self, Error> {
+        if q.is_empty() {
+            return Err(Error::NotEnoughData {
+                what: "wave vectors",
+                have: 0,
+                need: 1,
+            });
+        }
+        if let Some(i) = q.iter().position(|v| !(v.x.is_finite() && v.y.is_finite())) {
+            return Err(Error::NonFinite {
+                what: "wave vectors",
+                index: i,
+            });
+        }
+        Self::new(Kind::SelfIntermediate(q.to_vec()), frames, lags)
+    }
+
+    /// Frames per cell series.
+    pub fn frames(&self) -> usize {
+        self.total.frames()
+    }
+
+    /// Cells added so far.
+    pub fn cells(&self) -> usize {
+        self.cells
+    }
+
+    /// Adds one cell's series (`frames` values).
+    pub fn add_cell(&mut self, series: &[Vec2]) -> Result<(), Error> {
+        self.add_cells(series)
+    }
+
+    /// Adds consecutive cells' series laid end to end (`k · frames` values, cell-major), in
+    /// parallel over whole groups of cells; the result does not depend on the thread count.
+    pub fn add_cells(&mut self, series: &[Vec2]) -> Result<(), Error> {
+        let t = self.frames();
+        if !series.len().is_multiple_of(t) {
+            return Err(Error::LengthMismatch {
+                what: "cell series (a whole number of cells × frames)",
+                expected: series.len().div_ceil(t) * t,
+                got: series.len(),
+            });
+        }
+        for (j, s) in series.chunks(t).enumerate() {
+            check_series("cell series", t, s).map_err(|e| shift_index(e, j * t))?;
+        }
+        let mut rest = series;
+        // Fill the open group first, cell by cell.
+        while !rest.is_empty() && !self.cells.is_multiple_of(GROUP) {
+            let (one, tail) = rest.split_at(t);
+            add_one(&self.kind, &mut self.pending, one);
+            self.cells += 1;
+            rest = tail;
+            self.close_group();
+        }
+        let whole = rest.len() / (t * GROUP) * (t * GROUP);
+        let groups: Vec<BlockSums> = rest[..whole]
+            .par_chunks(t * GROUP)
+            .map(|g| {
+                let mut s = self.total.empty_like();
+                for one in g.chunks(t) {
+                    add_one(&self.kind, &mut s, one);
+                }
+                s
+            })
+            .collect();
+        for g in &groups {
+            self.total.merge(g);
+        }
+        self.cells += whole / t;
+        for one in rest[whole..].chunks(t) {
+            add_one(&self.kind, &mut self.pending, one);
+            self.cells += 1;
+        }
+        Ok(())
+    }
+
+    fn close_group(&mut self) {
+        if self.cells.is_multiple_of(GROUP) {
+            self.total.merge(&self.pending);
+            self.pending = self.total.empty_like();
+        }
+    }
+
+    /// The correlation over the cells added.
+    pub fn result(&self) -> Result<TimeCorrelation, Error> {
+        if self.cells == 0 {
+            return Err(Error::NotEnoughData {
+                what: "cells",
+                have: 0,
+                need: 1,
+            });
+        }
+        let mut all = self.total.clone();
+        all.merge(&self.pending);
+        let (mut value, mut standard_error, blocks) = reduce(&all, self.cells);
+        let exact = match self.kind {
+            Kind::Autocorrelation => None,
+            // The identities at lag 0: no displacement, and |e^{iθ}|² = 1.
+            Kind::MeanSquareDisplacement => {
+                value.iter_mut().for_each(|v| *v = v.max(0.0));
+                Some(0.0)
+            }
+            Kind::SelfIntermediate(_) => Some(1.0),
+        };
+        if let Some(v0) = exact {
+            value[0] = v0;
+            standard_error[0] = 0.0;
+        }
+        let t = self.frames();
+        Ok(TimeCorrelation {
+            lag: (0..value.len()).map(|l| l as f64 * self.dt).collect(),
+            origins: (0..value.len()).map(|l| t - l).collect(),
+            value,
+            standard_error,
+            blocks,
+            cells: self.cells,
+        })
+    }
+}
+
+fn shift_index(e: Error, by: usize) -> Error {
+    match e {
+        Error::NonFinite { what, index } => Error::NonFinite {
+            what,
+            index: index + by,
+        },
+        e => e,
+    }
+}
+
+/// One cell's contribution to the per-block sums.
+fn add_one(kind: &Kind, sums: &mut BlockSums, series: &[Vec2]) {
+    let as_complex = |v: &Vec2| Complex64::new(v.x, v.y);
+    match kind {
+        // Re[(x + iy)(t+l) (x − iy)(t)] = v(t+l)·v(t): both components in one transform.
+        Kind::Autocorrelation => {
+            let x: Vec<Complex64> = series.iter().map(as_complex).collect();
+            sums.add_correlation(&x, 1.0);
+        }
+        // |r(t+l) − r(t)|² = |r(t+l)|² + |r(t)|² − 2 r(t+l)·r(t), relative to the first frame.
+        Kind::MeanSquareDisplacement => {
+            let r: Vec<Vec2> = series.iter().map(|p| p - series[0]).collect();
+            let sq: Vec<f64> = r.iter().map(|v| v.norm_squared()).collect();
+            sums.add_end_sums(&sq, 1.0);
+            let x: Vec<Complex64> = r.iter().map(as_complex).collect();
+            sums.add_correlation(&x, -2.0);
+        }
+        Kind::SelfIntermediate(q) => {
+            let weight = 1.0 / q.len() as f64;
+            for k in q {
+                let x: Vec<Complex64> = series
+                    .iter()
+                    .map(|p| {
+                        let (s, c) = k.dot(&(p - series[0])).sin_cos();
+                        Complex64::new(c, s)
+                    })
+                    .collect();
+                sums.add_correlation(&x, weight);
+            }
+        }
+    }
+}
+
+/// The minimum-image step from `a` to `b` (or the plain difference in the open plane).
+fn step(domain: Option<&PeriodicBox>, a: Vec2, b: Vec2) -> Vec2 {
+    match domain {
+        Some(d) => d.displacement(a, b),
+        None => b - a,
+    }
+}
+
+/// One cell's path from its wrapped positions: unwrapped by minimum-image steps (valid while no
+/// cell moves more than half a box between frames), relative to its first position, with the
+/// centre-of-mass drift `R(t)` ([`Drift::path`]) subtracted when given:
+/// `p(t) = u(t) − u(0) − R(t)` (length).
+pub fn cell_path(
+    domain: Option<&PeriodicBox>,
+    wrapped: &[Vec2],
+    drift: Option<&[Vec2]>,
+) -> Result<Vec<Vec2>, Error> {
+    check_series("positions", wrapped.len(), wrapped)?;
+    if let Some(r) = drift {
+        check_series("drift", wrapped.len(), r)?;
+    }
+    let mut u = wrapped.first().copied().unwrap_or_else(Vec2::zeros);
+    let u0 = u;
+    let mut out = Vec::with_capacity(wrapped.len());
+    for (t, p) in wrapped.iter().enumerate() {
+        if t > 0 {
+            u += step(domain, wrapped[t - 1], *p);
+        }
+        out.push(match drift {
+            Some(r) => (u - u0) - r[t],
+            None => u - u0,
+        });
+    }
+    Ok(out)
+}
+
+/// The centre-of-mass displacement since the first snapshot, `R(t) = N⁻¹ Σ_j (u_j(t) − u_j(0))`
+/// over unwrapped positions `u` (length): the drift that the MSD and `F_s` remove (the paper's
+/// analysis does; an active periodic system's centre of mass wanders since `Σ n̂_i ≠ 0`). Fed
+/// snapshots in order; keeps `O(N)` numbers.
+#[derive(Debug, Clone)]
+pub struct Drift {
+    domain: Option<PeriodicBox>,
+    first: Vec<Vec2>,
+    last: Vec<Vec2>,
+    unwrapped: Vec<Vec2>,
+    path: Vec<Vec2>,
+}
+
+impl Drift {
+    /// For positions in `domain` (`None`: the open plane).
+    pub fn new(domain: Option<PeriodicBox>) -> Self {
+        Self {
+            domain,
+            first: Vec::new(),
+            last: Vec::new(),
+            unwrapped: Vec::new(),
+            path: Vec::new(),
+        }
+    }
+
+    /// `R(t)` for every snapshot fed (`R(0) = 0`).
+    pub fn path(&self) -> &[Vec2] {
+        &self.path
+    }
+
+    /// Adds one frame of positions; returns the frame unwrapped.
+    fn add(&mut self, positions: &[Vec2]) -> Result<&[Vec2], Error> {
+        if self.path.is_empty() {
+            if positions.is_empty() {
+                return Err(Error::NotEnoughData {
+                    what: "cells",
+                    have: 0,
+                    need: 1,
+                });
+            }
+            check_series("positions", positions.len(), positions)?;
+            self.first = positions.to_vec();
+            self.last = positions.to_vec();
+            self.unwrapped = positions.to_vec();
+            self.path.push(Vec2::zeros());
+            return Ok(&self.unwrapped);
+        }
+        check_series("positions", self.last.len(), positions)?;
+        let d = self.domain.as_ref();
+        let mut sum = Vec2::zeros();
+        for ((u, a), (b, u0)) in self
+            .unwrapped
+            .iter_mut()
+            .zip(&self.last)
+            .zip(positions.iter().zip(&self.first))
+        {
+            *u += step(d, *a, *b);
+            sum += *u - u0;
+        }
+        self.last.copy_from_slice(positions);
+        self.path.push(sum / positions.len() as f64);
+        Ok(&self.unwrapped)
+    }
+}
+
+impl crate::TrajectoryObservable for Drift {
+    fn accumulate(&mut self, snapshot: &crate::Snapshot<'_>) -> Result<(), Error> {
+        crate::snapshot::refuse_ids(snapshot)?;
+        self.add(snapshot.positions).map(|_| ())
+    }
+}
+
+/// Cells per chunk when an in-memory trajectory is handed to [`CellCorrelation`].
+const CHUNK: usize = 256;
+
+/// Feeds frame-major series to `c` in chunks of cells, each cell's series made by `series`.
+fn feed_cells(
+    c: &mut CellCorrelation,
+    cells: usize,
+    mut series: impl FnMut(usize) -> Result<Vec<Vec2>, Error>,
+) -> Result<(), Error> {
+    let mut buf = Vec::new();
+    for start in (0..cells).step_by(CHUNK) {
+        buf.clear();
+        for j in start..(start + CHUNK).min(cells) {
+            buf.extend(series(j)?);
+        }
+        c.add_cells(&buf)?;
+    }
+    Ok(())
+}
+
 /// Velocity autocorrelation `⟨v_i(t0 + t)·v_i(t0)⟩` averaged over cells and all time origins, for
-/// every lag up to `max_lag` frames. Keeps the velocity series (16 bytes per cell and frame).
+/// every lag up to `max_lag` frames. Keeps the velocity series (16 bytes per cell and frame); for
+/// trajectories too large for memory, stream cells into [`CellCorrelation`].
 #[derive(Debug, Clone, Default)]
 pub struct VelocityAutocorrelation {
     frames: Vec<Vec<Vec2>>,
@@ -108,192 +462,104 @@ impl VelocityAutocorrelation {
                 need: 1,
             });
         }
-        check_frame("velocities", n, velocities)?;
+        check_series("velocities", n, velocities)?;
         self.frames.push(velocities.to_vec());
         Ok(())
     }
 
-    /// The correlation for lags `0 … max_lag` (frames `dt` apart), `max_lag < frames`.
-    pub fn result(&self, max_lag: usize, dt: f64) -> Result<TimeCorrelation, Error> {
+    /// The correlation for `lags` (frames `lags.dt` apart).
+    pub fn result(&self, lags: Lags) -> Result<TimeCorrelation, Error> {
         let t = self.frames.len();
-        if t <= max_lag {
-            return Err(Error::NotEnoughData {
-                what: "frames for the lags asked",
-                have: t,
-                need: max_lag + 1,
-            });
-        }
+        let mut c = CellCorrelation::velocity_autocorrelation(t, lags)?;
         let n = self.frames[0].len();
-        let mut planner = FftPlanner::new();
-        let per_cell: Vec<Vec<f64>> = (0..n)
-            .map(|j| {
-                let mut c = vec![0.0; max_lag + 1];
-                for comp in 0..2 {
-                    let x: Vec<Complex64> = self
-                        .frames
-                        .iter()
-                        .map(|f| Complex64::new(f[j][comp], 0.0))
-                        .collect();
-                    add_correlation(&mut planner, &x, max_lag, &mut c);
-                }
-                for (l, v) in c.iter_mut().enumerate() {
-                    *v /= (t - l) as f64;
-                }
-                c
-            })
-            .collect();
-        Ok(mean_over_cells(&per_cell, dt))
+        feed_cells(&mut c, n, |j| {
+            Ok(self.frames.iter().map(|f| f[j]).collect())
+        })?;
+        c.result()
     }
 }
 
 /// Unwrapped trajectories for the mean square displacement and the self-intermediate scattering
 /// function. Positions may come folded into a periodic box: each step is taken as the minimum
 /// image of the change since the previous frame (valid while no cell moves more than half a box
-/// between frames), so a cell crossing the box is followed correctly.
+/// between frames), so a cell crossing the box is followed correctly. The centre-of-mass drift
+/// is removed unless [`Displacements::keep_drift`] says otherwise.
 #[derive(Debug, Clone)]
 pub struct Displacements {
-    domain: Option<PeriodicBox>,
-    last: Vec<Vec2>,
+    drift: Drift,
+    remove_drift: bool,
     unwrapped: Vec<Vec<Vec2>>,
 }
 
 impl Displacements {
-    /// For positions in `domain` (`None`: the open plane, positions used as they are).
+    /// For positions in `domain` (`None`: the open plane), drift removed.
     pub fn new(domain: Option<PeriodicBox>) -> Self {
         Self {
-            domain,
-            last: Vec::new(),
+            drift: Drift::new(domain),
+            remove_drift: true,
             unwrapped: Vec::new(),
+        }
+    }
+
+    /// The same accumulator, keeping (`true`) or removing (`false`) the centre-of-mass drift.
+    pub fn keep_drift(self, keep: bool) -> Self {
+        Self {
+            remove_drift: !keep,
+            ..self
         }
     }
 
     /// Adds one frame of positions (wrapped or not).
     fn add(&mut self, positions: &[Vec2]) -> Result<(), Error> {
-        if self.unwrapped.is_empty() {
-            if positions.is_empty() {
-                return Err(Error::NotEnoughData {
-                    what: "cells",
-                    have: 0,
-                    need: 1,
-                });
-            }
-            check_frame("positions", positions.len(), positions)?;
-            self.last = positions.to_vec();
-            self.unwrapped.push(positions.to_vec());
-            return Ok(());
-        }
-        check_frame("positions", self.last.len(), positions)?;
-        let next: Vec<Vec2> = self
-            .unwrapped
-            .last()
-            .expect("one frame")
-            .iter()
-            .zip(self.last.iter().zip(positions))
-            .map(|(u, (a, b))| match &self.domain {
-                Some(d) => u + d.displacement(*a, *b),
-                None => u + (b - a),
-            })
-            .collect();
-        self.last = positions.to_vec();
-        self.unwrapped.push(next);
+        let u = self.drift.add(positions)?;
+        self.unwrapped.push(u.to_vec());
         Ok(())
     }
 
-    /// The unwrapped trajectory (frame-major).
+    /// The unwrapped trajectory (frame-major), drift included.
     pub fn unwrapped(&self) -> &[Vec<Vec2>] {
         &self.unwrapped
     }
 
-    fn check_lags(&self, max_lag: usize) -> Result<usize, Error> {
-        let t = self.unwrapped.len();
-        if t <= max_lag {
-            return Err(Error::NotEnoughData {
-                what: "frames for the lags asked",
-                have: t,
-                need: max_lag + 1,
-            });
-        }
-        Ok(t)
+    /// The centre-of-mass drift `R(t)` (see [`Drift`]).
+    pub fn drift(&self) -> &[Vec2] {
+        self.drift.path()
     }
 
-    /// Mean square displacement `⟨|r(t0 + t) − r(t0)|²⟩` over cells and time origins, lags
-    /// `0 … max_lag`: `Σ_t (|r(t+l)|² + |r(t)|²) − 2 Σ_t r(t+l)·r(t)` with the cross term by FFT.
-    pub fn mean_square_displacement(
-        &self,
-        max_lag: usize,
-        dt: f64,
-    ) -> Result<TimeCorrelation, Error> {
-        let t = self.check_lags(max_lag)?;
-        let n = self.unwrapped[0].len();
-        let mut planner = FftPlanner::new();
-        let per_cell: Vec<Vec<f64>> = (0..n)
-            .map(|j| {
-                // Relative to the first frame, so large absolute coordinates cost no precision.
-                let r0 = self.unwrapped[0][j];
-                let r: Vec<Vec2> = self.unwrapped.iter().map(|f| f[j] - r0).collect();
-                let sq: Vec<f64> = r.iter().map(|v| v.norm_squared()).collect();
-                let mut prefix = vec![0.0; t + 1];
-                for k in 0..t {
-                    prefix[k + 1] = prefix[k] + sq[k];
-                }
-                let mut cross = vec![0.0; max_lag + 1];
-                for comp in 0..2 {
-                    let x: Vec<Complex64> =
-                        r.iter().map(|v| Complex64::new(v[comp], 0.0)).collect();
-                    add_correlation(&mut planner, &x, max_lag, &mut cross);
-                }
-                (0..=max_lag)
-                    .map(|l| {
-                        // Σ_{t<T−l} |r(t+l)|² + |r(t)|².
-                        let s = (prefix[t] - prefix[l]) + prefix[t - l];
-                        ((s - 2.0 * cross[l]) / (t - l) as f64).max(0.0)
-                    })
-                    .collect()
-            })
-            .collect();
-        Ok(mean_over_cells(&per_cell, dt))
+    fn feed(&self, mut c: CellCorrelation) -> Result<TimeCorrelation, Error> {
+        let n = self.unwrapped.first().map_or(0, Vec::len);
+        let drift = self.remove_drift.then(|| self.drift.path());
+        feed_cells(&mut c, n, |j| {
+            let u0 = self.unwrapped[0][j];
+            Ok(self
+                .unwrapped
+                .iter()
+                .zip(0..)
+                .map(|(f, t)| match drift {
+                    Some(r) => (f[j] - u0) - r[t],
+                    None => f[j] - u0,
+                })
+                .collect())
+        })?;
+        c.result()
+    }
+
+    /// Mean square displacement `⟨|r(t0 + t) − r(t0)|²⟩` (length²) over cells and time origins.
+    pub fn mean_square_displacement(&self, lags: Lags) -> Result<TimeCorrelation, Error> {
+        let t = self.unwrapped.len();
+        self.feed(CellCorrelation::mean_square_displacement(t, lags)?)
     }
 
     /// Self-intermediate scattering `F_s(q, t) = ⟨N⁻¹ Σ_j e^{iq·(r_j(t0+t) − r_j(t0))}⟩` averaged
-    /// over time origins and over the given wave vectors (those of one shell, or a set of
-    /// directions of the same |q|); real part, lags `0 … max_lag`.
+    /// over time origins and over the given wave vectors (those of one shell, [`wave_shell`], or
+    /// a set of directions of the same |q|); real part.
     pub fn self_intermediate_scattering(
         &self,
         q: &[Vec2],
-        max_lag: usize,
-        dt: f64,
+        lags: Lags,
     ) -> Result<TimeCorrelation, Error> {
-        let t = self.check_lags(max_lag)?;
-        if q.is_empty() {
-            return Err(Error::NotEnoughData {
-                what: "wave vectors",
-                have: 0,
-                need: 1,
-            });
-        }
-        let n = self.unwrapped[0].len();
-        let mut planner = FftPlanner::new();
-        let per_cell: Vec<Vec<f64>> = (0..n)
-            .map(|j| {
-                let mut c = vec![0.0; max_lag + 1];
-                for k in q {
-                    let x: Vec<Complex64> = self
-                        .unwrapped
-                        .iter()
-                        .map(|f| {
-                            let (s, co) = k.dot(&(f[j] - self.unwrapped[0][j])).sin_cos();
-                            Complex64::new(co, s)
-                        })
-                        .collect();
-                    add_correlation(&mut planner, &x, max_lag, &mut c);
-                }
-                for (l, v) in c.iter_mut().enumerate() {
-                    *v /= ((t - l) * q.len()) as f64;
-                }
-                c
-            })
-            .collect();
-        Ok(mean_over_cells(&per_cell, dt))
+        let t = self.unwrapped.len();
+        self.feed(CellCorrelation::self_intermediate_scattering(q, t, lags)?)
     }
 }
 
@@ -306,6 +572,66 @@ pub fn isotropic_wave_vectors(q: f64, n: usize) -> Vec<Vec2> {
             Vec2::new(q * th.cos(), q * th.sin())
         })
         .collect()
+}
+
+/// The wave vectors of one shell of a periodic box's lattice, for `F_s`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WaveShell {
+    /// The shell's centre `q` (1/length).
+    pub q: f64,
+    /// Its width: vectors with `q − w/2 ≤ |q| < q + w/2`.
+    pub width: f64,
+    /// Lattice vectors of the half plane in the shell.
+    pub in_shell: usize,
+    /// The vectors used: all of the shell's, or `max_vectors` of them evenly spaced in angle.
+    pub vectors: Vec<Vec2>,
+    /// Mean `|q|` of the vectors used.
+    pub mean: f64,
+}
+
+/// The lattice vectors of `domain` (half plane, `F_s` being even in q) with
+/// `q − width/2 ≤ |q| < q + width/2`, thinned to at most `max_vectors` evenly spaced in angle
+/// (neighbouring directions give nearly the same `F_s`, and each vector costs one transform per
+/// cell). An empty shell is an error: widen it.
+pub fn wave_shell(
+    domain: &PeriodicBox,
+    q: f64,
+    width: f64,
+    max_vectors: usize,
+) -> Result<WaveShell, Error> {
+    if !(width.is_finite() && width > 0.0) || max_vectors == 0 {
+        return Err(Error::InvalidParameter {
+            name: "shell width",
+            value: width,
+            expected: "finite and positive, with at least one vector allowed",
+        });
+    }
+    let lattice = QLattice::new(domain, q + 0.5 * width)?;
+    let mut found: Vec<Vec2> = lattice
+        .vectors()
+        .iter()
+        .filter(|k| k.norm() >= q - 0.5 * width && k.norm() < q + 0.5 * width)
+        .copied()
+        .collect();
+    if found.is_empty() {
+        return Err(Error::InvalidParameter {
+            name: "shell width",
+            value: width,
+            expected: "wide enough to hold a lattice vector (at least 2π/L)",
+        });
+    }
+    found.sort_by(|a, b| a.y.atan2(a.x).total_cmp(&b.y.atan2(b.x)));
+    let n = found.len();
+    let keep = max_vectors.min(n);
+    let vectors: Vec<Vec2> = (0..keep).map(|k| found[k * n / keep]).collect();
+    let mean = vectors.iter().map(|v| v.norm()).sum::<f64>() / keep as f64;
+    Ok(WaveShell {
+        q,
+        width,
+        in_shell: n,
+        vectors,
+        mean,
+    })
 }
 
 /// The structural relaxation time from `F_s`.

@@ -150,6 +150,12 @@ fn synthetic_field_reproduces_its_spectrum_and_correlation() {
     let mut checked = 0;
     for (k, &rr) in res.r.iter().enumerate() {
         let b = (rr / width) as usize;
+        // A bin no grid pair falls in is written, empty: count 0 and no value.
+        if weight[b] == 0.0 {
+            assert!(res.pairs[k] == 0.0 && res.mean[k].is_nan(), "r = {rr}");
+            continue;
+        }
+        assert!(res.pairs[k] > 0.0);
         let want = sum[b] / weight[b];
         let z = (res.mean[k] - want) / res.standard_error[k];
         assert!(
@@ -181,11 +187,15 @@ fn pair_binning_equals_the_grid_estimator_and_brute_force() {
     }
     let (a, b) = (grid.result(2).unwrap(), pairs.result(2).unwrap());
     assert_eq!(a.r, b.r);
+    assert_eq!(a.pairs, b.pairs);
     for (x, y) in a.mean.iter().zip(&b.mean) {
-        assert!((x - y).abs() < 1e-12 * y.abs().max(1e-3), "{x} vs {y}");
+        assert!(
+            (x - y).abs() < 1e-12 * y.abs().max(1e-3) || (x.is_nan() && y.is_nan()),
+            "{x} vs {y}"
+        );
     }
     for (x, y) in a.normalised.iter().zip(&b.normalised) {
-        assert!((x - y).abs() < 1e-12 * y.abs().max(1e-3));
+        assert!((x - y).abs() < 1e-12 * y.abs().max(1e-3) || (x.is_nan() && y.is_nan()));
     }
     // Periodic: against an O(N²) minimum-image pair average.
     let mut rng = Pcg64::seed_from_u64(9);
@@ -215,8 +225,14 @@ fn pair_binning_equals_the_grid_estimator_and_brute_force() {
             }
         }
     }
+    assert_eq!(res.r.len(), 10, "every bin up to r_max");
     for (k, &rr) in res.r.iter().enumerate() {
         let b = (rr / 0.5) as usize;
+        assert_eq!(
+            res.pairs[k],
+            2.0 * cnt[b],
+            "two snapshots of the same pairs"
+        );
         assert!((res.mean[k] - sum[b] / cnt[b]).abs() < 1e-12);
     }
     assert!(VelocityCorrelation::new(bx, 6.5, 0.5).is_err());

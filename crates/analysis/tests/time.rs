@@ -26,7 +26,7 @@ fn ornstein_uhlenbeck_autocorrelation_is_exponential() {
             *x = *x * rho + Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)) * kick;
         }
     }
-    let c = acf.result(40, dt).unwrap();
+    let c = acf.result(Lags::new(40, dt)).unwrap();
     for l in [0, 1, 3, 10, 20, 40] {
         let want = 2.0 * rho.powi(l as i32);
         assert!(
@@ -54,27 +54,38 @@ fn brownian_msd_and_self_intermediate_scattering() {
             *x += Vec2::new(unit.sample(&mut rng), unit.sample(&mut rng)) * step;
         }
     }
-    let msd = traj.mean_square_displacement(50, dt).unwrap();
     let q = 2.0;
-    let fs = traj
-        .self_intermediate_scattering(&isotropic_wave_vectors(q, 8), 50, dt)
-        .unwrap();
-    for l in [1, 5, 20, 50] {
-        let t = l as f64 * dt;
-        assert!(
-            (msd.value[l] - 4.0 * d * t).abs() <= 3.0 * msd.standard_error[l],
-            "MSD lag {l}"
-        );
-        let want = (-d * q * q * t).exp();
-        assert!(
-            (fs.value[l] - want).abs() <= 3.0 * fs.standard_error[l],
-            "F_s lag {l}: {} vs {want}",
-            fs.value[l]
-        );
+    let vectors = isotropic_wave_vectors(q, 8);
+    let lags = Lags::new(50, dt);
+    // Drift removed (the default), each path is Δ_j − N⁻¹Σ_k Δ_k, of variance (1 − 1/N) times
+    // that of Δ_j: MSD = 4Dt(1 − 1/N), F_s = e^{−Dq²t(1 − 1/N)}; kept, the textbook values.
+    for (traj, shrink) in [
+        (traj.clone(), 1.0 - 1.0 / cells as f64),
+        (traj.clone().keep_drift(true), 1.0),
+    ] {
+        let msd = traj.mean_square_displacement(lags).unwrap();
+        let fs = traj.self_intermediate_scattering(&vectors, lags).unwrap();
+        for l in [1, 5, 20, 50] {
+            let t = l as f64 * dt;
+            let want = 4.0 * d * t * shrink;
+            assert!(
+                (msd.value[l] - want).abs() <= 3.0 * msd.standard_error[l],
+                "MSD lag {l}: {} ± {} vs {want}",
+                msd.value[l],
+                msd.standard_error[l]
+            );
+            let want = (-d * q * q * t * shrink).exp();
+            assert!(
+                (fs.value[l] - want).abs() <= 3.0 * fs.standard_error[l],
+                "F_s lag {l}: {} vs {want}",
+                fs.value[l]
+            );
+        }
+        // Lag 0 is an identity: no displacement, |e^{iθ}|² = 1.
+        assert_eq!((msd.value[0], msd.standard_error[0]), (0.0, 0.0));
+        assert_eq!((fs.value[0], fs.standard_error[0]), (1.0, 0.0));
     }
-    // Lag 0 vanishes up to the FFT rounding of the cross term (~ε·|r|², |r|² ~ 80 here).
-    assert!(msd.value[0].abs() < 1e-12);
-    assert!((fs.value[0] - 1.0).abs() < 1e-12);
+    let fs = traj.self_intermediate_scattering(&vectors, lags).unwrap();
     // τ_α: e^{−Dq²t} = 1/2 at t = ln 2/2 ≈ 0.35.
     match relaxation_time(&fs) {
         Relaxation::Reached(t) => assert!((t - 0.4).abs() < 1e-12, "{t}"),
@@ -86,14 +97,17 @@ fn brownian_msd_and_self_intermediate_scattering() {
 fn a_cell_crossing_the_box_is_unwrapped() {
     let b = PeriodicBox::new(5.0, 4.0).unwrap();
     let v = Vec2::new(0.7, -0.3);
-    let mut traj = Displacements::new(Some(b));
+    // One cell is its own centre of mass: keep the drift to see its motion.
+    let mut traj = Displacements::new(Some(b)).keep_drift(true);
     for k in 0..60 {
         let raw = Vec2::new(1.0, 2.0) + v * k as f64;
         // Folded into the box, as a simulation writing wrapped coordinates would.
         let wrapped = Vec2::new(raw.x.rem_euclid(5.0), raw.y.rem_euclid(4.0));
         traj.accumulate(&Snapshot::new(&[wrapped], &[])).unwrap();
     }
-    let msd = traj.mean_square_displacement(30, 1.0).unwrap();
+    let msd = traj
+        .mean_square_displacement(Lags::new(30, 1.0).with_blocks(3))
+        .unwrap();
     for l in 0..=30 {
         let want = v.norm_squared() * (l * l) as f64;
         assert!(
@@ -113,6 +127,9 @@ fn relaxation_time_of_a_known_function() {
         value: lag.iter().map(|t| (-t / 2.0).exp()).collect(),
         standard_error: vec![0.0; 50],
         lag: lag.clone(),
+        blocks: vec![10; 50],
+        origins: vec![100; 50],
+        cells: 1,
     };
     // e^{−t/2} < 1/2 first at t = 1.4 (2 ln 2 = 1.386).
     assert_eq!(relaxation_time(&f), Relaxation::Reached(lag[14]));
@@ -120,6 +137,9 @@ fn relaxation_time_of_a_known_function() {
         value: lag.iter().map(|t| (-t / 100.0).exp()).collect(),
         standard_error: vec![0.0; 50],
         lag,
+        blocks: vec![10; 50],
+        origins: vec![100; 50],
+        cells: 1,
     };
     assert_eq!(relaxation_time(&slow), Relaxation::AtLeast(4.9));
 }
@@ -140,11 +160,14 @@ fn bad_input_is_a_typed_error() {
         ))
         .is_err()
     );
-    assert!(acf.result(5, 1.0).is_err(), "not enough frames");
+    assert!(acf.result(Lags::new(5, 1.0)).is_err(), "not enough frames");
     let mut d = Displacements::new(None);
     assert!(d.accumulate(&Snapshot::new(&[], &[])).is_err());
     d.accumulate(&Snapshot::new(&[Vec2::zeros()], &[])).unwrap();
-    assert!(d.self_intermediate_scattering(&[], 0, 1.0).is_err());
+    assert!(
+        d.self_intermediate_scattering(&[], Lags::new(0, 1.0))
+            .is_err()
+    );
 }
 
 /// The observables that follow cells by index refuse snapshots with ids (cells that divide are

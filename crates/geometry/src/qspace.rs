@@ -20,6 +20,8 @@ pub struct QLattice {
 pub struct Shell {
     /// Mean `|q|` of its vectors (1/length).
     pub q: f64,
+    /// Its centre `(s + 1)Δ` (1/length): the shell holds `centre − Δ/2 ≤ |q| < centre + Δ/2`.
+    pub centre: f64,
     /// Number of vectors (of the half plane) in it.
     pub count: usize,
 }
@@ -70,6 +72,7 @@ impl QLattice {
                 renumber[s] = shells.len() as u32;
                 shells.push(Shell {
                     q: sum[s] / count[s] as f64,
+                    centre: (s + 1) as f64 * width,
                     count: count[s],
                 });
             }
@@ -131,6 +134,7 @@ mod tests {
         assert_eq!((q.shells()[0].count, q.shells()[1].count), (4, 2));
         assert!((q.shells()[0].q - (2.0 + 2.0 * 2f64.sqrt()) * d / 4.0).abs() < 1e-15);
         assert!((q.shells()[1].q - 2.0 * d).abs() < 1e-15);
+        assert_eq!((q.shells()[0].centre, q.shells()[1].centre), (d, 2.0 * d));
         let avg = q.radial_average(&[1.0, 3.0, 5.0, 7.0, 10.0, 20.0]);
         assert_eq!(avg, vec![4.0, 15.0]);
         assert!(QLattice::new(&b, 0.1).is_err());
