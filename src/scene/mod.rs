@@ -55,6 +55,7 @@ pub use schema::{
     Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary, SpvModel,
     StructureSettings, TrajectorySettings,
 };
+pub use timecorr::{CHUNK_BYTES, TimeCurves, stream_time_correlations};
 
 /// Whether a scene file's text is a PIV scene (it has a `[piv]` table) rather than a simulation.
 pub fn is_piv_scene(text: &str) -> bool {

@@ -8,12 +8,14 @@ use swirl_analysis::{
 };
 use swirl_geometry::{PeriodicBox, Vec2};
 
+use swirl_analysis::{Drift, Snapshot, TrajectoryObservable};
+
 use super::results::{AlphaRelaxation, Observable, WaveVectors};
 use super::{Curve, FrameStore, LagSettings, Scene, SceneError};
 
 /// Bytes of cell series read into memory at once: positions, velocities and up to two paths
 /// (drift removed and kept), 16 bytes per cell and snapshot each.
-pub(crate) const CHUNK_BYTES: usize = 128 << 20;
+pub const CHUNK_BYTES: usize = 128 << 20;
 
 /// Cells per chunk for `frames` snapshots (at least one).
 pub(crate) fn cells_per_chunk(frames: usize) -> usize {
@@ -21,10 +23,32 @@ pub(crate) fn cells_per_chunk(frames: usize) -> usize {
 }
 
 /// The time curves and `τ_α`.
-#[derive(Default)]
-pub(crate) struct TimeCurves {
-    pub(crate) curves: Vec<Curve>,
-    pub(crate) tau_alpha: Option<AlphaRelaxation>,
+#[derive(Debug, Clone, Default)]
+pub struct TimeCurves {
+    /// `⟨v(t)·v(0)⟩`, `F_s(q, t)` and the MSD, as the scene asks.
+    pub curves: Vec<Curve>,
+    /// `τ_α`, when `F_s` was asked for.
+    pub tau_alpha: Option<AlphaRelaxation>,
+}
+
+/// The time correlations `scene` asks for, from a snapshot file of its first `cells` cells
+/// (snapshots `scene.dynamics.snapshot_interval` apart, positions in `domain`), without holding
+/// the trajectory: one pass over the snapshots for the centre-of-mass drift, then the cells a
+/// chunk at a time (at most [`CHUNK_BYTES`] of series in memory).
+pub fn stream_time_correlations(
+    scene: &Scene,
+    frames: &mut FrameStore,
+    cells: usize,
+    domain: Option<PeriodicBox>,
+) -> Result<TimeCurves, SceneError> {
+    let mut drift = Drift::new(domain);
+    let mut first = None;
+    frames.for_each(|step, p, _| {
+        first.get_or_insert(step as f64 * scene.dynamics.dt);
+        Ok(drift.accumulate(&Snapshot::new(&p[..cells], &[]))?)
+    })?;
+    let first = first.unwrap_or(f64::NAN);
+    time_correlations(scene, frames, cells, domain, Some(drift.path()), first)
 }
 
 /// One asked-for correlation with what its notes need.
