@@ -302,6 +302,25 @@ fn outputs_state_their_conventions() {
     assert_eq!(msd[0][3], 10.0);
     let (_, fs) = csv(&out.join("self_intermediate_scattering.csv"));
     assert_eq!(fs[0][1], 1.0);
+    // The notes state the shell, the drift, the lag's unit step and the time origin.
+    let notes = std::fs::read_to_string(out.join("self_intermediate_scattering.csv")).unwrap();
+    for want in [
+        format!("{} of the {in_shell} lattice vectors", in_shell.min(32)),
+        "drift removed".to_string(),
+        "snapshot interval 0.5".to_string(),
+        format!("the first at time {} from step 0", res.first_snapshot_time),
+    ] {
+        assert!(
+            notes
+                .lines()
+                .any(|l| l.starts_with('#') && l.contains(&want)),
+            "{want}"
+        );
+    }
+    assert_eq!(
+        res.first_snapshot_time, 5.5,
+        "the first snapshot after the transient of 5"
+    );
 
     // The same correlations in memory from the run's snapshot file.
     let n = res.particles;
