@@ -235,7 +235,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         let l2 = f.modulus_ratio * t2;
         let r = xi.speed_ratio;
         gs.q.iter()
-            .map(|q| 0.5 * r * r * (1.0 / (1.0 + l2 * q * q) + 1.0 / (1.0 + t2 * q * q)))
+            .map(|&q| r * r * swirl_continuum::structure_shape(l2, t2, q))
             .collect()
     };
     let fit4 =

@@ -251,7 +251,7 @@ pub fn fit_correlation_length(
         let l2 = r * t2;
         let norm = msv_over_v02(l2, t2, a, qm);
         Ok(q.iter()
-            .map(|&q| 0.5 * (1.0 / (1.0 + l2 * q * q) + 1.0 / (1.0 + t2 * q * q)) / norm)
+            .map(|&q| crate::structure_shape(l2, t2, q) / norm)
             .collect())
     };
     let (qlo, qhi) = q

@@ -34,7 +34,7 @@ pub use error::Error;
 pub use params::{ActiveNoise, Cutoff, Elastic};
 pub use quadrature::Estimate;
 pub use theory::{
-    DEFAULT_REL_TOL, autocorrelation_integrand, mean_square_velocity, to_unnormalised,
-    velocity_autocorrelation, velocity_autocorrelation_with, velocity_correlation,
+    DEFAULT_REL_TOL, autocorrelation_integrand, mean_square_velocity, structure_shape,
+    to_unnormalised, velocity_autocorrelation, velocity_autocorrelation_with, velocity_correlation,
     velocity_correlation_asymptotic, velocity_correlation_regularised, velocity_structure,
 };

@@ -66,8 +66,13 @@ pub fn velocity_structure(p: &Elastic, q: f64) -> Result<f64, Error> {
 
 /// The shape of `G(q)`: `G/v0² = ½ [1/(1 + ξ_L² q²) + 1/(1 + ξ_T² q²)]` (dimensionless), from
 /// `ξ_L²`, `ξ_T²` (length²) and `q` (1/length); 1 at `q = 0`. The one form behind the theory,
-/// and (once the PIV fit is reworked) the fits and the PIV scene's fitted curve.
-pub(crate) fn structure_shape(xi_longitudinal2: f64, xi_transverse2: f64, q: f64) -> f64 {
+/// the fits and the PIV scene's fitted curve.
+///
+/// ```
+/// // ξ_L = ξ_T = 1 at q = 1: each mode at half weight.
+/// assert_eq!(swirl_continuum::structure_shape(1.0, 1.0, 1.0), 0.5);
+/// ```
+pub fn structure_shape(xi_longitudinal2: f64, xi_transverse2: f64, q: f64) -> f64 {
     let q2 = q * q;
     0.5 * (1.0 / (1.0 + xi_longitudinal2 * q2) + 1.0 / (1.0 + xi_transverse2 * q2))
 }
