@@ -32,6 +32,7 @@
 
 mod domain;
 mod error;
+mod grid;
 mod mesh;
 mod neighbours;
 mod pairs;

@@ -1,6 +1,7 @@
 //! Verlet neighbour lists built with a cell list.
 
 use crate::domain::check_finite;
+use crate::grid::{CellGrid, counting_sort};
 use crate::{Domain, Error, Vec2};
 
 /// Verlet neighbour list for pair interactions of range `cutoff`, padded by a `skin`.
@@ -188,7 +189,8 @@ impl NeighbourList {
             return;
         }
         let range = self.range();
-        let Some(g) = Grid::new(domain, positions, range) else {
+        // Cells of side ≥ the range, at least 3 a side in a periodic box.
+        let Some(g) = CellGrid::new(domain.periods(), positions, range, [3, usize::MAX]) else {
             self.scratch.clear();
             push_brute_force(domain, positions, range, &mut self.scratch);
             self.found = self.scratch.len();
@@ -201,37 +203,26 @@ impl NeighbourList {
 
     /// Counting sort into cell order (row by row): folded coordinates with the index, so the
     /// pair loop reads one contiguous array.
-    fn sort_into_cells<D: Domain + ?Sized>(&mut self, domain: &D, positions: &[Vec2], g: &Grid) {
-        let (nx, ny) = (g.nx, g.ny);
-        let ncell = nx * ny;
+    fn sort_into_cells<D: Domain + ?Sized>(
+        &mut self,
+        domain: &D,
+        positions: &[Vec2],
+        g: &CellGrid,
+    ) {
         self.cell_of.clear();
-        self.cell_start.clear();
-        self.cell_start.resize(ncell + 1, 0);
-        for p in positions {
-            let q = domain.wrap(*p) - g.origin;
-            let cx = ((q.x / g.side[0]) as usize).min(nx - 1);
-            let cy = ((q.y / g.side[1]) as usize).min(ny - 1);
-            let c = (cy * nx + cx) as u32;
-            self.cell_of.push(c);
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..ncell {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
+        self.cell_of
+            .extend(positions.iter().map(|p| g.cell_of(domain.wrap(*p))));
+        let order = &mut self.cell_fill;
+        counting_sort(&self.cell_of, g.len(), &mut self.cell_start, order);
         self.sorted.clear();
-        self.sorted.resize(positions.len(), Point::default());
-        self.cell_fill.clear();
-        self.cell_fill.extend_from_slice(&self.cell_start[..ncell]);
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut self.cell_fill[c as usize];
-            let q = domain.wrap(positions[i]);
-            self.sorted[*slot as usize] = Point {
+        self.sorted.extend(order.iter().map(|&i| {
+            let q = domain.wrap(positions[i as usize]);
+            Point {
                 x: q.x,
                 y: q.y,
-                index: i as u32,
-            };
-            *slot += 1;
-        }
+                index: i,
+            }
+        }));
     }
 
     /// The candidate pairs closer than `sqrt(range2)` into `scratch`; returns how many.
@@ -241,7 +232,7 @@ impl NeighbourList {
     /// the three cells above, except where a periodic edge cuts a run in two: then the far part
     /// is its own run, shifted by a period. Distances need no minimum image (the range is below
     /// half the box and there are ≥ 3 cells a side).
-    fn pairs_in_cells(&mut self, g: &Grid, range2: f64, [lx, ly]: [f64; 2]) -> usize {
+    fn pairs_in_cells(&mut self, g: &CellGrid, range2: f64, [lx, ly]: [f64; 2]) -> usize {
         let (nx, ny, periodic) = (g.nx, g.ny, g.periodic);
         let start = &self.cell_start;
         let at = |cx: usize, cy: usize| start[cy * nx + cx] as usize;
@@ -307,65 +298,6 @@ impl NeighbourList {
             }
         }
         len
-    }
-}
-
-/// The cell grid of the neighbour list: origin, cell sides and counts per direction.
-struct Grid {
-    origin: Vec2,
-    side: [f64; 2],
-    nx: usize,
-    ny: usize,
-    periodic: bool,
-}
-
-impl Grid {
-    /// Cells of side ≥ `range`: a periodic box's sides cut into whole cells (`None` below 3 a
-    /// side: then the O(N²) search), or, in the open plane, the points' bounding box with cells
-    /// doubled until there are at most ~4 per point, so that a sparse or very elongated cloud
-    /// cannot ask for a huge grid.
-    fn new<D: Domain + ?Sized>(domain: &D, positions: &[Vec2], range: f64) -> Option<Self> {
-        if let Some([lx, ly]) = domain.periods() {
-            let nx = (lx / range).floor() as usize;
-            let ny = (ly / range).floor() as usize;
-            if nx < 3 || ny < 3 {
-                return None;
-            }
-            return Some(Self {
-                origin: Vec2::zeros(),
-                side: [lx / nx as f64, ly / ny as f64],
-                nx,
-                ny,
-                periodic: true,
-            });
-        }
-        let (mut lo, mut hi) = (positions[0], positions[0]);
-        for p in positions {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        let ext = hi - lo;
-        let mut s = range;
-        let cap = 4 * positions.len() + 16;
-        let count = |s: f64| {
-            let cx = ((ext.x / s).floor() + 1.0).min(1e9);
-            let cy = ((ext.y / s).floor() + 1.0).min(1e9);
-            (cx, cy)
-        };
-        while {
-            let (cx, cy) = count(s);
-            cx * cy > cap as f64
-        } {
-            s *= 2.0;
-        }
-        let (cx, cy) = count(s);
-        Some(Self {
-            origin: lo,
-            side: [s, s],
-            nx: cx as usize,
-            ny: cy as usize,
-            periodic: false,
-        })
     }
 }
 

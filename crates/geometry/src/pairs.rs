@@ -2,6 +2,7 @@
 //! distribution and velocity correlation functions).
 
 use crate::domain::check_finite;
+use crate::grid::{CellGrid, counting_sort};
 use crate::{Domain, Error, Vec2};
 
 /// Visits all pairs `i < j` (in no particular order) closer than `r_max`, with a cell list of side
@@ -216,39 +217,12 @@ impl PairVisitor {
         Ok(())
     }
 
-    /// Counting sort of the points (and their payload, returned in cell order) into the
-    /// `nx × ny` cells over `lo + [0, extent]`, row by row.
-    fn sort_into_cells<P: Copy>(
-        &mut self,
-        pts: &[Vec2],
-        payload: &[P],
-        (lo, extent): (Vec2, Vec2),
-        [nx, ny]: [usize; 2],
-    ) -> Vec<P> {
-        let (sx, sy) = (
-            nx as f64 / extent.x.max(1e-300),
-            ny as f64 / extent.y.max(1e-300),
-        );
+    /// Counting sort of the points (and their payload, returned in cell order) into the cells
+    /// of `g`, row by row.
+    fn sort_into_cells<P: Copy>(&mut self, pts: &[Vec2], payload: &[P], g: &CellGrid) -> Vec<P> {
         self.cell.clear();
-        self.cell.extend(pts.iter().map(|p| {
-            let cx = (((p.x - lo.x) * sx) as usize).min(nx - 1);
-            let cy = (((p.y - lo.y) * sy) as usize).min(ny - 1);
-            (cy * nx + cx) as u32
-        }));
-        self.start.clear();
-        self.start.resize(nx * ny + 1, 0);
-        for &c in &self.cell {
-            self.start[c as usize + 1] += 1;
-        }
-        for c in 0..nx * ny {
-            self.start[c + 1] += self.start[c];
-        }
-        self.order.resize(pts.len(), 0);
-        let mut fill = self.start.clone();
-        for (i, &c) in self.cell.iter().enumerate() {
-            self.order[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
-        }
+        self.cell.extend(pts.iter().map(|p| g.cell_of(*p)));
+        counting_sort(&self.cell, g.len(), &mut self.start, &mut self.order);
         self.sorted.clear();
         self.sorted.extend(
             self.order
@@ -294,8 +268,10 @@ impl PairVisitor {
             });
         }
         let pts: Vec<Vec2> = positions.iter().map(|p| domain.wrap(*p)).collect();
-        let (lo, extent, nx, ny) = block_grid(&pts, periods, r_max);
-        if periods.is_some() && (nx < 2 * SUB + 1 || ny < 2 * SUB + 1) {
+        // Cells of side ≥ r_max/SUB (at most 4096 a side), at least 2·SUB + 1 a side in a
+        // periodic box (else one row per point, by minimum image).
+        let cell = r_max / SUB as f64;
+        let Some(g) = CellGrid::new(periods, &pts, cell, [2 * SUB + 1, 1 << 12]) else {
             return Ok(CellBlocks {
                 sorted: &[],
                 start: &[],
@@ -306,9 +282,10 @@ impl PairVisitor {
                 stencil: Vec::new(),
                 brute: Some(pts.iter().map(|p| [p.x, p.y]).collect()),
             });
-        }
-        let load = self.sort_into_cells(&pts, payload, (lo, extent), [nx, ny]);
-        let stencil = half_stencil(extent, [nx, ny], r_max);
+        };
+        let load = self.sort_into_cells(&pts, payload, &g);
+        let stencil = half_stencil(&g, r_max);
+        let (nx, ny) = (g.nx, g.ny);
         Ok(CellBlocks {
             sorted: &self.sorted,
             start: &self.start,
@@ -322,40 +299,12 @@ impl PairVisitor {
     }
 }
 
-/// The grid of the pair visitor: origin, extent and cells per direction, cells of side
-/// `r_max/SUB` (at most 4096 a side). A sparse open cloud (two clusters far apart, say) would ask
-/// for a huge, nearly empty grid: cells grow until there are at most ~4 per point. Larger cells
-/// only widen the candidate set; the stencil still covers `r_max`.
-fn block_grid(pts: &[Vec2], periods: Option<[f64; 2]>, r_max: f64) -> (Vec2, Vec2, usize, usize) {
-    let n = pts.len();
-    let (lo, extent) = match periods {
-        Some([lx, ly]) => (Vec2::zeros(), Vec2::new(lx, ly)),
-        None if n == 0 => (Vec2::zeros(), Vec2::zeros()),
-        None => {
-            let (mut lo, mut hi) = (pts[0], pts[0]);
-            for p in pts {
-                lo = lo.inf(p);
-                hi = hi.sup(p);
-            }
-            (lo, hi - lo)
-        }
-    };
-    let mut side = r_max / SUB as f64;
-    let cells_along = |e: f64, side: f64| ((e / side).floor() as usize).clamp(1, 1 << 12);
-    let (mut nx, mut ny) = (cells_along(extent.x, side), cells_along(extent.y, side));
-    while periods.is_none() && nx * ny > 4 * n + 16 {
-        side *= 2.0;
-        (nx, ny) = (cells_along(extent.x, side), cells_along(extent.y, side));
-    }
-    (lo, extent, nx, ny)
-}
-
 /// The half stencil, without the offsets whose cells are too far apart to hold a close pair.
 /// Cell sides are `(wx, wy)`; a point's cell may be off by one rounding step, which the margin
 /// covers.
-fn half_stencil(extent: Vec2, [nx, ny]: [usize; 2], r_max: f64) -> Vec<Offset> {
-    let (wx, wy) = (extent.x / nx as f64, extent.y / ny as f64);
-    let margin = 1e-9 * (extent.x + extent.y + r_max);
+fn half_stencil(g: &CellGrid, r_max: f64) -> Vec<Offset> {
+    let [wx, wy] = g.side;
+    let margin = 1e-9 * (wx * g.nx as f64 + wy * g.ny as f64 + r_max);
     let k = SUB as i64;
     let mut stencil = Vec::new();
     for dy in 0..=k {
