@@ -56,10 +56,34 @@ impl Drive {
         effective_temperature: f64,
         persistence_time: f64,
     ) -> Result<Self, Error> {
-        let zeta = check("friction", friction, false)?;
-        let t = check("effective_temperature", effective_temperature, true)?;
-        let tau = check("persistence_time", persistence_time, false)?;
-        Self::new(zeta, (2.0 * t / zeta).sqrt() / tau.sqrt(), tau)
+        // The conversion is written once, in the continuum crate.
+        let noise = swirl_continuum::ActiveNoise::from_effective_temperature(
+            friction,
+            effective_temperature,
+            persistence_time,
+        )
+        .map_err(|e| match e {
+            swirl_continuum::Error::InvalidParameter {
+                name,
+                value,
+                expected,
+            } => Error::InvalidParameter {
+                name,
+                value,
+                expected,
+            },
+            // ActiveNoise's constructors only check ranges; anything else is still a bad value.
+            _ => Error::InvalidParameter {
+                name: "drive",
+                value: f64::NAN,
+                expected: "ζ > 0, T_eff ≥ 0 and τ > 0, all finite",
+            },
+        })?;
+        Ok(Self {
+            friction: noise.friction(),
+            speed: noise.speed(),
+            persistence_time: noise.persistence_time(),
+        })
     }
 
     /// Friction `ζ`.
