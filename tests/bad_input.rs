@@ -1152,6 +1152,11 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 Box::new(|| err(an::block_mean_se(&[1.0, 2.0], 1))),
             ],
         ),
+        // Total: the raw G(q) form of NaN is NaN (the checked entry is velocity_structure).
+        (
+            "structure_shape",
+            vec![Box::new(|| co::structure_shape(NAN, 1.0, 1.0).is_nan())],
+        ),
         // Total: directions of a NaN wave number are NaN vectors (documented).
         (
             "isotropic_wave_vectors",

@@ -129,3 +129,36 @@ fn bench_quick_runs_in_a_fresh_folder() {
     assert!(dir.join("integrator_EulerMaruyama.svg").exists());
     std::fs::remove_dir_all(&cwd).unwrap();
 }
+
+/// A scene whose run is far shorter than its persistence time (the issue's τ = 10⁸ over 50 time
+/// units) is warned about before it starts and marked in results.json.
+#[test]
+fn a_run_shorter_than_its_persistence_time_is_flagged() {
+    let dir = std::env::temp_dir().join(format!("swirl-cli-short-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("short.toml");
+    std::fs::write(
+        &scene,
+        "name = \"short\"\nseed = 1\n[model]\nkind = \"soft_disks\"\nbox_side = 12.0\n\
+         [dynamics]\neffective_temperature = 5e-4\npersistence_time = 1e8\ntransient = 0.0\n\
+         duration = 50.0\nsnapshot_interval = 1.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = swirl(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success());
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    assert!(stderr.contains("warning: not stationary"), "{stderr}");
+    let res: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(res["stationarity"]["stationary"], false);
+    assert_eq!(res["stationarity"]["persistence_times"], 5e-7);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

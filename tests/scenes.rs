@@ -269,6 +269,17 @@ fn outputs_state_their_conventions() {
             }
         }
     }
+    // 40 time units at τ = 2: 20 persistence times, stationary.
+    assert!(res.stationarity.stationary);
+    assert_eq!(res.stationarity.persistence_times, 20.0);
+    let short = Scene::from_toml(
+        &SMALL.replace("duration = 40.0", "duration = 15.0"),
+        "s.toml",
+    )
+    .unwrap()
+    .stationarity();
+    assert!(!short.stationary && short.persistence_times == 7.5);
+    assert!(short.reason.unwrap().contains("at least 2e1"));
     let a = res.tau_alpha.unwrap();
     assert!(a.drift_removed);
     assert_eq!(a.wave_vectors.q, tau);

@@ -39,6 +39,9 @@ pub fn run(args: &RunArgs) -> ExitCode {
         }
     };
     let out = out.unwrap_or_else(|| super::default_out(&scene.name));
+    if let Some(reason) = scene.stationarity().reason {
+        eprintln!("warning: {reason}; its results will be marked as not stationary");
+    }
     let bar = ProgressBar::new(1);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
@@ -81,6 +84,9 @@ pub fn run(args: &RunArgs) -> ExitCode {
     if let Some(t) = res.tau_alpha {
         let at_least = if t.reached { "=" } else { "≥" };
         println!("  τ_α {at_least} {}", t.value);
+    }
+    if let Some(reason) = &res.stationarity.reason {
+        println!("  warning: {reason}");
     }
     for (stage, s) in &res.seconds {
         println!("  {stage}: {s:.2} s");

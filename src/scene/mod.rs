@@ -47,7 +47,7 @@ pub use frames::{CellSeries, FrameStore};
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
-    Prediction, RunResults, WaveVectors,
+    Prediction, RunResults, Stationarity, WaveVectors,
 };
 pub use runner::run_scene;
 pub use schema::{
@@ -144,5 +144,11 @@ impl Scene {
             message: e.to_string(),
         })?;
         Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Whether the measured part of the run is long enough to be stationary
+    /// ([`Stationarity`]): known before the run starts.
+    pub fn stationarity(&self) -> Stationarity {
+        Stationarity::of(self)
     }
 }

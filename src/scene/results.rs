@@ -152,6 +152,48 @@ pub struct WaveVectors {
     pub in_shell: usize,
 }
 
+/// Whether a run can be stationary: its measured part (the duration after the transient) must
+/// last at least [`Stationarity::PERSISTENCE_TIMES`] persistence times `τ`, so that the
+/// orientations decorrelate many times over. A shorter run (τ = 10⁸ over 50 time units, say)
+/// measures a transient, not a steady state: the CLI says so before it starts, `results.json`
+/// marks it, and validation refuses it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stationarity {
+    /// Whether the measured part lasts long enough.
+    pub stationary: bool,
+    /// Duration after the transient in units of `τ`.
+    pub persistence_times: f64,
+    /// What is too short, and how to fix it (`None` when stationary).
+    pub reason: Option<String>,
+}
+
+impl Stationarity {
+    /// The fewest persistence times a stationary run lasts.
+    pub const PERSISTENCE_TIMES: f64 = 10.0;
+
+    /// From the scene's `[dynamics]`.
+    pub fn of(scene: &Scene) -> Self {
+        let d = &scene.dynamics;
+        let tau = d.persistence_time;
+        let n = d.duration / tau;
+        let stationary = n >= Self::PERSISTENCE_TIMES;
+        Self {
+            stationary,
+            persistence_times: n,
+            reason: (!stationary).then(|| {
+                format!(
+                    "not stationary: dynamics.duration = {} lasts {n:.3e} persistence times τ = {tau} \
+                     (at least {} needed for the orientations to decorrelate); raise \
+                     dynamics.duration to at least {:e} or lower dynamics.persistence_time",
+                    d.duration,
+                    Self::PERSISTENCE_TIMES,
+                    Self::PERSISTENCE_TIMES * tau
+                )
+            }),
+        }
+    }
+}
+
 /// What the SPV model's kept Delaunay mesh did during the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct MeshCounts {
@@ -196,6 +238,8 @@ pub struct RunResults {
     pub first_snapshot_time: f64,
     /// Time between snapshots (time units): the unit step of every lag.
     pub snapshot_interval: f64,
+    /// Whether the measured part was long enough to be stationary.
+    pub stationarity: Stationarity,
     /// Whether a Hessian was assembled (only when modes or moduli were asked for).
     pub built_hessian: bool,
     /// Repair/flip/rebuild counts of an SPV triangulation.

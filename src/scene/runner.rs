@@ -259,6 +259,7 @@ pub fn run_scene(
         snapshots: frames.count(),
         first_snapshot_time: measured.first_time,
         snapshot_interval: scene.dynamics.snapshot_interval,
+        stationarity: scene.stationarity(),
         built_hessian: predictor.wanted(),
         mesh: packing.model.mesh_counts(),
         resumed_from_step: resumed,

@@ -66,7 +66,8 @@ pub fn velocity_structure(p: &Elastic, q: f64) -> Result<f64, Error> {
 
 /// The shape of `G(q)`: `G/v0² = ½ [1/(1 + ξ_L² q²) + 1/(1 + ξ_T² q²)]` (dimensionless), from
 /// `ξ_L²`, `ξ_T²` (length²) and `q` (1/length); 1 at `q = 0`. The one form behind the theory,
-/// the fits and the PIV scene's fitted curve.
+/// the fits and the PIV scene's fitted curve. The raw form: its inputs are taken as given (a NaN
+/// gives NaN); [`velocity_structure`] is the checked entry.
 ///
 /// ```
 /// // ξ_L = ξ_T = 1 at q = 1: each mode at half weight.

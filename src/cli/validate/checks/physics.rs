@@ -28,6 +28,10 @@ use crate::cli::validate::{Check, Level, Outcome};
 
 fn run(text: &str, name: &str) -> Result<RunResults, String> {
     let scene = Scene::from_toml(text, name).map_err(|e| e.to_string())?;
+    // A comparison with a run that cannot be stationary would mean nothing: refused.
+    if let Some(reason) = scene.stationarity().reason {
+        return Err(format!("{name}: {reason}"));
+    }
     let out = output_root()
         .join("validate")
         .join("runs")
@@ -394,4 +398,20 @@ pub fn checks() -> Vec<Check> {
             run: paper_soft_disks,
         },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    /// The case, τ = 10⁸ over 50 time units: 5·10⁻⁷ persistence times, refused before
+    /// anything runs.
+    #[test]
+    fn a_run_that_cannot_be_stationary_is_refused() {
+        let text = super::soft_disk_scene_after(1e8, 5e-4, 12.0, 0.0, 50.0);
+        let e = super::run(&text, "short.toml").unwrap_err();
+        assert!(
+            e.contains("not stationary") && e.contains("5.000e-7"),
+            "{e}"
+        );
+        assert!(e.contains("dynamics.duration"), "{e}");
+    }
 }
