@@ -12,65 +12,132 @@ const COLOURS: [RGBColor; 4] = [
     RGBColor(204, 121, 167),
 ];
 
+/// A point's coordinate on an axis: `log10` on a log axis (where only positive values can be
+/// drawn), the value itself on a linear one.
+fn axis(v: f64, log: bool) -> Option<f64> {
+    match log {
+        true if v > 0.0 && v.is_finite() => Some(v.log10()),
+        true => None,
+        false => v.is_finite().then_some(v),
+    }
+}
+
+/// A tick label that can be read at every scale: `10^v` on a log axis (two figures); on a linear one, plain
+/// decimals with as many places as the axis span needs, scientific notation for very small or
+/// large values.
+fn tick(v: f64, log: bool, span: f64) -> String {
+    if log {
+        return two_figures(10f64.powf(v));
+    }
+    let big = v.abs().max(span);
+    if v == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&big) {
+        format!("{v:.2e}")
+    } else {
+        let places = (-(span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize;
+        format!("{v:.places$}")
+    }
+}
+
+/// `x > 0` to two significant figures: `0.32`, `6.3`, `1`, `16`, and `3.2e-5` outside
+/// `[0.001, 10⁴)`.
+fn two_figures(x: f64) -> String {
+    let e = x.log10().floor();
+    if !(-3.0..4.0).contains(&e) {
+        return format!("{x:.1e}").replace(".0e", "e");
+    }
+    let places = (1.0 - e).max(0.0) as usize;
+    let s = format!("{x:.places$}");
+    match s.contains('.') {
+        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        false => s,
+    }
+}
+
+/// A point with its error bar: `(x, low, y, high)`.
+type Bar = (f64, f64, f64, f64);
+/// A prediction's label and its points.
+type Line<'a> = (&'a str, Vec<(f64, f64)>);
+
+/// The curve's points `(x, y − SE, y, y + SE)` and its predictions' lines, in axis
+/// coordinates; what a log axis cannot show is left off.
+fn on_axes(curve: &Curve) -> (Vec<Bar>, Vec<Line<'_>>) {
+    let [lx, ly] = curve.log_axes;
+    let pts = (0..curve.x.len())
+        .filter_map(|k| {
+            let (y, e) = (curve.y[k], curve.se[k].max(0.0));
+            let x = axis(curve.x[k], lx)?;
+            let mid = axis(y, ly)?;
+            // A log axis cannot show a bar below zero: it stops at the point.
+            let lo = axis(y - e, ly).unwrap_or(mid);
+            let hi = axis(y + e, ly).unwrap_or(mid);
+            Some((x, lo, mid, hi))
+        })
+        .collect();
+    let lines = curve
+        .predictions
+        .iter()
+        .map(|(label, p)| {
+            let line = curve
+                .x
+                .iter()
+                .zip(p)
+                .filter_map(|(&x, &y)| Some((axis(x, lx)?, axis(y, ly)?)))
+                .collect();
+            (label.as_str(), line)
+        })
+        .collect();
+    (pts, lines)
+}
+
 /// Draws `curve` to `path` (its folder created if missing; written to a temporary name, then
-/// renamed).
+/// renamed), on the axes its [`Curve::log_axes`] asks for.
 pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
+    let [lx, ly] = curve.log_axes;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (720, 480)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let finite = |v: &[f64]| {
-            v.iter()
-                .copied()
-                .filter(|x| x.is_finite())
-                .collect::<Vec<_>>()
-        };
-        let xs = finite(&curve.x);
-        let mut ys = finite(&curve.y);
-        for (_, p) in &curve.predictions {
-            ys.extend(finite(p));
-        }
+        let (pts, lines) = on_axes(curve);
+        let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        let mut ys: Vec<f64> = pts.iter().map(|p| p.2).collect();
+        ys.extend(lines.iter().flat_map(|(_, l)| l.iter().map(|q| q.1)));
         let (x0, x1) = bounds(&xs);
         let (y0, y1) = bounds(&ys);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
-            .y_label_area_size(60)
+            .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| e.to_string())?;
+        let (xf, yf) = (
+            |v: &f64| tick(*v, lx, x1 - x0),
+            |v: &f64| tick(*v, ly, y1 - y0),
+        );
         chart
             .configure_mesh()
             .x_desc(curve.x_label.as_str())
             .y_desc(curve.y_label.as_str())
+            .x_label_formatter(&xf)
+            .y_label_formatter(&yf)
             .draw()
             .map_err(|e| e.to_string())?;
-        let pts: Vec<(f64, f64, f64)> = (0..curve.x.len())
-            .map(|k| (curve.x[k], curve.y[k], curve.se[k]))
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-            .collect();
         chart
             .draw_series(
-                pts.iter().map(|&(x, y, e)| {
-                    ErrorBar::new_vertical(x, y - e, y, y + e, BLACK.filled(), 4)
-                }),
+                pts.iter()
+                    .map(|&(x, lo, y, hi)| ErrorBar::new_vertical(x, lo, y, hi, BLACK.filled(), 4)),
             )
             .map_err(|e| e.to_string())?
             .label("measured")
             .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
-        for (k, (label, p)) in curve.predictions.iter().enumerate() {
+        for (k, (label, line)) in lines.into_iter().enumerate() {
             let c = COLOURS[k % COLOURS.len()];
-            let line: Vec<(f64, f64)> = curve
-                .x
-                .iter()
-                .zip(p)
-                .map(|(&x, &y)| (x, y))
-                .filter(|q| q.0.is_finite() && q.1.is_finite())
-                .collect();
             chart
                 .draw_series(LineSeries::new(line, c.stroke_width(2)))
                 .map_err(|e| e.to_string())?
-                .label(label.as_str())
+                .label(label)
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });
@@ -100,4 +167,25 @@ fn bounds(v: &[f64]) -> (f64, f64) {
     }
     let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
     (lo - pad, hi + pad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_are_readable_at_every_scale() {
+        // Log axes: 10^v to two figures.
+        let log: Vec<String> = [-5.0, -0.5, 0.0, 0.8, 1.2, 4.5]
+            .iter()
+            .map(|&v| tick(v, true, 1.0))
+            .collect();
+        assert_eq!(log, ["1e-5", "0.32", "1", "6.3", "16", "3.2e4"]);
+        // Linear axes: scientific for tiny values (the C_vv of a glass, ~1e-6), else decimals
+        // as fine as the span needs.
+        assert_eq!(tick(1.2e-6, false, 2e-6), "1.20e-6");
+        assert_eq!(tick(0.985, false, 0.02), "0.985");
+        assert_eq!(tick(250.0, false, 1000.0), "250");
+        assert_eq!(tick(0.0, false, 1.0), "0");
+    }
 }

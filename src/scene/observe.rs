@@ -313,6 +313,7 @@ fn structure_curve(r: &swirl_analysis::ShellResult, blocks: usize) -> Curve {
                 r.snapshots
             ),
         ],
+        log_axes: [true, true],
         predictions: Vec::new(),
     }
 }
@@ -337,6 +338,7 @@ fn correlation_curve(r: swirl_analysis::RadialResult, s: &super::CorrelationSett
                 r.blocks.iter().map(|&b| b as f64).collect(),
             ),
         ],
+        log_axes: [false, false],
         notes: vec![
             "C_vv(r) = <v_i·v_j> over pairs i < j at separation in [r − w/2, r + w/2) \
              (velocity², length²/time²); r: bin centre (length)"

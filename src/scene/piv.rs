@@ -360,6 +360,7 @@ fn piv_curves(
                     .into(),
                 "standard_error: from blocks of consecutive frames".into(),
             ],
+            log_axes: [true, true],
             predictions: vec![("continuum fit".into(), fitted_g)],
         },
         Curve {
@@ -370,6 +371,7 @@ fn piv_curves(
             y: cs.normalised,
             se: cs.normalised_standard_error,
             columns: vec![("pairs".into(), cs.pairs)],
+            log_axes: [false, false],
             notes: vec![
                 "C_vv(r)/<|v|²> over pairs of unmasked grid points at separation in the bin of \
                  centre r (one grid spacing wide); a bin without pairs has pairs = 0 and NaN"

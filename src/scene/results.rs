@@ -25,6 +25,9 @@ pub struct Curve {
     /// What each column means and its units, and how it was measured: the CSV's `# ` header
     /// lines.
     pub notes: Vec<String>,
+    /// Logarithmic `[x, y]` axes for the plot, as the field draws the curve (G(q) and the MSD
+    /// log–log, the time correlations against log t); values ≤ 0 are left off a log axis.
+    pub log_axes: [bool; 2],
     /// Predictions `(label, values at x)`; the labels of a scene's are [`Prediction::label`].
     pub predictions: Vec<(String, Vec<f64>)>,
 }

@@ -291,6 +291,12 @@ impl Wanted {
                 c.blocks.iter().map(|&b| b as f64).collect(),
             )],
             notes,
+            // The MSD log–log, F_s against log t; the autocorrelation changes sign: linear.
+            log_axes: match self.observable {
+                Observable::MeanSquareDisplacement => [true, true],
+                Observable::SelfIntermediateScattering => [true, false],
+                _ => [false, false],
+            },
             predictions: Vec::new(),
         }
     }
