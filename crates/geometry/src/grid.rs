@@ -83,12 +83,13 @@ impl CellGrid {
 }
 
 /// Counting sort of points by cell: `start[c]..start[c + 1]` are the places of cell `c`'s
-/// points in `order`, which lists the point indices cell by cell, each cell's in index order.
+/// points, each cell's in index order; `place(slot, i)` puts point `i` at `slot`. `fill` is
+/// scratch, kept by the caller so that a rebuild allocates nothing once warm.
 pub(crate) fn counting_sort(
     cells: &[u32],
     ncell: usize,
-    start: &mut Vec<u32>,
-    order: &mut Vec<u32>,
+    [start, fill]: [&mut Vec<u32>; 2],
+    mut place: impl FnMut(usize, usize),
 ) {
     start.clear();
     start.resize(ncell + 1, 0);
@@ -98,10 +99,11 @@ pub(crate) fn counting_sort(
     for c in 0..ncell {
         start[c + 1] += start[c];
     }
-    order.resize(cells.len(), 0);
-    let mut fill = start[..ncell].to_vec();
+    fill.clear();
+    fill.extend_from_slice(&start[..ncell]);
     for (i, &c) in cells.iter().enumerate() {
-        order[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
+        let slot = &mut fill[c as usize];
+        place(*slot as usize, i);
+        *slot += 1;
     }
 }

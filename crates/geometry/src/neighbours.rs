@@ -212,17 +212,17 @@ impl NeighbourList {
         self.cell_of.clear();
         self.cell_of
             .extend(positions.iter().map(|p| g.cell_of(domain.wrap(*p))));
-        let order = &mut self.cell_fill;
-        counting_sort(&self.cell_of, g.len(), &mut self.cell_start, order);
         self.sorted.clear();
-        self.sorted.extend(order.iter().map(|&i| {
-            let q = domain.wrap(positions[i as usize]);
-            Point {
+        self.sorted.resize(positions.len(), Point::default());
+        let (start, fill, sorted) = (&mut self.cell_start, &mut self.cell_fill, &mut self.sorted);
+        counting_sort(&self.cell_of, g.len(), [start, fill], |slot, i| {
+            let q = domain.wrap(positions[i]);
+            sorted[slot] = Point {
                 x: q.x,
                 y: q.y,
-                index: i,
-            }
-        }));
+                index: i as u32,
+            };
+        });
     }
 
     /// The candidate pairs closer than `sqrt(range2)` into `scratch`; returns how many.

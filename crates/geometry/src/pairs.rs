@@ -13,6 +13,7 @@ use crate::{Domain, Error, Vec2};
 pub struct PairVisitor {
     start: Vec<u32>,
     order: Vec<u32>,
+    fill: Vec<u32>,
     sorted: Vec<[f64; 2]>,
     cell: Vec<u32>,
 }
@@ -222,7 +223,11 @@ impl PairVisitor {
     fn sort_into_cells<P: Copy>(&mut self, pts: &[Vec2], payload: &[P], g: &CellGrid) -> Vec<P> {
         self.cell.clear();
         self.cell.extend(pts.iter().map(|p| g.cell_of(*p)));
-        counting_sort(&self.cell, g.len(), &mut self.start, &mut self.order);
+        self.order.resize(pts.len(), 0);
+        let (start, fill, order) = (&mut self.start, &mut self.fill, &mut self.order);
+        counting_sort(&self.cell, g.len(), [start, fill], |slot, i| {
+            order[slot] = i as u32
+        });
         self.sorted.clear();
         self.sorted.extend(
             self.order
