@@ -35,8 +35,10 @@ fn tick(v: f64, log: bool, span: f64) -> String {
     } else if !(1e-3..1e5).contains(&big) {
         format!("{v:.2e}")
     } else {
-        let places = (-(span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize;
-        format!("{v:.places$}")
+        // Ticks can be as fine as a twentieth of the span (0.45 beside 0.5 must not read 0.4):
+        // places for that, trailing zeros dropped.
+        let places = (-(span / 20.0).log10().floor()).clamp(0.0, 6.0) as usize;
+        fixed(v, places)
     }
 }
 
@@ -47,8 +49,12 @@ fn two_figures(x: f64) -> String {
     if !(-3.0..4.0).contains(&e) {
         return format!("{x:.1e}").replace(".0e", "e");
     }
-    let places = (1.0 - e).max(0.0) as usize;
-    let s = format!("{x:.places$}");
+    fixed(x, (1.0 - e).max(0.0) as usize)
+}
+
+/// `v` with `places` decimals, trailing zeros (and a bare point) dropped.
+fn fixed(v: f64, places: usize) -> String {
+    let s = format!("{v:.places$}");
     match s.contains('.') {
         true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
         false => s,
@@ -187,5 +193,13 @@ mod tests {
         assert_eq!(tick(0.985, false, 0.02), "0.985");
         assert_eq!(tick(250.0, false, 1000.0), "250");
         assert_eq!(tick(0.0, false, 1.0), "0");
+        // Ticks every 0.05 over a span of 0.5 (the PIV C_vv) stay distinct.
+        let labels: Vec<String> = (1..10).map(|k| tick(0.05 * k as f64, false, 0.5)).collect();
+        assert_eq!(
+            labels,
+            [
+                "0.05", "0.1", "0.15", "0.2", "0.25", "0.3", "0.35", "0.4", "0.45"
+            ]
+        );
     }
 }

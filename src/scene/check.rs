@@ -440,7 +440,7 @@ fn lag_blocks(c: &Checker, key: &str, s: &LagSettings, d: &Dynamics) -> Result<(
         return Err(c.fail(&name, blocks, "must be at least 2"));
     }
     let frames = (d.duration / d.snapshot_interval).floor() as usize;
-    let lag = (s.max_lag.unwrap_or(d.duration / 10.0) / d.snapshot_interval).round() as usize;
+    let lag = s.lag_snapshots(d);
     if frames <= lag + frames.div_ceil(blocks) {
         return Err(c.fail(
             &name,

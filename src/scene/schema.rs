@@ -307,6 +307,12 @@ impl LagSettings {
     pub const BLOCKS: usize = 10;
     /// Default most wave vectors of `F_s`.
     pub const MAX_VECTORS: usize = 32;
+
+    /// The largest lag in snapshots: `max_lag` (default a tenth of the duration) over the
+    /// snapshot interval, rounded.
+    pub fn lag_snapshots(&self, d: &Dynamics) -> usize {
+        (self.max_lag.unwrap_or(d.duration / 10.0) / d.snapshot_interval).round() as usize
+    }
 }
 
 /// Speed histogram settings.

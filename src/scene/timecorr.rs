@@ -60,14 +60,6 @@ struct Wanted {
     vectors: Option<WaveVectors>,
 }
 
-/// The largest lag in snapshots: `max_lag` (default a tenth of the duration), within
-/// `[1, snapshots − 1]`.
-fn lag_of(scene: &Scene, frames: usize, max_lag: Option<f64>) -> usize {
-    let d = &scene.dynamics;
-    let l = max_lag.unwrap_or(d.duration / 10.0);
-    ((l / d.snapshot_interval).round() as usize).clamp(1, frames.saturating_sub(1).max(1))
-}
-
 /// `F_s`'s wave vectors: the lattice shell `|q| ≈ q` of a periodic box, or evenly spaced
 /// directions in the open plane.
 fn wave_vectors(
@@ -127,8 +119,10 @@ fn wanted(
         ),
     ] {
         let Some(s) = settings else { continue };
+        // Within [1, snapshots − 1]; the checker has made sure two blocks remain.
+        let lag = s.lag_snapshots(&scene.dynamics);
         let lags = Lags::new(
-            lag_of(scene, frames, s.max_lag),
+            lag.clamp(1, frames.saturating_sub(1).max(1)),
             scene.dynamics.snapshot_interval,
         )
         .with_blocks(s.blocks.unwrap_or(LagSettings::BLOCKS));
