@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
-use swirl_geometry::{Domain, PeriodicBox, QLattice, Vec2};
+use swirl_geometry::{Domain, PeriodicBox, Vec2};
 
 use crate::Error;
 use crate::blocks::{BlockSums, reduce};
@@ -606,13 +606,7 @@ pub fn wave_shell(
             expected: "finite and positive, with at least one vector allowed",
         });
     }
-    let lattice = QLattice::new(domain, q + 0.5 * width)?;
-    let mut found: Vec<Vec2> = lattice
-        .vectors()
-        .iter()
-        .filter(|k| k.norm() >= q - 0.5 * width && k.norm() < q + 0.5 * width)
-        .copied()
-        .collect();
+    let mut found = shell_vectors(domain, q, width)?;
     if found.is_empty() {
         return Err(Error::InvalidParameter {
             name: "shell width",
@@ -620,7 +614,11 @@ pub fn wave_shell(
             expected: "wide enough to hold a lattice vector (at least 2π/L)",
         });
     }
-    found.sort_by(|a, b| a.y.atan2(a.x).total_cmp(&b.y.atan2(b.x)));
+    // By angle, then |q| (collinear vectors in a wide shell).
+    found.sort_by(|a, b| {
+        let by_angle = a.y.atan2(a.x).total_cmp(&b.y.atan2(b.x));
+        by_angle.then(a.norm().total_cmp(&b.norm()))
+    });
     let n = found.len();
     let keep = max_vectors.min(n);
     let vectors: Vec<Vec2> = (0..keep).map(|k| found[k * n / keep]).collect();
@@ -632,6 +630,54 @@ pub fn wave_shell(
         vectors,
         mean,
     })
+}
+
+/// Most lattice vectors a shell may hold (a wide shell at large q in a big box would otherwise
+/// ask for billions).
+const MOST_SHELL_VECTORS: f64 = 1e7;
+
+/// The half-plane lattice vectors `2π(m/Lx, n/Ly)` with `q − w/2 ≤ |q| < q + w/2`, row by row
+/// over the annulus only (cost ∝ its vectors, not the disk's).
+fn shell_vectors(domain: &PeriodicBox, q: f64, width: f64) -> Result<Vec<Vec2>, Error> {
+    if !(q.is_finite() && q > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "shell wave number q",
+            value: q,
+            expected: "finite and positive",
+        });
+    }
+    let tau = std::f64::consts::TAU;
+    let (lx, ly) = (domain.lx(), domain.ly());
+    let (lo, hi) = (q - 0.5 * width, q + 0.5 * width);
+    let inner = lo.max(0.0);
+    let estimate = 0.5 * std::f64::consts::PI * (hi * hi - inner * inner) * lx * ly / (tau * tau);
+    if estimate > MOST_SHELL_VECTORS {
+        return Err(Error::InvalidParameter {
+            name: "shell width",
+            value: width,
+            expected: "narrow enough that the shell holds at most 1e7 lattice vectors",
+        });
+    }
+    let mut found = Vec::new();
+    for n in 0..=(hi * ly / tau).floor() as i64 {
+        let ky = tau * n as f64 / ly;
+        // |kx| between these, with a step's margin for rounding; the exact test follows.
+        let near = ((inner * inner - ky * ky).max(0.0).sqrt() * lx / tau).floor() as i64 - 1;
+        let far = ((hi * hi - ky * ky).max(0.0).sqrt() * lx / tau).ceil() as i64 + 1;
+        for m in (-far..=-near.max(0)).chain(near.max(0)..=far) {
+            if n == 0 && m <= 0 {
+                continue;
+            }
+            let k = Vec2::new(tau * m as f64 / lx, ky);
+            if k.norm() >= lo && k.norm() < hi {
+                found.push(k);
+            }
+        }
+    }
+    // m = 0 sits in both ranges when near ≤ 0: keep one.
+    found.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    found.dedup();
+    Ok(found)
 }
 
 /// The structural relaxation time from `F_s`.

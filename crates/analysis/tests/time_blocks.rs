@@ -278,4 +278,16 @@ fn the_wave_shell_holds_the_lattice_vectors_of_its_annulus() {
     assert!(thin.vectors.iter().all(|k| (k.norm() - q).abs() <= w / 2.0));
     // |q| = 6 lies between the lattice's moduli 5.994 and 6.007.
     assert!(wave_shell(&b, 6.0, 1e-3, 8).is_err(), "an empty shell");
+    // A shell at |q| = 1000 of width 1000 in a 1000 × 1000 box would hold ~1e11 vectors:
+    // refused, without building them.
+    let big = PeriodicBox::square(1000.0).unwrap();
+    assert!(wave_shell(&big, 1000.0, 1000.0, 8).is_err());
+    // Far out (|q| = 200) the annulus alone is enumerated: ½·2π·200·w/((2π)²/(Lx·Ly)) vectors.
+    let far = wave_shell(&b, 200.0, 0.4, 8).unwrap();
+    let expected = std::f64::consts::PI * 200.0 * 0.4 * 20.0 * 16.0 / std::f64::consts::TAU.powi(2);
+    assert!(
+        (far.in_shell as f64 / expected - 1.0).abs() < 0.05,
+        "{}",
+        far.in_shell
+    );
 }
