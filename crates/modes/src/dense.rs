@@ -5,6 +5,7 @@ use swirl_geometry::details::Phases;
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
+use crate::chain::{ChainWeight, Scheme};
 use crate::{Drive, Error, velocity_variance};
 
 /// Eigenvalues `λ_ν` (ascending, force/length) and orthonormal eigenvectors `ξ_ν` of a Hessian.
@@ -110,37 +111,33 @@ impl DenseModes {
         self.weighted(lattice, domain, positions, |l| velocity_variance(drive, l))
     }
 
-    /// The same prediction for the Euler–Maruyama chain with step `dt` instead of the
+    /// The same prediction for a time-stepping chain with step `dt` instead of the
     /// continuous-time dynamics, so that a simulation can be compared with no time-step bias:
-    /// per mode, with `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`, the stationary variance of the
-    /// measured velocity `u_n = v0 b_n − (λ/ζ) a_n` of the chain `a_{n+1} = s a_n + v0 dt b_n`
-    /// (`⟨b_m b_l⟩ = ρ^{|m−l|}/2`) is
-    /// `⟨u²⟩ = (v0²/2) [1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)]`,
-    /// which tends to `v0²/(2(1 + λτ/ζ))` as `dt → 0`. Needs `0 < h < 2` for every mode.
-    pub(crate) fn structure_euler(
+    /// per mode the chain's stationary variance of the measured velocity (see
+    /// [`crate::Chain`]; for Euler–Maruyama, with `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`,
+    /// `⟨u²⟩ = (v0²/2) [1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)]`), which tends to
+    /// `v0²/(2(1 + λτ/ζ))` as `dt → 0`. Needs `0 < h < 2` for every mode.
+    pub(crate) fn structure_chain(
         &self,
-        lattice: &QLattice,
-        domain: &PeriodicBox,
-        positions: &[Vec2],
+        (lattice, domain, positions): (&QLattice, &PeriodicBox, &[Vec2]),
         drive: &Drive,
+        scheme: Scheme,
         dt: f64,
     ) -> Result<Vec<f64>, Error> {
-        let w = self.euler_weight(drive, dt)?;
+        let w = self.chain_weight(drive, scheme, dt)?;
         self.weighted(lattice, domain, positions, |l| w.of(l))
     }
 
-    /// The Euler–Maruyama chain's per-mode velocity variance, after checking that `dt` is below
-    /// the stability bound of every mode.
-    pub(crate) fn euler_weight(&self, drive: &Drive, dt: f64) -> Result<EulerWeight, Error> {
+    /// The chain's per-mode velocity variance, after checking that `dt` is below the stability
+    /// bound of every mode.
+    pub(crate) fn chain_weight(
+        &self,
+        drive: &Drive,
+        scheme: Scheme,
+        dt: f64,
+    ) -> Result<ChainWeight, Error> {
         let lmax = self.eigenvalues.last().copied().unwrap_or(0.0);
-        if !(dt.is_finite() && dt > 0.0 && lmax * dt / drive.friction() < 2.0) {
-            return Err(Error::InvalidParameter {
-                name: "dt",
-                value: dt,
-                expected: "positive and below the stability bound 2ζ/λ_max",
-            });
-        }
-        Ok(EulerWeight::new(drive, dt))
+        ChainWeight::new(scheme, drive, dt).checked(lmax)
     }
 
     /// `(1/N) Σ_ν w(λ_ν)` (the mean over cells of `Σ` over each cell's two components).
@@ -171,42 +168,5 @@ impl DenseModes {
         Ok((0..p.nrows())
             .map(|k| (0..p.ncols()).map(|v| w[v] * p[(k, v)]).sum())
             .collect())
-    }
-}
-
-/// The stationary velocity variance of one mode of the Euler–Maruyama chain with step `dt`: with
-/// `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`,
-/// `⟨u²⟩ = (v0²/2) [1 + h(1 + sρ)/((2 − h)(1 − sρ)) − 2hρ/(1 − sρ)]` (length²/time²).
-pub(crate) struct EulerWeight {
-    friction: f64,
-    speed: f64,
-    dt: f64,
-    rho: f64,
-    one_minus_rho: f64,
-}
-
-impl EulerWeight {
-    fn new(drive: &Drive, dt: f64) -> Self {
-        let tau = drive.persistence_time();
-        Self {
-            friction: drive.friction(),
-            speed: drive.speed(),
-            dt,
-            rho: (-dt / tau).exp(),
-            one_minus_rho: -(-dt / tau).exp_m1(),
-        }
-    }
-
-    /// `⟨u²⟩` of a mode of stiffness `l ≥ 0`.
-    pub(crate) fn of(&self, l: f64) -> f64 {
-        let (rho, speed) = (self.rho, self.speed);
-        let h = l * self.dt / self.friction;
-        let s = 1.0 - h;
-        // Written without cancellation: 1 − s² = h(2 − h) and 1 − sρ = (1 − ρ) + hρ, so a
-        // near-zero mode (h ~ 1e-19, where s rounds to 1) gives 1, not 0/0.
-        let one_minus_s_rho = self.one_minus_rho + h * rho;
-        let chain = 1.0 + h * (1.0 + s * rho) / ((2.0 - h) * one_minus_s_rho)
-            - 2.0 * h * rho / one_minus_s_rho;
-        0.5 * speed * speed * chain
     }
 }

@@ -30,6 +30,7 @@
 
 #![warn(missing_docs)]
 
+mod chain;
 mod check;
 mod dense;
 mod dynamical;
@@ -42,7 +43,7 @@ pub use dense::DenseModes;
 pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
 pub use error::Error;
 
-pub use predictor::{Chain, ModePredictor, Solver};
+pub use predictor::{Chain, ModePredictor, ModeStructure, Solver};
 pub use sparse::{TraceEstimate, lowest_modes, stochastic_mean_square_velocity};
 
 /// The active drive (ζ, v0, τ), the same type the dynamics integrates; `τ = 0` is the

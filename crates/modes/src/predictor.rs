@@ -5,6 +5,7 @@
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
+use crate::chain::{ChainWeight, Scheme};
 use crate::dense::DenseModes;
 use crate::sparse::{
     sparse_mean_square_velocity, sparse_mean_square_velocity_euler, sparse_structure,
@@ -24,6 +25,73 @@ pub enum Chain {
         /// The time step.
         dt: f64,
     },
+    /// The stochastic Heun chain with step `dt` (predictor at `θ_n`, corrector at `θ_{n+1}`):
+    /// per mode `⟨u²⟩ = (v0²/2)[ω₀² + η²(1 + sρ)/((1 − s²)(1 − sρ)) − 2ω₀ηρ/(1 − sρ)]` with
+    /// `s = 1 − h + h²/2`, `ω₀ = 1 − h/2`, `η = h(1 − h/2)²`; `O(dt²)` from continuous time. The
+    /// dense path only (its partial fractions have complex shifts), so [`Solver::Sparse`] is
+    /// refused, and [`Solver::Auto`] above [`ModePredictor::AUTO_DENSE_MAX`] cells.
+    Heun {
+        /// The time step.
+        dt: f64,
+    },
+}
+
+impl Chain {
+    /// The time step of a discrete chain (`None` for continuous time).
+    pub fn dt(&self) -> Option<f64> {
+        match *self {
+            Chain::Continuous => None,
+            Chain::EulerMaruyama { dt } | Chain::Heun { dt } => Some(dt),
+        }
+    }
+
+    /// The stationary velocity variance `⟨u²⟩` (length²/time², one component) of one mode of
+    /// stiffness `lambda ≥ 0` (force/length) under this chain and `drive`; an error when `dt` is
+    /// not finite and positive or `λ dt/ζ ≥ 2` (the mode is unstable).
+    ///
+    /// ```
+    /// use swirl_modes::{Chain, Drive};
+    /// let d = Drive::new(1.0, 1.0, 20.0)?;
+    /// // λ = 0: the velocity is v0 b, ⟨u²⟩ = v0²/2 for every chain.
+    /// assert_eq!(Chain::Heun { dt: 0.1 }.velocity_variance(&d, 0.0)?, 0.5);
+    /// // λ = 1, τ = 20: continuous time 0.5/21; Euler at dt = 0.01 is within 1 %.
+    /// let c = Chain::Continuous.velocity_variance(&d, 1.0)?;
+    /// let e = Chain::EulerMaruyama { dt: 0.01 }.velocity_variance(&d, 1.0)?;
+    /// assert!((c - 0.5 / 21.0).abs() < 1e-15 && (e / c - 1.0).abs() < 0.01);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn velocity_variance(&self, drive: &Drive, lambda: f64) -> Result<f64, Error> {
+        if !(lambda.is_finite() && lambda >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "lambda",
+                value: lambda,
+                expected: "finite and non-negative",
+            });
+        }
+        Ok(match self.weight(drive) {
+            None => velocity_variance(drive, lambda),
+            Some(w) => w.checked(lambda)?.of(lambda),
+        })
+    }
+
+    /// The discrete chain's per-mode weight (`None` for continuous time).
+    pub(crate) fn weight(&self, drive: &Drive) -> Option<ChainWeight> {
+        match *self {
+            Chain::Continuous => None,
+            Chain::EulerMaruyama { dt } => Some(ChainWeight::new(Scheme::Euler, drive, dt)),
+            Chain::Heun { dt } => Some(ChainWeight::new(Scheme::Heun, drive, dt)),
+        }
+    }
+}
+
+/// A mode prediction of `G(q)` with the spectrum it came from, when the dense path computed one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeStructure {
+    /// `G(q)` for every lattice vector (length²/time²).
+    pub structure: Vec<f64>,
+    /// The Hessian's eigenvalues ascending (force/length), from the dense path; `None` from the
+    /// sparse one, which never forms them.
+    pub eigenvalues: Option<Vec<f64>>,
 }
 
 /// How the mode sums are evaluated.
@@ -70,7 +138,7 @@ impl ModePredictor {
 
     /// A predictor for `drive` under `chain`; `dt` of the Euler chain finite and positive.
     pub fn new(drive: Drive, chain: Chain, solver: Solver) -> Result<Self, Error> {
-        if let Chain::EulerMaruyama { dt } = chain
+        if let Some(dt) = chain.dt()
             && !(dt.is_finite() && dt > 0.0)
         {
             return Err(Error::InvalidParameter {
@@ -115,19 +183,49 @@ impl ModePredictor {
         domain: &PeriodicBox,
         positions: &[Vec2],
     ) -> Result<Vec<f64>, Error> {
+        Ok(self
+            .structure_and_spectrum(h, lattice, domain, positions)?
+            .structure)
+    }
+
+    /// [`ModePredictor::structure`], with the eigenvalues when the dense path was taken (so that
+    /// a caller can use the spectrum, e.g. the slowest relaxation time `ζ/λ_min`, without a
+    /// second decomposition).
+    pub fn structure_and_spectrum(
+        &self,
+        h: &BlockHessian,
+        lattice: &QLattice,
+        domain: &PeriodicBox,
+        positions: &[Vec2],
+    ) -> Result<ModeStructure, Error> {
         let d = &self.drive;
-        match (self.is_dense(h.cells()), self.chain) {
-            (true, Chain::Continuous) => {
-                DenseModes::new(h)?.structure(lattice, domain, positions, d)
-            }
-            (true, Chain::EulerMaruyama { dt }) => {
-                DenseModes::new(h)?.structure_euler(lattice, domain, positions, d, dt)
-            }
-            (false, Chain::Continuous) => sparse_structure(h, lattice, domain, positions, d),
-            (false, Chain::EulerMaruyama { dt }) => {
-                sparse_structure_euler(h, lattice, domain, positions, d, dt)
-            }
+        if !self.is_dense(h.cells()) {
+            let structure = match self.chain {
+                Chain::Continuous => sparse_structure(h, lattice, domain, positions, d)?,
+                Chain::EulerMaruyama { dt } => {
+                    sparse_structure_euler(h, lattice, domain, positions, d, dt)?
+                }
+                Chain::Heun { .. } => return Err(self.heun_needs_dense(h.cells())),
+            };
+            return Ok(ModeStructure {
+                structure,
+                eigenvalues: None,
+            });
         }
+        let modes = DenseModes::new(h)?;
+        let structure = match self.chain {
+            Chain::Continuous => modes.structure(lattice, domain, positions, d)?,
+            Chain::EulerMaruyama { dt } => {
+                modes.structure_chain((lattice, domain, positions), d, Scheme::Euler, dt)?
+            }
+            Chain::Heun { dt } => {
+                modes.structure_chain((lattice, domain, positions), d, Scheme::Heun, dt)?
+            }
+        };
+        Ok(ModeStructure {
+            structure,
+            eigenvalues: Some(modes.eigenvalues().to_vec()),
+        })
     }
 
     /// `⟨|v|²⟩ = (1/N) Σ_ν w(λ_ν)` (length²/time², per cell, both components), exactly.
@@ -139,11 +237,27 @@ impl ModePredictor {
             }
             (true, Chain::EulerMaruyama { dt }) => {
                 let modes = DenseModes::new(h)?;
-                let w = modes.euler_weight(d, dt)?;
+                let w = modes.chain_weight(d, Scheme::Euler, dt)?;
+                Ok(modes.mean_weight(|l| w.of(l)))
+            }
+            (true, Chain::Heun { dt }) => {
+                let modes = DenseModes::new(h)?;
+                let w = modes.chain_weight(d, Scheme::Heun, dt)?;
                 Ok(modes.mean_weight(|l| w.of(l)))
             }
             (false, Chain::Continuous) => sparse_mean_square_velocity(h, d),
             (false, Chain::EulerMaruyama { dt }) => sparse_mean_square_velocity_euler(h, d, dt),
+            (false, Chain::Heun { .. }) => Err(self.heun_needs_dense(h.cells())),
+        }
+    }
+
+    fn heun_needs_dense(&self, cells: usize) -> Error {
+        Error::InvalidParameter {
+            name: "cells",
+            value: cells as f64,
+            expected: "at most ModePredictor::AUTO_DENSE_MAX with Solver::Auto, or Solver::Dense: \
+                       the Heun chain's mode sums need the eigenvalues (predict Chain::Continuous, \
+                       O(dt²) away, on the sparse path)",
         }
     }
 }

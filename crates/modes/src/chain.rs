@@ -1,0 +1,121 @@
+//! The stationary velocity variance of one mode under each time-stepping chain.
+//!
+//! A mode of stiffness `λ` with amplitude `a` obeys `ȧ = v0 b − (λ/ζ) a`, where `b` is one
+//! component of the polarity, `⟨b(t) b(0)⟩ = e^{−|t|/τ}/2`. The integrators' exact angle update
+//! makes the sampled `b_n` a stationary sequence with `⟨b_m b_l⟩ = ρ^{|m−l|}/2`, `ρ = e^{−dt/τ}`,
+//! so both schemes are linear recursions `a_{n+1} = s a_n + c₀ b_n + c₁ b_{n+1}` whose measured
+//! velocity `u_n = v0 b_n − (λ/ζ) a_n = v0 Σ_j ω_j b_{n−j}` has `ω_0 = ω₀`,
+//! `ω_j = −η s^{j−1}` (j ≥ 1). Summing the geometric series,
+//! `⟨u²⟩ = (v0²/2) [ω₀² + η²(1 + sρ)/((1 − s²)(1 − sρ)) − 2ω₀ηρ/(1 − sρ)]`, with `h = λ dt/ζ`:
+//!
+//! | chain | `s` | `ω₀` | `η` |
+//! |---|---|---|---|
+//! | Euler–Maruyama | `1 − h` | `1` | `h` |
+//! | stochastic Heun | `1 − h + h²/2` | `1 − h/2` | `h(1 − h/2)²` |
+//!
+//! Both are stable for `0 ≤ h < 2` and tend to `v0²/(2(1 + λτ/ζ))` as `dt → 0`.
+
+use crate::{Drive, Error};
+
+/// One scheme's per-mode recursion at a fixed `h = λ dt/ζ`, written without cancellation:
+/// `1 − s` and `η²/(1 − s)` are formed directly, so a near-zero mode (where `s` rounds to 1)
+/// gives `⟨u²⟩ = v0²/2`, not `0/0`.
+struct Recursion {
+    s: f64,
+    one_minus_s: f64,
+    one_plus_s: f64,
+    omega0: f64,
+    eta: f64,
+    eta2_over_one_minus_s: f64,
+}
+
+impl Recursion {
+    fn euler(h: f64) -> Self {
+        Self {
+            s: 1.0 - h,
+            one_minus_s: h,
+            one_plus_s: 2.0 - h,
+            omega0: 1.0,
+            eta: h,
+            eta2_over_one_minus_s: h,
+        }
+    }
+
+    fn heun(h: f64) -> Self {
+        let half = 1.0 - 0.5 * h;
+        Self {
+            s: 1.0 - h + 0.5 * h * h,
+            one_minus_s: h * half,
+            one_plus_s: 2.0 - h + 0.5 * h * h,
+            omega0: half,
+            eta: h * half * half,
+            eta2_over_one_minus_s: h * half * half * half,
+        }
+    }
+}
+
+/// Which recursion, or none (continuous time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Scheme {
+    Euler,
+    Heun,
+}
+
+/// The stationary `⟨u²⟩` (length²/time²) of one mode of a chain with step `dt`, for every
+/// stiffness `λ` (the constants of `dt` and `τ` computed once).
+pub(crate) struct ChainWeight {
+    scheme: Scheme,
+    friction: f64,
+    speed: f64,
+    dt: f64,
+    rho: f64,
+    one_minus_rho: f64,
+}
+
+impl ChainWeight {
+    /// The weight of `scheme` at step `dt` under `drive`.
+    pub(crate) fn new(scheme: Scheme, drive: &Drive, dt: f64) -> Self {
+        let tau = drive.persistence_time();
+        Self {
+            scheme,
+            friction: drive.friction(),
+            speed: drive.speed(),
+            dt,
+            rho: (-dt / tau).exp(),
+            one_minus_rho: -(-dt / tau).exp_m1(),
+        }
+    }
+
+    /// `h = λ dt/ζ` of a mode of stiffness `l`.
+    pub(crate) fn h(&self, l: f64) -> f64 {
+        l * self.dt / self.friction
+    }
+
+    /// `⟨u²⟩` of a mode of stiffness `l ≥ 0` (`h < 2` is the caller's to check).
+    pub(crate) fn of(&self, l: f64) -> f64 {
+        let h = self.h(l);
+        let r = match self.scheme {
+            Scheme::Euler => Recursion::euler(h),
+            Scheme::Heun => Recursion::heun(h),
+        };
+        let (rho, speed) = (self.rho, self.speed);
+        let one_minus_s_rho = self.one_minus_rho + r.one_minus_s * rho;
+        let chain = r.omega0 * r.omega0
+            + r.eta2_over_one_minus_s * (1.0 + r.s * rho) / (r.one_plus_s * one_minus_s_rho)
+            - 2.0 * r.omega0 * r.eta * rho / one_minus_s_rho;
+        0.5 * speed * speed * chain
+    }
+
+    /// Refuses a `dt` that is not finite and positive, or at or above the stability bound
+    /// `2ζ/λ_max` of the stiffest mode `lambda_max`.
+    pub(crate) fn checked(self, lambda_max: f64) -> Result<Self, Error> {
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.h(lambda_max) < 2.0) {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                value: self.dt,
+                expected: "positive and below the stability bound 2ζ/λ_max",
+            });
+        }
+        Ok(self)
+    }
+}
