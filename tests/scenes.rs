@@ -269,9 +269,14 @@ fn outputs_state_their_conventions() {
             }
         }
     }
-    // 40 time units at τ = 2: 20 persistence times, stationary.
-    assert!(res.stationarity.stationary);
+    // 40 time units at τ = 2: 20 persistence times, long enough for the orientations; but the
+    // relaxed packing's slowest mode takes ζ/λ_min, and 40 is less than three of those.
     assert_eq!(res.stationarity.persistence_times, 20.0);
+    let slowest = res.stationarity.slowest_mode_time.unwrap();
+    assert!(
+        3.0 * slowest > 40.0 && !res.stationarity.stationary,
+        "ζ/λ_min = {slowest}"
+    );
     let short = Scene::from_toml(
         &SMALL.replace("duration = 40.0", "duration = 15.0"),
         "s.toml",

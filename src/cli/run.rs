@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::scene::{Scene, run_scene};
+use crate::scene::{RunMonitor, Scene, run_scene_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::plot;
@@ -49,10 +49,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
             .progress_chars("=> "),
     );
     bar.set_message(scene.name.clone());
-    let result = run_scene(&scene, &out, &mut |done, total| {
-        bar.set_length(total);
-        bar.set_position(done);
-    });
+    let result = run_scene_with(&scene, &out, &mut Bar(&bar));
     bar.finish_and_clear();
     let res = match plotted(result, |r| &r.curves, &scene.name, &out, plots) {
         Ok(r) => r,
@@ -93,6 +90,19 @@ pub fn run(args: &RunArgs) -> ExitCode {
     }
     println!("  outputs in {}", out.display());
     ExitCode::SUCCESS
+}
+
+/// The progress bar, with each note printed above it as it comes.
+struct Bar<'a>(&'a ProgressBar);
+
+impl RunMonitor for Bar<'_> {
+    fn progress(&mut self, done: u64, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+    }
+    fn note(&mut self, text: &str) {
+        self.0.suspend(|| eprintln!("{text}"));
+    }
 }
 
 fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool) -> ExitCode {

@@ -156,12 +156,18 @@ pub(crate) fn integrator(scene: &Scene, drive: Drive) -> Result<Integrator, Scen
     Ok(Integrator::new(drive, d.dt, scheme, scene.seed)?)
 }
 
-/// The mode predictor for the chain the run integrates: the exact Euler–Maruyama chain, or
-/// continuous time for Heun (whose bias is O(dt²)).
-pub(crate) fn predictor(scene: &Scene, drive: Drive) -> Result<ModePredictor, SceneError> {
+/// The mode predictor for the chain the run integrates: the exact Euler–Maruyama or Heun chain
+/// at the scene's `dt` (Heun's only on the dense path, up to [`ModePredictor::AUTO_DENSE_MAX`]
+/// cells; above, continuous time, from which Heun is `O(dt²)` away).
+pub(crate) fn predictor(
+    scene: &Scene,
+    drive: Drive,
+    cells: usize,
+) -> Result<ModePredictor, SceneError> {
     let d = &scene.dynamics;
     let chain = match d.integrator {
         IntegratorKind::EulerMaruyama => Chain::EulerMaruyama { dt: d.dt },
+        IntegratorKind::Heun if cells <= ModePredictor::AUTO_DENSE_MAX => Chain::Heun { dt: d.dt },
         IntegratorKind::Heun => Chain::Continuous,
     };
     Ok(ModePredictor::new(drive, chain, Solver::Auto)?)

@@ -42,6 +42,7 @@ mod results;
 mod runner;
 mod schema;
 mod timecorr;
+mod timestep;
 
 pub use frames::{CellSeries, FrameStore};
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
@@ -49,13 +50,14 @@ pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
     Prediction, RunResults, Stationarity, WaveVectors,
 };
-pub use runner::run_scene;
+pub use runner::{RunMonitor, run_scene, run_scene_with};
 pub use schema::{
     CorrelationSettings, Dynamics, HistogramSettings, IntegratorKind, LagSettings, Model,
     Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary, SpvModel,
     StructureSettings, TrajectorySettings,
 };
 pub use timecorr::{CHUNK_BYTES, TimeCurves, stream_time_correlations};
+pub use timestep::{BiasEstimate, TimeStepCost};
 
 /// Whether a scene file's text is a PIV scene (it has a `[piv]` table) rather than a simulation.
 pub fn is_piv_scene(text: &str) -> bool {

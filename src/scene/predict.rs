@@ -14,7 +14,7 @@ use swirl_models::Potential;
 use swirl_modes::{ModePredictor, Moduli, check_minimum, moduli};
 
 use super::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
-use super::{Curve, Scene, SceneError};
+use super::{Curve, Scene, SceneError, Stationarity, TimeStepCost};
 
 /// Where and how the predictions are made.
 pub(crate) struct Predictor<'a> {
@@ -28,6 +28,8 @@ pub(crate) struct Predictor<'a> {
     pub(crate) domain: Option<PeriodicBox>,
     pub(crate) lattice: Option<&'a QLattice>,
     pub(crate) modes: ModePredictor,
+    /// The time step's trap bound, to which the modes add their own estimate.
+    pub(crate) time_step: TimeStepCost,
 }
 
 /// What the Hessian of the relaxed snapshot predicts.
@@ -36,6 +38,10 @@ pub(crate) struct Predicted {
     /// Shell-averaged mode `G(q)`.
     pub(crate) structure: Option<Vec<f64>>,
     pub(crate) moduli: Option<Moduli>,
+    /// The time step's cost with the modes' estimate (when the dense modes were computed).
+    pub(crate) time_step: Option<TimeStepCost>,
+    /// Stationarity with the slowest mode's relaxation time (when the dense modes were computed).
+    pub(crate) stationarity: Option<Stationarity>,
 }
 
 impl Predictor<'_> {
@@ -57,13 +63,17 @@ impl Predictor<'_> {
         let b = self.domain.expect("checked: periodic");
         check_minimum(potential, &positions, 1e-6 + 10.0 * self.tolerance)?;
         let h = potential.hessian(&positions)?;
-        let structure = match (pr.modes, self.lattice) {
-            (true, Some(lat)) => {
-                let per_vector = self.modes.structure(&h, lat, &b, &positions)?;
-                Some(lat.radial_average(&per_vector))
+        let (mut structure, mut time_step, mut stationarity) = (None, None, None);
+        if let (true, Some(lat)) = (pr.modes, self.lattice) {
+            let m = self.modes.structure_and_spectrum(&h, lat, &b, &positions)?;
+            structure = Some(lat.radial_average(&m.structure));
+            if let Some(eigenvalues) = &m.eigenvalues {
+                let drive = *self.modes.drive();
+                time_step = Some(self.time_step.clone().with_modes(drive, eigenvalues)?);
+                stationarity = slowest_mode_time(eigenvalues, drive.friction())
+                    .map(|t| self.scene.stationarity().with_slowest_mode(self.scene, t));
             }
-            _ => None,
-        };
+        }
         let fitted = if pr.moduli || pr.continuum {
             Some(moduli(&h, &b, &positions, pr.q_fit)?)
         } else {
@@ -72,6 +82,8 @@ impl Predictor<'_> {
         Ok(Predicted {
             structure,
             moduli: fitted,
+            time_step,
+            stationarity,
         })
     }
 
@@ -110,6 +122,17 @@ impl Predictor<'_> {
             ))),
         }
     }
+}
+
+/// `ζ/λ_min` (time units) over the non-zero eigenvalues (`λ > 10⁻⁹ λ_max`, the dense path's
+/// zero-mode threshold: translations and rattlers do not relax), if any.
+fn slowest_mode_time(eigenvalues: &[f64], friction: f64) -> Option<f64> {
+    let lmax = eigenvalues.iter().copied().fold(0.0, f64::max);
+    eigenvalues
+        .iter()
+        .copied()
+        .find(|&l| l > 1e-9 * lmax)
+        .map(|l| friction / l)
 }
 
 /// The continuum solid with the fitted moduli, with the paper's cut-off and with the mode-count

@@ -157,15 +157,21 @@ pub struct WaveVectors {
 
 /// Whether a run can be stationary: its measured part (the duration after the transient) must
 /// last at least [`Stationarity::PERSISTENCE_TIMES`] persistence times `τ`, so that the
-/// orientations decorrelate many times over. A shorter run (τ = 10⁸ over 50 time units, say)
-/// measures a transient, not a steady state: the CLI says so before it starts, `results.json`
-/// marks it, and validation refuses it.
+/// orientations decorrelate many times over, and, once the relaxed packing's modes are known, at
+/// least [`Stationarity::RELAXATION_TIMES`] times the slowest mode's relaxation time `ζ/λ_min`
+/// (the lowest non-zero eigenvalue), so that every mode forgets where it started. A shorter run
+/// (τ = 10⁸ over 50 time units, say) measures a transient, not a steady state: the CLI says so
+/// before it starts (and again after the transient when the modes are what is too slow),
+/// `results.json` marks it, and validation refuses it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stationarity {
     /// Whether the measured part lasts long enough.
     pub stationary: bool,
     /// Duration after the transient in units of `τ`.
     pub persistence_times: f64,
+    /// The slowest mode's relaxation time `ζ/λ_min` (time units), when the dense modes of the
+    /// relaxed packing were computed.
+    pub slowest_mode_time: Option<f64>,
     /// What is too short, and how to fix it (`None` when stationary).
     pub reason: Option<String>,
 }
@@ -173,6 +179,8 @@ pub struct Stationarity {
 impl Stationarity {
     /// The fewest persistence times a stationary run lasts.
     pub const PERSISTENCE_TIMES: f64 = 10.0;
+    /// The fewest relaxation times `ζ/λ_min` of the slowest mode a stationary run lasts.
+    pub const RELAXATION_TIMES: f64 = 3.0;
 
     /// From the scene's `[dynamics]`.
     pub fn of(scene: &Scene) -> Self {
@@ -183,6 +191,7 @@ impl Stationarity {
         Self {
             stationary,
             persistence_times: n,
+            slowest_mode_time: None,
             reason: (!stationary).then(|| {
                 format!(
                     "not stationary: dynamics.duration = {} lasts {n:.3e} persistence times τ = {tau} \
@@ -194,6 +203,28 @@ impl Stationarity {
                 )
             }),
         }
+    }
+
+    /// The same, with the slowest mode's relaxation time `ζ/λ_min` (time units) known.
+    pub fn with_slowest_mode(mut self, scene: &Scene, relaxation_time: f64) -> Self {
+        self.slowest_mode_time = Some(relaxation_time);
+        let duration = scene.dynamics.duration;
+        let needed = Self::RELAXATION_TIMES * relaxation_time;
+        if duration < needed {
+            let slow = format!(
+                "not stationary: dynamics.duration = {duration} is shorter than {} relaxation \
+                 times of the slowest mode, ζ/λ_min = {relaxation_time:.4e} (the relaxed \
+                 packing's lowest non-zero eigenvalue); raise dynamics.duration to at least \
+                 {needed:.3e}",
+                Self::RELAXATION_TIMES
+            );
+            self.stationary = false;
+            self.reason = Some(match self.reason {
+                Some(r) => format!("{r}; {slow}"),
+                None => slow,
+            });
+        }
+        self
     }
 }
 
@@ -243,6 +274,8 @@ pub struct RunResults {
     pub snapshot_interval: f64,
     /// Whether the measured part was long enough to be stationary.
     pub stationarity: Stationarity,
+    /// What the time step costs: the bias of `⟨|v|²⟩` against continuous time.
+    pub time_step: super::TimeStepCost,
     /// Whether a Hessian was assembled (only when modes or moduli were asked for).
     pub built_hessian: bool,
     /// Repair/flip/rebuild counts of an SPV triangulation.

@@ -13,7 +13,7 @@ use super::observe::{Observables, Progress, Recorder, Schedule};
 use super::output::{io_err, write_atomic, write_outputs};
 use super::predict::{self, Predicted, Predictor};
 use super::results::FittedModuli;
-use super::{FrameStore, RunResults, Scene, SceneError};
+use super::{FrameStore, RunResults, Scene, SceneError, TimeStepCost};
 
 /// The working files of a run in `out/.work`: checkpoint, snapshot stream, relaxed snapshot, and
 /// the scene they belong to.
@@ -112,7 +112,27 @@ struct Stepper<'a> {
     integrator: Integrator,
     files: &'a WorkFiles,
     plan: Schedule,
-    progress: &'a mut dyn FnMut(u64, u64),
+    monitor: &'a mut dyn RunMonitor,
+}
+
+/// What a running scene tells its caller besides its results: progress, and notes worth saying
+/// as soon as they are known (the time step's cost before the run, and again from the modes
+/// after the transient; a run found too short for its slowest mode).
+pub trait RunMonitor {
+    /// `done` of `total` steps.
+    fn progress(&mut self, done: u64, total: u64);
+    /// A note for the user, one line.
+    fn note(&mut self, text: &str);
+}
+
+/// A monitor that reports progress through a closure and drops the notes.
+struct ProgressOnly<'a>(&'a mut dyn FnMut(u64, u64));
+
+impl RunMonitor for ProgressOnly<'_> {
+    fn progress(&mut self, done: u64, total: u64) {
+        (self.0)(done, total)
+    }
+    fn note(&mut self, _: &str) {}
 }
 
 impl Stepper<'_> {
@@ -134,10 +154,12 @@ impl Stepper<'_> {
             seed: self.scene.seed,
             dt: self.scene.dynamics.dt,
         };
+        let monitor = &mut *self.monitor;
+        let mut report = |done, total| monitor.progress(done, total);
         let mut progress = Progress {
             every: (plan.total / 200).max(1),
             total: plan.total,
-            report: &mut *self.progress,
+            report: &mut report,
         };
         let mut pause = super::pause::step_observer();
         let mut observers: Vec<&mut dyn Observer> = Vec::new();
@@ -178,9 +200,20 @@ impl Stepper<'_> {
         } else {
             Predicted::default()
         };
+        if let Some(cost) = &predicted.time_step {
+            self.monitor.note(&cost.summary());
+        }
+        // Said before the run when τ alone is too long; here when the slowest mode is.
+        if let Some(s) = &predicted.stationarity
+            && !s.stationary
+            && self.scene.stationarity().stationary
+        {
+            let reason = s.reason.as_deref().unwrap_or_default();
+            self.monitor.note(&format!("warning: {reason}"));
+        }
         self.advance((potential, state), frames, plan.total, false)?;
         frames.sync()?;
-        (self.progress)(plan.total, plan.total);
+        self.monitor.progress(plan.total, plan.total);
         stages.lap("run");
         Ok(predicted)
     }
@@ -190,11 +223,20 @@ impl Stepper<'_> {
 /// per curve, `trajectory.xyz` if asked; working files (checkpoint, snapshot stream) in
 /// `out/.work`. If `out/.work` holds a checkpoint of this scene, the run resumes from it and
 /// produces the same bits as an uninterrupted one. `progress(done, total)` is called as steps
-/// advance.
+/// advance; [`run_scene_with`] also passes on the notes.
 pub fn run_scene(
     scene: &Scene,
     out: &Path,
     progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunResults, SceneError> {
+    run_scene_with(scene, out, &mut ProgressOnly(progress))
+}
+
+/// [`run_scene`], telling `monitor` its progress and its notes as they are known.
+pub fn run_scene_with(
+    scene: &Scene,
+    out: &Path,
+    monitor: &mut dyn RunMonitor,
 ) -> Result<RunResults, SceneError> {
     let mut stages = Stages::new();
     let files = WorkFiles::open(out, scene)?;
@@ -202,6 +244,16 @@ pub fn run_scene(
     let (initial_energy, initial_max_force) = packing.initial_minimum()?;
     stages.lap("packing");
     let drive = build::drive(scene)?;
+    let trap = TimeStepCost::new(
+        scene.dynamics.integrator,
+        drive,
+        scene.dynamics.dt,
+        packing
+            .model
+            .potential()
+            .max_stiffness_bound(&packing.positions)?,
+    )?;
+    monitor.note(&trap.summary());
     let lattice = match (&scene.observables.velocity_structure, packing.domain) {
         (Some(s), Some(b)) => Some(QLattice::new(&b, s.q_max)?),
         _ => None,
@@ -215,14 +267,15 @@ pub fn run_scene(
         tolerance: packing.relax_tolerance,
         domain: packing.domain,
         lattice: lattice.as_ref(),
-        modes: build::predictor(scene, drive)?,
+        modes: build::predictor(scene, drive, packing.positions.len())?,
+        time_step: trap.clone(),
     };
     let mut stepper = Stepper {
         scene,
         integrator: build::integrator(scene, drive)?,
         files: &files,
         plan,
-        progress,
+        monitor,
     };
     let potential = packing.model.potential();
     let predicted = stepper.simulate(
@@ -259,7 +312,10 @@ pub fn run_scene(
         snapshots: frames.count(),
         first_snapshot_time: measured.first_time,
         snapshot_interval: scene.dynamics.snapshot_interval,
-        stationarity: scene.stationarity(),
+        stationarity: predicted
+            .stationarity
+            .unwrap_or_else(|| scene.stationarity()),
+        time_step: predicted.time_step.unwrap_or(trap),
         built_hessian: predictor.wanted(),
         mesh: packing.model.mesh_counts(),
         resumed_from_step: resumed,
