@@ -137,7 +137,7 @@ pub fn moduli(
 }
 
 /// Intercept of the least-squares line `y = a + b x`, and its standard error.
-fn intercept(x: &[f64], y: &[f64]) -> (f64, f64) {
+pub(crate) fn intercept(x: &[f64], y: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
     let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();

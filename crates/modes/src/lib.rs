@@ -36,7 +36,9 @@ mod dense;
 mod dynamical;
 mod error;
 mod predictor;
+mod routes;
 mod sparse;
+mod strain;
 
 pub use check::{MinimumReport, check_minimum};
 pub use dense::DenseModes;
@@ -44,7 +46,9 @@ pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
 pub use error::Error;
 
 pub use predictor::{Chain, ModePredictor, ModeStructure, Solver};
+pub use routes::{dynamical_matrix_per_component, moduli_per_component, moduli_through_origin};
 pub use sparse::{TraceEstimate, lowest_modes, stochastic_mean_square_velocity};
+pub use strain::{InBox, STRAIN_STEP, StrainModuli, moduli_from_strain};
 
 /// The active drive (ζ, v0, τ), the same type the dynamics integrates; `τ = 0` is the
 /// uncorrelated limit.

@@ -1,0 +1,174 @@
+//! The moduli by the other routes through `D(q)` that the paper's numbers may have taken, beside
+//! [`crate::moduli`] (the correctly phased `D(q)`, intercept of `λ/q²` against `q²`):
+//!
+//! * [`moduli_through_origin`]: the paper's stated procedure, `λ_L = (B + μ) q²` and
+//!   `λ_T = μ q²` fitted as lines through the origin over its first shells;
+//! * [`moduli_per_component`]: `D(q)` with a phase per displacement component,
+//!   `D_αβ(q) = N⁻¹ Σ_{j,l} e^{−i q_α r_{j,α}} K_{jα,lβ} e^{i q_β r_{l,β}}` (`e^{i q_x x}` on the x
+//!   block, `e^{i q_y y}` on the y block) instead of `e^{i q·r}` on both, then fitted as
+//!   [`crate::moduli`] does, to test whether that reproduces the paper's numbers.
+
+use swirl_geometry::{PeriodicBox, QLattice, Vec2};
+use swirl_models::BlockHessian;
+
+use crate::dynamical::{DynamicalMatrix, dynamical_matrix, intercept};
+use crate::{Error, Moduli};
+
+/// Shell averages of `λ_L` and `λ_T` (force/length; of `λ/|q|²` per vector when `over_q2`)
+/// against the shells' mean `q²`, for the vectors of `lattice` and the dynamical matrix `d(k)`
+/// of its `k`-th vector.
+fn shell_eigenvalues(
+    lattice: &QLattice,
+    over_q2: bool,
+    d: impl Fn(usize) -> DynamicalMatrix,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (mut l, mut t) = (Vec::new(), Vec::new());
+    for (k, q) in lattice.vectors().iter().enumerate() {
+        let (a, b) = d(k).longitudinal_transverse(*q);
+        let scale = if over_q2 { 1.0 / q.norm_squared() } else { 1.0 };
+        l.push(a * scale);
+        t.push(b * scale);
+    }
+    let q2 = lattice.shells().iter().map(|s| s.q * s.q).collect();
+    (q2, lattice.radial_average(&l), lattice.radial_average(&t))
+}
+
+/// Slope of the least-squares line through the origin `y = m x`, and its standard error
+/// `sqrt(Σ(y − m x)² / ((n − 1) Σx²))`.
+pub(crate) fn slope_through_origin(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let sxx: f64 = x.iter().map(|v| v * v).sum();
+    let m = x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() / sxx;
+    let rss: f64 = x.iter().zip(y).map(|(a, b)| (b - m * a).powi(2)).sum();
+    (m, (rss / ((x.len() as f64 - 1.0) * sxx)).sqrt())
+}
+
+/// The shells of `domain`'s lattice up to and including the `count`-th (at least 3 needed).
+fn first_shells(domain: &PeriodicBox, count: usize) -> Result<QLattice, Error> {
+    if count < 3 {
+        return Err(Error::InvalidParameter {
+            name: "shells",
+            value: count as f64,
+            expected: "at least 3",
+        });
+    }
+    // Shells are bins of width Δ = 2π/min(Lx, Ly) centred at (s + 1)Δ (`QLattice`): grow q_max
+    // until the lattice holds `count` of them, then stop just below the upper edge of the last
+    // one, so that it is whole.
+    let delta = std::f64::consts::TAU / domain.lx().min(domain.ly());
+    let mut q_max = 1.001 * delta;
+    loop {
+        let lattice = QLattice::new(domain, q_max)?;
+        let shells = lattice.shells();
+        if shells.len() > count {
+            let edge = shells[count - 1].centre + 0.5 * delta;
+            return Ok(QLattice::new(domain, edge * (1.0 - 1e-12))?);
+        }
+        q_max *= 1.2;
+    }
+}
+
+/// The paper's stated procedure: `λ_L = (B + μ) q²` and `λ_T = μ q²`, each a line through the
+/// origin over the first `shells` shells (the paper: 15) of the correctly phased `D(q)`, radially
+/// averaged. Moduli per cell (force·length) with the fits' standard errors.
+pub fn moduli_through_origin(
+    h: &BlockHessian,
+    domain: &PeriodicBox,
+    positions: &[Vec2],
+    shells: usize,
+) -> Result<Moduli, Error> {
+    let lattice = first_shells(domain, shells)?;
+    let phases = swirl_geometry::details::Phases::new(&lattice, domain, positions);
+    let idx = lattice.indices();
+    let (q2, l, t) = shell_eigenvalues(&lattice, false, |k| dynamical_matrix(h, &phases, idx[k]));
+    let (ml, sl) = slope_through_origin(&q2, &l);
+    let (mt, st) = slope_through_origin(&q2, &t);
+    Ok(Moduli {
+        bulk: ml - mt,
+        bulk_se: (sl * sl + st * st).sqrt(),
+        shear: mt,
+        shear_se: st,
+        shells: q2.len(),
+    })
+}
+
+/// `D_αβ(q)` with a phase per component (see the module docs), for wave vector `q`.
+pub fn dynamical_matrix_per_component(
+    h: &BlockHessian,
+    positions: &[Vec2],
+    q: Vec2,
+) -> DynamicalMatrix {
+    // p[j] = (e^{i q_x x_j}, e^{i q_y y_j}) as (cos, sin) pairs.
+    let p: Vec<[(f64, f64); 2]> = positions
+        .iter()
+        .map(|r| {
+            let (sx, cx) = (q.x * r.x).sin_cos();
+            let (sy, cy) = (q.y * r.y).sin_cos();
+            [(cx, sx), (cy, sy)]
+        })
+        .collect();
+    // Σ conj(a) k b over the components α, β into d[α][β] (re, im).
+    let mut d = [[(0.0, 0.0); 2]; 2];
+    let mut add = |j: usize, l: usize, k: [f64; 4]| {
+        for (alpha, row) in d.iter_mut().enumerate() {
+            for (beta, cell) in row.iter_mut().enumerate() {
+                let (a, b) = (p[j][alpha], p[l][beta]);
+                // conj(a) b = (a.0 b.0 + a.1 b.1) + i (a.0 b.1 − a.1 b.0).
+                let kab = k[2 * alpha + beta];
+                cell.0 += kab * (a.0 * b.0 + a.1 * b.1);
+                cell.1 += kab * (a.0 * b.1 - a.1 * b.0);
+            }
+        }
+    };
+    for (j, &b) in h.diagonal().iter().enumerate() {
+        add(j, j, b);
+    }
+    for &(j, l, b) in h.upper() {
+        add(j as usize, l as usize, b);
+        add(l as usize, j as usize, [b[0], b[2], b[1], b[3]]);
+    }
+    let inv = 1.0 / positions.len() as f64;
+    DynamicalMatrix {
+        xx: d[0][0].0 * inv,
+        yy: d[1][1].0 * inv,
+        xy: [d[0][1].0 * inv, d[0][1].1 * inv],
+    }
+}
+
+/// `B` and `μ` from the per-component `D(q)` ([`dynamical_matrix_per_component`]), fitted as
+/// [`crate::moduli`] fits the correct one: intercepts of `λ/q²` against `q²` over the shells
+/// with `|q| ≤ q_fit`.
+pub fn moduli_per_component(
+    h: &BlockHessian,
+    domain: &PeriodicBox,
+    positions: &[Vec2],
+    q_fit: f64,
+) -> Result<Moduli, Error> {
+    if positions.len() != h.cells() {
+        return Err(Error::InvalidParameter {
+            name: "number of positions",
+            value: positions.len() as f64,
+            expected: "the Hessian's number of cells",
+        });
+    }
+    let lattice = QLattice::new(domain, q_fit)?;
+    let vectors = lattice.vectors();
+    let (q2, l, t) = shell_eigenvalues(&lattice, true, |k| {
+        dynamical_matrix_per_component(h, positions, vectors[k])
+    });
+    if q2.len() < 3 {
+        return Err(Error::InvalidParameter {
+            name: "q_fit",
+            value: q_fit,
+            expected: "large enough to include at least 3 shells",
+        });
+    }
+    let (ml, sl) = intercept(&q2, &l);
+    let (mt, st) = intercept(&q2, &t);
+    Ok(Moduli {
+        bulk: ml - mt,
+        bulk_se: (sl * sl + st * st).sqrt(),
+        shear: mt,
+        shear_se: st,
+        shells: q2.len(),
+    })
+}
