@@ -119,14 +119,36 @@ fn bench_quick_runs_in_a_fresh_folder() {
     let dir = cwd.join("runs/bench");
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("bench.json")).unwrap()).unwrap();
-    let rows = json["continuum"].as_array().unwrap();
+    let rows = json["tables"]["continuum"].as_array().unwrap();
     assert!(!rows.is_empty());
     for r in rows {
         let (tol, err) = (r["setting"].as_f64().unwrap(), r["error"].as_f64().unwrap());
         assert!(err <= tol, "rel_tol {tol}: error {err}");
     }
+    // On the packing, each run measures its scheme's exact chain: |measured − chain| ≤ 4 SE for
+    // ⟨|v|²⟩ and the lowest shell of G(q), Euler–Maruyama and Heun, at every dt.
+    let settings = json["integrators"].as_array().unwrap();
+    assert_eq!(settings.len(), 4, "two schemes × two time steps");
+    for s in settings {
+        for obs in ["mean_square_velocity", "lowest_shell"] {
+            let c = &s[obs];
+            let f = |k: &str| c[k].as_f64().unwrap();
+            let z = (f("measured") - f("chain")) / f("standard_error");
+            assert!(
+                z.abs() <= 4.0,
+                "{} dt = {}: {obs} z = {z}",
+                s["scheme"],
+                s["dt"]
+            );
+        }
+    }
     assert!(dir.join("bench.md").exists());
-    assert!(dir.join("integrator_EulerMaruyama.svg").exists());
+    for obs in ["v2", "gq"] {
+        assert!(
+            dir.join(format!("integrator_soft_disks_tau20_{obs}.svg"))
+                .exists()
+        );
+    }
     std::fs::remove_dir_all(&cwd).unwrap();
 }
 
@@ -160,5 +182,104 @@ fn a_run_shorter_than_its_persistence_time_is_flagged() {
         serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
     assert_eq!(res["stationarity"]["stationary"], false);
     assert_eq!(res["stationarity"]["persistence_times"], 5e-7);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A small soft-disk scene with modes, in the linear regime, short enough for its slowest mode.
+fn scene_with_modes(
+    dir: &std::path::Path,
+    duration: f64,
+) -> (std::process::Output, serde_json::Value) {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).unwrap();
+    let scene = dir.join("modes.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "name = \"modes\"\nseed = 2\n[model]\nkind = \"soft_disks\"\nbox_side = 20.0\n\
+             [dynamics]\neffective_temperature = 5e-5\npersistence_time = 0.2\ndt = 0.01\n\
+             transient = 2.0\nduration = {duration}\nsnapshot_interval = 0.1\n\
+             [observables]\nvelocity_structure = {{ q_max = 1.0 }}\n[predictions]\nmodes = true\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = swirl(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let res = serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    (o, res)
+}
+
+/// The Euler–Maruyama chain's per-mode `⟨u²⟩/(v0²/2)` in its textbook form, `h = λ dt/ζ`,
+/// `s = 1 − h`, `ρ = e^{−dt/τ}`, divided by continuous time's `1/(1 + λτ/ζ)`, minus 1 (ζ = 1).
+fn euler_mode_bias(lambda: f64, dt: f64, tau: f64) -> f64 {
+    let (h, rho) = (lambda * dt, (-dt / tau).exp());
+    let s = 1.0 - h;
+    let chain = 1.0 + h * h * (1.0 + s * rho) / ((1.0 - s * s) * (1.0 - s * rho))
+        - 2.0 * h * rho / (1.0 - s * rho);
+    chain * (1.0 + lambda * tau) - 1.0
+}
+
+/// Before the run, the CLI says what dt costs, and results.json keeps it: the trap bound is the
+/// per-mode bias at the stiffest stiffness allowed (Euler's bias grows with λ), its halving dt
+/// halves it, and the relaxed packing's own modes are biased by less than the bound.
+#[test]
+fn the_time_step_cost_is_said_before_the_run() {
+    let dir = std::env::temp_dir().join(format!("swirl-cli-dt-{}", std::process::id()));
+    let (o, res) = scene_with_modes(&dir, 80.0);
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    assert!(
+        stderr.contains("time step: dt = 0.01 (Euler–Maruyama) biases <|v|²> by at most"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("over the relaxed packing's modes"),
+        "{stderr}"
+    );
+    let t = &res["time_step"];
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    let lmax = f(&t["lambda_max_bound"]);
+    let bound = f(&t["trap_bound"]["relative_bias"]);
+    assert!(
+        (bound / euler_mode_bias(lmax, 0.01, 0.2) - 1.0).abs() < 1e-9,
+        "{bound}"
+    );
+    let half = f(&t["trap_bound"]["halving_dt"]);
+    assert!((euler_mode_bias(lmax, half, 0.2) / bound - 0.5).abs() < 1e-9);
+    let modes = f(&t["modes"]["relative_bias"]);
+    assert!(
+        modes > 0.0 && modes <= bound,
+        "modes {modes} vs bound {bound}"
+    );
+    // First order in dt: halving the bias takes about half the step.
+    let modes_half = f(&t["modes"]["halving_dt"]);
+    assert!((modes_half / 0.005 - 1.0).abs() < 0.05, "{modes_half}");
+    assert_eq!(
+        res["stationarity"]["stationary"], true,
+        "{}",
+        res["stationarity"]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A run that lasts 20 persistence times but less than three relaxation times of its slowest mode
+/// is said to be not stationary once the modes are known, and marked so.
+#[test]
+fn a_run_shorter_than_its_slowest_mode_is_flagged() {
+    let dir = std::env::temp_dir().join(format!("swirl-cli-slow-{}", std::process::id()));
+    let (o, res) = scene_with_modes(&dir, 4.0);
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    let st = &res["stationarity"];
+    let slowest = st["slowest_mode_time"].as_f64().unwrap();
+    assert!(3.0 * slowest > 4.0, "ζ/λ_min = {slowest}");
+    assert_eq!(st["stationary"], false);
+    assert!(st["reason"].as_str().unwrap().contains("slowest mode"));
+    assert!(stderr.contains("warning: not stationary"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

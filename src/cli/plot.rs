@@ -5,11 +5,14 @@ use std::path::Path;
 use crate::scene::Curve;
 use plotters::prelude::*;
 
-const COLOURS: [RGBColor; 4] = [
+/// Okabe–Ito colours, distinguishable with the common colour-vision deficiencies.
+const COLOURS: [RGBColor; 6] = [
     RGBColor(213, 94, 0),
     RGBColor(0, 114, 178),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
 ];
 
 /// A point's coordinate on an axis: `log10` on a log axis (where only positive values can be
@@ -156,6 +159,270 @@ pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
+    write_svg(path, svg)
+}
+
+/// How a [`Series`] is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mark {
+    /// Filled circles joined by a line.
+    Circles,
+    /// Filled triangles joined by a line.
+    Triangles,
+    /// Open circles with error bars, not joined (measurements).
+    Bars,
+    /// A dashed grey line with open rings on its points (a Pareto front).
+    Front,
+    /// A plain line (a prediction).
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// A dotted line.
+    Dotted,
+}
+
+/// One point of a [`Series`]: `y` with its error bar `[lo, hi]` (equal to `y` for none) and a
+/// label written beside it (the knob's setting), in data units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Abscissa.
+    pub x: f64,
+    /// Ordinate.
+    pub y: f64,
+    /// Lower end of the error bar.
+    pub lo: f64,
+    /// Upper end of the error bar.
+    pub hi: f64,
+    /// Text beside the point (empty for none).
+    pub label: String,
+}
+
+/// A labelled set of points on a [`Figure`]; `colour` indexes the palette. An empty label
+/// leaves the series out of the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Palette index.
+    pub colour: usize,
+    /// How the points are drawn.
+    pub mark: Mark,
+    /// The points.
+    pub points: Vec<Point>,
+}
+
+/// Several series on one pair of log–log axes: the bench's error-against-cost pictures.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Figure {
+    /// Title.
+    pub title: String,
+    /// Abscissa label, with units.
+    pub x_label: String,
+    /// Ordinate label, with units.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<Series>,
+    /// Where the legend goes (where the data leave room).
+    pub legend: Legend,
+}
+
+/// A corner of the plotting area for a [`Figure`]'s legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    /// Upper right.
+    #[default]
+    UpperRight,
+    /// Lower left.
+    LowerLeft,
+    /// Upper left.
+    UpperLeft,
+}
+
+/// A point in log10 axis coordinates (`None` when it is not positive and finite); its bar
+/// clipped to what a log axis can show.
+fn log_point(p: &Point) -> Option<(f64, f64, f64, f64)> {
+    let (x, y) = (axis(p.x, true)?, axis(p.y, true)?);
+    let lo = axis(p.lo, true).unwrap_or(y).min(y);
+    let hi = axis(p.hi, true).unwrap_or(y).max(y);
+    Some((x, lo, y, hi))
+}
+
+/// A point placed on log axes, `(x, lo, y, hi, label)`.
+type Placed<'a> = (f64, f64, f64, f64, &'a str);
+
+/// Draws `fig` on log–log axes to `path` (an SVG, written to a temporary name, then renamed).
+pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let pts: Vec<Vec<Placed<'_>>> = fig
+            .series
+            .iter()
+            .map(|s| {
+                s.points
+                    .iter()
+                    .filter_map(|p| {
+                        log_point(p).map(|(x, lo, y, hi)| (x, lo, y, hi, p.label.as_str()))
+                    })
+                    .collect()
+            })
+            .collect();
+        let xs: Vec<f64> = pts.iter().flatten().map(|p| p.0).collect();
+        let ys: Vec<f64> = pts.iter().flatten().flat_map(|p| [p.1, p.3]).collect();
+        // At least half a decade on each axis, so that ticks are distinct around one point.
+        let (x0, x1) = widened(bounds(&xs), 0.5);
+        let (y0, y1) = widened(bounds(&ys), 0.5);
+        // Room on the right for the labels of the last points.
+        let x1 = x1 + 0.08 * (x1 - x0);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(fig.title.as_str(), ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        let (xf, yf) = (|v: &f64| tick(*v, true, 1.0), |v: &f64| tick(*v, true, 1.0));
+        chart
+            .configure_mesh()
+            .x_desc(fig.x_label.as_str())
+            .y_desc(fig.y_label.as_str())
+            .x_label_formatter(&xf)
+            .y_label_formatter(&yf)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (s, p) in fig.series.iter().zip(&pts) {
+            draw_series(&mut chart, s, p)?;
+        }
+        let corner = match fig.legend {
+            Legend::UpperRight => SeriesLabelPosition::UpperRight,
+            Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+        };
+        chart
+            .configure_series_labels()
+            .position(corner)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    write_svg(path, svg)
+}
+
+type LogChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One series: its marks, its legend entry, and the label beside each point.
+fn draw_series<'a, 'b>(
+    chart: &mut LogChart<'a, 'b>,
+    s: &Series,
+    pts: &[Placed<'_>],
+) -> Result<(), String> {
+    let c = COLOURS[s.colour % COLOURS.len()];
+    let grey = RGBColor(110, 110, 110);
+    let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.2)).collect();
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let label = s.label.as_str();
+    // The legend entry, unless the label is empty.
+    macro_rules! legend {
+        ($drawn:expr, $mark:expr) => {
+            if !label.is_empty() {
+                $drawn.label(label).legend($mark);
+            }
+        };
+    }
+    match s.mark {
+        Mark::Circles | Mark::Triangles => {
+            chart
+                .draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))
+                .map_err(err)?;
+            if s.mark == Mark::Triangles {
+                let drawn = chart
+                    .draw_series(line.iter().map(|&p| TriangleMarker::new(p, 6, c.filled())))
+                    .map_err(err)?;
+                legend!(drawn, move |(x, y)| TriangleMarker::new(
+                    (x + 10, y),
+                    6,
+                    c.filled()
+                ));
+            } else {
+                let drawn = chart
+                    .draw_series(line.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                    .map_err(err)?;
+                legend!(drawn, move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+            }
+        }
+        Mark::Bars => {
+            chart
+                .draw_series(pts.iter().map(|&(x, lo, y, hi, _)| {
+                    ErrorBar::new_vertical(x, lo, y, hi, c.stroke_width(1), 6)
+                }))
+                .map_err(err)?;
+            let drawn = chart
+                .draw_series(line.iter().map(|&p| Circle::new(p, 3, c.stroke_width(1))))
+                .map_err(err)?;
+            legend!(drawn, move |(x, y)| Circle::new(
+                (x + 10, y),
+                3,
+                c.stroke_width(1)
+            ));
+        }
+        Mark::Front => {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    line.clone(),
+                    6,
+                    4,
+                    grey.stroke_width(2),
+                ))
+                .map_err(err)?;
+            let drawn = chart
+                .draw_series(
+                    line.iter()
+                        .map(|&p| Circle::new(p, 9, grey.stroke_width(2))),
+                )
+                .map_err(err)?;
+            legend!(drawn, move |(x, y)| Circle::new(
+                (x + 10, y),
+                7,
+                grey.stroke_width(2)
+            ));
+        }
+        Mark::Line | Mark::Dashed | Mark::Dotted => {
+            let style = c.stroke_width(2);
+            let drawn = match s.mark {
+                Mark::Line => chart.draw_series(LineSeries::new(line.clone(), style)),
+                Mark::Dashed => chart.draw_series(DashedLineSeries::new(line.clone(), 8, 5, style)),
+                _ => chart.draw_series(DashedLineSeries::new(line.clone(), 2, 4, style)),
+            }
+            .map_err(err)?;
+            legend!(drawn, move |(x, y)| PathElement::new(
+                vec![(x, y), (x + 20, y)],
+                style
+            ));
+        }
+    }
+    let font = ("sans-serif", 11).into_font().color(&c);
+    chart
+        .draw_series(
+            pts.iter()
+                .filter(|p| !p.4.is_empty())
+                .map(|&(x, _, y, _, label)| {
+                    EmptyElement::at((x, y)) + Text::new(label.to_string(), (7, -12), font.clone())
+                }),
+        )
+        .map_err(err)?;
+    Ok(())
+}
+
+/// Writes `svg` to `path` (its folder created if missing) under a temporary name, then renames.
+fn write_svg(path: &Path, svg: String) -> Result<(), String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
@@ -163,6 +430,12 @@ pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
     tmp.push(".tmp");
     std::fs::write(&tmp, svg).map_err(|e| format!("{}: {e}", path.display()))?;
     std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// `(lo, hi)` widened symmetrically to a span of at least `span`.
+fn widened((lo, hi): (f64, f64), span: f64) -> (f64, f64) {
+    let extra = 0.5 * (span - (hi - lo)).max(0.0);
+    (lo - extra, hi + extra)
 }
 
 fn bounds(v: &[f64]) -> (f64, f64) {
