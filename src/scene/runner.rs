@@ -13,7 +13,7 @@ use super::observe::{Observables, Progress, Recorder, Schedule};
 use super::output::{io_err, write_atomic, write_outputs};
 use super::predict::{self, Predicted, Predictor};
 use super::results::FittedModuli;
-use super::{FrameStore, RunResults, Scene, SceneError, TimeStepCost};
+use super::{ContinuumMeanSquareVelocity, FrameStore, RunResults, Scene, SceneError, TimeStepCost};
 
 /// The working files of a run in `out/.work`: checkpoint, snapshot stream, relaxed snapshot, and
 /// the scene they belong to.
@@ -219,6 +219,59 @@ impl Stepper<'_> {
     }
 }
 
+/// The time step's cost before anything has run: the trap bound with the stability check's
+/// `λ_max` bound at the initial packing.
+fn time_step_bound(
+    scene: &Scene,
+    drive: swirl_dynamics::Drive,
+    packing: &mut build::Packing,
+) -> Result<TimeStepCost, SceneError> {
+    let positions = &packing.positions;
+    let lambda_max = packing.model.potential().max_stiffness_bound(positions)?;
+    let d = &scene.dynamics;
+    TimeStepCost::new(d.integrator, drive, d.dt, lambda_max)
+}
+
+/// The q-lattice of `G(q)`, when the scene asks for it on a periodic packing.
+fn lattice_of(scene: &Scene, packing: &build::Packing) -> Result<Option<QLattice>, SceneError> {
+    Ok(
+        match (&scene.observables.velocity_structure, packing.domain) {
+            (Some(s), Some(b)) => Some(QLattice::new(&b, s.q_max)?),
+            _ => None,
+        },
+    )
+}
+
+/// The measured curves and the continuum `⟨|v|²⟩`.
+type Analysed = (
+    super::observe::Measured,
+    Option<ContinuumMeanSquareVelocity>,
+);
+
+/// The observables of the snapshot stream, with the predictions drawn beside them; the
+/// continuum `⟨|v|²⟩`.
+fn analyse(
+    (scene, packing): (&Scene, &build::Packing),
+    lattice: Option<&QLattice>,
+    frames: &mut FrameStore,
+    out: &Path,
+    predicted: &Predicted,
+) -> Result<Analysed, SceneError> {
+    let drive = build::drive(scene)?;
+    let mut observables = Observables::new(scene, packing, lattice)?;
+    observables.feed(frames)?;
+    let mut measured = observables.results(out)?;
+    let area = packing.area_per_cell;
+    let continuum = predict::continuum(scene, drive, predicted.moduli.as_ref(), area)?;
+    let continuum_msv = predict::attach(
+        &mut measured.curves,
+        predicted.structure.as_ref(),
+        continuum.as_ref(),
+        lattice,
+    )?;
+    Ok((measured, continuum_msv))
+}
+
 /// Runs `scene`, writing into `out` (created if missing): `results.json`, `timing.json`, one CSV
 /// per curve, `trajectory.xyz` if asked; working files (checkpoint, snapshot stream) in
 /// `out/.work`. If `out/.work` holds a checkpoint of this scene, the run resumes from it and
@@ -244,20 +297,9 @@ pub fn run_scene_with(
     let (initial_energy, initial_max_force) = packing.initial_minimum()?;
     stages.lap("packing");
     let drive = build::drive(scene)?;
-    let trap = TimeStepCost::new(
-        scene.dynamics.integrator,
-        drive,
-        scene.dynamics.dt,
-        packing
-            .model
-            .potential()
-            .max_stiffness_bound(&packing.positions)?,
-    )?;
+    let trap = time_step_bound(scene, drive, &mut packing)?;
     monitor.note(&trap.summary());
-    let lattice = match (&scene.observables.velocity_structure, packing.domain) {
-        (Some(s), Some(b)) => Some(QLattice::new(&b, s.q_max)?),
-        _ => None,
-    };
+    let lattice = lattice_of(scene, &packing)?;
     let plan = Schedule::new(scene);
     let (mut state, mut frames, resumed) = files.start(scene, &packing.positions, &plan)?;
     let predictor = Predictor {
@@ -285,16 +327,12 @@ pub fn run_scene_with(
         &mut stages,
     )?;
 
-    let mut observables = Observables::new(scene, &packing, lattice.as_ref())?;
-    observables.feed(&mut frames)?;
-    let mut measured = observables.results(out)?;
-    let area = packing.area_per_cell;
-    let continuum = predict::continuum(scene, drive, predicted.moduli.as_ref(), area)?;
-    let continuum_msv = predict::attach(
-        &mut measured.curves,
-        predicted.structure.as_ref(),
-        continuum.as_ref(),
+    let (measured, continuum_msv) = analyse(
+        (scene, &packing),
         lattice.as_ref(),
+        &mut frames,
+        out,
+        &predicted,
     )?;
     stages.lap("analysis");
     let res = RunResults {
