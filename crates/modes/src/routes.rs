@@ -42,6 +42,17 @@ pub(crate) fn slope_through_origin(x: &[f64], y: &[f64]) -> (f64, f64) {
     (m, (rss / ((x.len() as f64 - 1.0) * sxx)).sqrt())
 }
 
+/// `B = M_L − μ`, `μ = M_T` from the longitudinal and transverse fits `(value, SE)`.
+fn from_fits((ml, sl): (f64, f64), (mt, st): (f64, f64), shells: usize) -> Moduli {
+    Moduli {
+        bulk: ml - mt,
+        bulk_se: (sl * sl + st * st).sqrt(),
+        shear: mt,
+        shear_se: st,
+        shells,
+    }
+}
+
 /// The shells of `domain`'s lattice up to and including the `count`-th (at least 3 needed).
 fn first_shells(domain: &PeriodicBox, count: usize) -> Result<QLattice, Error> {
     if count < 3 {
@@ -80,15 +91,8 @@ pub fn moduli_through_origin(
     let phases = swirl_geometry::details::Phases::new(&lattice, domain, positions);
     let idx = lattice.indices();
     let (q2, l, t) = shell_eigenvalues(&lattice, false, |k| dynamical_matrix(h, &phases, idx[k]));
-    let (ml, sl) = slope_through_origin(&q2, &l);
-    let (mt, st) = slope_through_origin(&q2, &t);
-    Ok(Moduli {
-        bulk: ml - mt,
-        bulk_se: (sl * sl + st * st).sqrt(),
-        shear: mt,
-        shear_se: st,
-        shells: q2.len(),
-    })
+    let fits = (slope_through_origin(&q2, &l), slope_through_origin(&q2, &t));
+    Ok(from_fits(fits.0, fits.1, q2.len()))
 }
 
 /// `D_αβ(q)` with a phase per component (see the module docs), for wave vector `q`.
@@ -162,13 +166,5 @@ pub fn moduli_per_component(
             expected: "large enough to include at least 3 shells",
         });
     }
-    let (ml, sl) = intercept(&q2, &l);
-    let (mt, st) = intercept(&q2, &t);
-    Ok(Moduli {
-        bulk: ml - mt,
-        bulk_se: (sl * sl + st * st).sqrt(),
-        shear: mt,
-        shear_se: st,
-        shells: q2.len(),
-    })
+    Ok(from_fits(intercept(&q2, &l), intercept(&q2, &t), q2.len()))
 }

@@ -1,6 +1,8 @@
 //! Mode predictions against exact identities, the dense path against the sparse one, and the
 //! triangular lattice against its analytic phonon dynamical matrix and closed-form moduli.
 
+mod common;
+use common::lattice;
 use swirl_dynamics::soft_disk_packing;
 use swirl_geometry::details::Phases;
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
@@ -128,25 +130,6 @@ fn below_jamming_is_refused() {
         check_minimum(&mut disks, &pos, 1e-10),
         Err(Error::NotAMinimum { .. })
     ));
-}
-
-/// A triangular lattice of equal disks (radius `r`, spacing `d`) filling its periodic box.
-fn lattice(
-    nx: usize,
-    ny: usize,
-    d: f64,
-    r: f64,
-) -> (PeriodicBox, Vec<Vec2>, SoftDisks<PeriodicBox>) {
-    let h = d * 3f64.sqrt() / 2.0;
-    let b = PeriodicBox::new(nx as f64 * d, ny as f64 * h).unwrap();
-    let pos: Vec<Vec2> = (0..nx * ny)
-        .map(|k| {
-            let (i, j) = (k % nx, k / nx);
-            Vec2::new((i as f64 + 0.5 * (j % 2) as f64) * d, j as f64 * h)
-        })
-        .collect();
-    let disks = SoftDisks::new(b, vec![r; nx * ny], 1.0).unwrap();
-    (b, pos, disks)
 }
 
 #[test]

@@ -2,31 +2,11 @@
 //! analytic dynamical matrix (PHYSICS.md §7) fitted by the test itself, and a direct double sum
 //! over the dense Hessian for the per-component phases.
 
-use swirl_geometry::{PeriodicBox, QLattice, Vec2};
+mod common;
+use common::lattice;
+use swirl_geometry::{QLattice, Vec2};
 use swirl_models::{Potential, SoftDisks};
 use swirl_modes::{dynamical_matrix_per_component, moduli_per_component, moduli_through_origin};
-
-/// A triangular lattice of equal disks (radius `r`, spacing `d`) filling its periodic box.
-fn lattice(
-    nx: usize,
-    ny: usize,
-    d: f64,
-    r: f64,
-) -> (PeriodicBox, Vec<Vec2>, SoftDisks<PeriodicBox>) {
-    let h = d * 3f64.sqrt() / 2.0;
-    let b = PeriodicBox::new(nx as f64 * d, ny as f64 * h).unwrap();
-    let pos: Vec<Vec2> = (0..nx * ny)
-        .map(|k| {
-            let (i, j) = (k % nx, k / nx);
-            Vec2::new((i as f64 + 0.5 * (j % 2) as f64) * d, j as f64 * h)
-        })
-        .collect();
-    (
-        b,
-        pos.clone(),
-        SoftDisks::new(b, vec![r; nx * ny], 1.0).unwrap(),
-    )
-}
 
 /// The analytic `D(q) = Σ_l [k n_l n_l − (f/d) t_l t_l](1 − cos q·d_l)`, its eigenvalues
 /// `(λ_L, λ_T)` by the projection of the eigenvector on q̂.

@@ -1,6 +1,8 @@
 //! The strain route to the moduli (`moduli_from_strain`) against the prestressed triangular
 //! lattice's closed forms (PHYSICS.md §7) and against the D(q) route on a disordered packing.
 
+mod common;
+use common::lattice;
 use swirl_geometry::{PeriodicBox, Vec2};
 use swirl_models::{Potential, SoftDisks};
 use swirl_modes::{Error, moduli, moduli_from_strain};
@@ -14,15 +16,8 @@ fn disks_in(radii: Vec<f64>) -> impl FnMut(PeriodicBox) -> Result<Box<dyn Potent
 /// B + μ = (3d²/8)(3k − f/d) and μ = (3d²/8)(k − 3f/d) to the finite-difference error.
 #[test]
 fn triangular_lattice_has_the_closed_form_moduli() {
-    let (nx, ny, d, r) = (12, 14, 1.0, 0.55);
-    let h = d * 3f64.sqrt() / 2.0;
-    let b = PeriodicBox::new(nx as f64 * d, ny as f64 * h).unwrap();
-    let pos: Vec<Vec2> = (0..nx * ny)
-        .map(|k| {
-            let (i, j) = (k % nx, k / nx);
-            Vec2::new((i as f64 + 0.5 * (j % 2) as f64) * d, j as f64 * h)
-        })
-        .collect();
+    let (d, r) = (1.0, 0.55);
+    let (b, pos, _) = lattice(12, 14, d, r);
     let radii = vec![r; pos.len()];
     let hess = SoftDisks::new(b, radii.clone(), 1.0)
         .unwrap()
