@@ -729,6 +729,75 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 }),
             ],
         ),
+        (
+            "moduli_through_origin",
+            vec![
+                Box::new(|| err(md::moduli_through_origin(&trap_hessian(), &bx(), &pts(), 2))),
+                Box::new(|| {
+                    err(md::moduli_through_origin(
+                        &trap_hessian(),
+                        &bx(),
+                        &pts()[..3],
+                        15,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "dynamical_matrix_per_component",
+            vec![
+                Box::new(|| {
+                    err(md::dynamical_matrix_per_component(
+                        &trap_hessian(),
+                        &pts(),
+                        Vec2::new(NAN, 0.0),
+                    ))
+                }),
+                Box::new(|| {
+                    err(md::dynamical_matrix_per_component(
+                        &trap_hessian(),
+                        &pts()[..2],
+                        Vec2::new(1.0, 0.0),
+                    ))
+                }),
+            ],
+        ),
+        (
+            "moduli_per_component",
+            vec![
+                Box::new(|| {
+                    err(md::moduli_per_component(
+                        &trap_hessian(),
+                        &bx(),
+                        &pts(),
+                        NAN,
+                    ))
+                }),
+                Box::new(|| {
+                    err(md::moduli_per_component(
+                        &trap_hessian(),
+                        &bx(),
+                        &pts()[..3],
+                        1.5,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "moduli_from_strain",
+            vec![Box::new(|| {
+                // The positions do not match the Hessian: refused before any box is built.
+                let mut make = |_: PeriodicBox| -> Result<Box<dyn mo::Potential>, md::Error> {
+                    Ok(Box::new(mo::HarmonicTrap::new(4, 1.0, Vec2::zeros())?))
+                };
+                err(md::moduli_from_strain(
+                    &mut make,
+                    &bx(),
+                    &pts()[..3],
+                    &trap_hessian(),
+                ))
+            })],
+        ),
         // continuum
         (
             "ActiveNoise::new",

@@ -14,6 +14,7 @@ mod bench;
 mod inspect;
 pub mod plot;
 pub mod report;
+mod reproduce;
 mod run;
 mod validate;
 
@@ -24,6 +25,7 @@ use clap::{Parser, Subcommand};
 
 pub use bench::BenchArgs;
 pub use inspect::{InspectArgs, InspectModel};
+pub use reproduce::{ReproduceArgs, Scale};
 pub use run::RunArgs;
 pub use validate::ValidateArgs;
 
@@ -51,6 +53,8 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Error against run time for each numerical knob.
     Bench(BenchArgs),
+    /// Reproduce the paper's figures, with a report of its stated values beside swirl's.
+    Reproduce(ReproduceArgs),
 }
 
 /// The default output folder of a scene named `name`: `runs/NAME`, relative to the working
@@ -79,5 +83,6 @@ where
         Command::Inspect(a) => inspect::run(&a),
         Command::Validate(a) => validate::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
     }
 }

@@ -6,13 +6,14 @@ use crate::scene::Curve;
 use plotters::prelude::*;
 
 /// Okabe–Ito colours, distinguishable with the common colour-vision deficiencies.
-const COLOURS: [RGBColor; 6] = [
+const COLOURS: [RGBColor; 7] = [
     RGBColor(213, 94, 0),
     RGBColor(0, 114, 178),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
 ];
 
 /// A point's coordinate on an axis: `log10` on a log axis (where only positive values can be
@@ -224,6 +225,8 @@ pub struct Figure {
     pub series: Vec<Series>,
     /// Where the legend goes (where the data leave room).
     pub legend: Legend,
+    /// A linear ordinate (for values that change sign); the abscissa stays logarithmic.
+    pub linear_y: bool,
 }
 
 /// A corner of the plotting area for a [`Figure`]'s legend.
@@ -238,12 +241,12 @@ pub enum Legend {
     UpperLeft,
 }
 
-/// A point in log10 axis coordinates (`None` when it is not positive and finite); its bar
+/// A point in axis coordinates (log10 on a log axis, `None` where it cannot be shown); its bar
 /// clipped to what a log axis can show.
-fn log_point(p: &Point) -> Option<(f64, f64, f64, f64)> {
-    let (x, y) = (axis(p.x, true)?, axis(p.y, true)?);
-    let lo = axis(p.lo, true).unwrap_or(y).min(y);
-    let hi = axis(p.hi, true).unwrap_or(y).max(y);
+fn log_point(p: &Point, log_y: bool) -> Option<(f64, f64, f64, f64)> {
+    let (x, y) = (axis(p.x, true)?, axis(p.y, log_y)?);
+    let lo = axis(p.lo, log_y).unwrap_or(y).min(y);
+    let hi = axis(p.hi, log_y).unwrap_or(y).max(y);
     Some((x, lo, y, hi))
 }
 
@@ -263,16 +266,20 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
                 s.points
                     .iter()
                     .filter_map(|p| {
-                        log_point(p).map(|(x, lo, y, hi)| (x, lo, y, hi, p.label.as_str()))
+                        log_point(p, !fig.linear_y)
+                            .map(|(x, lo, y, hi)| (x, lo, y, hi, p.label.as_str()))
                     })
                     .collect()
             })
             .collect();
         let xs: Vec<f64> = pts.iter().flatten().map(|p| p.0).collect();
         let ys: Vec<f64> = pts.iter().flatten().flat_map(|p| [p.1, p.3]).collect();
-        // At least half a decade on each axis, so that ticks are distinct around one point.
+        // At least half a decade on each log axis, so that ticks are distinct around one point.
         let (x0, x1) = widened(bounds(&xs), 0.5);
-        let (y0, y1) = widened(bounds(&ys), 0.5);
+        let (y0, y1) = match fig.linear_y {
+            true => bounds(&ys),
+            false => widened(bounds(&ys), 0.5),
+        };
         // Room on the right for the labels of the last points.
         let x1 = x1 + 0.08 * (x1 - x0);
         let mut chart = ChartBuilder::on(&root)
@@ -282,7 +289,11 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| e.to_string())?;
-        let (xf, yf) = (|v: &f64| tick(*v, true, 1.0), |v: &f64| tick(*v, true, 1.0));
+        let log_y = !fig.linear_y;
+        let (xf, yf) = (
+            |v: &f64| tick(*v, true, 1.0),
+            |v: &f64| tick(*v, log_y, y1 - y0),
+        );
         chart
             .configure_mesh()
             .x_desc(fig.x_label.as_str())
@@ -318,8 +329,8 @@ type LogChart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-/// One series: its marks, its legend entry, and the label beside each point.
-fn draw_series<'a, 'b>(
+/// One series' marks and its legend entry (none for an empty label).
+fn draw_marks<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     pts: &[Placed<'_>],
@@ -394,20 +405,41 @@ fn draw_series<'a, 'b>(
                 grey.stroke_width(2)
             ));
         }
-        Mark::Line | Mark::Dashed | Mark::Dotted => {
-            let style = c.stroke_width(2);
-            let drawn = match s.mark {
-                Mark::Line => chart.draw_series(LineSeries::new(line.clone(), style)),
-                Mark::Dashed => chart.draw_series(DashedLineSeries::new(line.clone(), 8, 5, style)),
-                _ => chart.draw_series(DashedLineSeries::new(line.clone(), 2, 4, style)),
-            }
-            .map_err(err)?;
-            legend!(drawn, move |(x, y)| PathElement::new(
-                vec![(x, y), (x + 20, y)],
-                style
-            ));
-        }
+        Mark::Line | Mark::Dashed | Mark::Dotted => draw_line(chart, s, line)?,
     }
+    Ok(())
+}
+
+/// A plain, dashed or dotted line through the points, with its legend entry.
+fn draw_line<'a, 'b>(
+    chart: &mut LogChart<'a, 'b>,
+    s: &Series,
+    line: Vec<(f64, f64)>,
+) -> Result<(), String> {
+    let style = COLOURS[s.colour % COLOURS.len()].stroke_width(2);
+    let drawn = match s.mark {
+        Mark::Line => chart.draw_series(LineSeries::new(line, style)),
+        Mark::Dashed => chart.draw_series(DashedLineSeries::new(line, 8, 5, style)),
+        _ => chart.draw_series(DashedLineSeries::new(line, 2, 4, style)),
+    }
+    .map_err(|e| e.to_string())?;
+    if !s.label.is_empty() {
+        drawn
+            .label(s.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    }
+    Ok(())
+}
+
+/// One series: its marks, its legend entry, and the label beside each point.
+fn draw_series<'a, 'b>(
+    chart: &mut LogChart<'a, 'b>,
+    s: &Series,
+    pts: &[Placed<'_>],
+) -> Result<(), String> {
+    draw_marks(chart, s, pts)?;
+    let c = COLOURS[s.colour % COLOURS.len()];
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
     let font = ("sans-serif", 11).into_font().color(&c);
     chart
         .draw_series(

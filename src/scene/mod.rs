@@ -45,6 +45,7 @@ mod timecorr;
 mod timestep;
 
 pub use frames::{CellSeries, FrameStore};
+pub(crate) use output::write_curves;
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,

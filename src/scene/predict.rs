@@ -16,6 +16,9 @@ use swirl_modes::{ModePredictor, Moduli, check_minimum, moduli};
 use super::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
 use super::{Curve, Scene, SceneError, Stationarity, TimeStepCost};
 
+/// The most cells for which the sparse path's exact trace gives the modes' `⟨|v|²⟩`.
+const EXACT_TRACE_MAX: usize = 20_000;
+
 /// Where and how the predictions are made.
 pub(crate) struct Predictor<'a> {
     pub(crate) scene: &'a Scene,
@@ -42,6 +45,8 @@ pub(crate) struct Predicted {
     pub(crate) time_step: Option<TimeStepCost>,
     /// Stationarity with the slowest mode's relaxation time (when the dense modes were computed).
     pub(crate) stationarity: Option<Stationarity>,
+    /// The mode sum `⟨|v|²⟩` of the chain the run integrates (when the modes were asked for).
+    pub(crate) mean_square_velocity: Option<f64>,
 }
 
 impl Predictor<'_> {
@@ -64,9 +69,18 @@ impl Predictor<'_> {
         check_minimum(potential, &positions, 1e-6 + 10.0 * self.tolerance)?;
         let h = potential.hessian(&positions)?;
         let (mut structure, mut time_step, mut stationarity) = (None, None, None);
+        let mut mean_square_velocity = None;
         if let (true, Some(lat)) = (pr.modes, self.lattice) {
             let m = self.modes.structure_and_spectrum(&h, lat, &b, &positions)?;
             structure = Some(lat.radial_average(&m.structure));
+            mean_square_velocity = match &m.eigenvalues {
+                Some(e) => Some(mode_sum(&self.modes, e)?),
+                // The exact sparse trace costs ~N² (3 s at N = 10⁴ on one core): left out above.
+                None if positions.len() <= EXACT_TRACE_MAX => {
+                    Some(self.modes.mean_square_velocity(&h)?)
+                }
+                None => None,
+            };
             if let Some(eigenvalues) = &m.eigenvalues {
                 let drive = *self.modes.drive();
                 time_step = Some(self.time_step.clone().with_modes(drive, eigenvalues)?);
@@ -84,6 +98,7 @@ impl Predictor<'_> {
             moduli: fitted,
             time_step,
             stationarity,
+            mean_square_velocity,
         })
     }
 
@@ -122,6 +137,17 @@ impl Predictor<'_> {
             ))),
         }
     }
+}
+
+/// `⟨|v|²⟩ = N⁻¹ Σ_ν w(λ_ν)` (length²/time²) over the dense eigenvalues, `w` the predictor's
+/// chain (negative rounding-level eigenvalues taken as 0).
+fn mode_sum(modes: &ModePredictor, eigenvalues: &[f64]) -> Result<f64, SceneError> {
+    let (chain, drive) = (modes.chain(), modes.drive());
+    let mut sum = 0.0;
+    for &l in eigenvalues {
+        sum += chain.velocity_variance(drive, l.max(0.0))?;
+    }
+    Ok(sum / (eigenvalues.len() / 2) as f64)
 }
 
 /// `ζ/λ_min` (time units) over the non-zero eigenvalues (`λ > 10⁻⁹ λ_max`, the dense path's

@@ -261,6 +261,10 @@ pub struct RunResults {
     pub mean_square_velocity: f64,
     /// Its standard error (block averaging in 20 blocks of snapshots, or fewer if short).
     pub mean_square_velocity_se: f64,
+    /// The mode sum `⟨|v|²⟩` of the chain the run integrates (exact Euler–Maruyama, Heun up to
+    /// 2500 cells, else continuous time), when the modes were asked for (up to 20 000 cells:
+    /// the sparse trace costs ~N²).
+    pub modes_mean_square_velocity: Option<f64>,
     /// Continuum `⟨|v|²⟩` with the two cut-offs, when asked for.
     pub continuum_mean_square_velocity: Option<ContinuumMeanSquareVelocity>,
     /// `τ_α`, when `F_s` was asked for.

@@ -345,6 +345,7 @@ pub fn run_scene_with(
         moduli: predicted.moduli.map(FittedModuli::from),
         mean_square_velocity: measured.mean_square_velocity.0,
         mean_square_velocity_se: measured.mean_square_velocity.1,
+        modes_mean_square_velocity: predicted.mean_square_velocity,
         continuum_mean_square_velocity: continuum_msv,
         tau_alpha: measured.tau_alpha,
         snapshots: frames.count(),

@@ -18,13 +18,12 @@ use crate::report::{target_dir, write_atomic};
 pub const SLOWER: f64 = 1.5;
 
 /// Criterion's settings for the brief run: the whole set in a few minutes.
-const CRITERION_ARGS: [&str; 6] = [
+const CRITERION_ARGS: [&str; 5] = [
     "--warm-up-time",
     "0.3",
     "--measurement-time",
     "1",
     "--noplot",
-    "--discard-baseline",
 ];
 
 /// A table of medians.
@@ -75,7 +74,7 @@ fn measure(args: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
         .current_dir(&root)
-        .args(["bench", "--workspace", "--benches", "--"])
+        .args(["bench", "--workspace", "--bench", "*", "--"])
         .args(CRITERION_ARGS)
         .status()
         .map_err(|e| format!("could not run cargo bench: {e}"))?;

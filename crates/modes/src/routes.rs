@@ -87,6 +87,7 @@ pub fn moduli_through_origin(
     positions: &[Vec2],
     shells: usize,
 ) -> Result<Moduli, Error> {
+    check_cells(h, positions)?;
     let lattice = first_shells(domain, shells)?;
     let phases = swirl_geometry::details::Phases::new(&lattice, domain, positions);
     let idx = lattice.indices();
@@ -95,12 +96,37 @@ pub fn moduli_through_origin(
     Ok(from_fits(fits.0, fits.1, q2.len()))
 }
 
-/// `D_αβ(q)` with a phase per component (see the module docs), for wave vector `q`.
+/// `positions` must be the Hessian's cells.
+fn check_cells(h: &BlockHessian, positions: &[Vec2]) -> Result<(), Error> {
+    if positions.len() != h.cells() {
+        return Err(Error::InvalidParameter {
+            name: "number of positions",
+            value: positions.len() as f64,
+            expected: "the Hessian's number of cells",
+        });
+    }
+    Ok(())
+}
+
+/// `D_αβ(q)` with a phase per component (see the module docs), for wave vector `q` (finite);
+/// `positions` those of the Hessian's cells.
 pub fn dynamical_matrix_per_component(
     h: &BlockHessian,
     positions: &[Vec2],
     q: Vec2,
-) -> DynamicalMatrix {
+) -> Result<DynamicalMatrix, Error> {
+    check_cells(h, positions)?;
+    if !(q.x.is_finite() && q.y.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "q",
+            value: q.norm(),
+            expected: "a finite wave vector",
+        });
+    }
+    Ok(per_component(h, positions, q))
+}
+
+fn per_component(h: &BlockHessian, positions: &[Vec2], q: Vec2) -> DynamicalMatrix {
     // p[j] = (e^{i q_x x_j}, e^{i q_y y_j}) as (cos, sin) pairs.
     let p: Vec<[(f64, f64); 2]> = positions
         .iter()
@@ -147,18 +173,10 @@ pub fn moduli_per_component(
     positions: &[Vec2],
     q_fit: f64,
 ) -> Result<Moduli, Error> {
-    if positions.len() != h.cells() {
-        return Err(Error::InvalidParameter {
-            name: "number of positions",
-            value: positions.len() as f64,
-            expected: "the Hessian's number of cells",
-        });
-    }
+    check_cells(h, positions)?;
     let lattice = QLattice::new(domain, q_fit)?;
     let vectors = lattice.vectors();
-    let (q2, l, t) = shell_eigenvalues(&lattice, true, |k| {
-        dynamical_matrix_per_component(h, positions, vectors[k])
-    });
+    let (q2, l, t) = shell_eigenvalues(&lattice, true, |k| per_component(h, positions, vectors[k]));
     if q2.len() < 3 {
         return Err(Error::InvalidParameter {
             name: "q_fit",

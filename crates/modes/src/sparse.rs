@@ -597,6 +597,27 @@ pub fn lowest_modes(
     Ok(modes.into_iter().unzip())
 }
 
+/// `bᵀ K⁺ b` for each `b` orthogonal to `K`'s null space (the translations and rattlers, on
+/// which a strain induces no force), as `T bᵀ(I + T K)⁻¹ b = Σ_ν b_ν²/(λ_ν + 1/T)` with one
+/// sparse Cholesky factorisation: the limit `T → ∞` is taken at `T = t`, a relative error of
+/// about `1/(t λ_min)` (length²·force⁻¹·…: `b` in force units gives length·force).
+pub(crate) fn pseudo_inverse_forms(
+    h: &BlockHessian,
+    vectors: &[Vec<f64>],
+    t: f64,
+) -> Result<Vec<f64>, Error> {
+    let factor = Forward::new(h, 1.0, t)?;
+    let m = factor.position.len();
+    let forms = factor.forms(vectors.len(), Fill::Zeroed, |first, lanes, rhs| {
+        for lane in 0..lanes {
+            for (r, &v) in vectors[first + lane].iter().enumerate().take(m) {
+                rhs.set(r, lane, v);
+            }
+        }
+    });
+    Ok(forms.into_iter().map(|f| t * f).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -641,25 +662,4 @@ mod tests {
             assert!((form / direct - 1.0).abs() < 1e-12, "{form} vs {direct}");
         }
     }
-}
-
-/// `bᵀ K⁺ b` for each `b` orthogonal to `K`'s null space (the translations and rattlers, on
-/// which a strain induces no force), as `T bᵀ(I + T K)⁻¹ b = Σ_ν b_ν²/(λ_ν + 1/T)` with one
-/// sparse Cholesky factorisation: the limit `T → ∞` is taken at `T = t`, a relative error of
-/// about `1/(t λ_min)` (length²·force⁻¹·…: `b` in force units gives length·force).
-pub(crate) fn pseudo_inverse_forms(
-    h: &BlockHessian,
-    vectors: &[Vec<f64>],
-    t: f64,
-) -> Result<Vec<f64>, Error> {
-    let factor = Forward::new(h, 1.0, t)?;
-    let m = factor.position.len();
-    let forms = factor.forms(vectors.len(), Fill::Zeroed, |first, lanes, rhs| {
-        for lane in 0..lanes {
-            for (r, &v) in vectors[first + lane].iter().enumerate().take(m) {
-                rhs.set(r, lane, v);
-            }
-        }
-    });
-    Ok(forms.into_iter().map(|f| t * f).collect())
 }

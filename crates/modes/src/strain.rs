@@ -33,9 +33,11 @@ pub type InBox<'a> = dyn FnMut(PeriodicBox) -> Result<Box<dyn Potential>, Error>
 /// The strain route's results.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrainModuli {
-    /// The `D(q)`-comparable moduli per cell (force·length), with the finite-difference error
-    /// as their standard errors.
+    /// The `D(q)`-comparable moduli per cell (force·length), relaxed, with the
+    /// finite-difference error as their standard errors.
     pub moduli: Moduli,
+    /// The same from the affine part alone (Born tangent and stress, no relaxation).
+    pub affine: Moduli,
     /// Stress `(σ_xx, σ_yy)` (force/length; negative under compression).
     pub stress: [f64; 2],
     /// Born tangent `(W_xxxx, W_yyyy, W_xxyy)` per area (force/length).
@@ -43,6 +45,9 @@ pub struct StrainModuli {
     /// Relaxation `(W^NA_xxxx, W^NA_yyyy, W^NA_xxyy)` per area (force/length).
     pub relaxation: [f64; 3],
 }
+
+/// Stress, Born tangent and relaxation at one step.
+type Terms = ([f64; 2], [f64; 3], [f64; 3]);
 
 /// The derivatives of `e(ε)` and the induced forces at one step `h`.
 struct Derivatives {
@@ -122,9 +127,16 @@ pub fn moduli_from_strain(
     positions: &[Vec2],
     hessian: &BlockHessian,
 ) -> Result<StrainModuli, Error> {
+    if positions.len() != hessian.cells() || positions.is_empty() {
+        return Err(Error::InvalidParameter {
+            name: "number of positions",
+            value: positions.len() as f64,
+            expected: "the Hessian's number of cells (at least one)",
+        });
+    }
     let per_cell = domain.lx() * domain.ly() / positions.len() as f64;
     let area = domain.lx() * domain.ly();
-    let at = |make: &mut InBox<'_>, h: f64| -> Result<([f64; 2], [f64; 3], [f64; 3]), Error> {
+    let at = |make: &mut InBox<'_>, h: f64| -> Result<Terms, Error> {
         let d = derivatives(make, domain, positions, h)?;
         let sum: Vec<f64> = d.xi[0].iter().zip(&d.xi[1]).map(|(a, b)| a + b).collect();
         let forms = crate::sparse::pseudo_inverse_forms(
@@ -139,19 +151,24 @@ pub fn moduli_from_strain(
     };
     let (stress, born, relaxation) = at(make, STRAIN_STEP)?;
     let (s2, b2, r2) = at(make, 2.0 * STRAIN_STEP)?;
-    let [bl, mu] = d_moduli(stress, born, relaxation, per_cell);
-    let [bl2, mu2] = d_moduli(s2, b2, r2, per_cell);
     // Central differences err by O(h²): the step-2h result is 4× as far off; the difference
     // over 3 estimates the step-h error.
-    let (ebl, emu) = ((bl2 - bl).abs() / 3.0, (mu2 - mu).abs() / 3.0);
-    Ok(StrainModuli {
-        moduli: Moduli {
+    let pair = |relaxed: bool| {
+        let keep = |r: [f64; 3]| if relaxed { r } else { [0.0; 3] };
+        let [bl, mu] = d_moduli(stress, born, keep(relaxation), per_cell);
+        let [bl2, mu2] = d_moduli(s2, b2, keep(r2), per_cell);
+        let (ebl, emu) = ((bl2 - bl).abs() / 3.0, (mu2 - mu).abs() / 3.0);
+        Moduli {
             bulk: bl - mu,
             bulk_se: (ebl * ebl + emu * emu).sqrt(),
             shear: mu,
             shear_se: emu,
             shells: 0,
-        },
+        }
+    };
+    Ok(StrainModuli {
+        moduli: pair(true),
+        affine: pair(false),
         stress,
         born,
         relaxation,

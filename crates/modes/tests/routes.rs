@@ -104,7 +104,7 @@ fn per_component_phases_equal_the_dense_double_sum() {
                 }
             }
         }
-        let got = dynamical_matrix_per_component(&h, &pos, q);
+        let got = dynamical_matrix_per_component(&h, &pos, q).unwrap();
         assert!((got.xx - want[0][0].0).abs() < 1e-12 && want[0][0].1.abs() < 1e-12);
         assert!((got.yy - want[1][1].0).abs() < 1e-12);
         assert!(

@@ -296,6 +296,7 @@ fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Resul
         y_label: axes.y_label.into(),
         series,
         legend: axes.legend,
+        linear_y: false,
     };
     figure(&fig, path)
 }

@@ -254,6 +254,7 @@ fn group_figure(g: &[&Setting], obs: Observable) -> Figure {
         series,
         // Error falls with cost: the lower left is empty.
         legend: Legend::LowerLeft,
+        linear_y: false,
     }
 }
 
