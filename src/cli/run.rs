@@ -51,7 +51,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
     bar.set_message(scene.name.clone());
     let result = run_scene_with(&scene, &out, &mut Bar(&bar));
     bar.finish_and_clear();
-    let res = match plotted(result, |r| &r.curves, &scene.name, &out, plots) {
+    let res = match plotted(result, normalised, &scene.name, &out, plots) {
         Ok(r) => r,
         Err(code) => return code,
     };
@@ -117,7 +117,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     let out = out.unwrap_or_else(|| super::default_out(&scene.name));
     let base = path.parent().unwrap_or(std::path::Path::new("."));
     let result = run_piv_scene(&scene, base, &out);
-    let res = match plotted(result, |r| &r.curves, &scene.name, &out, plots) {
+    let res = match plotted(result, |r| r.curves.clone(), &scene.name, &out, plots) {
         Ok(r) => r,
         Err(code) => return code,
     };
@@ -150,7 +150,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
 /// the run or of the plots is said on stderr and becomes exit code 1.
 fn plotted<T>(
     result: Result<T, crate::scene::SceneError>,
-    curves: fn(&T) -> &[crate::scene::Curve],
+    curves: fn(&T) -> Vec<crate::scene::Curve>,
     name: &str,
     out: &std::path::Path,
     plots: bool,
@@ -161,9 +161,39 @@ fn plotted<T>(
     };
     let res = result.map_err(|e| fail(&e))?;
     if plots {
-        plot_all(curves(&res), name, out).map_err(|e| fail(&e))?;
+        plot_all(&curves(&res), name, out).map_err(|e| fail(&e))?;
     }
     Ok(res)
+}
+
+/// The curves as the paper draws them (the CSVs keep the raw values): G(q)/v0², and the
+/// velocity autocorrelation over its value at lag 0, ⟨v(t)·v(0)⟩/⟨v²⟩, predictions scaled alike.
+fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
+    use crate::scene::Observable;
+    let scaled = |c: &crate::scene::Curve, by: f64, label: &str| {
+        let mut c = c.clone();
+        let scale = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x /= by);
+        scale(&mut c.y);
+        scale(&mut c.se);
+        c.predictions.iter_mut().for_each(|(_, p)| scale(p));
+        c.y_label = label.to_string();
+        c
+    };
+    let v2 = res.speed * res.speed;
+    res.curves
+        .iter()
+        .map(|c| {
+            if c.name == Observable::VelocityStructure.name() && v2 > 0.0 {
+                scaled(c, v2, "G(q)/v0²")
+            } else if c.name == Observable::VelocityAutocorrelation.name()
+                && c.y.first().is_some_and(|&y0| y0 > 0.0)
+            {
+                scaled(c, c.y[0], "⟨v(t)·v(0)⟩/⟨v²⟩")
+            } else {
+                c.clone()
+            }
+        })
+        .collect()
 }
 
 /// One SVG per curve in `out/plots`.

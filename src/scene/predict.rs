@@ -178,12 +178,23 @@ pub(crate) fn continuum(
     Ok(Some((e(Cutoff::Paper)?, e(Cutoff::ModeCount)?)))
 }
 
-/// Draws the predictions beside the curves they belong to: the modes' `G(q)`, and the
-/// continuum's `G(q)`, `C_vv(r)` and `⟨v(t)·v(0)⟩` (paper cut-off). Returns the continuum
-/// `⟨|v|²⟩` with both cut-offs.
+/// What a mode prediction predicts, for its legend: the chain and its step.
+pub(crate) fn chain_label(chain: swirl_modes::Chain) -> String {
+    match chain {
+        swirl_modes::Chain::Continuous => "continuous time".into(),
+        swirl_modes::Chain::EulerMaruyama { dt } => {
+            format!("exact Euler–Maruyama chain, dt = {dt}")
+        }
+        swirl_modes::Chain::Heun { dt } => format!("exact Heun chain, dt = {dt}"),
+    }
+}
+
+/// Draws the predictions beside the curves they belong to: the modes' `G(q)` (labelled with the
+/// chain they predict), and the continuum's `G(q)`, `C_vv(r)` and `⟨v(t)·v(0)⟩` (paper cut-off,
+/// labelled with its moduli). Returns the continuum `⟨|v|²⟩` with both cut-offs.
 pub(crate) fn attach(
     curves: &mut [Curve],
-    modes_structure: Option<&Vec<f64>>,
+    (modes_structure, chain): (Option<&Vec<f64>>, &str),
     continuum: Option<&(Elastic, Elastic)>,
     lattice: Option<&QLattice>,
 ) -> Result<Option<ContinuumMeanSquareVelocity>, SceneError> {
@@ -194,8 +205,10 @@ pub(crate) fn attach(
             .iter_mut()
             .find(|c| is(c, Observable::VelocityStructure)),
     ) {
-        c.predictions
-            .push((Prediction::Modes.label().to_string(), g.clone()));
+        c.predictions.push((
+            format!("{} ({chain})", Prediction::Modes.label()),
+            g.clone(),
+        ));
     }
     let Some((paper, count)) = continuum else {
         return Ok(None);
@@ -221,8 +234,15 @@ pub(crate) fn attach(
         } else {
             continue;
         };
-        c.predictions
-            .push((Prediction::Continuum.label().to_string(), pred?));
+        let inputs = format!(
+            "q_m = 2π/a; B = {:.3}, μ = {:.3} from D(q)",
+            paper.bulk_modulus(),
+            paper.shear_modulus()
+        );
+        c.predictions.push((
+            format!("{} ({inputs})", Prediction::Continuum.label()),
+            pred?,
+        ));
     }
     Ok(Some(ContinuumMeanSquareVelocity {
         paper_cutoff: mean_square_velocity(paper),

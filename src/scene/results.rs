@@ -33,12 +33,13 @@ pub struct Curve {
 }
 
 impl Curve {
-    /// The values of `prediction` at `x`, if the curve carries it.
+    /// The values of `prediction` at `x`, if the curve carries it (its label is
+    /// [`Prediction::label`], alone or followed by its inputs in parentheses).
     pub fn prediction(&self, prediction: Prediction) -> Option<&[f64]> {
         let label = prediction.label();
         self.predictions
             .iter()
-            .find(|(l, _)| l == label)
+            .find(|(l, _)| l == label || l.strip_prefix(label).is_some_and(|r| r.starts_with(" (")))
             .map(|(_, v)| v.as_slice())
     }
 }
@@ -88,7 +89,7 @@ impl Prediction {
     pub fn label(self) -> &'static str {
         match self {
             Self::Modes => "modes",
-            Self::Continuum => "continuum (q_m = 2π/a)",
+            Self::Continuum => "continuum",
         }
     }
 }

@@ -263,9 +263,10 @@ fn analyse(
     let mut measured = observables.results(out)?;
     let area = packing.area_per_cell;
     let continuum = predict::continuum(scene, drive, predicted.moduli.as_ref(), area)?;
+    let chain = build::predictor(scene, drive, packing.positions.len())?.chain();
     let continuum_msv = predict::attach(
         &mut measured.curves,
-        predicted.structure.as_ref(),
+        (predicted.structure.as_ref(), &predict::chain_label(chain)),
         continuum.as_ref(),
         lattice,
     )?;

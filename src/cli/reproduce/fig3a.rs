@@ -28,7 +28,7 @@ pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> String {
         Scale::Paper => (100.0, 2500.0, 5e4, 50.0),
     };
     format!(
-        "name = \"soft-disks-tau{tau}-T{t_eff}\"\nseed = 31\n[model]\nkind = \"soft_disks\"\n\
+        "name = \"soft-disks-L{side}-tau{tau}-T{t_eff}\"\nseed = 31\n[model]\nkind = \"soft_disks\"\n\
          box_side = {side}\nrelax_tolerance = 1e-12\n[dynamics]\neffective_temperature = {t_eff}\n\
          persistence_time = {tau}\ndt = 0.01\ntransient = {transient}\nduration = {duration}\n\
          snapshot_interval = {every}\n[observables]\nvelocity_structure = {{ q_max = 3.0 }}\n\
@@ -166,7 +166,7 @@ fn rows(p: &Panel) -> Vec<Row> {
             Some(Value::new(p.own[0], 0.0)),
             tol,
             format!(
-                "{:+.1} % from the modes",
+                "{:+.1} % from the modes: the continuum takes the D(q) moduli, which are the affine ones (si-moduli), while the modes relax",
                 100.0 * (p.own[0] / p.modes[0] - 1.0)
             ),
         ),

@@ -280,6 +280,21 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
             r.name, s.stress[0], s.stress[1], s.born[0], s.born[1], s.born[2], s.relaxation[0], s.relaxation[1], s.relaxation[2]
         ));
     }
+    // Whether route (3) carries the material at all: its ratio beside route (1)'s, per packing.
+    let pairs: Vec<String> = all
+        .iter()
+        .map(|r| {
+            let (three, one) = (ratio(&r.per_component), ratio(&r.dq));
+            format!(
+                "{} {:.2} ± {:.2} (route 1: {:.2})",
+                r.name, three.value, three.standard_error, one.value
+            )
+        })
+        .collect();
+    notes.push(format!(
+        "(B + μ)/μ by per-component phases, route (3): {}",
+        pairs.join("; ")
+    ));
     files.push(w.text("si_moduli.csv", &csv)?);
     Ok(Section {
         figure: "si-moduli",
