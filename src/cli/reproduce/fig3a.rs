@@ -121,6 +121,24 @@ pub(super) fn panel(res: &RunResults) -> Result<Panel, String> {
     })
 }
 
+impl Panel {
+    /// The points `(q, y(k) ± SE(k))` of the shells, unlabelled.
+    pub(super) fn points(&self, y: &dyn Fn(usize) -> (f64, f64)) -> Vec<Point> {
+        (0..self.q.len())
+            .map(|k| {
+                let (v, se) = y(k);
+                Point {
+                    x: self.q[k],
+                    y: v,
+                    lo: v - se,
+                    hi: v + se,
+                    label: String::new(),
+                }
+            })
+            .collect()
+    }
+}
+
 /// The rows of one τ: the worst shell with q ≤ 1.2 of simulation against modes, and both
 /// continua against the modes at the lowest shell, all under the model tolerance.
 fn rows(p: &Panel) -> Vec<Row> {
@@ -202,20 +220,7 @@ pub(super) fn style_key(styles: &[(Mark, &str)]) -> Vec<Series> {
 /// All τ on one log–log panel: points with error bars (simulation), solid lines (modes), dashed
 /// (continuum, swirl's moduli), dotted (continuum, the paper's).
 fn figure(panels: &[Panel]) -> Figure {
-    let pts = |p: &Panel, y: &dyn Fn(usize) -> (f64, f64)| -> Vec<Point> {
-        (0..p.q.len())
-            .map(|k| {
-                let (v, se) = y(k);
-                Point {
-                    x: p.q[k],
-                    y: v,
-                    lo: v - se,
-                    hi: v + se,
-                    label: String::new(),
-                }
-            })
-            .collect()
-    };
+    let pts = |p: &Panel, y: &dyn Fn(usize) -> (f64, f64)| p.points(y);
     let mut series = Vec::new();
     for (c, p) in panels.iter().enumerate() {
         series.push(Series {

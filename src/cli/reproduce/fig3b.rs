@@ -23,20 +23,7 @@ fn deviation(p: &Panel, k: usize) -> (f64, f64) {
 fn g_figure(panels: &[(f64, Panel)]) -> Figure {
     let mut series = Vec::new();
     for (c, (t, p)) in panels.iter().enumerate() {
-        let pts = |y: &dyn Fn(usize) -> (f64, f64)| -> Vec<Point> {
-            (0..p.q.len())
-                .map(|k| {
-                    let (v, se) = y(k);
-                    Point {
-                        x: p.q[k],
-                        y: v,
-                        lo: v - se,
-                        hi: v + se,
-                        label: String::new(),
-                    }
-                })
-                .collect()
-        };
+        let pts = |y: &dyn Fn(usize) -> (f64, f64)| p.points(y);
         series.push(Series {
             label: format!("T_eff = {t:e}"),
             colour: c,
