@@ -329,25 +329,29 @@ type LogChart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// A legend entry for `drawn`, unless the label is empty.
+macro_rules! legend {
+    ($drawn:expr, $label:expr, $mark:expr) => {
+        if !$label.is_empty() {
+            $drawn.label($label).legend($mark);
+        }
+    };
+}
+
 /// One series' marks and its legend entry (none for an empty label).
 fn draw_marks<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     pts: &[Placed<'_>],
-) -> Result<(), String> {
+) -> Result<(), String>
+where
+    'b: 'a,
+{
     let c = COLOURS[s.colour % COLOURS.len()];
     let grey = RGBColor(110, 110, 110);
     let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.2)).collect();
     let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
     let label = s.label.as_str();
-    // The legend entry, unless the label is empty.
-    macro_rules! legend {
-        ($drawn:expr, $mark:expr) => {
-            if !label.is_empty() {
-                $drawn.label(label).legend($mark);
-            }
-        };
-    }
     match s.mark {
         Mark::Circles | Mark::Triangles => {
             chart
@@ -357,7 +361,7 @@ fn draw_marks<'a, 'b>(
                 let drawn = chart
                     .draw_series(line.iter().map(|&p| TriangleMarker::new(p, 6, c.filled())))
                     .map_err(err)?;
-                legend!(drawn, move |(x, y)| TriangleMarker::new(
+                legend!(drawn, label, move |(x, y)| TriangleMarker::new(
                     (x + 10, y),
                     6,
                     c.filled()
@@ -366,7 +370,11 @@ fn draw_marks<'a, 'b>(
                 let drawn = chart
                     .draw_series(line.iter().map(|&p| Circle::new(p, 4, c.filled())))
                     .map_err(err)?;
-                legend!(drawn, move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+                legend!(drawn, label, move |(x, y)| Circle::new(
+                    (x + 10, y),
+                    4,
+                    c.filled()
+                ));
             }
         }
         Mark::Bars => {
@@ -378,7 +386,7 @@ fn draw_marks<'a, 'b>(
             let drawn = chart
                 .draw_series(line.iter().map(|&p| Circle::new(p, 3, c.stroke_width(1))))
                 .map_err(err)?;
-            legend!(drawn, move |(x, y)| Circle::new(
+            legend!(drawn, label, move |(x, y)| Circle::new(
                 (x + 10, y),
                 3,
                 c.stroke_width(1)
@@ -399,7 +407,7 @@ fn draw_marks<'a, 'b>(
                         .map(|&p| Circle::new(p, 9, grey.stroke_width(2))),
                 )
                 .map_err(err)?;
-            legend!(drawn, move |(x, y)| Circle::new(
+            legend!(drawn, label, move |(x, y)| Circle::new(
                 (x + 10, y),
                 7,
                 grey.stroke_width(2)
@@ -415,18 +423,50 @@ fn draw_line<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     line: Vec<(f64, f64)>,
-) -> Result<(), String> {
+) -> Result<(), String>
+where
+    'b: 'a,
+{
     let style = COLOURS[s.colour % COLOURS.len()].stroke_width(2);
-    let drawn = match s.mark {
-        Mark::Line => chart.draw_series(LineSeries::new(line, style)),
-        Mark::Dashed => chart.draw_series(DashedLineSeries::new(line, 8, 5, style)),
-        _ => chart.draw_series(DashedLineSeries::new(line, 2, 4, style)),
-    }
-    .map_err(|e| e.to_string())?;
-    if !s.label.is_empty() {
-        drawn
-            .label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    let label = s.label.as_str();
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    // The legend draws the line's own style: solid, dashed (two dashes) or dotted (four dots).
+    let segment = move |a: i32, b: i32| PathElement::new(vec![(a, 0), (b, 0)], style);
+    match s.mark {
+        Mark::Dashed => {
+            let drawn = chart
+                .draw_series(DashedLineSeries::new(line, 8, 5, style))
+                .map_err(err)?;
+            if !label.is_empty() {
+                drawn.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x, y)) + segment(0, 8) + segment(12, 20)
+                });
+            }
+        }
+        Mark::Dotted => {
+            let drawn = chart
+                .draw_series(DashedLineSeries::new(line, 2, 4, style))
+                .map_err(err)?;
+            if !label.is_empty() {
+                drawn.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + segment(0, 2)
+                        + segment(6, 8)
+                        + segment(12, 14)
+                        + segment(18, 20)
+                });
+            }
+        }
+        _ => {
+            let drawn = chart
+                .draw_series(LineSeries::new(line, style))
+                .map_err(err)?;
+            if !label.is_empty() {
+                drawn
+                    .label(label)
+                    .legend(move |(x, y)| EmptyElement::at((x, y)) + segment(0, 20));
+            }
+        }
     }
     Ok(())
 }
@@ -436,7 +476,10 @@ fn draw_series<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     pts: &[Placed<'_>],
-) -> Result<(), String> {
+) -> Result<(), String>
+where
+    'b: 'a,
+{
     draw_marks(chart, s, pts)?;
     let c = COLOURS[s.colour % COLOURS.len()];
     let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
