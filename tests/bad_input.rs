@@ -730,6 +730,13 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "dispersion",
+            vec![
+                Box::new(|| err(md::dispersion(&trap_hessian(), &bx(), &pts(), NAN))),
+                Box::new(|| err(md::dispersion(&trap_hessian(), &bx(), &pts()[..3], 1.5))),
+            ],
+        ),
+        (
             "moduli_through_origin",
             vec![
                 Box::new(|| err(md::moduli_through_origin(&trap_hessian(), &bx(), &pts(), 2))),

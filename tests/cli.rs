@@ -1,5 +1,6 @@
-//! The `swirl` binary: generated help, the version, usage errors, and a PIV scene run through it
-//! writing the same bytes as the library's runner.
+//! The `swirl` binary: generated help, the version, usage errors, a PIV scene run through it
+//! writing the same bytes as the library's runner, what a run says before it starts, the
+//! bench's fresh-folder run, and `reproduce`.
 
 use std::process::{Command, Output};
 
@@ -157,52 +158,26 @@ fn bench_quick_runs_in_a_fresh_folder() {
 #[test]
 fn a_run_shorter_than_its_persistence_time_is_flagged() {
     let dir = std::env::temp_dir().join(format!("swirl-cli-short-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("short.toml");
-    std::fs::write(
-        &scene,
+    let (o, res) = run_toml(
+        &dir,
         "name = \"short\"\nseed = 1\n[model]\nkind = \"soft_disks\"\nbox_side = 12.0\n\
          [dynamics]\neffective_temperature = 5e-4\npersistence_time = 1e8\ntransient = 0.0\n\
          duration = 50.0\nsnapshot_interval = 1.0\n",
-    )
-    .unwrap();
-    let out = dir.join("out");
-    let o = swirl(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--no-plots",
-    ]);
-    assert!(o.status.success());
+    );
     let stderr = String::from_utf8(o.stderr).unwrap();
     assert!(stderr.contains("warning: not stationary"), "{stderr}");
-    let res: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
     assert_eq!(res["stationarity"]["stationary"], false);
     assert_eq!(res["stationarity"]["persistence_times"], 5e-7);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A small soft-disk scene with modes, in the linear regime, short enough for its slowest mode.
-fn scene_with_modes(
-    dir: &std::path::Path,
-    duration: f64,
-) -> (std::process::Output, serde_json::Value) {
+/// Writes `toml` as a scene in a fresh `dir`, runs it through the binary into `dir/out`
+/// (success required) and returns the output and results.json.
+fn run_toml(dir: &std::path::Path, toml: &str) -> (Output, serde_json::Value) {
     let _ = std::fs::remove_dir_all(dir);
     std::fs::create_dir_all(dir).unwrap();
-    let scene = dir.join("modes.toml");
-    std::fs::write(
-        &scene,
-        format!(
-            "name = \"modes\"\nseed = 2\n[model]\nkind = \"soft_disks\"\nbox_side = 20.0\n\
-             [dynamics]\neffective_temperature = 5e-5\npersistence_time = 0.2\ndt = 0.01\n\
-             transient = 2.0\nduration = {duration}\nsnapshot_interval = 0.1\n\
-             [observables]\nvelocity_structure = {{ q_max = 1.0 }}\n[predictions]\nmodes = true\n"
-        ),
-    )
-    .unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, toml).unwrap();
     let out = dir.join("out");
     let o = swirl(&[
         "run",
@@ -214,6 +189,19 @@ fn scene_with_modes(
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let res = serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
     (o, res)
+}
+
+/// A small soft-disk scene with modes, in the linear regime, short enough for its slowest mode.
+fn scene_with_modes(dir: &std::path::Path, duration: f64) -> (Output, serde_json::Value) {
+    run_toml(
+        dir,
+        &format!(
+            "name = \"modes\"\nseed = 2\n[model]\nkind = \"soft_disks\"\nbox_side = 20.0\n\
+             [dynamics]\neffective_temperature = 5e-5\npersistence_time = 0.2\ndt = 0.01\n\
+             transient = 2.0\nduration = {duration}\nsnapshot_interval = 0.1\n\
+             [observables]\nvelocity_structure = {{ q_max = 1.0 }}\n[predictions]\nmodes = true\n"
+        ),
+    )
 }
 
 /// The Euler–Maruyama chain's per-mode `⟨u²⟩/(v0²/2)` in its textbook form, `h = λ dt/ζ`,
@@ -281,5 +269,66 @@ fn a_run_shorter_than_its_slowest_mode_is_flagged() {
     assert_eq!(st["stationary"], false);
     assert!(st["reason"].as_str().unwrap().contains("slowest mode"));
     assert!(stderr.contains("warning: not stationary"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `swirl reproduce`: the list names the whole paper, a bad figure name is a usage error.
+#[test]
+fn the_list_names_every_figure_of_the_paper() {
+    let o = swirl(&["reproduce", "--list"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    for fig in [
+        "fig2",
+        "fig3a",
+        "fig3b",
+        "fig3c",
+        "fig3d",
+        "si-moduli",
+        "fig4",
+    ] {
+        assert!(
+            text.lines().any(|l| l.starts_with(fig)),
+            "{fig} missing:\n{text}"
+        );
+    }
+    let bad = swirl(&["reproduce", "fig9"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no figure named `fig9`"));
+}
+
+/// si-moduli's report holds the rows it computes: the affine strain route within 2 % of D(q), the
+/// relaxed one far below it (the relaxation), each with the verdict its numbers give.
+#[test]
+fn si_moduli_reports_every_route_with_computed_verdicts() {
+    let dir = std::env::temp_dir().join(format!("swirl-reproduce-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = swirl(&["reproduce", "si-moduli", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+    let rows = json["sections"][0]["rows"].as_array().unwrap();
+    let row = |claim: &str| {
+        rows.iter()
+            .find(|r| r["claim"].as_str().unwrap().contains(claim))
+            .unwrap_or_else(|| panic!("no row {claim}"))
+    };
+    let affine = row("soft disks, φ = 1, N = 509: μ, strain affine = D(q)");
+    let relaxed = row("soft disks, φ = 1, N = 509: μ, strain relaxed = D(q)");
+    let rel = |r: &serde_json::Value| {
+        r["swirl"]["value"].as_f64().unwrap() / r["reference"]["value"].as_f64().unwrap() - 1.0
+    };
+    assert!(rel(affine).abs() < 0.02, "affine {}", rel(affine));
+    assert!(rel(relaxed) < -0.3, "relaxed {}", rel(relaxed));
+    for (r, verdict) in [(affine, "agrees"), (relaxed, "differs")] {
+        assert_eq!(r["tolerance"]["relative"], 0.02);
+        assert_eq!(r["verdict"], verdict);
+    }
+    // Every paper row carries the paper's constant, not a copy of swirl's.
+    let b = row("B by (1)");
+    assert_eq!(b["reference"]["value"], 1.684);
+    for f in ["REPORT.md", "si_moduli.csv", "si_moduli_dq_transverse.svg"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }

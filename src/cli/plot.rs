@@ -115,25 +115,13 @@ pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
         ys.extend(lines.iter().flat_map(|(_, l)| l.iter().map(|q| q.1)));
         let (x0, x1) = bounds(&xs);
         let (y0, y1) = bounds(&ys);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        let (xf, yf) = (
-            |v: &f64| tick(*v, lx, x1 - x0),
-            |v: &f64| tick(*v, ly, y1 - y0),
-        );
-        chart
-            .configure_mesh()
-            .x_desc(curve.x_label.as_str())
-            .y_desc(curve.y_label.as_str())
-            .x_label_formatter(&xf)
-            .y_label_formatter(&yf)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let axes = Axes {
+            title,
+            labels: [curve.x_label.as_str(), curve.y_label.as_str()],
+            ranges: [(x0, x1), (y0, y1)],
+            log: [lx, ly],
+        };
+        let mut chart = axes.draw(&root)?;
         chart
             .draw_series(
                 pts.iter()
@@ -282,26 +270,13 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
         };
         // Room on the right for the labels of the last points.
         let x1 = x1 + 0.08 * (x1 - x0);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(fig.title.as_str(), ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        let log_y = !fig.linear_y;
-        let (xf, yf) = (
-            |v: &f64| tick(*v, true, 1.0),
-            |v: &f64| tick(*v, log_y, y1 - y0),
-        );
-        chart
-            .configure_mesh()
-            .x_desc(fig.x_label.as_str())
-            .y_desc(fig.y_label.as_str())
-            .x_label_formatter(&xf)
-            .y_label_formatter(&yf)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let axes = Axes {
+            title: fig.title.as_str(),
+            labels: [fig.x_label.as_str(), fig.y_label.as_str()],
+            ranges: [(x0, x1), (y0, y1)],
+            log: [true, !fig.linear_y],
+        };
+        let mut chart = axes.draw(&root)?;
         for (s, p) in fig.series.iter().zip(&pts) {
             draw_series(&mut chart, s, p)?;
         }
@@ -328,6 +303,46 @@ type LogChart<'a, 'b> = ChartContext<
     SVGBackend<'b>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
+
+/// The frame of a picture: title, axis labels, ranges in axis coordinates (log10 on a log axis)
+/// and readable tick labels ([`tick`]).
+struct Axes<'t> {
+    title: &'t str,
+    labels: [&'t str; 2],
+    ranges: [(f64, f64); 2],
+    log: [bool; 2],
+}
+
+impl Axes<'_> {
+    /// The chart with its mesh and labelled ticks drawn on `root`.
+    fn draw<'a, 'b>(
+        &self,
+        root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    ) -> Result<LogChart<'a, 'b>, String> {
+        let [(x0, x1), (y0, y1)] = self.ranges;
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        let [lx, ly] = self.log;
+        let (xf, yf) = (
+            |v: &f64| tick(*v, lx, x1 - x0),
+            |v: &f64| tick(*v, ly, y1 - y0),
+        );
+        chart
+            .configure_mesh()
+            .x_desc(self.labels[0])
+            .y_desc(self.labels[1])
+            .x_label_formatter(&xf)
+            .y_label_formatter(&yf)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(chart)
+    }
+}
 
 /// A legend entry for `drawn`, unless the label is empty.
 macro_rules! legend {

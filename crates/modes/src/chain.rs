@@ -13,20 +13,23 @@
 //! | Euler–Maruyama | `1 − h` | `1` | `h` |
 //! | stochastic Heun | `1 − h + h²/2` | `1 − h/2` | `h(1 − h/2)²` |
 //!
-//! Both are stable for `0 ≤ h < 2` and tend to `v0²/(2(1 + λτ/ζ))` as `dt → 0`.
+//! For both schemes the bracket simplifies (checked symbolically, and in the tests against the
+//! summed series) to one positive ratio, with `ε = 1 − ρ`:
+//! `⟨u²⟩ = (v0²/2) · 2ε ω₀² / ((1 + s)(ε s + 1 − s))`,
+//! which is how it is computed: the three-term form cancels to `O(1/(λτ))` when `λτ/ζ ≫ 1`
+//! and loses `λτ/ζ × 10⁻¹⁶` of relative accuracy there (1e-7 at τ = 10⁸); this form has no
+//! cancellation. Both chains are stable for `0 ≤ h < 2` and tend to `v0²/(2(1 + λτ/ζ))` as
+//! `dt → 0`; `τ → ∞` gives 0 for every `λ > 0`, `τ → 0` gives `ω₀²·2/(1 + s)`.
 
 use crate::{Drive, Error};
 
-/// One scheme's per-mode recursion at a fixed `h = λ dt/ζ`, written without cancellation:
-/// `1 − s` and `η²/(1 − s)` are formed directly, so a near-zero mode (where `s` rounds to 1)
-/// gives `⟨u²⟩ = v0²/2`, not `0/0`.
+/// One scheme's per-mode recursion at a fixed `h = λ dt/ζ`, with `1 − s` formed directly (so
+/// that a soft mode, where `s` rounds to 1, keeps its digits).
 struct Recursion {
     s: f64,
     one_minus_s: f64,
     one_plus_s: f64,
     omega0: f64,
-    eta: f64,
-    eta2_over_one_minus_s: f64,
 }
 
 impl Recursion {
@@ -36,8 +39,6 @@ impl Recursion {
             one_minus_s: h,
             one_plus_s: 2.0 - h,
             omega0: 1.0,
-            eta: h,
-            eta2_over_one_minus_s: h,
         }
     }
 
@@ -48,8 +49,6 @@ impl Recursion {
             one_minus_s: h * half,
             one_plus_s: 2.0 - h + 0.5 * h * h,
             omega0: half,
-            eta: h * half * half,
-            eta2_over_one_minus_s: h * half * half * half,
         }
     }
 }
@@ -68,7 +67,6 @@ pub(crate) struct ChainWeight {
     friction: f64,
     speed: f64,
     dt: f64,
-    rho: f64,
     one_minus_rho: f64,
 }
 
@@ -81,7 +79,6 @@ impl ChainWeight {
             friction: drive.friction(),
             speed: drive.speed(),
             dt,
-            rho: (-dt / tau).exp(),
             one_minus_rho: -(-dt / tau).exp_m1(),
         }
     }
@@ -94,15 +91,18 @@ impl ChainWeight {
     /// `⟨u²⟩` of a mode of stiffness `l ≥ 0` (`h < 2` is the caller's to check).
     pub(crate) fn of(&self, l: f64) -> f64 {
         let h = self.h(l);
+        let speed = self.speed;
+        // A zero mode moves as v0 b: ⟨u²⟩ = v0²/2 exactly, also when dt/τ underflows to 0
+        // (the ratio would be 0/0 there).
+        if h == 0.0 {
+            return 0.5 * speed * speed;
+        }
         let r = match self.scheme {
             Scheme::Euler => Recursion::euler(h),
             Scheme::Heun => Recursion::heun(h),
         };
-        let (rho, speed) = (self.rho, self.speed);
-        let one_minus_s_rho = self.one_minus_rho + r.one_minus_s * rho;
-        let chain = r.omega0 * r.omega0
-            + r.eta2_over_one_minus_s * (1.0 + r.s * rho) / (r.one_plus_s * one_minus_s_rho)
-            - 2.0 * r.omega0 * r.eta * rho / one_minus_s_rho;
+        let eps = self.one_minus_rho;
+        let chain = 2.0 * eps * r.omega0 * r.omega0 / (r.one_plus_s * (eps * r.s + r.one_minus_s));
         0.5 * speed * speed * chain
     }
 

@@ -97,6 +97,68 @@ pub struct Moduli {
     pub shells: usize,
 }
 
+/// The shell-averaged small-q dispersion of a packing: per shell of the q-lattice, its mean `q²`
+/// and the averages over its vectors of `λ_L/q²` and `λ_T/q²` (force·length), the eigenvalues of
+/// `D(q)` divided by `|q|²` vector by vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dispersion {
+    /// Mean `|q|²` of each shell (1/length²).
+    pub q2: Vec<f64>,
+    /// Shell averages of `λ_L/q²` (force·length).
+    pub longitudinal: Vec<f64>,
+    /// Shell averages of `λ_T/q²` (force·length).
+    pub transverse: Vec<f64>,
+}
+
+/// Shell averages over `lattice` of `(λ_L, λ_T)` of the dynamical matrix `d(k)` of its `k`-th
+/// vector, each divided by `|q|²` first when `over_q2`.
+pub(crate) fn shell_average(
+    lattice: &QLattice,
+    over_q2: bool,
+    d: impl Fn(usize) -> DynamicalMatrix,
+) -> Dispersion {
+    let (mut l, mut t) = (Vec::new(), Vec::new());
+    for (k, q) in lattice.vectors().iter().enumerate() {
+        let (a, b) = d(k).longitudinal_transverse(*q);
+        let q2 = if over_q2 { q.norm_squared() } else { 1.0 };
+        l.push(a / q2);
+        t.push(b / q2);
+    }
+    Dispersion {
+        q2: lattice.shells().iter().map(|s| s.q * s.q).collect(),
+        longitudinal: lattice.radial_average(&l),
+        transverse: lattice.radial_average(&t),
+    }
+}
+
+/// `positions` must be the Hessian's cells.
+pub(crate) fn check_cells(h: &BlockHessian, positions: &[Vec2]) -> Result<(), Error> {
+    if positions.len() != h.cells() {
+        return Err(Error::InvalidParameter {
+            name: "number of positions",
+            value: positions.len() as f64,
+            expected: "the Hessian's number of cells",
+        });
+    }
+    Ok(())
+}
+
+/// The correctly phased `D(q)`'s [`Dispersion`] over the shells with `|q| ≤ q_max`.
+pub fn dispersion(
+    h: &BlockHessian,
+    domain: &PeriodicBox,
+    positions: &[Vec2],
+    q_max: f64,
+) -> Result<Dispersion, Error> {
+    check_cells(h, positions)?;
+    let lattice = QLattice::new(domain, q_max)?;
+    let phases = Phases::new(&lattice, domain, positions);
+    let idx = lattice.indices();
+    Ok(shell_average(&lattice, true, |k| {
+        dynamical_matrix(h, &phases, idx[k])
+    }))
+}
+
 /// `B` and `μ` from the radially averaged eigenvalues of `D(q)` over the shells with
 /// `|q| ≤ q_fit` (default in the paper 1.5): `λ_L/q² = (B + μ) + c_L q²` and
 /// `λ_T/q² = μ + c_T q²` fitted as straight lines in `q²`, so the `O(q⁴)` curvature of the
@@ -107,33 +169,38 @@ pub fn moduli(
     positions: &[Vec2],
     q_fit: f64,
 ) -> Result<Moduli, Error> {
-    let lattice = QLattice::new(domain, q_fit)?;
-    let phases = Phases::new(&lattice, domain, positions);
-    let (mut l, mut t) = (Vec::new(), Vec::new());
-    for (k, q) in lattice.vectors().iter().enumerate() {
-        let (a, b) = dynamical_matrix(h, &phases, lattice.indices()[k]).longitudinal_transverse(*q);
-        let q2 = q.norm_squared();
-        l.push(a / q2);
-        t.push(b / q2);
+    let d = dispersion(h, domain, positions, q_fit)?;
+    Moduli::from_intercepts(&d, q_fit)
+}
+
+impl Moduli {
+    /// `B = M_L − μ`, `μ = M_T` from the longitudinal and transverse fits `(value, SE)`.
+    pub(crate) fn from_fits((ml, sl): (f64, f64), (mt, st): (f64, f64), shells: usize) -> Self {
+        Self {
+            bulk: ml - mt,
+            bulk_se: (sl * sl + st * st).sqrt(),
+            shear: mt,
+            shear_se: st,
+            shells,
+        }
     }
-    let (l, t) = (lattice.radial_average(&l), lattice.radial_average(&t));
-    let x: Vec<f64> = lattice.shells().iter().map(|s| s.q * s.q).collect();
-    if x.len() < 3 {
-        return Err(Error::InvalidParameter {
-            name: "q_fit",
-            value: q_fit,
-            expected: "large enough to include at least 3 shells",
-        });
+
+    /// The intercepts of `λ/q²` against `q²` of a dispersion (at least 3 shells; `q_fit` named
+    /// in the error).
+    pub(crate) fn from_intercepts(d: &Dispersion, q_fit: f64) -> Result<Self, Error> {
+        if d.q2.len() < 3 {
+            return Err(Error::InvalidParameter {
+                name: "q_fit",
+                value: q_fit,
+                expected: "large enough to include at least 3 shells",
+            });
+        }
+        let fits = (
+            intercept(&d.q2, &d.longitudinal),
+            intercept(&d.q2, &d.transverse),
+        );
+        Ok(Self::from_fits(fits.0, fits.1, d.q2.len()))
     }
-    let (ml, sl) = intercept(&x, &l);
-    let (mt, st) = intercept(&x, &t);
-    Ok(Moduli {
-        bulk: ml - mt,
-        bulk_se: (sl * sl + st * st).sqrt(),
-        shear: mt,
-        shear_se: st,
-        shells: x.len(),
-    })
 }
 
 /// Intercept of the least-squares line `y = a + b x`, and its standard error.

@@ -42,7 +42,7 @@ mod strain;
 
 pub use check::{MinimumReport, check_minimum};
 pub use dense::DenseModes;
-pub use dynamical::{DynamicalMatrix, Moduli, dynamical_matrix, moduli};
+pub use dynamical::{Dispersion, DynamicalMatrix, Moduli, dispersion, dynamical_matrix, moduli};
 pub use error::Error;
 
 pub use predictor::{Chain, ModePredictor, ModeStructure, Solver};

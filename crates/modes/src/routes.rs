@@ -11,27 +11,8 @@
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::BlockHessian;
 
-use crate::dynamical::{DynamicalMatrix, dynamical_matrix, intercept};
+use crate::dynamical::{DynamicalMatrix, check_cells, dynamical_matrix, shell_average};
 use crate::{Error, Moduli};
-
-/// Shell averages of `λ_L` and `λ_T` (force/length; of `λ/|q|²` per vector when `over_q2`)
-/// against the shells' mean `q²`, for the vectors of `lattice` and the dynamical matrix `d(k)`
-/// of its `k`-th vector.
-fn shell_eigenvalues(
-    lattice: &QLattice,
-    over_q2: bool,
-    d: impl Fn(usize) -> DynamicalMatrix,
-) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let (mut l, mut t) = (Vec::new(), Vec::new());
-    for (k, q) in lattice.vectors().iter().enumerate() {
-        let (a, b) = d(k).longitudinal_transverse(*q);
-        let scale = if over_q2 { 1.0 / q.norm_squared() } else { 1.0 };
-        l.push(a * scale);
-        t.push(b * scale);
-    }
-    let q2 = lattice.shells().iter().map(|s| s.q * s.q).collect();
-    (q2, lattice.radial_average(&l), lattice.radial_average(&t))
-}
 
 /// Slope of the least-squares line through the origin `y = m x`, and its standard error
 /// `sqrt(Σ(y − m x)² / ((n − 1) Σx²))`.
@@ -40,17 +21,6 @@ pub(crate) fn slope_through_origin(x: &[f64], y: &[f64]) -> (f64, f64) {
     let m = x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() / sxx;
     let rss: f64 = x.iter().zip(y).map(|(a, b)| (b - m * a).powi(2)).sum();
     (m, (rss / ((x.len() as f64 - 1.0) * sxx)).sqrt())
-}
-
-/// `B = M_L − μ`, `μ = M_T` from the longitudinal and transverse fits `(value, SE)`.
-fn from_fits((ml, sl): (f64, f64), (mt, st): (f64, f64), shells: usize) -> Moduli {
-    Moduli {
-        bulk: ml - mt,
-        bulk_se: (sl * sl + st * st).sqrt(),
-        shear: mt,
-        shear_se: st,
-        shells,
-    }
 }
 
 /// The shells of `domain`'s lattice up to and including the `count`-th (at least 3 needed).
@@ -91,21 +61,12 @@ pub fn moduli_through_origin(
     let lattice = first_shells(domain, shells)?;
     let phases = swirl_geometry::details::Phases::new(&lattice, domain, positions);
     let idx = lattice.indices();
-    let (q2, l, t) = shell_eigenvalues(&lattice, false, |k| dynamical_matrix(h, &phases, idx[k]));
-    let fits = (slope_through_origin(&q2, &l), slope_through_origin(&q2, &t));
-    Ok(from_fits(fits.0, fits.1, q2.len()))
-}
-
-/// `positions` must be the Hessian's cells.
-fn check_cells(h: &BlockHessian, positions: &[Vec2]) -> Result<(), Error> {
-    if positions.len() != h.cells() {
-        return Err(Error::InvalidParameter {
-            name: "number of positions",
-            value: positions.len() as f64,
-            expected: "the Hessian's number of cells",
-        });
-    }
-    Ok(())
+    let d = shell_average(&lattice, false, |k| dynamical_matrix(h, &phases, idx[k]));
+    let fits = (
+        slope_through_origin(&d.q2, &d.longitudinal),
+        slope_through_origin(&d.q2, &d.transverse),
+    );
+    Ok(Moduli::from_fits(fits.0, fits.1, d.q2.len()))
 }
 
 /// `D_αβ(q)` with a phase per component (see the module docs), for wave vector `q` (finite);
@@ -176,13 +137,6 @@ pub fn moduli_per_component(
     check_cells(h, positions)?;
     let lattice = QLattice::new(domain, q_fit)?;
     let vectors = lattice.vectors();
-    let (q2, l, t) = shell_eigenvalues(&lattice, true, |k| per_component(h, positions, vectors[k]));
-    if q2.len() < 3 {
-        return Err(Error::InvalidParameter {
-            name: "q_fit",
-            value: q_fit,
-            expected: "large enough to include at least 3 shells",
-        });
-    }
-    Ok(from_fits(intercept(&q2, &l), intercept(&q2, &t), q2.len()))
+    let d = shell_average(&lattice, true, |k| per_component(h, positions, vectors[k]));
+    Moduli::from_intercepts(&d, q_fit)
 }

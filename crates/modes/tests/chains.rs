@@ -85,6 +85,46 @@ fn chains_converge_to_continuous_time_at_their_order() {
     assert!((heun - 4.0).abs() < 4e-3, "Heun ratio {heun}");
 }
 
+/// The extremes: a zero mode is `v0²/2` for every chain even when `dt/τ` underflows to 0
+/// (τ = 1e305, dt = 1e-20); at τ = 10¹⁵ a stiff mode's ⟨u²⟩ ~ 10⁻¹⁵ v0² keeps its digits (the
+/// chain is within O(h) = 1e-4 of continuous time, where the three-term form would be off by
+/// ~10 %); τ → 0 gives the white-noise limit; a mode near the stability bound stays finite.
+#[test]
+fn chains_hold_at_their_extremes() {
+    let slow = Drive::new(1.0, 2.0, 1e305).unwrap();
+    for chain in [
+        Chain::EulerMaruyama { dt: 1e-20 },
+        Chain::Heun { dt: 1e-20 },
+    ] {
+        assert_eq!(chain.velocity_variance(&slow, 0.0).unwrap(), 2.0);
+    }
+    let persistent = Drive::new(1.0, 1.0, 1e15).unwrap();
+    let exact = Chain::Continuous
+        .velocity_variance(&persistent, 1.0)
+        .unwrap();
+    for chain in [Chain::EulerMaruyama { dt: 1e-4 }, Chain::Heun { dt: 1e-4 }] {
+        let v = chain.velocity_variance(&persistent, 1.0).unwrap();
+        assert!((v / exact - 1.0).abs() < 1e-3, "{chain:?}: {v} vs {exact}");
+    }
+    // τ = 0: the polarity decorrelates every step (ρ = 0); Euler's mode velocity is
+    // v0 b_n − h v0 b_{n−1} s^0…: ⟨u²⟩ = (v0²/2)(1 + h²/(1 − s²)) = (v0²/2)(1 + h/(2 − h)).
+    let white = Drive::new(1.0, 1.0, 0.0).unwrap();
+    let (dt, lambda) = (0.5, 1.0);
+    let em = Chain::EulerMaruyama { dt }
+        .velocity_variance(&white, lambda)
+        .unwrap();
+    assert!((em - 0.5 * (1.0 + 0.5 / 1.5)).abs() < 1e-15, "{em}");
+    for chain in [
+        Chain::EulerMaruyama { dt: 1.999 },
+        Chain::Heun { dt: 1.999 },
+    ] {
+        let v = chain
+            .velocity_variance(&Drive::new(1.0, 1.0, 2.0).unwrap(), 1.0)
+            .unwrap();
+        assert!(v.is_finite() && v > 0.0, "{chain:?}: {v}");
+    }
+}
+
 #[test]
 fn unstable_or_invalid_steps_are_refused() {
     let drive = Drive::new(1.0, 1.0, 2.0).unwrap();

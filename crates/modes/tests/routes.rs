@@ -112,8 +112,18 @@ fn per_component_phases_equal_the_dense_double_sum() {
             "{got:?} vs {want:?}"
         );
     }
-    // On the perfect lattice the per-component route is a number like any other; it must run.
-    let (b, pos, mut disks) = lattice(24, 28, 1.0, 0.55);
-    let h = disks.hessian(&pos).unwrap();
-    assert!(moduli_per_component(&h, &b, &pos, 1.0).unwrap().shells >= 3);
+    // Along an axis the per-component phases leave the transverse block unphased: for q = (q, 0)
+    // D_yy = N⁻¹ Σ_{j,l} K_{jy,ly} = 0 exactly, by translation invariance (the rows of K sum to
+    // zero), whatever the packing; the correctly phased D_yy is the transverse stiffness.
+    let q = Vec2::new(2.0 * std::f64::consts::PI / b.lx(), 0.0);
+    let scale = dense.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    assert!(
+        dynamical_matrix_per_component(&h, &pos, q)
+            .unwrap()
+            .yy
+            .abs()
+            < 1e-12 * scale
+    );
+    let fit = moduli_per_component(&h, &b, &pos, 3.0).unwrap();
+    assert!(fit.shells >= 3 && fit.shear.is_finite());
 }

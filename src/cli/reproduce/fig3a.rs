@@ -37,8 +37,9 @@ pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> String {
 }
 
 /// One scene's run in `runs/` of the output folder, refused if it cannot be stationary. A run
-/// finished earlier with the same scene is read back from its checkpoint (no steps are redone),
-/// so figures that share runs (3a, 3b, 3d) pay for each once.
+/// finished earlier with the same scene is read back from its checkpoint: no step is redone,
+/// only the predictions (from the kept relaxed snapshot) and the analysis, so figures that share
+/// runs (3a, 3b, 3d) pay for each simulation once.
 pub(super) fn run_scene_text(text: &str, w: &Writer) -> Result<RunResults, String> {
     let scene = Scene::from_toml(text, "reproduce").map_err(|e| e.to_string())?;
     if let Some(reason) = scene.stationarity().reason {

@@ -4,10 +4,10 @@
 //! homogeneous strain of the box, relaxed (Born minus Ξᵀ K⁺ Ξ) and affine (Born and stress
 //! alone) — for the soft disks and for SPV at p0 = 3.6 and 3.5.
 
-use swirl_geometry::{PeriodicBox, QLattice, Vec2};
+use swirl_geometry::{PeriodicBox, Vec2};
 use swirl_models::{BlockHessian, Potential, SoftDisks, Spv};
 use swirl_modes::{
-    Moduli, StrainModuli, dynamical_matrix, moduli, moduli_from_strain, moduli_per_component,
+    Moduli, StrainModuli, dispersion, moduli, moduli_from_strain, moduli_per_component,
     moduli_through_origin,
 };
 
@@ -130,20 +130,19 @@ fn rows(r: &Routes, against_paper: bool) -> Vec<Row> {
     for (route, m) in r.all() {
         if against_paper {
             let why = "a different route or packing (see the other routes' rows)";
-            rows.push(Row::paper(
-                format!("{}: B by {route}", r.name),
-                PAPER_BULK,
-                v(m.bulk, m.bulk_se),
-                Tolerance::Sigmas(3.0),
-                why,
-            ));
-            rows.push(Row::paper(
-                format!("{}: μ by {route}", r.name),
-                PAPER_SHEAR,
-                v(m.shear, m.shear_se),
-                Tolerance::Sigmas(3.0),
-                why,
-            ));
+            for (name, stated, value, se) in [
+                ("B", PAPER_BULK, m.bulk, m.bulk_se),
+                ("μ", PAPER_SHEAR, m.shear, m.shear_se),
+            ] {
+                let claim = format!("{}: {name} by {route}", r.name);
+                rows.push(Row::paper(
+                    claim,
+                    stated,
+                    v(value, se),
+                    Tolerance::Sigmas(3.0),
+                    why,
+                ));
+            }
         }
         rows.push(Row::paper(
             format!("{}: (B + μ)/μ by {route}", r.name),
@@ -191,21 +190,15 @@ fn dq_panel(
     r: &Routes,
     w: &Writer,
 ) -> Result<Vec<String>, String> {
-    let lattice = QLattice::new(domain, Q_FIT).map_err(|e| e.to_string())?;
-    let phases = swirl_geometry::details::Phases::new(&lattice, domain, positions);
-    let (mut l, mut t) = (Vec::new(), Vec::new());
-    for (k, q) in lattice.vectors().iter().enumerate() {
-        let (a, b) = dynamical_matrix(h, &phases, lattice.indices()[k]).longitudinal_transverse(*q);
-        l.push(a / q.norm_squared());
-        t.push(b / q.norm_squared());
-    }
-    let q2: Vec<f64> = lattice.shells().iter().map(|s| s.q * s.q).collect();
+    // The dispersion route (1) fits.
+    let d = dispersion(h, domain, positions, Q_FIT).map_err(|e| e.to_string())?;
+    let q2 = d.q2;
     let (sa, sr) = (r.strain.affine, r.strain.moduli);
     let panels = [
         (
             "si_moduli_dq_longitudinal",
             "B + μ",
-            lattice.radial_average(&l),
+            d.longitudinal,
             [
                 sa.bulk + sa.shear,
                 sr.bulk + sr.shear,
@@ -215,7 +208,7 @@ fn dq_panel(
         (
             "si_moduli_dq_transverse",
             "μ",
-            lattice.radial_average(&t),
+            d.transverse,
             [sa.shear, sr.shear, PAPER_SHEAR.value],
         ),
     ];
@@ -230,7 +223,11 @@ fn dq_panel(
             se: vec![0.0; y.len()],
             predictions: vec![
                 (
-                    format!("route (1): {a:.4} {b:+.4} q²"),
+                    format!(
+                        "route (1): {a:.4} {} {:.4} q²",
+                        if b < 0.0 { "−" } else { "+" },
+                        b.abs()
+                    ),
                     q2.iter().map(|x| a + b * x).collect(),
                 ),
                 (format!("strain, affine: {affine:.4}"), flat(affine)),
