@@ -791,6 +791,38 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "DrivenCovariance::new",
+            vec![
+                Box::new(|| {
+                    let m = md::DenseModes::new(&trap_hessian()).unwrap();
+                    let d = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+                    err(md::DrivenCovariance::new(&m, &d, md::Chain::Continuous, 0))
+                }),
+                Box::new(|| {
+                    let m = md::DenseModes::new(&trap_hessian()).unwrap();
+                    let d = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+                    err(md::DrivenCovariance::new(&m, &d, md::Chain::Continuous, 5))
+                }),
+                Box::new(|| {
+                    // λ = 1, ζ = 1: dt = 2 is at the Euler chain's stability bound.
+                    let m = md::DenseModes::new(&trap_hessian()).unwrap();
+                    let d = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+                    let chain = md::Chain::EulerMaruyama { dt: 2.0 };
+                    err(md::DrivenCovariance::new(&m, &d, chain, 2))
+                }),
+                Box::new(|| {
+                    let m = md::DenseModes::new(&trap_hessian()).unwrap();
+                    let d = md::Drive::new(1.0, 1.0, 1.0).unwrap();
+                    let c = md::DrivenCovariance::new(&m, &d, md::Chain::Continuous, 2).unwrap();
+                    // nan_pts() has its NaN at particle 2: made driven here.
+                    let c3 = md::DrivenCovariance::new(&m, &d, md::Chain::Continuous, 3).unwrap();
+                    err(c3.structure(&[0, 2], &nan_pts(), &[Vec2::new(1.0, 0.0)]))
+                        && err(c.structure(&[0, 2], &pts(), &[Vec2::new(1.0, 0.0)]))
+                        && err(c.structure(&[0], &pts(), &[Vec2::new(INF, 0.0)]))
+                }),
+            ],
+        ),
+        (
             "moduli_from_strain",
             vec![Box::new(|| {
                 // The positions do not match the Hessian: refused before any box is built.

@@ -97,13 +97,43 @@ impl ChainWeight {
         if h == 0.0 {
             return 0.5 * speed * speed;
         }
-        let r = match self.scheme {
-            Scheme::Euler => Recursion::euler(h),
-            Scheme::Heun => Recursion::heun(h),
-        };
+        let r = self.recursion(h);
         let eps = self.one_minus_rho;
         let chain = 2.0 * eps * r.omega0 * r.omega0 / (r.one_plus_s * (eps * r.s + r.one_minus_s));
         0.5 * speed * speed * chain
+    }
+
+    /// `⟨u_ν u_μ⟩ / P̃_νμ` (length²/time²) of two modes of stiffnesses `l1, l2 ≥ 0` whose drives
+    /// are correlated as `⟨w_ν,m w_μ,l⟩ = P̃_νμ ρ^{|m−l|}/2` (a drive on only some particles). The
+    /// same geometric sums as [`ChainWeight::of`], with `a = 1 − s_ν`, `b = 1 − s_μ`, simplify
+    /// (checked symbolically with sympy, and in the tests against a discrete Lyapunov solve) to
+    /// `(v0²/2) ω₀ν ω₀μ · ε(ε(a + b) + 2abρ) / ((a + b − ab)(a + ε s_ν)(b + ε s_μ))`,
+    /// which is `of(l)` at `l1 = l2 = l`; two zero modes give `v0²/2`, one gives `ε/(a + ε s)`.
+    pub(crate) fn pair(&self, l1: f64, l2: f64) -> f64 {
+        let (h1, h2) = (self.h(l1), self.h(l2));
+        let half_v2 = 0.5 * self.speed * self.speed;
+        if h1 == 0.0 && h2 == 0.0 {
+            return half_v2;
+        }
+        let (r1, r2) = (self.recursion(h1), self.recursion(h2));
+        let eps = self.one_minus_rho;
+        let (a, b) = (r1.one_minus_s, r2.one_minus_s);
+        // One zero mode: the factors below would be 0 · ∞ when ε underflows to 0.
+        if h1 == 0.0 || h2 == 0.0 {
+            let r = if h1 == 0.0 { &r2 } else { &r1 };
+            return half_v2 * r.omega0 * eps / (r.one_minus_s + eps * r.s);
+        }
+        let first = eps / (a + eps * r1.s);
+        let second = 1.0 / (b + eps * r2.s);
+        let mixed = (eps * (a + b) + 2.0 * a * b * (1.0 - eps)) / (a + b - a * b);
+        half_v2 * r1.omega0 * r2.omega0 * first * second * mixed
+    }
+
+    fn recursion(&self, h: f64) -> Recursion {
+        match self.scheme {
+            Scheme::Euler => Recursion::euler(h),
+            Scheme::Heun => Recursion::heun(h),
+        }
     }
 
     /// Refuses a `dt` that is not finite and positive, or at or above the stability bound

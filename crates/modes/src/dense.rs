@@ -50,6 +50,20 @@ impl DenseModes {
         &self.eigenvalues
     }
 
+    /// The eigenvectors as columns (`2N × 2N`, rows interleaved x, y per particle).
+    pub(crate) fn vectors(&self) -> faer::MatRef<'_, f64> {
+        self.vectors.as_ref()
+    }
+
+    /// The eigenvalues with the zero modes (`|λ| ≤ 1e-9 λ_max`) set to exactly 0, so that a
+    /// rounding-level stiffness is not frozen by a huge `τ`.
+    pub(crate) fn zeroed_eigenvalues(&self) -> Vec<f64> {
+        let scale = self.eigenvalues.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let tol = 1e-9 * scale;
+        let zeroed = |l: f64| if l.abs() <= tol { 0.0 } else { l };
+        self.eigenvalues.iter().map(|&l| zeroed(l)).collect()
+    }
+
     /// Number of zero modes.
     pub fn zero_modes(&self) -> usize {
         self.zero_modes

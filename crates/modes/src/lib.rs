@@ -1,7 +1,9 @@
 //! Normal modes of mechanically stable packings (PHYSICS.md §3–§5): checks that a configuration
 //! is a minimum, the dense eigendecomposition (faer) with mode energies and the mode sum for
 //! `G(q)`, the sparse path `G(q) = (v0²/2N) Σ_α e_α(q)† (I + τK/ζ)⁻¹ e_α(q)` by one sparse
-//! Cholesky factorisation (faer), the continuum dynamical matrix `D(q)` and the moduli `B`, `μ`.
+//! Cholesky factorisation (faer), the continuum dynamical matrix `D(q)` and the moduli `B`, `μ`,
+//! and the velocity covariance when only some particles are driven ([`DrivenCovariance`], the
+//! open sheet with its passive ring).
 //!
 //! `modes` never minimises: the caller relaxes the configuration (with `swirl-dynamics`) first.
 //!
@@ -32,6 +34,7 @@
 
 mod chain;
 mod check;
+mod covariance;
 mod dense;
 mod dynamical;
 mod error;
@@ -41,6 +44,7 @@ mod sparse;
 mod strain;
 
 pub use check::{MinimumReport, check_minimum};
+pub use covariance::DrivenCovariance;
 pub use dense::DenseModes;
 pub use dynamical::{Dispersion, DynamicalMatrix, Moduli, dispersion, dynamical_matrix, moduli};
 pub use error::Error;
