@@ -332,3 +332,90 @@ fn si_moduli_reports_every_route_with_computed_verdicts() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// fig4 on the built-in synthetic series: ξ_T fitted with the ratio the series was made with is
+/// within the normalisation's 10 % of the 40 µm put in; given as the user's own series (`--piv`),
+/// the same frames are set against the paper's experimental values instead, whose verdicts the
+/// numbers decide (36.8 µm is not ≈ 100 µm).
+#[test]
+fn fig4_fits_the_series_with_both_ratios() {
+    let dir = std::env::temp_dir().join(format!("swirl-fig4-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let rows = |args: &[&str]| -> Vec<serde_json::Value> {
+        let o = swirl(args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+        json["sections"][0]["rows"].as_array().unwrap().clone()
+    };
+    let out = dir.to_str().unwrap();
+    let synthetic = rows(&["reproduce", "fig4", "--out", out]);
+    assert_eq!(synthetic.len(), 2);
+    let paper = &synthetic[0];
+    assert_eq!(paper["reference"]["value"], 40.0);
+    let xi = paper["swirl"]["value"].as_f64().unwrap();
+    assert!((xi / 40.0 - 1.0).abs() < 0.10, "ξ_T = {xi}");
+    assert_eq!(paper["verdict"], "agrees");
+    assert!(
+        synthetic[1]["claim"]
+            .as_str()
+            .unwrap()
+            .contains("swirl's (B+μ)/μ")
+    );
+    // A user's series (a CSV, as from PIV software): the experiment's rows.
+    let scene = write_piv_series(&dir);
+    let own = rows(&[
+        "reproduce",
+        "fig4",
+        "--piv",
+        scene.to_str().unwrap(),
+        "--out",
+        out,
+    ]);
+    assert_eq!(own.len(), 6);
+    let xi_row = &own[0];
+    assert_eq!(xi_row["reference"]["value"], 100.0);
+    let xi = xi_row["swirl"]["value"].as_f64().unwrap();
+    assert!(xi > 20.0 && xi < 60.0, "ξ_T = {xi}");
+    assert_eq!(xi_row["verdict"], "differs");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A PIV series of 60 frames on a 24 × 20 grid (16 µm), continuum-shaped with ξ_T = 40 µm and
+/// (B+μ)/μ = 4.3, successive frames correlated over 2.5 h, written as `frame,x,y,vx,vy` with a
+/// PIV scene naming it; returns the scene's path.
+fn write_piv_series(dir: &std::path::Path) -> std::path::PathBuf {
+    let (t2, dt, rho) = (1600.0, 1.0 / 6.0, (-1.0_f64 / 15.0).exp());
+    let mut csv = String::from("frame,x,y,vx,vy\n");
+    let mut prev: Option<Vec<swirl::geometry::Vec2>> = None;
+    for k in 0..60 {
+        let f = swirl::analysis::synthetic_field(
+            24,
+            20,
+            [16.0, 16.0],
+            |q| 0.5 / (1.0 + 4.3 * t2 * q * q),
+            |q| 0.5 / (1.0 + t2 * q * q),
+            100 + k,
+        )
+        .unwrap();
+        let v: Vec<_> = match &prev {
+            Some(p) => p
+                .iter()
+                .zip(f.velocity())
+                .map(|(a, b)| a * rho + b * (1.0 - rho * rho).sqrt())
+                .collect(),
+            None => f.velocity().to_vec(),
+        };
+        for (r, u) in f.positions().iter().zip(&v) {
+            csv.push_str(&format!("{k},{},{},{},{}\n", r.x, r.y, u.x, u.y));
+        }
+        prev = Some(v);
+    }
+    std::fs::write(dir.join("series.csv"), csv).unwrap();
+    let scene = dir.join("series.toml");
+    let text = format!(
+        "name = \"series\"\n[piv]\ncsv = \"series.csv\"\nframe_interval = {dt}\n[fit]\nblocks = 6\n"
+    );
+    std::fs::write(&scene, text).unwrap();
+    scene
+}

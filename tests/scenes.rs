@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use swirl::scene::{Observable, Prediction, Scene, SceneError, run_scene};
+use swirl::scene::{Observable, Prediction, Scene, SceneError, run_scene, step_cost};
 
 fn dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("swirl-scene-{tag}-{}", std::process::id()));
@@ -99,6 +99,25 @@ fn errors_name_the_key_and_the_range() {
                 "self_intermediate_scattering = { max_lag = 30.0, blocks = 3 }",
             ),
             "self_intermediate_scattering.blocks",
+        ),
+        (
+            SMALL.replace(
+                "q_max = 2.0, blocks = 4",
+                "q_max = 2.0, blocks = 4, interior = 0.5",
+            ),
+            "velocity_structure.interior",
+        ),
+        (
+            OPEN.replace("q_max = 2.0", "q_max = 2.0, interior = 1.5"),
+            "velocity_structure.interior",
+        ),
+        (
+            OPEN.replace("modes = true", "modes = true\nmoduli = true"),
+            "moduli",
+        ),
+        (
+            OPEN.replace("cells = 120", "cells = 5000"),
+            "predictions.modes",
         ),
     ];
     for (text, key) in cases {
@@ -206,6 +225,76 @@ fn soft_disk_scene_g_agrees_with_the_modes() {
     }
     assert!(res.moduli.is_some());
     std::fs::remove_dir_all(d).unwrap();
+}
+
+/// An open SPV sheet of 120 cells with its passive ring, in the linear regime.
+const OPEN: &str = r#"
+name = "open-sheet"
+seed = 4
+[model]
+kind = "spv"
+cells = 120
+shape_index = 3.6
+boundary = "open"
+[dynamics]
+effective_temperature = 5e-6
+persistence_time = 20.0
+dt = 0.01
+transient = 100.0
+duration = 2000.0
+snapshot_interval = 2.0
+[observables]
+velocity_structure = { q_max = 2.0 }
+[predictions]
+modes = true
+"#;
+
+#[test]
+fn open_sheet_g_agrees_with_the_modes_on_the_same_cells() {
+    // G(q) over the sheet's cells at the wave vectors of the box that holds it, against the
+    // dense modes of the sheet with its passive ring (PHYSICS.md §9): 100 τ measured.
+    let scene = Scene::from_toml(OPEN, "open.toml").unwrap();
+    let d = dir("open-sheet");
+    let res = run_scene(&scene, &d, &mut |_, _| {}).unwrap();
+    let g = res.curve(Observable::VelocityStructure).unwrap();
+    let modes = g.prediction(Prediction::Modes).unwrap();
+    assert!(
+        g.notes
+            .iter()
+            .any(|n| n.contains("120 cells of the Fourier window"))
+    );
+    assert!(g.x.len() >= 5, "{} shells", g.x.len());
+    for (k, m) in modes.iter().enumerate() {
+        let z = (g.y[k] - m) / g.se[k];
+        assert!(
+            z.abs() < 3.0,
+            "shell {k} (q = {}): {} vs {m} (z = {z})",
+            g.x[k],
+            g.y[k]
+        );
+    }
+    let predicted = res.modes_mean_square_velocity.unwrap();
+    let z = (res.mean_square_velocity - predicted) / res.mean_square_velocity_se;
+    assert!(
+        z.abs() < 3.0,
+        "<v²> {} vs {predicted}",
+        res.mean_square_velocity
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+/// The cost said before a run: every step of the run counted, the packing's particles stepped.
+#[test]
+fn the_step_cost_counts_the_runs_steps() {
+    let scene = Scene::from_toml(SMALL, "small.toml").unwrap();
+    let c = step_cost(&scene, 20).unwrap();
+    // (transient 5 + duration 40) / dt 0.01, in whole snapshot intervals of 0.5.
+    assert_eq!(c.steps, 4500);
+    assert_eq!(scene.steps(), 4500);
+    // φ = 1 in a 16 × 16 box: N = round(256/π) = 81 disks.
+    assert_eq!(c.particles, 81);
+    assert!(c.seconds_per_step > 0.0 && c.seconds_per_step < 1.0);
+    assert!((c.seconds() - 4500.0 * c.seconds_per_step).abs() < 1e-12);
 }
 
 /// Every built-in scene in `scenes/` parses and passes its range checks.

@@ -39,15 +39,19 @@ pub(crate) struct Packing {
     pub(crate) cells: usize,
     /// Force tolerance of the relaxations.
     pub(crate) relax_tolerance: f64,
+    /// The Fourier window of an open sheet whose `G(q)` is asked for.
+    pub(crate) window: Option<Window>,
 }
 
 /// Builds the model and relaxes its initial packing (the paper's protocol, PHYSICS.md §8).
 pub(crate) fn pack(scene: &Scene) -> Result<Packing, SceneError> {
     let tol = scene.model.relax_tolerance();
-    match &scene.model {
+    let mut p = match &scene.model {
         schema::Model::SoftDisks(m) => pack_soft_disks(m, scene.seed, tol),
         schema::Model::Spv(m) => pack_spv(m, scene.seed, tol),
-    }
+    }?;
+    p.window = p.fourier_window(scene)?;
+    Ok(p)
 }
 
 fn relaxing_failed(hint: &'static str) -> impl Fn(swirl_dynamics::Error) -> SceneError {
@@ -70,6 +74,7 @@ fn pack_soft_disks(m: &SoftDiskModel, seed: u64, tol: f64) -> Result<Packing, Sc
         area_per_cell: l * l / n as f64,
         cells: n,
         relax_tolerance: tol,
+        window: None,
     })
 }
 
@@ -112,6 +117,7 @@ fn pack_spv(m: &SpvModel, seed: u64, tol: f64) -> Result<Packing, SceneError> {
         positions: p.positions,
         area_per_cell: area,
         relax_tolerance: tol,
+        window: None,
     })
 }
 
@@ -132,7 +138,78 @@ impl Model {
     }
 }
 
+/// The Fourier window of an open sheet (PHYSICS.md §9): `v(q) = |W|^{-1/2} Σ_{j∈W} e^{iq·r_j} v_j`
+/// at the wave vectors `2π(m, n)/L` of the square box of side `L` that holds it.
+#[derive(Debug, Clone)]
+pub(crate) struct Window {
+    /// Side `L = 2 max_j |r_j − c|` over every particle (ring included) of the initial packing,
+    /// `c` the cells' centroid.
+    pub(crate) holding: PeriodicBox,
+    /// The cells of `W`, by index (all cells, or those within the interior cut).
+    pub(crate) cells: Vec<usize>,
+    /// The ring's mean distance `R` from `c` (length).
+    pub(crate) ring_radius: f64,
+}
+
+/// What the predictions need of the packing besides its potential.
+#[derive(Debug, Clone)]
+pub(crate) struct Shape {
+    pub(crate) domain: Option<PeriodicBox>,
+    /// An open sheet's Fourier window.
+    pub(crate) window: Option<Window>,
+    /// The self-propelled particles (the first `cells`; an open sheet's ring is passive).
+    pub(crate) cells: usize,
+    /// Force tolerance of the relaxations.
+    pub(crate) tolerance: f64,
+}
+
 impl Packing {
+    /// Its [`Shape`].
+    pub(crate) fn shape(&self) -> Shape {
+        Shape {
+            domain: self.domain,
+            window: self.window.clone(),
+            cells: self.cells,
+            tolerance: self.relax_tolerance,
+        }
+    }
+
+    /// The Fourier window of an open sheet when `scene` asks for `G(q)`: the cells within
+    /// `interior × R` of the centroid of the initial packing (every cell without `interior`);
+    /// `None` for a periodic packing or without `G(q)`.
+    fn fourier_window(&self, scene: &Scene) -> Result<Option<Window>, SceneError> {
+        let Some(settings) = &scene.observables.velocity_structure else {
+            return Ok(None);
+        };
+        if self.domain.is_some() {
+            return Ok(None);
+        }
+        let interior = settings.interior;
+        let (cells, ring) = self.positions.split_at(self.cells);
+        let c = cells.iter().fold(Vec2::zeros(), |a, r| a + r) / cells.len() as f64;
+        let dist = |r: &Vec2| (r - c).norm();
+        let reach = self.positions.iter().map(dist).fold(0.0, f64::max);
+        let ring_radius = ring.iter().map(dist).sum::<f64>() / ring.len().max(1) as f64;
+        let cut = interior.map_or(f64::INFINITY, |f| f * ring_radius);
+        let inside: Vec<usize> = (0..cells.len())
+            .filter(|&j| dist(&cells[j]) <= cut)
+            .collect();
+        if inside.is_empty() {
+            return Err(SceneError::Value {
+                file: format!("scene `{}`", scene.name),
+                key: "observables.velocity_structure.interior".into(),
+                value: format!("{}", interior.unwrap_or(1.0)),
+                allowed: "leaves no cell of the initial packing in the Fourier window: raise it"
+                    .into(),
+            });
+        }
+        Ok(Some(Window {
+            holding: PeriodicBox::square(2.0 * reach)?,
+            cells: inside,
+            ring_radius,
+        }))
+    }
+
     /// Energy and max |F| of the initial minimum.
     pub(crate) fn initial_minimum(&mut self) -> Result<(f64, f64), SceneError> {
         let mut f = vec![Vec2::zeros(); self.positions.len()];
@@ -158,7 +235,8 @@ pub(crate) fn integrator(scene: &Scene, drive: Drive) -> Result<Integrator, Scen
 
 /// The mode predictor for the chain the run integrates: the exact Euler–Maruyama or Heun chain
 /// at the scene's `dt` (Heun's only on the dense path, up to [`ModePredictor::AUTO_DENSE_MAX`]
-/// cells; above, continuous time, from which Heun is `O(dt²)` away).
+/// cells, and always for an open sheet; above, continuous time, from which Heun is `O(dt²)`
+/// away).
 pub(crate) fn predictor(
     scene: &Scene,
     drive: Drive,
@@ -167,7 +245,12 @@ pub(crate) fn predictor(
     let d = &scene.dynamics;
     let chain = match d.integrator {
         IntegratorKind::EulerMaruyama => Chain::EulerMaruyama { dt: d.dt },
-        IntegratorKind::Heun if cells <= ModePredictor::AUTO_DENSE_MAX => Chain::Heun { dt: d.dt },
+        // An open sheet's modes are always dense.
+        IntegratorKind::Heun
+            if cells <= ModePredictor::AUTO_DENSE_MAX || !scene.model.is_periodic() =>
+        {
+            Chain::Heun { dt: d.dt }
+        }
         IntegratorKind::Heun => Chain::Continuous,
     };
     Ok(ModePredictor::new(drive, chain, Solver::Auto)?)

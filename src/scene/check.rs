@@ -453,6 +453,10 @@ fn lag_blocks(c: &Checker, key: &str, s: &LagSettings, d: &Dynamics) -> Result<(
     Ok(())
 }
 
+/// The most cells of an open sheet whose modes are predicted (dense, `(2N)²` doubles: 0.4 GB
+/// at the paper's N = 3183 with its ring).
+pub(crate) const OPEN_MODES_MAX: usize = 4000;
+
 fn predictions(
     c: &Checker,
     p: &Predictions,
@@ -467,18 +471,34 @@ fn predictions(
         "must be in (0, 100]",
     )?;
     let open = !model.is_periodic();
-    if open && (p.modes || p.moduli || p.continuum) {
+    if open && (p.moduli || p.continuum) {
         return Err(c.fail(
             "predictions",
-            "modes/moduli/continuum",
-            "need a periodic box (the q-lattice): not available for the open sheet",
+            "moduli/continuum",
+            "need the D(q) of a periodic box: not available for the open sheet (its modes are)",
         ));
     }
-    if open && o.velocity_structure.is_some() {
+    if let Some(f) = o.velocity_structure.as_ref().and_then(|s| s.interior) {
+        let key = "observables.velocity_structure.interior";
+        if !open {
+            return Err(c.fail(
+                key,
+                f,
+                "is for open sheets only: a periodic box has no edge",
+            ));
+        }
+        c.range(key, f, 1e-9, 1.0, "must be in (0, 1]")?;
+    }
+    if let (true, true, Model::Spv(m)) = (open, p.modes, model)
+        && m.cells > OPEN_MODES_MAX
+    {
         return Err(c.fail(
-            "observables.velocity_structure",
-            "(set)",
-            "needs a periodic box: use velocity_correlation for the open sheet",
+            "predictions.modes",
+            true,
+            &format!(
+                "an open sheet's modes take the dense path (its passive ring couples the modes),                  which this build allows up to {OPEN_MODES_MAX} cells; model.cells = {}",
+                m.cells
+            ),
         ));
     }
     if p.modes && o.velocity_structure.is_none() {

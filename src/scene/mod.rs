@@ -51,7 +51,7 @@ pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
     Prediction, RunResults, Stationarity, WaveVectors,
 };
-pub use runner::{RunMonitor, run_scene, run_scene_with};
+pub use runner::{RunMonitor, StepCost, run_scene, run_scene_with, step_cost};
 pub use schema::{
     CorrelationSettings, Dynamics, HistogramSettings, IntegratorKind, LagSettings, Model,
     Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary, SpvModel,

@@ -131,6 +131,8 @@ pub(crate) struct Observables<'a> {
     cells: usize,
     domain: Option<PeriodicBox>,
     g: Option<VelocityStructure>,
+    /// An open sheet's Fourier window (the cells `G(q)` sums over) and its note.
+    window: Option<(Vec<usize>, String)>,
     cvv: Option<Pairs>,
     drift: Option<Drift>,
     speeds: Option<SpeedDistribution>,
@@ -159,7 +161,8 @@ impl<'a> Observables<'a> {
         lattice: Option<&QLattice>,
     ) -> Result<Self, SceneError> {
         let o = &scene.observables;
-        let g = match (&o.velocity_structure, packing.domain, lattice) {
+        let holding = packing.window.as_ref().map(|w| w.holding);
+        let g = match (&o.velocity_structure, packing.domain.or(holding), lattice) {
             (Some(s), Some(b), Some(_)) => Some(VelocityStructure::new(b, s.q_max)?),
             _ => None,
         };
@@ -191,6 +194,10 @@ impl<'a> Observables<'a> {
             cells: packing.cells,
             domain: packing.domain,
             g,
+            window: packing
+                .window
+                .as_ref()
+                .map(|w| (w.cells.clone(), window_note(w))),
             cvv,
             drift,
             speeds,
@@ -228,8 +235,16 @@ impl<'a> Observables<'a> {
             Some(Pairs::Open(c)) => Some(c),
             None => None,
         };
+        if let (Some(g), Some((w, _))) = (&mut self.g, &self.window) {
+            let (p, v): (Vec<Vec2>, Vec<Vec2>) = w.iter().map(|&j| (pos[j], vel[j])).unzip();
+            g.accumulate(&Snapshot::new(&p, &v).at(time))?;
+        }
+        let g = match self.window {
+            None => self.g.as_mut().map(|o| o as _),
+            Some(_) => None,
+        };
         let all: [Option<&mut dyn TrajectoryObservable>; 4] = [
-            self.g.as_mut().map(|o| o as _),
+            g,
             cvv,
             self.drift.as_mut().map(|o| o as _),
             self.speeds.as_mut().map(|o| o as _),
@@ -271,7 +286,11 @@ impl<'a> Observables<'a> {
     fn spatial_curves(&self, curves: &mut Vec<Curve>) -> Result<(), SceneError> {
         let o = &self.scene.observables;
         if let (Some(g), Some(s)) = (&self.g, &o.velocity_structure) {
-            curves.push(structure_curve(&g.result(s.blocks)?, s.blocks));
+            let mut curve = structure_curve(&g.result(s.blocks)?, s.blocks);
+            curve
+                .notes
+                .extend(self.window.as_ref().map(|(_, note)| note.clone()));
+            curves.push(curve);
         }
         let settings = o.velocity_correlation.clone().unwrap_or_default();
         let radial = match &self.cvv {
@@ -284,6 +303,18 @@ impl<'a> Observables<'a> {
         }
         Ok(())
     }
+}
+
+/// What an open sheet's `G(q)` sums over, for the curve's notes.
+fn window_note(w: &super::build::Window) -> String {
+    format!(
+        "open sheet: N in v(q) is the {} cells of the Fourier window (the ring excluded), at \
+         their current positions; wave vectors of the square box of side L = {:.4} that holds the \
+         initial sheet (ring radius R = {:.4} about the cells' centroid)",
+        w.cells.len(),
+        w.holding.lx(),
+        w.ring_radius
+    )
 }
 
 fn structure_curve(r: &swirl_analysis::ShellResult, blocks: usize) -> Curve {

@@ -45,6 +45,10 @@ pub struct Synthetic {
     /// `ρ·previous + √(1 − ρ²)·fresh`, `ρ = e^{−Δt/t_c}`, which keeps G(q) and makes the
     /// autocorrelation `e^{−t/t_c}`. Default: independent frames.
     pub correlation_time: Option<f64>,
+    /// The `(B+μ)/μ` the field is generated with (default: the fit's `modulus_ratio`), so that
+    /// fits with other ratios can be run on the same frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modulus_ratio: Option<f64>,
 }
 
 /// Where the fields come from, and their units.
@@ -166,6 +170,11 @@ impl PivScene {
                 {
                     return Err(c.fail("piv.synthetic.correlation_time", tc, "must be > 0"));
                 }
+                if let Some(r) = g.modulus_ratio
+                    && !(r.is_finite() && r >= 1.0)
+                {
+                    return Err(c.fail("piv.synthetic.modulus_ratio", r, "must be ≥ 1 ((B+μ)/μ)"));
+                }
             }
             (None, Some(_)) => {}
             _ => {
@@ -238,6 +247,8 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             .map(|&q| r * r * swirl_continuum::structure_shape(l2, t2, q))
             .collect()
     };
+    let tau_fit = tau.persistence_time.value;
+    let [cvv, autocorr] = fitted_theory(&opts, (t_xi, tau_fit), (&m.correlation.r, &auto.lag))?;
     let fit4 =
         |x: &swirl_continuum::fits::Fit| [x.value, x.standard_error, x.interval[0], x.interval[1]];
     let res = PivResults {
@@ -248,12 +259,42 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         speed_ratio: xi.speed_ratio,
         persistence_time: fit4(&tau.persistence_time),
         shear_over_friction: tau.shear_over_friction,
-        curves: piv_curves(&scene.piv, m, fitted_g, (norm, sigma)),
+        curves: piv_curves(&scene.piv, m, [fitted_g, cvv, autocorr], (norm, sigma)),
     };
     let json = serde_json::to_string_pretty(&res)?;
     write_atomic(&out.join("results.json"), json.as_bytes())?;
     write_curves(&res.curves, out)?;
     Ok(res)
+}
+
+/// The continuum at the fitted `ξ_T` and `τ` (`μ/ζ = ξ_T²/τ`, `(B+μ)/μ` held): `C_vv(r)/⟨|v|²⟩`
+/// at the separations `r` (1 at r = 0; the K0 form of PHYSICS.md §4 otherwise) and the
+/// normalised autocorrelation at the lags `t`, both independent of `v0`.
+fn fitted_theory(
+    opts: &FitOptions,
+    (xi, tau): (f64, f64),
+    (r, t): (&[f64], &[f64]),
+) -> Result<[Vec<f64>; 2], SceneError> {
+    use swirl_continuum::{ActiveNoise, Elastic, mean_square_velocity, velocity_correlation};
+    let mu = xi * xi / tau;
+    let noise = ActiveNoise::new(1.0, 1.0, tau)?;
+    let ratio = opts.modulus_ratio;
+    let solid = Elastic::new(noise, (ratio - 1.0) * mu, mu, opts.cell_size, opts.cutoff)?;
+    let msv = mean_square_velocity(&solid);
+    let cvv = r
+        .iter()
+        .map(|&r| match r > 0.0 {
+            true => Ok(velocity_correlation(&solid, r)? / msv),
+            false => Ok(1.0),
+        })
+        .collect::<Result<Vec<f64>, swirl_continuum::Error>>()?;
+    let auto = |t: f64| swirl_continuum::velocity_autocorrelation_with(&solid, t, 1e-10);
+    let c0 = auto(0.0)?.value;
+    let autocorrelation = t
+        .iter()
+        .map(|&t| Ok(auto(t)?.value / c0))
+        .collect::<Result<Vec<f64>, swirl_continuum::Error>>()?;
+    Ok([cvv, autocorrelation])
 }
 
 /// The scene's frames: generated (synthetic Gaussian fields, correlated in time when asked), or
@@ -265,7 +306,8 @@ fn piv_series(scene: &PivScene, base: &Path) -> Result<FieldSeries, SceneError> 
         let units = Units::new(&p.length_unit, &p.time_unit);
         return Ok(read_piv_csv(&base.join(csv), p.frame_interval, Some(units))?.series);
     };
-    let (t2, r) = (g.xi_transverse.powi(2), scene.fit.modulus_ratio);
+    let r = g.modulus_ratio.unwrap_or(scene.fit.modulus_ratio);
+    let t2 = g.xi_transverse.powi(2);
     let rho = g
         .correlation_time
         .map_or(0.0, |tc| (-p.frame_interval / tc).exp());
@@ -335,7 +377,7 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
 fn piv_curves(
     p: &PivSource,
     m: Measured,
-    fitted_g: Vec<f64>,
+    [fitted_g, fitted_cvv, fitted_auto]: [Vec<f64>; 3],
     normalised: (Vec<f64>, Vec<f64>),
 ) -> Vec<Curve> {
     let (gs, cs) = (m.structure, m.correlation);
@@ -377,8 +419,11 @@ fn piv_curves(
                  centre r (one grid spacing wide); a bin without pairs has pairs = 0 and NaN"
                     .into(),
                 "standard_error: from blocks of consecutive frames".into(),
+                "continuum at the fit: C_vv(r)/<|v|²> of the continuum at the fitted ξ_T and τ \
+                 (the K0 form, valid for r ≳ a)"
+                    .into(),
             ],
-            predictions: Vec::new(),
+            predictions: vec![("continuum at the fit".into(), fitted_cvv)],
         },
         Curve {
             name: "velocity_autocorrelation".into(),
@@ -392,7 +437,11 @@ fn piv_curves(
                 "standard_error: scatter over grid points taken as independent (an \
                  underestimate where the field is correlated)"
                     .into(),
+                "continuum fit: the normalised continuum autocorrelation at the fitted τ (and \
+                 the fitted ξ_T)"
+                    .into(),
             ],
+            predictions: vec![("continuum fit".into(), fitted_auto)],
             ..Curve::default()
         },
     ]

@@ -10,9 +10,10 @@ use swirl_continuum::{
 };
 use swirl_dynamics::{Drive, Minimiser, State, minimise, read_checkpoint, write_checkpoint};
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
-use swirl_models::Potential;
-use swirl_modes::{ModePredictor, Moduli, check_minimum, moduli};
+use swirl_models::{BlockHessian, Potential};
+use swirl_modes::{DenseModes, DrivenCovariance, ModePredictor, Moduli, check_minimum, moduli};
 
+use super::build::{Shape, Window};
 use super::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
 use super::{Curve, Scene, SceneError, Stationarity, TimeStepCost};
 
@@ -26,13 +27,19 @@ pub(crate) struct Predictor<'a> {
     pub(crate) relaxed: &'a Path,
     /// The step at which the transient ends.
     pub(crate) transient: u64,
-    /// Force tolerance of the relaxation.
-    pub(crate) tolerance: f64,
-    pub(crate) domain: Option<PeriodicBox>,
+    /// The box or window, the driven cells and the relaxation's force tolerance.
+    pub(crate) shape: Shape,
     pub(crate) lattice: Option<&'a QLattice>,
     pub(crate) modes: ModePredictor,
     /// The time step's trap bound, to which the modes add their own estimate.
     pub(crate) time_step: TimeStepCost,
+}
+
+/// A mode prediction per lattice vector, before the shell average.
+struct ModesPredicted {
+    structure: Vec<f64>,
+    eigenvalues: Option<Vec<f64>>,
+    mean_square_velocity: Option<f64>,
 }
 
 /// What the Hessian of the relaxed snapshot predicts.
@@ -65,22 +72,18 @@ impl Predictor<'_> {
     ) -> Result<Predicted, SceneError> {
         let pr = &self.scene.predictions;
         let positions = self.relaxed_snapshot(potential, state)?;
-        let b = self.domain.expect("checked: periodic");
-        check_minimum(potential, &positions, 1e-6 + 10.0 * self.tolerance)?;
+        check_minimum(potential, &positions, 1e-6 + 10.0 * self.shape.tolerance)?;
         let h = potential.hessian(&positions)?;
         let (mut structure, mut time_step, mut stationarity) = (None, None, None);
         let mut mean_square_velocity = None;
         if let (true, Some(lat)) = (pr.modes, self.lattice) {
-            let m = self.modes.structure_and_spectrum(&h, lat, &b, &positions)?;
-            structure = Some(lat.radial_average(&m.structure));
-            mean_square_velocity = match &m.eigenvalues {
-                Some(e) => Some(mode_sum(&self.modes, e)?),
-                // The exact sparse trace costs ~N² (3 s at N = 10⁴ on one core): left out above.
-                None if positions.len() <= EXACT_TRACE_MAX => {
-                    Some(self.modes.mean_square_velocity(&h)?)
-                }
-                None => None,
+            let m = match (self.shape.domain, &self.shape.window) {
+                (Some(b), _) => self.periodic_modes(&h, lat, &b, &positions)?,
+                (None, Some(w)) => self.open_modes(&h, lat, w, &positions)?,
+                (None, None) => unreachable!("a lattice needs a box or a window"),
             };
+            structure = Some(lat.radial_average(&m.structure));
+            mean_square_velocity = m.mean_square_velocity;
             if let Some(eigenvalues) = &m.eigenvalues {
                 let drive = *self.modes.drive();
                 time_step = Some(self.time_step.clone().with_modes(drive, eigenvalues)?);
@@ -88,10 +91,9 @@ impl Predictor<'_> {
                     .map(|t| self.scene.stationarity().with_slowest_mode(self.scene, t));
             }
         }
-        let fitted = if pr.moduli || pr.continuum {
-            Some(moduli(&h, &b, &positions, pr.q_fit)?)
-        } else {
-            None
+        let fitted = match (pr.moduli || pr.continuum, self.shape.domain) {
+            (true, Some(b)) => Some(moduli(&h, &b, &positions, pr.q_fit)?),
+            _ => None,
         };
         Ok(Predicted {
             structure,
@@ -99,6 +101,49 @@ impl Predictor<'_> {
             time_step,
             stationarity,
             mean_square_velocity,
+        })
+    }
+
+    /// The mode `G(q)` per lattice vector of a periodic packing (dense or sparse), with the
+    /// spectrum when the dense path computed it, and the mode sum `⟨|v|²⟩`.
+    fn periodic_modes(
+        &self,
+        h: &BlockHessian,
+        lat: &QLattice,
+        b: &PeriodicBox,
+        positions: &[Vec2],
+    ) -> Result<ModesPredicted, SceneError> {
+        let m = self.modes.structure_and_spectrum(h, lat, b, positions)?;
+        let mean_square_velocity = match &m.eigenvalues {
+            Some(e) => Some(mode_sum(&self.modes, e)?),
+            // The exact sparse trace costs ~N² (3 s at N = 10⁴ on one core): left out above.
+            None if positions.len() <= EXACT_TRACE_MAX => Some(self.modes.mean_square_velocity(h)?),
+            None => None,
+        };
+        Ok(ModesPredicted {
+            structure: m.structure,
+            eigenvalues: m.eigenvalues,
+            mean_square_velocity,
+        })
+    }
+
+    /// The mode `G(q)` of an open sheet over its window (PHYSICS.md §9): the dense modes of the
+    /// whole sheet, ring included, with the drive on the cells only (the ring is passive), by
+    /// the exact chain the run integrates; `⟨|v|²⟩` over every cell.
+    fn open_modes(
+        &self,
+        h: &BlockHessian,
+        lat: &QLattice,
+        window: &Window,
+        positions: &[Vec2],
+    ) -> Result<ModesPredicted, SceneError> {
+        let dense = DenseModes::new(h)?;
+        let (drive, chain) = (self.modes.drive(), self.modes.chain());
+        let cov = DrivenCovariance::new(&dense, drive, chain, self.shape.cells)?;
+        Ok(ModesPredicted {
+            structure: cov.structure(&window.cells, positions, lat.vectors())?,
+            eigenvalues: Some(dense.eigenvalues().to_vec()),
+            mean_square_velocity: Some(cov.mean_square_velocity()),
         })
     }
 
@@ -118,7 +163,7 @@ impl Predictor<'_> {
                     potential,
                     &mut p,
                     Minimiser::Fire,
-                    self.tolerance,
+                    self.shape.tolerance,
                     2_000_000,
                 )
                 .map_err(|e| SceneError::Relax {

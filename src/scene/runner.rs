@@ -232,10 +232,15 @@ fn time_step_bound(
     TimeStepCost::new(d.integrator, drive, d.dt, lambda_max)
 }
 
-/// The q-lattice of `G(q)`, when the scene asks for it on a periodic packing.
+/// The q-lattice of `G(q)`, when the scene asks for it: of the periodic box, or of the box that
+/// holds an open sheet.
 fn lattice_of(scene: &Scene, packing: &build::Packing) -> Result<Option<QLattice>, SceneError> {
+    let holding = packing.window.as_ref().map(|w| w.holding);
     Ok(
-        match (&scene.observables.velocity_structure, packing.domain) {
+        match (
+            &scene.observables.velocity_structure,
+            packing.domain.or(holding),
+        ) {
             (Some(s), Some(b)) => Some(QLattice::new(&b, s.q_max)?),
             _ => None,
         },
@@ -307,8 +312,7 @@ pub fn run_scene_with(
         scene,
         relaxed: &files.relaxed,
         transient: plan.transient,
-        tolerance: packing.relax_tolerance,
-        domain: packing.domain,
+        shape: packing.shape(),
         lattice: lattice.as_ref(),
         modes: build::predictor(scene, drive, packing.positions.len())?,
         time_step: trap.clone(),
@@ -365,4 +369,49 @@ pub fn run_scene_with(
     write_outputs(&res, out)?;
     super::pause::at_finish();
     Ok(res)
+}
+
+impl Scene {
+    /// Steps of the whole run: the transient rounded and the duration floored to whole snapshot
+    /// intervals.
+    pub fn steps(&self) -> u64 {
+        Schedule::new(self).total
+    }
+}
+
+/// What a scene's stepping will cost on this machine, measured before it runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepCost {
+    /// Steps of the whole run: transient and production, in whole snapshot intervals.
+    pub steps: u64,
+    /// Wall time per step of a short trial run from the relaxed packing (seconds).
+    pub seconds_per_step: f64,
+    /// Particles stepped (cells and any ring).
+    pub particles: usize,
+}
+
+impl StepCost {
+    /// `steps × seconds_per_step` (seconds): the stepping alone, without the packing, the
+    /// predictions and the analysis.
+    pub fn seconds(&self) -> f64 {
+        self.steps as f64 * self.seconds_per_step
+    }
+}
+
+/// Builds `scene`'s packing and times `trial` steps of its integrator from it (nothing is
+/// written), to say before a long run what its stepping will cost.
+pub fn step_cost(scene: &Scene, trial: u64) -> Result<StepCost, SceneError> {
+    let mut packing = build::pack(scene)?;
+    let drive = build::drive(scene)?;
+    let mut integrator = build::integrator(scene, drive)?;
+    let mut state = State::new(packing.positions.clone(), scene.seed)?;
+    let potential = packing.model.potential();
+    let trial = trial.max(1);
+    let t0 = std::time::Instant::now();
+    run(&mut integrator, potential, &mut state, trial, &mut []).map_err(from_run)?;
+    Ok(StepCost {
+        steps: scene.steps(),
+        seconds_per_step: t0.elapsed().as_secs_f64() / trial as f64,
+        particles: packing.positions.len(),
+    })
 }

@@ -246,6 +246,11 @@ pub struct StructureSettings {
     pub q_max: f64,
     /// Blocks of snapshots for the standard errors (10).
     pub blocks: usize,
+    /// Open sheets only: the Fourier window is the cells whose initial distance from the cells'
+    /// centroid is at most `interior` × the ring's mean radius, in (0, 1] (every cell when
+    /// absent). Measurement and mode prediction use the same cells (PHYSICS.md §9).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interior: Option<f64>,
 }
 
 impl Default for StructureSettings {
@@ -253,6 +258,7 @@ impl Default for StructureSettings {
         Self {
             q_max: std::f64::consts::PI,
             blocks: 10,
+            interior: None,
         }
     }
 }

@@ -16,9 +16,9 @@ pub(super) const TAUS: [f64; 5] = [0.2, 2.0, 20.0, 200.0, 2000.0];
 pub(super) const T_EFF: f64 = 0.005;
 /// Decided in issue #19: at T_eff = 0.005 contacts open and close, so the harmonic prediction is
 /// a model with a stated accuracy, not a statistical reference.
-const MODEL_TOLERANCE: f64 = 0.10;
+pub(super) const MODEL_TOLERANCE: f64 = 0.10;
 /// The shells the model tolerance applies to.
-const Q_CHECKED: f64 = 1.2;
+pub(super) const Q_CHECKED: f64 = 1.2;
 
 /// The soft-disk scene of one (τ, T_eff) at `scale` (PHYSICS.md §8: φ = 1, 30 % polydispersity,
 /// dt = 0.01; the modes from the snapshot at the end of the transient, relaxed at v0 = 0).
@@ -34,6 +34,11 @@ pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> String {
          snapshot_interval = {every}\n[observables]\nvelocity_structure = {{ q_max = 3.0 }}\n\
          [predictions]\nmodes = true\nmoduli = true\ncontinuum = true\n"
     )
+}
+
+/// The scenes the figure runs.
+pub(super) fn scenes(scale: Scale) -> Vec<String> {
+    TAUS.iter().map(|&tau| scene(scale, tau, T_EFF)).collect()
 }
 
 /// One scene's run in `runs/` of the output folder, refused if it cannot be stationary. A run
@@ -140,21 +145,24 @@ impl Panel {
     }
 }
 
+/// The shell with `q ≤ Q_CHECKED` whose simulated `G` (with its SE) departs most significantly
+/// from the modes: the largest `|G/G_modes − 1| − 3 SE/G_modes`.
+pub(super) fn worst_shell(q: &[f64], measured: &[(f64, f64)], modes: &[f64]) -> usize {
+    let excess = |k: usize| {
+        let (m, se) = measured[k];
+        (m / modes[k] - 1.0).abs() - 3.0 * se / modes[k]
+    };
+    (0..q.len())
+        .filter(|&k| q[k] <= Q_CHECKED)
+        .max_by(|&a, &b| excess(a).total_cmp(&excess(b)))
+        .unwrap_or(0)
+}
+
 /// The rows of one τ: the worst shell with q ≤ 1.2 of simulation against modes, and both
 /// continua against the modes at the lowest shell, all under the model tolerance.
 fn rows(p: &Panel) -> Vec<Row> {
     let tol = Tolerance::Relative(MODEL_TOLERANCE);
-    let worst = (0..p.q.len())
-        .filter(|&k| p.q[k] <= Q_CHECKED)
-        .max_by(|&a, &b| {
-            // The most significant excess: |d| − 3 SE (relative).
-            let d = |k: usize| {
-                let (m, se) = p.measured[k];
-                (m / p.modes[k] - 1.0).abs() - 3.0 * se / p.modes[k]
-            };
-            d(a).total_cmp(&d(b))
-        })
-        .unwrap_or(0);
+    let worst = worst_shell(&p.q, &p.measured, &p.modes);
     let modes = |k: usize| {
         (
             Value::new(p.modes[k], 0.0),

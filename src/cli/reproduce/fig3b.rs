@@ -145,6 +145,14 @@ fn rows(panels: &[(f64, Panel)]) -> (Vec<Row>, Vec<String>) {
 }
 
 /// The section.
+/// The scenes the figure runs.
+pub(super) fn scenes(scale: Scale) -> Vec<String> {
+    T_EFFS
+        .iter()
+        .map(|&t| super::fig3a::scene(scale, TAU, t))
+        .collect()
+}
+
 pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
     let mut panels = Vec::new();
     let mut csv = String::from(

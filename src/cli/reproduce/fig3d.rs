@@ -117,6 +117,13 @@ fn figure(runs: &[Run], lines: [Vec<(f64, f64)>; 2]) -> Figure {
 }
 
 /// The section.
+/// The scenes the figure runs: fig3a's and fig3b's.
+pub(super) fn scenes(scale: Scale) -> Vec<String> {
+    let mut all = super::fig3a::scenes(scale);
+    all.extend(super::fig3b::scenes(scale));
+    all
+}
+
 pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
     let mut runs = Vec::new();
     let mut reference = None;

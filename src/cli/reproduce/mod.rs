@@ -3,13 +3,16 @@
 //! and a section of `REPORT.md` / `report.json` that sets every value the paper states beside
 //! swirl's, with a computed verdict.
 
+mod cost;
 mod fig3a;
 mod fig3b;
+mod fig3c;
 mod fig3d;
+mod fig4;
 mod moduli;
 mod report;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use crate::cli::plot;
@@ -50,10 +53,21 @@ pub struct ReproduceArgs {
     /// Output folder (default `runs/reproduce`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// fig4's PIV series: a PIV scene (TOML with a `[piv]` table naming the file, its frame
+    /// interval and units); the built-in synthetic series when not given.
+    #[arg(long, value_name = "SCENE")]
+    pub piv: Option<PathBuf>,
 }
 
 /// What runs one figure: its section of the report, its panels written by the [`Writer`].
 type FigureFn = fn(Scale, &Writer) -> Result<Section, String>;
+/// The scenes (TOML) a figure runs at a scale, for the cost said before it starts.
+type ScenesFn = fn(Scale) -> Vec<String>;
+
+/// A figure that runs no scene of its own.
+fn no_scenes(_: Scale) -> Vec<String> {
+    Vec::new()
+}
 
 /// One figure of the paper.
 struct Figure {
@@ -62,6 +76,7 @@ struct Figure {
     /// `None`: listed so the whole paper shows, not yet reproduced (the string says by which
     /// issue it will be).
     run: Result<FigureFn, &'static str>,
+    scenes: ScenesFn,
 }
 
 fn figures() -> Vec<Figure> {
@@ -70,36 +85,43 @@ fn figures() -> Vec<Figure> {
             name: "fig2",
             what: "τ_α map over (T_eff, τ): the glassy phase diagram",
             run: Err("needs the sweep engine (issue #16)"),
+            scenes: no_scenes,
         },
         Figure {
             name: "fig3a",
             what: "soft disks, T_eff = 0.005, τ = 0.2…2000: G(q)/v0², simulation vs modes vs continuum",
             run: Ok(fig3a::run),
+            scenes: fig3a::scenes,
         },
         Figure {
             name: "fig3b",
             what: "τ = 20, T_eff scanned: where the harmonic theory ends",
             run: Ok(fig3b::run),
+            scenes: fig3b::scenes,
         },
         Figure {
             name: "fig3c",
             what: "the SPV sheet (open, p0 = 3.6 and 3.50) beside periodic SPV",
-            run: Err("needs G(q) of an open sheet (issue #19, next step)"),
+            run: Ok(fig3c::run),
+            scenes: fig3c::scenes,
         },
         Figure {
             name: "fig3d",
             what: "<v²>/v0² against ξ_T/a for every run of 3a–3c",
             run: Ok(fig3d::run),
+            scenes: fig3d::scenes,
         },
         Figure {
             name: "si-moduli",
             what: "B and μ by every route: D(q) three ways and a homogeneous strain",
             run: Ok(moduli::run),
+            scenes: no_scenes,
         },
         Figure {
             name: "fig4",
             what: "the experiment: PIV fits with the paper's and swirl's modulus ratio",
-            run: Err("needs the experiment workflow (issue #22)"),
+            run: Ok(fig4::run),
+            scenes: no_scenes,
         },
     ]
 }
@@ -107,6 +129,8 @@ fn figures() -> Vec<Figure> {
 /// Where a figure writes its panels.
 pub(crate) struct Writer {
     dir: PathBuf,
+    /// fig4's PIV scene, if the user gave one.
+    piv: Option<PathBuf>,
 }
 
 impl Writer {
@@ -164,7 +188,11 @@ pub fn run(args: &ReproduceArgs) -> ExitCode {
         .out
         .clone()
         .unwrap_or_else(|| output_root().join("reproduce"));
-    match reproduce(&chosen, args.scale, &dir) {
+    let w = Writer {
+        dir,
+        piv: args.piv.clone(),
+    };
+    match reproduce(&chosen, args.scale, &w) {
         Ok(0) => ExitCode::SUCCESS,
         Ok(_) => ExitCode::from(1),
         Err(e) => {
@@ -176,11 +204,9 @@ pub fn run(args: &ReproduceArgs) -> ExitCode {
 
 /// Each figure in turn (a failure is reported and the others still run); the report. Returns
 /// how many failed.
-fn reproduce(chosen: &[&Figure], scale: Scale, dir: &Path) -> Result<usize, String> {
+fn reproduce(chosen: &[&Figure], scale: Scale, w: &Writer) -> Result<usize, String> {
+    let dir = &w.dir;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let w = Writer {
-        dir: dir.to_path_buf(),
-    };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut md = format!(
         "# swirl reproduce: {}\n\nMachine: {cores} cores. {}. Each row sets a value the paper states \
@@ -188,12 +214,13 @@ fn reproduce(chosen: &[&Figure], scale: Scale, dir: &Path) -> Result<usize, Stri
         report::PAPER,
         scale.describe()
     );
+    cost::announce(chosen, scale, dir)?;
     let (mut sections, mut failed) = (Vec::new(), 0);
     for f in chosen {
         eprintln!("reproduce: {} ({})…", f.name, f.what);
         let t0 = std::time::Instant::now();
         let result = match f.run {
-            Ok(run) => run(scale, &w),
+            Ok(run) => run(scale, w),
             Err(why) => Err(format!("not reproduced yet: {why}")),
         };
         match result {

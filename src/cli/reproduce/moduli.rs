@@ -101,6 +101,13 @@ fn soft_disks(scale: Scale) -> Result<Disks, String> {
     })
 }
 
+/// The soft disks' `(B + μ)/μ` by route (1), the D(q) moduli the continuum takes, with the
+/// packing it was measured on.
+pub(super) fn disks_ratio(scale: Scale) -> Result<(Value, String), String> {
+    let d = soft_disks(scale)?;
+    Ok((ratio(&d.routes.dq), d.routes.name))
+}
+
 /// Periodic SPV at shape index `p0` (the paper's cells otherwise).
 fn spv(scale: Scale, p0: f64) -> Result<Routes, String> {
     let cells = match scale {

@@ -35,6 +35,25 @@ pub(crate) const PAPER_RATIO: Stated = Stated {
     source: "the ratio its experimental fits use",
 };
 
+/// The experiment's transverse correlation length (µm), from the G(q) fit with (B+μ)/μ = 4.3.
+pub(crate) const PAPER_XI_T: Stated = Stated {
+    value: 100.0,
+    standard_error: 0.0,
+    source: "ξ_T ≈ 100 µm for the MDCK monolayer (G(q) fit, (B+μ)/μ = 4.3)",
+};
+/// The experiment's ratio of self-propulsion speed to measured rms speed.
+pub(crate) const PAPER_SPEED_RATIO: Stated = Stated {
+    value: 10.0,
+    standard_error: 0.0,
+    source: "v0/v̄ ≈ 10 for the MDCK monolayer",
+};
+/// The persistence time of the model runs matched to the experiment (h).
+pub(crate) const PAPER_TAU: Stated = Stated {
+    value: 2.5,
+    standard_error: 0.0,
+    source: "matched model τ ≈ 2.5 h (ν = 0.8 /h)",
+};
+
 /// How far apart two values may be and still agree.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
