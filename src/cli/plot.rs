@@ -186,6 +186,36 @@ pub struct Point {
     pub label: String,
 }
 
+impl Point {
+    /// An unlabelled point `y ± se` at `x`.
+    pub fn new(x: f64, y: f64, se: f64) -> Self {
+        Self {
+            x,
+            y,
+            lo: y - se,
+            hi: y + se,
+            label: String::new(),
+        }
+    }
+
+    /// The points `(x[k], y(k) ± se(k))` that a figure's logarithmic x axis can show: those
+    /// with `x > 0` and a finite `y`.
+    pub fn along(x: &[f64], y: &dyn Fn(usize) -> (f64, f64)) -> Vec<Self> {
+        (0..x.len())
+            .filter(|&k| x[k] > 0.0 && y(k).0.is_finite())
+            .map(|k| {
+                let (v, se) = y(k);
+                Self::new(x[k], v, se)
+            })
+            .collect()
+    }
+
+    /// The point with `label` written beside it.
+    pub fn labelled(self, label: String) -> Self {
+        Self { label, ..self }
+    }
+}
+
 /// A labelled set of points on a [`Figure`]; `colour` indexes the palette. An empty label
 /// leaves the series out of the legend.
 #[derive(Debug, Clone, PartialEq)]

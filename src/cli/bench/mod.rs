@@ -279,13 +279,7 @@ fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Resul
                 .filter(|r| r.knob == *k)
                 .map(|r| {
                     let (y, se) = (axes.y)(r);
-                    Point {
-                        x: (axes.x)(r),
-                        y,
-                        lo: y - se,
-                        hi: y + se,
-                        label: (axes.label)(r),
-                    }
+                    Point::new((axes.x)(r), y, se).labelled((axes.label)(r))
                 })
                 .collect(),
         })

@@ -259,13 +259,7 @@ fn group_figure(g: &[&Setting], obs: Observable) -> Figure {
 }
 
 fn point(x: f64, y: f64, se: f64, label: String) -> Point {
-    Point {
-        x,
-        y,
-        lo: y - se,
-        hi: y + se,
-        label,
-    }
+    Point::new(x, y, se).labelled(label)
 }
 
 #[cfg(test)]

@@ -130,18 +130,7 @@ pub(super) fn panel(res: &RunResults) -> Result<Panel, String> {
 impl Panel {
     /// The points `(q, y(k) ± SE(k))` of the shells, unlabelled.
     pub(super) fn points(&self, y: &dyn Fn(usize) -> (f64, f64)) -> Vec<Point> {
-        (0..self.q.len())
-            .map(|k| {
-                let (v, se) = y(k);
-                Point {
-                    x: self.q[k],
-                    y: v,
-                    lo: v - se,
-                    hi: v + se,
-                    label: String::new(),
-                }
-            })
-            .collect()
+        Point::along(&self.q, y)
     }
 }
 

@@ -67,13 +67,7 @@ fn deviation_figure(panels: &[(f64, Panel)]) -> Figure {
                 .iter()
                 .map(|(t, p)| {
                     let (d, se) = deviation(p, k);
-                    Point {
-                        x: *t,
-                        y: d,
-                        lo: d - se,
-                        hi: d + se,
-                        label: String::new(),
-                    }
+                    Point::new(*t, d, se)
                 })
                 .collect(),
         })

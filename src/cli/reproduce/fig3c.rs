@@ -168,20 +168,7 @@ fn rows(p: &Panel) -> Vec<Row> {
 /// All sheets on one log–log panel: points with error bars (simulation), solid lines (modes),
 /// dashed (continuum, periodic sheet's own moduli).
 fn figure(panels: &[Panel]) -> Figure {
-    let pts = |p: &Panel, y: &dyn Fn(usize) -> (f64, f64)| -> Vec<Point> {
-        (0..p.q.len())
-            .map(|k| {
-                let (v, se) = y(k);
-                Point {
-                    x: p.q[k],
-                    y: v,
-                    lo: v - se,
-                    hi: v + se,
-                    label: String::new(),
-                }
-            })
-            .collect()
-    };
+    let pts = |p: &Panel, y: &dyn Fn(usize) -> (f64, f64)| Point::along(&p.q, y);
     let mut series = Vec::new();
     for (c, p) in panels.iter().enumerate() {
         series.push(Series {

@@ -68,13 +68,7 @@ fn curve(res: &RunResults, cutoff: Cutoff) -> Result<Vec<(f64, f64)>, String> {
 }
 
 fn figure(runs: &[Run], lines: [Vec<(f64, f64)>; 2]) -> Figure {
-    let p = |x: f64, y: f64, se: f64| Point {
-        x,
-        y,
-        lo: y - se,
-        hi: y + se,
-        label: String::new(),
-    };
+    let p = Point::new;
     let mut series = vec![
         Series {
             label: "simulation".into(),

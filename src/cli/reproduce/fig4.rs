@@ -112,21 +112,7 @@ fn curve<'a>(f: &'a Fitted, name: &str) -> Result<&'a Curve, String> {
 /// each fit's prediction as a line.
 fn panel(fits: &[Fitted], name: &str, title: &str, linear_y: bool) -> Result<Figure, String> {
     let first = curve(&fits[0], name)?;
-    let points = |y: &dyn Fn(usize) -> (f64, f64)| -> Vec<Point> {
-        (0..first.x.len())
-            .filter(|&k| first.x[k] > 0.0 && y(k).0.is_finite())
-            .map(|k| {
-                let (v, se) = y(k);
-                Point {
-                    x: first.x[k],
-                    y: v,
-                    lo: v - se,
-                    hi: v + se,
-                    label: String::new(),
-                }
-            })
-            .collect()
-    };
+    let points = |y: &dyn Fn(usize) -> (f64, f64)| Point::along(&first.x, y);
     let mut series = vec![Series {
         label: "measured".into(),
         colour: 6,
