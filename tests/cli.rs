@@ -419,3 +419,44 @@ fn write_piv_series(dir: &std::path::Path) -> std::path::PathBuf {
     std::fs::write(&scene, text).unwrap();
     scene
 }
+
+/// The scene plots as the paper draws them, with units on the axes: G(q)/v0² against q in
+/// 1/σ̄, the MSD in σ̄² against t in ζ/k; the CSV keeps the bare names.
+#[test]
+fn scene_plots_name_their_units() {
+    let dir = std::env::temp_dir().join(format!("swirl-plots-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        "name = \"plots\"\nseed = 2\n[model]\nkind = \"soft_disks\"\nbox_side = 20.0\n\
+         [dynamics]\neffective_temperature = 5e-5\npersistence_time = 0.2\ndt = 0.01\n\
+         transient = 2.0\nduration = 4.0\nsnapshot_interval = 0.1\n[observables]\n\
+         velocity_structure = { q_max = 1.0, blocks = 4 }\n\
+         mean_square_displacement = { max_lag = 1.0, blocks = 4 }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = swirl(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = |name: &str| std::fs::read_to_string(out.join("plots").join(name)).unwrap();
+    let g = svg("velocity_structure.svg");
+    assert!(
+        g.contains("q (1/σ̄)") && g.contains("G(q)/v0²"),
+        "G(q) labels"
+    );
+    let msd = svg("mean_square_displacement.svg");
+    assert!(
+        msd.contains("t (ζ/k)") && msd.contains("⟨|Δr|²⟩ (σ̄²)"),
+        "MSD labels"
+    );
+    let csv = std::fs::read_to_string(out.join("velocity_structure.csv")).unwrap();
+    assert!(csv.lines().any(|l| l.starts_with("q,G(q),standard_error")));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -180,10 +180,11 @@ fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
         c
     };
     let v2 = res.speed * res.speed;
+    let (length, time) = units(&res.scene.model);
     res.curves
         .iter()
         .map(|c| {
-            if c.name == Observable::VelocityStructure.name() && v2 > 0.0 {
+            let mut c = if c.name == Observable::VelocityStructure.name() && v2 > 0.0 {
                 scaled(c, v2, "G(q)/v0²")
             } else if c.name == Observable::VelocityAutocorrelation.name()
                 && c.y.first().is_some_and(|&y0| y0 > 0.0)
@@ -191,9 +192,37 @@ fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
                 scaled(c, c.y[0], "⟨v(t)·v(0)⟩/⟨v²⟩")
             } else {
                 c.clone()
-            }
+            };
+            with_units(&mut c, length, time);
+            c
         })
         .collect()
+}
+
+/// The scene's length and time units, as an axis label names them: the mean radius and `ζ/k`
+/// (soft disks), the mean cell radius `√(Ā0/π)` and `ζ/(K r̄²)` (SPV).
+fn units(model: &crate::scene::Model) -> (&'static str, &'static str) {
+    match model {
+        crate::scene::Model::SoftDisks(_) => ("σ̄", "ζ/k"),
+        crate::scene::Model::Spv(_) => ("r̄", "ζ/(K r̄²)"),
+    }
+}
+
+/// Units in the axis labels of a plotted curve (its CSV keeps the bare names).
+fn with_units(c: &mut crate::scene::Curve, length: &str, time: &str) {
+    use crate::scene::Observable as O;
+    let is = |o: O| c.name == o.name();
+    if is(O::VelocityStructure) {
+        c.x_label = format!("q (1/{length})");
+    } else if is(O::VelocityCorrelation) {
+        c.x_label = format!("r ({length})");
+        c.y_label = format!("C_vv(r) (({length}/({time}))²)");
+    } else if is(O::MeanSquareDisplacement) {
+        c.x_label = format!("t ({time})");
+        c.y_label = format!("⟨|Δr|²⟩ ({length}²)");
+    } else if is(O::VelocityAutocorrelation) || is(O::SelfIntermediateScattering) {
+        c.x_label = format!("t ({time})");
+    }
 }
 
 /// One SVG per curve in `out/plots`.
