@@ -1254,6 +1254,60 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             })],
         ),
         (
+            "parse_pivlab",
+            vec![
+                Box::new(|| {
+                    let u = an::Units::new("µm", "h");
+                    err(an::parse_pivlab(
+                        "x [m],u [m/s]\n0,0,NaN,1\n",
+                        "f.txt",
+                        None,
+                        &u,
+                    ))
+                }),
+                Box::new(|| {
+                    let u = an::Units::new("µm", "h");
+                    err(an::parse_pivlab(
+                        "0,0,inf,1\n1,0,1,1\n",
+                        "f.txt",
+                        Some(&u),
+                        &u,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "parse_openpiv",
+            vec![
+                Box::new(|| err(an::parse_openpiv("0 0 1 1\n1 0 1 1\n", "f.txt", [NAN, 1.0]))),
+                Box::new(|| {
+                    err(an::parse_openpiv(
+                        "0 0 1 1\n1 0 1 1\n",
+                        "f.txt",
+                        [1.0, -1.0],
+                    ))
+                }),
+                Box::new(|| err(an::parse_openpiv("0 nan 1 1\n", "f.txt", [1.0, 1.0]))),
+            ],
+        ),
+        (
+            "read_pivlab",
+            vec![Box::new(|| {
+                err(an::read_pivlab(&[], 1.0, None, an::Units::new("µm", "h")))
+            })],
+        ),
+        (
+            "read_openpiv",
+            vec![Box::new(|| {
+                err(an::read_openpiv(
+                    &[],
+                    1.0,
+                    [1.0, 1.0],
+                    an::Units::new("µm", "h"),
+                ))
+            })],
+        ),
+        (
             "block_mean_se",
             vec![
                 Box::new(|| err(an::block_mean_se(&[], 2))),

@@ -1,5 +1,5 @@
 //! `cargo xtask fuzz [--cases N | --quick]`: property-based fuzzing of every reader (scenes,
-//! configurations, PIV CSV, ImageJ PIV) with proptest — arbitrary bytes, and mutations of valid
+//! configurations, PIV CSV, PIVlab ASCII, OpenPIV text, ImageJ PIV) with proptest — arbitrary bytes, and mutations of valid
 //! files (truncation, deleted and duplicated lines, swapped columns, NaN/inf/huge/garbage tokens,
 //! duplicated keys). Counts panics (must be 0) and rejections that fail to name the file and the
 //! line or key (must be 0); writes `target/fuzz/report.json`.
@@ -39,6 +39,10 @@ const TABLE: &str = "# x y radius\n0.5 0.5 1.0\n2.5 0.5 1.0\n1.5 2.0 1.0\n";
 const CSV: &str = "frame,x [um],y [um],vx [um/h],vy [um/h]\n0,0,0,1,2\n0,16,0,1,2\n0,0,16,1,2\n0,16,16,NaN,2\n1,0,0,1,2\n1,16,0,1,2\n1,0,16,1,2\n1,16,16,1,2\n";
 
 const IMAGEJ: &str = "4 4 1.0 0.5 1.1 0.4 0.9\n12 4 -1.0 0.0 1.0 3.1 0.8\n4 12 NaN NaN NaN NaN 0\n12 12 2.0 2.0 2.8 0.7 0.9\n";
+
+const PIVLAB: &str = "PIVlab, ASCII chart output - 16-Dec-2026\nFRAME: 1, filenames: a.tif & b.tif\nx [m],y [m],u [m/s],v [m/s],Vector type [-]\n0,0,1e-09,-2e-09,1\n1.6e-05,0,3e-09,0,1\n0,1.6e-05,5e-10,5e-10,2\n1.6e-05,1.6e-05,NaN,NaN,0\n";
+
+const OPENPIV: &str = "# x\ty\tu\tv\tflags\tmask\n1.6000e+01\t1.6000e+01\t2.0000e+00\t-1.0000e+00\t0.0000e+00\t0.0000e+00\n4.8000e+01\t1.6000e+01\t9.0000e+00\t9.0000e+00\t1.0000e+00\t0.0000e+00\n1.6000e+01\t4.8000e+01\t0.0000e+00\t0.0000e+00\t0.0000e+00\t1.0000e+00\n";
 
 /// One reader: its name, a valid file, the file name it is given, and the call.
 struct Reader {
@@ -84,6 +88,27 @@ fn readers() -> Vec<Reader> {
             file: "fuzz.csv",
             read: |t, f| {
                 swirl::analysis::parse_piv_csv(t, f, 1.0, None)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            },
+        },
+        Reader {
+            name: "PIVlab ASCII",
+            valid: PIVLAB,
+            file: "PIVlab_0001.txt",
+            read: |t, f| {
+                let units = swirl::analysis::Units::new("µm", "h");
+                swirl::analysis::parse_pivlab(t, f, None, &units)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            },
+        },
+        Reader {
+            name: "OpenPIV text",
+            valid: OPENPIV,
+            file: "exp1_001.txt",
+            read: |t, f| {
+                swirl::analysis::parse_openpiv(t, f, [0.5, 2.0])
                     .map(|_| ())
                     .map_err(|e| e.to_string())
             },

@@ -26,6 +26,7 @@ mod error;
 mod field;
 mod pairs;
 mod piv;
+mod piv_tools;
 mod snapshot;
 mod structure;
 mod time;
@@ -34,6 +35,7 @@ pub use error::Error;
 pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
 pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};
 pub use piv::{PivData, Units, parse_imagej_piv, parse_piv_csv, read_imagej_piv, read_piv_csv};
+pub use piv_tools::{parse_openpiv, parse_pivlab, read_openpiv, read_pivlab};
 pub use snapshot::{Snapshot, TrajectoryObservable};
 pub use structure::{ShellResult, VelocityStructure, block_mean_se};
 pub use time::{

@@ -39,7 +39,7 @@ pub struct PivData {
     pub masked: usize,
 }
 
-fn parse_error(file: &str, line: usize, what: impl Into<String>) -> Error {
+pub(crate) fn parse_error(file: &str, line: usize, what: impl Into<String>) -> Error {
     Error::Parse {
         file: file.to_string(),
         line,
@@ -503,6 +503,18 @@ pub fn parse_imagej_piv(
         }
         rows.push((x, y, Vec2::new(ux, uy), line));
     }
+    let scale = [pixel_size, pixel_size / frame_interval];
+    frame_field(&rows, file, scale)
+}
+
+/// One frame's vectors `(x, y, v, line)` on their regular grid (missing points masked), with
+/// positions multiplied by `scale[0]` and velocities by `scale[1]`; an error names the line of
+/// a vector given twice or off the grid.
+pub(crate) fn frame_field(
+    rows: &[(f64, f64, Vec2, usize)],
+    file: &str,
+    [pos_scale, vel_scale]: [f64; 2],
+) -> Result<VelocityField, Error> {
     if rows.is_empty() {
         return Err(parse_error(file, 1, "no vectors in the file"));
     }
@@ -510,8 +522,7 @@ pub fn parse_imagej_piv(
     let (ax, ay) = grid(&points, file)?;
     let mut v = vec![Vec2::new(f64::NAN, f64::NAN); ax.count * ay.count];
     let mut seen = vec![0usize; v.len()];
-    let scale = pixel_size / frame_interval;
-    for &(x, y, u, line) in &rows {
+    for &(x, y, u, line) in rows {
         let k = ay.index(y) * ax.count + ax.index(x);
         if seen[k] != 0 {
             return Err(parse_error(
@@ -521,13 +532,13 @@ pub fn parse_imagej_piv(
             ));
         }
         seen[k] = line;
-        v[k] = u * scale;
+        v[k] = u * vel_scale;
     }
     VelocityField::new(
         ax.count,
         ay.count,
-        [ax.step * pixel_size, ay.step * pixel_size],
-        Vec2::new(ax.start, ay.start) * pixel_size,
+        [ax.step * pos_scale, ay.step * pos_scale],
+        Vec2::new(ax.start, ay.start) * pos_scale,
         v,
     )
     .map_err(|e| parse_error(file, rows[0].3, e.to_string()))
@@ -541,10 +552,22 @@ pub fn read_imagej_piv(
     frame_interval: f64,
     units: Units,
 ) -> Result<PivData, Error> {
+    let parse = |t: &str, f: &str| parse_imagej_piv(t, f, pixel_size, frame_interval);
+    read_series(paths, frame_interval, units, &parse)
+}
+
+/// One file per frame, each read by `parse(text, file name)`, in the order given; every frame
+/// must have the first one's grid.
+pub(crate) fn read_series(
+    paths: &[&Path],
+    frame_interval: f64,
+    units: Units,
+    parse: &dyn Fn(&str, &str) -> Result<VelocityField, Error>,
+) -> Result<PivData, Error> {
     let mut frames: Vec<VelocityField> = Vec::with_capacity(paths.len());
     for path in paths {
         let name = path.display().to_string();
-        let f = parse_imagej_piv(&read_text(path)?, &name, pixel_size, frame_interval)?;
+        let f = parse(&read_text(path)?, &name)?;
         if let Some(first) = frames.first()
             && (first.shape() != f.shape() || first.spacing() != f.spacing())
         {
