@@ -4,6 +4,8 @@
 
 use swirl_geometry::Vec2;
 
+use crate::trajectory::num;
+
 /// A malformed configuration file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{file}, line {line}: {what}")]
@@ -48,20 +50,6 @@ fn err(file: &str, line: usize, what: impl Into<String>) -> ConfigError {
         line,
         what: what.into(),
     }
-}
-
-fn num(tok: &str, file: &str, line: usize, what: &str) -> Result<f64, ConfigError> {
-    let x: f64 = tok
-        .parse()
-        .map_err(|_| err(file, line, format!("{what}: '{tok}' is not a number")))?;
-    if !x.is_finite() || x.abs() > 1e15 {
-        return Err(err(
-            file,
-            line,
-            format!("{what} = {tok} is not finite (or beyond 1e15)"),
-        ));
-    }
-    Ok(x)
 }
 
 /// Parses a configuration, guessing the format from its first line: an integer alone (XYZ), a
@@ -207,159 +195,19 @@ fn parse_samos(text: &str, file: &str) -> Result<Configuration, ConfigError> {
     finish(pos, cr.map(|_| radii), None, Format::Samos, file)
 }
 
-/// `key=value` pairs of an extended-XYZ comment line (values may be quoted).
-fn xyz_fields(comment: &str) -> Vec<(String, String)> {
-    let mut out = Vec::new();
-    let mut rest = comment.trim();
-    while !rest.is_empty() {
-        let Some(eq) = rest.find('=') else { break };
-        let key = rest[..eq].trim().to_string();
-        let after = &rest[eq + 1..];
-        let (value, tail) = if let Some(stripped) = after.strip_prefix('"') {
-            match stripped.find('"') {
-                Some(end) => (stripped[..end].to_string(), &stripped[end + 1..]),
-                None => (stripped.to_string(), ""),
-            }
-        } else {
-            let end = after.find(char::is_whitespace).unwrap_or(after.len());
-            (after[..end].to_string(), &after[end..])
-        };
-        out.push((key.to_lowercase(), value));
-        rest = tail.trim_start();
-    }
-    out
-}
-
-/// The box of an extended-XYZ `Lattice="Lx 0 0 0 Ly 0 0 0 Lz"` (rectangular only) on `line`.
-fn xyz_lattice(l: &str, file: &str, line: usize) -> Result<[f64; 2], ConfigError> {
-    let v: Vec<&str> = l.split_whitespace().collect();
-    if v.len() != 9 {
-        return Err(err(file, line, "Lattice needs 9 numbers"));
-    }
-    let lx = num(v[0], file, line, "Lattice")?;
-    let ly = num(v[4], file, line, "Lattice")?;
-    let off: f64 = [v[1], v[3]]
-        .iter()
-        .map(|s| num(s, file, line, "Lattice").map(f64::abs))
-        .sum::<Result<f64, _>>()?;
-    if off != 0.0 || lx <= 0.0 || ly <= 0.0 {
-        return Err(err(
-            file,
-            line,
-            "only rectangular boxes (Lattice=\"Lx 0 0 0 Ly 0 0 0 Lz\") are supported",
-        ));
-    }
-    Ok([lx, ly])
-}
-
-/// From `Properties` on `line`: the number of columns, the first `pos` column and the radius
-/// column, if any.
-fn xyz_columns(
-    props: &str,
-    file: &str,
-    line: usize,
-) -> Result<(usize, usize, Option<usize>), ConfigError> {
-    let p: Vec<&str> = props.split(':').collect();
-    if !p.len().is_multiple_of(3) {
-        return Err(err(file, line, format!("malformed Properties '{props}'")));
-    }
-    let (mut col, mut pos_col, mut rad_col) = (0, None, None);
-    for t in p.chunks(3) {
-        let width: usize = t[2]
-            .parse()
-            .map_err(|_| err(file, line, format!("malformed Properties '{props}'")))?;
-        match t[0].to_lowercase().as_str() {
-            "pos" => pos_col = Some(col),
-            "radius" => rad_col = Some(col),
-            _ => {}
-        }
-        col += width.max(1);
-    }
-    let Some(pc) = pos_col else {
-        return Err(err(file, line, "Properties has no `pos` column"));
-    };
-    Ok((col, pc, rad_col))
-}
-
+/// The last frame of an extended-XYZ file, as a configuration.
 fn parse_xyz(text: &str, file: &str) -> Result<Configuration, ConfigError> {
-    let lines: Vec<&str> = text.lines().collect();
-    let mut k = 0;
-    let mut last = None;
-    while k < lines.len() {
-        if lines[k].trim().is_empty() {
-            k += 1;
-            continue;
-        }
-        let line = k + 1;
-        let n: usize = lines[k].trim().parse().map_err(|_| {
-            err(
-                file,
-                line,
-                format!("expected a particle count, found '{}'", lines[k].trim()),
-            )
-        })?;
-        if n == 0 || n > 50_000_000 {
-            return Err(err(
-                file,
-                line,
-                format!("particle count {n} out of range [1, 5·10⁷]"),
-            ));
-        }
-        if k + 2 + n > lines.len() {
-            return Err(err(
-                file,
-                line,
-                format!("frame of {n} particles is truncated"),
-            ));
-        }
-        let fields = xyz_fields(lines[k + 1]);
-        let get = |key: &str| {
-            fields
-                .iter()
-                .find(|(k, _)| k == key)
-                .map(|(_, v)| v.as_str())
-        };
-        let domain = get("lattice")
-            .map(|l| xyz_lattice(l, file, line + 1))
-            .transpose()?;
-        // Columns from Properties (default species:S:1:pos:R:3).
-        let props = get("properties").unwrap_or("species:S:1:pos:R:3");
-        let (col, pc, rad_col) = xyz_columns(props, file, line + 1)?;
-        let mut pos = Vec::with_capacity(n);
-        let mut radii = Vec::new();
-        for (j, l) in lines[k + 2..k + 2 + n.min(lines.len() - k - 2)]
-            .iter()
-            .enumerate()
-        {
-            let ln = k + 3 + j;
-            let f: Vec<&str> = l.split_whitespace().collect();
-            if f.len() < col.max(pc + 2) {
-                return Err(err(
-                    file,
-                    ln,
-                    format!("{} columns, Properties needs {col}", f.len()),
-                ));
-            }
-            pos.push(Vec2::new(
-                num(f[pc], file, ln, "x")?,
-                num(f[pc + 1], file, ln, "y")?,
-            ));
-            if let Some(rc) = rad_col {
-                radii.push(num(f[rc], file, ln, "radius")?);
-            }
-        }
-        if pos.len() != n {
-            return Err(err(
-                file,
-                line,
-                format!("frame of {n} particles is truncated at {}", pos.len()),
-            ));
-        }
-        last = Some((pos, rad_col.map(|_| radii), domain));
-        k += 2 + n;
-    }
-    let (pos, radii, domain) = last.ok_or_else(|| err(file, 0, "no frame in the file"))?;
-    finish(pos, radii, domain, Format::ExtendedXyz, file)
+    let mut frames = crate::trajectory::parse_xyz_frames(text, file)?;
+    let last = frames
+        .pop()
+        .ok_or_else(|| err(file, 0, "no frame in the file"))?;
+    finish(
+        last.positions,
+        last.radii,
+        last.domain,
+        Format::ExtendedXyz,
+        file,
+    )
 }
 
 #[cfg(test)]

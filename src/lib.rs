@@ -23,3 +23,4 @@ pub mod cli;
 pub mod compare;
 pub mod config;
 pub mod scene;
+pub mod trajectory;

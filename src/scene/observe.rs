@@ -137,6 +137,8 @@ pub(crate) struct Observables<'a> {
     drift: Option<Drift>,
     speeds: Option<SpeedDistribution>,
     xyz: Option<(usize, String)>,
+    /// Particle radii for the trajectory (soft disks).
+    radii: Option<Vec<f64>>,
     msv_series: Vec<f64>,
     count: u64,
     first_time: f64,
@@ -202,6 +204,10 @@ impl<'a> Observables<'a> {
             drift,
             speeds,
             xyz: o.trajectory.as_ref().map(|t| (t.every, String::new())),
+            radii: match (&o.trajectory, &packing.model) {
+                (Some(_), super::build::Model::Disks(d)) => Some(d.radii().to_vec()),
+                _ => None,
+            },
             msv_series: Vec::new(),
             count: 0,
             first_time: f64::NAN,
@@ -255,7 +261,13 @@ impl<'a> Observables<'a> {
         if let Some((k, text)) = &mut self.xyz
             && self.count.is_multiple_of(*k as u64)
         {
-            append_xyz(text, time, pos, vel, self.domain.as_ref());
+            let radii = self.radii.as_deref();
+            append_xyz(
+                text,
+                (time, pos, vel),
+                self.domain.as_ref(),
+                (self.cells, radii),
+            );
         }
         self.count += 1;
         Ok(())

@@ -28,38 +28,30 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> 
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
-/// One extended-XYZ frame (OVITO reads `Lattice`, `Properties` and `pbc`): positions wrapped
-/// into the box, velocities, and `Time` in simulation time units from step 0 (the transient
-/// included).
+/// Appends one snapshot to an extended-XYZ trajectory: positions wrapped into the box (if
+/// periodic), velocities, species `C` for the first `cells` particles and `R` for an open
+/// sheet's ring, radii when the model has them; every number exact ([`crate::trajectory`]).
 pub(crate) fn append_xyz(
     text: &mut String,
-    time: f64,
-    pos: &[Vec2],
-    vel: &[Vec2],
+    (time, pos, vel): (f64, &[Vec2], &[Vec2]),
     domain: Option<&PeriodicBox>,
+    (cells, radii): (usize, Option<&[f64]>),
 ) {
-    use std::fmt::Write;
-    let _ = writeln!(text, "{}", pos.len());
-    match domain {
-        Some(b) => {
-            let _ = writeln!(
-                text,
-                "Lattice=\"{} 0 0 0 {} 0 0 0 1\" Properties=species:S:1:pos:R:2:velo:R:2 Time={time} pbc=\"T T F\"",
-                b.lx(),
-                b.ly()
-            );
-        }
-        None => {
-            let _ = writeln!(
-                text,
-                "Properties=species:S:1:pos:R:2:velo:R:2 Time={time} pbc=\"F F F\""
-            );
-        }
-    }
-    for (p, v) in pos.iter().zip(vel) {
-        let p = domain.map_or(*p, |b| b.wrap(*p));
-        let _ = writeln!(text, "C {:.10} {:.10} {:.10e} {:.10e}", p.x, p.y, v.x, v.y);
-    }
+    let frame = crate::trajectory::Frame {
+        time: Some(time),
+        domain: domain.map(|b| [b.lx(), b.ly()]),
+        species: (0..pos.len())
+            .map(|i| if i < cells { "C" } else { "R" }.to_string())
+            .collect(),
+        positions: pos
+            .iter()
+            .map(|&p| domain.map_or(p, |b| b.wrap(p)))
+            .collect(),
+        velocities: Some(vel.to_vec()),
+        radii: radii.map(<[f64]>::to_vec),
+        polarities: None,
+    };
+    crate::trajectory::append_xyz_frame(text, &frame);
 }
 
 /// `results.json`, `timing.json` and the curves' CSVs.

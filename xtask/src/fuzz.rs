@@ -1,5 +1,6 @@
 //! `cargo xtask fuzz [--cases N | --quick]`: property-based fuzzing of every reader (scenes,
-//! configurations, PIV CSV, PIVlab ASCII, OpenPIV text, ImageJ PIV) with proptest — arbitrary bytes, and mutations of valid
+//! configurations, trajectories, PIV CSV, PIVlab ASCII, OpenPIV text, ImageJ PIV) with
+//! proptest — arbitrary bytes, and mutations of valid
 //! files (truncation, deleted and duplicated lines, swapped columns, NaN/inf/huge/garbage tokens,
 //! duplicated keys). Counts panics (must be 0) and rejections that fail to name the file and the
 //! line or key (must be 0); writes `target/fuzz/report.json`.
@@ -32,6 +33,8 @@ modes = true
 
 const XYZ: &str = "3\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:2:radius:R:1 Time=0\nA 1.0 2.0 1.0\nA 3.5 2.0 0.9\nA 5.0 7.0 1.1\n";
 
+const TRAJECTORY: &str = "2\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:2:velo:R:2:radius:R:1:polarity:R:2 Time=0 pbc=\"T T F\"\nC 1e0 2e0 1e-2 -2e-2 1e0 1e0 0e0\nR 3.5e0 2e0 0e0 1e-3 9e-1 0e0 1e0\n2\nProperties=species:S:1:pos:R:2:velo:R:2 Time=5e-1\nC 1.1e0 2e0 1e-2 -2e-2\nR 3.5e0 2.1e0 0e0 1e-3\n";
+
 const SAMOS: &str = "# id type radius x y z vx vy vz nx ny nz omega\n0 1 1.0 0.5 0.5 0 0 0 0 1 0 0 0\n1 1 1.0 2.5 0.5 0 0 0 0 1 0 0 0\n2 1 1.0 1.5 2.0 0 0 0 0 1 0 0 0\n";
 
 const TABLE: &str = "# x y radius\n0.5 0.5 1.0\n2.5 0.5 1.0\n1.5 2.0 1.0\n";
@@ -53,7 +56,7 @@ struct Reader {
 }
 
 fn readers() -> Vec<Reader> {
-    vec![
+    let mut all = vec![
         Reader {
             name: "scene (TOML)",
             valid: SCENE,
@@ -71,6 +74,16 @@ fn readers() -> Vec<Reader> {
             read: read_config,
         },
         Reader {
+            name: "trajectory (extended XYZ)",
+            valid: TRAJECTORY,
+            file: "traj.xyz",
+            read: |t, f| {
+                swirl::trajectory::parse_xyz_frames(t, f)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            },
+        },
+        Reader {
             name: "configuration (SAMoS)",
             valid: SAMOS,
             file: "fuzz.dat",
@@ -82,6 +95,14 @@ fn readers() -> Vec<Reader> {
             file: "fuzz.txt",
             read: read_config,
         },
+    ];
+    all.extend(piv_readers());
+    all
+}
+
+/// The PIV readers.
+fn piv_readers() -> Vec<Reader> {
+    vec![
         Reader {
             name: "PIV CSV",
             valid: CSV,
