@@ -22,5 +22,6 @@ pub use swirl_modes as modes;
 pub mod cli;
 pub mod compare;
 pub mod config;
+pub mod gsd;
 pub mod scene;
 pub mod trajectory;

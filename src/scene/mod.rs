@@ -55,7 +55,7 @@ pub use runner::{RunMonitor, StepCost, run_scene, run_scene_with, step_cost};
 pub use schema::{
     CorrelationSettings, Dynamics, HistogramSettings, IntegratorKind, LagSettings, Model,
     Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary, SpvModel,
-    StructureSettings, TrajectorySettings,
+    StructureSettings, TrajectoryFormat, TrajectorySettings,
 };
 pub use timecorr::{CHUNK_BYTES, TimeCurves, stream_time_correlations};
 pub use timestep::{BiasEstimate, TimeStepCost};

@@ -11,7 +11,7 @@ use swirl_dynamics::{Error, Frame, Observer, State, write_checkpoint};
 use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
 
 use super::build::Packing;
-use super::output::{append_xyz, write_atomic};
+use super::output::TrajectoryOut;
 use super::results::{AlphaRelaxation, Observable};
 use super::timecorr::{TimeCurves, time_correlations};
 use super::{Curve, FrameStore, Scene, SceneError};
@@ -136,9 +136,7 @@ pub(crate) struct Observables<'a> {
     cvv: Option<Pairs>,
     drift: Option<Drift>,
     speeds: Option<SpeedDistribution>,
-    xyz: Option<(usize, String)>,
-    /// Particle radii for the trajectory (soft disks).
-    radii: Option<Vec<f64>>,
+    trajectory: Option<TrajectoryOut>,
     msv_series: Vec<f64>,
     count: u64,
     first_time: f64,
@@ -203,11 +201,13 @@ impl<'a> Observables<'a> {
             cvv,
             drift,
             speeds,
-            xyz: o.trajectory.as_ref().map(|t| (t.every, String::new())),
-            radii: match (&o.trajectory, &packing.model) {
-                (Some(_), super::build::Model::Disks(d)) => Some(d.radii().to_vec()),
-                _ => None,
-            },
+            trajectory: o.trajectory.clone().map(|t| {
+                let radii = match &packing.model {
+                    super::build::Model::Disks(d) => Some(d.radii().to_vec()),
+                    _ => None,
+                };
+                TrajectoryOut::new(t, packing.domain, (packing.cells, radii))
+            }),
             msv_series: Vec::new(),
             count: 0,
             first_time: f64::NAN,
@@ -258,16 +258,8 @@ impl<'a> Observables<'a> {
         for o in all.into_iter().flatten() {
             o.accumulate(&snapshot)?;
         }
-        if let Some((k, text)) = &mut self.xyz
-            && self.count.is_multiple_of(*k as u64)
-        {
-            let radii = self.radii.as_deref();
-            append_xyz(
-                text,
-                (time, pos, vel),
-                self.domain.as_ref(),
-                (self.cells, radii),
-            );
+        if let Some(t) = &mut self.trajectory {
+            t.push(self.count, (step, time), pos, vel);
         }
         self.count += 1;
         Ok(())
@@ -281,8 +273,8 @@ impl<'a> Observables<'a> {
         if let Some(h) = &self.speeds {
             curves.push(speed_curve(h)?);
         }
-        if let Some((_, text)) = &self.xyz {
-            write_atomic(&out.join("trajectory.xyz"), text.as_bytes())?;
+        if let Some(t) = &self.trajectory {
+            t.write(out)?;
         }
         let s = &self.msv_series;
         let msv = swirl_analysis::block_mean_se(s, 20.min(s.len()))?;

@@ -28,30 +28,91 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> 
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
-/// Appends one snapshot to an extended-XYZ trajectory: positions wrapped into the box (if
-/// periodic), velocities, species `C` for the first `cells` particles and `R` for an open
-/// sheet's ring, radii when the model has them; every number exact ([`crate::trajectory`]).
-pub(crate) fn append_xyz(
-    text: &mut String,
-    (time, pos, vel): (f64, &[Vec2], &[Vec2]),
-    domain: Option<&PeriodicBox>,
-    (cells, radii): (usize, Option<&[f64]>),
-) {
-    let frame = crate::trajectory::Frame {
-        time: Some(time),
-        domain: domain.map(|b| [b.lx(), b.ly()]),
-        species: (0..pos.len())
-            .map(|i| if i < cells { "C" } else { "R" }.to_string())
-            .collect(),
-        positions: pos
-            .iter()
-            .map(|&p| domain.map_or(p, |b| b.wrap(p)))
-            .collect(),
-        velocities: Some(vel.to_vec()),
-        radii: radii.map(<[f64]>::to_vec),
-        polarities: None,
-    };
-    crate::trajectory::append_xyz_frame(text, &frame);
+/// The trajectory a scene asks for, gathered snapshot by snapshot: every `every`-th as one
+/// frame with positions wrapped into the box (if periodic), velocities, species `C` for the
+/// first `cells` particles and `R` for an open sheet's ring, radii when the model has them;
+/// written as `trajectory.xyz` or `trajectory.gsd` ([`crate::trajectory`], [`crate::gsd`]).
+pub(crate) struct TrajectoryOut {
+    settings: super::TrajectorySettings,
+    domain: Option<PeriodicBox>,
+    cells: usize,
+    radii: Option<Vec<f64>>,
+    text: String,
+    frames: Vec<crate::trajectory::Frame>,
+    steps: Vec<u64>,
+}
+
+impl TrajectoryOut {
+    pub(crate) fn new(
+        settings: super::TrajectorySettings,
+        domain: Option<PeriodicBox>,
+        (cells, radii): (usize, Option<Vec<f64>>),
+    ) -> Self {
+        Self {
+            settings,
+            domain,
+            cells,
+            radii,
+            text: String::new(),
+            frames: Vec::new(),
+            steps: Vec::new(),
+        }
+    }
+
+    /// Snapshot number `count` (at `step`, `time`): kept if it is an `every`-th one.
+    pub(crate) fn push(
+        &mut self,
+        count: u64,
+        (step, time): (u64, f64),
+        pos: &[Vec2],
+        vel: &[Vec2],
+    ) {
+        if !count.is_multiple_of(self.settings.every as u64) {
+            return;
+        }
+        let domain = self.domain;
+        let frame = crate::trajectory::Frame {
+            time: Some(time),
+            domain: domain.map(|b| [b.lx(), b.ly()]),
+            species: (0..pos.len())
+                .map(|i| if i < self.cells { "C" } else { "R" }.to_string())
+                .collect(),
+            positions: pos
+                .iter()
+                .map(|&p| domain.map_or(p, |b| b.wrap(p)))
+                .collect(),
+            velocities: Some(vel.to_vec()),
+            radii: self.radii.clone(),
+            polarities: None,
+        };
+        match self.settings.format {
+            super::TrajectoryFormat::Xyz => {
+                crate::trajectory::append_xyz_frame(&mut self.text, &frame)
+            }
+            super::TrajectoryFormat::Gsd => {
+                self.frames.push(frame);
+                self.steps.push(step);
+            }
+        }
+    }
+
+    /// Writes the file into `out` (atomically).
+    pub(crate) fn write(&self, out: &Path) -> Result<(), SceneError> {
+        match self.settings.format {
+            super::TrajectoryFormat::Xyz => {
+                write_atomic(&out.join("trajectory.xyz"), self.text.as_bytes())
+            }
+            super::TrajectoryFormat::Gsd => {
+                let path = out.join("trajectory.gsd");
+                crate::gsd::write_gsd(&path, &self.frames, &self.steps).map_err(|e| {
+                    SceneError::Io {
+                        path: path.display().to_string(),
+                        message: e.to_string(),
+                    }
+                })
+            }
+        }
+    }
 }
 
 /// `results.json`, `timing.json` and the curves' CSVs.

@@ -346,11 +346,35 @@ impl Default for HistogramSettings {
 pub struct TrajectorySettings {
     /// Write every k-th snapshot (1).
     pub every: usize,
+    /// The file format: extended XYZ (`trajectory.xyz`, the default) or GSD
+    /// (`trajectory.gsd`, HOOMD's schema, read by freud and OVITO).
+    #[serde(skip_serializing_if = "TrajectoryFormat::is_xyz")]
+    pub format: TrajectoryFormat,
+}
+
+/// A trajectory's file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrajectoryFormat {
+    /// Extended XYZ text.
+    #[default]
+    Xyz,
+    /// GSD with the HOOMD schema.
+    Gsd,
+}
+
+impl TrajectoryFormat {
+    fn is_xyz(&self) -> bool {
+        *self == TrajectoryFormat::Xyz
+    }
 }
 
 impl Default for TrajectorySettings {
     fn default() -> Self {
-        Self { every: 1 }
+        Self {
+            every: 1,
+            format: TrajectoryFormat::Xyz,
+        }
     }
 }
 
