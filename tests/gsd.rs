@@ -187,3 +187,27 @@ fn a_scene_writes_the_same_trajectory_as_gsd_and_as_xyz() {
     assert_eq!(steps[1] - steps[0], 100);
     std::fs::remove_dir_all(&d).unwrap();
 }
+/// Every 64-bit word of a valid file set to a huge value in turn: refused with an error naming
+/// the file or read, never a panic (hoomd-gsd 1.4.0 asserts on a damaged index; swirl refuses).
+#[test]
+fn damaged_files_are_refused_not_panicked_on() {
+    let d = dir("damaged");
+    let path = d.join("v.gsd");
+    write_gsd(&path, &frames()[..1], &[0]).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    let bad = d.join("bad.gsd");
+    let mut refused = 0;
+    for w in 0..good.len() / 8 {
+        let mut b = good.clone();
+        b[8 * w..8 * w + 8].copy_from_slice(&(1u64 << 40).to_ne_bytes());
+        std::fs::write(&bad, &b).unwrap();
+        let r = std::panic::catch_unwind(|| read_gsd(&bad));
+        let r = r.unwrap_or_else(|_| panic!("word {w}: read_gsd panicked"));
+        if let Err(e) = r {
+            assert!(e.file.ends_with("bad.gsd"), "{e}");
+            refused += 1;
+        }
+    }
+    assert!(refused > 0);
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -254,15 +254,30 @@ fn inputs(valid: &'static str) -> impl Strategy<Value = String> {
 }
 
 #[derive(Serialize)]
-struct Row {
-    reader: &'static str,
-    cases: u64,
-    accepted: u64,
-    rejected: u64,
-    panics: u64,
-    unnamed_rejections: u64,
-    example_panic: Option<String>,
-    example_unnamed: Option<String>,
+pub(crate) struct Row {
+    pub(crate) reader: &'static str,
+    pub(crate) cases: u64,
+    pub(crate) accepted: u64,
+    pub(crate) rejected: u64,
+    pub(crate) panics: u64,
+    pub(crate) unnamed_rejections: u64,
+    pub(crate) example_panic: Option<String>,
+    pub(crate) example_unnamed: Option<String>,
+}
+
+impl Row {
+    pub(crate) fn new(reader: &'static str) -> Self {
+        Self {
+            reader,
+            cases: 0,
+            accepted: 0,
+            rejected: 0,
+            panics: 0,
+            unnamed_rejections: 0,
+            example_panic: None,
+            example_unnamed: None,
+        }
+    }
 }
 
 /// `[--cases N | --quick]` → the number of cases per reader.
@@ -291,16 +306,7 @@ fn parse(args: &[String]) -> Result<u32, String> {
 /// `cases` generated inputs through one reader: panics, rejections, rejections that do not
 /// name the file and a line or key. The valid example must be accepted.
 fn fuzz_reader(r: &Reader, cases: u32) -> Result<Row, String> {
-    let mut row = Row {
-        reader: r.name,
-        cases: 0,
-        accepted: 0,
-        rejected: 0,
-        panics: 0,
-        unnamed_rejections: 0,
-        example_panic: None,
-        example_unnamed: None,
-    };
+    let mut row = Row::new(r.name);
     let config = Config {
         cases,
         failure_persistence: None,
@@ -368,7 +374,14 @@ pub fn run(args: &[String]) -> ExitCode {
     // Panics are counted, not printed.
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
-    let rows: Result<Vec<Row>, String> = readers().iter().map(|r| fuzz_reader(r, cases)).collect();
+    let mut rows: Result<Vec<Row>, String> =
+        readers().iter().map(|r| fuzz_reader(r, cases)).collect();
+    if let Ok(r) = &mut rows {
+        match crate::fuzz_gsd::fuzz_gsd(cases) {
+            Ok(g) => r.push(g),
+            Err(e) => rows = Err(e),
+        }
+    }
     std::panic::set_hook(hook);
     let rows = match rows {
         Ok(r) => r,

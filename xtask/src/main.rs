@@ -14,6 +14,7 @@
 
 mod criterion;
 mod fuzz;
+mod fuzz_gsd;
 mod report;
 
 use std::process::ExitCode;
