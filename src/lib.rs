@@ -24,4 +24,9 @@ pub mod compare;
 pub mod config;
 pub mod gsd;
 pub mod scene;
+
+/// The physics and conventions swirl implements, cited in the code as "physics §N" (the
+/// repository's `docs/physics.md`).
+#[doc = include_str!("../docs/physics.md")]
+pub mod physics {}
 pub mod trajectory;

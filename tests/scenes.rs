@@ -252,7 +252,7 @@ modes = true
 #[test]
 fn open_sheet_g_agrees_with_the_modes_on_the_same_cells() {
     // G(q) over the sheet's cells at the wave vectors of the box that holds it, against the
-    // dense modes of the sheet with its passive ring (PHYSICS.md §9): 100 τ measured.
+    // dense modes of the sheet with its passive ring (physics §4): 100 τ measured.
     let scene = Scene::from_toml(OPEN, "open.toml").unwrap();
     let d = dir("open-sheet");
     let res = run_scene(&scene, &d, &mut |_, _| {}).unwrap();

@@ -1,4 +1,4 @@
-//! Simulation vs normal modes vs continuum, for a small soft-disk packing (PHYSICS.md §3–§5).
+//! Simulation vs normal modes vs continuum, for a small soft-disk packing (physics §3–§5).
 //!
 //! 1. The simulated G(q) agrees with the mode prediction within 3 standard errors. The mode
 //!    prediction is taken for the Euler–Maruyama chain actually simulated (its continuous-time

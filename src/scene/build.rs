@@ -43,7 +43,7 @@ pub(crate) struct Packing {
     pub(crate) window: Option<Window>,
 }
 
-/// Builds the model and relaxes its initial packing (the paper's protocol, PHYSICS.md §8).
+/// Builds the model and relaxes its initial packing (the paper's protocol, physics §8).
 pub(crate) fn pack(scene: &Scene) -> Result<Packing, SceneError> {
     let tol = scene.model.relax_tolerance();
     let mut p = match &scene.model {
@@ -138,7 +138,7 @@ impl Model {
     }
 }
 
-/// The Fourier window of an open sheet (PHYSICS.md §9): `v(q) = |W|^{-1/2} Σ_{j∈W} e^{iq·r_j} v_j`
+/// The Fourier window of an open sheet (physics §4): `v(q) = |W|^{-1/2} Σ_{j∈W} e^{iq·r_j} v_j`
 /// at the wave vectors `2π(m, n)/L` of the square box of side `L` that holds it.
 #[derive(Debug, Clone)]
 pub(crate) struct Window {

@@ -5,7 +5,7 @@
 //! name = "soft-disks-quick"
 //! seed = 1
 //!
-//! [model]                      # soft disks: the paper's protocol (PHYSICS.md §8)
+//! [model]                      # soft disks: the paper's protocol (physics §8)
 //! kind = "soft_disks"
 //! box_side = 30.0              # N = round(φ L²/π)
 //! packing_fraction = 1.0
@@ -45,6 +45,7 @@ mod timecorr;
 mod timestep;
 
 pub use frames::{CellSeries, FrameStore};
+#[cfg(feature = "cli")]
 pub(crate) use output::write_curves;
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
 pub use results::{

@@ -1,6 +1,6 @@
 //! PIV scenes: velocity fields from a file or a synthetic generator, their G(q) (each frame
 //! normalised by its rms), C_vv(r) and autocorrelation, and the paper's two-step fit (ξ_T at fixed
-//! (B+μ)/μ, then τ at fixed ξ_T; PHYSICS.md §6).
+//! (B+μ)/μ, then τ at fixed ξ_T; physics §6).
 //!
 //! ```toml
 //! name = "piv-fit-synthetic"
@@ -268,7 +268,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
 }
 
 /// The continuum at the fitted `ξ_T` and `τ` (`μ/ζ = ξ_T²/τ`, `(B+μ)/μ` held): `C_vv(r)/⟨|v|²⟩`
-/// at the separations `r` (1 at r = 0; the K0 form of PHYSICS.md §4 otherwise) and the
+/// at the separations `r` (1 at r = 0; the K0 form of physics §4 otherwise) and the
 /// normalised autocorrelation at the lags `t`, both independent of `v0`.
 fn fitted_theory(
     opts: &FitOptions,

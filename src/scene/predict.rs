@@ -127,7 +127,7 @@ impl Predictor<'_> {
         })
     }
 
-    /// The mode `G(q)` of an open sheet over its window (PHYSICS.md §9): the dense modes of the
+    /// The mode `G(q)` of an open sheet over its window (physics §4): the dense modes of the
     /// whole sheet, ring included, with the drive on the cells only (the ring is passive), by
     /// the exact chain the run integrates; `⟨|v|²⟩` over every cell.
     fn open_modes(

@@ -118,7 +118,7 @@ impl From<swirl_modes::Moduli> for FittedModuli {
     }
 }
 
-/// The continuum `⟨|v|²⟩` (length²/time²) with the two cut-offs of PHYSICS.md.
+/// The continuum `⟨|v|²⟩` (length²/time²) with the two cut-offs of docs/physics.md.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ContinuumMeanSquareVelocity {
     /// With `q_m = 2π/a` (the paper's).
@@ -127,7 +127,7 @@ pub struct ContinuumMeanSquareVelocity {
     pub mode_count_cutoff: f64,
 }
 
-/// `τ_α` (time), the first lag at which `F_s(q, t)` falls below `0.5` (PHYSICS.md §6).
+/// `τ_α` (time), the first lag at which `F_s(q, t)` falls below `0.5` (physics §6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AlphaRelaxation {
     /// `τ_α`, or the longest lag measured when `F_s` never fell that far.

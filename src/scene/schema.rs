@@ -28,7 +28,7 @@ pub struct Scene {
     pub predictions: Predictions,
 }
 
-/// The model and its initial packing (PHYSICS.md §2, §8). Serialised flat, as in the scene
+/// The model and its initial packing (physics §2, §8). Serialised flat, as in the scene
 /// file, every value filled in.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -143,7 +143,7 @@ pub enum SpvBoundary {
     Open(OpenSheet),
 }
 
-/// The open sheet's ring (PHYSICS.md §2).
+/// The open sheet's ring (physics §2).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OpenSheet {
     /// Line tension λ of the ring (the paper's 0.3).
@@ -166,7 +166,7 @@ impl Default for OpenSheet {
     }
 }
 
-/// The active dynamics (PHYSICS.md §1).
+/// The active dynamics (physics §1).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Dynamics {
@@ -248,7 +248,7 @@ pub struct StructureSettings {
     pub blocks: usize,
     /// Open sheets only: the Fourier window is the cells whose initial distance from the cells'
     /// centroid is at most `interior` × the ring's mean radius, in (0, 1] (every cell when
-    /// absent). Measurement and mode prediction use the same cells (PHYSICS.md §9).
+    /// absent). Measurement and mode prediction use the same cells (physics §4).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub interior: Option<f64>,
 }

@@ -229,7 +229,7 @@ impl Fft2 {
 /// `G(q)` of gridded fields by 2-D FFT: `v(q) = N_v^{-1/2} Σ_k e^{iq·r_k} v_k` over the `N_v`
 /// present vectors, on the lattice of the box the grid spans, radially averaged like
 /// [`crate::VelocityStructure`] (and equal to it fed the grid points as cells). With
-/// `normalise`, every frame is first divided by its spatial rms speed (PHYSICS.md §6), so that
+/// `normalise`, every frame is first divided by its spatial rms speed (physics §6), so that
 /// uncorrelated vectors give `G = 1`.
 #[derive(Debug, Clone)]
 pub struct GridStructure {
@@ -584,7 +584,7 @@ impl FieldSeries {
 /// A Gaussian random velocity field on a periodic `nx × ny` grid of spacing `(dx, dy)` whose
 /// longitudinal and transverse parts have the prescribed spectra: with `v(q) = a_L q̂ + a_T q̂⊥`,
 /// `⟨|a_L(q)|²⟩ = g_long(|q|)` and `⟨|a_T(q)|²⟩ = g_trans(|q|)`, so `G(q) = g_long + g_trans`
-/// (the `N^{-1/2}` convention of PHYSICS.md §4; velocity² units). The `q = 0` mode is zero (no
+/// (the `N^{-1/2}` convention of physics §4; velocity² units). The `q = 0` mode is zero (no
 /// mean flow), and so are the Nyquist lines `m = nx/2`, `n = ny/2` of an even grid (each is its
 /// own mirror image, so it has no consistent direction `q̂`). Its exact correlation is
 /// `C_vv(Δ) = N⁻¹ Σ_q G(q) cos(q·Δ)` over the other modes. Seeded with

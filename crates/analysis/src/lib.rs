@@ -1,9 +1,12 @@
-//! Correlation analysis of trajectories and PIV fields (PHYSICS.md §4, §6), in the style of
+//! Correlation analysis of trajectories and PIV fields (physics §4, §6), in the style of
 //! freud: an observable is configured once, fed [`Snapshot`] after snapshot
 //! ([`TrajectoryObservable::accumulate`]), and read
 //! at the end with standard errors from block averaging. Snapshots come in as plain slices, so
 //! the same code serves any simulation's output; gridded fields ([`VelocityField`], read from
 //! PIV files by [`read_piv_csv`] and [`read_imagej_piv`]) get the FFT versions.
+//!
+//! "physics §N" cites the sections of swirl's physics notes: `docs/physics.md` in the repository,
+//! [`swirl::physics`](https://docs.rs/swirl-active/latest/swirl/physics/index.html) on docs.rs.
 //!
 //! ```
 //! use swirl_analysis::{Snapshot, TrajectoryObservable, VelocityStructure};

@@ -182,7 +182,7 @@ fn bin_block(b: &CellBlock<'_, Vec2>, binning: &SquaredBins, acc: &mut [[f64; 2]
 }
 
 /// `C_vv(r) = ⟨v_i·v_j⟩` over pairs `i ≠ j` at separation `r` (minimum image), binned in shells of
-/// width `bin_width` up to `r_max`, accumulated over snapshots (PHYSICS.md §6). Pairs are found
+/// width `bin_width` up to `r_max`, accumulated over snapshots (physics §6). Pairs are found
 /// with a cell list ([`PairVisitor`]): O(N · density · r_max²) per snapshot, not O(N²).
 #[derive(Debug, Clone)]
 pub struct VelocityCorrelation<D: Domain> {

@@ -1,4 +1,4 @@
-//! Fits of the continuum theory to measured correlations: the experiment workflow of PHYSICS.md
+//! Fits of the continuum theory to measured correlations: the experiment workflow of docs/physics.md
 //! §6. First `ξ_T` from a measured, rms-normalised `G(q)` with the modulus ratio `(B+μ)/μ` held
 //! fixed; then the persistence time `τ` (and with it `μ/ζ = ξ_T²/τ`) from the normalised velocity
 //! autocorrelation at that `ξ_T`. Both are one-parameter least-squares fits in the logarithm of

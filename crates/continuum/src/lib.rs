@@ -1,7 +1,10 @@
-//! Closed-form continuum theory of active elasticity (PHYSICS.md §3, §5): the velocity structure
+//! Closed-form continuum theory of active elasticity (physics §3, §5): the velocity structure
 //! factor `G(q)`, the mean square velocity, the real-space velocity correlation `C_vv(r)` (K0 form,
 //! its asymptote and the cut-off-regularised integral), the velocity autocorrelation by
 //! quadrature, mode energies and the active-noise correlator.
+//!
+//! "physics §N" cites the sections of swirl's physics notes: `docs/physics.md` in the repository,
+//! [`swirl::physics`](https://docs.rs/swirl-active/latest/swirl/physics/index.html) on docs.rs.
 //!
 //! Pure functions of validated numbers; no other workspace crate is needed, so a user fitting PIV
 //! data depends on this crate alone. Units are whatever the inputs use (simulation units, or µm

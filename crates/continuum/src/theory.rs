@@ -1,4 +1,4 @@
-//! The closed forms and integrals of the continuum theory (PHYSICS.md §5). `G(q)` uses the
+//! The closed forms and integrals of the continuum theory (physics §5). `G(q)` uses the
 //! intensive normalisation `v(q) = N^{-1/2} Σ_j e^{iq·r_j} v_j`, so `G → v0²` as `τ → 0`.
 
 use std::f64::consts::PI;

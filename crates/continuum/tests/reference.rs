@@ -1,6 +1,6 @@
 //! The continuum formulas against `shared/reference/continuum.json` (20-digit values computed
 //! with arbitrary-precision arithmetic; a copy lives in `tests/data`), and the identities of
-//! PHYSICS.md §5.
+//! physics §5.
 
 use serde_json::Value;
 use swirl_continuum::*;

@@ -1,4 +1,4 @@
-//! Integrators of the overdamped active Brownian dynamics (PHYSICS.md §1):
+//! Integrators of the overdamped active Brownian dynamics (physics §1):
 //! `ζ dr_i/dt = ζ v0 n_i − ∂V/∂r_i`, `dθ_i = sqrt(2/τ) dW_i`, `n_i = (cos θ_i, sin θ_i)`.
 //!
 //! The angle update `θ += sqrt(2 dt/τ) ξ`, `ξ ~ N(0, 1)`, is exact for any `dt`; only the

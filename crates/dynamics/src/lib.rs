@@ -1,6 +1,9 @@
-//! Active Brownian dynamics for swirl (PHYSICS.md §1): the state of a run, Euler–Maruyama and
+//! Active Brownian dynamics for swirl (physics §1): the state of a run, Euler–Maruyama and
 //! stochastic-Heun integrators with the exact angle update, FIRE and steepest-descent
 //! minimisers, initial packings, a run loop with scheduled observers, and atomic checkpoints.
+//!
+//! "physics §N" cites the sections of swirl's physics notes: `docs/physics.md` in the repository,
+//! [`swirl::physics`](https://docs.rs/swirl-active/latest/swirl/physics/index.html) on docs.rs.
 //!
 //! Every random number comes from a `rand_pcg` stream fixed by `(seed, purpose, step, chunk)`
 //! ([`noise`]), so the same seed gives the same trajectory bit for bit, a restart from a

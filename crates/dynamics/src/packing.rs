@@ -20,7 +20,7 @@ pub struct SoftDiskPacking {
     pub minimised: Minimised,
 }
 
-/// The paper's protocol (PHYSICS.md §8): a square periodic box of side `l`,
+/// The paper's protocol (physics §8): a square periodic box of side `l`,
 /// `N = round(φ L²/π)` disks with radii uniform in `[1 − p/2, 1 + p/2]` (so the realised
 /// `Σπσ²/L²` is `φ(1 + p²/12)`), uniform random positions from `seed`, then FIRE to
 /// `max |F| < tolerance`. `φ > 0`, `0 ≤ p < 2`, stiffness `k > 0`.
@@ -133,7 +133,7 @@ pub struct SpvRecipe {
 }
 
 impl SpvRecipe {
-    /// The paper's SPV cells (PHYSICS.md §8): `p0 = 3.6`, 30 % spread, `K = Γ = 1`.
+    /// The paper's SPV cells (physics §8): `p0 = 3.6`, 30 % spread, `K = Γ = 1`.
     pub fn paper(cells: usize) -> Self {
         Self {
             cells,

@@ -1,4 +1,4 @@
-//! The integrators against the exact results of PHYSICS.md §7, within 3 standard errors
+//! The integrators against the exact results of physics §7, within 3 standard errors
 //! computed from independent cells.
 
 use swirl_dynamics::{Drive, Integrator, Scheme, State};
@@ -76,7 +76,7 @@ fn trap_msd(scheme: Scheme, dt: f64, cells: usize, steps: u64, seed: u64) -> (f6
     mean_se(&per_cell)
 }
 
-/// Exact stationary <|r|²> of the Euler–Maruyama chain (PHYSICS.md §7), k = ζ = τ = v0 = 1.
+/// Exact stationary <|r|²> of the Euler–Maruyama chain (physics §7), k = ζ = τ = v0 = 1.
 fn euler_exact(dt: f64) -> f64 {
     let (s, rho) = (1.0 - dt, (-dt).exp());
     dt * dt * (1.0 + s * rho) / ((1.0 - s * s) * (1.0 - s * rho))

@@ -1,6 +1,9 @@
 //! Geometry for swirl: periodic and open domains, Verlet neighbour lists, and Delaunay/Voronoi
 //! tessellations (periodic through ghost images, open with boundary cells flagged).
 //!
+//! "physics §N" cites the sections of swirl's physics notes: `docs/physics.md` in the repository,
+//! [`swirl::physics`](https://docs.rs/swirl-active/latest/swirl/physics/index.html) on docs.rs.
+//!
 //! Lengths are in simulation units throughout. Usable on its own, without any physics.
 //!
 //! ```

@@ -1,4 +1,4 @@
-//! The active drive shared by the dynamics and the mode predictions (PHYSICS.md §1).
+//! The active drive shared by the dynamics and the mode predictions (physics §1).
 
 use crate::Error;
 

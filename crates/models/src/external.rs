@@ -1,4 +1,4 @@
-//! Potentials without interactions, for the exact results of PHYSICS.md §7: free cells and
+//! Potentials without interactions, for the exact results of physics §7: free cells and
 //! cells in a harmonic trap.
 
 use crate::{BlockHessian, Error, Potential, Vec2, check_len};

@@ -1,7 +1,10 @@
-//! Interaction potentials of swirl (PHYSICS.md §2): energy, forces and the sparse Hessian of
+//! Interaction potentials of swirl (physics §2): energy, forces and the sparse Hessian of
 //! soft harmonic disks ([`SoftDisks`]) and of the self-propelled Voronoi model ([`Spv`]), periodic
 //! or with the paper's open boundary, and the active [`Drive`] (ζ, v0, τ) that the dynamics and
 //! the mode predictions share.
+//!
+//! "physics §N" cites the sections of swirl's physics notes: `docs/physics.md` in the repository,
+//! [`swirl::physics`](https://docs.rs/swirl-active/latest/swirl/physics/index.html) on docs.rs.
 //!
 //! ```
 //! use swirl_models::{Potential, SoftDisks, Vec2};

@@ -1,4 +1,4 @@
-//! The self-propelled Voronoi (SPV) model (PHYSICS.md §2), periodic and with the paper's open
+//! The self-propelled Voronoi (SPV) model (physics §2), periodic and with the paper's open
 //! boundary.
 //!
 //! Each cell is the Voronoi tile of its centre. The energy is
@@ -154,7 +154,7 @@ impl SpvCells {
     }
 }
 
-/// The open boundary of the paper's simulations (SAMoS; PHYSICS.md §2): a closed chain of `M`
+/// The open boundary of the paper's simulations (SAMoS; physics §2): a closed chain of `M`
 /// boundary particles around the sheet, without area or perimeter energy, with
 ///
 /// * zero-rest-length springs `(λ/2) l²` between consecutive boundary particles,

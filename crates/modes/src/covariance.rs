@@ -1,5 +1,5 @@
 //! The stationary velocity covariance when only some particles are self-propelled: the open
-//! SPV sheet, whose boundary ring is passive (PHYSICS.md §2, §9), and the mode prediction of
+//! SPV sheet, whose boundary ring is passive (physics §2, §3), and the mode prediction of
 //! `G(q)` over any chosen set of its cells.
 //!
 //! With the drive on the first `c` particles only, the modes' drives are correlated:

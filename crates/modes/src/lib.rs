@@ -1,9 +1,12 @@
-//! Normal modes of mechanically stable packings (PHYSICS.md §3–§5): checks that a configuration
+//! Normal modes of mechanically stable packings (physics §3–§5): checks that a configuration
 //! is a minimum, the dense eigendecomposition (faer) with mode energies and the mode sum for
 //! `G(q)`, the sparse path `G(q) = (v0²/2N) Σ_α e_α(q)† (I + τK/ζ)⁻¹ e_α(q)` by one sparse
 //! Cholesky factorisation (faer), the continuum dynamical matrix `D(q)` and the moduli `B`, `μ`,
 //! and the velocity covariance when only some particles are driven ([`DrivenCovariance`], the
 //! open sheet with its passive ring).
+//!
+//! "physics §N" cites the sections of swirl's physics notes: `docs/physics.md` in the repository,
+//! [`swirl::physics`](https://docs.rs/swirl-active/latest/swirl/physics/index.html) on docs.rs.
 //!
 //! `modes` never minimises: the caller relaxes the configuration (with `swirl-dynamics`) first.
 //!

@@ -106,7 +106,7 @@ pub enum Solver {
     Auto,
 }
 
-/// Mode predictions of the velocity statistics of a packing at a minimum (PHYSICS.md §3–§5).
+/// Mode predictions of the velocity statistics of a packing at a minimum (physics §3–§5).
 ///
 /// ```
 /// use swirl_geometry::{PeriodicBox, QLattice, Vec2};

@@ -1,4 +1,4 @@
-//! The moduli from a homogeneous strain of the periodic box (PHYSICS.md §9), a route to `B` and
+//! The moduli from a homogeneous strain of the periodic box (physics §5), a route to `B` and
 //! `μ` that does not use `D(q)`.
 //!
 //! The box `(Lx, Ly)` is stretched to `((1 + ε_x)Lx, (1 + ε_y)Ly)` with the positions mapped

@@ -157,7 +157,7 @@ fn triangular_lattice_dynamical_matrix_and_moduli() {
         }
         assert!(got.xy[1].abs() < 1e-12);
     }
-    // Closed-form moduli (PHYSICS.md §7): B + μ = (3d²/8)(3k − f/d), μ = (3d²/8)(k − 3f/d).
+    // Closed-form moduli (physics §7): B + μ = (3d²/8)(3k − f/d), μ = (3d²/8)(k − 3f/d).
     let m = moduli(&h, &b, &pos, 1.0).unwrap();
     let (bl, mu) = (
         3.0 * d * d / 8.0 * (3.0 * k - f / d),

@@ -1,5 +1,5 @@
 //! The other D(q) routes to the moduli against independent values: the triangular lattice's
-//! analytic dynamical matrix (PHYSICS.md §7) fitted by the test itself, and a direct double sum
+//! analytic dynamical matrix (physics §7) fitted by the test itself, and a direct double sum
 //! over the dense Hessian for the per-component phases.
 
 mod common;

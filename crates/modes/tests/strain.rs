@@ -1,5 +1,5 @@
 //! The strain route to the moduli (`moduli_from_strain`) against the prestressed triangular
-//! lattice's closed forms (PHYSICS.md §7) and against the D(q) route on a disordered packing.
+//! lattice's closed forms (physics §7) and against the D(q) route on a disordered packing.
 
 mod common;
 use common::lattice;

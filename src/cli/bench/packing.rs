@@ -1,4 +1,4 @@
-//! Integrator error against run time on real packings (PHYSICS.md §7): Euler–Maruyama and
+//! Integrator error against run time on real packings (physics §7): Euler–Maruyama and
 //! stochastic Heun on a soft-disk and an SPV packing in the linear regime, at the paper's τ,
 //! `dt` from 0.002 to just below the stability bound `2ζ/λ_max`.
 //!

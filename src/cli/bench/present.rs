@@ -96,7 +96,7 @@ pub(super) fn integrators(settings: &[Setting]) -> String {
     let mut md = String::from(
         "\n## Integrators on packings: error against run time\n\n\
          Linear regime (T_eff = 5e-5), ζ = 1. *Bias* is the scheme's exact chain against the \
-         continuous-time mode sum of the relaxed packing (PHYSICS.md §7): what an infinitely \
+         continuous-time mode sum of the relaxed packing (physics §7): what an infinitely \
          long run at that dt is off by, free of statistics. *Measured* is a run's value against \
          continuous time ± its block SE; *z* = (measured − chain)/SE checks the chain. Wall time \
          is per simulated time unit on one thread.\n\n\

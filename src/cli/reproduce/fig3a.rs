@@ -20,7 +20,7 @@ pub(super) const MODEL_TOLERANCE: f64 = 0.10;
 /// The shells the model tolerance applies to.
 pub(super) const Q_CHECKED: f64 = 1.2;
 
-/// The soft-disk scene of one (τ, T_eff) at `scale` (PHYSICS.md §8: φ = 1, 30 % polydispersity,
+/// The soft-disk scene of one (τ, T_eff) at `scale` (physics §8: φ = 1, 30 % polydispersity,
 /// dt = 0.01; the modes from the snapshot at the end of the transient, relaxed at v0 = 0).
 pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> String {
     let (side, transient, duration, every) = match scale {

@@ -5,7 +5,7 @@
 //! An open sheet's `G(q)` is the sum over its cells (the ring excluded) at the wave vectors of
 //! the square box that holds it, and the mode prediction is the same sum over the same cells
 //! with the dense modes of the whole sheet, ring included, the drive on the cells only
-//! (PHYSICS.md §9; `swirl_modes::DrivenCovariance`).
+//! (physics §4; `swirl_modes::DrivenCovariance`).
 
 use super::fig3a::{MODEL_TOLERANCE, Q_CHECKED, run_scene_text, style_key, worst_shell};
 use super::report::{Row, Section, Tolerance, Value};
@@ -53,7 +53,7 @@ fn sheets() -> [Sheet; 3] {
     ]
 }
 
-/// The SPV scene of one sheet at `scale` (PHYSICS.md §2, §8: A0 = π·U[0.85, 1.15], K = Γ = 1;
+/// The SPV scene of one sheet at `scale` (physics §2, §8: A0 = π·U[0.85, 1.15], K = Γ = 1;
 /// the open sheet with the paper's ring, λ = 0.3, κ = 0.5; dt = 0.01; the modes from the
 /// snapshot at the end of the transient, relaxed at v0 = 0).
 fn scene(scale: Scale, sheet: Sheet) -> String {

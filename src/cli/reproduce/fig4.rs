@@ -1,6 +1,6 @@
 //! `fig4`: the experiment. From a PIV series (`--piv SCENE`, a PIV scene naming the file, its
 //! frame interval and units; the built-in synthetic series shaped like the experiment when none
-//! is given), the paper's two-step fit (PHYSICS.md §6): ξ_T from the normalised G(q), then τ and
+//! is given), the paper's two-step fit (physics §6): ξ_T from the normalised G(q), then τ and
 //! μ/ζ from the autocorrelation, with C_vv(r) set against the continuum at the fit and the
 //! implied v0/v̄. Each once with the paper's (B+μ)/μ = 4.3 and once with the ratio swirl measures
 //! on the paper's soft disks (si-moduli's route (1)), so the report shows what the ratio does.

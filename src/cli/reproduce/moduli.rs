@@ -15,7 +15,7 @@ use super::report::{PAPER_BULK, PAPER_RATIO, PAPER_SHEAR, Row, Section, Toleranc
 use super::{Scale, Writer};
 use crate::dynamics::{SpvRecipe, soft_disk_packing, spv_periodic_packing};
 
-/// The fit range of routes (1) and (3), as the scenes use (PHYSICS.md §5).
+/// The fit range of routes (1) and (3), as the scenes use (physics §5).
 const Q_FIT: f64 = 1.5;
 /// The paper's number of shells for its through-origin fit.
 const PAPER_SHELLS: usize = 15;

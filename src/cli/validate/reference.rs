@@ -1,9 +1,10 @@
-//! The 20-digit continuum reference values (a copy of `shared/reference/continuum.json` kept in
-//! the continuum crate's test data), as parameter sets and expected values.
+//! The 20-digit continuum reference values (a copy of the continuum crate's test data, kept
+//! beside this file so that the package builds on its own; a test holds the two copies equal),
+//! as parameter sets and expected values.
 
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic};
 
-const JSON: &str = include_str!("../../../crates/continuum/tests/data/continuum.json");
+const JSON: &str = include_str!("continuum.json");
 
 fn num(v: &serde_json::Value) -> Result<f64, String> {
     v.as_str()
@@ -35,4 +36,20 @@ pub fn autocorrelation_cases() -> Result<Vec<(Elastic, f64, f64)>, String> {
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    /// This copy is the continuum crate's, byte for byte (when the workspace is there to compare).
+    #[test]
+    fn the_copy_is_the_continuum_crates() {
+        let theirs = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/crates/continuum/tests/data/continuum.json"
+        );
+        match std::fs::read_to_string(theirs) {
+            Ok(t) => assert_eq!(t, super::JSON),
+            Err(_) => eprintln!("skipped: {theirs} is not here (a packaged crate)"),
+        }
+    }
 }

@@ -1,4 +1,4 @@
-//! Shared by the modes crate's tests: the triangular lattice of PHYSICS.md §7.
+//! Shared by the modes crate's tests: the triangular lattice of physics §7.
 
 use swirl_geometry::{PeriodicBox, Vec2};
 use swirl_models::SoftDisks;

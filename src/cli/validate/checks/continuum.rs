@@ -1,4 +1,4 @@
-//! Continuum checks: the identities of PHYSICS.md §5 and the 20-digit reference values.
+//! Continuum checks: the identities of physics §5 and the 20-digit reference values.
 
 use swirl_continuum::{
     ActiveNoise, Cutoff, Elastic, mean_square_velocity, quadrature, velocity_autocorrelation,

@@ -1,4 +1,4 @@
-//! Dynamics checks: the exact results of PHYSICS.md §7, with tolerances of 3 standard errors
+//! Dynamics checks: the exact results of physics §7, with tolerances of 3 standard errors
 //! measured from independent cells, and FIRE's force balance.
 
 use swirl_dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};

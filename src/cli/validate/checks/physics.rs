@@ -1,5 +1,5 @@
 //! Simulation against normal modes (and the continuum theory, reported beside) through scenes:
-//! soft disks and SPV (PHYSICS.md §3–§5), and the moduli computed two ways.
+//! soft disks and SPV (physics §3–§5), and the moduli computed two ways.
 //!
 //! The 3-standard-error checks of G(q) run in the linear regime (T_eff = 5·10⁻⁵), where the
 //! harmonic mode prediction is exact up to statistics. At the paper's T_eff = 0.005 the simulated
