@@ -174,18 +174,24 @@ fn a_run_shorter_than_its_persistence_time_is_flagged() {
 /// Writes `toml` as a scene in a fresh `dir`, runs it through the binary into `dir/out`
 /// (success required) and returns the output and results.json.
 fn run_toml(dir: &std::path::Path, toml: &str) -> (Output, serde_json::Value) {
+    run_toml_with(dir, toml, &["--no-plots"])
+}
+
+/// `swirl run` on `toml` in `dir` (recreated) with `extra` flags; output in `dir/out`.
+fn run_toml_with(dir: &std::path::Path, toml: &str, extra: &[&str]) -> (Output, serde_json::Value) {
     let _ = std::fs::remove_dir_all(dir);
     std::fs::create_dir_all(dir).unwrap();
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, toml).unwrap();
     let out = dir.join("out");
-    let o = swirl(&[
+    let mut args = vec![
         "run",
         scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--no-plots",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = swirl(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let res = serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
     (o, res)
@@ -378,6 +384,19 @@ fn fig4_fits_the_series_with_both_ratios() {
     let xi = xi_row["swirl"]["value"].as_f64().unwrap();
     assert!(xi > 20.0 && xi < 60.0, "ξ_T = {xi}");
     assert_eq!(xi_row["verdict"], "differs");
+    // The same series declared in mm: its ξ_T is not set against the paper's µm.
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&scene, text.replace("[fit]", "length_unit = \"mm\"\n[fit]")).unwrap();
+    let mm = rows(&[
+        "reproduce",
+        "fig4",
+        "--piv",
+        scene.to_str().unwrap(),
+        "--out",
+        out,
+    ]);
+    assert_eq!(mm[0]["verdict"], "not_comparable");
+    assert!(mm[0]["claim"].as_str().unwrap().contains("ξ_T (mm)"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -425,26 +444,16 @@ fn write_piv_series(dir: &std::path::Path) -> std::path::PathBuf {
 #[test]
 fn scene_plots_name_their_units() {
     let dir = std::env::temp_dir().join(format!("swirl-plots-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("scene.toml");
-    std::fs::write(
-        &scene,
+    run_toml_with(
+        &dir,
         "name = \"plots\"\nseed = 2\n[model]\nkind = \"soft_disks\"\nbox_side = 20.0\n\
          [dynamics]\neffective_temperature = 5e-5\npersistence_time = 0.2\ndt = 0.01\n\
          transient = 2.0\nduration = 4.0\nsnapshot_interval = 0.1\n[observables]\n\
          velocity_structure = { q_max = 1.0, blocks = 4 }\n\
          mean_square_displacement = { max_lag = 1.0, blocks = 4 }\n",
-    )
-    .unwrap();
+        &[],
+    );
     let out = dir.join("out");
-    let o = swirl(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let svg = |name: &str| std::fs::read_to_string(out.join("plots").join(name)).unwrap();
     let g = svg("velocity_structure.svg");
     assert!(

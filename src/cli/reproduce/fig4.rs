@@ -52,18 +52,24 @@ fn value(x: [f64; 4]) -> Value {
 }
 
 /// The rows of one fit: against the paper's experimental values when the series is the
-/// experiment's, against what the synthetic series was made with otherwise.
+/// experiment's (ξ_T and τ only when the series is in µm and h, the paper's units; otherwise not
+/// comparable), against what the synthetic series was made with otherwise.
 fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
     let r = &f.res;
     let claim = |what: &str| format!("{what}, fitted with {}", f.label);
     let Some(xi_in) = synthetic else {
         let approx = Tolerance::Relative(APPROXIMATE);
         let paper = |s: &Stated| (Value::new(s.value, 0.0), s.source);
+        // The paper's values are in µm and h: a series in other units is not compared.
+        let units = &r.scene.piv;
+        let in_um = ["µm", "μm", "um"].contains(&units.length_unit.as_str());
+        let in_h = units.time_unit == "h";
+        let unit = |ok: bool, v: Value| ok.then_some(v);
         return vec![
             Row::new(
-                claim("ξ_T (µm)"),
+                claim(&format!("ξ_T ({})", units.length_unit)),
                 paper(&PAPER_XI_T),
-                Some(value(r.xi_transverse)),
+                unit(in_um, value(r.xi_transverse)),
                 approx,
                 "the series' G(q) gives another correlation length",
             ),
@@ -75,9 +81,9 @@ fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
                 "the implied v0/v̄ follows ξ_T and the ratio",
             ),
             Row::new(
-                claim("τ (h)"),
+                claim(&format!("τ ({})", units.time_unit)),
                 paper(&PAPER_TAU),
-                Some(value(r.persistence_time)),
+                unit(in_h, value(r.persistence_time)),
                 approx,
                 "the autocorrelation's decay gives another τ",
             ),
