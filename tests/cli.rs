@@ -370,14 +370,17 @@ fn fig4_fits_the_series_with_both_ratios() {
     );
     // A user's series (a CSV, as from PIV software): the experiment's rows.
     let scene = write_piv_series(&dir);
-    let own = rows(&[
-        "reproduce",
-        "fig4",
-        "--piv",
-        scene.to_str().unwrap(),
-        "--out",
-        out,
-    ]);
+    let fig4 = |scene: &std::path::Path| {
+        rows(&[
+            "reproduce",
+            "fig4",
+            "--piv",
+            scene.to_str().unwrap(),
+            "--out",
+            out,
+        ])
+    };
+    let own = fig4(&scene);
     assert_eq!(own.len(), 6);
     let xi_row = &own[0];
     assert_eq!(xi_row["reference"]["value"], 100.0);
@@ -387,14 +390,7 @@ fn fig4_fits_the_series_with_both_ratios() {
     // The same series declared in mm: its ξ_T is not set against the paper's µm.
     let text = std::fs::read_to_string(&scene).unwrap();
     std::fs::write(&scene, text.replace("[fit]", "length_unit = \"mm\"\n[fit]")).unwrap();
-    let mm = rows(&[
-        "reproduce",
-        "fig4",
-        "--piv",
-        scene.to_str().unwrap(),
-        "--out",
-        out,
-    ]);
+    let mm = fig4(&scene);
     assert_eq!(mm[0]["verdict"], "not_comparable");
     assert!(mm[0]["claim"].as_str().unwrap().contains("ξ_T (mm)"));
     std::fs::remove_dir_all(&dir).unwrap();

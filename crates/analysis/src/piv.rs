@@ -154,7 +154,7 @@ fn grid(points: &[(f64, f64, usize)], file: &str) -> Result<(Axis, Axis), Error>
     }
 }
 
-fn number(tok: &str, file: &str, line: usize, what: &str) -> Result<f64, Error> {
+pub(crate) fn number(tok: &str, file: &str, line: usize, what: &str) -> Result<f64, Error> {
     tok.trim().parse::<f64>().map_err(|_| {
         parse_error(
             file,

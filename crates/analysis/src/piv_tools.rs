@@ -8,7 +8,7 @@ use std::path::Path;
 
 use swirl_geometry::Vec2;
 
-use crate::piv::{frame_field, parse_error, read_series};
+use crate::piv::{frame_field, number, parse_error, read_series};
 use crate::{Error, PivData, Units, VelocityField};
 
 /// Metres per length unit, for the units PIVlab writes and those a user may ask for.
@@ -101,11 +101,6 @@ fn fields(line: &str) -> Vec<&str> {
     }
 }
 
-fn number(tok: &str, at: (&str, usize), what: &str) -> Result<f64, Error> {
-    tok.parse::<f64>()
-        .map_err(|_| parse_error(at.0, at.1, format!("{what}: '{tok}' is not a number")))
-}
-
 /// One row `x y u v` with its line, checked: a finite position and a finite or NaN velocity.
 fn vector(f: &[&str], at: (&str, usize)) -> Result<(f64, f64, Vec2, usize), Error> {
     if f.len() < 4 {
@@ -115,8 +110,8 @@ fn vector(f: &[&str], at: (&str, usize)) -> Result<(f64, f64, Vec2, usize), Erro
             format!("{} columns, need at least 4 (x y u v)", f.len()),
         ));
     }
-    let x = number(f[0], at, "x")?;
-    let y = number(f[1], at, "y")?;
+    let x = number(f[0], at.0, at.1, "x")?;
+    let y = number(f[1], at.0, at.1, "y")?;
     if !(x.is_finite() && y.is_finite() && x.abs() < 1e15 && y.abs() < 1e15) {
         return Err(parse_error(
             at.0,
@@ -124,7 +119,10 @@ fn vector(f: &[&str], at: (&str, usize)) -> Result<(f64, f64, Vec2, usize), Erro
             format!("position ({x}, {y}) is not finite"),
         ));
     }
-    let u = Vec2::new(number(f[2], at, "u")?, number(f[3], at, "v")?);
+    let u = Vec2::new(
+        number(f[2], at.0, at.1, "u")?,
+        number(f[3], at.0, at.1, "v")?,
+    );
     if u.x.is_infinite() || u.y.is_infinite() {
         return Err(parse_error(
             at.0,
@@ -174,7 +172,7 @@ pub fn parse_pivlab(
         }
         let (x, y, mut u, line) = vector(&f, (file, line))?;
         if let Some(kind) = f.get(type_column)
-            && number(kind, (file, line), "vector type")? == 0.0
+            && number(kind, file, line, "vector type")? == 0.0
         {
             u = Vec2::new(f64::NAN, f64::NAN);
         }
@@ -221,8 +219,8 @@ pub fn parse_openpiv(text: &str, file: &str, scale: [f64; 2]) -> Result<Velocity
         let f: Vec<&str> = t.split_whitespace().collect();
         let (x, y, mut u, line) = vector(&f, (file, line))?;
         if f.len() >= 6 {
-            let flag = number(f[4], (file, line), "flags")?;
-            let mask = number(f[5], (file, line), "mask")?;
+            let flag = number(f[4], file, line, "flags")?;
+            let mask = number(f[5], file, line, "mask")?;
             if mask != 0.0 || flag == 1.0 {
                 u = Vec2::new(f64::NAN, f64::NAN);
             }

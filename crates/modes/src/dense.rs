@@ -15,6 +15,8 @@ pub struct DenseModes {
     eigenvalues: Vec<f64>,
     vectors: Mat<f64>,
     zero_modes: usize,
+    /// `1e-9 λ_max`: eigenvalues at or below it in magnitude are zero modes.
+    zero_tolerance: f64,
 }
 
 impl DenseModes {
@@ -42,6 +44,7 @@ impl DenseModes {
             eigenvalues,
             vectors,
             zero_modes,
+            zero_tolerance: tol,
         })
     }
 
@@ -58,8 +61,7 @@ impl DenseModes {
     /// The eigenvalues with the zero modes (`|λ| ≤ 1e-9 λ_max`) set to exactly 0, so that a
     /// rounding-level stiffness is not frozen by a huge `τ`.
     pub(crate) fn zeroed_eigenvalues(&self) -> Vec<f64> {
-        let scale = self.eigenvalues.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-        let tol = 1e-9 * scale;
+        let tol = self.zero_tolerance;
         let zeroed = |l: f64| if l.abs() <= tol { 0.0 } else { l };
         self.eigenvalues.iter().map(|&l| zeroed(l)).collect()
     }
