@@ -152,47 +152,8 @@ fn parse_table(text: &str, file: &str) -> Result<Configuration, ConfigError> {
 }
 
 fn parse_samos(text: &str, file: &str) -> Result<Configuration, ConfigError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().expect("non-empty: checked by the caller");
-    let names: Vec<&str> = header.trim_start_matches('#').split_whitespace().collect();
-    let col = |n: &str| names.iter().position(|&c| c == n);
-    let (Some(cx), Some(cy)) = (col("x"), col("y")) else {
-        return Err(err(
-            file,
-            1,
-            "the SAMoS header must name `x` and `y` columns",
-        ));
-    };
-    let cr = col("radius");
-    let need = cx.max(cy).max(cr.unwrap_or(0)) + 1;
-    let mut pos = Vec::new();
-    let mut radii = Vec::new();
-    for (k, l) in lines {
-        let line = k + 1;
-        let t = l.trim();
-        if t.starts_with('#') {
-            continue;
-        }
-        let f: Vec<&str> = t.split_whitespace().collect();
-        if f.len() < need {
-            return Err(err(
-                file,
-                line,
-                format!("{} columns, the header needs at least {need}", f.len()),
-            ));
-        }
-        pos.push(Vec2::new(
-            num(f[cx], file, line, "x")?,
-            num(f[cy], file, line, "y")?,
-        ));
-        if let Some(c) = cr {
-            radii.push(num(f[c], file, line, "radius")?);
-        }
-    }
-    finish(pos, cr.map(|_| radii), None, Format::Samos, file)
+    let f = crate::trajectory::parse_samos_frame(text, file)?;
+    finish(f.positions, f.radii, None, Format::Samos, file)
 }
 
 /// The last frame of an extended-XYZ file, as a configuration.

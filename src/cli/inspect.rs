@@ -27,6 +27,7 @@ struct Report {
     areas_perimeters: Option<Vec<[f64; 2]>>,
     minimised: Option<Minimised>,
     modes: Option<Modes>,
+    prediction: Option<super::inspect_predict::Predicted>,
 }
 
 #[derive(Serialize)]
@@ -96,6 +97,20 @@ pub struct InspectArgs {
     /// The Hessian spectrum and the moduli (of the minimum, with --minimise).
     #[arg(long)]
     pub modes: bool,
+    /// Predict from the normal modes (of the minimum, with --minimise): `gq`, the mode
+    /// G(q) and <|v|²> by the sparse path, with the continuum's G(q) from the moduli; written
+    /// as STEM_gq.csv and .svg beside the report.
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub predict: Option<super::inspect_predict::Predict>,
+    /// --predict: persistence time τ (time; the paper's Fig. 3 point).
+    #[arg(long, default_value_t = 20.0)]
+    pub tau: f64,
+    /// --predict: effective temperature T_eff = ζ v0² τ/2 (energy; ζ = 1).
+    #[arg(long, default_value_t = 0.005)]
+    pub teff: f64,
+    /// --predict: largest |q| (1/length).
+    #[arg(long, default_value_t = std::f64::consts::PI)]
+    pub q_max: f64,
     /// The JSON report's path (default `runs/inspect/STEM.json`).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -111,7 +126,7 @@ impl InspectModel {
     }
 }
 
-fn parse_box(v: &str) -> Result<[f64; 2], String> {
+pub(crate) fn parse_box(v: &str) -> Result<[f64; 2], String> {
     let p: Vec<f64> = v
         .split(',')
         .map(|s| s.trim().parse::<f64>())
@@ -234,6 +249,24 @@ fn inspect(a: &InspectArgs) -> Result<(), String> {
     } else {
         None
     };
+    let out = report_path(a);
+    let prediction = match a.predict {
+        Some(_) => {
+            let args = super::inspect_predict::PredictArgs {
+                tau: a.tau,
+                teff: a.teff,
+                q_max: a.q_max,
+            };
+            if let Some(dir) = out.parent() {
+                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            }
+            let p = model.potential();
+            Some(super::inspect_predict::predict_gq(
+                p, &pos, domain, args, &out,
+            )?)
+        }
+        None => None,
+    };
     let report = Report {
         file: a.config.display().to_string(),
         format: c.format,
@@ -246,16 +279,8 @@ fn inspect(a: &InspectArgs) -> Result<(), String> {
         areas_perimeters,
         minimised,
         modes,
+        prediction,
     };
-    let out = a.out.clone().unwrap_or_else(|| {
-        let stem = a
-            .config
-            .file_stem()
-            .map_or("config".into(), |s| s.to_string_lossy());
-        crate::cli::report::output_root()
-            .join("inspect")
-            .join(format!("{stem}.json"))
-    });
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
@@ -263,6 +288,19 @@ fn inspect(a: &InspectArgs) -> Result<(), String> {
     crate::cli::report::write_atomic(&out, json.as_bytes()).map_err(|e| e.to_string())?;
     println!("  report in {}", out.display());
     Ok(())
+}
+
+/// `--out`, else `runs/inspect/STEM.json`.
+fn report_path(a: &InspectArgs) -> PathBuf {
+    a.out.clone().unwrap_or_else(|| {
+        let stem = a
+            .config
+            .file_stem()
+            .map_or("config".into(), |s| s.to_string_lossy());
+        crate::cli::report::output_root()
+            .join("inspect")
+            .join(format!("{stem}.json"))
+    })
 }
 
 /// FIRE to max |F| < 1e-10, reported.

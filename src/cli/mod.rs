@@ -10,8 +10,10 @@
 //! assert!(run.no_plots && run.out.is_none());
 //! ```
 
+mod analyse;
 mod bench;
 mod inspect;
+mod inspect_predict;
 pub mod plot;
 pub mod report;
 mod reproduce;
@@ -23,6 +25,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub use analyse::{AnalyseArgs, Measure};
 pub use bench::BenchArgs;
 pub use inspect::{InspectArgs, InspectModel};
 pub use reproduce::{ReproduceArgs, Scale};
@@ -49,6 +52,9 @@ pub enum Command {
     Run(RunArgs),
     /// Energy, forces, tiles, minimum, modes and moduli of one configuration file.
     Inspect(InspectArgs),
+    /// A scene's observables of a trajectory from a file (GSD, extended XYZ, SAMoS frames).
+    #[command(visible_alias = "analyze")]
+    Analyse(AnalyseArgs),
     /// Run the validation checks: each measured number against an independent reference.
     Validate(ValidateArgs),
     /// Error against run time for each numerical knob.
@@ -81,6 +87,7 @@ where
     match cli.command {
         Command::Run(a) => run::run(&a),
         Command::Inspect(a) => inspect::run(&a),
+        Command::Analyse(a) => analyse::run(&a),
         Command::Validate(a) => validate::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),

@@ -209,7 +209,7 @@ fn units(model: &crate::scene::Model) -> (&'static str, &'static str) {
 }
 
 /// Units in the axis labels of a plotted curve (its CSV keeps the bare names).
-fn with_units(c: &mut crate::scene::Curve, length: &str, time: &str) {
+pub(crate) fn with_units(c: &mut crate::scene::Curve, length: &str, time: &str) {
     use crate::scene::Observable as O;
     let is = |o: O| c.name == o.name();
     if is(O::VelocityStructure) {
@@ -226,7 +226,7 @@ fn with_units(c: &mut crate::scene::Curve, length: &str, time: &str) {
 }
 
 /// One SVG per curve in `out/plots`.
-fn plot_all(
+pub(crate) fn plot_all(
     curves: &[crate::scene::Curve],
     name: &str,
     out: &std::path::Path,

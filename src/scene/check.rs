@@ -320,7 +320,7 @@ fn dynamics(c: &Checker, d: &Dynamics) -> Result<(), SceneError> {
     Ok(())
 }
 
-fn observables(c: &Checker, o: &Observables, d: &Dynamics) -> Result<(), SceneError> {
+pub(crate) fn observables(c: &Checker, o: &Observables, d: &Dynamics) -> Result<(), SceneError> {
     let snapshots = (d.duration / d.snapshot_interval).floor();
     let need_blocks = |key: &str, blocks: usize| {
         if blocks < 2 || blocks as f64 > snapshots {
@@ -446,7 +446,7 @@ fn lag_blocks(c: &Checker, key: &str, s: &LagSettings, d: &Dynamics) -> Result<(
             &name,
             blocks,
             &format!(
-                "leaves fewer than two blocks of time origins at the largest lag ({lag} of                  {frames} snapshots): raise blocks, lower max_lag or run longer"
+                "leaves fewer than two blocks of time origins at the largest lag ({lag} of {frames} snapshots): raise blocks, lower max_lag or run longer"
             ),
         ));
     }

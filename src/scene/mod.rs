@@ -30,6 +30,7 @@
 //! names the key and the allowed range. Units are the simulation's (mean cell radius 1, ζ = 1
 //! unless set, time in units of the scene's `dt`-free time).
 
+mod analyse;
 mod build;
 mod check;
 mod frames;
@@ -44,6 +45,7 @@ mod schema;
 mod timecorr;
 mod timestep;
 
+pub use analyse::{Analysis, AnalysisResults, analyse_trajectory};
 pub use frames::{CellSeries, FrameStore};
 #[cfg(feature = "cli")]
 pub(crate) use output::write_curves;
@@ -128,6 +130,17 @@ pub enum SceneError {
         source: swirl_dynamics::Error,
         /// A hint (empty, or ` (p0 > 3.81: …)`).
         hint: &'static str,
+    },
+    /// A trajectory given to [`analyse_trajectory`] cannot be measured: which file, which frame
+    /// (0-based, of the file), what is wrong and what to change.
+    #[error("{file}, frame {frame}: {what}")]
+    Trajectory {
+        /// The file (or files) analysed.
+        file: String,
+        /// The frame.
+        frame: usize,
+        /// What is wrong.
+        what: String,
     },
     /// The output directory's working files cannot continue this run (the message says which
     /// file and how to start over).

@@ -10,7 +10,7 @@ use swirl_analysis::{
 use swirl_dynamics::{Error, Frame, Observer, State, write_checkpoint};
 use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
 
-use super::build::Packing;
+use super::build::{Packing, Window};
 use super::output::TrajectoryOut;
 use super::results::{AlphaRelaxation, Observable};
 use super::timecorr::{TimeCurves, time_correlations};
@@ -153,15 +153,40 @@ pub(crate) struct Measured {
     pub(crate) first_time: f64,
 }
 
+/// What the observables measure: the first `cells` particles of each snapshot, in `domain`
+/// (none: the open plane), over an open sheet's Fourier `window`, with the disks' `radii` for
+/// the trajectory file.
+pub(crate) struct Sample<'p> {
+    pub(crate) cells: usize,
+    pub(crate) domain: Option<PeriodicBox>,
+    pub(crate) window: Option<&'p Window>,
+    pub(crate) radii: Option<Vec<f64>>,
+}
+
+impl Packing {
+    /// The cells a scene measures (its ring left out).
+    pub(crate) fn sample(&self) -> Sample<'_> {
+        Sample {
+            cells: self.cells,
+            domain: self.domain,
+            window: self.window.as_ref(),
+            radii: match &self.model {
+                super::build::Model::Disks(d) => Some(d.radii().to_vec()),
+                _ => None,
+            },
+        }
+    }
+}
+
 impl<'a> Observables<'a> {
     /// The accumulators the scene asks for, and no others.
     pub(crate) fn new(
         scene: &'a Scene,
-        packing: &Packing,
+        packing: Sample<'_>,
         lattice: Option<&QLattice>,
     ) -> Result<Self, SceneError> {
         let o = &scene.observables;
-        let holding = packing.window.as_ref().map(|w| w.holding);
+        let holding = packing.window.map(|w| w.holding);
         let g = match (&o.velocity_structure, packing.domain.or(holding), lattice) {
             (Some(s), Some(b), Some(_)) => Some(VelocityStructure::new(b, s.q_max)?),
             _ => None,
@@ -194,20 +219,14 @@ impl<'a> Observables<'a> {
             cells: packing.cells,
             domain: packing.domain,
             g,
-            window: packing
-                .window
-                .as_ref()
-                .map(|w| (w.cells.clone(), window_note(w))),
+            window: packing.window.map(|w| (w.cells.clone(), window_note(w))),
             cvv,
             drift,
             speeds,
-            trajectory: o.trajectory.clone().map(|t| {
-                let radii = match &packing.model {
-                    super::build::Model::Disks(d) => Some(d.radii().to_vec()),
-                    _ => None,
-                };
-                TrajectoryOut::new(t, packing.domain, (packing.cells, radii))
-            }),
+            trajectory: o
+                .trajectory
+                .clone()
+                .map(|t| TrajectoryOut::new(t, packing.domain, (packing.cells, packing.radii))),
             msv_series: Vec::new(),
             count: 0,
             first_time: f64::NAN,

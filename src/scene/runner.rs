@@ -263,7 +263,7 @@ fn analyse(
     predicted: &Predicted,
 ) -> Result<Analysed, SceneError> {
     let drive = build::drive(scene)?;
-    let mut observables = Observables::new(scene, packing, lattice)?;
+    let mut observables = Observables::new(scene, packing.sample(), lattice)?;
     observables.feed(frames)?;
     let mut measured = observables.results(out)?;
     let area = packing.area_per_cell;

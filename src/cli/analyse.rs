@@ -1,0 +1,192 @@
+//! `swirl analyse TRAJ… [--every K] [--observables gq,cvv,autocorr,fs,msd,speed] [--box LX,LY]`
+//! (also `cargo xtask analyse`): a scene's observables and plots of a trajectory from HOOMD-blue
+//! (GSD), OVITO or swirl (extended XYZ) or SAMoS (one text file per frame), without simulating.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::scene::{
+    Analysis, CorrelationSettings, HistogramSettings, LagSettings, Observables, StructureSettings,
+    analyse_trajectory,
+};
+use crate::trajectory::read_trajectory;
+
+/// `swirl analyse TRAJ… [options]`: the observables of a trajectory in `runs/analyse/STEM`
+/// unless `--out` (CSVs, `results.json`, SVG plots).
+#[derive(Debug, clap::Args)]
+pub struct AnalyseArgs {
+    /// The trajectory: one GSD or extended-XYZ file, or SAMoS frames (one file per frame, in
+    /// the order given).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Use every K-th frame, from the first.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub every: usize,
+    /// What to measure: gq (G(q)), cvv (C_vv(r)), autocorr (⟨v(t)·v(0)⟩), fs (F_s(q, t) and
+    /// τ_α), msd, speed (the speed distribution).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "gq,cvv,autocorr,fs,msd,speed"
+    )]
+    pub observables: Vec<Measure>,
+    /// Periodic box `LX,LY` (default: the file's; none means the open plane).
+    #[arg(long = "box", value_name = "LX,LY", value_parser = super::inspect::parse_box)]
+    pub domain: Option<[f64; 2]>,
+    /// Time per simulation step of a GSD file that logs no time (HOOMD's `dt`): frame times are
+    /// then `step × DT`.
+    #[arg(long, value_name = "DT")]
+    pub dt: Option<f64>,
+    /// Time between consecutive frames of the file (overrides the file's times; without either,
+    /// time is counted in frames).
+    #[arg(long, value_name = "T")]
+    pub frame_interval: Option<f64>,
+    /// Largest lag of the time correlations (time; default a tenth of the frames' span).
+    #[arg(long, value_name = "T")]
+    pub max_lag: Option<f64>,
+    /// Largest |q| of G(q) (1/length).
+    #[arg(long, default_value_t = StructureSettings::default().q_max)]
+    pub q_max: f64,
+    /// Largest r of C_vv(r) (length).
+    #[arg(long, default_value_t = CorrelationSettings::default().r_max)]
+    pub r_max: f64,
+    /// Bin width of C_vv(r) (length).
+    #[arg(long, default_value_t = CorrelationSettings::default().bin_width)]
+    pub bin_width: f64,
+    /// Wave number of F_s(q, t) (1/length; default 2π/σ̄, σ̄ the frames' mean radius, else 1).
+    #[arg(long, value_name = "Q")]
+    pub fs_q: Option<f64>,
+    /// Output folder (default `runs/analyse/STEM`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write no SVG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// One observable of `swirl analyse`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Measure {
+    /// `G(q) = ⟨|v(q)|²⟩`.
+    Gq,
+    /// `C_vv(r)`.
+    Cvv,
+    /// `⟨v(t)·v(0)⟩`.
+    Autocorr,
+    /// `F_s(q, t)` and `τ_α`.
+    Fs,
+    /// Mean square displacement.
+    Msd,
+    /// Distribution of `|v|/√⟨|v|²⟩`.
+    Speed,
+}
+
+/// The scene's `[observables]` for the measures asked for, with the command line's settings.
+fn observables(a: &AnalyseArgs) -> Observables {
+    let has = |m: Measure| a.observables.contains(&m);
+    let lag = LagSettings {
+        max_lag: a.max_lag,
+        ..LagSettings::default()
+    };
+    Observables {
+        velocity_structure: has(Measure::Gq).then(|| StructureSettings {
+            q_max: a.q_max,
+            ..StructureSettings::default()
+        }),
+        velocity_correlation: has(Measure::Cvv).then(|| CorrelationSettings {
+            r_max: a.r_max,
+            bin_width: a.bin_width,
+            ..CorrelationSettings::default()
+        }),
+        velocity_autocorrelation: has(Measure::Autocorr).then(|| lag.clone()),
+        self_intermediate_scattering: has(Measure::Fs).then(|| LagSettings {
+            q: a.fs_q,
+            ..lag.clone()
+        }),
+        mean_square_displacement: has(Measure::Msd).then(|| lag.clone()),
+        speed_distribution: has(Measure::Speed).then(HistogramSettings::default),
+        trajectory: None,
+    }
+}
+
+/// Runs `analyse`.
+pub fn run(a: &AnalyseArgs) -> ExitCode {
+    match analyse(a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(m) => {
+            eprintln!("error: {m}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn analyse(a: &AnalyseArgs) -> Result<(), String> {
+    let (mut frames, steps) = read_trajectory(&a.files).map_err(|e| e.to_string())?;
+    if let (Some(dt), Some(steps)) = (a.dt, &steps) {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(format!("--dt {dt}: must be finite and > 0"));
+        }
+        for (f, &s) in frames.iter_mut().zip(steps) {
+            f.time.get_or_insert(s as f64 * dt);
+        }
+    } else if a.dt.is_some() {
+        return Err("--dt applies to GSD files (their steps); give --frame-interval".into());
+    }
+    let first = &a.files[0];
+    let stem = first
+        .file_stem()
+        .map_or("trajectory".into(), |s| s.to_string_lossy().into_owned());
+    let file = match a.files.len() {
+        1 => first.display().to_string(),
+        n => format!("{} (and {} more files)", first.display(), n - 1),
+    };
+    let analysis = Analysis {
+        name: stem.clone(),
+        file,
+        observables: observables(a),
+        every: a.every,
+        domain: a.domain,
+        frame_interval: a.frame_interval,
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        crate::cli::report::output_root()
+            .join("analyse")
+            .join(&stem)
+    });
+    let res = analyse_trajectory(&frames, &analysis, &out).map_err(|e| e.to_string())?;
+    let unit = if res.time_unit == "frame" {
+        " frames"
+    } else {
+        ""
+    };
+    println!(
+        "{}: {} particles, {} frames {}{unit} apart{}",
+        a.files[0].display(),
+        res.particles,
+        res.frames,
+        res.frame_interval,
+        res.domain
+            .map_or(", open plane".into(), |[x, y]| format!(", box {x} × {y}"))
+    );
+    if let Some([m, se]) = res.mean_square_velocity {
+        println!("  <|v|²> = {m:.5e} ± {se:.1e}");
+    }
+    if let Some(t) = res.tau_alpha {
+        let at_least = if t.reached { "=" } else { "≥" };
+        println!("  τ_α {at_least} {}{unit}", t.value);
+    }
+    if !a.no_plots {
+        let time = if res.time_unit == "frame" {
+            "frames"
+        } else {
+            "time"
+        };
+        let mut curves = res.curves.clone();
+        for c in &mut curves {
+            super::run::with_units(c, "length", time);
+        }
+        super::run::plot_all(&curves, &res.name, &out)?;
+    }
+    println!("  outputs in {}", out.display());
+    Ok(())
+}
