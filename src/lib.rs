@@ -30,3 +30,4 @@ pub mod scene;
 #[doc = include_str!("../docs/physics.md")]
 pub mod physics {}
 pub mod trajectory;
+pub mod vtk;

@@ -31,7 +31,8 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> 
 /// The trajectory a scene asks for, gathered snapshot by snapshot: every `every`-th as one
 /// frame with positions wrapped into the box (if periodic), velocities, species `C` for the
 /// first `cells` particles and `R` for an open sheet's ring, radii when the model has them;
-/// written as `trajectory.xyz` or `trajectory.gsd` ([`crate::trajectory`], [`crate::gsd`]).
+/// written as `trajectory.xyz`, `trajectory.gsd` or `trajectory/*.vtp` ([`crate::trajectory`],
+/// [`crate::gsd`], [`crate::vtk`]).
 pub(crate) struct TrajectoryOut {
     settings: super::TrajectorySettings,
     domain: Option<PeriodicBox>,
@@ -89,7 +90,7 @@ impl TrajectoryOut {
             super::TrajectoryFormat::Xyz => {
                 crate::trajectory::append_xyz_frame(&mut self.text, &frame)
             }
-            super::TrajectoryFormat::Gsd => {
+            super::TrajectoryFormat::Gsd | super::TrajectoryFormat::Vtp => {
                 self.frames.push(frame);
                 self.steps.push(step);
             }
@@ -108,6 +109,19 @@ impl TrajectoryOut {
                     SceneError::Io {
                         path: path.display().to_string(),
                         message: e.to_string(),
+                    }
+                })
+            }
+            super::TrajectoryFormat::Vtp => {
+                let shapes = match self.radii {
+                    Some(_) => crate::vtk::Shapes::Points,
+                    None => crate::vtk::Shapes::Tiles,
+                };
+                let dir = out.join("trajectory");
+                crate::vtk::write_vtp_series(&dir, &self.frames, shapes).map_err(|e| {
+                    SceneError::Io {
+                        path: e.file,
+                        message: e.what,
                     }
                 })
             }

@@ -346,8 +346,8 @@ impl Default for HistogramSettings {
 pub struct TrajectorySettings {
     /// Write every k-th snapshot (1).
     pub every: usize,
-    /// The file format: extended XYZ (`trajectory.xyz`, the default) or GSD
-    /// (`trajectory.gsd`, HOOMD's schema, read by freud and OVITO).
+    /// The file format: extended XYZ (`trajectory.xyz`, the default), GSD (`trajectory.gsd`,
+    /// HOOMD's schema, read by freud and OVITO) or VTK PolyData (`trajectory/`, ParaView).
     #[serde(skip_serializing_if = "TrajectoryFormat::is_xyz")]
     pub format: TrajectoryFormat,
 }
@@ -361,6 +361,9 @@ pub enum TrajectoryFormat {
     Xyz,
     /// GSD with the HOOMD schema.
     Gsd,
+    /// VTK PolyData for ParaView: `trajectory/frame_NNNNNN.vtp` and `trajectory/trajectory.pvd`
+    /// ([`crate::vtk`]; disks as points, SPV cells as their tiles).
+    Vtp,
 }
 
 impl TrajectoryFormat {

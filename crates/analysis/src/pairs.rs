@@ -7,6 +7,7 @@ use crate::Error;
 /// A radially binned result: bin centres `r` (length), the mean over snapshots and its standard
 /// error, raw and normalised by each snapshot's `⟨|v|²⟩`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RadialResult {
     /// Bin centres (length), every bin up to `r_max`.
     pub r: Vec<f64>,
@@ -310,7 +311,7 @@ impl<D: Domain> VelocityCorrelation<D> {
     /// own histogram (in parallel where rayon has threads) and the histograms summed in part
     /// order: the same bits whatever the thread count.
     fn add(&mut self, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), Error> {
-        use rayon::prelude::*;
+        use p3_maybe_rayon::prelude::*;
         check_snapshot(positions, velocities)?;
         let bins = self.bins;
         let binning = &self.binning;
@@ -363,6 +364,7 @@ pub struct SpeedDistribution {
 /// The speed distribution: bin centres `s`, probability density `p(s)` (`Σ p Δs` = fraction of
 /// cells inside the range), and the fraction beyond the last bin.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Distribution {
     /// Bin centres of `s = |v|/sqrt⟨|v|²⟩`.
     pub s: Vec<f64>,

@@ -311,6 +311,7 @@ impl Blocks {
 
 /// Shell-resolved result: `q` (1/length), mean `G` and its standard error (length²/time²).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ShellResult {
     /// Mean `|q|` of each shell's vectors (1/length).
     pub q: Vec<f64>,

@@ -7,7 +7,7 @@
 //! cells can be streamed from disk in chunks of cells; [`VelocityAutocorrelation`] and
 //! [`Displacements`] are the in-memory forms fed snapshot by snapshot.
 
-use rayon::prelude::*;
+use p3_maybe_rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use swirl_geometry::{Domain, PeriodicBox, Vec2};
 
@@ -45,6 +45,7 @@ impl Lags {
 /// Result of a time correlation: lag times (time units), values averaged over cells and time
 /// origins, and standard errors from blocks of time origins.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TimeCorrelation {
     /// Lag times `l · dt` (time units).
     pub lag: Vec<f64>,
@@ -682,6 +683,7 @@ fn shell_vectors(domain: &PeriodicBox, q: f64, width: f64) -> Result<Vec<Vec2>, 
 
 /// The structural relaxation time from `F_s`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Relaxation {
     /// `τ_α`: the first lag time at which `F_s < 0.5`.
     Reached(f64),

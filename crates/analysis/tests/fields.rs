@@ -312,6 +312,10 @@ fn speed_distribution_of_gaussian_velocities_is_rayleigh() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "rayon"),
+    ignore = "serial build: run with --features rayon (cargo test --workspace has it)"
+)]
 fn pair_binning_gives_the_same_bits_on_one_thread_and_two() {
     let mut rng = Pcg64::seed_from_u64(12);
     let l = 60.0;

@@ -38,6 +38,7 @@ impl Default for FitOptions {
 
 /// A one-parameter fit result.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Fit {
     /// Best-fit value.
     pub value: f64,
@@ -53,6 +54,7 @@ pub struct Fit {
 
 /// Result of [`fit_correlation_length`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StructureFit {
     /// Transverse correlation length `ξ_T` (data length unit) with its error and interval.
     pub xi_transverse: Fit,
@@ -62,6 +64,7 @@ pub struct StructureFit {
 
 /// Result of [`fit_persistence_time`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct AutocorrelationFit {
     /// Persistence time `τ` (data time unit) with its error and interval.
     pub persistence_time: Fit,

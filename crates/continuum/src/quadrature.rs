@@ -8,6 +8,7 @@ use crate::Error;
 
 /// An integral's value with its estimated absolute error.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Estimate {
     /// The value.
     pub value: f64,

@@ -174,7 +174,7 @@ impl Integrator {
                 };
                 // Every cell's update is independent: the same bits on any number of threads.
                 if n >= PARALLEL_CELLS {
-                    use rayon::prelude::*;
+                    use p3_maybe_rayon::prelude::*;
                     state
                         .positions
                         .par_iter_mut()
@@ -241,7 +241,7 @@ impl Integrator {
             }
         };
         if state.orientations.len() >= PARALLEL_CELLS {
-            use rayon::prelude::*;
+            use p3_maybe_rayon::prelude::*;
             state
                 .orientations
                 .par_chunks_mut(CHUNK)

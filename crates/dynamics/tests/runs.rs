@@ -254,6 +254,10 @@ fn drive_from_effective_temperature_names_the_bad_parameter() {
 /// Above the parallel threshold (2·10⁴ disks) forces, updates and angle turns run on rayon: one
 /// thread and two give the same bits.
 #[test]
+#[cfg_attr(
+    not(feature = "rayon"),
+    ignore = "serial build: run with --features rayon (cargo test --workspace has it)"
+)]
 fn one_and_two_threads_give_the_same_trajectory() {
     use rand::{RngExt, SeedableRng};
     let l = 260.0;

@@ -36,18 +36,22 @@
 mod domain;
 mod error;
 mod grid;
+#[cfg(feature = "tessellation")]
 mod mesh;
 mod neighbours;
 mod pairs;
 mod qspace;
+#[cfg(feature = "tessellation")]
 mod tessellation;
 
 pub use domain::{Domain, OpenPlane, PeriodicBox};
 pub use error::Error;
+#[cfg(feature = "tessellation")]
 pub use mesh::{Mesh, MeshStats};
 pub use neighbours::NeighbourList;
 pub use pairs::{CellBlock, CellBlocks, PairVisitor};
 pub use qspace::{QLattice, Shell};
+#[cfg(feature = "tessellation")]
 pub use tessellation::Tessellation;
 
 /// What the other swirl crates and the tests share but a user of the geometry need not see (as
@@ -55,9 +59,11 @@ pub use tessellation::Tessellation;
 /// that the tests hold the neighbour list against, the plane-wave phase tables, the
 /// circumcentre.
 pub mod details {
+    #[cfg(feature = "tessellation")]
     pub use crate::mesh::{FanEntry, RebuildReason, Repair};
     pub use crate::neighbours::brute_force_pairs;
     pub use crate::qspace::Phases;
+    #[cfg(feature = "tessellation")]
     pub use crate::tessellation::{Image, circumcentre};
 }
 
@@ -70,6 +76,7 @@ pub fn triangulations_built() -> u64 {
 pub(crate) static TRIANGULATIONS: std::sync::atomic::AtomicU64 =
     std::sync::atomic::AtomicU64::new(0);
 
+#[cfg(feature = "tessellation")]
 pub(crate) fn count_triangulation() {
     TRIANGULATIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
 }

@@ -172,7 +172,7 @@ impl<D: Domain + Sync> SoftDisks<D> {
     /// The force loop for large N: [`FORCE_BLOCKS`] fixed blocks of the pair list, each into its
     /// own buffer (in parallel), then the buffers added in order. Same bits on any thread count.
     fn forces_parallel(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
-        use rayon::prelude::*;
+        use p3_maybe_rayon::prelude::*;
         let n = self.radii.len();
         let pairs = self.list.pairs();
         let par = &mut self.parallel;

@@ -6,6 +6,7 @@ use crate::Error;
 
 /// What [`check_minimum`] found.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MinimumReport {
     /// `max_i |F_i|` (force units).
     pub max_force: f64,

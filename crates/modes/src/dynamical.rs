@@ -84,6 +84,7 @@ pub fn dynamical_matrix(h: &BlockHessian, phases: &Phases, mn: [i32; 2]) -> Dyna
 
 /// Elastic moduli per cell (force·length) with standard errors.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Moduli {
     /// Bulk modulus `B`.
     pub bulk: f64,
@@ -101,6 +102,7 @@ pub struct Moduli {
 /// and the averages over its vectors of `λ_L/q²` and `λ_T/q²` (force·length), the eigenvalues of
 /// `D(q)` divided by `|q|²` vector by vector.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Dispersion {
     /// Mean `|q|²` of each shell (1/length²).
     pub q2: Vec<f64>,

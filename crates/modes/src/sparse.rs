@@ -438,6 +438,7 @@ fn trace(factor: &Forward) -> f64 {
 
 /// A stochastic estimate with its standard error.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TraceEstimate {
     /// The estimate.
     pub value: f64,

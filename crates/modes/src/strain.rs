@@ -32,6 +32,7 @@ pub type InBox<'a> = dyn FnMut(PeriodicBox) -> Result<Box<dyn Potential>, Error>
 
 /// The strain route's results.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StrainModuli {
     /// The `D(q)`-comparable moduli per cell (force·length), relaxed, with the
     /// finite-difference error as their standard errors.
