@@ -40,7 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let start = Instant::now();
     let path = dir.join("frames.bin");
-    let mut frames = FrameStore::create(&path, n)?;
+    let mut frames = FrameStore::create(&path, n, false)?;
     let mut rng = Pcg64::seed_from_u64(1);
     let mut pos: Vec<Vec2> = (0..n)
         .map(|_| Vec2::new(rng.random::<f64>() * side, rng.random::<f64>() * side))
@@ -51,7 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             *v = Vec2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
             *p = b.wrap(*p + *v * 0.01);
         }
-        frames.push(s as u64, &pos, &vel)?;
+        frames.push(s as u64, &pos, &vel, &[])?;
     }
     frames.sync()?;
     let wrote = start.elapsed().as_secs_f64();

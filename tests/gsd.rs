@@ -181,6 +181,8 @@ fn a_scene_writes_the_same_trajectory_as_gsd_and_as_xyz() {
             bits(b.velocities.as_ref().unwrap())
         );
         assert_eq!((&a.radii, a.domain, a.time), (&b.radii, b.domain, b.time));
+        let n = |f: &Frame| bits(f.polarities.as_ref().expect("polarities"));
+        assert_eq!(n(a), n(b));
     }
     // Steps of dt = 0.01: the first snapshot after the transient of 1.0, then every 2 × 0.5.
     assert_eq!(steps[0], 150);

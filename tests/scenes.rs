@@ -429,13 +429,18 @@ fn outputs_state_their_conventions() {
 
     // The same correlations in memory from the run's snapshot file.
     let n = res.particles;
-    let mut frames =
-        swirl::scene::FrameStore::resume(&out.join(".work/frames.bin"), n, res.snapshots).unwrap();
+    let mut frames = swirl::scene::FrameStore::resume(
+        &out.join(".work/frames.bin"),
+        n,
+        scene.observables.trajectory.is_some(),
+        res.snapshots,
+    )
+    .unwrap();
     let b = swirl::geometry::PeriodicBox::square(16.0).unwrap();
     let mut disp = Displacements::new(Some(b));
     let mut acf = VelocityAutocorrelation::new();
     frames
-        .for_each(|_, p, v| {
+        .for_each(|_, p, v, _| {
             disp.accumulate(&Snapshot::new(p, v)).unwrap();
             acf.accumulate(&Snapshot::new(p, v)).unwrap();
             Ok(())

@@ -126,6 +126,20 @@ fn a_runs_trajectory_holds_every_snapshot_exactly() {
     assert_eq!(frames[0].domain, Some([12.0, 12.0]));
     let dt = frames[1].time.unwrap() - frames[0].time.unwrap();
     assert!((dt - 0.5).abs() < 1e-12);
+    // Polarities: unit vectors, and v_i = v0 n_i + F_i/ζ with Σ F_i = 0 (pair forces), so
+    // Σ v_i = v0 Σ n_i in every frame.
+    let v0 = res.speed;
+    for f in &frames {
+        let n = f.polarities.as_ref().expect("polarity column");
+        assert!(n.iter().all(|n| (n.norm() - 1.0).abs() < 1e-15));
+        let sv: swirl::geometry::Vec2 = f.velocities.as_ref().unwrap().iter().sum();
+        let sn: swirl::geometry::Vec2 = n.iter().sum();
+        assert!(
+            (sv - sn * v0).norm() < 1e-12 * v0 * n.len() as f64,
+            "{sv:?} vs {:?}",
+            sn * v0
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -98,7 +98,7 @@ pub fn analyse_trajectory(
     };
     let work = out.join(".work");
     std::fs::create_dir_all(&work).map_err(|e| super::output::io_err(&work, e))?;
-    let mut store = FrameStore::create(&work.join("frames.bin"), layout.cells)?;
+    let mut store = FrameStore::create(&work.join("frames.bin"), layout.cells, false)?;
     let zeros = vec![Vec2::zeros(); layout.cells];
     for (k, f) in used.iter().enumerate() {
         let p: Vec<Vec2> = match &layout.domain {
@@ -112,7 +112,7 @@ pub fn analyse_trajectory(
             .velocities
             .as_ref()
             .map_or(&zeros[..], |v| &v[..layout.cells]);
-        store.push(k as u64, &p, v)?;
+        store.push(k as u64, &p, v, &[])?;
     }
     let sample = Sample {
         cells: layout.cells,

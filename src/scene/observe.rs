@@ -83,7 +83,10 @@ impl Observer for Recorder<'_> {
         let (s, plan) = (frame.step, self.schedule);
         if self.snapshots && s > plan.transient {
             let v = frame.velocities;
-            self.frames.push(s, frame.positions, v).map_err(carried)?;
+            let angles = frame.orientations;
+            self.frames
+                .push(s, frame.positions, v, angles)
+                .map_err(carried)?;
         }
         if s.is_multiple_of(plan.checkpoint_every) && s < plan.total {
             self.frames.sync().map_err(carried)?;
@@ -237,14 +240,19 @@ impl<'a> Observables<'a> {
     /// Feeds every snapshot of `frames`, in order, then computes the time correlations from
     /// the same file, a chunk of cells at a time.
     pub(crate) fn feed(&mut self, frames: &mut FrameStore) -> Result<(), SceneError> {
-        frames.for_each(|step, pos, vel| self.accumulate(step, pos, vel))?;
+        frames.for_each(|step, pos, vel, angles| self.accumulate(step, (pos, vel), angles))?;
         let drift = self.drift.as_ref().map(Drift::path);
         let (scene, cells, domain) = (self.scene, self.cells, self.domain);
         self.times = time_correlations(scene, frames, cells, domain, drift, self.first_time)?;
         Ok(())
     }
 
-    fn accumulate(&mut self, step: u64, pos: &[Vec2], vel: &[Vec2]) -> Result<(), SceneError> {
+    fn accumulate(
+        &mut self,
+        step: u64,
+        (pos, vel): (&[Vec2], &[Vec2]),
+        angles: &[f64],
+    ) -> Result<(), SceneError> {
         // Cells only: the boundary ring of an open sheet is not measured.
         let cells = self.cells;
         let time = step as f64 * self.scene.dynamics.dt;
@@ -278,7 +286,7 @@ impl<'a> Observables<'a> {
             o.accumulate(&snapshot)?;
         }
         if let Some(t) = &mut self.trajectory {
-            t.push(self.count, (step, time), pos, vel);
+            t.push(self.count, (step, time), (pos, vel), angles);
         }
         self.count += 1;
         Ok(())

@@ -29,7 +29,7 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> 
 }
 
 /// The trajectory a scene asks for, gathered snapshot by snapshot: every `every`-th as one
-/// frame with positions wrapped into the box (if periodic), velocities, species `C` for the
+/// frame with positions wrapped into the box (if periodic), velocities, polarities, species `C` for the
 /// first `cells` particles and `R` for an open sheet's ring, radii when the model has them;
 /// written as `trajectory.xyz`, `trajectory.gsd` or `trajectory/*.vtp` ([`crate::trajectory`],
 /// [`crate::gsd`], [`crate::vtk`]).
@@ -60,13 +60,14 @@ impl TrajectoryOut {
         }
     }
 
-    /// Snapshot number `count` (at `step`, `time`): kept if it is an `every`-th one.
+    /// Snapshot number `count` (at `step`, `time`): kept if it is an `every`-th one, with the
+    /// polarities `n_i = (cos θ_i, sin θ_i)` of `angles` (none if empty).
     pub(crate) fn push(
         &mut self,
         count: u64,
         (step, time): (u64, f64),
-        pos: &[Vec2],
-        vel: &[Vec2],
+        (pos, vel): (&[Vec2], &[Vec2]),
+        angles: &[f64],
     ) {
         if !count.is_multiple_of(self.settings.every as u64) {
             return;
@@ -84,7 +85,8 @@ impl TrajectoryOut {
                 .collect(),
             velocities: Some(vel.to_vec()),
             radii: self.radii.clone(),
-            polarities: None,
+            polarities: (!angles.is_empty())
+                .then(|| angles.iter().map(|a| Vec2::new(a.cos(), a.sin())).collect()),
         };
         match self.settings.format {
             super::TrajectoryFormat::Xyz => {

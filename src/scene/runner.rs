@@ -54,6 +54,8 @@ impl WorkFiles {
         plan: &Schedule,
     ) -> Result<(State, FrameStore, Option<u64>), SceneError> {
         let n = positions.len();
+        // Orientations are kept only for a trajectory file (its polarities).
+        let angles = scene.observables.trajectory.is_some();
         match read_checkpoint(&self.checkpoint) {
             Ok((s, seed, dt))
                 if seed == scene.seed
@@ -61,7 +63,7 @@ impl WorkFiles {
                     && s.len() == n
                     && s.step <= plan.total =>
             {
-                let f = FrameStore::resume(&self.stream, n, plan.snapshots_at(s.step))?;
+                let f = FrameStore::resume(&self.stream, n, angles, plan.snapshots_at(s.step))?;
                 let step = s.step;
                 Ok((s, f, Some(step)))
             }
@@ -69,7 +71,7 @@ impl WorkFiles {
                 // A fresh start: no snapshot of an earlier attempt may stand in for this run's.
                 let _ = std::fs::remove_file(&self.relaxed);
                 let s = State::new(positions.to_vec(), scene.seed)?;
-                Ok((s, FrameStore::create(&self.stream, n)?, None))
+                Ok((s, FrameStore::create(&self.stream, n, angles)?, None))
             }
         }
     }

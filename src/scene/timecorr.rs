@@ -43,7 +43,7 @@ pub fn stream_time_correlations(
 ) -> Result<TimeCurves, SceneError> {
     let mut drift = Drift::new(domain);
     let mut first = None;
-    frames.for_each(|step, p, _| {
+    frames.for_each(|step, p, _, _| {
         first.get_or_insert(step as f64 * scene.dynamics.dt);
         Ok(drift.accumulate(&Snapshot::new(&p[..cells], &[]))?)
     })?;
