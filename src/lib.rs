@@ -24,6 +24,7 @@ pub mod compare;
 pub mod config;
 pub mod gsd;
 pub mod scene;
+pub mod sweep;
 
 /// The physics and conventions swirl implements, cited in the code as "physics §N" (the
 /// repository's `docs/physics.md`).

@@ -15,9 +15,12 @@ mod bench;
 mod inspect;
 mod inspect_predict;
 pub mod plot;
+pub mod plot_map;
 pub mod report;
 mod reproduce;
 mod run;
+mod sweep;
+mod sweep_plot;
 mod validate;
 
 use std::path::PathBuf;
@@ -30,6 +33,7 @@ pub use bench::BenchArgs;
 pub use inspect::{InspectArgs, InspectModel};
 pub use reproduce::{ReproduceArgs, Scale};
 pub use run::RunArgs;
+pub use sweep::{SweepAction, SweepArgs, Where};
 pub use validate::ValidateArgs;
 
 /// `swirl`: mechanics of dense active matter and confluent cell sheets.
@@ -59,6 +63,8 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Error against run time for each numerical knob.
     Bench(BenchArgs),
+    /// Parameter sweeps: plan, run here, submit to Slurm, status, merge.
+    Sweep(SweepArgs),
     /// Reproduce the paper's figures, with a report of its stated values beside swirl's.
     Reproduce(ReproduceArgs),
 }
@@ -91,5 +97,6 @@ where
         Command::Validate(a) => validate::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
     }
 }

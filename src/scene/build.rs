@@ -229,6 +229,10 @@ pub(crate) fn integrator(scene: &Scene, drive: Drive) -> Result<Integrator, Scen
     let scheme = match d.integrator {
         IntegratorKind::EulerMaruyama => Scheme::EulerMaruyama,
         IntegratorKind::Heun => Scheme::Heun,
+        IntegratorKind::Thermal => {
+            let t = drive.effective_temperature();
+            return Ok(Integrator::thermal(d.friction, t, d.dt, scene.seed)?);
+        }
     };
     Ok(Integrator::new(drive, d.dt, scheme, scene.seed)?)
 }
@@ -244,7 +248,11 @@ pub(crate) fn predictor(
 ) -> Result<ModePredictor, SceneError> {
     let d = &scene.dynamics;
     let chain = match d.integrator {
-        IntegratorKind::EulerMaruyama => Chain::EulerMaruyama { dt: d.dt },
+        // Thermal scenes have no mode predictions (the checker refuses them): the chain is
+        // never used.
+        IntegratorKind::EulerMaruyama | IntegratorKind::Thermal => {
+            Chain::EulerMaruyama { dt: d.dt }
+        }
         // An open sheet's modes are always dense.
         IntegratorKind::Heun
             if cells <= ModePredictor::AUTO_DENSE_MAX || !scene.model.is_periodic() =>

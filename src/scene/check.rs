@@ -127,6 +127,14 @@ pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
     dynamics(&c, &raw.dynamics)?;
     observables(&c, &raw.observables, &raw.dynamics)?;
     predictions(&c, &raw.predictions, &raw.observables, &model)?;
+    let p = &raw.predictions;
+    if raw.dynamics.integrator.is_thermal() && (p.modes || p.moduli || p.continuum) {
+        return Err(c.fail(
+            "predictions",
+            "(modes, moduli or continuum)",
+            "predict active velocities: a thermal scene has none, leave them out",
+        ));
+    }
     Ok(Scene {
         name: raw.name,
         description: raw.description,
@@ -284,6 +292,14 @@ fn dynamics(c: &Checker, d: &Dynamics) -> Result<(), SceneError> {
                 "give exactly one of `speed` and `effective_temperature`",
             ));
         }
+    }
+    if d.integrator.is_thermal() && d.effective_temperature.is_none_or(|t| t <= 0.0) {
+        return Err(c.fail(
+            "dynamics.effective_temperature",
+            d.effective_temperature
+                .map_or("(none)".into(), |t| t.to_string()),
+            "a thermal scene needs the temperature: effective_temperature > 0, and no speed",
+        ));
     }
     let tau = d.persistence_time;
     let key = "dynamics.persistence_time";

@@ -186,6 +186,15 @@ impl Stationarity {
     /// From the scene's `[dynamics]`.
     pub fn of(scene: &Scene) -> Self {
         let d = &scene.dynamics;
+        if d.integrator.is_thermal() {
+            // No orientations to decorrelate: only the slowest mode can make it not stationary.
+            return Self {
+                stationary: true,
+                persistence_times: f64::INFINITY,
+                slowest_mode_time: None,
+                reason: None,
+            };
+        }
         let tau = d.persistence_time;
         let n = d.duration / tau;
         let stationary = n >= Self::PERSISTENCE_TIMES;

@@ -345,7 +345,12 @@ pub fn run_scene_with(
     let res = RunResults {
         scene: scene.clone(),
         particles: packing.positions.len(),
-        speed: drive.speed(),
+        // A thermal scene has no self-propulsion: its T_eff is the temperature.
+        speed: if scene.dynamics.integrator.is_thermal() {
+            0.0
+        } else {
+            drive.speed()
+        },
         effective_temperature: drive.effective_temperature(),
         initial_max_force,
         initial_energy,

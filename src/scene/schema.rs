@@ -236,6 +236,17 @@ pub enum IntegratorKind {
     EulerMaruyama,
     /// Stochastic Heun.
     Heun,
+    /// Passive overdamped Brownian motion `ζ ṙ = F + √(2ζT) ξ` at `T = effective_temperature`
+    /// (Euler–Maruyama; no self-propulsion, `persistence_time` unused): the paper's thermal
+    /// column of Fig. 2. Velocities are the drift `F/ζ`; no mode predictions.
+    Thermal,
+}
+
+impl IntegratorKind {
+    /// Whether this is passive Brownian motion rather than active dynamics.
+    pub fn is_thermal(self) -> bool {
+        self == IntegratorKind::Thermal
+    }
 }
 
 /// `G(q)` settings.

@@ -98,6 +98,9 @@ impl TimeStepCost {
         let name = match self.integrator {
             IntegratorKind::EulerMaruyama => "Euler–Maruyama",
             IntegratorKind::Heun => "Heun",
+            IntegratorKind::Thermal => {
+                "thermal Euler–Maruyama; the bias is that of <|r|²>, not <|v|²>"
+            }
         };
         match self.modes {
             Some(m) => format!(
@@ -130,6 +133,7 @@ fn relative_bias(
     let chain = match integrator {
         IntegratorKind::EulerMaruyama => Chain::EulerMaruyama { dt },
         IntegratorKind::Heun => Chain::Heun { dt },
+        IntegratorKind::Thermal => return Ok(thermal_bias(drive.friction(), dt, eigenvalues)),
     };
     let (mut discrete, mut continuous) = (0.0, 0.0);
     for &l in eigenvalues {
@@ -162,4 +166,21 @@ fn estimate(
         relative_bias: at,
         halving_dt: if target > 0.0 { 0.5 * (lo + hi) } else { dt },
     })
+}
+
+/// The Brownian chain's relative bias of the position variance over the modes: per mode of
+/// stiffness `λ > 0` the chain holds `T/(λ(1 − h/2))` against `T/λ`, `h = λ dt/ζ`, so the bias
+/// is `Σ 1/(λ(1 − h/2)) / Σ 1/λ − 1` (0 with no stiff mode).
+fn thermal_bias(friction: f64, dt: f64, eigenvalues: &[f64]) -> f64 {
+    let (mut chain, mut continuum) = (0.0, 0.0);
+    for &l in eigenvalues.iter().filter(|&&l| l > 0.0) {
+        let h = l * dt / friction;
+        chain += 1.0 / (l * (1.0 - 0.5 * h));
+        continuum += 1.0 / l;
+    }
+    if continuum > 0.0 {
+        chain / continuum - 1.0
+    } else {
+        0.0
+    }
 }

@@ -21,6 +21,10 @@ pub enum Scheme {
     /// `r̃ = r_n + dt u_n`, `r_{n+1} = r_n + (dt/2)(u_n + ũ)` with `u = v0 n(θ) + F(r)/ζ`,
     /// `ũ` at `(r̃, θ_{n+1})`. Two force evaluations per step; its stationary bias is `O(dt²)`.
     Heun,
+    /// Passive overdamped Brownian motion at temperature `T` ([`Integrator::thermal`]), by
+    /// Euler–Maruyama: `r_{n+1} = r_n + dt F(r_n)/ζ + √(2T dt/ζ) ξ_n`, `ξ_n` standard normal
+    /// per component (no self-propulsion; the orientations are left as they are).
+    Brownian,
 }
 
 /// Fraction of the smallest cell size that one step may move a cell before it is flagged.
@@ -32,6 +36,8 @@ pub struct Integrator {
     drive: Drive,
     dt: f64,
     scheme: Scheme,
+    /// Temperature of the translational noise (energy; 0 unless [`Scheme::Brownian`]).
+    temperature: f64,
     seed: u64,
     forces: Vec<Vec2>,
     /// Step index and positions for which `forces` holds F(r) (None: stale). The positions are
@@ -49,11 +55,19 @@ impl Integrator {
     /// predictions, not something to integrate).
     pub fn new(drive: Drive, dt: f64, scheme: Scheme, seed: u64) -> Result<Self, Error> {
         crate::error::positive("dt", dt)?;
+        if scheme == Scheme::Brownian {
+            return Err(Error::InvalidParameter {
+                name: "scheme",
+                value: f64::NAN,
+                expected: "EulerMaruyama or Heun: Brownian motion is built by Integrator::thermal",
+            });
+        }
         crate::error::positive("persistence_time", drive.persistence_time())?;
         Ok(Self {
             drive,
             dt,
             scheme,
+            temperature: 0.0,
             seed,
             forces: Vec::new(),
             forces_at: None,
@@ -62,6 +76,18 @@ impl Integrator {
             predicted_forces: Vec::new(),
             old_orientations: Vec::new(),
         })
+    }
+
+    /// Passive overdamped Brownian motion `ζ ṙ = F + √(2ζT) ξ` at temperature `temperature`
+    /// (energy) with friction `friction`, by [`Scheme::Brownian`] with step `dt`: the stationary
+    /// state of a harmonic trap of stiffness `k` is `⟨|r|²⟩ = 2T/(k(1 − k dt/(2ζ)))` exactly.
+    pub fn thermal(friction: f64, temperature: f64, dt: f64, seed: u64) -> Result<Self, Error> {
+        crate::error::positive("temperature", temperature)?;
+        let drive = Drive::new(friction, 0.0, 1.0)?;
+        let mut i = Self::new(drive, dt, Scheme::EulerMaruyama, seed)?;
+        i.scheme = Scheme::Brownian;
+        i.temperature = temperature;
+        Ok(i)
     }
 
     /// The time step.
@@ -221,10 +247,39 @@ impl Integrator {
                     state.positions[i] += (u0 + u1) * half;
                 }
             }
+            Scheme::Brownian => self.kick(state, inv_zeta),
         }
         state.step += 1;
         self.forces_at = None;
         self.check_step(state, limit)
+    }
+
+    /// The Brownian update: drift `dt F/ζ` plus `√(2T dt/ζ) ξ`, two normals (x, y) per cell
+    /// from one stream per chunk of [`CHUNK`] cells (the same bits on any thread count).
+    fn kick(&self, state: &mut State, inv_zeta: f64) {
+        let (dt, seed, step) = (self.dt, self.seed, state.step);
+        let amplitude = (2.0 * self.temperature * dt * inv_zeta).sqrt();
+        let forces = &self.forces;
+        let push = |(c, chunk): (usize, &mut [Vec2])| {
+            let mut rng = stream(seed, Purpose::Translation, step, c as u64);
+            for (k, r) in chunk.iter_mut().enumerate() {
+                let (x, y): (f64, f64) = (
+                    StandardNormal.sample(&mut rng),
+                    StandardNormal.sample(&mut rng),
+                );
+                *r += forces[c * CHUNK + k] * (inv_zeta * dt) + Vec2::new(x, y) * amplitude;
+            }
+        };
+        if state.positions.len() >= PARALLEL_CELLS {
+            use p3_maybe_rayon::prelude::*;
+            state
+                .positions
+                .par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(push);
+        } else {
+            state.positions.chunks_mut(CHUNK).enumerate().for_each(push);
+        }
     }
 
     /// The exact angle update, with the streams of this step (passive particles turn too, so

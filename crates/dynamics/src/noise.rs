@@ -20,6 +20,8 @@ pub enum Purpose {
     InitialOrientation = 2,
     /// Initial positions and per-cell parameters of a packing.
     Packing = 3,
+    /// Translational noise of passive Brownian motion.
+    Translation = 4,
 }
 
 /// splitmix64 finaliser.

@@ -142,3 +142,51 @@ fn heun_trap_matches_its_chain_and_is_second_order() {
         );
     }
 }
+
+/// Passive Brownian cells in a trap of stiffness k at temperature T: the Euler–Maruyama chain
+/// `x' = (1 − h) x + √(2T dt/ζ) ξ`, `h = k dt/ζ`, has `⟨x²⟩ = 2T dt/(ζ h(2 − h))` per component,
+/// so `⟨|r|²⟩ = 2T/(k(1 − h/2))` (continuum 2T/k, equipartition); at h = 0.4 the chain is 25 %
+/// above it, resolved here.
+#[test]
+fn brownian_trap_matches_the_discrete_chain_and_equipartition() {
+    let (k, t, dt, cells, steps) = (2.0, 0.03, 0.2, 400, 20_000u64);
+    let mut trap = HarmonicTrap::new(cells, k, Vec2::zeros()).unwrap();
+    let mut state = State::new(vec![Vec2::zeros(); cells], 5).unwrap();
+    let mut integ = Integrator::thermal(1.0, t, dt, 5).unwrap();
+    let theta0 = state.orientations.clone();
+    for _ in 0..200 {
+        integ.step(&mut state, &mut trap).unwrap();
+    }
+    let mut acc = vec![0.0; cells];
+    for _ in 0..steps {
+        integ.step(&mut state, &mut trap).unwrap();
+        for (a, r) in acc.iter_mut().zip(&state.positions) {
+            *a += r.norm_squared();
+        }
+    }
+    let per_cell: Vec<f64> = acc.iter().map(|a| a / steps as f64).collect();
+    let (m, se) = mean_se(&per_cell);
+    let h = k * dt;
+    let exact = 2.0 * t / (k * (1.0 - h / 2.0));
+    assert!(
+        (m - exact).abs() <= 3.0 * se,
+        "{m} ± {se} vs exact chain {exact}"
+    );
+    assert!(
+        (m - 2.0 * t / k).abs() > 10.0 * se,
+        "the dt bias must be resolved"
+    );
+    // No self-propulsion: the orientations never move, the velocity is the drift F/ζ.
+    assert_eq!(state.orientations, theta0);
+    let mut v = Vec::new();
+    integ.velocities(&mut trap, &state, &mut v).unwrap();
+    assert!(
+        v.iter()
+            .zip(&state.positions)
+            .all(|(v, r)| (v + r * k).norm() < 1e-12)
+    );
+    // Refused: a Brownian scheme without a temperature, and T ≤ 0.
+    let drive = Drive::new(1.0, 0.0, 1.0).unwrap();
+    assert!(Integrator::new(drive, dt, Scheme::Brownian, 1).is_err());
+    assert!(Integrator::thermal(1.0, 0.0, dt, 1).is_err());
+}

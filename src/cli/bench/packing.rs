@@ -200,15 +200,15 @@ pub(super) fn settings(quick: bool) -> Result<Vec<Setting>, String> {
                 (40.0 * tau).max(200.0)
             };
             let continuous = system.exact(Chain::Continuous, &drive)?;
-            for (scheme, name) in [
-                (Scheme::EulerMaruyama, "Euler–Maruyama"),
-                (Scheme::Heun, "Heun"),
-            ] {
+            let euler = |dt| Chain::EulerMaruyama { dt };
+            let heun = |dt| Chain::Heun { dt };
+            let schemes: [SchemeChain<'_>; 2] = [
+                (Scheme::EulerMaruyama, "Euler–Maruyama", &euler),
+                (Scheme::Heun, "Heun", &heun),
+            ];
+            for (scheme, name, chain_of) in schemes {
                 for dt in time_steps(quick, bound) {
-                    let chain = match scheme {
-                        Scheme::EulerMaruyama => Chain::EulerMaruyama { dt },
-                        Scheme::Heun => Chain::Heun { dt },
-                    };
+                    let chain = chain_of(dt);
                     let exact = system.exact(chain, &drive)?;
                     let run = Run {
                         drive,
@@ -288,3 +288,6 @@ impl Run {
         Ok(([stat(&v2)?, stat(&gq)?], seconds))
     }
 }
+
+/// A scheme, its name, and the exact chain it integrates at a given `dt`.
+type SchemeChain<'a> = (Scheme, &'static str, &'a dyn Fn(f64) -> Chain);

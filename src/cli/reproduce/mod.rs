@@ -4,6 +4,7 @@
 //! swirl's, with a computed verdict.
 
 mod cost;
+mod fig2;
 mod fig3a;
 mod fig3b;
 mod fig3c;
@@ -84,7 +85,7 @@ fn figures() -> Vec<Figure> {
         Figure {
             name: "fig2",
             what: "τ_α map over (T_eff, τ): the glassy phase diagram",
-            run: Err("needs the sweep engine (issue #16)"),
+            run: Ok(fig2::run),
             scenes: no_scenes,
         },
         Figure {
