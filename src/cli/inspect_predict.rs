@@ -46,6 +46,9 @@ pub(crate) struct Predicted {
     moduli: Option<[f64; 2]>,
 }
 
+/// The continuum's shell-averaged `G(q)` and its `⟨|v|²⟩` with the cut-offs `2π/a`, `2√π/a`.
+type Continuum = (Vec<f64>, [f64; 2]);
+
 /// The moduli's fit range, the scenes' default (the paper's 1.5).
 fn q_fit() -> f64 {
     crate::scene::Predictions::default().q_fit
@@ -83,7 +86,8 @@ pub(crate) fn predict_gq(
     let fitted = moduli(&h, &b, positions, q_fit());
     let (continuum, continuum_msv, fitted) = match fitted {
         Ok(m) => {
-            let (c, msv) = continuum_gq(&lat, drive, [m.bulk, m.shear], &b, positions.len())?;
+            let a = (b.lx() * b.ly() / positions.len() as f64).sqrt();
+            let (c, msv) = continuum_gq(&lat, drive, [m.bulk, m.shear], a)?;
             (Some(c), Some(msv), Some([m.bulk, m.shear]))
         }
         Err(e) => {
@@ -117,15 +121,14 @@ pub(crate) fn predict_gq(
 }
 
 /// The continuum `G(q)` averaged over each shell's vectors and `⟨|v|²⟩` with both cut-offs, for
-/// moduli `[B, μ]` and the area per cell of `cells` cells in `b`.
+/// moduli `[B, μ]` and the cell size `a = √(A/N)` (length).
 fn continuum_gq(
     lat: &QLattice,
     drive: Drive,
-    [bulk, shear]: [f64; 2],
-    b: &PeriodicBox,
-    cells: usize,
-) -> Result<(Vec<f64>, [f64; 2]), String> {
-    let a = (b.lx() * b.ly() / cells as f64).sqrt();
+    moduli: [f64; 2],
+    a: f64,
+) -> Result<Continuum, String> {
+    let [bulk, shear] = moduli;
     let noise = ActiveNoise::try_from(drive).map_err(|e| e.to_string())?;
     let e = |cut| Elastic::new(noise, bulk.max(0.0), shear, a, cut).map_err(|e| e.to_string());
     let (paper, count) = (e(Cutoff::Paper)?, e(Cutoff::ModeCount)?);

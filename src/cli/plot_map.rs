@@ -76,49 +76,9 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
             .y_desc(map.y.0.as_str())
             .draw()
             .map_err(|e| e.to_string())?;
-        for (r, row) in map.values.iter().enumerate() {
-            for (c, &v) in row.iter().enumerate() {
-                let shade = if v.is_finite() && hi > lo {
-                    (v - lo) / (hi - lo)
-                } else {
-                    0.0
-                };
-                let g = (255.0 * (1.0 - shade)).round() as u8;
-                let fill = if v.is_finite() {
-                    RGBColor(g, g, g)
-                } else {
-                    RGBColor(230, 200, 200)
-                };
-                let (x0, y0) = (c as f64, r as f64);
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(x0, y0), (x0 + 1.0, y0 + 1.0)],
-                        fill.filled(),
-                    )))
-                    .map_err(err)?;
-                if map.bound[r][c] {
-                    let red = RGBColor(200, 30, 30).stroke_width(3);
-                    chart
-                        .draw_series(std::iter::once(Rectangle::new(
-                            [(x0 + 0.04, y0 + 0.04), (x0 + 0.96, y0 + 0.96)],
-                            red,
-                        )))
-                        .map_err(err)?;
-                }
-                let ink = if shade > 0.55 { WHITE } else { BLACK };
-                let style = ("sans-serif", 13).into_font().color(&ink).pos(
-                    plotters::style::text_anchor::Pos::new(
-                        plotters::style::text_anchor::HPos::Center,
-                        plotters::style::text_anchor::VPos::Center,
-                    ),
-                );
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        map.text[r][c].clone(),
-                        (x0 + 0.5, y0 + 0.5),
-                        style,
-                    )))
-                    .map_err(err)?;
+        for r in 0..ny {
+            for c in 0..nx {
+                draw_cell(&mut chart, map, (r, c), (lo, hi))?;
             }
         }
         root.present().map_err(err)?;
@@ -127,4 +87,50 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
     tmp.push(".tmp");
     std::fs::write(&tmp, svg).map_err(|e| format!("{}: {e}", path.display()))?;
     std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+type MapChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Cell `(row, column)`: its grey (the value between `lo` and `hi`), a red outline when it is a
+/// bound, and its text.
+fn draw_cell(
+    chart: &mut MapChart<'_, '_>,
+    map: &GreyMap,
+    (r, c): (usize, usize),
+    (lo, hi): (f64, f64),
+) -> Result<(), String> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let v = map.values[r][c];
+    let shade = if v.is_finite() && hi > lo {
+        (v - lo) / (hi - lo)
+    } else {
+        0.0
+    };
+    let g = (255.0 * (1.0 - shade)).round() as u8;
+    let fill = if v.is_finite() {
+        RGBColor(g, g, g)
+    } else {
+        RGBColor(230, 200, 200)
+    };
+    let (x0, y0) = (c as f64, r as f64);
+    let rect = Rectangle::new([(x0, y0), (x0 + 1.0, y0 + 1.0)], fill.filled());
+    chart.draw_series(std::iter::once(rect)).map_err(err)?;
+    if map.bound[r][c] {
+        let red = RGBColor(200, 30, 30).stroke_width(3);
+        let outline = Rectangle::new([(x0 + 0.04, y0 + 0.04), (x0 + 0.96, y0 + 0.96)], red);
+        chart.draw_series(std::iter::once(outline)).map_err(err)?;
+    }
+    let ink = if shade > 0.55 { WHITE } else { BLACK };
+    let style = ("sans-serif", 13)
+        .into_font()
+        .color(&ink)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    let text = Text::new(map.text[r][c].clone(), (x0 + 0.5, y0 + 0.5), style);
+    chart.draw_series(std::iter::once(text)).map_err(err)?;
+    Ok(())
 }

@@ -121,24 +121,10 @@ fn note(text: &str) {
 
 fn act(action: &SweepAction) -> Result<ExitCode, SweepError> {
     match action {
-        SweepAction::Plan { at, trial } => {
-            let spec = SweepSpec::read(&at.spec)?;
-            let m = plan(&spec, &root(at, &spec), *trial)?;
-            m.write()?;
-            println!(
-                "{}: {} runs, {:.3} core-hours estimated (longest {:.3} h); manifest in {}",
-                m.name,
-                m.entries.len(),
-                m.core_hours(),
-                m.entries.iter().map(|e| e.core_hours).fold(0.0, f64::max),
-                m.root.join("manifest.json").display()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
+        SweepAction::Plan { at, trial } => plan_sweep(at, *trial),
         SweepAction::Run { at, jobs, .. } => {
             let m = manifest(at)?;
-            let outcomes = run_local(&m, *jobs, &note)?;
-            Ok(summarise(&outcomes))
+            Ok(summarise(&run_local(&m, *jobs, &note)?))
         }
         SweepAction::RunOne { at, index } => {
             let m = Manifest::read(&root(at, &SweepSpec::read(&at.spec)?))?;
@@ -152,75 +138,97 @@ fn act(action: &SweepAction) -> Result<ExitCode, SweepError> {
             time,
             array_throttle,
             ..
-        } => {
-            let m = manifest(at)?;
-            let states = status(&m, &|_| None);
-            let only: Vec<usize> = (0..m.entries.len())
-                .filter(|&k| states[k] != RunState::Done)
-                .collect();
-            if only.is_empty() {
-                println!("{}: every run is done; nothing to submit", m.name);
-                return Ok(ExitCode::SUCCESS);
-            }
-            let s = slurm::Submit {
-                exe: std::env::current_exe().map_err(|e| SweepError::io(Path::new("swirl"), e))?,
-                spec: std::path::absolute(&at.spec).map_err(|e| SweepError::io(&at.spec, e))?,
-                partition: partition.clone(),
-                time: time.clone(),
-                throttle: *array_throttle,
-                only: only.clone(),
-            };
-            let id = slurm::submit(&m, &s)?;
-            println!(
-                "{}: {} array tasks submitted as job {id}",
-                m.name,
-                only.len()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
-        SweepAction::Status { at } => {
-            let m = manifest(at)?;
-            let q = slurm::queue(&m);
-            let states = status(&m, &|k| q.get(&k).cloned());
-            for (e, s) in m.entries.iter().zip(&states) {
-                println!(
-                    "{:4}  {:8}  {}",
-                    e.index,
-                    state_word(s),
-                    crate::sweep::label(e)
-                );
-                if let RunState::Failed(why) = s {
-                    println!("      {why}");
-                }
-            }
-            let done = states.iter().filter(|s| **s == RunState::Done).count();
-            println!("{}: {done} of {} done", m.name, states.len());
-            Ok(ExitCode::SUCCESS)
-        }
-        SweepAction::Merge { at } => {
-            let m = manifest(at)?;
-            let q = slurm::queue(&m);
-            let r = merge(&m, &status(&m, &|k| q.get(&k).cloned()))?;
-            super::sweep_plot::draw(&m, &r).map_err(|e| SweepError::io(&m.root, e))?;
-            if r.incomplete {
-                println!(
-                    "{}: INCOMPLETE, {} runs not finished:",
-                    m.name,
-                    r.missing.len()
-                );
-                for (k, why) in &r.missing {
-                    println!("  run {k}: {why}");
-                }
-            }
-            println!(
-                "{}: {} runs merged into {}",
-                m.name,
-                r.runs.len() - r.missing.len(),
-                m.root.display()
-            );
-            Ok(ExitCode::SUCCESS)
+        } => submit(at, (partition.clone(), time.clone()), *array_throttle),
+        SweepAction::Status { at } => show_status(at),
+        SweepAction::Merge { at } => merge_sweep(at),
+    }
+}
+
+fn plan_sweep(at: &Where, trial: u64) -> Result<ExitCode, SweepError> {
+    let spec = SweepSpec::read(&at.spec)?;
+    let m = plan(&spec, &root(at, &spec), trial)?;
+    m.write()?;
+    println!(
+        "{}: {} runs, {:.3} core-hours estimated (longest {:.3} h); manifest in {}",
+        m.name,
+        m.entries.len(),
+        m.core_hours(),
+        m.entries.iter().map(|e| e.core_hours).fold(0.0, f64::max),
+        m.root.join("manifest.json").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Submits the runs not done; `(partition, time)` as Slurm takes them.
+fn submit(
+    at: &Where,
+    (partition, time): (Option<String>, Option<String>),
+    throttle: Option<usize>,
+) -> Result<ExitCode, SweepError> {
+    let m = manifest(at)?;
+    let states = status(&m, &|_| None);
+    let only: Vec<usize> = (0..m.entries.len())
+        .filter(|&k| states[k] != RunState::Done)
+        .collect();
+    if only.is_empty() {
+        println!("{}: every run is done; nothing to submit", m.name);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let s = slurm::Submit {
+        exe: std::env::current_exe().map_err(|e| SweepError::io(Path::new("swirl"), e))?,
+        spec: std::path::absolute(&at.spec).map_err(|e| SweepError::io(&at.spec, e))?,
+        partition,
+        time,
+        throttle,
+        only: only.clone(),
+    };
+    let id = slurm::submit(&m, &s)?;
+    println!(
+        "{}: {} array tasks submitted as job {id}",
+        m.name,
+        only.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn show_status(at: &Where) -> Result<ExitCode, SweepError> {
+    let m = manifest(at)?;
+    let q = slurm::queue(&m);
+    let states = status(&m, &|k| q.get(&k).cloned());
+    for (e, s) in m.entries.iter().zip(&states) {
+        println!(
+            "{:4}  {:8}  {}",
+            e.index,
+            state_word(s),
+            crate::sweep::label(e)
+        );
+        if let RunState::Failed(why) = s {
+            println!("      {why}");
         }
     }
+    let done = states.iter().filter(|s| **s == RunState::Done).count();
+    println!("{}: {done} of {} done", m.name, states.len());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn merge_sweep(at: &Where) -> Result<ExitCode, SweepError> {
+    let m = manifest(at)?;
+    let q = slurm::queue(&m);
+    let r = merge(&m, &status(&m, &|k| q.get(&k).cloned()))?;
+    super::sweep_plot::draw(&m, &r).map_err(|e| SweepError::io(&m.root, e))?;
+    if r.incomplete {
+        println!(
+            "{}: INCOMPLETE, {} runs not finished:",
+            m.name,
+            r.missing.len()
+        );
+        for (k, why) in &r.missing {
+            println!("  run {k}: {why}");
+        }
+    }
+    let merged = r.runs.len() - r.missing.len();
+    println!("{}: {merged} runs merged into {}", m.name, m.root.display());
+    Ok(ExitCode::SUCCESS)
 }
 
 fn state_word(s: &RunState) -> &'static str {

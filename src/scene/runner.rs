@@ -345,12 +345,7 @@ pub fn run_scene_with(
     let res = RunResults {
         scene: scene.clone(),
         particles: packing.positions.len(),
-        // A thermal scene has no self-propulsion: its T_eff is the temperature.
-        speed: if scene.dynamics.integrator.is_thermal() {
-            0.0
-        } else {
-            drive.speed()
-        },
+        speed: self_propulsion(scene, drive),
         effective_temperature: drive.effective_temperature(),
         initial_max_force,
         initial_energy,
@@ -421,4 +416,14 @@ pub fn step_cost(scene: &Scene, trial: u64) -> Result<StepCost, SceneError> {
         seconds_per_step: t0.elapsed().as_secs_f64() / trial as f64,
         particles: packing.positions.len(),
     })
+}
+
+/// The self-propulsion speed `v0` a scene runs at: the drive's, or 0 for a thermal scene (whose
+/// `T_eff` is the temperature of its passive Brownian motion).
+fn self_propulsion(scene: &Scene, drive: swirl_dynamics::Drive) -> f64 {
+    if scene.dynamics.integrator.is_thermal() {
+        0.0
+    } else {
+        drive.speed()
+    }
 }

@@ -161,22 +161,27 @@ fn points(runs: &[RunRow], columns: usize) -> Vec<PointRow> {
         .collect()
 }
 
-fn write_tables(m: &Manifest, r: &mut MergeReport) -> Result<(), SweepError> {
+/// The `# INCOMPLETE: …` line of an incomplete table (empty otherwise).
+fn incomplete_note(m: &Manifest, r: &MergeReport) -> String {
+    if !r.incomplete {
+        return String::new();
+    }
+    let which: Vec<String> = r
+        .missing
+        .iter()
+        .map(|(k, w)| format!("{k} ({w})"))
+        .collect();
+    format!(
+        "# INCOMPLETE: {} of {} runs not finished: {}\n",
+        r.missing.len(),
+        m.entries.len(),
+        which.join("; ")
+    )
+}
+
+/// `runs.csv`: a row per run.
+fn runs_csv(m: &Manifest, r: &MergeReport, note: &str) -> String {
     let keys = &m.keys;
-    let note = if r.incomplete {
-        format!(
-            "# INCOMPLETE: {} of {} runs not finished: {}\n",
-            r.missing.len(),
-            m.entries.len(),
-            r.missing
-                .iter()
-                .map(|(k, w)| format!("{k} ({w})"))
-                .collect::<Vec<_>>()
-                .join("; ")
-        )
-    } else {
-        String::new()
-    };
     let mut csv = format!(
         "{note}index,{},state,{}\n",
         keys.join(","),
@@ -188,28 +193,29 @@ fn write_tables(m: &Manifest, r: &mut MergeReport) -> Result<(), SweepError> {
             .map(|k| row.axes.get(k).map_or("", String::as_str))
             .collect();
         let vals: Vec<String> = row.values.iter().map(|v| format!("{v:e}")).collect();
-        csv.push_str(&format!(
-            "{},{},{},{}\n",
-            row.index,
-            axes.join(","),
-            row.state,
-            vals.join(",")
-        ));
+        let (i, s) = (row.index, &row.state);
+        csv.push_str(&format!("{i},{},{s},{}\n", axes.join(","), vals.join(",")));
     }
-    let point_keys: Vec<&String> = keys.iter().filter(|k| *k != "seed").collect();
+    csv
+}
+
+/// `merged.csv`: a row per axis point, the replicas' means then their standard errors.
+fn merged_csv(m: &Manifest, r: &MergeReport, note: &str) -> String {
+    let keys: Vec<&str> = m
+        .keys
+        .iter()
+        .map(String::as_str)
+        .filter(|k| *k != "seed")
+        .collect();
     let ses: Vec<String> = m.columns.iter().map(|c| format!("{c}_se")).collect();
-    let mut merged = format!(
+    let mut csv = format!(
         "{note}{},replicas,{},{}\n",
-        point_keys
-            .iter()
-            .map(|k| k.as_str())
-            .collect::<Vec<_>>()
-            .join(","),
+        keys.join(","),
         m.columns.join(","),
         ses.join(",")
     );
     for p in &r.points {
-        let axes: Vec<&str> = point_keys
+        let axes: Vec<&str> = keys
             .iter()
             .map(|k| p.axes.get(*k).map_or("", String::as_str))
             .collect();
@@ -219,16 +225,21 @@ fn write_tables(m: &Manifest, r: &mut MergeReport) -> Result<(), SweepError> {
             .chain(&p.standard_error)
             .map(|v| format!("{v:e}"))
             .collect();
-        merged.push_str(&format!(
+        csv.push_str(&format!(
             "{},{},{}\n",
             axes.join(","),
             p.replicas,
             vals.join(",")
         ));
     }
+    csv
+}
+
+fn write_tables(m: &Manifest, r: &mut MergeReport) -> Result<(), SweepError> {
+    let note = incomplete_note(m, r);
     let files = [
-        ("runs.csv", csv.into_bytes()),
-        ("merged.csv", merged.into_bytes()),
+        ("runs.csv", runs_csv(m, r, &note).into_bytes()),
+        ("merged.csv", merged_csv(m, r, &note).into_bytes()),
         ("runs.json", json(&(r.incomplete, &r.missing, &r.runs))?),
         (
             "merged.json",

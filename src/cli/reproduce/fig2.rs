@@ -53,9 +53,16 @@ fn sweep(
         Scale::Quick => {
             let file = PathBuf::from(format!("sweeps/fig2-{model}-quick.toml"));
             let spec = SweepSpec::from_toml(quick, &file).map_err(|e| e.to_string())?;
-            let m = plan(&spec, &w.dir.join(&spec.name), 0).map_err(|e| e.to_string())?;
+            // Priced from a 200-step trial per model and integrator, said before it runs.
+            let m = plan(&spec, &w.dir.join(&spec.name), 200).map_err(|e| e.to_string())?;
             m.write().map_err(|e| e.to_string())?;
             let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+            eprintln!(
+                "reproduce: fig2: {}: {} runs, about {} of stepping on {jobs} cores",
+                spec.name,
+                m.entries.len(),
+                super::cost::human(3600.0 * m.core_hours() / jobs as f64)
+            );
             run_local(&m, jobs, &|_| {}).map_err(|e| e.to_string())?;
             m
         }
@@ -293,6 +300,13 @@ pub(crate) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
                 format!("{against} of {n} pairs go against the trend"),
             ));
             notes.push(format!("{model}: {what}: {rises} of {n} adjacent pairs rise by more than 2 SE, {against} fall"));
+            // The trend must be seen, not only not contradicted: a grid of bounds alone shows
+            // nothing, and fails the figure.
+            if against > 0 || rises == 0 {
+                return Err(format!(
+                    "{model}: the paper's trend '{what}' is not shown: {against} of {n} adjacent pairs against it, {rises} rising beyond 2 SE"
+                ));
+            }
         }
         if r.incomplete {
             notes.push(format!(
