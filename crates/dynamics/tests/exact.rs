@@ -58,16 +58,31 @@ fn free_cells_msd_and_orientation_correlation() {
 fn trap_msd(scheme: Scheme, dt: f64, cells: usize, steps: u64, seed: u64) -> (f64, f64) {
     let (k, tau, v0) = (1.0, 1.0, 1.0);
     let drive = Drive::new(1.0, v0, tau).unwrap();
+    let mut integ = Integrator::new(drive, dt, scheme, seed).unwrap();
     let mut trap = HarmonicTrap::new(cells, k, Vec2::zeros()).unwrap();
     let mut state = State::new(vec![Vec2::zeros(); cells], seed).unwrap();
-    let mut integ = Integrator::new(drive, dt, scheme, seed).unwrap();
-    let burn = (20.0 / dt) as u64;
+    stationary_msd(
+        &mut integ,
+        (&mut trap, &mut state),
+        (20.0 / dt) as u64,
+        steps,
+    )
+}
+
+/// Mean and standard error over cells of each cell's time-averaged `|r|²` over `steps` steps
+/// after `burn`.
+fn stationary_msd(
+    integ: &mut Integrator,
+    (trap, state): (&mut HarmonicTrap, &mut State),
+    burn: u64,
+    steps: u64,
+) -> (f64, f64) {
     for _ in 0..burn {
-        integ.step(&mut state, &mut trap).unwrap();
+        integ.step(state, trap).unwrap();
     }
-    let mut acc = vec![0.0; cells];
+    let mut acc = vec![0.0; state.len()];
     for _ in 0..steps {
-        integ.step(&mut state, &mut trap).unwrap();
+        integ.step(state, trap).unwrap();
         for (a, r) in acc.iter_mut().zip(&state.positions) {
             *a += r.norm_squared();
         }
@@ -154,18 +169,7 @@ fn brownian_trap_matches_the_discrete_chain_and_equipartition() {
     let mut state = State::new(vec![Vec2::zeros(); cells], 5).unwrap();
     let mut integ = Integrator::thermal(1.0, t, dt, 5).unwrap();
     let theta0 = state.orientations.clone();
-    for _ in 0..200 {
-        integ.step(&mut state, &mut trap).unwrap();
-    }
-    let mut acc = vec![0.0; cells];
-    for _ in 0..steps {
-        integ.step(&mut state, &mut trap).unwrap();
-        for (a, r) in acc.iter_mut().zip(&state.positions) {
-            *a += r.norm_squared();
-        }
-    }
-    let per_cell: Vec<f64> = acc.iter().map(|a| a / steps as f64).collect();
-    let (m, se) = mean_se(&per_cell);
+    let (m, se) = stationary_msd(&mut integ, (&mut trap, &mut state), 200, steps);
     let h = k * dt;
     let exact = 2.0 * t / (k * (1.0 - h / 2.0));
     assert!(
