@@ -1,6 +1,7 @@
 //! One copy of a run at a time: a lock file `.lock` in the run's folder holding the holder's
-//! process id and host, created exclusively; a lock whose holder is gone (same host, no such
-//! process) is taken over, so a killed run never blocks its resumption.
+//! process id, host and Slurm job id (when it runs as a Slurm task), created exclusively; a lock
+//! whose holder is gone — on this host no such process, on another host a Slurm job that `squeue`
+//! no longer lists — is taken over, so a killed or requeued run never blocks its resumption.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -19,15 +20,30 @@ fn host() -> String {
         .unwrap_or_else(|_| "unknown".into())
 }
 
-/// Whether the holder written in a lock file (`pid host`) is alive: a process of that id on this
-/// host (a zombie counts as gone); a lock from another host is taken as alive.
+/// Whether the Slurm job `id` is still listed by `squeue` (running, pending or completing);
+/// without `squeue`, taken as alive.
+fn slurm_job_alive(id: &str) -> bool {
+    match std::process::Command::new("squeue")
+        .args(["-h", "-j", id, "-o", "%T"])
+        .output()
+    {
+        Ok(o) if o.status.success() => !String::from_utf8_lossy(&o.stdout).trim().is_empty(),
+        // squeue refuses a job id it no longer knows: gone.
+        Ok(_) => false,
+        Err(_) => true,
+    }
+}
+
+/// Whether the holder written in a lock file (`pid host [slurm-job]`) is alive: a process of
+/// that id on this host (a zombie counts as gone); on another host, its Slurm job while
+/// `squeue` lists it, or — with no job id to ask about — always.
 fn holder_alive(text: &str) -> bool {
     let mut it = text.split_whitespace();
     let (Some(pid), Some(h)) = (it.next().and_then(|p| p.parse::<u32>().ok()), it.next()) else {
         return false; // unreadable: a holder killed while writing it
     };
     if h != host() {
-        return true;
+        return it.next().is_none_or(slurm_job_alive);
     }
     match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
         // The state follows the command name in parentheses: Z is a zombie, X dead.
@@ -53,7 +69,8 @@ impl RunLock {
                 .open(&path)
             {
                 Ok(mut f) => {
-                    writeln!(f, "{} {}", std::process::id(), host())
+                    let job = std::env::var("SLURM_JOB_ID").unwrap_or_default();
+                    writeln!(f, "{} {} {job}", std::process::id(), host())
                         .map_err(|e| SweepError::io(&path, e))?;
                     return Ok(Some(Self { path }));
                 }
@@ -110,9 +127,12 @@ mod tests {
         std::fs::write(d.join(".lock"), format!("{pid} {}\n", host())).unwrap();
         assert!(!RunLock::held(&d));
         assert!(RunLock::acquire(&d).unwrap().is_some());
-        // Another host's holder is taken as alive.
+        // Another host's holder is taken as alive, unless its Slurm job is gone (a job id that
+        // squeue does not know; without Slurm here, it cannot be asked and stays alive).
         std::fs::write(d.join(".lock"), "1 some-other-host\n").unwrap();
         assert!(RunLock::acquire(&d).unwrap().is_none());
+        std::fs::write(d.join(".lock"), "1 some-other-host 999999999\n").unwrap();
+        assert_eq!(RunLock::held(&d), !super::super::slurm::available());
         std::fs::remove_dir_all(&d).unwrap();
     }
 }
