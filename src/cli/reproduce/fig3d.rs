@@ -169,10 +169,21 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
             rows.push(Row::new(format!("{}: continuum ⟨v²⟩/v0², q_m = {cut}", r.label), modes, Some(Value::new(r.continuum[k], 0.0)), Tolerance::Relative(0.10), format!("{dev:+.1} % from the modes: the continuum's cut-off sets the short-wavelength part")));
         }
     }
-    let files = vec![
-        w.text("fig3d.csv", &csv)?,
-        w.figure(&figure(&runs, lines), "fig3d")?,
-    ];
+    let mut fig = figure(&runs, lines);
+    let mut notes = Vec::new();
+    if let Some(sweep) = fig2_points(w) {
+        notes.push(format!(
+            "{} runs of the fig2 sweep (every τ and T_eff, fig2_soft_v2.csv) drawn beside",
+            sweep.len()
+        ));
+        fig.series.push(Series {
+            label: "fig2 sweep runs (all τ, T_eff)".into(),
+            colour: 4,
+            mark: Mark::Bars,
+            points: sweep,
+        });
+    }
+    let files = vec![w.text("fig3d.csv", &csv)?, w.figure(&fig, "fig3d")?];
     Ok(Section {
         figure: "fig3d",
         title: "⟨v²⟩/v0² against ξ_T/a",
@@ -182,6 +193,22 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
         ),
         rows,
         files,
-        notes: Vec::new(),
+        notes,
     })
+}
+
+/// ⟨v²⟩/v0² against ξ_T/a of every active run of the fig2 sweep, when fig2 has written its table
+/// (`fig2_soft_v2.csv`) into the same folder.
+fn fig2_points(w: &Writer) -> Option<Vec<Point>> {
+    let text = std::fs::read_to_string(w.dir.join("fig2_soft_v2.csv")).ok()?;
+    let points: Vec<Point> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("index"))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let (x, y) = (f.get(4)?.parse().ok()?, f.get(5)?.parse().ok()?);
+            Some(Point::new(x, y, 0.0))
+        })
+        .collect();
+    (!points.is_empty()).then_some(points)
 }
