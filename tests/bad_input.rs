@@ -365,6 +365,25 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "SoftDisks::attractive",
+            vec![
+                Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0, 1.0], 1.0, NAN))),
+                Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0, 1.0], 1.0, 1.0))),
+                Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0, 1.0], 1.0, 3.0))),
+                Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0, NAN], 1.0, 1.15))),
+                Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0], -1.0, 1.15))),
+            ],
+        ),
+        (
+            "Integrator::thermal",
+            vec![
+                Box::new(|| err(dy::Integrator::thermal(1.0, NAN, 0.01, 1))),
+                Box::new(|| err(dy::Integrator::thermal(1.0, -1.0, 0.01, 1))),
+                Box::new(|| err(dy::Integrator::thermal(1.0, 1e-3, INF, 1))),
+                Box::new(|| err(dy::Integrator::thermal(NAN, 1e-3, 0.01, 1))),
+            ],
+        ),
+        (
             "Integrator::new",
             vec![
                 Box::new(|| {

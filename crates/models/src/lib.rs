@@ -34,7 +34,7 @@ pub use drive::Drive;
 pub use error::Error;
 pub use external::{Free, HarmonicTrap};
 pub use hessian::{Block, BlockHessian};
-pub use soft_disks::{PARALLEL_DISKS, SKIN_FRACTION, SoftDisks};
+pub use soft_disks::{PARALLEL_DISKS, PairLaw, SKIN_FRACTION, SoftDisks};
 pub use swirl_geometry::Vec2;
 pub use voronoi::{PaperBoundary, Spv, SpvCells};
 

@@ -1,4 +1,5 @@
-//! Soft harmonic disks: `V = Σ_{i<j} (k/2)(σ_i + σ_j − r_ij)²` for `r_ij < σ_i + σ_j`.
+//! Soft disks: harmonic, `V = Σ_{i<j} (k/2)(σ_i + σ_j − r_ij)²` for `r_ij < σ_i + σ_j`, or with
+//! the short-range attraction of the paper's experiment-matched runs ([`PairLaw::Attractive`]).
 
 use swirl_geometry::{Domain, NeighbourList};
 
@@ -16,8 +17,52 @@ pub struct SoftDisks<D: Domain> {
     domain: D,
     radii: Vec<f64>,
     stiffness: f64,
+    law: PairLaw,
     list: NeighbourList,
     parallel: Parallel,
+}
+
+/// The force law between two disks at separation `r`, with `a = σ_i + σ_j` and `F > 0`
+/// repulsive (force).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PairLaw {
+    /// `F = k(a − r)` for `r < a`, zero beyond: `V = (k/2)(a − r)²`.
+    #[default]
+    Harmonic,
+    /// The soft attractive law of SAMoS's matched runs: `F = k(a − r)` for `r ≤ r_t = εa`,
+    /// `F = −k(r_f − r)` for `r_t < r < r_f = (2ε − 1)a`, zero beyond; continuous at `r_t` and
+    /// `r_f`. `V = (k/2)(a − r)² − k(ε − 1)²a²` inside `r_t`, `−(k/2)(r_f − r)²` between.
+    Attractive {
+        /// `ε > 1` (the paper's 1.15).
+        epsilon: f64,
+    },
+}
+
+impl PairLaw {
+    /// The range `r_f / a`: 1 (harmonic) or `2ε − 1`.
+    pub fn range_factor(&self) -> f64 {
+        match *self {
+            PairLaw::Harmonic => 1.0,
+            PairLaw::Attractive { epsilon } => 2.0 * epsilon - 1.0,
+        }
+    }
+
+    /// `(V, F, dF/dr)` of a pair at `r` (inside the range) for `a` and stiffness `k`.
+    #[inline]
+    pub fn pair(&self, a: f64, r: f64, k: f64) -> (f64, f64, f64) {
+        match *self {
+            PairLaw::Harmonic => (0.5 * k * (a - r) * (a - r), k * (a - r), -k),
+            PairLaw::Attractive { epsilon } => {
+                let (rt, rf) = (epsilon * a, (2.0 * epsilon - 1.0) * a);
+                if r <= rt {
+                    let well = k * (epsilon - 1.0) * (epsilon - 1.0) * a * a;
+                    (0.5 * k * (a - r) * (a - r) - well, k * (a - r), -k)
+                } else {
+                    (-0.5 * k * (rf - r) * (rf - r), -k * (rf - r), k)
+                }
+            }
+        }
+    }
 }
 
 /// Workspace of the parallel force path: the pair list is cut into [`FORCE_BLOCKS`] fixed
@@ -84,9 +129,38 @@ impl<D: Domain> SoftDisks<D> {
             domain,
             radii,
             stiffness,
+            law: PairLaw::Harmonic,
             list,
             parallel: Parallel::default(),
         })
+    }
+
+    /// Disks with the soft attractive law ([`PairLaw::Attractive`]) of parameter `epsilon`
+    /// (finite, in (1, 2]); the neighbour list reaches `(2ε − 1)·2 max σ`.
+    pub fn attractive(
+        domain: D,
+        radii: Vec<f64>,
+        stiffness: f64,
+        epsilon: f64,
+    ) -> Result<Self, Error> {
+        if !(epsilon.is_finite() && epsilon > 1.0 && epsilon <= 2.0) {
+            return Err(Error::InvalidParameter {
+                name: "epsilon",
+                value: epsilon,
+                expected: "in (1, 2]: the attraction reaches (2ε − 1)(σ_i + σ_j)",
+            });
+        }
+        let mut d = Self::new(domain, radii, stiffness)?;
+        d.law = PairLaw::Attractive { epsilon };
+        let max = d.radii.iter().cloned().fold(0.0, f64::max);
+        let mean = d.radii.iter().sum::<f64>() / d.radii.len() as f64;
+        d.list = NeighbourList::new(2.0 * max * d.law.range_factor(), SKIN_FRACTION * mean)?;
+        Ok(d)
+    }
+
+    /// The pair law.
+    pub fn law(&self) -> PairLaw {
+        self.law
     }
 
     /// The domain.
@@ -121,7 +195,8 @@ impl<D: Domain> SoftDisks<D> {
         )
     }
 
-    /// Calls `each(i, j, d, r, overlap)` for every contact (`d = r_j − r_i` minimum image).
+    /// Calls `each(i, j, d, r, a)` for every pair within the law's reach (`d = r_j − r_i`
+    /// minimum image, `a = σ_i + σ_j`; the overlap is `a − r`).
     fn for_contacts(
         &mut self,
         positions: &[Vec2],
@@ -134,9 +209,10 @@ impl<D: Domain> SoftDisks<D> {
             let d = self.domain.displacement(positions[i], positions[j]);
             let sigma = self.radii[i] + self.radii[j];
             let r2 = d.norm_squared();
-            if r2 < sigma * sigma {
+            let reach = sigma * self.law.range_factor();
+            if r2 < reach * reach {
                 let r = r2.sqrt();
-                each(i, j, d, r, sigma - r);
+                each(i, j, d, r, sigma);
             }
         }
         Ok(())
@@ -166,6 +242,34 @@ fn pair_loop<D: Domain>(
         forces[j] += f;
     }
     e
+}
+
+impl<D: Domain> SoftDisks<D> {
+    /// The attractive law's forces (serial; every pair of the list within reach), returning the
+    /// energy.
+    fn attractive_forces(&self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
+        forces.fill(Vec2::zeros());
+        let (law, k, reach) = (self.law, self.stiffness, self.law.range_factor());
+        // The same reach test as `for_contacts` (r² < (a·reach)²), so both see the same pairs.
+        let mut e = 0.0;
+        for &[i, j] in self.list.pairs() {
+            let (i, j) = (i as usize, j as usize);
+            let d = self.domain.displacement(positions[i], positions[j]);
+            let a = self.radii[i] + self.radii[j];
+            let r2 = d.norm_squared();
+            if r2 >= (a * reach) * (a * reach) || r2 == 0.0 {
+                continue;
+            }
+            let r = r2.sqrt();
+            let (v, f, _) = law.pair(a, r, k);
+            e += v;
+            // F_j = F·d/r, F_i = −F_j (F > 0 pushes the pair apart).
+            let fj = d * (f / r);
+            forces[i] -= fj;
+            forces[j] += fj;
+        }
+        e
+    }
 }
 
 impl<D: Domain + Sync> SoftDisks<D> {
@@ -235,7 +339,12 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
 
     fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
         let mut e = 0.0;
-        self.for_contacts(positions, |_, _, _, _, overlap| e += overlap * overlap)?;
+        if let PairLaw::Attractive { .. } = self.law {
+            let (law, k) = (self.law, self.stiffness);
+            self.for_contacts(positions, |_, _, _, r, a| e += law.pair(a, r, k).0)?;
+            return Ok(e);
+        }
+        self.for_contacts(positions, |_, _, _, r, a| e += (a - r) * (a - r))?;
         Ok(0.5 * self.stiffness * e)
     }
 
@@ -243,6 +352,9 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
         check_len("forces", self.radii.len(), forces.len())?;
         check_len("positions", self.radii.len(), positions.len())?;
         self.list.update(&self.domain, positions)?;
+        if let PairLaw::Attractive { .. } = self.law {
+            return Ok(self.attractive_forces(positions, forces));
+        }
         if self.radii.len() >= PARALLEL_DISKS {
             return Ok(self.forces_parallel(positions, forces));
         }
@@ -262,18 +374,26 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
         crate::count_hessian();
         let k = self.stiffness;
         let mut h = BlockHessian::zeros(self.radii.len());
-        self.for_contacts(positions, |i, j, d, r, overlap| {
+        let law = self.law;
+        self.for_contacts(positions, |i, j, d, r, a| {
             if r == 0.0 {
                 return;
             }
+            let overlap = a - r;
             let n = d / r;
-            let f_over_r = k * overlap / r;
-            // K_ij = −k n⊗n + (f/r) t⊗t with t⊗t = I − n⊗n.
+            // K_ij = F'(r) n⊗n + (F/r) t⊗t with t⊗t = I − n⊗n; harmonic: F' = −k, F = k·overlap.
+            let (f_over_r, slope) = match law {
+                PairLaw::Harmonic => (k * overlap / r, -k),
+                PairLaw::Attractive { .. } => {
+                    let (_, f, df) = law.pair(a, r, k);
+                    (f / r, df)
+                }
+            };
             let b = [
-                -k * n.x * n.x + f_over_r * (1.0 - n.x * n.x),
-                -(k + f_over_r) * n.x * n.y,
-                -(k + f_over_r) * n.x * n.y,
-                -k * n.y * n.y + f_over_r * (1.0 - n.y * n.y),
+                slope * n.x * n.x + f_over_r * (1.0 - n.x * n.x),
+                (slope - f_over_r) * n.x * n.y,
+                (slope - f_over_r) * n.x * n.y,
+                slope * n.y * n.y + f_over_r * (1.0 - n.y * n.y),
             ];
             h.add_pair(i, j, b);
             let minus = b.map(|x| -x);
@@ -296,8 +416,14 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
         // xᵀKx ≤ Σ_c ‖B_c‖ |x_i − x_j|² ≤ 2 max_i Σ_{c∋i} ‖B_c‖ |x|²  (= 2k·z_max at small f/r).
         let k = self.stiffness;
         let mut row = vec![0.0_f64; self.radii.len()];
-        self.for_contacts(positions, |i, j, _, r, overlap| {
-            let w = k.max(k * overlap / r.max(f64::MIN_POSITIVE));
+        let law = self.law;
+        self.for_contacts(positions, |i, j, _, r, a| {
+            // ‖B_c‖ = max(|F'|, |F|/r) = max(k, |F|/r).
+            let f = match law {
+                PairLaw::Harmonic => k * (a - r),
+                PairLaw::Attractive { .. } => law.pair(a, r, k).1.abs(),
+            };
+            let w = k.max(f / r.max(f64::MIN_POSITIVE));
             row[i] += w;
             row[j] += w;
         })?;

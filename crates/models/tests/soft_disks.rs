@@ -234,3 +234,126 @@ fn forces_do_not_depend_on_the_list_history() {
         assert_eq!(e_kept.to_bits(), e_fresh.to_bits(), "n = {n}");
     }
 }
+
+/// Smallest distance of any pair's `r` from the attractive law's kinks `a`, `εa`, `(2ε − 1)a`.
+fn min_kink_gap<D: swirl_geometry::Domain>(d: &D, pos: &[Vec2], radii: &[f64], eps: f64) -> f64 {
+    let mut m = f64::INFINITY;
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let r = d.displacement(pos[i], pos[j]).norm();
+            let a = radii[i] + radii[j];
+            for kink in [a, eps * a, (2.0 * eps - 1.0) * a] {
+                m = m.min((kink - r).abs());
+            }
+        }
+    }
+    m
+}
+
+/// The attractive law by hand (a = 2, ε = 1.15, k = 1: r_t = 2.3, r_f = 2.6): the force and
+/// energy on each branch, continuous at r_t and zero from r_f.
+#[test]
+fn the_attractive_law_by_hand() {
+    let b = PeriodicBox::square(20.0).unwrap();
+    let mut p = SoftDisks::attractive(b, vec![1.0, 1.0], 1.0, 1.15).unwrap();
+    let at = |p: &mut SoftDisks<PeriodicBox>, r: f64| {
+        let pos = [Vec2::new(5.0, 5.0), Vec2::new(5.0 + r, 5.0)];
+        let mut f = [Vec2::zeros(); 2];
+        let e = p.forces(&pos, &mut f).unwrap();
+        assert!((p.energy(&pos).unwrap() - e).abs() < 1e-15);
+        (e, f[1].x) // F on disk 1 along +x: > 0 repulsive
+    };
+    for (r, v, f) in [
+        (1.9, 0.5 * 0.01 - 0.0225 * 4.0, 0.1),
+        (2.2, 0.5 * 0.04 - 0.0225 * 4.0, -0.2),
+        (2.3, -0.045, -0.3),
+        (2.4, -0.5 * 0.04, -0.2),
+        (2.7, 0.0, 0.0),
+    ] {
+        let (e, force) = at(&mut p, r);
+        assert!(
+            (e - v).abs() < 1e-12 && (force - f).abs() < 1e-12,
+            "r = {r}: V {e} vs {v}, F {force} vs {f}"
+        );
+    }
+    // Continuity across r_t = 2.3 and r_f = 2.6.
+    for kink in [2.3, 2.6] {
+        let (below, above) = (at(&mut p, kink - 1e-9), at(&mut p, kink + 1e-9));
+        assert!(
+            (below.0 - above.0).abs() < 1e-9 && (below.1 - above.1).abs() < 1e-8,
+            "{kink}"
+        );
+    }
+    // ε outside (1, 2] is refused by name.
+    for eps in [1.0, 2.5, f64::NAN] {
+        let e = SoftDisks::attractive(b, vec![1.0, 1.0], 1.0, eps).unwrap_err();
+        assert!(e.to_string().contains("epsilon"), "{e}");
+    }
+}
+
+/// A potential whose forces are 1e-5 too large: the derivative check must catch it.
+struct Planted(SoftDisks<OpenPlane>);
+
+impl Potential for Planted {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        self.0.energy(positions)
+    }
+    fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error> {
+        let e = self.0.forces(positions, forces)?;
+        forces.iter_mut().for_each(|f| *f *= 1.0 + 1e-5);
+        Ok(e)
+    }
+    fn hessian(&mut self, positions: &[Vec2]) -> Result<swirl_models::BlockHessian, Error> {
+        self.0.hessian(positions)
+    }
+    fn contacts(&mut self, positions: &[Vec2]) -> Result<Vec<[u32; 2]>, Error> {
+        self.0.contacts(positions)
+    }
+    fn max_stiffness_bound(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        self.0.max_stiffness_bound(positions)
+    }
+    fn smallest_size(&self) -> f64 {
+        self.0.smallest_size()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn attractive_derivatives_and_identities((pos, radii, l) in config()) {
+        let b = PeriodicBox::square(l.max(6.0)).unwrap();
+        prop_assume!(min_kink_gap(&b, &pos, &radii, 1.15) > 1e-4);
+        let mut p = SoftDisks::attractive(b, radii.clone(), 1.3, 1.15).unwrap();
+        check_derivatives(&mut p, &pos)?;
+        let mut f = vec![Vec2::zeros(); pos.len()];
+        p.forces(&pos, &mut f).unwrap();
+        let total: Vec2 = f.iter().sum();
+        let fmax = f.iter().map(|v| v.norm()).fold(1e-300, f64::max);
+        prop_assert!(total.norm() <= 1e-12 * fmax * pos.len() as f64);
+        let mut o = SoftDisks::attractive(OpenPlane, radii, 0.7, 1.15).unwrap();
+        prop_assume!(min_kink_gap(&OpenPlane, &pos, o.radii(), 1.15) > 1e-4);
+        check_derivatives(&mut o, &pos)?;
+    }
+}
+
+/// The derivative check catches forces 1e-5 off, on a configuration with contacts on every
+/// branch of the attractive law.
+#[test]
+fn a_planted_force_error_is_caught() {
+    // Pairs at r = 1.055 (a < r ≤ r_t), 0.922 (repulsive), 1.160 and 1.266 (r_t < r < r_f).
+    let pos = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(1.05, 0.1),
+        Vec2::new(0.3, 1.12),
+        Vec2::new(-0.9, 0.2),
+    ];
+    let radii = vec![0.5; 4];
+    let mut good = SoftDisks::attractive(OpenPlane, radii.clone(), 1.0, 1.15).unwrap();
+    assert!(check_derivatives(&mut good, &pos).is_ok());
+    let mut bad = Planted(SoftDisks::attractive(OpenPlane, radii, 1.0, 1.15).unwrap());
+    assert!(check_derivatives(&mut bad, &pos).is_err());
+}
