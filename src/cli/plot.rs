@@ -542,7 +542,7 @@ where
 }
 
 /// Writes `svg` to `path` (its folder created if missing) under a temporary name, then renames.
-fn write_svg(path: &Path, svg: String) -> Result<(), String> {
+pub(crate) fn write_svg(path: &Path, svg: String) -> Result<(), String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }

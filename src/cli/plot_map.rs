@@ -43,12 +43,11 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
             .into_drawing_area();
         let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
         root.fill(&WHITE).map_err(err)?;
-        let (w, h) = root.dim_in_pixel();
+        let (_, h) = root.dim_in_pixel();
         let note = ("sans-serif", 12).into_font().color(&BLACK);
         root.draw_text(&map.shade, &note, (12, h as i32 - 16))
             .map_err(err)?;
         let root = root.margin(0, 18, 0, 0);
-        let _ = w;
         let mut chart = ChartBuilder::on(&root)
             .caption(map.title.as_str(), ("sans-serif", 16))
             .margin(12)
@@ -83,10 +82,7 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
         }
         root.present().map_err(err)?;
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, svg).map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    super::plot::write_svg(path, svg)
 }
 
 type MapChart<'a, 'b> = ChartContext<
