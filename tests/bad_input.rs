@@ -104,6 +104,24 @@ fn field(nx: usize, ny: usize) -> Result<an::VelocityField, an::Error> {
     )
 }
 
+/// An Euler–Maruyama integrator at dt = 0.01.
+fn integ() -> dy::Integrator {
+    let drive = dy::Drive::new(1.0, 1.0, 1.0).unwrap();
+    dy::Integrator::new(drive, 0.01, dy::Scheme::EulerMaruyama, 1).unwrap()
+}
+
+fn align(velocity_time: f64, neighbour: f64) -> dy::Alignment {
+    dy::Alignment {
+        velocity_time,
+        neighbour,
+    }
+}
+
+/// Division and extrusion at rates 1 (every 100 steps: P = 1 at dt = 0.01).
+fn rules() -> dy::DivisionRules {
+    dy::DivisionRules::new(1.0, 0.1)
+}
+
 fn err<T, E>(r: Result<T, E>) -> bool {
     r.is_err()
 }
@@ -372,6 +390,84 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0, 1.0], 1.0, 3.0))),
                 Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0, NAN], 1.0, 1.15))),
                 Box::new(|| err(mo::SoftDisks::attractive(bx(), vec![1.0], -1.0, 1.15))),
+            ],
+        ),
+        (
+            "Integrator::with_alignment",
+            vec![
+                Box::new(|| err(integ().with_alignment(align(NAN, 0.0)))),
+                Box::new(|| err(integ().with_alignment(align(0.0, 0.0)))),
+                Box::new(|| err(integ().with_alignment(align(-1.0, 0.0)))),
+                Box::new(|| err(integ().with_alignment(align(INF, NAN)))),
+                Box::new(|| err(integ().with_alignment(align(INF, INF)))),
+            ],
+        ),
+        (
+            "DivisionRules::new",
+            vec![
+                Box::new(|| err(dy::DivisionRules::new(NAN, 0.1).check(0.01))),
+                Box::new(|| err(dy::DivisionRules::new(-1.0, 0.1).check(0.01))),
+                Box::new(|| err(dy::DivisionRules::new(0.1, INF).check(0.01))),
+                Box::new(|| err(dy::DivisionRules::new(0.1, 0.1).check(100.0))),
+            ],
+        ),
+        (
+            "Population::new",
+            vec![
+                Box::new(|| err(dy::Population::new(rules(), vec![1.0], 1, NAN))),
+                Box::new(|| err(dy::Population::new(rules(), vec![1.0], 1, 1e3))),
+                Box::new(|| err(dy::Population::new(rules(), vec![1.0, NAN], 1, 0.01))),
+                Box::new(|| err(dy::Population::new(rules(), vec![], 1, 0.01))),
+                Box::new(|| {
+                    let mut r = rules();
+                    r.max_coordination = 0.0;
+                    err(dy::Population::new(r, vec![1.0], 1, 0.01))
+                }),
+                Box::new(|| {
+                    let mut r = rules();
+                    r.split_distance = -1.0;
+                    err(dy::Population::new(r, vec![1.0], 1, 0.01))
+                }),
+            ],
+        ),
+        (
+            "run_population",
+            vec![Box::new(|| {
+                // Three cells in the state, four in the potential and the population.
+                let mut d = mo::SoftDisks::new(bx(), vec![1.0; 4], 1.0).unwrap();
+                let mut s = dy::State::new(pts()[..3].to_vec(), 1).unwrap();
+                let mut p = dy::Population::new(rules(), vec![1.0; 4], 1, 0.01).unwrap();
+                let mut i = integ();
+                err(dy::run_population(
+                    (&mut i, &mut d),
+                    &mut s,
+                    &mut p,
+                    200,
+                    &mut [],
+                ))
+            })],
+        ),
+        (
+            "write_population_checkpoint",
+            vec![Box::new(|| {
+                let s = dy::State::new(pts(), 1).unwrap();
+                let p = dy::Population::new(rules(), vec![1.0; 4], 1, 0.01).unwrap();
+                let dir = std::path::Path::new("/nonexistent-swirl/ck.bin");
+                err(dy::write_population_checkpoint(dir, &s, &p, 0.01))
+            })],
+        ),
+        (
+            "read_population_checkpoint",
+            vec![
+                Box::new(|| {
+                    let dir = std::path::Path::new("/nonexistent-swirl/ck.bin");
+                    err(dy::read_population_checkpoint(dir, rules()))
+                }),
+                Box::new(|| {
+                    let f = std::env::temp_dir().join("swirl-bad-pop-ck.bin");
+                    std::fs::write(&f, b"SWIRLCK2 too short").unwrap();
+                    err(dy::read_population_checkpoint(&f, rules()))
+                }),
             ],
         ),
         (

@@ -66,5 +66,63 @@ fn step_spv(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, step, step_large, step_spv);
+/// 100 steps (one division attempt) of the paper's soft disks (N = 3183 at the start) dividing
+/// and extruded at the homeostatic rates of a 48 h cell cycle at dt = 0.001 h (a = dt/48 per
+/// step, d = 4a, phase-in over 1000 steps, so newborns are phasing in all the time), against 100
+/// steps with N fixed of a copy of the same cells at the same moment: both benchmarks advance
+/// the one dividing system, so they see the same N and density. The goal is a ratio ≤ 1.2.
+fn step_dividing(c: &mut Criterion) {
+    use std::time::{Duration, Instant};
+    use swirl_dynamics::{DivisionRules, Population, continue_run, run_population};
+    use swirl_models::Resizable;
+    let mut g = c.benchmark_group("dividing_100_steps");
+    g.sample_size(20);
+    let p = soft_disk_packing(100.0, 1.0, 0.3, 1.0, 1, 1e-8).unwrap();
+    let drive = Drive::from_effective_temperature(1.0, 0.005, 20.0).unwrap();
+    let dt = 0.01;
+    // The per-step probability of the matched units, a·dt = 0.001 h / 48 h.
+    let a = 0.001 / 48.0 / dt;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).unwrap();
+    let mut integ = Integrator::new(drive, dt, Scheme::EulerMaruyama, 1).unwrap();
+    let mut state = State::new(p.positions.clone(), 1).unwrap();
+    let mut pop = Population::new(DivisionRules::new(4.0 * a, a), p.radii.clone(), 1, dt).unwrap();
+    // Births under way first.
+    run_population(
+        (&mut integ, &mut disks),
+        &mut state,
+        &mut pop,
+        3000,
+        &mut [],
+    )
+    .unwrap();
+    let n0 = state.len();
+    for dividing in [false, true] {
+        let name = if dividing { "dividing" } else { "fixed" };
+        g.bench_function(BenchmarkId::new(name, n0), |b| {
+            b.iter_custom(|iters| {
+                let mut spent = Duration::ZERO;
+                for _ in 0..iters {
+                    let (mut i2, mut d2, mut s2) = (integ.clone(), disks.clone(), state.clone());
+                    d2.set_phase_in(&[]).unwrap();
+                    let t0 = Instant::now();
+                    if !dividing {
+                        continue_run(&mut i2, &mut d2, &mut s2, 100, &mut []).unwrap();
+                        spent += t0.elapsed();
+                    }
+                    let t0 = Instant::now();
+                    let system = (&mut integ, &mut disks as &mut dyn swirl_models::Potential);
+                    run_population(system, &mut state, &mut pop, 100, &mut []).unwrap();
+                    if dividing {
+                        spent += t0.elapsed();
+                    }
+                }
+                spent
+            })
+        });
+    }
+    eprintln!("dividing: N = {n0} → {}, {:?}", state.len(), pop.ledger());
+    g.finish();
+}
+
+criterion_group!(benches, step, step_large, step_spv, step_dividing);
 criterion_main!(benches);

@@ -102,3 +102,15 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, Error> {
         })
     }
 }
+
+pub(crate) fn same_len(what: &'static str, expected: usize, got: usize) -> Result<(), Error> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(Error::LengthMismatch {
+            what,
+            expected,
+            got,
+        })
+    }
+}

@@ -27,6 +27,32 @@ pub enum Scheme {
     Brownian,
 }
 
+/// Polar alignment of the orientations (physics §1), added to the angle update by Euler:
+/// `θ_i ← θ_i + dt [(1/τ_v) sin(θ_{v_i} − θ_i) + J Σ_{j∈contacts} sin(θ_j − θ_i)] + √(2dt/τ) ξ_i`,
+/// with `θ_{v_i}` the direction of the cell's velocity `v_i = v0 n_i + F_i/ζ` at the start of the
+/// step (Henkes, Fily & Marchetti, PRE 84, 040301 (2011)) and the contacts those of the
+/// potential. With `τ_v = ∞` and `J = 0` nothing is added and the angle update stays exact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Alignment {
+    /// Self-alignment time `τ_v` to one's own velocity (time; `f64::INFINITY`: off).
+    pub velocity_time: f64,
+    /// Neighbour polar alignment strength `J` (1/time; 0: off).
+    pub neighbour: f64,
+}
+
+impl Alignment {
+    /// No alignment.
+    pub const NONE: Alignment = Alignment {
+        velocity_time: f64::INFINITY,
+        neighbour: 0.0,
+    };
+
+    /// Whether anything is added to the angle update.
+    pub fn is_on(&self) -> bool {
+        self.velocity_time.is_finite() || self.neighbour != 0.0
+    }
+}
+
 /// Fraction of the smallest cell size that one step may move a cell before it is flagged.
 pub const MAX_STEP_FRACTION: f64 = 0.5;
 
@@ -47,6 +73,9 @@ pub struct Integrator {
     predicted: Vec<Vec2>,
     predicted_forces: Vec<Vec2>,
     old_orientations: Vec<f64>,
+    alignment: Alignment,
+    /// `dθ_i/dt` of the alignment at the start of the step (empty when it is off).
+    torques: Vec<f64>,
 }
 
 impl Integrator {
@@ -75,6 +104,8 @@ impl Integrator {
             predicted: Vec::new(),
             predicted_forces: Vec::new(),
             old_orientations: Vec::new(),
+            alignment: Alignment::NONE,
+            torques: Vec::new(),
         })
     }
 
@@ -88,6 +119,44 @@ impl Integrator {
         i.scheme = Scheme::Brownian;
         i.temperature = temperature;
         Ok(i)
+    }
+
+    /// This integrator with polar alignment of the orientations. `τ_v` must be positive (∞:
+    /// off) and `J` finite (0: off, negative anti-aligns); refused for passive Brownian motion,
+    /// which has no orientations to align.
+    pub fn with_alignment(mut self, alignment: Alignment) -> Result<Self, Error> {
+        let Alignment {
+            velocity_time,
+            neighbour,
+        } = alignment;
+        if velocity_time.is_nan() || velocity_time <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "velocity_alignment_time",
+                value: velocity_time,
+                expected: "positive (time), or infinite for none",
+            });
+        }
+        if !neighbour.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "neighbour_alignment",
+                value: neighbour,
+                expected: "finite (1/time), 0 for none",
+            });
+        }
+        if self.scheme == Scheme::Brownian && alignment.is_on() {
+            return Err(Error::InvalidParameter {
+                name: "alignment",
+                value: f64::NAN,
+                expected: "an active integrator: thermal Brownian motion has no orientations",
+            });
+        }
+        self.alignment = alignment;
+        Ok(self)
+    }
+
+    /// The alignment.
+    pub fn alignment(&self) -> Alignment {
+        self.alignment
     }
 
     /// The time step.
@@ -192,6 +261,9 @@ impl Integrator {
         }
         let limit = MAX_STEP_FRACTION * potential.smallest_size();
         let active = potential.active_count();
+        if self.alignment.is_on() {
+            self.align(state, potential)?;
+        }
         match self.scheme {
             Scheme::EulerMaruyama => {
                 let update = |(i, ((r, f), &th)): (usize, ((&mut Vec2, &Vec2), &f64))| {
@@ -282,16 +354,60 @@ impl Integrator {
         }
     }
 
+    /// The alignment's `dθ_i/dt` at the start of the step, from the forces there (into
+    /// `torques`): `sin(θ_v − θ) = (n × v)/|v|`, zero for a cell at rest.
+    fn align(&mut self, state: &State, potential: &mut dyn Potential) -> Result<(), Error> {
+        let Alignment {
+            velocity_time,
+            neighbour,
+        } = self.alignment;
+        let (v0, inv_zeta) = (self.drive.speed(), 1.0 / self.drive.friction());
+        let active = potential.active_count();
+        self.torques.clear();
+        self.torques.resize(state.len(), 0.0);
+        if velocity_time.is_finite() {
+            let rate = 1.0 / velocity_time;
+            for (i, (t, (f, &th))) in self
+                .torques
+                .iter_mut()
+                .zip(self.forces.iter().zip(&state.orientations))
+                .enumerate()
+            {
+                let n = Vec2::new(th.cos(), th.sin());
+                let v = n * speed(i, active, v0) + f * inv_zeta;
+                let norm = v.norm();
+                if norm > 0.0 {
+                    *t += rate * (n.x * v.y - n.y * v.x) / norm;
+                }
+            }
+        }
+        if neighbour != 0.0 {
+            for [i, j] in potential.contacts(&state.positions)? {
+                let (i, j) = (i as usize, j as usize);
+                let s = (state.orientations[j] - state.orientations[i]).sin();
+                self.torques[i] += neighbour * s;
+                self.torques[j] -= neighbour * s;
+            }
+        }
+        Ok(())
+    }
+
     /// The exact angle update, with the streams of this step (passive particles turn too, so
-    /// every cell's stream is the same whatever the model).
+    /// every cell's stream is the same whatever the model); the alignment's `dt·dθ/dt` first,
+    /// when it is on.
     fn rotate(&self, state: &mut State) {
         let amplitude = (2.0 * self.dt / self.drive.persistence_time()).sqrt();
-        let (seed, step) = (self.seed, state.step);
+        let (seed, step, dt) = (self.seed, state.step, self.dt);
+        let torques = &self.torques;
+        let aligned = self.alignment.is_on();
         // One stream per chunk of CHUNK cells: chunks can turn in parallel.
         let turn = |(c, chunk): (usize, &mut [f64])| {
             let mut rng = stream(seed, Purpose::Rotation, step, c as u64);
-            for th in chunk {
+            for (k, th) in chunk.iter_mut().enumerate() {
                 let xi: f64 = StandardNormal.sample(&mut rng);
+                if aligned {
+                    *th += dt * torques[c * CHUNK + k];
+                }
                 *th += amplitude * xi;
             }
         };

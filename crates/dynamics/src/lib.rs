@@ -31,20 +31,24 @@ mod integrate;
 mod minimise;
 pub mod noise;
 mod packing;
+mod population;
 mod run;
 
 use rand::RngExt;
 use swirl_models::Vec2;
 
-pub use checkpoint::{read_checkpoint, write_checkpoint};
+pub use checkpoint::{
+    read_checkpoint, read_population_checkpoint, write_checkpoint, write_population_checkpoint,
+};
 pub use error::Error;
-pub use integrate::{Integrator, MAX_STEP_FRACTION, PARALLEL_CELLS, Scheme};
+pub use integrate::{Alignment, Integrator, MAX_STEP_FRACTION, PARALLEL_CELLS, Scheme};
 pub use minimise::{Minimised, Minimiser, minimise};
 pub use packing::{
     SoftDiskPacking, SpvLayout, SpvPacking, SpvRecipe, soft_disk_packing, spv_open_sheet,
     spv_periodic_packing,
 };
-pub use run::{Frame, Observer, continue_run, run};
+pub use population::{DivisionRules, Ledger, Population};
+pub use run::{Frame, Observer, continue_run, run, run_population};
 /// The active drive (ζ, v0, τ), the same type the mode predictions take.
 pub use swirl_models::Drive;
 

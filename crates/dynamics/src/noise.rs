@@ -22,6 +22,10 @@ pub enum Purpose {
     Packing = 3,
     /// Translational noise of passive Brownian motion.
     Translation = 4,
+    /// Division and extrusion draws of a population attempt.
+    Population = 5,
+    /// The choice of tracer cells.
+    Tracers = 6,
 }
 
 /// splitmix64 finaliser.

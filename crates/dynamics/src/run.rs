@@ -2,7 +2,7 @@
 
 use swirl_models::{Potential, Vec2};
 
-use crate::{Error, Integrator, State};
+use crate::{Error, Integrator, Population, State};
 
 /// What an observer sees of one state: borrowed, never copied.
 #[derive(Debug, Clone, Copy)]
@@ -18,6 +18,9 @@ pub struct Frame<'a> {
     pub velocities: &'a [Vec2],
     /// Orientations `θ_i`.
     pub orientations: &'a [f64],
+    /// The cells' ids, tracers and radii when they divide ([`run_population`]); `None` for a
+    /// fixed set of cells, whose labels are their identities.
+    pub population: Option<&'a Population>,
 }
 
 /// Something that looks at the run every `every()` steps.
@@ -72,14 +75,57 @@ pub fn continue_run(
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), Error> {
     check_intervals(observers)?;
+    run_loop((integrator, potential), state, None, steps, observers)
+}
+
+/// [`continue_run`] for cells that divide and are extruded: before each step the newborns'
+/// phase-in factors are set ([`Population::prepare`]); after each step whose index is a multiple
+/// of the rules' interval come the divisions and extrusions ([`Population::attempt`]), and only
+/// then the observers, which see the cells as they are after it (with their ids in
+/// [`Frame::population`]). The stability of `dt` is the caller's to check, as cells change.
+pub fn run_population(
+    (integrator, potential): (&mut Integrator, &mut dyn Potential),
+    state: &mut State,
+    population: &mut Population,
+    steps: u64,
+    observers: &mut [&mut dyn Observer],
+) -> Result<(), Error> {
+    check_intervals(observers)?;
+    run_loop(
+        (integrator, potential),
+        state,
+        Some(population),
+        steps,
+        observers,
+    )
+}
+
+/// The one run loop.
+fn run_loop(
+    (integrator, potential): (&mut Integrator, &mut dyn Potential),
+    state: &mut State,
+    mut population: Option<&mut Population>,
+    steps: u64,
+    observers: &mut [&mut dyn Observer],
+) -> Result<(), Error> {
     let mut velocities = Vec::new();
     for _ in 0..steps {
+        if let Some(p) = population.as_deref_mut() {
+            p.prepare(state.step, potential)?;
+        }
         integrator.step(state, potential)?;
+        if let Some(p) = population.as_deref_mut() {
+            p.attempt(state, potential, integrator.dt())?;
+        }
         let step = state.step;
         let due = |o: &dyn Observer| step.is_multiple_of(o.every());
         if observers.iter().any(|o| due(&**o)) {
             velocities.clear();
             if observers.iter().any(|o| due(&**o) && o.wants_velocities()) {
+                if let Some(p) = population.as_deref_mut() {
+                    // The phase-in factors of the state observed (after any birth).
+                    p.prepare(state.step, potential)?;
+                }
                 integrator.velocities(potential, state, &mut velocities)?;
             }
             let frame = Frame {
@@ -88,6 +134,7 @@ pub fn continue_run(
                 positions: &state.positions,
                 velocities: &velocities,
                 orientations: &state.orientations,
+                population: population.as_deref(),
             };
             for o in observers.iter_mut() {
                 if state.step.is_multiple_of(o.every()) {

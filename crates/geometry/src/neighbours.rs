@@ -21,6 +21,9 @@ pub struct NeighbourList {
     pairs: Vec<[u32; 2]>,
     reference: Vec<Vec2>,
     builds: u64,
+    /// Whether `pairs` belongs to the points as they are labelled now (false before the first
+    /// build and after [`NeighbourList::invalidate`]).
+    builds_valid: bool,
     // Cell-list workspace (counting sort of the points by cell).
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
@@ -56,6 +59,7 @@ impl NeighbourList {
             pairs: Vec::new(),
             reference: Vec::new(),
             builds: 0,
+            builds_valid: false,
             cell_of: Vec::new(),
             cell_start: Vec::new(),
             cell_fill: Vec::new(),
@@ -91,6 +95,13 @@ impl NeighbourList {
         self.builds
     }
 
+    /// Forgets the list, so that the next [`NeighbourList::update`] rebuilds it: for when the
+    /// points were relabelled (a cell added and another removed leave the count unchanged).
+    pub fn invalidate(&mut self) {
+        self.reference.clear();
+        self.builds_valid = false;
+    }
+
     /// Rebuilds the list if it has never been built, if the number of points changed, or if some
     /// point moved more than `skin / 2` since the last build. Returns whether it rebuilt.
     pub fn update<D: Domain + ?Sized>(
@@ -98,7 +109,7 @@ impl NeighbourList {
         domain: &D,
         positions: &[Vec2],
     ) -> Result<bool, Error> {
-        if self.builds > 0 && self.reference.len() == positions.len() {
+        if self.builds_valid && self.reference.len() == positions.len() {
             let limit = 0.25 * self.skin * self.skin;
             // A NaN displacement also forces the rebuild, whose finiteness check reports it.
             let moved_far = self.reference.iter().zip(positions).any(|(r0, r)| {
@@ -136,6 +147,7 @@ impl NeighbourList {
         self.build_cells(domain, positions);
         self.sort_pairs(positions.len());
         self.builds += 1;
+        self.builds_valid = true;
         Ok(())
     }
 

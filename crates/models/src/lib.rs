@@ -27,6 +27,7 @@ mod dual;
 mod error;
 mod external;
 mod hessian;
+mod resize;
 mod soft_disks;
 mod voronoi;
 
@@ -34,6 +35,7 @@ pub use drive::Drive;
 pub use error::Error;
 pub use external::{Free, HarmonicTrap};
 pub use hessian::{Block, BlockHessian};
+pub use resize::Resizable;
 pub use soft_disks::{PARALLEL_DISKS, PairLaw, SKIN_FRACTION, SoftDisks};
 pub use swirl_geometry::Vec2;
 pub use voronoi::{PaperBoundary, Spv, SpvCells};
@@ -75,6 +77,12 @@ pub trait Potential {
     /// The smallest cell size (length: the smallest radius of disks); integrators flag any step
     /// that moves a cell by more than a fraction of it. `f64::INFINITY` when there is none.
     fn smallest_size(&self) -> f64;
+
+    /// The potential as one whose cells can be born and removed ([`Resizable`]); `None` (the
+    /// default) for a fixed set of cells (an SPV tessellation, an external field).
+    fn resizable(&mut self) -> Option<&mut dyn Resizable> {
+        None
+    }
 }
 
 /// How many Hessians this process has assembled (any model): for tests that must show a

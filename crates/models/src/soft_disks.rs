@@ -14,12 +14,25 @@ use crate::{BlockHessian, Error, Potential, Vec2, check_len};
 /// has moved more than half the skin; it never builds a tessellation.
 #[derive(Debug, Clone)]
 pub struct SoftDisks<D: Domain> {
-    domain: D,
-    radii: Vec<f64>,
+    pub(crate) domain: D,
+    pub(crate) radii: Vec<f64>,
     stiffness: f64,
     law: PairLaw,
-    list: NeighbourList,
+    pub(crate) list: NeighbourList,
     parallel: Parallel,
+    /// Phase-in factors `α_i ∈ [½, 1]` of every cell ([`crate::Resizable::set_phase_in`]), 1
+    /// for the mature ones; empty when every pair has the full stiffness.
+    pub(crate) phase: Vec<f64>,
+    /// The labels given a factor at the last [`crate::Resizable::set_phase_in`].
+    pub(crate) young: Vec<usize>,
+    /// Incremented whenever the set of cells with `α < 1` may have changed.
+    pub(crate) young_epoch: u64,
+    /// Incremented whenever `list` is replaced (its build counter starts again).
+    pub(crate) list_epoch: u64,
+    /// Indices into the list's pairs of those that touch a young cell, for the key
+    /// `(list_epoch, list builds, young_epoch)` they were found at.
+    young_pairs: Vec<u32>,
+    young_pairs_key: Option<(u64, u64, u64)>,
 }
 
 /// The force law between two disks at separation `r`, with `a = σ_i + σ_j` and `F > 0`
@@ -132,6 +145,12 @@ impl<D: Domain> SoftDisks<D> {
             law: PairLaw::Harmonic,
             list,
             parallel: Parallel::default(),
+            phase: Vec::new(),
+            young: Vec::new(),
+            young_epoch: 0,
+            list_epoch: 0,
+            young_pairs: Vec::new(),
+            young_pairs_key: None,
         })
     }
 
@@ -152,10 +171,35 @@ impl<D: Domain> SoftDisks<D> {
         }
         let mut d = Self::new(domain, radii, stiffness)?;
         d.law = PairLaw::Attractive { epsilon };
-        let max = d.radii.iter().cloned().fold(0.0, f64::max);
-        let mean = d.radii.iter().sum::<f64>() / d.radii.len() as f64;
-        d.list = NeighbourList::new(2.0 * max * d.law.range_factor(), SKIN_FRACTION * mean)?;
+        d.list = d.fresh_list()?;
         Ok(d)
+    }
+
+    /// A neighbour list for the current radii: range `2 max σ` times the law's reach, skin
+    /// `0.3·mean σ`.
+    pub(crate) fn fresh_list(&self) -> Result<NeighbourList, Error> {
+        let max = self.radii.iter().cloned().fold(0.0, f64::max);
+        let mean = self.radii.iter().sum::<f64>() / self.radii.len() as f64;
+        Ok(NeighbourList::new(
+            2.0 * max * self.law.range_factor(),
+            SKIN_FRACTION * mean,
+        )?)
+    }
+
+    /// The stiffness of pair `(i, j)`: `k`, or `k α_ij` while a cell is phasing in, with
+    /// `α_ij = α_i + α_j − 1` when both are young (two sisters start at 0) and `α_i α_j`
+    /// otherwise (SAMoS's rule).
+    #[inline]
+    fn pair_stiffness(phase: &[f64], k: f64, i: usize, j: usize) -> f64 {
+        if phase.is_empty() {
+            return k;
+        }
+        let (a, b) = (phase[i], phase[j]);
+        if a < 1.0 && b < 1.0 {
+            k * (a + b - 1.0)
+        } else {
+            k * (a * b)
+        }
     }
 
     /// The pair law.
@@ -195,12 +239,12 @@ impl<D: Domain> SoftDisks<D> {
         )
     }
 
-    /// Calls `each(i, j, d, r, a)` for every pair within the law's reach (`d = r_j − r_i`
-    /// minimum image, `a = σ_i + σ_j`; the overlap is `a − r`).
-    fn for_contacts(
+    /// Calls `each(i, j, d, r, a, k_ij)` for every pair within the law's reach (`d = r_j − r_i`
+    /// minimum image, `a = σ_i + σ_j`, the overlap is `a − r`; `k_ij` the pair's stiffness).
+    pub(crate) fn for_contacts(
         &mut self,
         positions: &[Vec2],
-        mut each: impl FnMut(usize, usize, Vec2, f64, f64),
+        mut each: impl FnMut(usize, usize, Vec2, f64, f64, f64),
     ) -> Result<(), Error> {
         check_len("positions", self.radii.len(), positions.len())?;
         self.list.update(&self.domain, positions)?;
@@ -212,7 +256,14 @@ impl<D: Domain> SoftDisks<D> {
             let reach = sigma * self.law.range_factor();
             if r2 < reach * reach {
                 let r = r2.sqrt();
-                each(i, j, d, r, sigma);
+                each(
+                    i,
+                    j,
+                    d,
+                    r,
+                    sigma,
+                    Self::pair_stiffness(&self.phase, self.stiffness, i, j),
+                );
             }
         }
         Ok(())
@@ -245,9 +296,9 @@ fn pair_loop<D: Domain>(
 }
 
 impl<D: Domain> SoftDisks<D> {
-    /// The attractive law's forces (serial; every pair of the list within reach), returning the
-    /// energy.
-    fn attractive_forces(&self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
+    /// The forces of the attractive law at full stiffness (serial; every pair of the list within
+    /// reach), returning the energy.
+    fn general_forces(&self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
         forces.fill(Vec2::zeros());
         let (law, k, reach) = (self.law, self.stiffness, self.law.range_factor());
         // The same reach test as `for_contacts` (r² < (a·reach)²), so both see the same pairs.
@@ -332,31 +383,14 @@ impl<D: Domain + Sync> SoftDisks<D> {
     }
 }
 
-impl<D: Domain + Sync> Potential for SoftDisks<D> {
-    fn len(&self) -> usize {
-        self.radii.len()
-    }
-
-    fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
-        let mut e = 0.0;
-        if let PairLaw::Attractive { .. } = self.law {
-            let (law, k) = (self.law, self.stiffness);
-            self.for_contacts(positions, |_, _, _, r, a| e += law.pair(a, r, k).0)?;
-            return Ok(e);
-        }
-        self.for_contacts(positions, |_, _, _, r, a| e += (a - r) * (a - r))?;
-        Ok(0.5 * self.stiffness * e)
-    }
-
-    fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error> {
-        check_len("forces", self.radii.len(), forces.len())?;
-        check_len("positions", self.radii.len(), positions.len())?;
-        self.list.update(&self.domain, positions)?;
-        if let PairLaw::Attractive { .. } = self.law {
-            return Ok(self.attractive_forces(positions, forces));
+impl<D: Domain + Sync> SoftDisks<D> {
+    /// Forces and energy with every pair at the full stiffness `k` (the list is up to date).
+    fn full_stiffness_forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
+        if self.law != PairLaw::Harmonic {
+            return self.general_forces(positions, forces);
         }
         if self.radii.len() >= PARALLEL_DISKS {
-            return Ok(self.forces_parallel(positions, forces));
+            return self.forces_parallel(positions, forces);
         }
         forces.fill(Vec2::zeros());
         let e = pair_loop(
@@ -367,15 +401,84 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
             self.list.pairs(),
             forces,
         );
+        0.5 * self.stiffness * e
+    }
+
+    /// Adds to `forces` the pairs with a newborn cell at stiffness `k(α_ij − 1)`, turning their
+    /// full-stiffness forces into `k α_ij` ones (the law is linear in `k`); returns the energy
+    /// added. Only the pairs that touch a cell with `α < 1` are visited: their indices in the
+    /// list are found again only when the list or the set of young cells has changed.
+    fn phase_correction(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
+        let key = (self.list_epoch, self.list.builds(), self.young_epoch);
+        if self.young_pairs_key != Some(key) {
+            let phase = &self.phase;
+            self.young_pairs.clear();
+            self.young_pairs.extend(
+                self.list
+                    .pairs()
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, [i, j])| phase[*i as usize] < 1.0 || phase[*j as usize] < 1.0)
+                    .map(|(p, _)| p as u32),
+            );
+            self.young_pairs_key = Some(key);
+        }
+        let (law, k, reach) = (self.law, self.stiffness, self.law.range_factor());
+        let pairs = self.list.pairs();
+        let mut e = 0.0;
+        for &p in &self.young_pairs {
+            let [i, j] = pairs[p as usize];
+            let (i, j) = (i as usize, j as usize);
+            let d = self.domain.displacement(positions[i], positions[j]);
+            let a = self.radii[i] + self.radii[j];
+            let r2 = d.norm_squared();
+            if r2 >= (a * reach) * (a * reach) || r2 == 0.0 {
+                continue;
+            }
+            let r = r2.sqrt();
+            let dk = Self::pair_stiffness(&self.phase, k, i, j) - k;
+            let (v, f, _) = law.pair(a, r, dk);
+            e += v;
+            let fj = d * (f / r);
+            forces[i] -= fj;
+            forces[j] += fj;
+        }
+        e
+    }
+}
+
+impl<D: Domain + Sync> Potential for SoftDisks<D> {
+    fn len(&self) -> usize {
+        self.radii.len()
+    }
+
+    fn energy(&mut self, positions: &[Vec2]) -> Result<f64, Error> {
+        let mut e = 0.0;
+        if self.law != PairLaw::Harmonic || !self.phase.is_empty() {
+            let law = self.law;
+            self.for_contacts(positions, |_, _, _, r, a, k| e += law.pair(a, r, k).0)?;
+            return Ok(e);
+        }
+        self.for_contacts(positions, |_, _, _, r, a, _| e += (a - r) * (a - r))?;
         Ok(0.5 * self.stiffness * e)
+    }
+
+    fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error> {
+        check_len("forces", self.radii.len(), forces.len())?;
+        check_len("positions", self.radii.len(), positions.len())?;
+        self.list.update(&self.domain, positions)?;
+        let e = self.full_stiffness_forces(positions, forces);
+        if self.phase.is_empty() {
+            return Ok(e);
+        }
+        Ok(e + self.phase_correction(positions, forces))
     }
 
     fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error> {
         crate::count_hessian();
-        let k = self.stiffness;
         let mut h = BlockHessian::zeros(self.radii.len());
         let law = self.law;
-        self.for_contacts(positions, |i, j, d, r, a| {
+        self.for_contacts(positions, |i, j, d, r, a, k| {
             if r == 0.0 {
                 return;
             }
@@ -406,7 +509,7 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
 
     fn contacts(&mut self, positions: &[Vec2]) -> Result<Vec<[u32; 2]>, Error> {
         let mut out = Vec::new();
-        self.for_contacts(positions, |i, j, _, _, _| out.push([i as u32, j as u32]))?;
+        self.for_contacts(positions, |i, j, _, _, _, _| out.push([i as u32, j as u32]))?;
         out.sort_unstable();
         Ok(out)
     }
@@ -417,7 +520,7 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
         let k = self.stiffness;
         let mut row = vec![0.0_f64; self.radii.len()];
         let law = self.law;
-        self.for_contacts(positions, |i, j, _, r, a| {
+        self.for_contacts(positions, |i, j, _, r, a, _| {
             // ‖B_c‖ = max(|F'|, |F|/r) = max(k, |F|/r).
             let f = match law {
                 PairLaw::Harmonic => k * (a - r),
@@ -432,5 +535,9 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
 
     fn smallest_size(&self) -> f64 {
         self.radii.iter().cloned().fold(f64::INFINITY, f64::min)
+    }
+
+    fn resizable(&mut self) -> Option<&mut dyn crate::Resizable> {
+        Some(self)
     }
 }
