@@ -114,12 +114,7 @@ pub fn analyse_trajectory(
             .map_or(&zeros[..], |v| &v[..layout.cells]);
         store.push(k as u64, &p, v, &[])?;
     }
-    let sample = Sample {
-        cells: layout.cells,
-        domain: layout.domain,
-        window: None,
-        radii: None,
-    };
+    let sample = Sample::of(layout.cells, layout.domain);
     let mut acc = Accumulators::new(&scene, sample, lattice.as_ref())?;
     acc.feed(&mut store)?;
     let measured = acc.results(out)?;
@@ -300,8 +295,11 @@ fn stand_in(a: &Analysis, layout: &Layout, frames: usize, dt: f64) -> Scene {
             integrator: IntegratorKind::default(),
             snapshot_interval: dt,
             checkpoint_interval: None,
+            velocity_alignment_time: None,
+            neighbour_alignment: None,
         },
         observables,
         predictions: Default::default(),
+        population: None,
     }
 }

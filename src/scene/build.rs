@@ -2,11 +2,11 @@
 //! the integrator and the mode predictor.
 
 use swirl_dynamics::{
-    Drive, Integrator, Scheme, SpvLayout, SpvRecipe, soft_disk_packing, spv_open_sheet,
+    Drive, Integrator, Scheme, SoftDiskRecipe, SpvLayout, SpvRecipe, spv_open_sheet,
     spv_periodic_packing,
 };
 use swirl_geometry::{PeriodicBox, Vec2};
-use swirl_models::{PaperBoundary, Potential, SoftDisks, Spv};
+use swirl_models::{PairLaw, PaperBoundary, Potential, SoftDisks, Spv};
 use swirl_modes::{Chain, ModePredictor, Solver};
 
 use super::results::MeshCounts;
@@ -63,15 +63,26 @@ fn relaxing_failed(hint: &'static str) -> impl Fn(swirl_dynamics::Error) -> Scen
 }
 
 fn pack_soft_disks(m: &SoftDiskModel, seed: u64, tol: f64) -> Result<Packing, SceneError> {
-    let (l, k) = (m.box_side, m.stiffness);
-    let p = soft_disk_packing(l, m.packing_fraction, m.polydispersity, k, seed, tol)
-        .map_err(relaxing_failed(""))?;
+    let ([lx, ly], k) = (m.sides(), m.stiffness);
+    let recipe = SoftDiskRecipe {
+        sides: [lx, ly],
+        packing_fraction: m.packing_fraction,
+        polydispersity: m.polydispersity,
+        mean_radius: m.mean_radius(),
+        stiffness: k,
+        law: m.law(),
+    };
+    let p = recipe.pack(seed, tol).map_err(relaxing_failed(""))?;
     let n = p.radii.len();
+    let disks = match m.law() {
+        PairLaw::Harmonic => SoftDisks::new(p.domain, p.radii, k)?,
+        PairLaw::Attractive { epsilon } => SoftDisks::attractive(p.domain, p.radii, k, epsilon)?,
+    };
     Ok(Packing {
-        model: Model::Disks(SoftDisks::new(p.domain, p.radii, k)?),
+        model: Model::Disks(disks),
         domain: Some(p.domain),
         positions: p.positions,
-        area_per_cell: l * l / n as f64,
+        area_per_cell: lx * ly / n as f64,
         cells: n,
         relax_tolerance: tol,
         window: None,
@@ -223,6 +234,20 @@ pub(crate) fn drive(scene: &Scene) -> Result<Drive, SceneError> {
     Ok(scene.dynamics.drive()?)
 }
 
+/// The population of a scene with `[population]`: the packing's cells, all mature, with the
+/// scene's tracers drawn from its seed.
+pub(crate) fn population(
+    scene: &Scene,
+    packing: &Packing,
+) -> Result<Option<swirl_dynamics::Population>, SceneError> {
+    let (Some(p), Model::Disks(d)) = (&scene.population, &packing.model) else {
+        return Ok(None);
+    };
+    let radii = d.radii().to_vec();
+    let pop = swirl_dynamics::Population::new(p.rules(), radii, scene.seed, scene.dynamics.dt)?;
+    Ok(Some(pop))
+}
+
 /// The integrator of the scene's `[dynamics]`.
 pub(crate) fn integrator(scene: &Scene, drive: Drive) -> Result<Integrator, SceneError> {
     let d = &scene.dynamics;
@@ -234,7 +259,7 @@ pub(crate) fn integrator(scene: &Scene, drive: Drive) -> Result<Integrator, Scen
             return Ok(Integrator::thermal(d.friction, t, d.dt, scene.seed)?);
         }
     };
-    Ok(Integrator::new(drive, d.dt, scheme, scene.seed)?)
+    Ok(Integrator::new(drive, d.dt, scheme, scene.seed)?.with_alignment(d.alignment())?)
 }
 
 /// The mode predictor for the chain the run integrates: the exact Euler–Maruyama or Heun chain

@@ -8,8 +8,8 @@ use swirl_models::SoftDisks;
 
 use super::SceneError;
 use super::schema::{
-    Dynamics, LagSettings, Model, Observables, OpenSheet, Predictions, Scene, SoftDiskModel,
-    SpvBoundary, SpvModel,
+    Dynamics, LagSettings, Model, Observables, OpenSheet, PopulationSettings, Predictions, Scene,
+    SoftDiskModel, SpvBoundary, SpvModel,
 };
 
 /// The scene file as written.
@@ -26,6 +26,7 @@ struct RawScene {
     observables: Observables,
     #[serde(default)]
     predictions: Predictions,
+    population: Option<PopulationSettings>,
 }
 
 /// `[model]` as written: one flat table for both models, so that a key of the other model is
@@ -35,6 +36,9 @@ struct RawScene {
 struct RawModel {
     kind: Kind,
     box_side: Option<f64>,
+    box_height: Option<f64>,
+    radius: Option<f64>,
+    attraction: Option<f64>,
     packing_fraction: Option<f64>,
     polydispersity: Option<f64>,
     stiffness: Option<f64>,
@@ -135,6 +139,18 @@ pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
             "predict active velocities: a thermal scene has none, leave them out",
         ));
     }
+    if let Some(pop) = &raw.population {
+        population(&c, pop, &model, &raw.dynamics)?;
+        population_observables(&c, pop, &raw.observables)?;
+        if p.modes || p.moduli || p.continuum {
+            return Err(c.fail(
+                "predictions",
+                "(modes, moduli or continuum)",
+                "need one fixed configuration: cells that divide have none; leave out the \
+                 predictions or the [population] section",
+            ));
+        }
+    }
     Ok(Scene {
         name: raw.name,
         description: raw.description,
@@ -143,7 +159,69 @@ pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
         dynamics: raw.dynamics,
         observables: raw.observables,
         predictions: raw.predictions,
+        population: raw.population,
     })
+}
+
+/// `[population]`: soft disks under active dynamics; every rule within range, each attempt's
+/// probabilities at most 1 at this `dt` (the dynamics' own check, its key named here).
+fn population(
+    c: &Checker,
+    p: &PopulationSettings,
+    model: &Model,
+    d: &Dynamics,
+) -> Result<(), SceneError> {
+    if !matches!(model, Model::SoftDisks(_)) {
+        return Err(c.fail(
+            "population",
+            "(set)",
+            "applies to `kind = \"soft_disks\"` only: an SPV tessellation keeps its cells",
+        ));
+    }
+    if d.integrator.is_thermal() {
+        return Err(c.fail(
+            "population",
+            "(set)",
+            "needs active dynamics: a daughter is placed along its mother's polarity",
+        ));
+    }
+    match p.rules().check(d.dt) {
+        Err(swirl_dynamics::Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        }) => Err(c.fail(&format!("population.{name}"), value, expected)),
+        Err(e) => Err(c.fail("population", "(set)", &e.to_string())),
+        Ok(()) => Ok(()),
+    }
+}
+
+/// What cells that divide can measure: the time correlations follow the tracers (there must
+/// be some), and no trajectory file is written (its frames would change size).
+fn population_observables(
+    c: &Checker,
+    p: &PopulationSettings,
+    o: &Observables,
+) -> Result<(), SceneError> {
+    if o.trajectory.is_some() {
+        return Err(c.fail(
+            "observables.trajectory",
+            "(set)",
+            "is not written for cells that divide yet (its frames would change size): leave it \
+             out",
+        ));
+    }
+    let timed = o.velocity_autocorrelation.is_some()
+        || o.mean_square_displacement.is_some()
+        || o.self_intermediate_scattering.is_some();
+    if timed && p.tracer_fraction == 0.0 {
+        return Err(c.fail(
+            "population.tracer_fraction",
+            0.0,
+            "must be > 0: the time correlations of cells that divide are the tracers'",
+        ));
+    }
+    Ok(())
 }
 
 fn model(c: &Checker, m: &RawModel) -> Result<Model, SceneError> {
@@ -183,17 +261,46 @@ fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
     };
     let d = SoftDiskModel::new(l);
     let out = SoftDiskModel {
+        box_height: m.box_height,
+        radius: m.radius,
+        attraction: m.attraction,
         packing_fraction: m.packing_fraction.unwrap_or(d.packing_fraction),
         polydispersity: m.polydispersity.unwrap_or(d.polydispersity),
         stiffness: m.stiffness.unwrap_or(d.stiffness),
         relax_tolerance: m.relax_tolerance,
         ..d
     };
-    c.range("model.box_side", l, 1.0, 1e5, "must be in [1, 1e5]")?;
+    let r = out.mean_radius();
+    c.range(
+        "model.radius",
+        r,
+        1e-6,
+        1e6,
+        "must be in [1e-6, 1e6] (length)",
+    )?;
+    c.range("model.box_side", l, r, 1e5 * r, "must be in [1, 1e5] radii")?;
+    let ly = out.sides()[1];
+    c.range(
+        "model.box_height",
+        ly,
+        r,
+        1e5 * r,
+        "must be in [1, 1e5] radii",
+    )?;
+    if let Some(e) = out.attraction {
+        let key = "model.attraction";
+        c.range(
+            key,
+            e,
+            1.0 + 1e-9,
+            2.0,
+            "ε must be in (1, 2]: the reach is (2ε − 1)(σ_i + σ_j)",
+        )?;
+    }
     let phi = out.packing_fraction;
     let key = "model.packing_fraction";
     c.range(key, phi, 1e-3, 3.0, "must be in [0.001, 3]")?;
-    let n = (phi * l * l / std::f64::consts::PI).round();
+    let n = (phi * l * ly / (std::f64::consts::PI * r * r)).round();
     if n < 1.0 {
         return Err(c.fail(
             "model.box_side",
@@ -201,31 +308,49 @@ fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
             "too small to hold one disk at this packing fraction",
         ));
     }
-    let p = out.polydispersity;
-    c.range("model.polydispersity", p, 0.0, 1.9, "must be in [0, 1.9]")?;
-    // Radii are uniform in [1 − p/2, 1 + p/2]: the largest 1 + p/2, the mean 1.
-    let smallest = SoftDisks::smallest_box_side(1.0 + p / 2.0, 1.0);
-    if l <= smallest {
-        let range = smallest / 2.0;
-        return Err(c.fail(
-            "model.box_side",
-            l,
-            &format!(
-                "must exceed {smallest:.2} (twice the largest contact distance plus skin) so \
-                 that no disk meets two images of another; at this packing fraction that means \
-                 N ≥ {}",
-                (phi * 4.0 * range * range / std::f64::consts::PI).ceil()
-            ),
-        ));
-    }
+    soft_disk_box(c, &out)?;
     let k = out.stiffness;
     c.range("model.stiffness", k, 1e-6, 1e6, "must be in [1e-6, 1e6]")?;
     Ok(out)
 }
 
+/// The box must hold a disk and exceed twice the largest reach plus skin, so that no disk meets
+/// two images of another.
+fn soft_disk_box(c: &Checker, out: &SoftDiskModel) -> Result<(), SceneError> {
+    let (r, [l, ly], phi) = (out.mean_radius(), out.sides(), out.packing_fraction);
+    let p = out.polydispersity;
+    c.range("model.polydispersity", p, 0.0, 1.9, "must be in [0, 1.9]")?;
+    // Radii are uniform in σ̄[1 − p/2, 1 + p/2]: the largest σ̄(1 + p/2); the attraction
+    // reaches (2ε − 1) times further.
+    let reach = out.law().range_factor();
+    let smallest = SoftDisks::smallest_box_side(reach * r * (1.0 + p / 2.0), r);
+    if l.min(ly) <= smallest {
+        let range = smallest / 2.0;
+        let key = if l <= smallest {
+            "model.box_side"
+        } else {
+            "model.box_height"
+        };
+        return Err(c.fail(
+            key,
+            l.min(ly),
+            &format!(
+                "must exceed {smallest:.2} (twice the largest contact distance plus skin) so \
+                 that no disk meets two images of another; at this packing fraction that means \
+                 N ≥ {}",
+                (phi * 4.0 * range * range / (std::f64::consts::PI * r * r)).ceil()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
     let why = "applies to `kind = \"soft_disks\"` only";
     c.forbid("model.box_side", &m.box_side, why)?;
+    c.forbid("model.box_height", &m.box_height, why)?;
+    c.forbid("model.radius", &m.radius, why)?;
+    c.forbid("model.attraction", &m.attraction, why)?;
     c.forbid("model.packing_fraction", &m.packing_fraction, why)?;
     c.forbid("model.polydispersity", &m.polydispersity, why)?;
     c.forbid("model.stiffness", &m.stiffness, why)?;
@@ -332,6 +457,22 @@ fn dynamics(c: &Checker, d: &Dynamics) -> Result<(), SceneError> {
     }
     if let Some(ci) = d.checkpoint_interval {
         c.positive("dynamics.checkpoint_interval", ci)?;
+    }
+    if let Some(t) = d.velocity_alignment_time {
+        c.positive("dynamics.velocity_alignment_time", t)?;
+    }
+    if let Some(j) = d.neighbour_alignment
+        && !j.is_finite()
+    {
+        return Err(c.fail("dynamics.neighbour_alignment", j, "must be finite (1/time)"));
+    }
+    if d.integrator.is_thermal() && d.alignment().is_on() {
+        return Err(c.fail(
+            "dynamics.integrator",
+            "thermal",
+            "has no orientations to align: leave out velocity_alignment_time and \
+             neighbour_alignment",
+        ));
     }
     Ok(())
 }

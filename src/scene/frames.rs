@@ -5,6 +5,11 @@
 //! Layout (little-endian): magic `SWIRLFR1` (or `SWIRLFR2` when the store keeps orientations),
 //! `n: u64`, then fixed-size records `step: u64, 2n position coordinates, 2n velocity
 //! components[, n orientations θ_i]` (all `f64` bit patterns).
+//!
+//! A store of cells that divide ([`FrameStore::create_dividing`]; magic `SWIRLFV1`, or
+//! `SWIRLFV2` with orientations) has records of their own sizes, `step: u64, n_k: u64` and then
+//! the same arrays of `n_k` cells; its header's `n` is the number of cells that are the same in
+//! every record and come first in each (the tracers), which [`FrameStore::read_cells`] reads.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
@@ -17,6 +22,9 @@ use super::SceneError;
 const MAGIC: &[u8; 8] = b"SWIRLFR1";
 /// The magic of a store that keeps each snapshot's orientations too.
 const MAGIC_ANGLES: &[u8; 8] = b"SWIRLFR2";
+/// The magics of a store of dividing cells (without, with orientations).
+const MAGIC_DIVIDING: &[u8; 8] = b"SWIRLFV1";
+const MAGIC_DIVIDING_ANGLES: &[u8; 8] = b"SWIRLFV2";
 const HEADER: u64 = 16;
 
 /// The `k`-th f64 of a record's bytes.
@@ -45,11 +53,35 @@ fn record_len(n: usize, angles: bool) -> u64 {
 #[derive(Debug)]
 pub struct FrameStore {
     path: PathBuf,
+    /// Cells of every record (fixed records), or the tracers that lead every record.
     n: usize,
     /// Whether each record ends with the `n` orientations.
     angles: bool,
     writer: BufWriter<File>,
     count: u64,
+    /// Records of their own sizes: where each starts and how many cells it holds.
+    dividing: Option<Records>,
+}
+
+/// The records of a store of dividing cells.
+#[derive(Debug, Default)]
+struct Records {
+    offsets: Vec<u64>,
+    sizes: Vec<usize>,
+}
+
+/// Bytes of a dividing store's record of `n` cells.
+fn dividing_record_len(n: usize, angles: bool) -> u64 {
+    8 + record_len(n, angles)
+}
+
+fn magic_of(dividing: bool, angles: bool) -> &'static [u8; 8] {
+    match (dividing, angles) {
+        (false, false) => MAGIC,
+        (false, true) => MAGIC_ANGLES,
+        (true, false) => MAGIC_DIVIDING,
+        (true, true) => MAGIC_DIVIDING_ANGLES,
+    }
 }
 
 fn io(path: &Path, e: std::io::Error) -> SceneError {
@@ -60,15 +92,37 @@ fn io(path: &Path, e: std::io::Error) -> SceneError {
 }
 
 impl FrameStore {
-    fn record_len(&self) -> u64 {
-        record_len(self.n, self.angles)
+    /// Where record `s` starts, where its arrays start, and how many cells it holds.
+    fn record(&self, s: usize) -> (u64, u64, usize) {
+        match &self.dividing {
+            None => {
+                let at = HEADER + s as u64 * record_len(self.n, self.angles);
+                (at, at + 8, self.n)
+            }
+            Some(r) => (r.offsets[s], r.offsets[s] + 16, r.sizes[s]),
+        }
     }
 
     /// A new, empty store (an existing file is replaced); `angles`: each snapshot keeps the
     /// orientations too.
     pub fn create(path: &Path, n: usize, angles: bool) -> Result<Self, SceneError> {
+        Self::create_as(path, n, angles, None)
+    }
+
+    /// A new, empty store of cells that divide: each record holds the cells of its snapshot,
+    /// the `tracers` that never divide nor die first and in the same order every time.
+    pub fn create_dividing(path: &Path, tracers: usize, angles: bool) -> Result<Self, SceneError> {
+        Self::create_as(path, tracers, angles, Some(Records::default()))
+    }
+
+    fn create_as(
+        path: &Path,
+        n: usize,
+        angles: bool,
+        dividing: Option<Records>,
+    ) -> Result<Self, SceneError> {
         let mut f = File::create(path).map_err(|e| io(path, e))?;
-        let magic = if angles { MAGIC_ANGLES } else { MAGIC };
+        let magic = magic_of(dividing.is_some(), angles);
         f.write_all(magic).map_err(|e| io(path, e))?;
         f.write_all(&(n as u64).to_le_bytes())
             .map_err(|e| io(path, e))?;
@@ -78,6 +132,7 @@ impl FrameStore {
             angles,
             writer: BufWriter::new(f),
             count: 0,
+            dividing,
         })
     }
 
@@ -85,6 +140,24 @@ impl FrameStore {
     /// records and dropping any after them (written after the checkpoint being resumed). Fewer
     /// than `keep` records is an error.
     pub fn resume(path: &Path, n: usize, angles: bool, keep: u64) -> Result<Self, SceneError> {
+        Self::resume_as(path, (n, angles, false), keep)
+    }
+
+    /// [`FrameStore::resume`] of a store of dividing cells led by `tracers` tracers.
+    pub fn resume_dividing(
+        path: &Path,
+        tracers: usize,
+        angles: bool,
+        keep: u64,
+    ) -> Result<Self, SceneError> {
+        Self::resume_as(path, (tracers, angles, true), keep)
+    }
+
+    fn resume_as(
+        path: &Path,
+        (n, angles, dividing): (usize, bool, bool),
+        keep: u64,
+    ) -> Result<Self, SceneError> {
         let mut f = OpenOptions::new()
             .read(true)
             .write(true)
@@ -92,26 +165,41 @@ impl FrameStore {
             .map_err(|e| io(path, e))?;
         let mut head = [0u8; 16];
         f.read_exact(&mut head).map_err(|e| io(path, e))?;
-        let magic = if angles { MAGIC_ANGLES } else { MAGIC };
-        if &head[..8] != magic
+        if &head[..8] != magic_of(dividing, angles)
             || u64::from_le_bytes(head[8..].try_into().expect("8 bytes")) != n as u64
         {
             return Err(SceneError::Resume(format!(
-                "{}: not a snapshot file of {n} cells{}; delete the output directory to start over",
+                "{}: not a snapshot file of {n} {}{}; delete the output directory to start over",
                 path.display(),
+                if dividing { "tracers" } else { "cells" },
                 if angles { " with orientations" } else { "" }
             )));
         }
         let len = f.metadata().map_err(|e| io(path, e))?.len();
-        let have = (len.saturating_sub(HEADER)) / record_len(n, angles);
-        if have < keep {
-            return Err(SceneError::Resume(format!(
+        let too_few = |have: u64| {
+            SceneError::Resume(format!(
                 "{}: {have} snapshots on disk but the checkpoint expects {keep}; delete the \
                  output directory to start over",
                 path.display()
-            )));
-        }
-        let end = HEADER + keep * record_len(n, angles);
+            ))
+        };
+        let (end, records) = if dividing {
+            let r = scan_records(&mut f, (len, angles), keep, path)?;
+            let end = match (r.offsets.last(), r.sizes.last()) {
+                (Some(o), Some(&k)) => o + dividing_record_len(k, angles),
+                _ => HEADER,
+            };
+            if (r.offsets.len() as u64) < keep {
+                return Err(too_few(r.offsets.len() as u64));
+            }
+            (end, Some(r))
+        } else {
+            let have = (len.saturating_sub(HEADER)) / record_len(n, angles);
+            if have < keep {
+                return Err(too_few(have));
+            }
+            (HEADER + keep * record_len(n, angles), None)
+        };
         f.set_len(end).map_err(|e| io(path, e))?;
         f.seek(SeekFrom::Start(end)).map_err(|e| io(path, e))?;
         Ok(Self {
@@ -120,6 +208,7 @@ impl FrameStore {
             angles,
             writer: BufWriter::new(f),
             count: keep,
+            dividing: records,
         })
     }
 
@@ -132,14 +221,27 @@ impl FrameStore {
         velocities: &[Vec2],
         angles: &[f64],
     ) -> Result<(), SceneError> {
-        let mut buf = Vec::with_capacity(self.record_len() as usize);
+        let k = positions.len();
+        let mut buf = Vec::with_capacity(dividing_record_len(k, self.angles) as usize);
         buf.extend_from_slice(&step.to_le_bytes());
+        if let Some(r) = &mut self.dividing {
+            assert!(k >= self.n, "every record holds the tracers");
+            let at = match (r.offsets.last(), r.sizes.last()) {
+                (Some(o), Some(&m)) => o + dividing_record_len(m, self.angles),
+                _ => HEADER,
+            };
+            r.offsets.push(at);
+            r.sizes.push(k);
+            buf.extend_from_slice(&(k as u64).to_le_bytes());
+        } else {
+            assert_eq!(k, self.n, "one position per cell");
+        }
         for v in positions.iter().chain(velocities) {
             buf.extend_from_slice(&v.x.to_bits().to_le_bytes());
             buf.extend_from_slice(&v.y.to_bits().to_le_bytes());
         }
         if self.angles {
-            assert_eq!(angles.len(), self.n, "one orientation per cell");
+            assert_eq!(angles.len(), k, "one orientation per cell");
             for a in angles {
                 buf.extend_from_slice(&a.to_bits().to_le_bytes());
             }
@@ -178,17 +280,19 @@ impl FrameStore {
         let (t, k) = (self.count as usize, cells.len());
         let mut out = CellSeries::default();
         let mut buf = vec![0u8; 16 * k];
-        for (want, offset, dest) in [
-            (positions, 0, &mut out.positions),
-            (velocities, self.n, &mut out.velocities),
+        assert!(cells.end <= self.n, "the cells read are in every record");
+        for (want, velocity, dest) in [
+            (positions, false, &mut out.positions),
+            (velocities, true, &mut out.velocities),
         ] {
             if !want {
                 continue;
             }
             dest.resize(k * t, Vec2::zeros());
             for s in 0..t {
-                let at = HEADER + s as u64 * self.record_len() + 8;
-                let at = at + 16 * (offset + cells.start) as u64;
+                let (_, body, size) = self.record(s);
+                let offset = if velocity { size } else { 0 };
+                let at = body + 16 * (offset + cells.start) as u64;
                 f.seek(SeekFrom::Start(at)).map_err(|e| io(&self.path, e))?;
                 f.read_exact(&mut buf).map_err(|e| io(&self.path, e))?;
                 for (j, b) in buf.chunks_exact(16).enumerate() {
@@ -210,26 +314,56 @@ impl FrameStore {
         let mut r = BufReader::new(f);
         r.seek(SeekFrom::Start(HEADER))
             .map_err(|e| io(&self.path, e))?;
-        let mut buf = vec![0u8; self.record_len() as usize];
-        let mut pos = vec![Vec2::zeros(); self.n];
-        let mut vel = vec![Vec2::zeros(); self.n];
-        let mut angles = vec![0.0; if self.angles { self.n } else { 0 }];
-        for _ in 0..self.count {
+        let (mut buf, mut pos, mut vel, mut angles) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for s in 0..self.count as usize {
+            let (start, body, n) = self.record(s);
+            buf.resize(
+                (body - start) as usize + (record_len(n, self.angles) - 8) as usize,
+                0,
+            );
             r.read_exact(&mut buf).map_err(|e| io(&self.path, e))?;
             let step = u64::from_le_bytes(buf[..8].try_into().expect("8 bytes"));
-            let body = &buf[8..];
-            for (i, p) in pos.iter_mut().enumerate() {
-                *p = Vec2::new(word(body, 2 * i), word(body, 2 * i + 1));
-            }
-            let off = 2 * self.n;
-            for (i, v) in vel.iter_mut().enumerate() {
-                *v = Vec2::new(word(body, off + 2 * i), word(body, off + 2 * i + 1));
-            }
-            for (i, a) in angles.iter_mut().enumerate() {
-                *a = word(body, 4 * self.n + i);
+            let body = &buf[(body - start) as usize..];
+            pos.clear();
+            pos.extend((0..n).map(|i| Vec2::new(word(body, 2 * i), word(body, 2 * i + 1))));
+            let off = 2 * n;
+            vel.clear();
+            vel.extend(
+                (0..n).map(|i| Vec2::new(word(body, off + 2 * i), word(body, off + 2 * i + 1))),
+            );
+            angles.clear();
+            if self.angles {
+                angles.extend((0..n).map(|i| word(body, 4 * n + i)));
             }
             each(step, &pos, &vel, &angles)?;
         }
         Ok(())
     }
+}
+
+/// The offsets and sizes of a dividing store's first `keep` records (fewer if the file ends
+/// before them; a record cut short by a kill is not counted).
+fn scan_records(
+    f: &mut File,
+    (len, angles): (u64, bool),
+    keep: u64,
+    path: &Path,
+) -> Result<Records, SceneError> {
+    let mut r = Records::default();
+    let mut at = HEADER;
+    let mut head = [0u8; 16];
+    while (r.offsets.len() as u64) < keep && at + 16 <= len {
+        f.seek(SeekFrom::Start(at)).map_err(|e| io(path, e))?;
+        f.read_exact(&mut head).map_err(|e| io(path, e))?;
+        let k = u64::from_le_bytes(head[8..].try_into().expect("8 bytes")) as usize;
+        let next = at + dividing_record_len(k, angles);
+        if next > len {
+            break;
+        }
+        r.offsets.push(at);
+        r.sizes.push(k);
+        at = next;
+    }
+    Ok(r)
 }

@@ -52,13 +52,13 @@ pub(crate) use output::write_curves;
 pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
-    Prediction, RunResults, Stationarity, WaveVectors,
+    PopulationReport, Prediction, RunResults, Stationarity, WaveVectors,
 };
 pub use runner::{RunMonitor, StepCost, run_scene, run_scene_with, step_cost};
 pub use schema::{
     CorrelationSettings, Dynamics, HistogramSettings, IntegratorKind, LagSettings, Model,
-    Observables, OpenSheet, Predictions, Scene, SoftDiskModel, SpvBoundary, SpvModel,
-    StructureSettings, TrajectoryFormat, TrajectorySettings,
+    Observables, OpenSheet, PopulationSettings, Predictions, Scene, SoftDiskModel, SpvBoundary,
+    SpvModel, StructureSettings, TrajectoryFormat, TrajectorySettings,
 };
 pub use timecorr::{CHUNK_BYTES, TimeCurves, stream_time_correlations};
 pub use timestep::{BiasEstimate, TimeStepCost};

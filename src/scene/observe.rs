@@ -7,7 +7,9 @@ use swirl_analysis::{
     Drift, Snapshot, SpeedDistribution, TrajectoryObservable, VelocityCorrelation,
     VelocityStructure,
 };
-use swirl_dynamics::{Error, Frame, Observer, State, write_checkpoint};
+use swirl_dynamics::{
+    Error, Frame, Observer, State, write_checkpoint, write_population_checkpoint,
+};
 use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
 
 use super::build::{Packing, Window};
@@ -84,9 +86,19 @@ impl Observer for Recorder<'_> {
         if self.snapshots && s > plan.transient {
             let v = frame.velocities;
             let angles = frame.orientations;
-            self.frames
-                .push(s, frame.positions, v, angles)
-                .map_err(carried)?;
+            match frame.population {
+                None => self.frames.push(s, frame.positions, v, angles),
+                Some(p) => {
+                    // The tracers first, in label order (which never changes for them).
+                    let order = tracers_first(p.tracers());
+                    let pick = |x: &[swirl_geometry::Vec2]| -> Vec<swirl_geometry::Vec2> {
+                        order.iter().map(|&i| x[i]).collect()
+                    };
+                    let (r, v) = (pick(frame.positions), pick(v));
+                    self.frames.push(s, &r, &v, &[])
+                }
+            }
+            .map_err(carried)?;
         }
         if s.is_multiple_of(plan.checkpoint_every) && s < plan.total {
             self.frames.sync().map_err(carried)?;
@@ -95,11 +107,22 @@ impl Observer for Recorder<'_> {
                 orientations: frame.orientations.to_vec(),
                 step: s,
             };
-            write_checkpoint(self.checkpoint, &state, self.seed, self.dt)?;
+            match frame.population {
+                None => write_checkpoint(self.checkpoint, &state, self.seed, self.dt)?,
+                Some(p) => write_population_checkpoint(self.checkpoint, &state, p, self.dt)?,
+            }
             super::pause::at_checkpoint(s);
         }
         Ok(())
     }
+}
+
+/// The labels with the tracers first, each group in label order.
+fn tracers_first(tracers: &[bool]) -> Vec<usize> {
+    let (mut first, mut rest): (Vec<usize>, Vec<usize>) =
+        (0..tracers.len()).partition(|&i| tracers[i]);
+    first.append(&mut rest);
+    first
 }
 
 /// Reports `(done, total)` steps every `every` steps.
@@ -132,6 +155,11 @@ enum Pairs {
 pub(crate) struct Observables<'a> {
     scene: &'a Scene,
     cells: usize,
+    /// Cells that divide: every snapshot's cells are measured, the time correlations and the
+    /// drift on the tracers that lead each snapshot.
+    tracers: Option<usize>,
+    /// Cells in each snapshot (cells that divide only).
+    cell_counts: Vec<f64>,
     domain: Option<PeriodicBox>,
     g: Option<VelocityStructure>,
     /// An open sheet's Fourier window (the cells `G(q)` sums over) and its note.
@@ -154,6 +182,8 @@ pub(crate) struct Measured {
     pub(crate) tau_alpha: Option<AlphaRelaxation>,
     /// Time of the first snapshot (time units from step 0).
     pub(crate) first_time: f64,
+    /// Mean number of cells over the first and second half of the snapshots.
+    pub(crate) cells_halves: [f64; 2],
 }
 
 /// What the observables measure: the first `cells` particles of each snapshot, in `domain`
@@ -161,9 +191,25 @@ pub(crate) struct Measured {
 /// the trajectory file.
 pub(crate) struct Sample<'p> {
     pub(crate) cells: usize,
+    /// Cells that divide: the tracers leading each snapshot.
+    pub(crate) tracers: Option<usize>,
     pub(crate) domain: Option<PeriodicBox>,
     pub(crate) window: Option<&'p Window>,
     pub(crate) radii: Option<Vec<f64>>,
+}
+
+impl Sample<'_> {
+    /// The first `cells` particles of each snapshot in `domain`, without window, radii or
+    /// tracers.
+    pub(crate) fn of(cells: usize, domain: Option<PeriodicBox>) -> Self {
+        Sample {
+            cells,
+            tracers: None,
+            domain,
+            window: None,
+            radii: None,
+        }
+    }
 }
 
 impl Packing {
@@ -171,6 +217,7 @@ impl Packing {
     pub(crate) fn sample(&self) -> Sample<'_> {
         Sample {
             cells: self.cells,
+            tracers: None,
             domain: self.domain,
             window: self.window.as_ref(),
             radii: match &self.model {
@@ -220,6 +267,8 @@ impl<'a> Observables<'a> {
         Ok(Self {
             scene,
             cells: packing.cells,
+            tracers: packing.tracers,
+            cell_counts: Vec::new(),
             domain: packing.domain,
             g,
             window: packing.window.map(|w| (w.cells.clone(), window_note(w))),
@@ -242,7 +291,8 @@ impl<'a> Observables<'a> {
     pub(crate) fn feed(&mut self, frames: &mut FrameStore) -> Result<(), SceneError> {
         frames.for_each(|step, pos, vel, angles| self.accumulate(step, (pos, vel), angles))?;
         let drift = self.drift.as_ref().map(Drift::path);
-        let (scene, cells, domain) = (self.scene, self.cells, self.domain);
+        let (scene, domain) = (self.scene, self.domain);
+        let cells = self.tracers.unwrap_or(self.cells);
         self.times = time_correlations(scene, frames, cells, domain, drift, self.first_time)?;
         Ok(())
     }
@@ -253,8 +303,14 @@ impl<'a> Observables<'a> {
         (pos, vel): (&[Vec2], &[Vec2]),
         angles: &[f64],
     ) -> Result<(), SceneError> {
-        // Cells only: the boundary ring of an open sheet is not measured.
-        let cells = self.cells;
+        // Cells only: the boundary ring of an open sheet is not measured. Cells that divide are
+        // all measured, as many as the snapshot has.
+        let cells = if self.tracers.is_some() {
+            self.cell_counts.push(pos.len() as f64);
+            pos.len()
+        } else {
+            self.cells
+        };
         let time = step as f64 * self.scene.dynamics.dt;
         if self.count == 0 {
             self.first_time = time;
@@ -276,14 +332,17 @@ impl<'a> Observables<'a> {
             None => self.g.as_mut().map(|o| o as _),
             Some(_) => None,
         };
-        let all: [Option<&mut dyn TrajectoryObservable>; 4] = [
-            g,
-            cvv,
-            self.drift.as_mut().map(|o| o as _),
-            self.speeds.as_mut().map(|o| o as _),
-        ];
+        let all: [Option<&mut dyn TrajectoryObservable>; 3] =
+            [g, cvv, self.speeds.as_mut().map(|o| o as _)];
         for o in all.into_iter().flatten() {
             o.accumulate(&snapshot)?;
+        }
+        if let Some(d) = &mut self.drift {
+            // The drift of the cells the time correlations follow.
+            match self.tracers {
+                None => d.accumulate(&snapshot)?,
+                Some(k) => d.accumulate(&Snapshot::new(&pos[..k], &vel[..k]).at(time))?,
+            }
         }
         if let Some(t) = &mut self.trajectory {
             t.push(self.count, (step, time), (pos, vel), angles);
@@ -305,11 +364,14 @@ impl<'a> Observables<'a> {
         }
         let s = &self.msv_series;
         let msv = swirl_analysis::block_mean_se(s, 20.min(s.len()))?;
+        let c = &self.cell_counts;
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
         Ok(Measured {
             curves,
             mean_square_velocity: msv,
             tau_alpha: self.times.tau_alpha,
             first_time: self.first_time,
+            cells_halves: [mean(&c[..c.len() / 2]), mean(&c[c.len() / 2..])],
         })
     }
 

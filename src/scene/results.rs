@@ -249,6 +249,71 @@ pub struct MeshCounts {
     pub rebuilds: u64,
 }
 
+/// What the cells' division and extrusion did over the whole run (transient included), with
+/// the measured rates beside the rule's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PopulationReport {
+    /// Cells at the start and at the end.
+    pub initial_cells: usize,
+    /// Cells at the end.
+    pub final_cells: usize,
+    /// Mean number of cells over the first and the second half of the snapshots: equal within
+    /// their fluctuations when the density is steady.
+    pub mean_cells_halves: [f64; 2],
+    /// Tracers (never divide nor die; the time correlations are theirs).
+    pub tracers: usize,
+    /// Division attempts made.
+    pub attempts: u64,
+    /// Divisions and extrusions that happened.
+    pub divisions: u64,
+    /// Extrusions that happened.
+    pub deaths: u64,
+    /// Mean coordination `⟨z⟩` of the cells given a chance to divide.
+    pub mean_coordination: f64,
+    /// Measured division rate per cell (1/time): divisions over cell-time at risk.
+    pub division_rate: f64,
+    /// The rule's expectation `⟨d(1 − z_i/z_max)⟩` over the same chances (1/time), and the
+    /// binomial standard error of the measured rate.
+    pub division_rate_rule: [f64; 2],
+    /// Measured extrusion rate per cell (1/time), and the binomial standard error about the set
+    /// rate `a`.
+    pub death_rate: [f64; 2],
+}
+
+impl PopulationReport {
+    /// The report of a population with ledger `l` whose attempts each cover `window` time
+    /// (`every · dt`), with the set death rate `a`.
+    pub fn new(
+        (initial_cells, population): (usize, &swirl_dynamics::Population),
+        mean_cells_halves: [f64; 2],
+        window: f64,
+    ) -> Self {
+        let l = population.ledger();
+        let exposure = (l.division_trials as f64 * window).max(f64::MIN_POSITIVE);
+        let death_exposure = (l.death_trials as f64 * window).max(f64::MIN_POSITIVE);
+        let p = population.rules().death_rate * window;
+        Self {
+            initial_cells,
+            final_cells: population.len(),
+            mean_cells_halves,
+            tracers: population.tracers().iter().filter(|t| **t).count(),
+            attempts: l.attempts,
+            divisions: l.divisions,
+            deaths: l.deaths,
+            mean_coordination: l.coordination_sum / (l.division_trials as f64).max(1.0),
+            division_rate: l.divisions as f64 / exposure,
+            division_rate_rule: [
+                l.expected_divisions / exposure,
+                l.division_variance.sqrt() / exposure,
+            ],
+            death_rate: [
+                l.deaths as f64 / death_exposure,
+                (l.death_trials as f64 * p * (1.0 - p)).sqrt() / death_exposure,
+            ],
+        }
+    }
+}
+
 /// Everything a run produced (also written as `results.json`; run times go to `timing.json` so
 /// that two runs of one scene give byte-identical result files).
 #[derive(Debug, Clone, Serialize)]
@@ -296,6 +361,9 @@ pub struct RunResults {
     pub mesh: Option<MeshCounts>,
     /// Whether the run resumed from a checkpoint.
     pub resumed_from_step: Option<u64>,
+    /// What division and extrusion did, for a scene with a `[population]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub population: Option<PopulationReport>,
     /// The curves.
     pub curves: Vec<Curve>,
     /// Wall-clock seconds of the stages (kept out of `results.json`).

@@ -4,7 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use swirl_dynamics::{Integrator, Observer, State, continue_run, read_checkpoint, run};
+use swirl_dynamics::{
+    Integrator, Observer, Population, State, continue_run, read_checkpoint,
+    read_population_checkpoint, run, run_population,
+};
 use swirl_geometry::QLattice;
 use swirl_models::Potential;
 
@@ -13,7 +16,10 @@ use super::observe::{Observables, Progress, Recorder, Schedule};
 use super::output::{io_err, write_atomic, write_outputs};
 use super::predict::{self, Predicted, Predictor};
 use super::results::FittedModuli;
-use super::{ContinuumMeanSquareVelocity, FrameStore, RunResults, Scene, SceneError, TimeStepCost};
+use super::{
+    ContinuumMeanSquareVelocity, FrameStore, PopulationReport, RunResults, Scene, SceneError,
+    TimeStepCost,
+};
 
 /// The working files of a run in `out/.work`: checkpoint, snapshot stream, relaxed snapshot, and
 /// the scene they belong to.
@@ -46,13 +52,18 @@ impl WorkFiles {
     }
 
     /// The state to start from: the checkpoint of this scene with the stream cut back to its
-    /// snapshots (and the step it resumes from), or a fresh start from `positions`.
+    /// snapshots (and the step it resumes from), or a fresh start from the packing (and, for
+    /// cells that divide, its cells' population).
     fn start(
         &self,
         scene: &Scene,
-        positions: &[swirl_geometry::Vec2],
+        packing: &build::Packing,
         plan: &Schedule,
-    ) -> Result<(State, FrameStore, Option<u64>), SceneError> {
+    ) -> Result<Start, SceneError> {
+        let positions = &packing.positions;
+        if let Some(fresh) = build::population(scene, packing)? {
+            return self.start_dividing(scene, positions, plan, fresh);
+        }
         let n = positions.len();
         // Orientations are kept only for a trajectory file (its polarities).
         let angles = scene.observables.trajectory.is_some();
@@ -65,14 +76,74 @@ impl WorkFiles {
             {
                 let f = FrameStore::resume(&self.stream, n, angles, plan.snapshots_at(s.step))?;
                 let step = s.step;
-                Ok((s, f, Some(step)))
+                Ok(Start::fixed(s, f, Some(step)))
             }
             _ => {
                 // A fresh start: no snapshot of an earlier attempt may stand in for this run's.
                 let _ = std::fs::remove_file(&self.relaxed);
                 let s = State::new(positions.to_vec(), scene.seed)?;
-                Ok((s, FrameStore::create(&self.stream, n, angles)?, None))
+                Ok(Start::fixed(
+                    s,
+                    FrameStore::create(&self.stream, n, angles)?,
+                    None,
+                ))
             }
+        }
+    }
+
+    /// [`WorkFiles::start`] for cells that divide: the checkpoint carries the population.
+    fn start_dividing(
+        &self,
+        scene: &Scene,
+        positions: &[swirl_geometry::Vec2],
+        plan: &Schedule,
+        fresh: Population,
+    ) -> Result<Start, SceneError> {
+        let tracers = fresh.tracers().iter().filter(|t| **t).count();
+        let rules = fresh.rules().clone();
+        match read_population_checkpoint(&self.checkpoint, rules) {
+            Ok((s, p, dt))
+                if p.seed() == scene.seed && dt == scene.dynamics.dt && s.step <= plan.total =>
+            {
+                let keep = plan.snapshots_at(s.step);
+                let f = FrameStore::resume_dividing(&self.stream, tracers, false, keep)?;
+                let step = s.step;
+                Ok(Start {
+                    state: s,
+                    frames: f,
+                    resumed: Some(step),
+                    population: Some(p),
+                })
+            }
+            _ => {
+                let s = State::new(positions.to_vec(), scene.seed)?;
+                Ok(Start {
+                    state: s,
+                    frames: FrameStore::create_dividing(&self.stream, tracers, false)?,
+                    resumed: None,
+                    population: Some(fresh),
+                })
+            }
+        }
+    }
+}
+
+/// Where a run starts: its state, its snapshot stream, the step it resumed from, and the
+/// population of cells that divide.
+struct Start {
+    state: State,
+    frames: FrameStore,
+    resumed: Option<u64>,
+    population: Option<Population>,
+}
+
+impl Start {
+    fn fixed(state: State, frames: FrameStore, resumed: Option<u64>) -> Self {
+        Self {
+            state,
+            frames,
+            resumed,
+            population: None,
         }
     }
 }
@@ -112,6 +183,8 @@ fn from_run(e: swirl_dynamics::Error) -> SceneError {
 struct Stepper<'a> {
     scene: &'a Scene,
     integrator: Integrator,
+    /// The cells' division and extrusion, when the scene has them.
+    population: Option<Population>,
     files: &'a WorkFiles,
     plan: Schedule,
     monitor: &'a mut dyn RunMonitor,
@@ -171,6 +244,15 @@ impl Stepper<'_> {
         observers.push(&mut recorder);
         observers.push(&mut progress);
         let steps = until.saturating_sub(state.step);
+        if let Some(pop) = &mut self.population {
+            if check {
+                self.integrator
+                    .check_stability(potential, state)
+                    .map_err(from_run)?;
+            }
+            let system = (&mut self.integrator, potential);
+            return run_population(system, state, pop, steps, &mut observers).map_err(from_run);
+        }
         let go = if check { run } else { continue_run };
         go(
             &mut self.integrator,
@@ -184,6 +266,32 @@ impl Stepper<'_> {
 }
 
 impl Stepper<'_> {
+    /// Gives a resumed run's potential the radii its checkpoint's population recorded.
+    fn install(
+        &self,
+        potential: &mut dyn Potential,
+        state: &State,
+        resumed: Option<u64>,
+    ) -> Result<(), SceneError> {
+        if let (Some(p), Some(_)) = (&self.population, resumed) {
+            p.install(state, potential)?;
+        }
+        Ok(())
+    }
+
+    /// How many tracers lead each snapshot, for cells that divide.
+    fn tracers(&self) -> Option<usize> {
+        let p = self.population.as_ref()?;
+        Some(p.tracers().iter().filter(|t| **t).count())
+    }
+
+    /// What division and extrusion did, for cells that divide (`initial` cells at the start).
+    fn report(&self, initial: usize, halves: [f64; 2]) -> Option<PopulationReport> {
+        let p = self.population.as_ref()?;
+        let window = p.rules().every as f64 * self.scene.dynamics.dt;
+        Some(PopulationReport::new((initial, p), halves, window))
+    }
+
     /// The transient; the predictions from its last snapshot relaxed (when asked for); the
     /// measured run, its snapshots synced to disk.
     fn simulate(
@@ -256,16 +364,19 @@ type Analysed = (
 );
 
 /// The observables of the snapshot stream, with the predictions drawn beside them; the
-/// continuum `⟨|v|²⟩`.
+/// continuum `⟨|v|²⟩`. `tracers`: the cells divide, and the stream's records are led by this
+/// many tracers.
 fn analyse(
-    (scene, packing): (&Scene, &build::Packing),
+    (scene, packing, tracers): (&Scene, &build::Packing, Option<usize>),
     lattice: Option<&QLattice>,
     frames: &mut FrameStore,
     out: &Path,
     predicted: &Predicted,
 ) -> Result<Analysed, SceneError> {
     let drive = build::drive(scene)?;
-    let mut observables = Observables::new(scene, packing.sample(), lattice)?;
+    let mut sample = packing.sample();
+    sample.tracers = tracers;
+    let mut observables = Observables::new(scene, sample, lattice)?;
     observables.feed(frames)?;
     let mut measured = observables.results(out)?;
     let area = packing.area_per_cell;
@@ -293,6 +404,14 @@ pub fn run_scene(
     run_scene_with(scene, out, &mut ProgressOnly(progress))
 }
 
+/// The scene's relaxed initial packing, with the energy and max |F| of its minimum.
+fn packed(scene: &Scene, stages: &mut Stages) -> Result<(build::Packing, (f64, f64)), SceneError> {
+    let mut packing = build::pack(scene)?;
+    let minimum = packing.initial_minimum()?;
+    stages.lap("packing");
+    Ok((packing, minimum))
+}
+
 /// [`run_scene`], telling `monitor` its progress and its notes as they are known.
 pub fn run_scene_with(
     scene: &Scene,
@@ -301,15 +420,14 @@ pub fn run_scene_with(
 ) -> Result<RunResults, SceneError> {
     let mut stages = Stages::new();
     let files = WorkFiles::open(out, scene)?;
-    let mut packing = build::pack(scene)?;
-    let (initial_energy, initial_max_force) = packing.initial_minimum()?;
-    stages.lap("packing");
+    let (mut packing, (initial_energy, initial_max_force)) = packed(scene, &mut stages)?;
     let drive = build::drive(scene)?;
     let trap = time_step_bound(scene, drive, &mut packing)?;
     monitor.note(&trap.summary());
     let lattice = lattice_of(scene, &packing)?;
     let plan = Schedule::new(scene);
-    let (mut state, mut frames, resumed) = files.start(scene, &packing.positions, &plan)?;
+    let start = files.start(scene, &packing, &plan)?;
+    let (mut state, mut frames, resumed) = (start.state, start.frames, start.resumed);
     let predictor = Predictor {
         scene,
         relaxed: &files.relaxed,
@@ -322,11 +440,13 @@ pub fn run_scene_with(
     let mut stepper = Stepper {
         scene,
         integrator: build::integrator(scene, drive)?,
+        population: start.population,
         files: &files,
         plan,
         monitor,
     };
     let potential = packing.model.potential();
+    stepper.install(potential, &state, resumed)?;
     let predicted = stepper.simulate(
         (potential, &mut state),
         &mut frames,
@@ -335,7 +455,7 @@ pub fn run_scene_with(
     )?;
 
     let (measured, continuum_msv) = analyse(
-        (scene, &packing),
+        (scene, &packing, stepper.tracers()),
         lattice.as_ref(),
         &mut frames,
         out,
@@ -365,6 +485,7 @@ pub fn run_scene_with(
         built_hessian: predictor.wanted(),
         mesh: packing.model.mesh_counts(),
         resumed_from_step: resumed,
+        population: stepper.report(packing.cells, measured.cells_halves),
         curves: measured.curves,
         seconds: stages.seconds,
     };

@@ -26,6 +26,63 @@ pub struct Scene {
     pub observables: Observables,
     /// Predictions.
     pub predictions: Predictions,
+    /// Division and extrusion of the cells (soft disks only; none when absent).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub population: Option<PopulationSettings>,
+}
+
+/// `[population]`: SAMoS's division and extrusion at confluence (physics §1), every key but the
+/// two rates defaulting to [`swirl_dynamics::DivisionRules::new`]'s.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PopulationSettings {
+    /// Steps between attempts (100).
+    #[serde(default = "defaults::population_every")]
+    pub every: u64,
+    /// Division rate `d` (1/time) of a cell without neighbours.
+    pub division_rate: f64,
+    /// Extrusion rate `a` (1/time).
+    pub death_rate: f64,
+    /// Coordination `z_max` at which division stops (8).
+    #[serde(default = "defaults::max_coordination")]
+    pub max_coordination: f64,
+    /// Split distance `s` in mother's radii (0.5).
+    #[serde(default = "defaults::half")]
+    pub split_distance: f64,
+    /// Split fraction `α` (0.5): daughter at `r + α s R n̂`, mother at `r − (1 − α) s R n̂`.
+    #[serde(default = "defaults::half")]
+    pub split_fraction: f64,
+    /// A daughter's radius `r_new` (length; default the mother's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub new_radius: Option<f64>,
+    /// Polydispersity of daughters: `r_new(1 + p(U − ½))` (0).
+    #[serde(default)]
+    pub polydispersity: f64,
+    /// Steps over which a newborn's stiffness rises from half to full (1000).
+    #[serde(default = "defaults::phase_in_steps")]
+    pub phase_in_steps: u64,
+    /// Fraction of the initial cells that never divide nor die (0.05); the time correlations
+    /// (`⟨v(t)·v(0)⟩`, MSD, `F_s`) are measured on them.
+    #[serde(default = "defaults::tracer_fraction")]
+    pub tracer_fraction: f64,
+}
+
+impl PopulationSettings {
+    /// The rules the dynamics takes.
+    pub fn rules(&self) -> swirl_dynamics::DivisionRules {
+        swirl_dynamics::DivisionRules {
+            every: self.every,
+            division_rate: self.division_rate,
+            death_rate: self.death_rate,
+            max_coordination: self.max_coordination,
+            split_distance: self.split_distance,
+            split_fraction: self.split_fraction,
+            new_radius: self.new_radius,
+            polydispersity: self.polydispersity,
+            phase_in_steps: self.phase_in_steps,
+            tracer_fraction: self.tracer_fraction,
+        }
+    }
 }
 
 /// The model and its initial packing (physics §2, §8). Serialised flat, as in the scene
@@ -54,6 +111,15 @@ impl Model {
         given.unwrap_or(1e-10 * scale)
     }
 
+    /// The mean cell radius `σ̄` (length): the soft disks' `radius`, 1 for SPV cells (mean
+    /// target area π). `F_s`'s default wave number is `2π/σ̄`.
+    pub fn mean_radius(&self) -> f64 {
+        match self {
+            Model::SoftDisks(m) => m.mean_radius(),
+            Model::Spv(_) => 1.0,
+        }
+    }
+
     /// Whether the model lives in a periodic box (soft disks, periodic SPV).
     pub fn is_periodic(&self) -> bool {
         !matches!(
@@ -66,11 +132,21 @@ impl Model {
     }
 }
 
-/// Soft disks: `N = round(φL²/π)` disks of radii uniform in `[1 − p/2, 1 + p/2]` (mean 1).
+/// Soft disks: `N = round(φ Lx Ly/(π σ̄²))` disks of radii uniform in `σ̄[1 − p/2, 1 + p/2]`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SoftDiskModel {
-    /// Side `L` of the square periodic box (length).
+    /// Side `L` of the square periodic box, or its width `Lx` (length).
     pub box_side: f64,
+    /// Height `Ly` of a rectangular box (length; default `box_side`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub box_height: Option<f64>,
+    /// Mean radius `σ̄` (length; default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// The matched runs' attraction `ε` ([`swirl_models::PairLaw::Attractive`]; none when
+    /// absent: harmonic disks).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attraction: Option<f64>,
     /// Packing fraction φ (the paper's 1).
     pub packing_fraction: f64,
     /// Radius polydispersity `p` (0.3).
@@ -83,10 +159,31 @@ pub struct SoftDiskModel {
 }
 
 impl SoftDiskModel {
+    /// The box sides `[Lx, Ly]`.
+    pub fn sides(&self) -> [f64; 2] {
+        [self.box_side, self.box_height.unwrap_or(self.box_side)]
+    }
+
+    /// The mean radius `σ̄`.
+    pub fn mean_radius(&self) -> f64 {
+        self.radius.unwrap_or(1.0)
+    }
+
+    /// The pair law.
+    pub fn law(&self) -> swirl_models::PairLaw {
+        match self.attraction {
+            None => swirl_models::PairLaw::Harmonic,
+            Some(epsilon) => swirl_models::PairLaw::Attractive { epsilon },
+        }
+    }
+
     /// The paper's disks in a box of side `box_side`: φ = 1, p = 0.3, k = 1.
     pub fn new(box_side: f64) -> Self {
         Self {
             box_side,
+            box_height: None,
+            radius: None,
+            attraction: None,
             packing_fraction: 1.0,
             polydispersity: 0.3,
             stiffness: 1.0,
@@ -195,6 +292,24 @@ pub struct Dynamics {
     pub snapshot_interval: f64,
     /// Time between checkpoints (default: a tenth of the duration).
     pub checkpoint_interval: Option<f64>,
+    /// Alignment time `τ_v` of each cell's polarity to its own velocity (time; none when
+    /// absent): `dθ/dt += (1/τ_v) sin(θ_v − θ)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_alignment_time: Option<f64>,
+    /// Polar alignment `J` to the contacts' polarities (1/time; none when absent):
+    /// `dθ_i/dt += J Σ_j sin(θ_j − θ_i)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbour_alignment: Option<f64>,
+}
+
+impl Dynamics {
+    /// The polar alignment of the orientations (none unless asked).
+    pub fn alignment(&self) -> swirl_dynamics::Alignment {
+        swirl_dynamics::Alignment {
+            velocity_time: self.velocity_alignment_time.unwrap_or(f64::INFINITY),
+            neighbour: self.neighbour_alignment.unwrap_or(0.0),
+        }
+    }
 }
 
 /// The defaults of [`Dynamics`] whose section has required keys (so no `Default`).
@@ -207,6 +322,21 @@ mod defaults {
     }
     pub(super) fn snapshot_interval() -> f64 {
         1.0
+    }
+    pub(super) fn population_every() -> u64 {
+        100
+    }
+    pub(super) fn max_coordination() -> f64 {
+        8.0
+    }
+    pub(super) fn half() -> f64 {
+        0.5
+    }
+    pub(super) fn phase_in_steps() -> u64 {
+        1000
+    }
+    pub(super) fn tracer_fraction() -> f64 {
+        0.05
     }
 }
 
@@ -308,7 +438,7 @@ pub struct LagSettings {
     /// Subtract the centre-of-mass displacement before measuring (default `true`, as the paper's
     /// analysis does; only for `mean_square_displacement` and `self_intermediate_scattering`).
     pub remove_drift: Option<bool>,
-    /// Wave number of `F_s(q, t)` (1/length; default `2π/σ̄` with `σ̄ = 1` the models' mean
+    /// Wave number of `F_s(q, t)` (1/length; default `2π/σ̄` with `σ̄` the model's mean
     /// radius, the paper's Methods; only for `self_intermediate_scattering`).
     pub q: Option<f64>,
     /// Width of the lattice shell of `F_s`'s wave vectors (1/length; default `2π/L`, the

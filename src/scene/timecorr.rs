@@ -65,8 +65,9 @@ struct Wanted {
 fn wave_vectors(
     s: &LagSettings,
     domain: Option<PeriodicBox>,
+    radius: f64,
 ) -> Result<(Vec<Vec2>, WaveVectors), SceneError> {
-    let q = s.q.unwrap_or(std::f64::consts::TAU);
+    let q = s.q.unwrap_or(std::f64::consts::TAU / radius);
     let max = s.max_vectors.unwrap_or(LagSettings::MAX_VECTORS);
     Ok(match domain {
         Some(b) => {
@@ -136,7 +137,7 @@ fn wanted(
                 None,
             ),
             _ => {
-                let (v, info) = wave_vectors(s, domain)?;
+                let (v, info) = wave_vectors(s, domain, scene.model.mean_radius())?;
                 let c = CellCorrelation::self_intermediate_scattering(&v, frames, lags)?;
                 (c, Some(info))
             }

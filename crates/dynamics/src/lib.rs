@@ -44,8 +44,8 @@ pub use error::Error;
 pub use integrate::{Alignment, Integrator, MAX_STEP_FRACTION, PARALLEL_CELLS, Scheme};
 pub use minimise::{Minimised, Minimiser, minimise};
 pub use packing::{
-    SoftDiskPacking, SpvLayout, SpvPacking, SpvRecipe, soft_disk_packing, spv_open_sheet,
-    spv_periodic_packing,
+    SoftDiskPacking, SoftDiskRecipe, SpvLayout, SpvPacking, SpvRecipe, soft_disk_packing,
+    spv_open_sheet, spv_periodic_packing,
 };
 pub use population::{DivisionRules, Ledger, Population};
 pub use run::{Frame, Observer, continue_run, run, run_population};

@@ -2,12 +2,12 @@
 
 use rand::RngExt;
 use swirl_geometry::PeriodicBox;
-use swirl_models::{PaperBoundary, SoftDisks, Spv, SpvCells, Vec2};
+use swirl_models::{PairLaw, PaperBoundary, SoftDisks, Spv, SpvCells, Vec2};
 
 use crate::noise::{Purpose, stream};
 use crate::{Error, Minimised, Minimiser, minimise};
 
-/// A relaxed soft-disk packing in a periodic square box.
+/// A relaxed soft-disk packing in a periodic box.
 #[derive(Debug, Clone)]
 pub struct SoftDiskPacking {
     /// The box.
@@ -32,48 +32,91 @@ pub fn soft_disk_packing(
     seed: u64,
     tolerance: f64,
 ) -> Result<SoftDiskPacking, Error> {
-    let domain = PeriodicBox::square(l)?;
-    crate::error::positive("packing fraction", phi)?;
-    if !(polydispersity.is_finite() && (0.0..2.0).contains(&polydispersity)) {
-        return Err(Error::InvalidParameter {
-            name: "polydispersity",
-            value: polydispersity,
-            expected: "in [0, 2) (radii uniform in [1 − p/2, 1 + p/2])",
-        });
+    SoftDiskRecipe {
+        sides: [l, l],
+        packing_fraction: phi,
+        polydispersity,
+        mean_radius: 1.0,
+        stiffness,
+        law: PairLaw::Harmonic,
     }
-    let n = (phi * l * l / std::f64::consts::PI).round() as usize;
-    if n == 0 {
-        return Err(Error::InvalidParameter {
-            name: "box side",
-            value: l,
-            expected: "large enough to hold one disk at this packing fraction",
-        });
+    .pack(seed, tolerance)
+}
+
+/// A soft-disk packing in a rectangular periodic box, in any length unit: the paper's
+/// protocol ([`soft_disk_packing`]) with the radii scaled by `mean_radius` and either pair law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SoftDiskRecipe {
+    /// Box sides `[Lx, Ly]` (length).
+    pub sides: [f64; 2],
+    /// Packing fraction φ: `N = round(φ Lx Ly/(π σ̄²))`.
+    pub packing_fraction: f64,
+    /// Polydispersity `p`: radii uniform in `σ̄[1 − p/2, 1 + p/2]`.
+    pub polydispersity: f64,
+    /// Mean radius `σ̄` (length).
+    pub mean_radius: f64,
+    /// Stiffness `k` (force/length).
+    pub stiffness: f64,
+    /// The pair law (harmonic, or with the matched runs' attraction).
+    pub law: PairLaw,
+}
+
+impl SoftDiskRecipe {
+    /// The disks of this recipe, their radii and relaxed positions: uniform random positions
+    /// from `seed`, then FIRE to `max |F| < tolerance` (force).
+    pub fn pack(&self, seed: u64, tolerance: f64) -> Result<SoftDiskPacking, Error> {
+        let [lx, ly] = self.sides;
+        let domain = PeriodicBox::new(lx, ly)?;
+        let (phi, polydispersity, r) =
+            (self.packing_fraction, self.polydispersity, self.mean_radius);
+        crate::error::positive("packing fraction", phi)?;
+        crate::error::positive("mean radius", r)?;
+        if !(polydispersity.is_finite() && (0.0..2.0).contains(&polydispersity)) {
+            return Err(Error::InvalidParameter {
+                name: "polydispersity",
+                value: polydispersity,
+                expected: "in [0, 2) (radii uniform in [1 − p/2, 1 + p/2])",
+            });
+        }
+        let n = (phi * lx * ly / (std::f64::consts::PI * r * r)).round() as usize;
+        if n == 0 {
+            return Err(Error::InvalidParameter {
+                name: "box side",
+                value: lx.min(ly),
+                expected: "large enough to hold one disk at this packing fraction",
+            });
+        }
+        let mut rng = stream(seed, Purpose::Packing, 0, 0);
+        let radii: Vec<f64> = (0..n)
+            .map(|_| r * (1.0 + polydispersity * (rng.random::<f64>() - 0.5)))
+            .collect();
+        let mut positions: Vec<Vec2> = (0..n)
+            .map(|_| Vec2::new(rng.random::<f64>() * lx, rng.random::<f64>() * ly))
+            .collect();
+        let mut disks = match self.law {
+            PairLaw::Harmonic => SoftDisks::new(domain, radii.clone(), self.stiffness)?,
+            PairLaw::Attractive { epsilon } => {
+                SoftDisks::attractive(domain, radii.clone(), self.stiffness, epsilon)?
+            }
+        };
+        let minimised = minimise(
+            &mut disks,
+            &mut positions,
+            Minimiser::Fire,
+            tolerance,
+            2_000_000,
+        )?;
+        use swirl_geometry::Domain;
+        for r in &mut positions {
+            *r = domain.wrap(*r);
+        }
+        Ok(SoftDiskPacking {
+            domain,
+            radii,
+            positions,
+            minimised,
+        })
     }
-    let mut rng = stream(seed, Purpose::Packing, 0, 0);
-    let radii: Vec<f64> = (0..n)
-        .map(|_| 1.0 + polydispersity * (rng.random::<f64>() - 0.5))
-        .collect();
-    let mut positions: Vec<Vec2> = (0..n)
-        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
-        .collect();
-    let mut disks = SoftDisks::new(domain, radii.clone(), stiffness)?;
-    let minimised = minimise(
-        &mut disks,
-        &mut positions,
-        Minimiser::Fire,
-        tolerance,
-        2_000_000,
-    )?;
-    use swirl_geometry::Domain;
-    for r in &mut positions {
-        *r = domain.wrap(*r);
-    }
-    Ok(SoftDiskPacking {
-        domain,
-        radii,
-        positions,
-        minimised,
-    })
 }
 
 /// How SPV cell centres are placed before minimisation.
