@@ -296,22 +296,32 @@ fn pair_loop<D: Domain>(
 }
 
 impl<D: Domain> SoftDisks<D> {
+    /// `(d, r, a)` of pair `(i, j)` (`d = r_j − r_i` minimum image, `a = σ_i + σ_j`) when it is
+    /// within the law's reach and apart: the same reach test as `for_contacts`
+    /// (`r² < (a·reach)²`), so both see the same pairs.
+    #[inline]
+    fn within_reach(&self, positions: &[Vec2], i: usize, j: usize) -> Option<(Vec2, f64, f64)> {
+        let d = self.domain.displacement(positions[i], positions[j]);
+        let a = self.radii[i] + self.radii[j];
+        let r2 = d.norm_squared();
+        let reach = self.law.range_factor();
+        if r2 >= (a * reach) * (a * reach) || r2 == 0.0 {
+            return None;
+        }
+        Some((d, r2.sqrt(), a))
+    }
+
     /// The forces of the attractive law at full stiffness (serial; every pair of the list within
     /// reach), returning the energy.
     fn general_forces(&self, positions: &[Vec2], forces: &mut [Vec2]) -> f64 {
         forces.fill(Vec2::zeros());
-        let (law, k, reach) = (self.law, self.stiffness, self.law.range_factor());
-        // The same reach test as `for_contacts` (r² < (a·reach)²), so both see the same pairs.
+        let (law, k) = (self.law, self.stiffness);
         let mut e = 0.0;
         for &[i, j] in self.list.pairs() {
             let (i, j) = (i as usize, j as usize);
-            let d = self.domain.displacement(positions[i], positions[j]);
-            let a = self.radii[i] + self.radii[j];
-            let r2 = d.norm_squared();
-            if r2 >= (a * reach) * (a * reach) || r2 == 0.0 {
+            let Some((d, r, a)) = self.within_reach(positions, i, j) else {
                 continue;
-            }
-            let r = r2.sqrt();
+            };
             let (v, f, _) = law.pair(a, r, k);
             e += v;
             // F_j = F·d/r, F_i = −F_j (F > 0 pushes the pair apart).
@@ -423,19 +433,15 @@ impl<D: Domain + Sync> SoftDisks<D> {
             );
             self.young_pairs_key = Some(key);
         }
-        let (law, k, reach) = (self.law, self.stiffness, self.law.range_factor());
+        let (law, k) = (self.law, self.stiffness);
         let pairs = self.list.pairs();
         let mut e = 0.0;
         for &p in &self.young_pairs {
             let [i, j] = pairs[p as usize];
             let (i, j) = (i as usize, j as usize);
-            let d = self.domain.displacement(positions[i], positions[j]);
-            let a = self.radii[i] + self.radii[j];
-            let r2 = d.norm_squared();
-            if r2 >= (a * reach) * (a * reach) || r2 == 0.0 {
+            let Some((d, r, a)) = self.within_reach(positions, i, j) else {
                 continue;
-            }
-            let r = r2.sqrt();
+            };
             let dk = Self::pair_stiffness(&self.phase, k, i, j) - k;
             let (v, f, _) = law.pair(a, r, dk);
             e += v;
