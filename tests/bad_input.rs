@@ -104,6 +104,20 @@ fn field(nx: usize, ny: usize) -> Result<an::VelocityField, an::Error> {
     )
 }
 
+/// The paper's soft disks in a 10 × 10 box, edited.
+fn disk_recipe(edit: impl Fn(&mut dy::SoftDiskRecipe)) -> dy::SoftDiskRecipe {
+    let mut r = dy::SoftDiskRecipe {
+        sides: [10.0, 10.0],
+        packing_fraction: 1.0,
+        polydispersity: 0.3,
+        mean_radius: 1.0,
+        stiffness: 1.0,
+        law: mo::PairLaw::Harmonic,
+    };
+    edit(&mut r);
+    r
+}
+
 /// An Euler–Maruyama integrator at dt = 0.01.
 fn integ() -> dy::Integrator {
     let drive = dy::Drive::new(1.0, 1.0, 1.0).unwrap();
@@ -685,6 +699,41 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                         1,
                         1e-9,
                     ))
+                }),
+                Box::new(|| {
+                    err(dy::spv_periodic_packing(
+                        &dy::SpvRecipe {
+                            mean_radius: NAN,
+                            ..dy::SpvRecipe::paper(9)
+                        },
+                        1,
+                        1e-9,
+                    ))
+                }),
+                Box::new(|| {
+                    err(dy::spv_periodic_packing(
+                        &dy::SpvRecipe {
+                            aspect: 0.0,
+                            ..dy::SpvRecipe::paper(9)
+                        },
+                        1,
+                        1e-9,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "SoftDiskRecipe::pack",
+            vec![
+                Box::new(|| err(disk_recipe(|r| r.mean_radius = NAN).pack(1, 1e-9))),
+                Box::new(|| err(disk_recipe(|r| r.sides = [INF, 10.0]).pack(1, 1e-9))),
+                Box::new(|| err(disk_recipe(|r| r.packing_fraction = -1.0).pack(1, 1e-9))),
+                Box::new(|| err(disk_recipe(|r| r.polydispersity = 2.0).pack(1, 1e-9))),
+                Box::new(|| {
+                    err(
+                        disk_recipe(|r| r.law = mo::PairLaw::Attractive { epsilon: 0.5 })
+                            .pack(1, 1e-9),
+                    )
                 }),
             ],
         ),

@@ -1,4 +1,4 @@
-//! Scenes whose cells divide (#17): the matched scenes at reduced length, with measured rates
+//! The matched scenes and cells that divide (#17): the three matched scenes at reduced length, with measured rates
 //! against the rule; a dividing scene interrupted and resumed giving the same bytes; what a
 //! dividing scene may not ask for, refused naming the key.
 
@@ -24,8 +24,8 @@ fn shortened(file: &str, duration: f64) -> Scene {
     Scene::from_toml(&text, file).unwrap()
 }
 
-/// The matched soft disks, without and with division, run for 3 h: 1510 cells of the PIV
-/// field of view; with division, 76 tracers (5 %), the measured division rate within 3 SE of
+/// The matched soft disks, without and with division, and the matched SPV sheet, run for 3 h:
+/// 1510 cells of the PIV field of view; with division, 76 tracers (5 %), the measured division rate within 3 SE of
 /// the rule's `⟨d(1 − z_i/z_max)⟩` over the same chances, the extrusion rate within 3 SE of the
 /// set `a = 1/48 h⁻¹`, and the time correlations measured (on the tracers).
 #[test]
@@ -35,6 +35,14 @@ fn the_matched_scenes_run_at_reduced_length() {
     let r = run_scene(&still, &out, &mut |_, _| {}).unwrap();
     assert_eq!(r.particles, 1510);
     assert!(r.population.is_none());
+    // The SPV sheet of the same cells: a box of the field of view's proportions.
+    let spv = shortened("matched-spv.toml", 3.0);
+    let out3 = dir("matched-spv");
+    let r3 = run_scene(&spv, &out3, &mut |_, _| {}).unwrap();
+    assert_eq!(r3.particles, 1510);
+    let fs = r3.curve(Observable::SelfIntermediateScattering).unwrap();
+    assert!((fs.y[0] - 1.0).abs() < 1e-12);
+    let _ = std::fs::remove_dir_all(&out3);
     let dividing = shortened("matched-dividing.toml", 3.0);
     let out2 = dir("matched-dividing");
     let r = run_scene(&dividing, &out2, &mut |_, _| {}).unwrap();

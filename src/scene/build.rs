@@ -97,6 +97,8 @@ fn pack_spv(m: &SpvModel, seed: u64, tol: f64) -> Result<Packing, SceneError> {
         area_stiffness: m.area_stiffness,
         perimeter_stiffness: m.perimeter_stiffness,
         layout: SpvLayout::JitteredLattice,
+        mean_radius: m.radius.unwrap_or(1.0),
+        aspect: m.box_aspect.unwrap_or(1.0),
     };
     let hint = if m.shape_index > 3.81 {
         " (p0 > 3.81: the SPV sheet is a fluid, with no rigid minimum to relax into)"

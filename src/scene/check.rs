@@ -37,6 +37,7 @@ struct RawModel {
     kind: Kind,
     box_side: Option<f64>,
     box_height: Option<f64>,
+    box_aspect: Option<f64>,
     radius: Option<f64>,
     attraction: Option<f64>,
     packing_fraction: Option<f64>,
@@ -244,6 +245,7 @@ fn model(c: &Checker, m: &RawModel) -> Result<Model, SceneError> {
 fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
     let why = "applies to `kind = \"spv\"` only";
     c.forbid("model.cells", &m.cells, why)?;
+    c.forbid("model.box_aspect", &m.box_aspect, why)?;
     c.forbid("model.shape_index", &m.shape_index, why)?;
     c.forbid("model.area_spread", &m.area_spread, why)?;
     c.forbid("model.area_stiffness", &m.area_stiffness, why)?;
@@ -349,7 +351,6 @@ fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
     let why = "applies to `kind = \"soft_disks\"` only";
     c.forbid("model.box_side", &m.box_side, why)?;
     c.forbid("model.box_height", &m.box_height, why)?;
-    c.forbid("model.radius", &m.radius, why)?;
     c.forbid("model.attraction", &m.attraction, why)?;
     c.forbid("model.packing_fraction", &m.packing_fraction, why)?;
     c.forbid("model.polydispersity", &m.polydispersity, why)?;
@@ -362,6 +363,8 @@ fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
     }
     let d = SpvModel::new(n);
     let out = SpvModel {
+        radius: m.radius,
+        box_aspect: m.box_aspect,
         shape_index: m.shape_index.unwrap_or(d.shape_index),
         area_spread: m.area_spread.unwrap_or(d.area_spread),
         area_stiffness: m.area_stiffness.unwrap_or(d.area_stiffness),
@@ -375,10 +378,33 @@ fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
     c.range("model.area_spread", s, 0.0, 1.9, "must be in [0, 1.9]")?;
     c.non_negative("model.area_stiffness", out.area_stiffness)?;
     c.non_negative("model.perimeter_stiffness", out.perimeter_stiffness)?;
-    Ok(SpvModel {
-        boundary: spv_boundary(c, m)?,
-        ..out
-    })
+    if let Some(r) = out.radius {
+        c.range(
+            "model.radius",
+            r,
+            1e-6,
+            1e6,
+            "must be in [1e-6, 1e6] (length)",
+        )?;
+    }
+    if let Some(a) = out.box_aspect {
+        c.range(
+            "model.box_aspect",
+            a,
+            0.1,
+            10.0,
+            "must be in [0.1, 10] (Ly/Lx)",
+        )?;
+    }
+    let boundary = spv_boundary(c, m)?;
+    if boundary != SpvBoundary::Periodic && out.box_aspect.is_some() {
+        return Err(c.fail(
+            "model.box_aspect",
+            "(set)",
+            "applies to a periodic box only: an open sheet is a disk",
+        ));
+    }
+    Ok(SpvModel { boundary, ..out })
 }
 
 fn spv_boundary(c: &Checker, m: &RawModel) -> Result<SpvBoundary, SceneError> {

@@ -111,12 +111,12 @@ impl Model {
         given.unwrap_or(1e-10 * scale)
     }
 
-    /// The mean cell radius `σ̄` (length): the soft disks' `radius`, 1 for SPV cells (mean
-    /// target area π). `F_s`'s default wave number is `2π/σ̄`.
+    /// The mean cell radius `σ̄` (length): the model's `radius` (default 1; for SPV the mean
+    /// target area is `π r̄²`). `F_s`'s default wave number is `2π/σ̄`.
     pub fn mean_radius(&self) -> f64 {
         match self {
             Model::SoftDisks(m) => m.mean_radius(),
-            Model::Spv(_) => 1.0,
+            Model::Spv(m) => m.radius.unwrap_or(1.0),
         }
     }
 
@@ -192,11 +192,18 @@ impl SoftDiskModel {
     }
 }
 
-/// The SPV model: `N` cells of target areas `A0 = π·U[1 − s/2, 1 + s/2]` and shape index `p0`.
+/// The SPV model: `N` cells of target areas `A0 = π r̄²·U[1 − s/2, 1 + s/2]` and shape index
+/// `p0`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SpvModel {
     /// Number of cells `N`.
     pub cells: usize,
+    /// Mean cell radius `r̄` (length; default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// `Ly/Lx` of the periodic box (default 1: square; periodic only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub box_aspect: Option<f64>,
     /// Shape index `p0 = P0/√A0` (3.6, the paper's text; its scripts use ≈ 3.50).
     pub shape_index: f64,
     /// Relative spread `s` of the target areas (0.3).
@@ -220,6 +227,8 @@ impl SpvModel {
         let paper = SpvRecipe::paper(cells);
         Self {
             cells,
+            radius: None,
+            box_aspect: None,
             shape_index: paper.shape_index,
             area_spread: paper.area_spread,
             area_stiffness: paper.area_stiffness,

@@ -173,6 +173,10 @@ pub struct SpvRecipe {
     pub perimeter_stiffness: f64,
     /// Initial placement of the centres.
     pub layout: SpvLayout,
+    /// Mean cell radius `r̄` (length): target areas `π r̄² U[1 − s/2, 1 + s/2]` (1: the paper's).
+    pub mean_radius: f64,
+    /// `Ly/Lx` of the periodic box of area `Σ A0_i` (1: square).
+    pub aspect: f64,
 }
 
 impl SpvRecipe {
@@ -185,6 +189,8 @@ impl SpvRecipe {
             area_stiffness: 1.0,
             perimeter_stiffness: 1.0,
             layout: SpvLayout::JitteredLattice,
+            mean_radius: 1.0,
+            aspect: 1.0,
         }
     }
 
@@ -213,8 +219,16 @@ impl SpvRecipe {
                 expected: "in [0, 2) (A0 = π·U[1 − s/2, 1 + s/2])",
             });
         }
+        let r = self.mean_radius;
+        if !(r.is_finite() && r > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "mean radius",
+                value: r,
+                expected: "finite and positive (length)",
+            });
+        }
         Ok((0..self.cells)
-            .map(|_| std::f64::consts::PI * (1.0 + s * (rng.random::<f64>() - 0.5)))
+            .map(|_| std::f64::consts::PI * (r * r) * (1.0 + s * (rng.random::<f64>() - 0.5)))
             .collect())
     }
 }
@@ -226,18 +240,33 @@ fn centres(
     n: usize,
     a: f64,
     layout: SpvLayout,
-    box_side: Option<f64>,
+    box_sides: Option<[f64; 2]>,
     rng: &mut impl rand::Rng,
 ) -> Vec<Vec2> {
     let spacing = (2.0 * a / 3f64.sqrt()).sqrt();
     let jitter =
         |rng: &mut dyn FnMut() -> f64| Vec2::new(rng() - 0.5, rng() - 0.5) * (0.6 * spacing);
     let mut uniform = || rng.random::<f64>();
-    match (layout, box_side) {
-        (SpvLayout::Random, Some(l)) => (0..n)
-            .map(|_| Vec2::new(uniform() * l, uniform() * l))
+    match (layout, box_sides) {
+        (SpvLayout::Random, Some([lx, ly])) => (0..n)
+            .map(|_| Vec2::new(uniform() * lx, uniform() * ly))
             .collect(),
-        (SpvLayout::JitteredLattice, Some(l)) => {
+        (SpvLayout::JitteredLattice, Some([lx, ly])) if lx != ly => {
+            // Columns and rows in the box's proportions, each site in a cell of dx × dy.
+            let cols = ((n as f64 * lx / ly).sqrt().ceil() as usize).max(1);
+            let rows = n.div_ceil(cols);
+            let (dx, dy) = (lx / cols as f64, ly / rows as f64);
+            let scale = (dx * dy).sqrt() / spacing;
+            (0..n)
+                .map(|i| {
+                    let (x, y) = ((i % cols) as f64, (i / cols) as f64);
+                    let offset = 0.5 * (i / cols % 2) as f64;
+                    Vec2::new((x + offset + 0.25) * dx, (y + 0.5) * dy)
+                        + jitter(&mut uniform) * scale
+                })
+                .collect()
+        }
+        (SpvLayout::JitteredLattice, Some([l, _])) => {
             // As many rows as columns of a square grid of n sites; offset rows make it
             // triangular-like in a square box.
             let side = (n as f64).sqrt().ceil() as usize;
@@ -280,7 +309,8 @@ fn centres(
     }
 }
 
-/// A relaxed periodic SPV packing: `recipe.cells` cells in a square box of area `Σ A0_i`
+/// A relaxed periodic SPV packing: `recipe.cells` cells in a box of area `Σ A0_i` (square, or of
+/// `Ly/Lx = recipe.aspect`)
 /// (confluent), centres placed by `recipe.layout`, then FIRE to `max |F| < tolerance`.
 pub fn spv_periodic_packing(
     recipe: &SpvRecipe,
@@ -290,14 +320,22 @@ pub fn spv_periodic_packing(
     let mut rng = stream(seed, Purpose::Packing, 0, 0);
     let a0 = recipe.target_areas(&mut rng)?;
     let area: f64 = a0.iter().sum();
-    let l = area.sqrt();
-    let domain = PeriodicBox::square(l)?;
+    let aspect = crate::error::positive("aspect", recipe.aspect)?;
+    // Square: Lx = Ly = √(Σ A0); otherwise Lx = √(Σ A0/aspect), Ly = aspect·Lx.
+    let (lx, domain) = if aspect == 1.0 {
+        let l = area.sqrt();
+        (l, PeriodicBox::square(l)?)
+    } else {
+        let lx = (area / aspect).sqrt();
+        (lx, PeriodicBox::new(lx, aspect * lx)?)
+    };
     let cells = recipe.cells(a0)?;
+    let sides = [lx, domain.ly()];
     let mut positions = centres(
         recipe.cells,
         area / recipe.cells as f64,
         recipe.layout,
-        Some(l),
+        Some(sides),
         &mut rng,
     );
     let mut spv = Spv::periodic(domain, cells.clone())?;
