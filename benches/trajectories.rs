@@ -37,6 +37,7 @@ fn frame() -> Frame {
                 .map(|i| 0.85 + 0.3 * (i % 97) as f64 / 97.0)
                 .collect(),
         ),
+        ids: None,
         positions,
     }
 }

@@ -119,6 +119,9 @@ fn write_frame(
         )?;
         f.write_scalars("log/particles/radius_f64", r.clone())?;
     }
+    if let Some(ids) = &frame.ids {
+        f.write_scalars("log/particles/swirl_id", ids.clone())?;
+    }
     let (types, ids) = type_table(&frame.species)?;
     f.write_arrays("particles/types", types)?;
     f.write_scalars("particles/typeid", ids)?;
@@ -319,7 +322,11 @@ impl Reader<'_> {
             velocities,
             radii,
             polarities,
+            ids: self.scalars::<u64>("log/particles/swirl_id")?,
         };
+        if let Some(ids) = &frame.ids {
+            count("log/particles/swirl_id", ids.len())?;
+        }
         Ok((frame, step))
     }
 

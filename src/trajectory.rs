@@ -25,6 +25,8 @@ pub struct Frame {
     pub radii: Option<Vec<f64>>,
     /// Polarities `n_i` (`polarity`, unit vectors), if present.
     pub polarities: Option<Vec<Vec2>>,
+    /// Stable cell ids (`id`), if present: cells that divide keep theirs from frame to frame.
+    pub ids: Option<Vec<u64>>,
 }
 
 fn err(file: &str, line: usize, what: impl Into<String>) -> ConfigError {
@@ -103,6 +105,7 @@ struct Columns {
     velo: Option<usize>,
     radius: Option<usize>,
     polarity: Option<usize>,
+    id: Option<usize>,
 }
 
 /// From `Properties` on `line`: the columns of species, pos, velo (also `vel`, `velocities`),
@@ -131,6 +134,7 @@ fn xyz_columns(props: &str, file: &str, line: usize) -> Result<Columns, ConfigEr
             "velo" | "vel" | "velocities" => c.velo = vector("velo")?,
             "polarity" => c.polarity = vector("polarity")?,
             "radius" => c.radius = start,
+            "id" => c.id = start,
             _ => {}
         }
         c.width += width.max(1);
@@ -171,6 +175,12 @@ fn particle(
     }
     if let (Some(k), Some(n)) = (c.polarity, frame.polarities.as_mut()) {
         n.push(pair(k, "polarity")?);
+    }
+    if let (Some(k), Some(ids)) = (c.id, frame.ids.as_mut()) {
+        let id = f[k]
+            .parse()
+            .map_err(|_| err(file, ln, format!("id '{}' is not a whole number ≥ 0", f[k])))?;
+        ids.push(id);
     }
     Ok(())
 }
@@ -245,6 +255,7 @@ fn frame(rows: &[&str], file: &str, line: usize) -> Result<Frame, ConfigError> {
         velocities: c.velo.map(|_| Vec::with_capacity(n)),
         radii: c.radius.map(|_| Vec::with_capacity(n)),
         polarities: c.polarity.map(|_| Vec::with_capacity(n)),
+        ids: c.id.map(|_| Vec::with_capacity(n)),
     };
     for (j, row) in rows[1..].iter().enumerate() {
         let r: Vec<&str> = row.split_whitespace().collect();
@@ -271,6 +282,7 @@ pub fn append_xyz_frame(text: &mut String, frame: &Frame) {
         (frame.velocities.is_some(), ":velo:R:2"),
         (frame.radii.is_some(), ":radius:R:1"),
         (frame.polarities.is_some(), ":polarity:R:2"),
+        (frame.ids.is_some(), ":id:I:1"),
     ] {
         if has {
             props.push_str(p);
@@ -301,6 +313,9 @@ pub fn append_xyz_frame(text: &mut String, frame: &Frame) {
         }
         if let Some(n) = &frame.polarities {
             let _ = write!(text, " {:e} {:e}", n[i].x, n[i].y);
+        }
+        if let Some(ids) = &frame.ids {
+            let _ = write!(text, " {}", ids[i]);
         }
         text.push('\n');
     }

@@ -96,6 +96,7 @@ velocity_autocorrelation = { max_lag = 5.0 }
 mean_square_displacement = { max_lag = 5.0 }
 self_intermediate_scattering = { max_lag = 5.0 }
 speed_distribution = { bins = 20 }
+trajectory = { every = 5 }
 [population]
 division_rate = 0.4
 death_rate = 0.1
@@ -128,6 +129,7 @@ fn a_dividing_scene_resumed_gives_the_same_bytes() {
         "mean_square_displacement.csv",
         "self_intermediate_scattering.csv",
         "speed_distribution.csv",
+        "trajectory.xyz",
     ] {
         let x = std::fs::read(a.join(f)).unwrap();
         assert_eq!(
@@ -136,6 +138,25 @@ fn a_dividing_scene_resumed_gives_the_same_bytes() {
             "{f} differs after resuming"
         );
     }
+    trajectory_of_dividing_cells(&a, &full);
+    // The same frames as GSD: the same bits, ids and radii.
+    let gsd_text = DIVIDING.replace(
+        "trajectory = { every = 5 }",
+        "trajectory = { every = 5, format = \"gsd\" }",
+    );
+    let gsd = Scene::from_toml(&gsd_text, "dividing.toml").unwrap();
+    let g = dir("gsd");
+    run_scene(&gsd, &g, &mut |_, _| {}).unwrap();
+    let xyz = swirl::trajectory::read_xyz_frames(&a.join("trajectory.xyz")).unwrap();
+    let (frames, _) = swirl::gsd::read_gsd(&g.join("trajectory.gsd")).unwrap();
+    assert_eq!(frames.len(), xyz.len());
+    for (x, y) in xyz.iter().zip(&frames) {
+        assert_eq!(
+            (&x.positions, &x.ids, &x.radii),
+            (&y.positions, &y.ids, &y.radii)
+        );
+    }
+    std::fs::remove_dir_all(g).unwrap();
     let strip = |p: &PathBuf| {
         let mut v: serde_json::Value =
             serde_json::from_slice(&std::fs::read(p.join("results.json")).unwrap()).unwrap();
@@ -146,6 +167,29 @@ fn a_dividing_scene_resumed_gives_the_same_bytes() {
     for d in [a, c] {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+/// The trajectory of cells that divide: every frame holds its snapshot's cells with their
+/// stable ids (distinct), radii and polarities; the tracers lead every frame with the same ids;
+/// the number of cells changes from frame to frame.
+fn trajectory_of_dividing_cells(out: &std::path::Path, r: &swirl::scene::RunResults) {
+    let frames = swirl::trajectory::read_xyz_frames(&out.join("trajectory.xyz")).unwrap();
+    let p = r.population.unwrap();
+    assert_eq!(frames.len() as u64, r.snapshots.div_ceil(5));
+    let tracers: Vec<u64> = frames[0].ids.as_ref().unwrap()[..p.tracers].to_vec();
+    let mut sizes = std::collections::BTreeSet::new();
+    for f in &frames {
+        let ids = f.ids.as_ref().expect("ids");
+        let n = f.positions.len();
+        sizes.insert(n);
+        assert_eq!((ids.len(), f.radii.as_ref().unwrap().len()), (n, n));
+        assert_eq!(f.polarities.as_ref().unwrap().len(), n);
+        let distinct: std::collections::BTreeSet<_> = ids.iter().collect();
+        assert_eq!(distinct.len(), n, "ids are distinct");
+        assert_eq!(&ids[..p.tracers], &tracers[..]);
+        assert!(f.species.iter().all(|s| s == "C"));
+    }
+    assert!(sizes.len() > 3, "cell counts {sizes:?}");
 }
 
 #[test]
@@ -180,11 +224,6 @@ fn what_a_dividing_scene_cannot_do_is_refused_naming_the_key() {
             "tracer_fraction = 0.1",
             "tracer_fraction = 0.0",
             "population.tracer_fraction",
-        ),
-        (
-            "speed_distribution = { bins = 20 }",
-            "speed_distribution = { bins = 20 }\ntrajectory = { every = 1 }",
-            "observables.trajectory",
         ),
         (
             "[population]",

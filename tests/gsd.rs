@@ -10,7 +10,8 @@ use swirl::trajectory::Frame;
 
 fn frames() -> Vec<Frame> {
     let mk = |k: usize| {
-        let n = 40;
+        // A different number of particles in each frame, as cells that divide give.
+        let n = 40 + 3 * k;
         let pos: Vec<Vec2> = (0..n)
             .map(|i| {
                 Vec2::new(
@@ -43,6 +44,7 @@ fn frames() -> Vec<Frame> {
                     .map(|i| 0.85 + 0.3 * i as f64 / n as f64 + k as f64 * 1e-3)
                     .collect(),
             ),
+            ids: Some((0..n as u64).map(|i| 1000 + 7 * i + k as u64).collect()),
             positions: pos,
         }
     };
@@ -80,6 +82,7 @@ fn swirl_gsd_swirl_gives_the_same_bits() {
             bits(b.polarities.as_ref().unwrap())
         );
         assert_eq!(a.radii, b.radii);
+        assert_eq!(a.ids, b.ids);
         assert_eq!(
             (a.time, a.domain, &a.species),
             (b.time, b.domain, &b.species)

@@ -59,6 +59,7 @@ fn gsds_python_package_reads_what_swirl_writes() {
                 })
                 .collect(),
         ),
+        ids: None,
     };
     let frames = vec![frame(0), frame(1)];
     write_gsd(&path, &frames, &[100, 200]).unwrap();

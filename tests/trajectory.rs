@@ -36,6 +36,7 @@ fn random_frame(rng: &mut Pcg64, n: usize, t: f64) -> Frame {
         velocities: Some(velocities),
         radii: Some((0..n).map(|i| 0.85 + 0.3 * (i as f64 / n as f64)).collect()),
         polarities: Some(polarities),
+        ids: None,
     }
 }
 

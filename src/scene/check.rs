@@ -198,20 +198,12 @@ fn population(
 }
 
 /// What cells that divide can measure: the time correlations follow the tracers (there must
-/// be some), and no trajectory file is written (its frames would change size).
+/// be some).
 fn population_observables(
     c: &Checker,
     p: &PopulationSettings,
     o: &Observables,
 ) -> Result<(), SceneError> {
-    if o.trajectory.is_some() {
-        return Err(c.fail(
-            "observables.trajectory",
-            "(set)",
-            "is not written for cells that divide yet (its frames would change size): leave it \
-             out",
-        ));
-    }
     let timed = o.velocity_autocorrelation.is_some()
         || o.mean_square_displacement.is_some()
         || o.self_intermediate_scattering.is_some();

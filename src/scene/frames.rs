@@ -7,9 +7,10 @@
 //! components[, n orientations θ_i]` (all `f64` bit patterns).
 //!
 //! A store of cells that divide ([`FrameStore::create_dividing`]; magic `SWIRLFV1`, or
-//! `SWIRLFV2` with orientations) has records of their own sizes, `step: u64, n_k: u64` and then
-//! the same arrays of `n_k` cells; its header's `n` is the number of cells that are the same in
-//! every record and come first in each (the tracers), which [`FrameStore::read_cells`] reads.
+//! `SWIRLFV2` with orientations) has records of their own sizes, `step: u64, n_k: u64`, the same
+//! arrays of `n_k` cells, then their `n_k` ids (`u64`) and radii; its header's `n` is the number
+//! of cells that are the same in every record and come first in each (the tracers), which
+//! [`FrameStore::read_cells`] reads.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
@@ -70,10 +71,13 @@ struct Records {
     sizes: Vec<usize>,
 }
 
-/// Bytes of a dividing store's record of `n` cells.
+/// Bytes of a dividing store's record of `n` cells (with their ids and radii).
 fn dividing_record_len(n: usize, angles: bool) -> u64 {
-    8 + record_len(n, angles)
+    8 + record_len(n, angles) + 16 * n as u64
 }
+
+/// One snapshot's positions, velocities and orientations (empty unless kept).
+pub type Arrays<'a> = (&'a [Vec2], &'a [Vec2], &'a [f64]);
 
 fn magic_of(dividing: bool, angles: bool) -> &'static [u8; 8] {
     match (dividing, angles) {
@@ -221,6 +225,17 @@ impl FrameStore {
         velocities: &[Vec2],
         angles: &[f64],
     ) -> Result<(), SceneError> {
+        self.push_cells(step, (positions, velocities, angles), None)
+    }
+
+    /// [`FrameStore::push`] with the cells' `(ids, radii)`, which a store of dividing cells keeps
+    /// (and needs).
+    pub fn push_cells(
+        &mut self,
+        step: u64,
+        (positions, velocities, angles): Arrays<'_>,
+        cells: Option<(&[u64], &[f64])>,
+    ) -> Result<(), SceneError> {
         let k = positions.len();
         let mut buf = Vec::with_capacity(dividing_record_len(k, self.angles) as usize);
         buf.extend_from_slice(&step.to_le_bytes());
@@ -244,6 +259,19 @@ impl FrameStore {
             assert_eq!(angles.len(), k, "one orientation per cell");
             for a in angles {
                 buf.extend_from_slice(&a.to_bits().to_le_bytes());
+            }
+        }
+        if self.dividing.is_some() {
+            let (ids, radii) = cells.expect("a store of dividing cells keeps their ids and radii");
+            assert!(
+                ids.len() == k && radii.len() == k,
+                "one id and radius per cell"
+            );
+            for id in ids {
+                buf.extend_from_slice(&id.to_le_bytes());
+            }
+            for r in radii {
+                buf.extend_from_slice(&r.to_bits().to_le_bytes());
             }
         }
         self.writer.write_all(&buf).map_err(|e| io(&self.path, e))?;
@@ -309,6 +337,15 @@ impl FrameStore {
         &mut self,
         mut each: impl FnMut(u64, &[Vec2], &[Vec2], &[f64]) -> Result<(), SceneError>,
     ) -> Result<(), SceneError> {
+        self.for_each_cells(|step, (p, v, a), _| each(step, p, v, a))
+    }
+
+    /// [`FrameStore::for_each`], with each snapshot's `(ids, radii)` in a store of dividing
+    /// cells (`None` otherwise).
+    pub fn for_each_cells(
+        &mut self,
+        mut each: impl FnMut(u64, Arrays<'_>, Option<(&[u64], &[f64])>) -> Result<(), SceneError>,
+    ) -> Result<(), SceneError> {
         self.sync()?;
         let f = File::open(&self.path).map_err(|e| io(&self.path, e))?;
         let mut r = BufReader::new(f);
@@ -316,12 +353,12 @@ impl FrameStore {
             .map_err(|e| io(&self.path, e))?;
         let (mut buf, mut pos, mut vel, mut angles) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut ids, mut radii) = (Vec::new(), Vec::new());
         for s in 0..self.count as usize {
             let (start, body, n) = self.record(s);
-            buf.resize(
-                (body - start) as usize + (record_len(n, self.angles) - 8) as usize,
-                0,
-            );
+            let extra = if self.dividing.is_some() { 16 * n } else { 0 };
+            let len = (body - start) as usize + (record_len(n, self.angles) - 8) as usize + extra;
+            buf.resize(len, 0);
             r.read_exact(&mut buf).map_err(|e| io(&self.path, e))?;
             let step = u64::from_le_bytes(buf[..8].try_into().expect("8 bytes"));
             let body = &buf[(body - start) as usize..];
@@ -336,7 +373,17 @@ impl FrameStore {
             if self.angles {
                 angles.extend((0..n).map(|i| word(body, 4 * n + i)));
             }
-            each(step, &pos, &vel, &angles)?;
+            let cells = if self.dividing.is_some() {
+                let at = 4 * n + if self.angles { n } else { 0 };
+                ids.clear();
+                ids.extend((0..n).map(|i| word(body, at + i).to_bits()));
+                radii.clear();
+                radii.extend((0..n).map(|i| word(body, at + n + i)));
+                Some((&ids[..], &radii[..]))
+            } else {
+                None
+            };
+            each(step, (&pos, &vel, &angles), cells)?;
         }
         Ok(())
     }

@@ -95,7 +95,11 @@ impl Observer for Recorder<'_> {
                         order.iter().map(|&i| x[i]).collect()
                     };
                     let (r, v) = (pick(frame.positions), pick(v));
-                    self.frames.push(s, &r, &v, &[])
+                    let a: Vec<f64> = order.iter().map(|&i| angles[i]).collect();
+                    let ids: Vec<u64> = order.iter().map(|&i| p.ids()[i]).collect();
+                    let radii: Vec<f64> = order.iter().map(|&i| p.radii()[i]).collect();
+                    self.frames
+                        .push_cells(s, (&r, &v, &a), Some((&ids, &radii)))
                 }
             }
             .map_err(carried)?;
@@ -275,10 +279,11 @@ impl<'a> Observables<'a> {
             cvv,
             drift,
             speeds,
-            trajectory: o
-                .trajectory
-                .clone()
-                .map(|t| TrajectoryOut::new(t, packing.domain, (packing.cells, packing.radii))),
+            trajectory: o.trajectory.clone().map(|t| {
+                // Cells that divide are all cells (`C`), whatever their number.
+                let cells = packing.tracers.map_or(packing.cells, |_| usize::MAX);
+                TrajectoryOut::new(t, packing.domain, (cells, packing.radii))
+            }),
             msv_series: Vec::new(),
             count: 0,
             first_time: f64::NAN,
@@ -289,7 +294,7 @@ impl<'a> Observables<'a> {
     /// Feeds every snapshot of `frames`, in order, then computes the time correlations from
     /// the same file, a chunk of cells at a time.
     pub(crate) fn feed(&mut self, frames: &mut FrameStore) -> Result<(), SceneError> {
-        frames.for_each(|step, pos, vel, angles| self.accumulate(step, (pos, vel), angles))?;
+        frames.for_each_cells(|step, arrays, cells| self.accumulate(step, arrays, cells))?;
         let drift = self.drift.as_ref().map(Drift::path);
         let (scene, domain) = (self.scene, self.domain);
         let cells = self.tracers.unwrap_or(self.cells);
@@ -300,8 +305,8 @@ impl<'a> Observables<'a> {
     fn accumulate(
         &mut self,
         step: u64,
-        (pos, vel): (&[Vec2], &[Vec2]),
-        angles: &[f64],
+        (pos, vel, angles): super::frames::Arrays<'_>,
+        ids_radii: Option<(&[u64], &[f64])>,
     ) -> Result<(), SceneError> {
         // Cells only: the boundary ring of an open sheet is not measured. Cells that divide are
         // all measured, as many as the snapshot has.
@@ -345,7 +350,7 @@ impl<'a> Observables<'a> {
             }
         }
         if let Some(t) = &mut self.trajectory {
-            t.push(self.count, (step, time), (pos, vel), angles);
+            t.push(self.count, (step, time), (pos, vel), angles, ids_radii);
         }
         self.count += 1;
         Ok(())

@@ -61,13 +61,15 @@ impl TrajectoryOut {
     }
 
     /// Snapshot number `count` (at `step`, `time`): kept if it is an `every`-th one, with the
-    /// polarities `n_i = (cos θ_i, sin θ_i)` of `angles` (none if empty).
+    /// polarities `n_i = (cos θ_i, sin θ_i)` of `angles` (none if empty), and for cells that
+    /// divide this snapshot's `(ids, radii)`.
     pub(crate) fn push(
         &mut self,
         count: u64,
         (step, time): (u64, f64),
         (pos, vel): (&[Vec2], &[Vec2]),
         angles: &[f64],
+        cells: Option<(&[u64], &[f64])>,
     ) {
         if !count.is_multiple_of(self.settings.every as u64) {
             return;
@@ -84,7 +86,11 @@ impl TrajectoryOut {
                 .map(|&p| domain.map_or(p, |b| b.wrap(p)))
                 .collect(),
             velocities: Some(vel.to_vec()),
-            radii: self.radii.clone(),
+            radii: match cells {
+                Some((_, r)) => Some(r.to_vec()),
+                None => self.radii.clone(),
+            },
+            ids: cells.map(|(ids, _)| ids.to_vec()),
             polarities: (!angles.is_empty())
                 .then(|| angles.iter().map(|a| Vec2::new(a.cos(), a.sin())).collect()),
         };

@@ -101,12 +101,14 @@ impl WorkFiles {
     ) -> Result<Start, SceneError> {
         let tracers = fresh.tracers().iter().filter(|t| **t).count();
         let rules = fresh.rules().clone();
+        // Orientations are kept only for a trajectory file (its polarities).
+        let angles = scene.observables.trajectory.is_some();
         match read_population_checkpoint(&self.checkpoint, rules) {
             Ok((s, p, dt))
                 if p.seed() == scene.seed && dt == scene.dynamics.dt && s.step <= plan.total =>
             {
                 let keep = plan.snapshots_at(s.step);
-                let f = FrameStore::resume_dividing(&self.stream, tracers, false, keep)?;
+                let f = FrameStore::resume_dividing(&self.stream, tracers, angles, keep)?;
                 let step = s.step;
                 Ok(Start {
                     state: s,
@@ -119,7 +121,7 @@ impl WorkFiles {
                 let s = State::new(positions.to_vec(), scene.seed)?;
                 Ok(Start {
                     state: s,
-                    frames: FrameStore::create_dividing(&self.stream, tracers, false)?,
+                    frames: FrameStore::create_dividing(&self.stream, tracers, angles)?,
                     resumed: None,
                     population: Some(fresh),
                 })

@@ -25,6 +25,7 @@ fn valid(dir: &std::path::Path) -> Result<Vec<u8>, String> {
         velocities: Some(vec![Vec2::new(0.1, 0.2); 3]),
         radii: Some(vec![1.0, 0.9, 1.1]),
         polarities: Some(vec![Vec2::new(1.0, 0.0); 3]),
+        ids: None,
     };
     let path = dir.join("valid.gsd");
     swirl::gsd::write_gsd(&path, &[frame(0.0), frame(1.0)], &[0, 10]).map_err(|e| e.to_string())?;
