@@ -139,6 +139,15 @@ fn a_dividing_scene_resumed_gives_the_same_bytes() {
         );
     }
     trajectory_of_dividing_cells(&a, &full);
+    // The time correlations say whose they are.
+    for f in [
+        "velocity_autocorrelation.csv",
+        "mean_square_displacement.csv",
+    ] {
+        let text = std::fs::read_to_string(a.join(f)).unwrap();
+        let says = format!("averaged over {} tracer cells", p.tracers);
+        assert!(text.lines().next().unwrap().contains(&says), "{f}");
+    }
     // The same frames as GSD: the same bits, ids and radii.
     let gsd_text = DIVIDING.replace(
         "trajectory = { every = 5 }",

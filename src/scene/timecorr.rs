@@ -251,9 +251,16 @@ impl Wanted {
             ),
             _ => ("F_s(q, t)", self.fs_definition()),
         };
+        // Cells that divide: the time correlations follow the tracers, which never divide nor die.
+        let whose = if scene.population.is_some() {
+            "tracer cells (the cells that never divide nor die)"
+        } else {
+            "cells"
+        };
         let mut notes = vec![
             format!(
-                "{y_label}: {definition}, averaged over {} cells and the T − l time origins of each lag",
+                "{y_label}: {definition}, averaged over {} {whose} and the T − l time origins of \
+                 each lag",
                 c.cells
             ),
             format!(
