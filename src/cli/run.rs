@@ -180,7 +180,7 @@ fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
         c
     };
     let v2 = res.speed * res.speed;
-    let (length, time) = units(&res.scene.model);
+    let (length, time) = units(&res.scene);
     res.curves
         .iter()
         .map(|c| {
@@ -199,12 +199,18 @@ fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
         .collect()
 }
 
-/// The scene's length and time units, as an axis label names them: the mean radius and `ζ/k`
-/// (soft disks), the mean cell radius `√(Ā0/π)` and `ζ/(K r̄²)` (SPV).
-fn units(model: &crate::scene::Model) -> (&'static str, &'static str) {
-    match model {
-        crate::scene::Model::SoftDisks(_) => ("σ̄", "ζ/k"),
-        crate::scene::Model::Spv(_) => ("r̄", "ζ/(K r̄²)"),
+/// The scene's length and time units, as an axis label names them: those of its `units`, else
+/// the mean radius and `ζ/k` (soft disks) or the mean cell radius `√(Ā0/π)` and `ζ/(K r̄²)`
+/// (SPV) of a model in its own units, else (a radius set without `units`) "length" and "time".
+fn units(scene: &crate::scene::Scene) -> (&str, &str) {
+    use crate::scene::Model;
+    if let Some(u) = &scene.units {
+        return (&u.length, &u.time);
+    }
+    match &scene.model {
+        Model::SoftDisks(m) if m.radius.is_none() => ("σ̄", "ζ/k"),
+        Model::Spv(m) if m.radius.is_none() => ("r̄", "ζ/(K r̄²)"),
+        _ => ("length", "time"),
     }
 }
 
@@ -239,4 +245,30 @@ pub(crate) fn plot_all(
             .map_err(|e| format!("plotting {}: {e}", c.name))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::Scene;
+
+    fn scene(extra_model: &str, units: &str) -> Scene {
+        let text = format!(
+            "name = \"u\"\nseed = 1\n{units}\n[model]\nkind = \"soft_disks\"\nbox_side = 400.0\n\
+             {extra_model}\n[dynamics]\nspeed = 1.0\npersistence_time = 1.0\nduration = 10.0\n"
+        );
+        Scene::from_toml(&text, "u.toml").unwrap()
+    }
+
+    /// Axis labels name the scene's units, the model's own, or plain "length" and "time" for a
+    /// model given a radius but no unit names (never σ̄ for lengths that are not in σ̄).
+    #[test]
+    fn axis_units_follow_the_scene() {
+        let named = scene("radius = 11.0", "units = { length = \"µm\", time = \"h\" }");
+        assert_eq!(super::units(&named), ("µm", "h"));
+        assert_eq!(super::units(&scene("", "")), ("σ̄", "ζ/k"));
+        assert_eq!(
+            super::units(&scene("radius = 11.0", "")),
+            ("length", "time")
+        );
+    }
 }

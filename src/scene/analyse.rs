@@ -301,5 +301,6 @@ fn stand_in(a: &Analysis, layout: &Layout, frames: usize, dt: f64) -> Scene {
         observables,
         predictions: Default::default(),
         population: None,
+        units: None,
     }
 }

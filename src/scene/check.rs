@@ -9,7 +9,7 @@ use swirl_models::SoftDisks;
 use super::SceneError;
 use super::schema::{
     Dynamics, LagSettings, Model, Observables, OpenSheet, PopulationSettings, Predictions, Scene,
-    SoftDiskModel, SpvBoundary, SpvModel,
+    SoftDiskModel, SpvBoundary, SpvModel, UnitNames,
 };
 
 /// The scene file as written.
@@ -27,6 +27,7 @@ struct RawScene {
     #[serde(default)]
     predictions: Predictions,
     population: Option<PopulationSettings>,
+    units: Option<UnitNames>,
 }
 
 /// `[model]` as written: one flat table for both models, so that a key of the other model is
@@ -161,6 +162,7 @@ pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
         observables: raw.observables,
         predictions: raw.predictions,
         population: raw.population,
+        units: raw.units,
     })
 }
 
@@ -217,6 +219,17 @@ fn population_observables(
     Ok(())
 }
 
+/// `model.radius`, the mean cell radius of either model (length).
+fn mean_radius(c: &Checker, r: f64) -> Result<(), SceneError> {
+    c.range(
+        "model.radius",
+        r,
+        1e-6,
+        1e6,
+        "must be in [1e-6, 1e6] (length)",
+    )
+}
+
 fn model(c: &Checker, m: &RawModel) -> Result<Model, SceneError> {
     let model = match m.kind {
         Kind::SoftDisks => Model::SoftDisks(soft_disks(c, m)?),
@@ -265,13 +278,7 @@ fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
         ..d
     };
     let r = out.mean_radius();
-    c.range(
-        "model.radius",
-        r,
-        1e-6,
-        1e6,
-        "must be in [1e-6, 1e6] (length)",
-    )?;
+    mean_radius(c, r)?;
     c.range("model.box_side", l, r, 1e5 * r, "must be in [1, 1e5] radii")?;
     let ly = out.sides()[1];
     c.range(
@@ -371,13 +378,7 @@ fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
     c.non_negative("model.area_stiffness", out.area_stiffness)?;
     c.non_negative("model.perimeter_stiffness", out.perimeter_stiffness)?;
     if let Some(r) = out.radius {
-        c.range(
-            "model.radius",
-            r,
-            1e-6,
-            1e6,
-            "must be in [1e-6, 1e6] (length)",
-        )?;
+        mean_radius(c, r)?;
     }
     if let Some(a) = out.box_aspect {
         c.range(

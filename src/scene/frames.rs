@@ -376,7 +376,10 @@ impl FrameStore {
             let cells = if self.dividing.is_some() {
                 let at = 4 * n + if self.angles { n } else { 0 };
                 ids.clear();
-                ids.extend((0..n).map(|i| word(body, at + i).to_bits()));
+                ids.extend((0..n).map(|i| {
+                    let b = &body[8 * (at + i)..8 * (at + i) + 8];
+                    u64::from_le_bytes(b.try_into().expect("8 bytes"))
+                }));
                 radii.clear();
                 radii.extend((0..n).map(|i| word(body, at + n + i)));
                 Some((&ids[..], &radii[..]))

@@ -58,7 +58,7 @@ pub use runner::{RunMonitor, StepCost, run_scene, run_scene_with, step_cost};
 pub use schema::{
     CorrelationSettings, Dynamics, HistogramSettings, IntegratorKind, LagSettings, Model,
     Observables, OpenSheet, PopulationSettings, Predictions, Scene, SoftDiskModel, SpvBoundary,
-    SpvModel, StructureSettings, TrajectoryFormat, TrajectorySettings,
+    SpvModel, StructureSettings, TrajectoryFormat, TrajectorySettings, UnitNames,
 };
 pub use timecorr::{CHUNK_BYTES, TimeCurves, stream_time_correlations};
 pub use timestep::{BiasEstimate, TimeStepCost};

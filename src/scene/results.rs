@@ -296,7 +296,7 @@ impl PopulationReport {
             initial_cells,
             final_cells: population.len(),
             mean_cells_halves,
-            tracers: population.tracers().iter().filter(|t| **t).count(),
+            tracers: population.tracer_count(),
             attempts: l.attempts,
             divisions: l.divisions,
             deaths: l.deaths,

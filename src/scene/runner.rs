@@ -99,7 +99,7 @@ impl WorkFiles {
         plan: &Schedule,
         fresh: Population,
     ) -> Result<Start, SceneError> {
-        let tracers = fresh.tracers().iter().filter(|t| **t).count();
+        let tracers = fresh.tracer_count();
         let rules = fresh.rules().clone();
         // Orientations are kept only for a trajectory file (its polarities).
         let angles = scene.observables.trajectory.is_some();
@@ -284,7 +284,7 @@ impl Stepper<'_> {
     /// How many tracers lead each snapshot, for cells that divide.
     fn tracers(&self) -> Option<usize> {
         let p = self.population.as_ref()?;
-        Some(p.tracers().iter().filter(|t| **t).count())
+        Some(p.tracer_count())
     }
 
     /// What division and extrusion did, for cells that divide (`initial` cells at the start).

@@ -29,6 +29,20 @@ pub struct Scene {
     /// Division and extrusion of the cells (soft disks only; none when absent).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub population: Option<PopulationSettings>,
+    /// Names of the scene's length and time units, for axis labels (none: the model's own,
+    /// `σ̄` and `ζ/k` for soft disks, `r̄` and `ζ/(K r̄²)` for SPV).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<UnitNames>,
+}
+
+/// `units = { length = "µm", time = "h" }`: what a scene's lengths and times are measured in.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnitNames {
+    /// The length unit (e.g. `µm`).
+    pub length: String,
+    /// The time unit (e.g. `h`).
+    pub time: String,
 }
 
 /// `[population]`: SAMoS's division and extrusion at confluence (physics §1), every key but the

@@ -292,6 +292,11 @@ impl Population {
         &self.tracer
     }
 
+    /// How many cells are tracers.
+    pub fn tracer_count(&self) -> usize {
+        self.tracer.iter().filter(|t| **t).count()
+    }
+
     /// Radii (length), by label.
     pub fn radii(&self) -> &[f64] {
         &self.radii
