@@ -63,6 +63,30 @@ fn min_gap<D: swirl_geometry::Domain>(d: &D, pos: &[Vec2], radii: &[f64]) -> f64
     m
 }
 
+/// How far rounding lets the energy move when every position is shifted by up to `reach`:
+/// each coordinate then carries an error of a few ulps of `reach`, so a contact's separation
+/// moves by `δr ≈ 8 ε reach` and its energy ½ k δ² by `k δ δr`. A small overlap δ makes this
+/// bound, not a relative 1e-12, the right scale (a contact of δ = 1e-3 moves E by 2e-12 E).
+fn shift_rounding_bound<D: swirl_geometry::Domain>(
+    d: &D,
+    pos: &[Vec2],
+    radii: &[f64],
+    k: f64,
+    reach: f64,
+) -> f64 {
+    let dr = 8.0 * f64::EPSILON * reach;
+    let mut bound = 0.0;
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let overlap = radii[i] + radii[j] - d.displacement(pos[i], pos[j]).norm();
+            if overlap > 0.0 {
+                bound += k * (overlap * dr + dr * dr);
+            }
+        }
+    }
+    bound
+}
+
 fn check_derivatives<P: Potential>(p: &mut P, pos: &[Vec2]) -> Result<(), TestCaseError> {
     let n = pos.len();
     let mut f = vec![Vec2::zeros(); n];
@@ -125,7 +149,8 @@ proptest! {
         prop_assert!(total.norm() <= 1e-12 * fmax * pos.len() as f64);
         let shifted: Vec<Vec2> = pos.iter().rev().map(|r| r + Vec2::new(0.37 * l, -1.3 * l)).collect();
         let mut q = SoftDisks::new(b, radii.iter().rev().cloned().collect(), 1.7).unwrap();
-        prop_assert!((q.energy(&shifted).unwrap() - e).abs() <= 1e-12 * e.max(1e-300));
+        let de = (q.energy(&shifted).unwrap() - e).abs();
+        prop_assert!(de <= shift_rounding_bound(&b, &pos, &radii, 1.7, 2.5 * l), "ΔE = {de:e}, E = {e:e}");
     }
 
     #[test]
