@@ -53,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..FitOptions::default()
     };
     let xi = fit_correlation_length(&shells.q, &shells.mean, Some(&shells.standard_error), &opts)?;
-    let auto = series.velocity_autocorrelation(series.frames().len() / 10)?;
+    let auto = series.velocity_autocorrelation(series.frames().len() / 10, 12)?;
     let norm = auto.normalised();
     let t = fit_persistence_time(&auto.lag, &norm, None, xi.xi_transverse.value, &opts)?;
     let x = xi.xi_transverse;

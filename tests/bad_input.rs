@@ -1176,6 +1176,102 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 }),
             ],
         ),
+        (
+            "Window::new",
+            vec![
+                Box::new(|| err(co::window::Window::new([0.0, 1.0]))),
+                Box::new(|| err(co::window::Window::new([1.0, NAN]))),
+            ],
+        ),
+        (
+            "Window::from_overlap",
+            vec![
+                Box::new(|| err(co::window::Window::from_overlap([1.0, 1.0], 1.0))),
+                Box::new(|| err(co::window::Window::from_overlap([-1.0, 1.0], 0.5))),
+            ],
+        ),
+        // Total: a NaN length gives NaN.
+        (
+            "windowed_shape",
+            vec![Box::new(|| {
+                let setup = co::window::WindowedSetup {
+                    sampling: co::window::Sampling::Points,
+                    spacing: [1.0, 1.0],
+                    modulus_ratio: 4.3,
+                    q_max: None,
+                    confidence: 0.95,
+                };
+                co::window::windowed_shape(&setup, &[[0.5, 0.0]], NAN).is_nan()
+            })],
+        ),
+        // Total: a NaN wave number gives NaN.
+        (
+            "window_power",
+            vec![Box::new(|| {
+                let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                co::window::window_power(&w, NAN).is_nan()
+            })],
+        ),
+        (
+            "windowed_autocorrelation",
+            vec![
+                Box::new(|| {
+                    let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                    err(co::window::windowed_autocorrelation(
+                        &elastic(),
+                        &w,
+                        NAN,
+                        1e-8,
+                    ))
+                }),
+                Box::new(|| {
+                    let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                    err(co::window::windowed_autocorrelation(
+                        &elastic(),
+                        &w,
+                        1.0,
+                        0.0,
+                    ))
+                }),
+            ],
+        ),
+        (
+            "fit_windowed_structure",
+            vec![
+                Box::new(|| {
+                    let setup = co::window::WindowedSetup {
+                        sampling: co::window::Sampling::Points,
+                        spacing: [1.0, f64::INFINITY],
+                        modulus_ratio: 4.3,
+                        q_max: None,
+                        confidence: 0.95,
+                    };
+                    let data = co::window::ShellData {
+                        vectors: &[],
+                        g: &[],
+                        sigma: &[],
+                    };
+                    err(co::window::fit_windowed_structure(data, &setup))
+                }),
+                Box::new(|| {
+                    let setup = co::window::WindowedSetup {
+                        sampling: co::window::Sampling::Lattice,
+                        spacing: [1.0, 1.0],
+                        modulus_ratio: 4.3,
+                        q_max: None,
+                        confidence: 0.95,
+                    };
+                    let v: Vec<Vec<[f64; 2]>> =
+                        (1..6).map(|k| vec![[0.1 * k as f64, 0.0]]).collect();
+                    let data = co::window::ShellData {
+                        vectors: &v,
+                        g: &[1.0, 0.5, NAN, 0.2, 0.1],
+                        sigma: &[0.1; 5],
+                    };
+                    err(co::window::fit_windowed_structure(data, &setup))
+                }),
+            ],
+        ),
         // analysis
         (
             "VelocityStructure::new",

@@ -121,12 +121,10 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         Ok(r) => r,
         Err(code) => return code,
     };
-    let [xi, xse, xlo, xhi] = res.xi_transverse;
-    let [tau, tse, tlo, thi] = res.persistence_time;
     let (lu, tu) = (&scene.piv.length_unit, &scene.piv.time_unit);
     println!(
-        "{}: {} frames, {} masked vectors",
-        scene.name, res.frames, res.masked
+        "{}: {} frames, {} masked vectors, grid spacing {} × {} {lu}",
+        scene.name, res.frames, res.masked, res.grid_spacing[0], res.grid_spacing[1]
     );
     if let Some(g) = &scene.piv.synthetic {
         println!(
@@ -134,15 +132,39 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
             g.xi_transverse, scene.fit.modulus_ratio
         );
     }
-    println!(
-        "  ξ_T = {xi:.3} ± {xse:.3} {lu} (95 %: {xlo:.3} – {xhi:.3}), v0/v̄ = {:.3}",
-        res.speed_ratio
-    );
-    println!(
-        "  τ = {tau:.4} ± {tse:.4} {tu} (95 %: {tlo:.4} – {thi:.4}), μ/ζ = {:.4} {lu}²/{tu}",
-        res.shear_over_friction
-    );
+    if let (Some([xi, xse, xlo, xhi]), Some(r)) = (res.xi_transverse, res.speed_ratio) {
+        println!(
+            "  paper's single-parameter fit: ξ_T = {xi:.3} ± {xse:.3} {lu} (95 %: {xlo:.3} – \
+             {xhi:.3}), v0/v̄ = {r:.3}; a = {} {lu} ({})",
+            res.cell_size.0, res.cell_size.1
+        );
+    }
+    if let Some(w) = &res.windowed {
+        let [xi, xse, xlo, xhi] = w.xi_transverse;
+        let window = w.window.map_or(
+            "a synthetic field on the grid's lattice".into(),
+            |[x, y]| format!("{x} × {y} {lu} windows"),
+        );
+        println!(
+            "  windowed fit ({window}, |q| ≤ {:.4} 1/{lu}, {} shells): ξ_T = {xi:.3} ± {xse:.3} \
+             {lu} (95 %: {xlo:.3} – {xhi:.3}), χ²_red = {:.2}",
+            w.q_max, w.shells, w.reduced_chi_squared
+        );
+    }
+    if let (Some([tau, tse, tlo, thi]), Some(mz)) = (res.persistence_time, res.shear_over_friction)
+    {
+        println!(
+            "  τ = {tau:.4} ± {tse:.4} {tu} (95 %: {tlo:.4} – {thi:.4}), μ/ζ = {mz:.4} {lu}²/{tu}"
+        );
+    }
+    for f in &res.failures {
+        eprintln!("fit failed: {f}");
+    }
     println!("  outputs in {}", out.display());
+    if !res.failures.is_empty() {
+        eprintln!("the measured curves are written; the failed fits are left out of them");
+        return ExitCode::FAILURE;
+    }
     ExitCode::SUCCESS
 }
 

@@ -49,7 +49,9 @@ pub use analyse::{Analysis, AnalysisResults, analyse_trajectory};
 pub use frames::{CellSeries, FrameStore};
 #[cfg(feature = "cli")]
 pub(crate) use output::write_curves;
-pub use piv::{PivFit, PivResults, PivScene, PivSource, Synthetic, run_piv_scene};
+pub use piv::{
+    PaperFits, PivFit, PivResults, PivScene, PivSource, Synthetic, WindowedReport, run_piv_scene,
+};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
     PopulationReport, Prediction, RunResults, Stationarity, WaveVectors,

@@ -22,6 +22,9 @@ use swirl_analysis::{
 };
 use swirl_continuum::Cutoff;
 use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time};
+use swirl_continuum::window::{
+    Sampling, ShellData, Window, WindowedFit, WindowedSetup, fit_windowed_structure,
+};
 
 use super::output::{write_atomic, write_curves};
 use super::{Curve, SceneError};
@@ -90,6 +93,17 @@ pub struct PivFit {
     /// Blocks of frames for the standard errors (default 12).
     #[serde(default = "twelve")]
     pub blocks: usize,
+    /// Side of the PIV interrogation window (length unit; default: from `overlap` and the grid
+    /// for a CSV source, none — vectors sampled at the grid points — for a synthetic one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<f64>,
+    /// Fraction by which neighbouring windows overlap (default 0.5): the window's side is
+    /// `spacing/(1 − overlap)` unless `window` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overlap: Option<f64>,
+    /// Largest |q| of the windowed fit (1/length; default where the window's |W|² falls to ½).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_max: Option<f64>,
 }
 
 fn ratio() -> f64 {
@@ -117,7 +131,8 @@ pub struct PivScene {
     pub fit: PivFit,
 }
 
-/// What a PIV scene produced.
+/// What a PIV scene produced. A fit that failed leaves its fields `None` and says why in
+/// `failures`; the measured curves are written all the same.
 #[derive(Debug, Clone, Serialize)]
 pub struct PivResults {
     /// The scene.
@@ -126,16 +141,102 @@ pub struct PivResults {
     pub frames: usize,
     /// Masked vectors over all frames.
     pub masked: usize,
-    /// Fitted `ξ_T` with its standard error and 95 % interval.
+    /// The grid spacing `[Δx, Δy]` (length unit).
+    pub grid_spacing: [f64; 2],
+    /// The microscopic length `a` of the paper's method's cut-off (length unit; the grid
+    /// spacing unless `fit.cell_size` is given), and which cut-off it sets.
+    pub cell_size: (f64, &'static str),
+    /// The paper's single-parameter `ξ_T` (amplitude tied to the continuum's `⟨|v|²⟩`, no
+    /// window): value, standard error, 95 % interval.
+    pub xi_transverse: Option<[f64; 4]>,
+    /// Reduced χ² of the paper's fit.
+    pub xi_transverse_reduced_chi_squared: Option<f64>,
+    /// Implied `v0/v̄` of the paper's fit.
+    pub speed_ratio: Option<f64>,
+    /// The windowed fit (free amplitude and floor; see [`WindowedReport`]).
+    pub windowed: Option<WindowedReport>,
+    /// Fitted `τ` at the paper's `ξ_T`, with its standard error and interval.
+    pub persistence_time: Option<[f64; 4]>,
+    /// `μ/ζ = ξ_T²/τ`.
+    pub shear_over_friction: Option<f64>,
+    /// Each fit that failed, named, with the reason.
+    pub failures: Vec<String>,
+    /// Curves: G(q), C_vv(r), autocorrelation.
+    pub curves: Vec<Curve>,
+}
+
+impl WindowedReport {
+    fn new(w: &WindowedFit, setup: &WindowedSetup) -> Self {
+        let x = &w.xi_transverse;
+        Self {
+            xi_transverse: [x.value, x.standard_error, x.interval[0], x.interval[1]],
+            reduced_chi_squared: x.reduced_chi_squared,
+            shells: x.points,
+            amplitude: [w.amplitude.value, w.amplitude.standard_error],
+            floor: [w.floor.value, w.floor.standard_error],
+            window: match setup.sampling {
+                Sampling::Windows(w) => Some(w.side()),
+                _ => None,
+            },
+            q_max: w.q_max,
+        }
+    }
+}
+
+/// The paper's method's numbers, when its two fits held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperFits {
+    /// `ξ_T`: value, standard error, 95 % interval (length unit).
     pub xi_transverse: [f64; 4],
     /// Implied `v0/v̄`.
     pub speed_ratio: f64,
-    /// Fitted `τ` with its standard error and interval.
+    /// `τ`: value, standard error, 95 % interval (time unit).
     pub persistence_time: [f64; 4],
-    /// `μ/ζ = ξ_T²/τ`.
+    /// `μ/ζ = ξ_T²/τ` (length²/time).
     pub shear_over_friction: f64,
-    /// Curves: G(q), C_vv(r), autocorrelation.
-    pub curves: Vec<Curve>,
+}
+
+impl PivResults {
+    /// The paper's two fits, or the failures that stopped them.
+    pub fn paper_fits(&self) -> Result<PaperFits, String> {
+        match (
+            self.xi_transverse,
+            self.speed_ratio,
+            self.persistence_time,
+            self.shear_over_friction,
+        ) {
+            (Some(xi_transverse), Some(speed_ratio), Some(persistence_time), Some(mz)) => {
+                Ok(PaperFits {
+                    xi_transverse,
+                    speed_ratio,
+                    persistence_time,
+                    shear_over_friction: mz,
+                })
+            }
+            _ => Err(self.failures.join("; ")),
+        }
+    }
+}
+
+/// The windowed `G(q)` fit of [`swirl_continuum::window`]: `ξ_T` with the window's transfer
+/// function, the grid's aliases and a white floor in the model.
+#[derive(Debug, Clone, Serialize)]
+pub struct WindowedReport {
+    /// `ξ_T` (length unit): value, standard error, 95 % interval.
+    pub xi_transverse: [f64; 4],
+    /// Reduced χ² (n − 3 degrees of freedom).
+    pub reduced_chi_squared: f64,
+    /// Shells fitted.
+    pub shells: usize,
+    /// The amplitude `A` and its standard error (units of G/⟨|v|²⟩).
+    pub amplitude: [f64; 2],
+    /// The white floor `N` and its standard error (units of G/⟨|v|²⟩).
+    pub floor: [f64; 2],
+    /// The window's sides (length unit), or `None` for a synthetic field (its spectrum on the
+    /// grid's lattice: no window, no aliases).
+    pub window: Option<[f64; 2]>,
+    /// The largest |q| fitted (1/length).
+    pub q_max: f64,
 }
 
 impl PivScene {
@@ -188,28 +289,53 @@ impl PivScene {
         if !(p.frame_interval.is_finite() && p.frame_interval > 0.0) {
             return Err(c.fail("piv.frame_interval", p.frame_interval, "must be > 0"));
         }
-        let f = &s.fit;
-        if !(f.modulus_ratio.is_finite() && f.modulus_ratio >= 1.0) {
-            return Err(c.fail(
-                "fit.modulus_ratio",
-                f.modulus_ratio,
-                "must be ≥ 1 ((B+μ)/μ)",
-            ));
-        }
-        if let Some(a) = f.cell_size
-            && !(a.is_finite() && a > 0.0)
-        {
-            return Err(c.fail("fit.cell_size", a, "must be > 0"));
-        }
-        if f.blocks < 2 {
-            return Err(c.fail("fit.blocks", f.blocks, "must be at least 2"));
-        }
+        check_fit(&s.fit, &c)?;
         Ok(s)
     }
 }
 
+/// The `[fit]` table's values, each named by its key when out of range.
+fn check_fit(f: &PivFit, c: &super::check::Checker<'_>) -> Result<(), SceneError> {
+    if !(f.modulus_ratio.is_finite() && f.modulus_ratio >= 1.0) {
+        return Err(c.fail(
+            "fit.modulus_ratio",
+            f.modulus_ratio,
+            "must be ≥ 1 ((B+μ)/μ)",
+        ));
+    }
+    if let Some(a) = f.cell_size
+        && !(a.is_finite() && a > 0.0)
+    {
+        return Err(c.fail("fit.cell_size", a, "must be > 0"));
+    }
+    if f.blocks < 2 {
+        return Err(c.fail("fit.blocks", f.blocks, "must be at least 2"));
+    }
+    for (key, v) in [("fit.window", f.window), ("fit.q_max", f.q_max)] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(c.fail(key, v, "must be > 0"));
+        }
+    }
+    if let Some(o) = f.overlap
+        && !(o.is_finite() && (0.0..1.0).contains(&o))
+    {
+        return Err(c.fail("fit.overlap", o, "must be a fraction in [0, 1)"));
+    }
+    if f.window.is_some() && f.overlap.is_some() {
+        return Err(c.fail(
+            "fit.overlap",
+            "window and overlap",
+            "give the window's side or the overlap, not both",
+        ));
+    }
+    Ok(())
+}
+
 /// Runs a PIV scene into `out`: `results.json` and one CSV per curve. `base` is the directory
-/// relative to which a CSV source is found.
+/// relative to which a CSV source is found. A fit that fails is named in
+/// [`PivResults::failures`] and the measured curves are still written.
 pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivResults, SceneError> {
     std::fs::create_dir_all(out).map_err(|e| SceneError::Io {
         path: out.display().to_string(),
@@ -218,53 +344,178 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     let series = piv_series(scene, base)?;
     let m = measure(&series, &scene.fit)?;
     let f = &scene.fit;
-    let opts = FitOptions {
+    let opts = paper_options(f, m.spacing);
+    let mut failures = Vec::new();
+    let mut keep = Failures {
+        list: &mut failures,
+        source: &scene.piv,
+    };
+    let gs = &m.structure;
+    let xi = keep.keep(fit_correlation_length(
+        &gs.q,
+        &gs.mean,
+        Some(&gs.standard_error),
+        &opts,
+    ));
+    let windowed = keep.keep(windowed_fit(&m, f, scene.piv.synthetic.is_some()));
+    let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
+    let tau = xi.and_then(|xi| {
+        keep.keep(fit_persistence_time(
+            &m.autocorrelation.lag,
+            &norm,
+            Some(&sigma),
+            xi.xi_transverse.value,
+            &opts,
+        ))
+    });
+    let predictions = match (&xi, &tau) {
+        (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
+        _ => None,
+    };
+    let fit4 =
+        |x: &swirl_continuum::fits::Fit| [x.value, x.standard_error, x.interval[0], x.interval[1]];
+    let first = &series.frames()[0];
+    let res = PivResults {
+        scene: scene.clone(),
+        frames: series.frames().len(),
+        masked: series.masked_count(),
+        grid_spacing: first.spacing(),
+        cell_size: match f.cell_size {
+            Some(a) => (a, "fit.cell_size, cut-off 2π/a"),
+            None => (m.spacing, "the grid spacing, cut-off 2√π/a"),
+        },
+        xi_transverse: xi.map(|x| fit4(&x.xi_transverse)),
+        xi_transverse_reduced_chi_squared: xi.map(|x| x.xi_transverse.reduced_chi_squared),
+        speed_ratio: xi.map(|x| x.speed_ratio),
+        windowed: windowed
+            .as_ref()
+            .map(|(w, setup)| WindowedReport::new(w, setup)),
+        persistence_time: tau.map(|t| fit4(&t.persistence_time)),
+        shear_over_friction: tau.map(|t| t.shear_over_friction),
+        failures,
+        curves: {
+            let windowed_g = windowed.map(|(w, setup)| windowed_prediction(&m, &w, &setup));
+            piv_curves(&scene.piv, m, (predictions, windowed_g), (norm, sigma))
+        },
+    };
+    let json = serde_json::to_string_pretty(&res)?;
+    write_atomic(&out.join("results.json"), json.as_bytes())?;
+    write_curves(&res.curves, out)?;
+    Ok(res)
+}
+
+/// The paper's method's settings: `a` the cell size when given (cut-off `2π/a`), else the grid
+/// spacing (the mode-count cut-off `2√π/a`).
+fn paper_options(f: &PivFit, spacing: f64) -> FitOptions {
+    FitOptions {
         modulus_ratio: f.modulus_ratio,
-        cell_size: f.cell_size.unwrap_or(m.spacing),
+        cell_size: f.cell_size.unwrap_or(spacing),
         cutoff: if f.cell_size.is_some() {
             Cutoff::Paper
         } else {
             Cutoff::ModeCount
         },
         ..FitOptions::default()
-    };
-    let (gs, auto) = (&m.structure, &m.autocorrelation);
-    let xi = fit_correlation_length(&gs.q, &gs.mean, Some(&gs.standard_error), &opts)?;
-    let norm = auto.normalised();
+    }
+}
+
+/// The fits that failed, each message with the data's units named.
+struct Failures<'a> {
+    list: &'a mut Vec<String>,
+    source: &'a PivSource,
+}
+
+impl Failures<'_> {
+    fn keep<T>(&mut self, r: Result<T, swirl_continuum::Error>) -> Option<T> {
+        let p = self.source;
+        r.map_err(|e| {
+            self.list.push(format!(
+                "{e} (lengths in {}, times in {})",
+                p.length_unit, p.time_unit
+            ))
+        })
+        .ok()
+    }
+}
+
+/// The autocorrelation over its value at 0, with its standard errors scaled alike (floored at
+/// 1e-12 so a zero error does not divide).
+fn normalised_autocorrelation(auto: &swirl_analysis::TimeCorrelation) -> (Vec<f64>, Vec<f64>) {
     let c0 = auto.value[0];
-    let sigma: Vec<f64> = auto
+    let sigma = auto
         .standard_error
         .iter()
         .map(|s| (s / c0).max(1e-12))
         .collect();
+    (auto.normalised(), sigma)
+}
+
+/// The windowed `G(q)` fit on the measured shells, and the setup it assumed.
+fn windowed_fit(
+    m: &Measured,
+    f: &PivFit,
+    synthetic: bool,
+) -> Result<(WindowedFit, WindowedSetup), swirl_continuum::Error> {
+    let sampling = match (f.window, f.overlap, synthetic) {
+        (Some(w), _, _) => Sampling::Windows(Window::new([w, w])?),
+        (None, Some(o), _) => Sampling::Windows(Window::from_overlap(m.grid, o)?),
+        // Synthetic fields are generated on the grid's lattice; PIV's vectors are averages
+        // over windows.
+        (None, None, true) => Sampling::Lattice,
+        (None, None, false) => Sampling::Windows(Window::from_overlap(m.grid, 0.5)?),
+    };
+    let setup = WindowedSetup {
+        sampling,
+        spacing: m.grid,
+        modulus_ratio: f.modulus_ratio,
+        q_max: f.q_max,
+        confidence: 0.95,
+    };
+    let gs = &m.structure;
+    let data = ShellData {
+        vectors: &m.shell_vectors,
+        g: &gs.mean,
+        sigma: &gs.standard_error,
+    };
+    Ok((fit_windowed_structure(data, &setup)?, setup))
+}
+
+/// The windowed fit's `A Σ_K |W(q+K)|² S + N` on every measured shell.
+fn windowed_prediction(m: &Measured, w: &WindowedFit, setup: &WindowedSetup) -> Vec<f64> {
+    m.shell_vectors
+        .iter()
+        .map(|sh| {
+            let shape = swirl_continuum::window::windowed_shape(setup, sh, w.xi_transverse.value);
+            w.amplitude.value * shape + w.floor.value
+        })
+        .collect()
+}
+
+/// The paper's fit drawn over the data: `G(q)/⟨|v|²⟩`, `C_vv(r)/⟨|v|²⟩` and the normalised
+/// autocorrelation of the continuum at the fitted `ξ_T` and `τ`.
+fn predictions(
+    m: &Measured,
+    opts: &FitOptions,
+    xi: &swirl_continuum::fits::StructureFit,
+    tau: &swirl_continuum::fits::AutocorrelationFit,
+) -> Result<[Vec<f64>; 3], SceneError> {
     let t_xi = xi.xi_transverse.value;
-    let tau = fit_persistence_time(&auto.lag, &norm, Some(&sigma), t_xi, &opts)?;
-    let fitted_g: Vec<f64> = {
-        let t2 = xi.xi_transverse.value.powi(2);
-        let l2 = f.modulus_ratio * t2;
-        let r = xi.speed_ratio;
-        gs.q.iter()
-            .map(|&q| r * r * swirl_continuum::structure_shape(l2, t2, q))
-            .collect()
-    };
+    let t2 = t_xi * t_xi;
+    let l2 = opts.modulus_ratio * t2;
+    let r = xi.speed_ratio;
+    let g = m
+        .structure
+        .q
+        .iter()
+        .map(|&q| r * r * swirl_continuum::structure_shape(l2, t2, q))
+        .collect();
     let tau_fit = tau.persistence_time.value;
-    let [cvv, autocorr] = fitted_theory(&opts, (t_xi, tau_fit), (&m.correlation.r, &auto.lag))?;
-    let fit4 =
-        |x: &swirl_continuum::fits::Fit| [x.value, x.standard_error, x.interval[0], x.interval[1]];
-    let res = PivResults {
-        scene: scene.clone(),
-        frames: series.frames().len(),
-        masked: series.masked_count(),
-        xi_transverse: fit4(&xi.xi_transverse),
-        speed_ratio: xi.speed_ratio,
-        persistence_time: fit4(&tau.persistence_time),
-        shear_over_friction: tau.shear_over_friction,
-        curves: piv_curves(&scene.piv, m, [fitted_g, cvv, autocorr], (norm, sigma)),
-    };
-    let json = serde_json::to_string_pretty(&res)?;
-    write_atomic(&out.join("results.json"), json.as_bytes())?;
-    write_curves(&res.curves, out)?;
-    Ok(res)
+    let [cvv, auto] = fitted_theory(
+        opts,
+        (t_xi, tau_fit),
+        (&m.correlation.r, &m.autocorrelation.lag),
+    )?;
+    Ok([g, cvv, auto])
 }
 
 /// The continuum at the fitted `ξ_T` and `τ` (`μ/ζ = ξ_T²/τ`, `(B+μ)/μ` held): `C_vv(r)/⟨|v|²⟩`
@@ -343,6 +594,8 @@ fn piv_series(scene: &PivScene, base: &Path) -> Result<FieldSeries, SceneError> 
 /// What a PIV series measures: `G(q)`, `C_vv(r)` and the velocity autocorrelation.
 struct Measured {
     spacing: f64,
+    grid: [f64; 2],
+    shell_vectors: Vec<Vec<[f64; 2]>>,
     structure: swirl_analysis::ShellResult,
     correlation: swirl_analysis::RadialResult,
     autocorrelation: swirl_analysis::TimeCorrelation,
@@ -366,10 +619,43 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         .clamp(1, series.frames().len() - 1);
     Ok(Measured {
         spacing,
+        grid: first.spacing(),
+        shell_vectors: g.lattice().vectors_by_shell(),
         structure: g.result(blocks)?,
         correlation: c.result(blocks)?,
-        autocorrelation: series.velocity_autocorrelation(max_lag)?,
+        autocorrelation: series.velocity_autocorrelation(max_lag, blocks)?,
     })
+}
+
+/// The `G(q)/⟨|v|²⟩` curve with the fits drawn over it.
+fn structure_curve(
+    p: &PivSource,
+    gs: swirl_analysis::ShellResult,
+    fits: Vec<(String, Vec<f64>)>,
+) -> Curve {
+    Curve {
+        name: "velocity_structure".into(),
+        x_label: format!("q [1/{}]", p.length_unit),
+        y_label: "G(q)/<|v|²>".into(),
+        x: gs.q,
+        y: gs.mean,
+        se: gs.standard_error,
+        columns: vec![
+            ("shell_centre".into(), gs.centre),
+            (
+                "vectors".into(),
+                gs.vectors.iter().map(|&v| v as f64).collect(),
+            ),
+        ],
+        notes: vec![
+            "G(q)/<|v|²>: each frame normalised by its spatial mean square speed; q: mean |q| \
+             of the shell's lattice vectors, shell_centre its centre, vectors their number"
+                .into(),
+            "standard_error: from blocks of consecutive frames".into(),
+        ],
+        log_axes: [true, true],
+        predictions: fits,
+    }
 }
 
 /// The three curves, normalised by `⟨|v|²⟩`, in the data's units; `normalised` is the
@@ -377,34 +663,21 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
 fn piv_curves(
     p: &PivSource,
     m: Measured,
-    [fitted_g, fitted_cvv, fitted_auto]: [Vec<f64>; 3],
+    (paper, windowed): (Option<[Vec<f64>; 3]>, Option<Vec<f64>>),
     normalised: (Vec<f64>, Vec<f64>),
 ) -> Vec<Curve> {
     let (gs, cs) = (m.structure, m.correlation);
+    let (mut g_fits, mut cvv_fits, mut auto_fits) = (Vec::new(), Vec::new(), Vec::new());
+    if let Some([g, cvv, auto]) = paper {
+        g_fits.push(("paper's single-parameter fit".to_string(), g));
+        cvv_fits.push(("continuum at the fit".to_string(), cvv));
+        auto_fits.push(("continuum fit".to_string(), auto));
+    }
+    if let Some(g) = windowed {
+        g_fits.push(("windowed fit".to_string(), g));
+    }
     vec![
-        Curve {
-            name: "velocity_structure".into(),
-            x_label: format!("q [1/{}]", p.length_unit),
-            y_label: "G(q)/<|v|²>".into(),
-            x: gs.q,
-            y: gs.mean,
-            se: gs.standard_error,
-            columns: vec![
-                ("shell_centre".into(), gs.centre),
-                (
-                    "vectors".into(),
-                    gs.vectors.iter().map(|&v| v as f64).collect(),
-                ),
-            ],
-            notes: vec![
-                "G(q)/<|v|²>: each frame normalised by its spatial mean square speed; q: mean |q| \
-                 of the shell's lattice vectors, shell_centre its centre, vectors their number"
-                    .into(),
-                "standard_error: from blocks of consecutive frames".into(),
-            ],
-            log_axes: [true, true],
-            predictions: vec![("continuum fit".into(), fitted_g)],
-        },
+        structure_curve(p, gs, g_fits),
         Curve {
             name: "velocity_correlation".into(),
             x_label: format!("r [{}]", p.length_unit),
@@ -423,7 +696,7 @@ fn piv_curves(
                  (the K0 form, valid for r ≳ a)"
                     .into(),
             ],
-            predictions: vec![("continuum at the fit".into(), fitted_cvv)],
+            predictions: cvv_fits,
         },
         Curve {
             name: "velocity_autocorrelation".into(),
@@ -434,14 +707,14 @@ fn piv_curves(
             y: normalised.0,
             notes: vec![
                 "<v(t)·v(0)>/<|v|²> over unmasked grid points and time origins; t: lag".into(),
-                "standard_error: scatter over grid points taken as independent (an \
-                 underestimate where the field is correlated)"
+                "standard_error: from blocks of consecutive time origins (the whole field of a \
+                 block one sample)"
                     .into(),
                 "continuum fit: the normalised continuum autocorrelation at the fitted τ (and \
                  the fitted ξ_T)"
                     .into(),
             ],
-            predictions: vec![("continuum fit".into(), fitted_auto)],
+            predictions: auto_fits,
             ..Curve::default()
         },
     ]

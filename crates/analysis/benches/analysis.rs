@@ -45,7 +45,7 @@ fn piv_series(c: &mut Criterion) {
                 gs.accumulate(f).unwrap();
                 cs.accumulate(f).unwrap();
             }
-            let a = series.velocity_autocorrelation(144).unwrap();
+            let a = series.velocity_autocorrelation(144, 12).unwrap();
             (gs.result(12).unwrap(), cs.result(12).unwrap(), a)
         })
     });

@@ -497,88 +497,98 @@ impl FieldSeries {
         self.frames.iter().map(VelocityField::masked_count).sum()
     }
 
-    /// `⟨v(t)·v(0)⟩` for lags `0 … max_lag` frames, averaged over grid points and time origins
-    /// with masked vectors left out: per point, `Σ_t m(t)m(t+l) v(t)·v(t+l)` and the number of
-    /// such pairs by FFT over time; the standard error is the scatter over grid points (taken as
-    /// independent, so an underestimate where the field is correlated in space).
-    pub fn velocity_autocorrelation(&self, max_lag: usize) -> Result<TimeCorrelation, Error> {
+    /// `⟨v(t)·v(0)⟩` for lags `0 … max_lag` frames, averaged over all (grid point, time origin)
+    /// pairs whose two vectors are present (masked vectors left out). The standard error comes
+    /// from `blocks` blocks of consecutive time origins, as for cells (see [`crate::Lags`]): the
+    /// origins are cut into blocks of `W = ⌈T/B⌉`, each block's mean is taken over its pairs, and
+    /// `SE² = B'/(B' − 1) Σ_b w_b² (x_b − x̄)²` with `w_b` the block's share of the pairs. The
+    /// whole field of a block is one sample, so neither the overlap of PIV windows nor the
+    /// correlation of neighbouring vectors or successive frames is counted as independent
+    /// (honest when a block is longer than the correlation time and the lag). The largest lag
+    /// must leave two blocks: `T > max_lag + W`.
+    pub fn velocity_autocorrelation(
+        &self,
+        max_lag: usize,
+        blocks: usize,
+    ) -> Result<TimeCorrelation, Error> {
         let t = self.frames.len();
-        if max_lag >= t {
+        let width = t.div_ceil(blocks.max(1)).max(1);
+        if blocks < 2 || t <= max_lag + width {
             return Err(Error::NotEnoughData {
-                what: "frames for this maximum lag",
+                what: "frames: the largest lag must leave two blocks of time origins \
+                       (frames > max_lag + ⌈frames/blocks⌉, blocks ≥ 2; lower max_lag or blocks)",
                 have: t,
-                need: max_lag + 1,
+                need: max_lag + width + 1,
             });
         }
-        let len = (t + max_lag).next_power_of_two();
-        let mut planner = FftPlanner::new();
-        let fwd = planner.plan_fft_forward(len);
-        let inv = planner.plan_fft_inverse(len);
-        let points = self.frames[0].velocity.len();
-        let mut sum = vec![0.0; max_lag + 1];
-        let mut sum2 = vec![0.0; max_lag + 1];
-        let mut used = vec![0usize; max_lag + 1];
-        let mut count = vec![0.0; max_lag + 1];
-        let mut bufs: [Vec<Complex64>; 3] =
-            std::array::from_fn(|_| vec![Complex64::new(0.0, 0.0); len]);
-        for k in 0..points {
-            for b in &mut bufs {
-                b.fill(Complex64::new(0.0, 0.0));
-            }
-            for (s, f) in self.frames.iter().enumerate() {
-                if f.is_valid(k) {
-                    bufs[0][s] = Complex64::new(f.velocity[k].x, 0.0);
-                    bufs[1][s] = Complex64::new(f.velocity[k].y, 0.0);
-                    bufs[2][s] = Complex64::new(1.0, 0.0);
+        let nb = t.div_ceil(width);
+        let lags = max_lag + 1;
+        // sums[b * lags + l], counts likewise: Σ v(t0)·v(t0 + l) over the block's present pairs.
+        let mut sums = vec![0.0; nb * lags];
+        let mut counts = vec![0usize; nb * lags];
+        for t0 in 0..t {
+            let row = t0 / width * lags;
+            let a = &self.frames[t0];
+            for l in 0..lags.min(t - t0) {
+                let b = &self.frames[t0 + l];
+                let (mut s, mut c) = (0.0, 0usize);
+                for (k, (va, vb)) in a.velocity.iter().zip(&b.velocity).enumerate() {
+                    if a.is_valid(k) && b.is_valid(k) {
+                        s += va.dot(vb);
+                        c += 1;
+                    }
                 }
-            }
-            for b in &mut bufs {
-                fwd.process(b);
-                for z in b.iter_mut() {
-                    *z = Complex64::new(z.norm_sqr(), 0.0);
-                }
-                inv.process(b);
-            }
-            let norm = 1.0 / len as f64;
-            for l in 0..=max_lag {
-                let c = (bufs[2][l].re * norm).round();
-                if c > 0.0 {
-                    let v = (bufs[0][l].re + bufs[1][l].re) * norm / c;
-                    sum[l] += v;
-                    sum2[l] += v * v;
-                    used[l] += 1;
-                    count[l] += c;
-                }
+                sums[row + l] += s;
+                counts[row + l] += c;
             }
         }
-        if used[max_lag] == 0 {
-            return Err(Error::NotEnoughData {
-                what: "grid points with a vector pair at the largest lag",
-                have: 0,
-                need: 1,
-            });
-        }
-        let mut value = Vec::with_capacity(max_lag + 1);
-        let mut se = Vec::with_capacity(max_lag + 1);
-        for l in 0..=max_lag {
-            let n = used[l] as f64;
-            let m = sum[l] / n;
-            let var = (sum2[l] / n - m * m).max(0.0) * n / (n - 1.0).max(1.0);
-            value.push(m);
-            se.push((var / n).sqrt());
-        }
+        let (value, standard_error, used) = counted_block_means(&sums, &counts, lags)?;
         Ok(TimeCorrelation {
             lag: (0..=max_lag)
                 .map(|l| l as f64 * self.frame_interval)
                 .collect(),
             value,
-            standard_error: se,
-            // The scatter over grid points, not time blocks (see the method's doc).
-            blocks: vec![0; max_lag + 1],
+            standard_error,
+            blocks: used,
             origins: (0..=max_lag).map(|l| t - l).collect(),
-            cells: points,
+            cells: self.frames[0].velocity.len(),
         })
     }
+}
+
+/// Per lag: mean, standard error, blocks holding pairs.
+type BlockMeans = (Vec<f64>, Vec<f64>, Vec<usize>);
+
+/// Means and block standard errors at each lag from per-block sums and pair counts
+/// (`[b * lags + l]`): `x̄ = Σ s_b / Σ n_b`, `SE² = B'/(B' − 1) Σ_b (n_b/n)² (s_b/n_b − x̄)²` over
+/// the `B'` blocks holding pairs; and `B'`.
+fn counted_block_means(sums: &[f64], counts: &[usize], lags: usize) -> Result<BlockMeans, Error> {
+    let nb = sums.len() / lags;
+    let (mut value, mut se, mut used) = (Vec::new(), Vec::new(), Vec::new());
+    for l in 0..lags {
+        let n: usize = (0..nb).map(|b| counts[b * lags + l]).sum();
+        let full: Vec<usize> = (0..nb).filter(|&b| counts[b * lags + l] > 0).collect();
+        if full.len() < 2 {
+            return Err(Error::NotEnoughData {
+                what: "blocks of time origins with vector pairs at this lag",
+                have: full.len(),
+                need: 2,
+            });
+        }
+        let mean = (0..nb).map(|b| sums[b * lags + l]).sum::<f64>() / n as f64;
+        let var: f64 = full
+            .iter()
+            .map(|&b| {
+                let nbk = counts[b * lags + l] as f64;
+                (nbk / n as f64 * (sums[b * lags + l] / nbk - mean)).powi(2)
+            })
+            .sum();
+        let k = full.len() as f64;
+        value.push(mean);
+        se.push((var * k / (k - 1.0)).sqrt());
+        used.push(full.len());
+    }
+    Ok((value, se, used))
 }
 
 /// A Gaussian random velocity field on a periodic `nx × ny` grid of spacing `(dx, dy)` whose

@@ -251,27 +251,100 @@ fn masked_time_autocorrelation_equals_brute_force() {
         ));
     }
     let s = FieldSeries::new(frames.clone(), 0.5).unwrap();
-    let c = s.velocity_autocorrelation(8).unwrap();
+    // 4 blocks of ⌈23/4⌉ = 6 origins: [0, 6), [6, 12), [12, 18), [18, 23).
+    let c = s.velocity_autocorrelation(8, 4).unwrap();
     for l in 0..=8 {
-        // Per point: mean of v(t)·v(t+l) over pairs where both are present; then over points.
-        let mut per_point = Vec::new();
-        for k in 0..20 {
+        // Over the (point, origin) pairs where both vectors are present, per block of origins.
+        let mut block = Vec::new();
+        for b in 0..4 {
             let (mut sum, mut n) = (0.0, 0.0);
-            for t in 0..23 - l {
-                let (a, b) = (frames[t].velocity()[k], frames[t + l].velocity()[k]);
-                if a.x.is_finite() && b.x.is_finite() {
-                    sum += a.dot(&b);
-                    n += 1.0;
+            for t in (6 * b..(6 * b + 6).min(23)).filter(|t| t + l < 23) {
+                for k in 0..20 {
+                    let (a, v) = (frames[t].velocity()[k], frames[t + l].velocity()[k]);
+                    if a.x.is_finite() && v.x.is_finite() {
+                        sum += a.dot(&v);
+                        n += 1.0;
+                    }
                 }
             }
             if n > 0.0 {
-                per_point.push(sum / n);
+                block.push((sum, n));
             }
         }
-        let want = per_point.iter().sum::<f64>() / per_point.len() as f64;
+        let n: f64 = block.iter().map(|b| b.1).sum();
+        let want = block.iter().map(|b| b.0).sum::<f64>() / n;
         assert!((c.value[l] - want).abs() < 1e-12, "lag {l}");
+        let k = block.len() as f64;
+        let var: f64 = block
+            .iter()
+            .map(|(s, m)| (m / n * (s / m - want)).powi(2))
+            .sum();
+        let se = (var * k / (k - 1.0)).sqrt();
+        assert!(
+            (c.standard_error[l] - se).abs() < 1e-12,
+            "lag {l}: {} vs {se}",
+            c.standard_error[l]
+        );
+        assert_eq!(c.blocks[l], block.len());
         assert!((c.lag[l] - 0.5 * l as f64).abs() < 1e-15);
     }
+    // The largest lag must leave two blocks: 23 > 17 + 6 fails.
+    assert!(s.velocity_autocorrelation(17, 4).is_err());
+    assert!(s.velocity_autocorrelation(2, 1).is_err());
+}
+
+/// The block errors against the real scatter: 40 independent series of 240 fields correlated over
+/// 5 frames in time (each frame `ρ·previous + √(1 − ρ²)·fresh`) and over ~4 grid spacings in
+/// space. The spread of the lag-2 value over the series must match the block errors' typical
+/// size; errors that took grid points and frames as independent are 10× too small.
+#[test]
+fn block_errors_of_correlated_fields_match_their_scatter() {
+    let (frames, rho) = (240, (-1.0f64 / 5.0).exp());
+    let (mut values, mut se2) = (Vec::new(), Vec::new());
+    for seed in 0..40u64 {
+        let mut fr: Vec<swirl_analysis::VelocityField> = Vec::new();
+        for t in 0..frames {
+            let f = swirl_analysis::synthetic_field(
+                16,
+                16,
+                [1.0, 1.0],
+                |q| 1.0 / (1.0 + 16.0 * q * q),
+                |q| 1.0 / (1.0 + 16.0 * q * q),
+                seed * 1000 + t as u64,
+            )
+            .unwrap();
+            let v: Vec<Vec2> = match fr.last() {
+                Some(p) => p
+                    .velocity()
+                    .iter()
+                    .zip(f.velocity())
+                    .map(|(a, b)| a * rho + b * (1.0 - rho * rho).sqrt())
+                    .collect(),
+                None => f.velocity().to_vec(),
+            };
+            fr.push(
+                swirl_analysis::VelocityField::new(16, 16, [1.0, 1.0], Vec2::zeros(), v).unwrap(),
+            );
+        }
+        let c = FieldSeries::new(fr, 1.0)
+            .unwrap()
+            .velocity_autocorrelation(4, 6)
+            .unwrap();
+        values.push(c.value[2]);
+        se2.push(c.standard_error[2].powi(2));
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let scatter = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let typical = se2.iter().sum::<f64>() / n;
+    // 40 series: the scatter's relative standard deviation is √(2/39) = 0.23; six blocks make
+    // the errors' own estimate rough and biased low by the blocks' residual correlation.
+    let ratio = (typical / scatter).sqrt();
+    println!("SE / scatter = {ratio:.3}");
+    assert!(
+        (0.6..1.5).contains(&ratio),
+        "block SE / true scatter = {ratio}"
+    );
 }
 
 #[test]

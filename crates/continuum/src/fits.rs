@@ -72,7 +72,7 @@ pub struct AutocorrelationFit {
     pub shear_over_friction: f64,
 }
 
-fn validate_data(
+pub(crate) fn validate_data(
     x: &[f64],
     y: &[f64],
     sigma: Option<&[f64]>,
@@ -120,10 +120,10 @@ fn validate_data(
 }
 
 /// χ²(p) of a one-parameter model `m(p, x)`, `p` the logarithm of the parameter.
-struct Chi2<'a, M: Fn(f64) -> Result<Vec<f64>, Error>> {
-    model: M,
-    y: &'a [f64],
-    sigma: Option<&'a [f64]>,
+pub(crate) struct Chi2<'a, M: Fn(f64) -> Result<Vec<f64>, Error>> {
+    pub(crate) model: M,
+    pub(crate) y: &'a [f64],
+    pub(crate) sigma: Option<&'a [f64]>,
 }
 
 impl<M: Fn(f64) -> Result<Vec<f64>, Error>> Chi2<'_, M> {
@@ -151,11 +151,39 @@ impl<M: Fn(f64) -> Result<Vec<f64>, Error>> CostFunction for Chi2<'_, M> {
     }
 }
 
+/// What a one-parameter fit is called in its errors, and how many linear parameters were
+/// profiled out of its model (they count against the degrees of freedom).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FitName {
+    pub(crate) fit: &'static str,
+    pub(crate) symbol: &'static str,
+    pub(crate) linear: usize,
+}
+
+/// An error naming the fit when its optimum `p` (a logarithm) lies at an edge of `[lo, hi]`.
+fn edge_check(p: f64, [lo, hi]: [f64; 2], what: FitName) -> Result<(), Error> {
+    let slack = 1e-9 * (hi - lo);
+    if p > lo + slack && p < hi - slack {
+        return Ok(());
+    }
+    let edge = if p <= lo + slack { "lower" } else { "upper" };
+    Err(Error::FitFailed(format!(
+        "the {} fit ran to the {edge} edge of its search range: {} = {:.4e} in the data's units \
+         (range [{:.3e}, {:.3e}]); the data do not constrain it",
+        what.fit,
+        what.symbol,
+        p.exp(),
+        lo.exp(),
+        hi.exp()
+    )))
+}
+
 /// Minimises χ² over `ln value ∈ [lo, hi]`, and derives the error and interval.
-fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
+pub(crate) fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
     chi: Chi2<'_, M>,
     [lo, hi]: [f64; 2],
     confidence: f64,
+    what: FitName,
 ) -> Result<Fit, Error> {
     let n = chi.y.len();
     const SCAN: usize = 48;
@@ -184,11 +212,7 @@ fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
         .problem
         .as_ref()
         .ok_or(Error::FitFailed("lost the problem".into()))?;
-    if p <= lo + 1e-9 * (hi - lo) || p >= hi - 1e-9 * (hi - lo) {
-        return Err(Error::FitFailed(format!(
-            "the best fit lies at the edge of the search range (ln value = {p:.3}); the data do not constrain the parameter"
-        )));
-    }
+    edge_check(p, [lo, hi], what)?;
     let chi2_min = chi.chi2(p);
     // Gauss–Newton curvature: Σ (∂m_k/∂p / σ_k)², by central differences.
     let h = 1e-5;
@@ -199,7 +223,14 @@ fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
             ((up[k] - down[k]) / (2.0 * h * s)).powi(2)
         })
         .sum();
-    let dof = (n - 1) as f64;
+    if n <= 1 + what.linear {
+        return Err(Error::FitFailed(format!(
+            "the {} fit has {n} points for {} parameters",
+            what.fit,
+            1 + what.linear
+        )));
+    }
+    let dof = (n - 1 - what.linear) as f64;
     let reduced = chi2_min / dof;
     // Without σ the scatter estimates the noise; with σ, trust them.
     let scale = if chi.sigma.is_some() { 1.0 } else { reduced };
@@ -271,7 +302,12 @@ pub fn fit_correlation_length(
         });
     }
     let range = [(1e-3 / qhi).ln(), (1e3 / qlo).ln()];
-    let fit = fit_log(Chi2 { model, y: g, sigma }, range, opts.confidence)?;
+    let what = FitName {
+        fit: "paper's single-parameter G(q)",
+        symbol: "ξ_T",
+        linear: 0,
+    };
+    let fit = fit_log(Chi2 { model, y: g, sigma }, range, opts.confidence, what)?;
     let t2 = fit.value * fit.value;
     Ok(StructureFit {
         xi_transverse: fit,
@@ -319,7 +355,12 @@ pub fn fit_persistence_time(
         });
     }
     let range = [(1e-3 * t_min).ln(), (1e3 * t_max).ln()];
-    let fit = fit_log(Chi2 { model, y: c, sigma }, range, opts.confidence)?;
+    let what = FitName {
+        fit: "velocity autocorrelation",
+        symbol: "τ",
+        linear: 0,
+    };
+    let fit = fit_log(Chi2 { model, y: c, sigma }, range, opts.confidence, what)?;
     Ok(AutocorrelationFit {
         persistence_time: fit,
         shear_over_friction: xi2 / fit.value,

@@ -32,6 +32,7 @@ pub mod fits;
 mod params;
 pub mod quadrature;
 mod theory;
+pub mod window;
 
 pub use error::Error;
 pub use params::{ActiveNoise, Cutoff, Elastic};

@@ -46,6 +46,11 @@ const WG: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
+/// The 15-point Kronrod value of one panel `[a, b]` (a fixed rule, for smooth integrands).
+pub(crate) fn gauss_kronrod_15<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64) -> f64 {
+    gk15(&mut f, a, b).0
+}
+
 /// One G7–K15 panel on `[a, b]`: (Kronrod value, error estimate, rounding floor of the estimate).
 fn gk15<F: FnMut(f64) -> f64>(f: &mut F, a: f64, b: f64) -> (f64, f64, f64) {
     let c = 0.5 * (a + b);

@@ -206,6 +206,23 @@ pub fn velocity_autocorrelation(p: &Elastic, t: f64) -> Result<Estimate, Error> 
 
 /// [`velocity_autocorrelation`] with a chosen relative tolerance (≥ 1e-15).
 pub fn velocity_autocorrelation_with(p: &Elastic, t: f64, rel_tol: f64) -> Result<Estimate, Error> {
+    weighted_autocorrelation(p, t, rel_tol, None)
+}
+
+/// A weight `w(q)` on the modes of the autocorrelation's integral (a PIV window's angular mean
+/// power), and the wave numbers where it has kinks or minima (quadrature breakpoints).
+pub(crate) struct ModeWeight<'a> {
+    pub(crate) weight: &'a dyn Fn(f64) -> f64,
+    pub(crate) breaks: &'a [f64],
+}
+
+/// The autocorrelation's integral with each mode `q` weighted by `w(q)` (none: weight 1).
+pub(crate) fn weighted_autocorrelation(
+    p: &Elastic,
+    t: f64,
+    rel_tol: f64,
+    weight: Option<ModeWeight<'_>>,
+) -> Result<Estimate, Error> {
     let t = finite("t", t)?.abs();
     if !(rel_tol.is_finite() && rel_tol >= 1e-15) {
         return Err(Error::InvalidParameter {
@@ -236,14 +253,26 @@ pub fn velocity_autocorrelation_with(p: &Elastic, t: f64, rel_tol: f64) -> Resul
         if c < x_max {
             breaks.push(c);
         }
-        breaks.sort_unstable_by(f64::total_cmp);
-        let e = integrate(
-            |x| autocorrelation_integrand(x, c, t),
-            &breaks,
-            0.0,
-            rel_tol,
-            400,
-        )?;
+        let e = match &weight {
+            None => {
+                breaks.sort_unstable_by(f64::total_cmp);
+                integrate(
+                    |x| autocorrelation_integrand(x, c, t),
+                    &breaks,
+                    0.0,
+                    rel_tol,
+                    400,
+                )?
+            }
+            Some(w) => {
+                let to_x = |q: f64| m * q * q / zeta;
+                breaks.extend(w.breaks.iter().map(|&q| to_x(q)).filter(|&x| x < x_max));
+                breaks.sort_unstable_by(f64::total_cmp);
+                let f =
+                    |x: f64| (w.weight)((x * zeta / m).sqrt()) * autocorrelation_integrand(x, c, t);
+                integrate(f, &breaks, 0.0, rel_tol, 4000)?
+            }
+        };
         total += e.value / (2.0 * m);
         error += e.error / (2.0 * m);
         evaluations += e.evaluations;

@@ -105,6 +105,16 @@ impl QLattice {
         &self.shells
     }
 
+    /// The vectors of each shell, as `[q_x, q_y]` (1/length): what a model that depends on the
+    /// direction of `q` (a PIV window's transfer function) averages over a shell.
+    pub fn vectors_by_shell(&self) -> Vec<Vec<[f64; 2]>> {
+        let mut out = vec![Vec::new(); self.shells.len()];
+        for (&s, v) in self.shell_of.iter().zip(&self.vectors) {
+            out[s as usize].push([v.x, v.y]);
+        }
+        out
+    }
+
     /// Averages a per-vector quantity over each shell.
     pub fn radial_average(&self, per_vector: &[f64]) -> Vec<f64> {
         let mut sum = vec![0.0; self.shells.len()];

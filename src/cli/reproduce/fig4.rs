@@ -13,7 +13,7 @@ use super::report::{
 };
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
-use crate::scene::{Curve, PivResults, PivScene, run_piv_scene};
+use crate::scene::{Curve, PaperFits, PivResults, PivScene, run_piv_scene};
 
 /// The built-in series: the synthetic field of `scenes/piv-fit-synthetic.toml`.
 const SYNTHETIC: &str = include_str!("../../../scenes/piv-fit-synthetic.toml");
@@ -45,6 +45,7 @@ struct Fitted {
     ratio: f64,
     label: String,
     res: PivResults,
+    fits: PaperFits,
 }
 
 fn value(x: [f64; 4]) -> Value {
@@ -55,13 +56,13 @@ fn value(x: [f64; 4]) -> Value {
 /// experiment's (ξ_T and τ only when the series is in µm and h, the paper's units; otherwise not
 /// comparable), against what the synthetic series was made with otherwise.
 fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
-    let r = &f.res;
+    let r = &f.fits;
     let claim = |what: &str| format!("{what}, fitted with {}", f.label);
     let Some(xi_in) = synthetic else {
         let approx = Tolerance::Relative(APPROXIMATE);
         let paper = |s: &Stated| (Value::new(s.value, 0.0), s.source);
         // The paper's values are in µm and h: a series in other units is not compared.
-        let units = &r.scene.piv;
+        let units = &f.res.scene.piv;
         let in_um = ["µm", "μm", "um"].contains(&units.length_unit.as_str());
         let in_h = units.time_unit == "h";
         let unit = |ok: bool, v: Value| ok.then_some(v);
@@ -153,7 +154,7 @@ fn panel(fits: &[Fitted], name: &str, title: &str, linear_y: bool) -> Result<Fig
 /// What the swirl ratio changes against the paper's: per fitted quantity, in per cent.
 fn shift_note(paper: &Fitted, own: &Fitted) -> String {
     let pct = |a: f64, b: f64| 100.0 * (b / a - 1.0);
-    let (p, o) = (&paper.res, &own.res);
+    let (p, o) = (&paper.fits, &own.fits);
     format!(
         "(B+μ)/μ = {:.3} instead of {}: ξ_T {:+.1} %, v0/v̄ {:+.1} %, τ {:+.1} %, μ/ζ {:+.1} % \
          (ξ_T = {:.2} against {:.2}, v0/v̄ = {:.3} against {:.3}, τ = {:.3} against {:.3})",
@@ -196,7 +197,13 @@ fn fit_both(
         s.fit.modulus_ratio = ratio;
         let out = w.dir.join("runs").join(format!("fig4-ratio{ratio:.4}"));
         let res = run_piv_scene(&s, base, &out).map_err(|e| e.to_string())?;
-        fits.push(Fitted { ratio, label, res });
+        let paper = res.paper_fits()?;
+        fits.push(Fitted {
+            ratio,
+            label,
+            res,
+            fits: paper,
+        });
     }
     Ok(fits)
 }

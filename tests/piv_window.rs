@@ -1,0 +1,161 @@
+//! The windowed G(q) fit against fields that went through PIV's windows in real space: Gaussian
+//! fields with a known ξ_T on a fine grid, averaged over square windows of side 2Δ centred on a
+//! grid of spacing Δ (uniform weights, 50 % overlap, as a PIV cross-correlation without a window
+//! function averages), then fitted with the model `A Σ_K |W(q+K)|² S(|q+K|) + N`.
+
+use swirl_analysis::{GridStructure, VelocityField, synthetic_field};
+use swirl_continuum::window::{Sampling, ShellData, Window, WindowedSetup, fit_windowed_structure};
+use swirl_geometry::Vec2;
+
+/// Fine points per grid spacing.
+const FINE: usize = 8;
+
+/// A coarse `n × n` PIV field of spacing 1 from a fine field of spacing 1/FINE: each vector is
+/// the mean of the `2·FINE × 2·FINE` fine vectors of its window (periodic).
+fn windowed(fine: &VelocityField, n: usize) -> VelocityField {
+    let (nf, _) = fine.shape();
+    let v = fine.velocity();
+    let mut out = Vec::with_capacity(n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let mut sum = Vec2::zeros();
+            for dy in 0..2 * FINE {
+                for dx in 0..2 * FINE {
+                    let x = (i * FINE + nf + dx - FINE) % nf;
+                    let y = (j * FINE + nf + dy - FINE) % nf;
+                    sum += v[y * nf + x];
+                }
+            }
+            out.push(sum / (4 * FINE * FINE) as f64);
+        }
+    }
+    VelocityField::new(n, n, [1.0, 1.0], Vec2::zeros(), out).unwrap()
+}
+
+/// `G(q)` of `frames` windowed fields of the seed's stream, each frame normalised by its rms.
+fn measured(
+    xi: f64,
+    ratio: f64,
+    seed: u64,
+    frames: usize,
+    n: usize,
+) -> swirl_analysis::ShellResult {
+    let fine_spacing = 1.0 / FINE as f64;
+    let (t2, l2) = (xi * xi, ratio * xi * xi);
+    let mut g: Option<GridStructure> = None;
+    for f in 0..frames {
+        let fine = synthetic_field(
+            n * FINE,
+            n * FINE,
+            [fine_spacing; 2],
+            |q| 0.5 / (1.0 + l2 * q * q),
+            |q| 0.5 / (1.0 + t2 * q * q),
+            seed * 1000 + f as u64,
+        )
+        .unwrap();
+        let coarse = windowed(&fine, n);
+        let g = g.get_or_insert_with(|| {
+            GridStructure::new(&coarse, std::f64::consts::PI, true).unwrap()
+        });
+        g.accumulate(&coarse).unwrap();
+    }
+    g.unwrap().result(frames).unwrap()
+}
+
+#[test]
+fn the_windowed_fit_covers_the_true_correlation_length() {
+    let (xi, ratio, n, frames, seeds) = (2.0, 4.3, 32, 8, 40);
+    let setup = WindowedSetup {
+        sampling: Sampling::Windows(Window::from_overlap([1.0, 1.0], 0.5).unwrap()),
+        spacing: [1.0, 1.0],
+        modulus_ratio: ratio,
+        q_max: None,
+        confidence: 0.95,
+    };
+    let like =
+        VelocityField::new(n, n, [1.0, 1.0], Vec2::zeros(), vec![Vec2::zeros(); n * n]).unwrap();
+    let vectors = GridStructure::new(&like, std::f64::consts::PI, true)
+        .unwrap()
+        .lattice()
+        .vectors_by_shell();
+    let mut covered = 0;
+    let mut values = Vec::new();
+    for seed in 0..seeds {
+        let m = measured(xi, ratio, seed, frames, n);
+        let data = ShellData {
+            vectors: &vectors,
+            g: &m.mean,
+            sigma: &m.standard_error,
+        };
+        let fit = fit_windowed_structure(data, &setup).unwrap();
+        let x = fit.xi_transverse;
+        if x.interval[0] <= xi && xi <= x.interval[1] {
+            covered += 1;
+        }
+        values.push(x.value);
+        println!(
+            "seed {seed}: ξ_T = {:.3} ± {:.3} [{:.3}, {:.3}], χ²_red {:.2}, A {:.4}, N {:.4}",
+            x.value,
+            x.standard_error,
+            x.interval[0],
+            x.interval[1],
+            x.reduced_chi_squared,
+            fit.amplitude.value,
+            fit.floor.value
+        );
+    }
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    println!("covered {covered}/{seeds}, mean ξ_T {mean:.4}");
+    assert!(
+        covered >= 34,
+        "{covered} of {seeds} intervals hold ξ_T = {xi}"
+    );
+}
+
+/// swirl's synthetic fields (spectra on the grid's own lattice, independent frames): the fit
+/// with `Sampling::Lattice` covers the ξ_T put in.
+#[test]
+fn the_lattice_fit_covers_the_synthetic_fields_correlation_length() {
+    let (xi, ratio, n, frames, seeds) = (3.0, 4.3, 32, 8, 40);
+    let setup = WindowedSetup {
+        sampling: Sampling::Lattice,
+        spacing: [1.0, 1.0],
+        modulus_ratio: ratio,
+        q_max: None,
+        confidence: 0.95,
+    };
+    let like =
+        VelocityField::new(n, n, [1.0, 1.0], Vec2::zeros(), vec![Vec2::zeros(); n * n]).unwrap();
+    let g0 = GridStructure::new(&like, std::f64::consts::PI, true).unwrap();
+    let vectors = g0.lattice().vectors_by_shell();
+    let (t2, l2) = (xi * xi, ratio * xi * xi);
+    let mut covered = 0;
+    for seed in 0..seeds {
+        let mut g = g0.clone();
+        for f in 0..frames {
+            let field = synthetic_field(
+                n,
+                n,
+                [1.0; 2],
+                |q| 0.5 / (1.0 + l2 * q * q),
+                |q| 0.5 / (1.0 + t2 * q * q),
+                seed * 1000 + f as u64,
+            )
+            .unwrap();
+            g.accumulate(&field).unwrap();
+        }
+        let m = g.result(frames).unwrap();
+        let data = ShellData {
+            vectors: &vectors,
+            g: &m.mean,
+            sigma: &m.standard_error,
+        };
+        let x = fit_windowed_structure(data, &setup).unwrap().xi_transverse;
+        covered += usize::from(x.interval[0] <= xi && xi <= x.interval[1]);
+    }
+    println!("covered {covered}/{seeds}");
+    assert!(
+        covered >= 34,
+        "{covered} of {seeds} intervals hold ξ_T = {xi}"
+    );
+}
