@@ -1236,6 +1236,27 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "fit_windowed_persistence_time",
+            vec![
+                Box::new(|| {
+                    let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                    let o = co::fits::FitOptions::default();
+                    err(co::window::fit_windowed_persistence_time(
+                        (&[], &[], None),
+                        1.0,
+                        &o,
+                        &w,
+                    ))
+                }),
+                Box::new(|| {
+                    let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                    let o = co::fits::FitOptions::default();
+                    let data: (&[f64], &[f64], Option<&[f64]>) = (&[0.0, 1.0], &[1.0, 0.5], None);
+                    err(co::window::fit_windowed_persistence_time(data, NAN, &o, &w))
+                }),
+            ],
+        ),
+        (
             "fit_windowed_structure",
             vec![
                 Box::new(|| {
@@ -1455,6 +1476,44 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             "GridCorrelation::new",
             vec![Box::new(|| {
                 err(an::GridCorrelation::new(&field(4, 4).unwrap(), NAN, 1.0))
+            })],
+        ),
+        (
+            "PivView::new",
+            vec![
+                Box::new(|| err(an::PivView::new(bx(), NAN, 0.5))),
+                Box::new(|| err(an::PivView::new(bx(), 1.0, 1.0))),
+            ],
+        ),
+        (
+            "parse_piv_csv_or",
+            vec![
+                Box::new(|| {
+                    err(an::parse_piv_csv_or(
+                        "",
+                        "f.csv",
+                        1.0,
+                        an::Units::new("µm", "h"),
+                    ))
+                }),
+                Box::new(|| {
+                    err(an::parse_piv_csv_or(
+                        "frame,x [µm],y [µm],vx [µm],vy [µm]\n0,0,0,1,1\n",
+                        "f.csv",
+                        1.0,
+                        an::Units::new("µm", "h"),
+                    ))
+                }),
+            ],
+        ),
+        (
+            "read_piv_csv_or",
+            vec![Box::new(|| {
+                err(an::read_piv_csv_or(
+                    std::path::Path::new("/nonexistent/f.csv"),
+                    1.0,
+                    an::Units::new("µm", "h"),
+                ))
             })],
         ),
         (

@@ -62,6 +62,13 @@ pub struct AnalyseArgs {
     /// Write no SVG plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Also write `piv.csv`: every used frame seen through PIV, the cells' velocities averaged
+    /// over square windows on a grid of about this spacing (length) tiling the box.
+    #[arg(long, value_name = "S")]
+    pub piv_spacing: Option<f64>,
+    /// Overlap of neighbouring PIV windows (window side = spacing/(1 − overlap)).
+    #[arg(long, default_value_t = 0.5, value_name = "F")]
+    pub piv_overlap: f64,
 }
 
 /// One observable of `swirl analyse`.
@@ -187,6 +194,47 @@ fn analyse(a: &AnalyseArgs) -> Result<(), String> {
         }
         super::run::plot_all(&curves, &res.name, &out)?;
     }
+    if let Some(spacing) = a.piv_spacing {
+        piv_view(a, &frames, (spacing, res.frame_interval), &out)?;
+    }
     println!("  outputs in {}", out.display());
+    Ok(())
+}
+
+/// `piv.csv` of the used frames (`--piv-spacing`), in the box of `--box` or of the frames.
+fn piv_view(
+    a: &AnalyseArgs,
+    frames: &[crate::trajectory::Frame],
+    (spacing, interval): (f64, f64),
+    out: &std::path::Path,
+) -> Result<(), String> {
+    let [lx, ly] = a
+        .domain
+        .or(frames[0].domain)
+        .ok_or("--piv-spacing needs a periodic box: the frames state none, so give --box LX,LY")?;
+    let domain = swirl_geometry::PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?;
+    let used: Vec<&crate::trajectory::Frame> = frames.iter().step_by(a.every).collect();
+    let path = out.join("piv.csv");
+    let file = a.files[0].display().to_string();
+    let r = crate::scene::write_piv_view(
+        (&used, &file),
+        domain,
+        (spacing, a.piv_overlap),
+        None,
+        &path,
+    )
+    .map_err(|e| e.to_string())?;
+    println!(
+        "  PIV view: {} × {} grid, spacing {:.4} × {:.4}, windows {:.4} wide, {} frames {interval} \
+         apart, {} empty windows masked: {}",
+        r.shape[0],
+        r.shape[1],
+        r.spacing[0],
+        r.spacing[1],
+        r.window,
+        r.frames,
+        r.masked,
+        path.display()
+    );
     Ok(())
 }

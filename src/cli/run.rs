@@ -121,7 +121,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         Ok(r) => r,
         Err(code) => return code,
     };
-    let (lu, tu) = (&scene.piv.length_unit, &scene.piv.time_unit);
+    let (lu, tu) = (&res.units.0, &res.units.1);
     println!(
         "{}: {} frames, {} masked vectors, grid spacing {} × {} {lu}",
         scene.name, res.frames, res.masked, res.grid_spacing[0], res.grid_spacing[1]
@@ -150,6 +150,17 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
              {lu} (95 %: {xlo:.3} – {xhi:.3}), χ²_red = {:.2}",
             w.q_max, w.shells, w.reduced_chi_squared
         );
+        if let (Some([t, se, lo, hi]), Some(mz)) = (w.persistence_time, w.shear_over_friction) {
+            let how = if w.window.is_some() {
+                ", the modes seen through the window"
+            } else {
+                ""
+            };
+            println!(
+                "    τ at this ξ_T{how}: {t:.4} ± {se:.4} {tu} (95 %: {lo:.4} – {hi:.4}), μ/ζ = \
+                 {mz:.4} {lu}²/{tu}"
+            );
+        }
     }
     if let (Some([tau, tse, tlo, thi]), Some(mz)) = (res.persistence_time, res.shear_over_friction)
     {
@@ -158,7 +169,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         );
     }
     for f in &res.failures {
-        eprintln!("fit failed: {f}");
+        eprintln!("{f}");
     }
     println!("  outputs in {}", out.display());
     if !res.failures.is_empty() {

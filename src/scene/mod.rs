@@ -38,6 +38,7 @@ mod observe;
 mod output;
 mod pause;
 mod piv;
+mod piv_view;
 mod predict;
 mod results;
 mod runner;
@@ -52,6 +53,7 @@ pub(crate) use output::write_curves;
 pub use piv::{
     PaperFits, PivFit, PivResults, PivScene, PivSource, Synthetic, WindowedReport, run_piv_scene,
 };
+pub use piv_view::{PivViewReport, write_piv_view};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
     PopulationReport, Prediction, RunResults, Stationarity, WaveVectors,

@@ -18,12 +18,13 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use swirl_analysis::{
-    FieldSeries, GridCorrelation, GridStructure, Units, read_piv_csv, synthetic_field,
+    FieldSeries, GridCorrelation, GridStructure, Units, read_piv_csv_or, synthetic_field,
 };
 use swirl_continuum::Cutoff;
 use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time};
 use swirl_continuum::window::{
-    Sampling, ShellData, Window, WindowedFit, WindowedSetup, fit_windowed_structure,
+    Sampling, ShellData, Window, WindowedFit, WindowedSetup, fit_windowed_persistence_time,
+    fit_windowed_structure,
 };
 
 use super::output::{write_atomic, write_curves};
@@ -64,19 +65,13 @@ pub struct PivSource {
     pub csv: Option<String>,
     /// Time between frames.
     pub frame_interval: f64,
-    /// Length unit (if the CSV header does not name it).
-    #[serde(default = "um")]
-    pub length_unit: String,
-    /// Time unit.
-    #[serde(default = "hours")]
-    pub time_unit: String,
-}
-
-fn um() -> String {
-    "µm".into()
-}
-fn hours() -> String {
-    "h".into()
+    /// Length unit. A CSV whose header names its units (`x [µm]`, `vx [µm/h]`) is read in
+    /// those; a unit given here must then agree with the header's. Without either, µm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_unit: Option<String>,
+    /// Time unit, likewise (default h).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_unit: Option<String>,
 }
 
 /// Fit settings.
@@ -141,6 +136,8 @@ pub struct PivResults {
     pub frames: usize,
     /// Masked vectors over all frames.
     pub masked: usize,
+    /// The units `(length, time)`: the CSV header's, else the scene's, else µm and h.
+    pub units: (String, String),
     /// The grid spacing `[Δx, Δy]` (length unit).
     pub grid_spacing: [f64; 2],
     /// The microscopic length `a` of the paper's method's cut-off (length unit; the grid
@@ -166,9 +163,17 @@ pub struct PivResults {
 }
 
 impl WindowedReport {
-    fn new(w: &WindowedFit, setup: &WindowedSetup) -> Self {
+    fn new(
+        w: &WindowedFit,
+        setup: &WindowedSetup,
+        tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
+    ) -> Self {
         let x = &w.xi_transverse;
+        let t = tau.map(|t| &t.persistence_time);
         Self {
+            persistence_time: t.map(|t| [t.value, t.standard_error, t.interval[0], t.interval[1]]),
+            persistence_time_reduced_chi_squared: t.map(|t| t.reduced_chi_squared),
+            shear_over_friction: tau.map(|t| t.shear_over_friction),
             xi_transverse: [x.value, x.standard_error, x.interval[0], x.interval[1]],
             reduced_chi_squared: x.reduced_chi_squared,
             shells: x.points,
@@ -237,6 +242,13 @@ pub struct WindowedReport {
     pub window: Option<[f64; 2]>,
     /// The largest |q| fitted (1/length).
     pub q_max: f64,
+    /// `τ` at this `ξ_T`, the model's modes seen through the same window (time unit): value,
+    /// standard error, 95 % interval.
+    pub persistence_time: Option<[f64; 4]>,
+    /// Reduced χ² of the `τ` fit.
+    pub persistence_time_reduced_chi_squared: Option<f64>,
+    /// `μ/ζ = ξ_T²/τ` (length²/time).
+    pub shear_over_friction: Option<f64>,
 }
 
 impl PivScene {
@@ -341,14 +353,14 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         path: out.display().to_string(),
         message: e.to_string(),
     })?;
-    let series = piv_series(scene, base)?;
+    let (series, units) = piv_series(scene, base)?;
     let m = measure(&series, &scene.fit)?;
     let f = &scene.fit;
     let opts = paper_options(f, m.spacing);
     let mut failures = Vec::new();
     let mut keep = Failures {
         list: &mut failures,
-        source: &scene.piv,
+        units: &units,
     };
     let gs = &m.structure;
     let xi = keep.keep(fit_correlation_length(
@@ -368,6 +380,14 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             &opts,
         ))
     });
+    let windowed_tau = windowed.as_ref().and_then(|(w, setup)| {
+        let data = (&m.autocorrelation.lag[..], &norm[..], Some(&sigma[..]));
+        let xi = w.xi_transverse.value;
+        keep.keep(match setup.sampling {
+            Sampling::Windows(window) => fit_windowed_persistence_time(data, xi, &opts, &window),
+            _ => fit_persistence_time(data.0, data.1, data.2, xi, &opts),
+        })
+    });
     let predictions = match (&xi, &tau) {
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
         _ => None,
@@ -379,6 +399,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         scene: scene.clone(),
         frames: series.frames().len(),
         masked: series.masked_count(),
+        units: (units.length.clone(), units.time.clone()),
         grid_spacing: first.spacing(),
         cell_size: match f.cell_size {
             Some(a) => (a, "fit.cell_size, cut-off 2π/a"),
@@ -389,13 +410,13 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         speed_ratio: xi.map(|x| x.speed_ratio),
         windowed: windowed
             .as_ref()
-            .map(|(w, setup)| WindowedReport::new(w, setup)),
+            .map(|(w, setup)| WindowedReport::new(w, setup, windowed_tau.as_ref())),
         persistence_time: tau.map(|t| fit4(&t.persistence_time)),
         shear_over_friction: tau.map(|t| t.shear_over_friction),
         failures,
         curves: {
             let windowed_g = windowed.map(|(w, setup)| windowed_prediction(&m, &w, &setup));
-            piv_curves(&scene.piv, m, (predictions, windowed_g), (norm, sigma))
+            piv_curves(&units, m, (predictions, windowed_g), (norm, sigma))
         },
     };
     let json = serde_json::to_string_pretty(&res)?;
@@ -422,16 +443,16 @@ fn paper_options(f: &PivFit, spacing: f64) -> FitOptions {
 /// The fits that failed, each message with the data's units named.
 struct Failures<'a> {
     list: &'a mut Vec<String>,
-    source: &'a PivSource,
+    units: &'a Units,
 }
 
 impl Failures<'_> {
     fn keep<T>(&mut self, r: Result<T, swirl_continuum::Error>) -> Option<T> {
-        let p = self.source;
+        let u = self.units;
         r.map_err(|e| {
             self.list.push(format!(
                 "{e} (lengths in {}, times in {})",
-                p.length_unit, p.time_unit
+                u.length, u.time
             ))
         })
         .ok()
@@ -550,12 +571,36 @@ fn fitted_theory(
 
 /// The scene's frames: generated (synthetic Gaussian fields, correlated in time when asked), or
 /// read from its CSV file relative to `base`.
-fn piv_series(scene: &PivScene, base: &Path) -> Result<FieldSeries, SceneError> {
+fn piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {
     let p = &scene.piv;
+    let given = Units::new(
+        p.length_unit.as_deref().unwrap_or("µm"),
+        p.time_unit.as_deref().unwrap_or("h"),
+    );
     let Some(g) = &p.synthetic else {
         let csv = p.csv.as_ref().expect("checked: synthetic or csv");
-        let units = Units::new(&p.length_unit, &p.time_unit);
-        return Ok(read_piv_csv(&base.join(csv), p.frame_interval, Some(units))?.series);
+        let path = base.join(csv);
+        let data = read_piv_csv_or(&path, p.frame_interval, given.clone())?;
+        let units = data.units;
+        let set = [
+            (&p.length_unit, &units.length, "length_unit"),
+            (&p.time_unit, &units.time, "time_unit"),
+        ];
+        for (mine, header, key) in set {
+            if let Some(m) = mine
+                && m != header
+            {
+                return Err(SceneError::Value {
+                    file: path.display().to_string(),
+                    key: format!("piv.{key}"),
+                    value: m.clone(),
+                    allowed: format!(
+                        "the CSV header names [{header}]: drop the key or make it agree"
+                    ),
+                });
+            }
+        }
+        return Ok((data.series, units));
     };
     let r = g.modulus_ratio.unwrap_or(scene.fit.modulus_ratio);
     let t2 = g.xi_transverse.powi(2);
@@ -588,7 +633,7 @@ fn piv_series(scene: &PivScene, base: &Path) -> Result<FieldSeries, SceneError> 
         };
         frames.push(f);
     }
-    Ok(FieldSeries::new(frames, p.frame_interval)?)
+    Ok((FieldSeries::new(frames, p.frame_interval)?, given))
 }
 
 /// What a PIV series measures: `G(q)`, `C_vv(r)` and the velocity autocorrelation.
@@ -603,6 +648,14 @@ struct Measured {
 
 fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
     let first = &series.frames()[0];
+    if series.frames().len() < 4 {
+        return Err(SceneError::Analysis(swirl_analysis::Error::NotEnoughData {
+            what: "PIV frames (standard errors need two blocks of frames, the \
+                   autocorrelation a lag)",
+            have: series.frames().len(),
+            need: 4,
+        }));
+    }
     let spacing = first.spacing()[0].max(first.spacing()[1]);
     let blocks = f.blocks.min(series.frames().len());
     let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true)?;
@@ -629,13 +682,13 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
 
 /// The `G(q)/⟨|v|²⟩` curve with the fits drawn over it.
 fn structure_curve(
-    p: &PivSource,
+    p: &Units,
     gs: swirl_analysis::ShellResult,
     fits: Vec<(String, Vec<f64>)>,
 ) -> Curve {
     Curve {
         name: "velocity_structure".into(),
-        x_label: format!("q [1/{}]", p.length_unit),
+        x_label: format!("q [1/{}]", p.length),
         y_label: "G(q)/<|v|²>".into(),
         x: gs.q,
         y: gs.mean,
@@ -661,7 +714,7 @@ fn structure_curve(
 /// The three curves, normalised by `⟨|v|²⟩`, in the data's units; `normalised` is the
 /// autocorrelation over its value at 0 with its errors.
 fn piv_curves(
-    p: &PivSource,
+    p: &Units,
     m: Measured,
     (paper, windowed): (Option<[Vec<f64>; 3]>, Option<Vec<f64>>),
     normalised: (Vec<f64>, Vec<f64>),
@@ -680,7 +733,7 @@ fn piv_curves(
         structure_curve(p, gs, g_fits),
         Curve {
             name: "velocity_correlation".into(),
-            x_label: format!("r [{}]", p.length_unit),
+            x_label: format!("r [{}]", p.length),
             y_label: "C_vv(r)/<|v|²>".into(),
             x: cs.r,
             y: cs.normalised,
@@ -700,7 +753,7 @@ fn piv_curves(
         },
         Curve {
             name: "velocity_autocorrelation".into(),
-            x_label: format!("t [{}]", p.time_unit),
+            x_label: format!("t [{}]", p.time),
             y_label: "<v(t)·v(0)>/<|v|²>".into(),
             x: m.autocorrelation.lag,
             se: normalised.1,

@@ -29,6 +29,7 @@ mod error;
 mod field;
 mod pairs;
 mod piv;
+mod piv_sample;
 mod piv_tools;
 mod snapshot;
 mod structure;
@@ -37,7 +38,11 @@ mod time;
 pub use error::Error;
 pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
 pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};
-pub use piv::{PivData, Units, parse_imagej_piv, parse_piv_csv, read_imagej_piv, read_piv_csv};
+pub use piv::{
+    PivData, Units, parse_imagej_piv, parse_piv_csv, parse_piv_csv_or, read_imagej_piv,
+    read_piv_csv, read_piv_csv_or,
+};
+pub use piv_sample::PivView;
 pub use piv_tools::{parse_openpiv, parse_pivlab, read_openpiv, read_pivlab};
 pub use snapshot::{Snapshot, TrajectoryObservable};
 pub use structure::{ShellResult, VelocityStructure, block_mean_se};

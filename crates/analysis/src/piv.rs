@@ -191,6 +191,36 @@ pub fn parse_piv_csv(
     frame_interval: f64,
     units: Option<Units>,
 ) -> Result<PivData, Error> {
+    parse_csv((text, file), frame_interval, units, false)
+}
+
+/// [`parse_piv_csv`] with units the header may override: the header's when it names them,
+/// `fallback` otherwise (a user's defaults, where a header's units are the file's own word).
+pub fn parse_piv_csv_or(
+    text: &str,
+    file: &str,
+    frame_interval: f64,
+    fallback: Units,
+) -> Result<PivData, Error> {
+    parse_csv((text, file), frame_interval, Some(fallback), true)
+}
+
+/// [`parse_piv_csv_or`] on a file.
+pub fn read_piv_csv_or(
+    path: &Path,
+    frame_interval: f64,
+    fallback: Units,
+) -> Result<PivData, Error> {
+    let text = read_text(path)?;
+    parse_piv_csv_or(&text, &path.display().to_string(), frame_interval, fallback)
+}
+
+fn parse_csv(
+    (text, file): (&str, &str),
+    frame_interval: f64,
+    units: Option<Units>,
+    header_wins: bool,
+) -> Result<PivData, Error> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -206,7 +236,7 @@ pub fn parse_piv_csv(
     let at = (file, hline);
     let cols: Vec<(String, Option<String>)> = header.split(',').map(column).collect();
     let col = header_columns(&cols, header, at)?;
-    let units = header_units(&cols, &col, units, at)?;
+    let units = header_units(&cols, &col, units, at, header_wins)?;
     let need = col.iter().max().copied().unwrap_or(0) + 1;
     let mut rows: Vec<Row> = Vec::new();
     for (line, text) in lines {
@@ -268,6 +298,7 @@ fn header_units(
     col: &[usize; 5],
     units: Option<Units>,
     (file, hline): (&str, usize),
+    header_wins: bool,
 ) -> Result<Units, Error> {
     let unit = |k: usize| cols[col[k]].1.clone();
     let header_units = match (unit(1), unit(2), unit(3), unit(4)) {
@@ -307,7 +338,7 @@ fn header_units(
         }
     };
     match (header_units, units) {
-        (Some(h), Some(u)) if h != u => Err(parse_error(
+        (Some(h), Some(u)) if h != u && !header_wins => Err(parse_error(
             file,
             hline,
             format!(

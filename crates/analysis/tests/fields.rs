@@ -417,3 +417,60 @@ fn pair_binning_gives_the_same_bits_on_one_thread_and_two() {
         assert_eq!(x.to_bits(), y.to_bits());
     }
 }
+
+/// PIV's view of cells against a brute-force count: every grid point's window, every cell
+/// tested by its minimum-image offset.
+#[test]
+fn windows_over_cells_average_the_cells_inside_them() {
+    let b = swirl_geometry::PeriodicBox::new(20.0, 13.0).unwrap();
+    let view = swirl_analysis::PivView::new(b, 2.1, 0.5).unwrap();
+    let [nx, ny] = view.shape();
+    assert_eq!([nx, ny], [10, 6]);
+    let d = view.spacing();
+    assert!((d[0] - 2.0).abs() < 1e-15 && (d[1] - 13.0 / 6.0).abs() < 1e-15);
+    let w = view.window();
+    assert!((w - 2.0 * 13.0 / 6.0).abs() < 1e-14);
+    let mut rng = Pcg64::seed_from_u64(9);
+    // Unwrapped positions, some far outside the box.
+    let pos: Vec<Vec2> = (0..300)
+        .map(|_| Vec2::new(rng.random_range(-40.0..60.0), rng.random_range(-20.0..30.0)))
+        .collect();
+    let vel: Vec<Vec2> = (0..300)
+        .map(|_| {
+            Vec2::new(
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+            )
+        })
+        .collect();
+    let f = view.sample(&pos, &vel).unwrap();
+    for j in 0..ny {
+        for i in 0..nx {
+            let c = Vec2::new(i as f64 * d[0], j as f64 * d[1]);
+            let (mut s, mut n) = (Vec2::zeros(), 0);
+            for (r, v) in pos.iter().zip(&vel) {
+                let dx = (r.x - c.x) - 20.0 * ((r.x - c.x) / 20.0).round();
+                let dy = (r.y - c.y) - 13.0 * ((r.y - c.y) / 13.0).round();
+                if (-w / 2.0..w / 2.0).contains(&dx) && (-w / 2.0..w / 2.0).contains(&dy) {
+                    s += v;
+                    n += 1;
+                }
+            }
+            let got = f.velocity()[j * nx + i];
+            if n == 0 {
+                assert!(!f.is_valid(j * nx + i));
+            } else {
+                assert!((got - s / n as f64).norm() < 1e-13, "({i}, {j})");
+            }
+        }
+    }
+    assert!(
+        swirl_analysis::PivView::new(b, 2.1, 0.9).is_err(),
+        "windows wider than half the box"
+    );
+    assert!(
+        swirl_analysis::PivView::new(b, 5.0, 0.5).is_err(),
+        "fewer than 4 points"
+    );
+    assert!(view.sample(&pos, &vel[1..]).is_err());
+}

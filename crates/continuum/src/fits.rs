@@ -178,6 +178,50 @@ fn edge_check(p: f64, [lo, hi]: [f64; 2], what: FitName) -> Result<(), Error> {
     )))
 }
 
+/// Refuses a `ξ_T` the data cannot resolve: unless `ξ_L q_hi = √r ξ_T q_hi ≥ 1`, the longitudinal
+/// part of `G` has not fallen to ½ anywhere in the fitted range, the shape there is flat to
+/// `O(ξ² q²)`, and a small `ξ_T` only fits the noise (a white field gives one below the grid).
+pub(crate) fn resolved(what: FitName, xi: f64, ratio: f64, q_hi: f64) -> Result<(), Error> {
+    if ratio.sqrt() * xi * q_hi >= 1.0 {
+        return Ok(());
+    }
+    Err(Error::FitFailed(format!(
+        "the {} fit returns {} = {xi:.4e}, below what its shells resolve: ξ_L = √((B+μ)/μ) ξ_T \
+         = {:.4e} is under 1/q_max = {:.4e} (in the data's units); the field is nearly \
+         uncorrelated on the scales measured",
+        what.fit,
+        what.symbol,
+        ratio.sqrt() * xi,
+        1.0 / q_hi
+    )))
+}
+
+/// The largest standard error of a fitted logarithm reported as a fit (a factor e ≈ 2.7 either
+/// way): beyond it the interval says nothing, and the fit is refused.
+const MAX_LOG_ERROR: f64 = 1.0;
+
+/// An error naming the fit when the standard error `se_log` of its logarithm `p` is not finite
+/// or above [`MAX_LOG_ERROR`].
+fn constrained(se_log: f64, p: f64, what: FitName) -> Result<(), Error> {
+    if !se_log.is_finite() {
+        return Err(Error::FitFailed(format!(
+            "the {} fit's model does not depend on {} here",
+            what.fit, what.symbol
+        )));
+    }
+    if se_log > MAX_LOG_ERROR {
+        return Err(Error::FitFailed(format!(
+            "the {} fit does not constrain {}: {:.4e} with a standard error of {se_log:.2} in \
+             its logarithm (a factor {:.1}); the data do not reach the scale it sets",
+            what.fit,
+            what.symbol,
+            p.exp(),
+            se_log.exp()
+        )));
+    }
+    Ok(())
+}
+
 /// Minimises χ² over `ln value ∈ [lo, hi]`, and derives the error and interval.
 pub(crate) fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
     chi: Chi2<'_, M>,
@@ -186,6 +230,13 @@ pub(crate) fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
     what: FitName,
 ) -> Result<Fit, Error> {
     let n = chi.y.len();
+    if n <= 1 + what.linear {
+        return Err(Error::FitFailed(format!(
+            "the {} fit has {n} points for {} parameters",
+            what.fit,
+            1 + what.linear
+        )));
+    }
     const SCAN: usize = 48;
     let step = (hi - lo) / SCAN as f64;
     let (best, _) = (0..=SCAN)
@@ -223,23 +274,12 @@ pub(crate) fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
             ((up[k] - down[k]) / (2.0 * h * s)).powi(2)
         })
         .sum();
-    if n <= 1 + what.linear {
-        return Err(Error::FitFailed(format!(
-            "the {} fit has {n} points for {} parameters",
-            what.fit,
-            1 + what.linear
-        )));
-    }
     let dof = (n - 1 - what.linear) as f64;
     let reduced = chi2_min / dof;
     // Without σ the scatter estimates the noise; with σ, trust them.
     let scale = if chi.sigma.is_some() { 1.0 } else { reduced };
     let se_log = (scale / jj).sqrt();
-    if !se_log.is_finite() {
-        return Err(Error::FitFailed(
-            "the model does not depend on the parameter here".into(),
-        ));
-    }
+    constrained(se_log, p, what)?;
     let t = StudentsT::new(0.0, 1.0, dof)
         .map_err(|e| Error::FitFailed(e.to_string()))?
         .inverse_cdf(0.5 + 0.5 * confidence);
@@ -308,6 +348,7 @@ pub fn fit_correlation_length(
         linear: 0,
     };
     let fit = fit_log(Chi2 { model, y: g, sigma }, range, opts.confidence, what)?;
+    resolved(what, fit.value, r, qhi)?;
     let t2 = fit.value * fit.value;
     Ok(StructureFit {
         xi_transverse: fit,
@@ -325,6 +366,29 @@ pub fn fit_persistence_time(
     xi_transverse: f64,
     opts: &FitOptions,
 ) -> Result<AutocorrelationFit, Error> {
+    let what = FitName {
+        fit: "velocity autocorrelation",
+        symbol: "τ",
+        linear: 0,
+    };
+    let plain = |s: &Elastic, t: f64| Ok(velocity_autocorrelation_with(s, t, 1e-10)?.value);
+    fit_tau_with((t, c, sigma), xi_transverse, opts, &plain, what)
+}
+
+/// A lag series `(t, C(t)/C(0), σ)`.
+pub(crate) type LagData<'a> = (&'a [f64], &'a [f64], Option<&'a [f64]>);
+
+/// An autocorrelation `C(t)` of a solid (plain, or seen through a window).
+pub(crate) type Autocorrelation<'a> = dyn Fn(&Elastic, f64) -> Result<f64, Error> + 'a;
+
+/// [`fit_persistence_time`] with the autocorrelation `auto` as the model's `C(t)`.
+pub(crate) fn fit_tau_with(
+    (t, c, sigma): LagData<'_>,
+    xi_transverse: f64,
+    opts: &FitOptions,
+    auto: &Autocorrelation<'_>,
+    what: FitName,
+) -> Result<AutocorrelationFit, Error> {
     validate_data(t, c, sigma, opts)?;
     crate::error::check("xi_transverse", xi_transverse, false)?;
     let r = opts.modulus_ratio;
@@ -336,10 +400,8 @@ pub fn fit_persistence_time(
     };
     let model = |p: f64| -> Result<Vec<f64>, Error> {
         let s = solid(p.exp())?;
-        let c0 = velocity_autocorrelation_with(&s, 0.0, 1e-10)?.value;
-        t.iter()
-            .map(|&t| Ok(velocity_autocorrelation_with(&s, t, 1e-10)?.value / c0))
-            .collect()
+        let c0 = auto(&s, 0.0)?;
+        t.iter().map(|&t| Ok(auto(&s, t)? / c0)).collect()
     };
     let t_max = t.iter().cloned().fold(0.0, f64::max);
     let t_min = t
@@ -355,11 +417,6 @@ pub fn fit_persistence_time(
         });
     }
     let range = [(1e-3 * t_min).ln(), (1e3 * t_max).ln()];
-    let what = FitName {
-        fit: "velocity autocorrelation",
-        symbol: "τ",
-        linear: 0,
-    };
     let fit = fit_log(Chi2 { model, y: c, sigma }, range, opts.confidence, what)?;
     Ok(AutocorrelationFit {
         persistence_time: fit,

@@ -121,6 +121,25 @@ pub fn windowed_autocorrelation(
     crate::theory::weighted_autocorrelation(p, t, rel_tol, Some(w))
 }
 
+/// [`crate::fits::fit_persistence_time`] for PIV: `τ` from the normalised autocorrelation of
+/// the gridded field at fixed `ξ_T`, the model's modes weighted by the window's power
+/// ([`windowed_autocorrelation`], relative tolerance 1e-8). A window removes the fast
+/// short-wavelength modes, so the plain model read on PIV data returns too long a `τ`.
+pub fn fit_windowed_persistence_time(
+    (t, c, sigma): (&[f64], &[f64], Option<&[f64]>),
+    xi_transverse: f64,
+    opts: &crate::fits::FitOptions,
+    window: &Window,
+) -> Result<crate::fits::AutocorrelationFit, Error> {
+    let what = FitName {
+        fit: "windowed velocity autocorrelation",
+        symbol: "τ",
+        linear: 0,
+    };
+    let auto = |s: &crate::Elastic, t: f64| Ok(windowed_autocorrelation(s, window, t, 1e-8)?.value);
+    crate::fits::fit_tau_with((t, c, sigma), xi_transverse, opts, &auto, what)
+}
+
 /// The root of `sinc² u = ½` (to 1e-15; checked in the tests by bisection).
 const HALF_POWER_U: f64 = 1.391_557_378_251_510_2;
 
@@ -298,16 +317,7 @@ pub fn fit_windowed_structure(
     };
     let range = [(1e-2 / qhi).ln(), (1e2 / qlo).ln()];
     let xi = fit_log(chi, range, setup.confidence, what)?;
-    let se_log = xi.standard_error / xi.value;
-    if se_log > MAX_LOG_ERROR {
-        return Err(Error::FitFailed(format!(
-            "the windowed G(q) fit does not constrain ξ_T: {:.4e} with a standard error of \
-             {se_log:.2} in ln ξ_T (a factor {:.1}); the fitted shells (|q| ≤ {q_max:.4e}) do not \
-             reach the scale 1/ξ_T",
-            xi.value,
-            se_log.exp()
-        )));
-    }
+    crate::fits::resolved(what, xi.value, setup.modulus_ratio, qhi)?;
     let (_, an, var) = profile(xi.value.ln())
         .ok_or_else(|| Error::FitFailed("the windowed shape is flat at the optimum".into()))?;
     let est = |k: usize| Estimate2 {
@@ -342,10 +352,6 @@ fn select_shells<'a>(data: ShellData<'a>, q_max: f64) -> Selected<'a> {
         keep.iter().map(|&k| data.sigma[k]).collect(),
     )
 }
-
-/// The largest standard error of `ln ξ_T` reported as a fit (a factor e ≈ 2.7 either way):
-/// beyond it the interval says nothing, and the fit is refused.
-const MAX_LOG_ERROR: f64 = 1.0;
 
 /// Checks the grid and the data's lengths, and returns the fitted range's `q_max`.
 fn check_setup(setup: &WindowedSetup, data: &ShellData<'_>) -> Result<f64, Error> {

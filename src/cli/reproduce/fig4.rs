@@ -62,13 +62,13 @@ fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
         let approx = Tolerance::Relative(APPROXIMATE);
         let paper = |s: &Stated| (Value::new(s.value, 0.0), s.source);
         // The paper's values are in µm and h: a series in other units is not compared.
-        let units = &f.res.scene.piv;
-        let in_um = ["µm", "μm", "um"].contains(&units.length_unit.as_str());
-        let in_h = units.time_unit == "h";
+        let (length, time) = &f.res.units;
+        let in_um = ["µm", "μm", "um"].contains(&length.as_str());
+        let in_h = time == "h";
         let unit = |ok: bool, v: Value| ok.then_some(v);
         return vec![
             Row::new(
-                claim(&format!("ξ_T ({})", units.length_unit)),
+                claim(&format!("ξ_T ({length})")),
                 paper(&PAPER_XI_T),
                 unit(in_um, value(r.xi_transverse)),
                 approx,
@@ -82,7 +82,7 @@ fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
                 "the implied v0/v̄ follows ξ_T and the ratio",
             ),
             Row::new(
-                claim(&format!("τ ({})", units.time_unit)),
+                claim(&format!("τ ({time})")),
                 paper(&PAPER_TAU),
                 unit(in_h, value(r.persistence_time)),
                 approx,

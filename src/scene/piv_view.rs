@@ -1,0 +1,70 @@
+//! A trajectory seen through PIV (`swirl analyse --piv-spacing`): each frame's cell velocities
+//! averaged over square windows on a grid tiling the box ([`swirl_analysis::PivView`], number
+//! weighting), written as the PIV CSV that PIV scenes read (`frame,x,y,vx,vy`, units in the
+//! header when known).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use swirl_analysis::PivView;
+use swirl_geometry::PeriodicBox;
+
+use super::SceneError;
+use super::output::write_atomic;
+use crate::trajectory::Frame;
+
+/// What was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PivViewReport {
+    /// Grid points `[nx, ny]`.
+    pub shape: [usize; 2],
+    /// Grid spacing (length).
+    pub spacing: [f64; 2],
+    /// Window side (length).
+    pub window: f64,
+    /// Frames written.
+    pub frames: usize,
+    /// Windows without a cell, over all frames (masked, written as NaN).
+    pub masked: usize,
+}
+
+/// Writes `frames` of `file` (all with velocities, in the periodic `domain`) seen through
+/// windows of the grid closest to `spacing` with the given `overlap` to `path`, with
+/// `units = (length, time)` in the header when given.
+pub fn write_piv_view(
+    (frames, file): (&[&Frame], &str),
+    domain: PeriodicBox,
+    (spacing, overlap): (f64, f64),
+    units: Option<(&str, &str)>,
+    path: &Path,
+) -> Result<PivViewReport, SceneError> {
+    let view = PivView::new(domain, spacing, overlap)?;
+    let mut text = match units {
+        Some((l, t)) => format!("frame,x [{l}],y [{l}],vx [{l}/{t}],vy [{l}/{t}]\n"),
+        None => "frame,x,y,vx,vy\n".to_string(),
+    };
+    let mut masked = 0;
+    for (k, f) in frames.iter().enumerate() {
+        let Some(v) = &f.velocities else {
+            return Err(SceneError::Trajectory {
+                file: file.into(),
+                frame: k,
+                what: "no velocities: PIV needs a trajectory written with them".into(),
+            });
+        };
+        let field = view.sample(&f.positions[..v.len()], v)?;
+        for (i, (r, u)) in field.positions().iter().zip(field.velocity()).enumerate() {
+            masked += usize::from(!field.is_valid(i));
+            // Rust's shortest round-trip form: the reader gets the same f64s back.
+            let _ = writeln!(text, "{k},{:?},{:?},{:?},{:?}", r.x, r.y, u.x, u.y);
+        }
+    }
+    write_atomic(path, text.as_bytes())?;
+    Ok(PivViewReport {
+        shape: view.shape(),
+        spacing: view.spacing(),
+        window: view.window(),
+        frames: frames.len(),
+        masked,
+    })
+}

@@ -1,0 +1,245 @@
+//! The PIV workflow's bookkeeping: units from a CSV header, failed fits that still leave the
+//! measured curves, and a simulation's trajectory seen through PIV windows and read back.
+
+use std::path::{Path, PathBuf};
+
+use swirl::scene::{PivScene, SceneError, run_piv_scene};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("swirl-pivwf-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A CSV of `frames` synthetic frames (ξ_T = 40, 16-unit grid, 24 × 20) with `header`.
+fn write_csv(dir: &Path, header: &str, frames: u64, white: bool) {
+    let mut csv = format!("{header}\n");
+    for k in 0..frames {
+        let t2 = if white { 0.0 } else { 1600.0 };
+        let f = swirl::analysis::synthetic_field(
+            24,
+            20,
+            [16.0, 16.0],
+            |q| 0.5 / (1.0 + 4.3 * t2 * q * q),
+            |q| 0.5 / (1.0 + t2 * q * q),
+            500 + k,
+        )
+        .unwrap();
+        for (r, u) in f.positions().iter().zip(f.velocity()) {
+            csv.push_str(&format!("{k},{},{},{},{}\n", r.x, r.y, u.x, u.y));
+        }
+    }
+    std::fs::write(dir.join("series.csv"), csv).unwrap();
+}
+
+fn scene(extra: &str) -> PivScene {
+    let text = format!(
+        "name = \"s\"\n[piv]\ncsv = \"series.csv\"\nframe_interval = 0.5\n{extra}\n[fit]\nblocks = 6\n"
+    );
+    PivScene::from_toml(&text, "s.toml").unwrap()
+}
+
+#[test]
+fn units_come_from_the_csv_header() {
+    let dir = tmp("units");
+    write_csv(&dir, "frame,x [R],y [R],vx [R/t],vy [R/t]", 60, false);
+    let res = run_piv_scene(&scene(""), &dir, &dir.join("out")).unwrap();
+    assert_eq!(res.units, ("R".to_string(), "t".to_string()));
+    let g = &res.curves[0];
+    assert_eq!(g.x_label, "q [1/R]");
+    assert_eq!(res.curves[2].x_label, "t [t]");
+    // A scene that repeats the header's units is read; one that contradicts them is refused,
+    // naming the key.
+    assert!(run_piv_scene(&scene("length_unit = \"R\""), &dir, &dir.join("out2")).is_ok());
+    let e = run_piv_scene(&scene("length_unit = \"µm\""), &dir, &dir.join("out3")).unwrap_err();
+    let SceneError::Value { key, .. } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(key, "piv.length_unit");
+    assert!(e.to_string().contains("[R]"), "{e}");
+    // No units anywhere: µm and h, stated in the results.
+    write_csv(&dir, "frame,x,y,vx,vy", 60, false);
+    let res = run_piv_scene(&scene(""), &dir, &dir.join("out4")).unwrap();
+    assert_eq!(res.units, ("µm".to_string(), "h".to_string()));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_failed_fit_is_named_and_the_measured_curves_are_written() {
+    // Uncorrelated vectors: G(q) is flat, so no correlation length can be fitted.
+    let dir = tmp("fail");
+    write_csv(&dir, "frame,x,y,vx,vy", 60, true);
+    let out = dir.join("out");
+    let res = run_piv_scene(&scene(""), &dir, &out).unwrap();
+    assert!(
+        res.xi_transverse.is_none() && res.windowed.is_none(),
+        "{:?} {:?}",
+        res.failures,
+        res.xi_transverse
+    );
+    assert!(
+        res.failures
+            .iter()
+            .any(|f| f.contains("paper's single-parameter G(q)")),
+        "{:?}",
+        res.failures
+    );
+    assert!(
+        res.failures.iter().any(|f| f.contains("windowed G(q)")),
+        "{:?}",
+        res.failures
+    );
+    assert!(
+        res.failures.iter().all(|f| f.contains("lengths in µm")),
+        "{:?}",
+        res.failures
+    );
+    // The measured curves are on disk, without fits.
+    let g = std::fs::read_to_string(out.join("velocity_structure.csv")).unwrap();
+    let header = g.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert!(
+        header.starts_with("q [1/µm],G(q)/<|v|²>,standard_error") && !header.contains("fit"),
+        "{header}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(
+        json["failures"].as_array().unwrap().len(),
+        res.failures.len()
+    );
+    // The white field: the generator leaves q = 0 and the Nyquist lines ix = 12, iy = 10 empty
+    // (1 + 20 + 24 − 1 = 44 of 480 bins), so with each frame normalised by its mean square every
+    // other vector has G = 480/436, except a shell holding the Nyquist vector (12, 0).
+    let g = &res.curves[0];
+    for ((m, se), q) in g.y.iter().zip(&g.se).zip(&g.x) {
+        if *q < 0.99 * std::f64::consts::PI / 16.0 {
+            assert!((m - 480.0 / 436.0).abs() < 5.0 * se, "G({q}) = {m} ± {se}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_series_that_cannot_be_measured_is_refused() {
+    let dir = tmp("bad");
+    // One frame: no autocorrelation.
+    write_csv(&dir, "frame,x,y,vx,vy", 1, false);
+    assert!(run_piv_scene(&scene(""), &dir, &dir.join("o1")).is_err());
+    // A frame of zeros: no rms to normalise by.
+    let mut csv = String::from("frame,x,y,vx,vy\n");
+    for k in 0..30 {
+        for j in 0..8 {
+            for i in 0..8 {
+                let v = if k == 7 {
+                    0.0
+                } else {
+                    ((i * 7 + j * 3 + k * 11) % 13) as f64 - 6.0
+                };
+                csv.push_str(&format!("{k},{},{},{v},{}\n", 16 * i, 16 * j, -v));
+            }
+        }
+    }
+    std::fs::write(dir.join("series.csv"), csv).unwrap();
+    let e = run_piv_scene(&scene(""), &dir, &dir.join("o2")).unwrap_err();
+    assert!(e.to_string().contains("rms speed is zero"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A trajectory through PIV windows, written and read back: the CSV holds exactly the fields
+/// `PivView` samples (shortest round-trip floats), a uniform flow is seen as itself in every
+/// window, and a frame without velocities is refused by number.
+#[test]
+fn a_trajectory_seen_through_piv_reads_back_exactly() {
+    use swirl::geometry::{PeriodicBox, Vec2};
+    use swirl::trajectory::Frame;
+    let dir = tmp("view");
+    let domain = PeriodicBox::new(24.0, 18.0).unwrap();
+    let cells: Vec<Vec2> = (0..400)
+        .map(|k| {
+            Vec2::new(
+                (k as f64 * 0.618_034 * 24.0) % 24.0,
+                (k as f64 * 0.414_214 * 18.0) % 18.0,
+            )
+        })
+        .collect();
+    let frames: Vec<Frame> = (0..5)
+        .map(|t| Frame {
+            positions: cells
+                .iter()
+                .map(|r| r + Vec2::new(0.3 * t as f64, 0.0))
+                .collect(),
+            velocities: Some(
+                cells
+                    .iter()
+                    .map(|r| Vec2::new((r.y / 3.0).sin(), 0.1 * t as f64))
+                    .collect(),
+            ),
+            ..Frame::default()
+        })
+        .collect();
+    let used: Vec<&Frame> = frames.iter().collect();
+    let path = dir.join("piv.csv");
+    let r = swirl::scene::write_piv_view(
+        (&used, "t.gsd"),
+        domain,
+        (3.0, 0.5),
+        Some(("µm", "h")),
+        &path,
+    )
+    .unwrap();
+    assert_eq!(r.shape, [8, 6]);
+    let back = swirl::analysis::read_piv_csv(&path, 0.5, None).unwrap();
+    assert_eq!(
+        (back.units.length.as_str(), back.units.time.as_str()),
+        ("µm", "h")
+    );
+    let view = swirl::analysis::PivView::new(domain, 3.0, 0.5).unwrap();
+    for (f, got) in frames.iter().zip(back.series.frames()) {
+        let want = view
+            .sample(&f.positions, f.velocities.as_ref().unwrap())
+            .unwrap();
+        for (k, (a, b)) in want.velocity().iter().zip(got.velocity()).enumerate() {
+            if want.is_valid(k) {
+                assert_eq!(
+                    (a.x.to_bits(), a.y.to_bits()),
+                    (b.x.to_bits(), b.y.to_bits())
+                );
+            } else {
+                assert!(!got.is_valid(k));
+            }
+        }
+    }
+    // A uniform flow: every window with a cell sees it exactly.
+    let uniform = Frame {
+        positions: cells.clone(),
+        velocities: Some(vec![Vec2::new(0.25, -0.5); cells.len()]),
+        ..Frame::default()
+    };
+    let f = view
+        .sample(&uniform.positions, uniform.velocities.as_ref().unwrap())
+        .unwrap();
+    assert!(
+        f.velocity()
+            .iter()
+            .enumerate()
+            .all(|(k, v)| !f.is_valid(k) || *v == Vec2::new(0.25, -0.5))
+    );
+    let bare = Frame {
+        positions: cells.clone(),
+        ..Frame::default()
+    };
+    let e = swirl::scene::write_piv_view(
+        (&[&frames[0], &bare], "t.gsd"),
+        domain,
+        (3.0, 0.5),
+        None,
+        &path,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("frame 1") && e.to_string().contains("velocities"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
