@@ -1154,6 +1154,31 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "jackknife",
+            vec![
+                Box::new(|| {
+                    let f = co::fits::Fit {
+                        value: 1.0,
+                        standard_error: 0.1,
+                        interval: [0.8, 1.2],
+                        reduced_chi_squared: 1.0,
+                        points: 5,
+                    };
+                    err(co::fits::jackknife(&f, &[1.0], 0.95))
+                }),
+                Box::new(|| {
+                    let f = co::fits::Fit {
+                        value: 1.0,
+                        standard_error: 0.1,
+                        interval: [0.8, 1.2],
+                        reduced_chi_squared: 1.0,
+                        points: 5,
+                    };
+                    err(co::fits::jackknife(&f, &[1.0, -2.0, 1.1], 0.95))
+                }),
+            ],
+        ),
+        (
             "fit_persistence_time",
             vec![
                 Box::new(|| {
@@ -1213,10 +1238,20 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             })],
         ),
         (
+            "WindowPower::new",
+            vec![Box::new(|| {
+                err(co::window::WindowPower::new(
+                    co::window::Window::new([1.0, 1.0]).unwrap(),
+                    NAN,
+                ))
+            })],
+        ),
+        (
             "windowed_autocorrelation",
             vec![
                 Box::new(|| {
                     let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                    let w = co::window::WindowPower::new(w, 6.3).unwrap();
                     err(co::window::windowed_autocorrelation(
                         &elastic(),
                         &w,
@@ -1226,6 +1261,7 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 }),
                 Box::new(|| {
                     let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                    let w = co::window::WindowPower::new(w, 6.3).unwrap();
                     err(co::window::windowed_autocorrelation(
                         &elastic(),
                         &w,

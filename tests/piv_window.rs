@@ -33,13 +33,7 @@ fn windowed(fine: &VelocityField, n: usize) -> VelocityField {
 }
 
 /// `G(q)` of `frames` windowed fields of the seed's stream, each frame normalised by its rms.
-fn measured(
-    xi: f64,
-    ratio: f64,
-    seed: u64,
-    frames: usize,
-    n: usize,
-) -> swirl_analysis::ShellResult {
+fn measured(xi: f64, ratio: f64, seed: u64, frames: usize, n: usize) -> GridStructure {
     let fine_spacing = 1.0 / FINE as f64;
     let (t2, l2) = (xi * xi, ratio * xi * xi);
     let mut g: Option<GridStructure> = None;
@@ -59,7 +53,7 @@ fn measured(
         });
         g.accumulate(&coarse).unwrap();
     }
-    g.unwrap().result(frames).unwrap()
+    g.unwrap()
 }
 
 #[test]
@@ -78,10 +72,11 @@ fn the_windowed_fit_covers_the_true_correlation_length() {
         .unwrap()
         .lattice()
         .vectors_by_shell();
-    let mut covered = 0;
+    let (mut covered, mut covered_jk) = (0, 0);
     let mut values = Vec::new();
     for seed in 0..seeds {
-        let m = measured(xi, ratio, seed, frames, n);
+        let gs = measured(xi, ratio, seed, frames, n);
+        let m = gs.result(frames).unwrap();
         let data = ShellData {
             vectors: &vectors,
             g: &m.mean,
@@ -92,6 +87,25 @@ fn the_windowed_fit_covers_the_true_correlation_length() {
         if x.interval[0] <= xi && xi <= x.interval[1] {
             covered += 1;
         }
+        // The jackknife over the frames (blocks of one frame).
+        let samples: Vec<f64> = gs
+            .leave_one_block_out(frames)
+            .unwrap()
+            .iter()
+            .map(|g| {
+                let d = ShellData {
+                    vectors: &vectors,
+                    g,
+                    sigma: &m.standard_error,
+                };
+                fit_windowed_structure(d, &setup)
+                    .unwrap()
+                    .xi_transverse
+                    .value
+            })
+            .collect();
+        let jk = swirl_continuum::fits::jackknife(&x, &samples, 0.95).unwrap();
+        covered_jk += usize::from(jk.interval[0] <= xi && xi <= jk.interval[1]);
         values.push(x.value);
         println!(
             "seed {seed}: ξ_T = {:.3} ± {:.3} [{:.3}, {:.3}], χ²_red {:.2}, A {:.4}, N {:.4}",
@@ -105,10 +119,14 @@ fn the_windowed_fit_covers_the_true_correlation_length() {
         );
     }
     let mean = values.iter().sum::<f64>() / values.len() as f64;
-    println!("covered {covered}/{seeds}, mean ξ_T {mean:.4}");
+    println!("covered {covered}/{seeds} (jackknife {covered_jk}/{seeds}), mean ξ_T {mean:.4}");
     assert!(
         covered >= 34,
         "{covered} of {seeds} intervals hold ξ_T = {xi}"
+    );
+    assert!(
+        covered_jk >= 34,
+        "{covered_jk} of {seeds} jackknife intervals hold ξ_T = {xi}"
     );
 }
 

@@ -21,7 +21,7 @@ use swirl_analysis::{
     FieldSeries, GridCorrelation, GridStructure, Units, read_piv_csv_or, synthetic_field,
 };
 use swirl_continuum::Cutoff;
-use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time};
+use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time, jackknife};
 use swirl_continuum::window::{
     Sampling, ShellData, Window, WindowedFit, WindowedSetup, fit_windowed_persistence_time,
     fit_windowed_structure,
@@ -167,6 +167,7 @@ impl WindowedReport {
         w: &WindowedFit,
         setup: &WindowedSetup,
         tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
+        blocks: usize,
     ) -> Self {
         let x = &w.xi_transverse;
         let t = tau.map(|t| &t.persistence_time);
@@ -184,6 +185,7 @@ impl WindowedReport {
                 _ => None,
             },
             q_max: w.q_max,
+            jackknife_blocks: blocks,
         }
     }
 }
@@ -249,6 +251,9 @@ pub struct WindowedReport {
     pub persistence_time_reduced_chi_squared: Option<f64>,
     /// `μ/ζ = ξ_T²/τ` (length²/time).
     pub shear_over_friction: Option<f64>,
+    /// Blocks of the jackknife that gives the standard errors and intervals (unless
+    /// `failures` says it failed; then they are the fits' curvature's).
+    pub jackknife_blocks: usize,
 }
 
 impl PivScene {
@@ -369,7 +374,6 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         Some(&gs.standard_error),
         &opts,
     ));
-    let windowed = keep.keep(windowed_fit(&m, f, scene.piv.synthetic.is_some()));
     let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
     let tau = xi.and_then(|xi| {
         keep.keep(fit_persistence_time(
@@ -380,14 +384,8 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             &opts,
         ))
     });
-    let windowed_tau = windowed.as_ref().and_then(|(w, setup)| {
-        let data = (&m.autocorrelation.lag[..], &norm[..], Some(&sigma[..]));
-        let xi = w.xi_transverse.value;
-        keep.keep(match setup.sampling {
-            Sampling::Windows(window) => fit_windowed_persistence_time(data, xi, &opts, &window),
-            _ => fit_persistence_time(data.0, data.1, data.2, xi, &opts),
-        })
-    });
+    let (windowed, windowed_tau) =
+        windowed_fits(&m, (f, scene.piv.synthetic.is_some()), &opts, &mut keep);
     let predictions = match (&xi, &tau) {
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
         _ => None,
@@ -408,9 +406,9 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         xi_transverse: xi.map(|x| fit4(&x.xi_transverse)),
         xi_transverse_reduced_chi_squared: xi.map(|x| x.xi_transverse.reduced_chi_squared),
         speed_ratio: xi.map(|x| x.speed_ratio),
-        windowed: windowed
-            .as_ref()
-            .map(|(w, setup)| WindowedReport::new(w, setup, windowed_tau.as_ref())),
+        windowed: windowed.as_ref().map(|(w, setup)| {
+            WindowedReport::new(w, setup, windowed_tau.as_ref(), m.jackknife.len())
+        }),
         persistence_time: tau.map(|t| fit4(&t.persistence_time)),
         shear_over_friction: tau.map(|t| t.shear_over_friction),
         failures,
@@ -469,6 +467,80 @@ fn normalised_autocorrelation(auto: &swirl_analysis::TimeCorrelation) -> (Vec<f6
         .map(|s| (s / c0).max(1e-12))
         .collect();
     (auto.normalised(), sigma)
+}
+
+/// The windowed fits: `ξ_T` and `τ` at it, each with its interval from the jackknife over the
+/// blocks (every fit repeated with one block of frames left out; see
+/// [`swirl_continuum::fits::jackknife`]). A failure, of a fit or of a block's refit, is kept.
+fn windowed_fits(
+    m: &Measured,
+    (f, synthetic): (&PivFit, bool),
+    opts: &FitOptions,
+    keep: &mut Failures<'_>,
+) -> (
+    Option<(WindowedFit, WindowedSetup)>,
+    Option<swirl_continuum::fits::AutocorrelationFit>,
+) {
+    let Some((mut w, setup)) = keep.keep(windowed_fit(m, f, synthetic)) else {
+        return (None, None);
+    };
+    let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
+    let mut tau = keep.keep(tau_at(
+        m,
+        &setup,
+        (&norm, &sigma),
+        w.xi_transverse.value,
+        opts,
+    ));
+    // The same two fits with each block left out.
+    let mut samples = (Vec::new(), Vec::new());
+    let refits = m.jackknife.iter().try_for_each(|(g, auto)| {
+        let data = ShellData {
+            vectors: &m.shell_vectors,
+            g,
+            sigma: &m.structure.standard_error,
+        };
+        let xi = fit_windowed_structure(data, &setup)?.xi_transverse.value;
+        samples.0.push(xi);
+        if tau.is_some() {
+            let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
+            samples.1.push(
+                tau_at(m, &setup, (&norm, &sigma), xi, opts)?
+                    .persistence_time
+                    .value,
+            );
+        }
+        Ok::<(), swirl_continuum::Error>(())
+    });
+    let jack = refits.and_then(|()| {
+        w.xi_transverse = jackknife(&w.xi_transverse, &samples.0, setup.confidence)?;
+        if let Some(t) = tau.as_mut() {
+            t.persistence_time = jackknife(&t.persistence_time, &samples.1, setup.confidence)?;
+        }
+        Ok(())
+    });
+    if let Err(e) = jack {
+        keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
+            "the jackknife of the windowed fits (their intervals are the curvature's): {e}"
+        ))));
+    }
+    (Some((w, setup)), tau)
+}
+
+/// `τ` at `xi` from the normalised autocorrelation `(norm, sigma)`, the modes seen through the
+/// setup's windows when it has them.
+fn tau_at(
+    m: &Measured,
+    setup: &WindowedSetup,
+    (norm, sigma): (&[f64], &[f64]),
+    xi: f64,
+    opts: &FitOptions,
+) -> Result<swirl_continuum::fits::AutocorrelationFit, swirl_continuum::Error> {
+    let data = (&m.autocorrelation.lag[..], norm, Some(sigma));
+    match setup.sampling {
+        Sampling::Windows(window) => fit_windowed_persistence_time(data, xi, opts, &window),
+        _ => fit_persistence_time(data.0, data.1, data.2, xi, opts),
+    }
 }
 
 /// The windowed `G(q)` fit on the measured shells, and the setup it assumed.
@@ -644,6 +716,8 @@ struct Measured {
     structure: swirl_analysis::ShellResult,
     correlation: swirl_analysis::RadialResult,
     autocorrelation: swirl_analysis::TimeCorrelation,
+    /// Per block left out: the shells' `G` and the autocorrelation of the other blocks.
+    jackknife: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
 fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
@@ -670,6 +744,11 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         .max_lag
         .unwrap_or(series.frames().len() / 10)
         .clamp(1, series.frames().len() - 1);
+    let jackknife = g
+        .leave_one_block_out(blocks)?
+        .into_iter()
+        .zip(series.autocorrelation_leave_one_block_out(max_lag, blocks)?)
+        .collect();
     Ok(Measured {
         spacing,
         grid: first.spacing(),
@@ -677,6 +756,7 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         structure: g.result(blocks)?,
         correlation: c.result(blocks)?,
         autocorrelation: series.velocity_autocorrelation(max_lag, blocks)?,
+        jackknife,
     })
 }
 

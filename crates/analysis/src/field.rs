@@ -328,6 +328,46 @@ impl GridStructure {
     pub fn result(&self, blocks: usize) -> Result<ShellResult, Error> {
         crate::structure::shell_result(&self.lattice, &self.snapshots, blocks)
     }
+
+    /// The jackknife's samples: for each of the `blocks` blocks of consecutive frames (the
+    /// blocks of [`GridStructure::result`], trailing frames dropped), the per-shell mean over
+    /// the other blocks. A fit repeated on each gives its spread over blocks.
+    pub fn leave_one_block_out(&self, blocks: usize) -> Result<Vec<Vec<f64>>, Error> {
+        let n = self.snapshots.len();
+        if blocks < 2 || n < blocks {
+            return Err(Error::NotEnoughData {
+                what: "frames for the blocks of the jackknife",
+                have: n,
+                need: blocks.max(2),
+            });
+        }
+        let size = n / blocks;
+        let shells = self.lattice.shells().len();
+        let block_means: Vec<Vec<f64>> = (0..blocks)
+            .map(|b| {
+                let mut m = vec![0.0; shells];
+                for snap in &self.snapshots[b * size..(b + 1) * size] {
+                    m.iter_mut()
+                        .zip(snap)
+                        .for_each(|(a, v)| *a += v / size as f64);
+                }
+                m
+            })
+            .collect();
+        Ok((0..blocks)
+            .map(|b| {
+                (0..shells)
+                    .map(|s| {
+                        let others: f64 = (0..blocks)
+                            .filter(|&c| c != b)
+                            .map(|c| block_means[c][s])
+                            .sum();
+                        others / (blocks - 1) as f64
+                    })
+                    .collect()
+            })
+            .collect())
+    }
 }
 
 /// `C_vv(r)` of gridded fields: for every lag `Δ ≠ 0`, `Σ_k m_k m_{k+Δ} v_k·v_{k+Δ}` and the number
@@ -521,9 +561,28 @@ impl FieldSeries {
                 need: max_lag + width + 1,
             });
         }
-        let nb = t.div_ceil(width);
         let lags = max_lag + 1;
-        // sums[b * lags + l], counts likewise: Σ v(t0)·v(t0 + l) over the block's present pairs.
+        let (sums, counts) = self.origin_block_sums(lags, width);
+        let (value, standard_error, used) = counted_block_means(&sums, &counts, lags)?;
+        Ok(TimeCorrelation {
+            lag: (0..=max_lag)
+                .map(|l| l as f64 * self.frame_interval)
+                .collect(),
+            value,
+            standard_error,
+            blocks: used,
+            origins: (0..=max_lag).map(|l| t - l).collect(),
+            cells: self.frames[0].velocity.len(),
+        })
+    }
+}
+
+impl FieldSeries {
+    /// Per block of `width` time origins and lag `< lags` (`[b * lags + l]`): the sum of
+    /// `v(t0)·v(t0 + l)` over the block's present pairs, and their number.
+    fn origin_block_sums(&self, lags: usize, width: usize) -> (Vec<f64>, Vec<usize>) {
+        let t = self.frames.len();
+        let nb = t.div_ceil(width);
         let mut sums = vec![0.0; nb * lags];
         let mut counts = vec![0usize; nb * lags];
         for t0 in 0..t {
@@ -542,17 +601,45 @@ impl FieldSeries {
                 counts[row + l] += c;
             }
         }
-        let (value, standard_error, used) = counted_block_means(&sums, &counts, lags)?;
-        Ok(TimeCorrelation {
-            lag: (0..=max_lag)
-                .map(|l| l as f64 * self.frame_interval)
-                .collect(),
-            value,
-            standard_error,
-            blocks: used,
-            origins: (0..=max_lag).map(|l| t - l).collect(),
-            cells: self.frames[0].velocity.len(),
-        })
+        (sums, counts)
+    }
+
+    /// The jackknife's samples of [`FieldSeries::velocity_autocorrelation`]: for each block of
+    /// time origins (the same blocks), the autocorrelation over the pairs of the other blocks.
+    pub fn autocorrelation_leave_one_block_out(
+        &self,
+        max_lag: usize,
+        blocks: usize,
+    ) -> Result<Vec<Vec<f64>>, Error> {
+        // Validates the lags and blocks as the full estimate does.
+        self.velocity_autocorrelation(max_lag, blocks)?;
+        let width = self.frames.len().div_ceil(blocks);
+        let lags = max_lag + 1;
+        let (sums, counts) = self.origin_block_sums(lags, width);
+        let nb = sums.len() / lags;
+        let total = |l: usize| -> (f64, usize) {
+            (0..nb).fold((0.0, 0), |(s, c), b| {
+                (s + sums[b * lags + l], c + counts[b * lags + l])
+            })
+        };
+        (0..nb)
+            .map(|b| {
+                (0..lags)
+                    .map(|l| {
+                        let (s, c) = total(l);
+                        let (s, c) = (s - sums[b * lags + l], c - counts[b * lags + l]);
+                        if c == 0 {
+                            return Err(Error::NotEnoughData {
+                                what: "vector pairs outside one block at this lag",
+                                have: 0,
+                                need: 1,
+                            });
+                        }
+                        Ok(s / c as f64)
+                    })
+                    .collect()
+            })
+            .collect()
     }
 }
 

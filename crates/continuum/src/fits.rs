@@ -293,6 +293,49 @@ pub(crate) fn fit_log<M: Fn(f64) -> Result<Vec<f64>, Error>>(
     })
 }
 
+/// The fit with its error and interval from the jackknife: `samples` are the same fit repeated
+/// with each of `B` blocks of the data left out. In the logarithm `p = ln value`,
+/// `SE² = (B − 1)/B Σ_b (p_b − p̄)²` and the interval is `p ± t_{B−1} SE`; the value and the
+/// reduced χ² stay the full fit's. The spread between blocks carries every correlation the
+/// per-point errors miss (between lags, shells, neighbouring vectors and frames).
+pub fn jackknife(fit: &Fit, samples: &[f64], confidence: f64) -> Result<Fit, Error> {
+    let b = samples.len();
+    if b < 2 {
+        return Err(Error::InvalidParameter {
+            name: "jackknife samples",
+            value: b as f64,
+            expected: "at least 2 (one fit per block left out)",
+        });
+    }
+    if let Some(&v) = samples.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        return Err(Error::InvalidParameter {
+            name: "jackknife sample",
+            value: v,
+            expected: "finite and positive (a fitted scale)",
+        });
+    }
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(Error::InvalidParameter {
+            name: "confidence",
+            value: confidence,
+            expected: "between 0 and 1",
+        });
+    }
+    let logs: Vec<f64> = samples.iter().map(|v| v.ln()).collect();
+    let mean = logs.iter().sum::<f64>() / b as f64;
+    let var = logs.iter().map(|p| (p - mean).powi(2)).sum::<f64>() * (b - 1) as f64 / b as f64;
+    let se_log = var.sqrt();
+    let t = StudentsT::new(0.0, 1.0, (b - 1) as f64)
+        .map_err(|e| Error::FitFailed(e.to_string()))?
+        .inverse_cdf(0.5 + 0.5 * confidence);
+    let p = fit.value.ln();
+    Ok(Fit {
+        standard_error: fit.value * se_log,
+        interval: [(p - t * se_log).exp(), (p + t * se_log).exp()],
+        ..*fit
+    })
+}
+
 /// `⟨|v|²⟩/v0²` for correlation lengths² `(ξ_L², ξ_T²)`, cell size `a` and cut-off `q_m`.
 fn msv_over_v02(l2: f64, t2: f64, a: f64, qm: f64) -> f64 {
     let qm2 = qm * qm;

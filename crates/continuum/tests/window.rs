@@ -169,7 +169,7 @@ fn mode(m: f64, q: f64, t: f64, zeta: f64, tau: f64) -> f64 {
 
 #[test]
 fn the_windowed_autocorrelation_is_the_window_weighted_mode_integral() {
-    use swirl_continuum::window::{window_power, windowed_autocorrelation};
+    use swirl_continuum::window::{WindowPower, window_power, windowed_autocorrelation};
     use swirl_continuum::{ActiveNoise, Cutoff, Elastic};
     let (zeta, tau, b, mu) = (1.0, 20.0, 1.68, 0.51);
     let solid = Elastic::new(
@@ -182,6 +182,7 @@ fn the_windowed_autocorrelation_is_the_window_weighted_mode_integral() {
     .unwrap();
     let w = Window::new([3.1, 2.4]).unwrap();
     let qm = solid.q_max();
+    let power = WindowPower::new(w, qm).unwrap();
     // Polar midpoint rule over the disk |q| < q_m, directly in (q, θ): the doc's
     // (a² v0² ζ/4πτ) ∫ q dq [T(B+μ) + T(μ)] with |W|² averaged over the angle at each q.
     let (nr, na) = (12000, 240);
@@ -198,7 +199,7 @@ fn the_windowed_autocorrelation_is_the_window_weighted_mode_integral() {
             sum += q * modes * ang / na as f64;
         }
         let direct = sum * qm / nr as f64 * 0.49 * zeta / (4.0 * std::f64::consts::PI * tau);
-        let got = windowed_autocorrelation(&solid, &w, t, 1e-10)
+        let got = windowed_autocorrelation(&solid, &power, t, 1e-10)
             .unwrap()
             .value;
         assert!(
@@ -217,9 +218,15 @@ fn the_windowed_autocorrelation_is_the_window_weighted_mode_integral() {
             .sum::<f64>()
             / n as f64;
         assert!((window_power(&w, q) - direct).abs() < 1e-12, "q = {q}");
+        // The table (cubic Hermite, h = q_m/4096: h⁴ w̄⁗/384 ≈ 1e-13 here).
+        assert!(
+            (power.at(q) - direct).abs() < 1e-7,
+            "q = {q}: table {}",
+            power.at(q)
+        );
     }
     // A window far below the cell size sees every mode: the plain autocorrelation.
-    let tiny = Window::new([1e-6, 1e-6]).unwrap();
+    let tiny = WindowPower::new(Window::new([1e-6, 1e-6]).unwrap(), qm).unwrap();
     for t in [0.0, 5.0] {
         let plain = swirl_continuum::velocity_autocorrelation_with(&solid, t, 1e-10)
             .unwrap()
@@ -232,4 +239,25 @@ fn the_windowed_autocorrelation_is_the_window_weighted_mode_integral() {
             "t = {t}: {got} vs {plain}"
         );
     }
+}
+
+#[test]
+fn the_jackknife_by_hand() {
+    use swirl_continuum::fits::{Fit, jackknife};
+    // Samples 1, e, e²: logs 0, 1, 2, mean 1, SE² = (2/3)(1 + 0 + 1) = 4/3; t_2(0.975) = 4.302653.
+    let f = Fit {
+        value: 2.0,
+        standard_error: 0.1,
+        interval: [1.9, 2.1],
+        reduced_chi_squared: 1.3,
+        points: 7,
+    };
+    let e = std::f64::consts::E;
+    let j = jackknife(&f, &[1.0, e, e * e], 0.95).unwrap();
+    let se = (4.0f64 / 3.0).sqrt();
+    assert!((j.standard_error - 2.0 * se).abs() < 1e-14);
+    let t = 4.302_652_729_911_275;
+    assert!((j.interval[0] - 2.0 * (-t * se).exp()).abs() < 1e-9);
+    assert!((j.interval[1] - 2.0 * (t * se).exp()).abs() < 1e-6);
+    assert_eq!((j.value, j.reduced_chi_squared, j.points), (2.0, 1.3, 7));
 }

@@ -1,0 +1,276 @@
+//! The τ fit through PIV windows against fields with the continuum's own dynamics: every
+//! Fourier mode of a fine grid follows the linear active elastic equations
+//! `ζ u̇ = −M q² u + ζ v0 n`, `τ ṅ = −n + noise` (longitudinal `M = B + μ`, transverse `M = μ`),
+//! sampled exactly at the frame times (the pair `(u, n)` is a first-order autoregression with
+//! `x_{k+1} = A x_k + ε`, `A = e^{DΔt}` and `Cov ε = Σ − AΣAᵀ`). Its velocity
+//! `v = −Mq²u/ζ + v0 n`, kept on the disk `|q| ≤ q_m` and multiplied by a top-hat window's
+//! `W(q) = sinc(q_x w/2) sinc(q_y w/2)`, is read at the PIV grid points: the field of the model
+//! exactly, aliases included. The fit's model is the continuum's quadrature weighted by the
+//! window's angular mean power: an independent path to the same numbers. (Averaging a field on
+//! a 4× finer grid over windows in real space instead gives τ 22 % low: the discrete window
+//! passes twice sinc²'s power near the fine grid's Nyquist, where the velocity still holds much
+//! of its variance, so τ is sensitive to the cell-scale content of a field.)
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_pcg::Pcg64;
+use rustfft::FftPlanner;
+use rustfft::num_complex::Complex64;
+use swirl_analysis::{FieldSeries, VelocityField};
+use swirl_continuum::Cutoff;
+use swirl_continuum::fits::{FitOptions, jackknife};
+use swirl_continuum::window::{Window, fit_windowed_persistence_time};
+use swirl_geometry::Vec2;
+
+/// Fine points per PIV grid spacing; the coarse grid is `N × N` of spacing 1.
+const FINE: usize = 2;
+const N: usize = 64;
+/// The modes kept: `|q| ≤ 2π`, the fine grid's Nyquist (the cut-off `2π/a` with `a = 1`).
+const Q_MAX: f64 = FINE as f64 * std::f64::consts::PI;
+
+/// 2-D FFT (unnormalised) of an `n × n` row-major array, by rows then columns.
+fn fft2(planner: &mut FftPlanner<f64>, a: &mut [Complex64], n: usize, inverse: bool) {
+    let f = if inverse {
+        planner.plan_fft_inverse(n)
+    } else {
+        planner.plan_fft_forward(n)
+    };
+    for row in a.chunks_mut(n) {
+        f.process(row);
+    }
+    let mut col = vec![Complex64::new(0.0, 0.0); n];
+    for x in 0..n {
+        for y in 0..n {
+            col[y] = a[y * n + x];
+        }
+        f.process(&mut col);
+        for y in 0..n {
+            a[y * n + x] = col[y];
+        }
+    }
+}
+
+/// One branch of one mode: the frame map `A`, the Cholesky factors of the innovation and of
+/// the stationary covariance (unit variance of `n`).
+#[derive(Clone, Copy)]
+struct Branch {
+    a: [f64; 3],
+    q: [f64; 3],
+    s: [f64; 3],
+    gamma: f64,
+}
+
+fn chol([a, b, d]: [f64; 3]) -> [f64; 3] {
+    let l11 = a.max(0.0).sqrt();
+    let l21 = if l11 > 0.0 { b / l11 } else { 0.0 };
+    [l11, l21, (d - l21 * l21).max(0.0).sqrt()]
+}
+
+impl Branch {
+    fn new(gamma: f64, tau: f64, v0: f64, dt: f64) -> Self {
+        let c = 1.0 / tau;
+        let (e_g, e_c) = ((-gamma * dt).exp(), (-c * dt).exp());
+        // v0 (e^{−cΔ} − e^{−γΔ})/(γ − c), stable as γ → c.
+        let x = (gamma - c) * dt;
+        let ratio = if x.abs() < 1e-12 {
+            1.0
+        } else {
+            -(-x).exp_m1() / x
+        };
+        let a12 = v0 * e_c * dt * ratio;
+        let (suu, sun, snn) = (v0 * v0 / (gamma * (gamma + c)), v0 / (gamma + c), 1.0);
+        // Σ − AΣAᵀ with A = [[e_g, a12], [0, e_c]].
+        let asa_uu = e_g * e_g * suu + 2.0 * e_g * a12 * sun + a12 * a12 * snn;
+        let asa_un = e_g * e_c * sun + a12 * e_c * snn;
+        let asa_nn = e_c * e_c * snn;
+        Self {
+            a: [e_g, a12, e_c],
+            q: chol([suu - asa_uu, sun - asa_un, snn - asa_nn]),
+            s: chol([suu, sun, snn]),
+            gamma,
+        }
+    }
+}
+
+/// `frames` PIV fields `dt` apart of the continuum with `(B+μ, μ)`, `ζ = 1`, persistence `tau`,
+/// seen through windows of side 2 (50 % overlap) and read at the grid points.
+fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> FieldSeries {
+    let n = N * FINE;
+    let delta = 1.0 / FINE as f64;
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut planner = FftPlanner::new();
+    let modes: Vec<Option<(Vec2, [Branch; 2])>> = (0..n * n)
+        .map(|k| {
+            let (ix, iy) = (k % n, k / n);
+            let m = |i: usize| {
+                if 2 * i > n {
+                    i as f64 - n as f64
+                } else {
+                    i as f64
+                }
+            };
+            if (ix == 0 && iy == 0) || 2 * ix == n || 2 * iy == n {
+                return None;
+            }
+            let q = Vec2::new(m(ix), m(iy)) * (std::f64::consts::TAU / (n as f64 * delta));
+            let b = moduli.map(|mm| Branch::new(mm * q.norm_squared(), tau, 1.0, dt));
+            Some((q / q.norm(), b))
+        })
+        .collect();
+    // The window's W(q) on the disk |q| ≤ q_m (the fine grid's Nyquist), 0 beyond.
+    let window = Window::from_overlap([1.0, 1.0], 0.5).unwrap();
+    let weight: Vec<f64> = (0..n * n)
+        .map(|k| {
+            let (ix, iy) = (k % n, k / n);
+            let m = |i: usize| {
+                if 2 * i > n {
+                    i as f64 - n as f64
+                } else {
+                    i as f64
+                }
+            };
+            let q = [m(ix), m(iy)].map(|v| v * std::f64::consts::TAU / (n as f64 * delta));
+            if q[0].hypot(q[1]) <= Q_MAX {
+                window.transfer(q)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    // White vector noise projected on q̂ and q̂⊥, per mode: (L, T).
+    let white = |rng: &mut Pcg64, planner: &mut FftPlanner<f64>| -> Vec<[Complex64; 2]> {
+        let mut wx: Vec<Complex64> = (0..n * n)
+            .map(|_| Complex64::new(StandardNormal.sample(rng), 0.0))
+            .collect();
+        let mut wy: Vec<Complex64> = (0..n * n)
+            .map(|_| Complex64::new(StandardNormal.sample(rng), 0.0))
+            .collect();
+        fft2(planner, &mut wx, n, false);
+        fft2(planner, &mut wy, n, false);
+        modes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| match m {
+                Some((u, _)) => [wx[k] * u.x + wy[k] * u.y, -wx[k] * u.y + wy[k] * u.x],
+                None => [Complex64::new(0.0, 0.0); 2],
+            })
+            .collect()
+    };
+    // State (u, n) per mode and branch, from the stationary law.
+    let (z1, z2) = (white(&mut rng, &mut planner), white(&mut rng, &mut planner));
+    let mut state: Vec<[[Complex64; 2]; 2]> = modes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| match m {
+            Some((_, b)) => std::array::from_fn(|j| {
+                let s = b[j].s;
+                [z1[k][j] * s[0], z1[k][j] * s[1] + z2[k][j] * s[2]]
+            }),
+            None => [[Complex64::new(0.0, 0.0); 2]; 2],
+        })
+        .collect();
+    let mut out = Vec::with_capacity(frames);
+    for f in 0..frames {
+        if f > 0 {
+            let (e1, e2) = (white(&mut rng, &mut planner), white(&mut rng, &mut planner));
+            for (k, m) in modes.iter().enumerate() {
+                let Some((_, b)) = m else { continue };
+                for j in 0..2 {
+                    let ([a11, a12, a22], q) = (b[j].a, b[j].q);
+                    let [u, nn] = state[k][j];
+                    state[k][j] = [
+                        u * a11 + nn * a12 + e1[k][j] * q[0],
+                        nn * a22 + e1[k][j] * q[1] + e2[k][j] * q[2],
+                    ];
+                }
+            }
+        }
+        // v = −γ u + v0 n per branch, back on the grid.
+        let (mut vx, mut vy) = (
+            vec![Complex64::new(0.0, 0.0); n * n],
+            vec![Complex64::new(0.0, 0.0); n * n],
+        );
+        for (k, m) in modes.iter().enumerate() {
+            let Some((u, b)) = m else { continue };
+            let v: [Complex64; 2] =
+                std::array::from_fn(|j| -state[k][j][0] * b[j].gamma + state[k][j][1]);
+            vx[k] = v[0] * u.x - v[1] * u.y;
+            vy[k] = v[0] * u.y + v[1] * u.x;
+        }
+        for (k, w) in weight.iter().enumerate() {
+            vx[k] *= w;
+            vy[k] *= w;
+        }
+        fft2(&mut planner, &mut vx, n, true);
+        fft2(&mut planner, &mut vy, n, true);
+        let at = |k: usize| {
+            let k = (k / N) * FINE * n + (k % N) * FINE;
+            Vec2::new(vx[k].re, vy[k].re)
+        };
+        let v = (0..N * N).map(at).collect();
+        out.push(VelocityField::new(N, N, [1.0, 1.0], Vec2::zeros(), v).unwrap());
+    }
+    FieldSeries::new(out, dt).unwrap()
+}
+
+#[test]
+fn the_windowed_tau_fit_covers_the_persistence_time_of_continuum_dynamics() {
+    // μ = 1, (B+μ)/μ = 3.585 (the paper's soft disks), τ = 4, ζ = 1: ξ_T = 2 grid spacings,
+    // in a periodic box of 64: the continuum's integral over q stands for the box's modes to
+    // about 1 % of C(t)/C(0) (in a box of 32 with ξ_T = 4.5, few modes lie below 1/ξ_L and the
+    // integral's slow part is 4× the lattice's). Frames every τ/4, lags to 6τ, blocks of 12τ.
+    let (tau, ratio, dt, frames, blocks, max_lag, seeds) = (4.0, 3.585, 1.0, 400, 8, 25, 20);
+    let xi = f64::sqrt(tau);
+    // The modes end at q_m = 2π/a = 2π: a = 1 with the paper's cut-off.
+    let opts = FitOptions {
+        modulus_ratio: ratio,
+        cell_size: 2.0 / FINE as f64,
+        cutoff: Cutoff::Paper,
+        ..FitOptions::default()
+    };
+    let window = Window::from_overlap([1.0, 1.0], 0.5).unwrap();
+    let (mut covered, mut values) = (0, Vec::new());
+    for seed in 0..seeds {
+        let s = series([ratio, 1.0], tau, dt, frames, 77 + seed);
+        let auto = s.velocity_autocorrelation(max_lag, blocks).unwrap();
+        let sigma: Vec<f64> = auto
+            .standard_error
+            .iter()
+            .map(|e| (e / auto.value[0]).max(1e-12))
+            .collect();
+        let norm = auto.normalised();
+        let fit =
+            fit_windowed_persistence_time((&auto.lag, &norm, Some(&sigma)), xi, &opts, &window)
+                .unwrap();
+        let samples: Vec<f64> = s
+            .autocorrelation_leave_one_block_out(max_lag, blocks)
+            .unwrap()
+            .iter()
+            .map(|c| {
+                let norm: Vec<f64> = c.iter().map(|v| v / c[0]).collect();
+                fit_windowed_persistence_time((&auto.lag, &norm, Some(&sigma)), xi, &opts, &window)
+                    .unwrap()
+                    .persistence_time
+                    .value
+            })
+            .collect();
+        let t = jackknife(&fit.persistence_time, &samples, 0.95).unwrap();
+        covered += usize::from(t.interval[0] <= tau && tau <= t.interval[1]);
+        values.push(t.value);
+        println!(
+            "seed {seed}: τ = {:.3} ± {:.3} [{:.3}, {:.3}] (curvature ± {:.3})",
+            t.value,
+            t.standard_error,
+            t.interval[0],
+            t.interval[1],
+            fit.persistence_time.standard_error
+        );
+    }
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    println!("covered {covered}/{seeds}, mean τ = {mean:.3}");
+    // 20 intervals at 95 %: 16 or more hold the truth with probability 0.984.
+    assert!(
+        covered >= 16,
+        "{covered} of {seeds} intervals hold τ = {tau}"
+    );
+}
