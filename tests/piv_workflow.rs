@@ -243,3 +243,108 @@ fn a_trajectory_seen_through_piv_reads_back_exactly() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The speeds of a Gaussian field: each frame's mean speed by hand, and the distribution of
+/// `s = |v|/⟨|v|⟩` against the Rayleigh law `p(s) = (π/2) s e^{−π s²/4}` of 2-D Gaussian
+/// velocities (bin averages of the density, within five of the band's standard errors).
+#[test]
+fn the_speeds_of_a_gaussian_field() {
+    let dir = tmp("speeds");
+    write_csv(&dir, "frame,x,y,vx,vy", 60, true);
+    let res = run_piv_scene(&scene(""), &dir, &dir.join("out")).unwrap();
+    let data = swirl::analysis::read_piv_csv(
+        &dir.join("series.csv"),
+        0.5,
+        Some(swirl::analysis::Units::new("µm", "h")),
+    )
+    .unwrap();
+    let mean = res.curves.iter().find(|c| c.name == "mean_speed").unwrap();
+    for (k, f) in data.series.frames().iter().enumerate() {
+        let want = f.velocity().iter().map(|v| v.norm()).sum::<f64>() / f.velocity().len() as f64;
+        assert!((mean.y[k] - want).abs() < 1e-12 * want);
+        assert!((mean.x[k] - 0.5 * k as f64).abs() < 1e-12);
+    }
+    assert_eq!(mean.y_label, "<|v|> [µm/h]");
+    let p = res
+        .curves
+        .iter()
+        .find(|c| c.name == "speed_distribution")
+        .unwrap();
+    let cdf = |s: f64| 1.0 - (-std::f64::consts::PI * s * s / 4.0).exp();
+    // The vectors of a white field are independent: a bin of probability P among n = 60 × 480
+    // speeds has the binomial error √(P(1 − P)/n)/width on the density.
+    let n = 60.0 * 480.0;
+    let (mut band2, mut binom2) = (0.0, 0.0);
+    for ((s, d), se) in p.x.iter().zip(&p.y).zip(&p.se) {
+        let prob = cdf(s + 0.05) - cdf(s - 0.05);
+        let binomial = (prob * (1.0 - prob) / n).sqrt() / 0.1;
+        assert!(
+            (d - prob / 0.1).abs() < 4.0 * binomial + 1e-9,
+            "P({s}) = {d} vs {} ± {binomial}",
+            prob / 0.1
+        );
+        band2 += se * se;
+        binom2 += binomial * binomial;
+    }
+    // The band (from 6 blocks of frames) has the binomial size on average.
+    let ratio = (band2 / binom2).sqrt();
+    assert!((0.6..1.6).contains(&ratio), "band / binomial = {ratio}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `swirl experiment` on two series: each series' folder holds the PIV scene's results, and the
+/// report's numbers are those results.
+#[test]
+fn the_experiment_command_reports_each_series() {
+    let dir = tmp("experiment");
+    write_csv(&dir, "frame,x [µm],y [µm],vx [µm/h],vy [µm/h]", 60, false);
+    std::fs::copy(dir.join("series.csv"), dir.join("second.csv")).unwrap();
+    let out = dir.join("out");
+    let args = ["swirl", "experiment"]
+        .into_iter()
+        .map(String::from)
+        .chain([
+            dir.join("series.csv").display().to_string(),
+            dir.join("second.csv").display().to_string(),
+            "--frame-interval".into(),
+            "0.5".into(),
+            "--blocks".into(),
+            "6".into(),
+            "--window".into(),
+            "16".into(),
+            "--no-plots".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ]);
+    let code = swirl::cli::main_from(args);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The same series as a scene: the report carries its windowed ξ_T and τ, and its failures
+    // (the exit code says whether there were any).
+    let text = "name = \"s\"\n[piv]\ncsv = \"series.csv\"\nframe_interval = 0.5\n[fit]\nblocks = 6\nwindow = 16.0\n";
+    let s = PivScene::from_toml(text, "s.toml").unwrap();
+    let res = run_piv_scene(&s, &dir, &dir.join("scene")).unwrap();
+    let failed = !res.failures.is_empty();
+    assert_eq!(code == std::process::ExitCode::SUCCESS, !failed);
+    assert_eq!(report.contains("## Fits that failed"), failed);
+    for f in &res.failures {
+        assert_eq!(report.matches(f.as_str()).count(), 2, "{f}");
+    }
+    let w = res.windowed.unwrap();
+    let [xi, se, lo, hi] = w.xi_transverse;
+    let row = format!("{xi:.4} ± {se:.2} [{lo:.4}, {hi:.4}] µm");
+    assert_eq!(report.matches(&row).count(), 2, "{row} in\n{report}");
+    // τ: in the report when it was fitted, "failed" in its cell when not.
+    match w.persistence_time {
+        Some([t, ..]) => assert!(report.contains(&format!("{t:.4} ±")), "{report}"),
+        None => assert!(report.contains("failed (see below)"), "{report}"),
+    }
+    for stem in ["series", "second"] {
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(stem).join("results.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(json["windowed"]["xi_transverse"][0].as_f64().unwrap(), xi);
+        assert!(out.join(stem).join("speed_distribution.csv").exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -12,6 +12,7 @@
 
 mod analyse;
 mod bench;
+mod experiment;
 mod inspect;
 mod inspect_predict;
 pub mod plot;
@@ -30,6 +31,7 @@ use clap::{Parser, Subcommand};
 
 pub use analyse::{AnalyseArgs, Measure};
 pub use bench::BenchArgs;
+pub use experiment::ExperimentArgs;
 pub use inspect::{InspectArgs, InspectModel};
 pub use reproduce::{ReproduceArgs, Scale};
 pub use run::RunArgs;
@@ -67,6 +69,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Reproduce the paper's figures, with a report of its stated values beside swirl's.
     Reproduce(ReproduceArgs),
+    /// The experiment workflow on PIV series: curves, the paper's and the windowed fits, a
+    /// report.
+    Experiment(ExperimentArgs),
 }
 
 /// The default output folder of a scene named `name`: `runs/NAME`, relative to the working
@@ -98,5 +103,6 @@ where
         Command::Bench(a) => bench::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Sweep(a) => sweep::run(&a),
+        Command::Experiment(a) => experiment::run(&a),
     }
 }

@@ -38,6 +38,7 @@ mod observe;
 mod output;
 mod pause;
 mod piv;
+mod piv_speed;
 mod piv_view;
 mod predict;
 mod results;

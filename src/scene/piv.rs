@@ -158,7 +158,8 @@ pub struct PivResults {
     pub shear_over_friction: Option<f64>,
     /// Each fit that failed, named, with the reason.
     pub failures: Vec<String>,
-    /// Curves: G(q), C_vv(r), autocorrelation.
+    /// Curves: G(q), C_vv(r), the autocorrelation, the mean speed over time and the speed
+    /// distribution.
     pub curves: Vec<Curve>,
 }
 
@@ -360,6 +361,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     })?;
     let (series, units) = piv_series(scene, base)?;
     let m = measure(&series, &scene.fit)?;
+    let speeds = super::piv_speed::speed_curves(&series, &units, scene.fit.blocks)?;
     let f = &scene.fit;
     let opts = paper_options(f, m.spacing);
     let mut failures = Vec::new();
@@ -414,7 +416,9 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         failures,
         curves: {
             let windowed_g = windowed.map(|(w, setup)| windowed_prediction(&m, &w, &setup));
-            piv_curves(&units, m, (predictions, windowed_g), (norm, sigma))
+            let mut c = piv_curves(&units, m, (predictions, windowed_g), (norm, sigma));
+            c.extend(speeds);
+            c
         },
     };
     let json = serde_json::to_string_pretty(&res)?;
@@ -573,11 +577,18 @@ fn windowed_fit(
     Ok((fit_windowed_structure(data, &setup)?, setup))
 }
 
-/// The windowed fit's `A Σ_K |W(q+K)|² S + N` on every measured shell.
+/// The windowed fit's `A Σ_K |W(q+K)|² S + N` on the shells it fitted (NaN beyond `q_max`:
+/// the fit says nothing there).
 fn windowed_prediction(m: &Measured, w: &WindowedFit, setup: &WindowedSetup) -> Vec<f64> {
     m.shell_vectors
         .iter()
         .map(|sh| {
+            if sh
+                .iter()
+                .any(|q| q[0].hypot(q[1]) > w.q_max * (1.0 + 1e-12))
+            {
+                return f64::NAN;
+            }
             let shape = swirl_continuum::window::windowed_shape(setup, sh, w.xi_transverse.value);
             w.amplitude.value * shape + w.floor.value
         })
@@ -785,13 +796,20 @@ fn structure_curve(
              of the shell's lattice vectors, shell_centre its centre, vectors their number"
                 .into(),
             "standard_error: from blocks of consecutive frames".into(),
+            "paper's single-parameter fit: the continuum's G(q)/<|v|²> with the amplitude tied to \
+             its <|v|²> (physics §6), no window"
+                .into(),
+            "windowed fit: A Σ_K |W(q+K)|² S(|q+K|) + N, the continuum seen through the PIV \
+             window W and the grid's aliases K, with free amplitude A and floor N; NaN beyond \
+             the fitted q_max"
+                .into(),
         ],
         log_axes: [true, true],
         predictions: fits,
     }
 }
 
-/// The three curves, normalised by `⟨|v|²⟩`, in the data's units; `normalised` is the
+/// G(q), C_vv(r) and the autocorrelation, normalised by `⟨|v|²⟩`, in the data's units; `normalised` is the
 /// autocorrelation over its value at 0 with its errors.
 fn piv_curves(
     p: &Units,

@@ -1,0 +1,230 @@
+//! `swirl experiment PIV.csv… --frame-interval T [options]` (also `cargo xtask experiment`): the
+//! experiment workflow of physics §6 on one or several PIV series side by side — per series the
+//! measured `G(q)`, `C_vv(r)`, autocorrelation, mean speed and speed distribution with the
+//! paper's single-parameter fits and the windowed fits (CSV + SVG in `OUT/STEM/`), `G(q)` of
+//! every series on one plot, and one `report.md` with the fitted numbers and intervals.
+//!
+//! Not yet here (issue #22 stays open): the quiver plot of a frame, `F_s` of tracers advected
+//! through the field, `--moduli-from` a scene, and `--simulate`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use crate::scene::{PivFit, PivResults, PivScene, PivSource, run_piv_scene};
+
+/// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
+/// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
+#[derive(Debug, clap::Args)]
+pub struct ExperimentArgs {
+    /// PIV series as CSV (`frame,x,y,vx,vy`, units in the header as `x [µm]`, `vx [µm/h]`),
+    /// one per experiment.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Time between frames, in the series' time unit (the paper's: 1/6 h).
+    #[arg(long, value_name = "T")]
+    pub frame_interval: f64,
+    /// `(B+μ)/μ` held in the fits (the paper's soft-disk value 4.3).
+    #[arg(long, default_value_t = 4.3, value_name = "R")]
+    pub modulus_ratio: f64,
+    /// Side of the PIV interrogation window (length; default: from the overlap and the grid).
+    #[arg(long, value_name = "W", conflicts_with = "overlap")]
+    pub window: Option<f64>,
+    /// Overlap of neighbouring windows (default 0.5).
+    #[arg(long, value_name = "F")]
+    pub overlap: Option<f64>,
+    /// Largest |q| of the windowed fit (1/length; default where the window's |W|² is ½).
+    #[arg(long, value_name = "Q")]
+    pub q_max: Option<f64>,
+    /// Cell size `a` of the paper's fit's cut-off 2π/a (length; default the grid spacing with
+    /// the mode-count cut-off).
+    #[arg(long, value_name = "A")]
+    pub cell_size: Option<f64>,
+    /// Blocks of frames for the standard errors and the jackknife.
+    #[arg(long, default_value_t = 12, value_name = "B")]
+    pub blocks: usize,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write no SVG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Runs `experiment`; a series whose fits failed is reported and makes the exit code 1.
+pub fn run(a: &ExperimentArgs) -> ExitCode {
+    match experiment(a) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(m) => {
+            eprintln!("error: {m}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The PIV scene of one series, checked as a scene file would be.
+fn scene(a: &ExperimentArgs, file: &Path) -> Result<(String, PivScene), String> {
+    let stem = file
+        .file_stem()
+        .map_or("series".into(), |s| s.to_string_lossy().into_owned());
+    let path = std::fs::canonicalize(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let s = PivScene {
+        name: stem.clone(),
+        description: format!("experiment {}", file.display()),
+        seed: 0,
+        piv: PivSource {
+            synthetic: None,
+            csv: Some(path.display().to_string()),
+            frame_interval: a.frame_interval,
+            length_unit: None,
+            time_unit: None,
+        },
+        fit: PivFit {
+            modulus_ratio: a.modulus_ratio,
+            cell_size: a.cell_size,
+            max_lag: None,
+            blocks: a.blocks,
+            window: a.window,
+            overlap: a.overlap,
+            q_max: a.q_max,
+        },
+    };
+    // The same checks, with the keys named, as a scene file gets.
+    let text = toml::to_string(&s).map_err(|e| e.to_string())?;
+    PivScene::from_toml(&text, &format!("{} (command line)", file.display()))
+        .map(|s| (stem, s))
+        .map_err(|e| e.to_string())
+}
+
+fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| super::report::output_root().join("experiment"));
+    let mut done: Vec<(String, PivResults)> = Vec::new();
+    for file in &a.files {
+        let (stem, s) = scene(a, file)?;
+        let dir = out.join(&stem);
+        eprintln!(
+            "{}: measuring and fitting into {}",
+            file.display(),
+            dir.display()
+        );
+        let res = run_piv_scene(&s, Path::new("/"), &dir).map_err(|e| e.to_string())?;
+        if !a.no_plots {
+            super::run::plot_all(&res.curves, &stem, &dir)?;
+        }
+        for f in &res.failures {
+            eprintln!("  {f}");
+        }
+        done.push((stem, res));
+    }
+    if !a.no_plots {
+        structure_overlay(&done, &out)?;
+    }
+    let report = report(&done, a);
+    super::report::write_atomic(&out.join("report.md"), report.as_bytes())
+        .map_err(|e| format!("{}: {e}", out.join("report.md").display()))?;
+    println!("{report}");
+    println!("outputs in {}", out.display());
+    Ok(done.iter().all(|(_, r)| r.failures.is_empty()))
+}
+
+/// `G(q)/⟨|v|²⟩` of every series on one log–log plot, `OUT/velocity_structure.svg`.
+fn structure_overlay(done: &[(String, PivResults)], out: &Path) -> Result<(), String> {
+    use super::plot::{Figure, Legend, Mark, Point, Series, figure};
+    let series = done
+        .iter()
+        .enumerate()
+        .filter_map(|(k, (stem, r))| {
+            let c = r.curves.iter().find(|c| c.name == "velocity_structure")?;
+            Some(Series {
+                label: stem.clone(),
+                colour: k,
+                mark: Mark::Bars,
+                points: Point::along(&c.x, &|i| (c.y[i], c.se[i])),
+            })
+        })
+        .collect();
+    let first = done
+        .first()
+        .and_then(|(_, r)| r.curves.first())
+        .ok_or("no series")?;
+    let fig = Figure {
+        title: "G(q)/<|v|²> of each experiment".into(),
+        x_label: first.x_label.clone(),
+        y_label: first.y_label.clone(),
+        series,
+        legend: Legend::LowerLeft,
+        linear_y: false,
+    };
+    figure(&fig, &out.join("velocity_structure.svg"))
+}
+
+/// `value ± se [lo, hi] unit`, or the reason it is missing.
+fn cell(x: Option<[f64; 4]>, unit: &str) -> String {
+    match x {
+        Some([v, se, lo, hi]) => format!("{v:.4} ± {se:.2} [{lo:.4}, {hi:.4}] {unit}"),
+        None => "failed (see below)".into(),
+    }
+}
+
+/// The report: inputs, the fits side by side, failures, what each file holds.
+fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
+    let mut s = String::from("# swirl experiment report\n\n");
+    let _ = writeln!(
+        s,
+        "(B+μ)/μ = {} held in every fit; 95 % intervals. The windowed fits' errors come from \
+         the jackknife over {} blocks of frames (physics §6).\n",
+        a.modulus_ratio, a.blocks
+    );
+    s.push_str(
+        "| series | frames | grid spacing | masked vectors | units |\n|---|---|---|---|---|\n",
+    );
+    for (stem, r) in done {
+        let (l, t) = &r.units;
+        let [dx, dy] = r.grid_spacing;
+        let _ = writeln!(
+            s,
+            "| {stem} | {} | {dx} × {dy} {l} | {} | {l}, {t} |",
+            r.frames, r.masked
+        );
+    }
+    s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|\n");
+    for (stem, r) in done {
+        let (l, t) = &r.units;
+        let w = r.windowed.as_ref();
+        let window = w.and_then(|w| w.window).map_or("—".into(), |[x, y]| {
+            format!(
+                "{x} × {y} {l}, |q| ≤ {:.4} 1/{l}",
+                w.map_or(0.0, |w| w.q_max)
+            )
+        });
+        let _ = writeln!(
+            s,
+            "| {stem} | {} | {} | {window} | {} | {} |",
+            cell(r.xi_transverse, l),
+            cell(w.map(|w| w.xi_transverse), l),
+            cell(w.and_then(|w| w.persistence_time), t),
+            w.and_then(|w| w.shear_over_friction)
+                .map_or("—".into(), |m| format!("{m:.4} {l}²/{t}")),
+        );
+    }
+    let failures: Vec<String> = done
+        .iter()
+        .flat_map(|(stem, r)| r.failures.iter().map(move |f| format!("* {stem}: {f}")))
+        .collect();
+    if !failures.is_empty() {
+        s.push_str("\n## Fits that failed\n\n");
+        s.push_str(&failures.join("\n"));
+        s.push('\n');
+    }
+    s.push_str(
+        "\n## Files\n\nPer series, in its folder: `velocity_structure.csv` (B), \
+         `velocity_correlation.csv` (C), `velocity_autocorrelation.csv` (D), `mean_speed.csv` \
+         (E), `speed_distribution.csv` (G), `results.json`, and `plots/`. \
+         `velocity_structure.svg` here draws every series' G(q).\n",
+    );
+    s
+}

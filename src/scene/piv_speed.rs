@@ -1,0 +1,111 @@
+//! The speeds of a PIV series (paper Fig. 4E and 4G): the mean speed of each frame over time,
+//! and the distribution of `s = |v|/⟨|v|⟩` (each frame's speeds over its own mean speed) with a
+//! band of one standard error from blocks of consecutive frames.
+
+use swirl_analysis::{FieldSeries, Units, block_mean_se};
+
+use super::{Curve, SceneError};
+
+/// Bins of the speed distribution over `0 ≤ s < S_MAX`.
+const BINS: usize = 40;
+const S_MAX: f64 = 4.0;
+
+/// `⟨|v|⟩` per frame over its unmasked vectors (length/time), or an error naming the frame when
+/// it has none that move.
+fn mean_speeds(series: &FieldSeries) -> Result<Vec<f64>, SceneError> {
+    series
+        .frames()
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let (sum, n) = (0..f.velocity().len())
+                .filter(|&i| f.is_valid(i))
+                .fold((0.0, 0usize), |(s, n), i| {
+                    (s + f.velocity()[i].norm(), n + 1)
+                });
+            if n == 0 || sum <= 0.0 {
+                return Err(SceneError::Analysis(swirl_analysis::Error::NotEnoughData {
+                    what: if n == 0 {
+                        "vectors in a frame (all masked)"
+                    } else {
+                        "moving vectors in a frame"
+                    },
+                    have: k,
+                    need: 1,
+                }));
+            }
+            Ok(sum / n as f64)
+        })
+        .collect()
+}
+
+/// The mean speed over time and the speed distribution, in `units`, with `blocks` blocks.
+pub(crate) fn speed_curves(
+    series: &FieldSeries,
+    units: &Units,
+    blocks: usize,
+) -> Result<[Curve; 2], SceneError> {
+    let means = mean_speeds(series)?;
+    let dt = series.frame_interval();
+    let width = S_MAX / BINS as f64;
+    // Per frame: the density of s in each bin.
+    let per_frame: Vec<Vec<f64>> = series
+        .frames()
+        .iter()
+        .zip(&means)
+        .map(|(f, m)| {
+            let mut counts = vec![0.0; BINS];
+            let mut n = 0usize;
+            for (_, v) in f
+                .velocity()
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| f.is_valid(*i))
+            {
+                n += 1;
+                if let Some(c) = counts.get_mut((v.norm() / m / width) as usize) {
+                    *c += 1.0;
+                }
+            }
+            counts.iter().map(|c| c / (n as f64 * width)).collect()
+        })
+        .collect();
+    let (mut density, mut se) = (Vec::with_capacity(BINS), Vec::with_capacity(BINS));
+    for b in 0..BINS {
+        let series: Vec<f64> = per_frame.iter().map(|d| d[b]).collect();
+        let (m, e) = block_mean_se(&series, blocks.min(series.len()))?;
+        density.push(m);
+        se.push(e);
+    }
+    let (l, t) = (&units.length, &units.time);
+    let speed = Curve {
+        name: "mean_speed".into(),
+        x_label: format!("t [{t}]"),
+        y_label: format!("<|v|> [{l}/{t}]"),
+        x: (0..means.len()).map(|k| k as f64 * dt).collect(),
+        y: means,
+        se: vec![0.0; series.frames().len()],
+        notes: vec![
+            "<|v|>: the mean speed of each frame over its unmasked vectors; t: the frame's time \
+             from the first; standard_error: none (one frame's spatial mean)"
+                .into(),
+        ],
+        ..Curve::default()
+    };
+    let distribution = Curve {
+        name: "speed_distribution".into(),
+        x_label: "|v|/<|v|>".into(),
+        y_label: "P(|v|/<|v|>)".into(),
+        x: (0..BINS).map(|b| (b as f64 + 0.5) * width).collect(),
+        y: density,
+        se,
+        notes: vec![
+            "P(|v|/<|v|>): the density of each frame's speeds over that frame's mean speed, in bins \
+             of 0.1 centred at |v|/<|v|>, averaged over frames"
+                .into(),
+            "standard_error: the band over frames, from blocks of consecutive frames".into(),
+        ],
+        ..Curve::default()
+    };
+    Ok([speed, distribution])
+}
