@@ -348,3 +348,45 @@ fn the_experiment_command_reports_each_series() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Panel A: the first frame drawn as one arrow (shaft and head) per present vector and one
+/// cross (two strokes) per masked one.
+#[test]
+fn the_field_of_view_draws_each_vector() {
+    let dir = tmp("quiver");
+    write_csv(&dir, "frame,x,y,vx,vy", 8, false);
+    let text = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // Mask every 7th vector of frame 0 (480 vectors: 69 masked).
+    for (i, l) in lines.iter_mut().enumerate().skip(1).take(480) {
+        if (i - 1) % 7 == 0 {
+            let p: Vec<&str> = l.split(',').collect();
+            *l = format!("{},{},{},NaN,NaN", p[0], p[1], p[2]);
+        }
+    }
+    std::fs::write(dir.join("series.csv"), lines.join("\n") + "\n").unwrap();
+    let out = dir.join("out");
+    let args = ["swirl", "experiment"]
+        .into_iter()
+        .map(String::from)
+        .chain([
+            dir.join("series.csv").display().to_string(),
+            "--frame-interval".into(),
+            "0.5".into(),
+            "--blocks".into(),
+            "2".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ]);
+    let _ = swirl::cli::main_from(args);
+    let svg = std::fs::read_to_string(out.join("series/plots/field_of_view.svg")).unwrap();
+    let (valid, masked) = (480 - 69, 69);
+    assert_eq!(svg.matches("<line").count(), 2 * masked);
+    let polylines = svg.matches("<polyline").count();
+    // Two per arrow, and a few for the axes.
+    assert!(
+        (2 * valid..2 * valid + 40).contains(&polylines),
+        "{polylines} polylines"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -4,8 +4,10 @@
 //! paper's single-parameter fits and the windowed fits (CSV + SVG in `OUT/STEM/`), `G(q)` of
 //! every series on one plot, and one `report.md` with the fitted numbers and intervals.
 //!
-//! Not yet here (issue #22 stays open): the quiver plot of a frame, `F_s` of tracers advected
-//! through the field, `--moduli-from` a scene, and `--simulate`.
+//! Panel A, the first frame as arrows with its mask, is `OUT/STEM/plots/field_of_view.svg`.
+//!
+//! Not yet here (issue #22 stays open): `F_s` of tracers advected through the field,
+//! `--moduli-from` a scene, and `--simulate`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -114,6 +116,7 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
         let res = run_piv_scene(&s, Path::new("/"), &dir).map_err(|e| e.to_string())?;
         if !a.no_plots {
             super::run::plot_all(&res.curves, &stem, &dir)?;
+            first_frame_quiver(file, a.frame_interval, (&stem, &res), &dir)?;
         }
         for f in &res.failures {
             eprintln!("  {f}");
@@ -129,6 +132,27 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
     println!("{report}");
     println!("outputs in {}", out.display());
     Ok(done.iter().all(|(_, r)| r.failures.is_empty()))
+}
+
+/// Panel A: the series' first frame as arrows, `DIR/plots/field_of_view.svg`.
+fn first_frame_quiver(
+    file: &Path,
+    frame_interval: f64,
+    (stem, res): (&str, &PivResults),
+    dir: &Path,
+) -> Result<(), String> {
+    let (l, t) = &res.units;
+    let data =
+        swirl_analysis::read_piv_csv_or(file, frame_interval, swirl_analysis::Units::new(l, t))
+            .map_err(|e| e.to_string())?;
+    let first = &data.series.frames()[0];
+    let title = format!("{stem}: frame 0");
+    super::quiver::quiver(
+        first,
+        &title,
+        (l, t),
+        &dir.join("plots").join("field_of_view.svg"),
+    )
 }
 
 /// `G(q)/⟨|v|²⟩` of every series on one log–log plot, `OUT/velocity_structure.svg`.
@@ -223,7 +247,8 @@ fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
     s.push_str(
         "\n## Files\n\nPer series, in its folder: `velocity_structure.csv` (B), \
          `velocity_correlation.csv` (C), `velocity_autocorrelation.csv` (D), `mean_speed.csv` \
-         (E), `speed_distribution.csv` (G), `results.json`, and `plots/`. \
+         (E), `speed_distribution.csv` (G), `results.json`, and `plots/` (with \
+         `field_of_view.svg`, A: the first frame's arrows and its masked vectors). \
          `velocity_structure.svg` here draws every series' G(q).\n",
     );
     s

@@ -17,6 +17,7 @@ mod inspect;
 mod inspect_predict;
 pub mod plot;
 pub mod plot_map;
+mod quiver;
 pub mod report;
 mod reproduce;
 mod run;
