@@ -1515,6 +1515,33 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             })],
         ),
         (
+            "tracer_self_intermediate",
+            vec![
+                Box::new(|| {
+                    let f = field(4, 4).unwrap();
+                    let s = an::FieldSeries::new(vec![f.clone(), f], 1.0).unwrap();
+                    let set = an::TracerSettings {
+                        stride: 1,
+                        max_lag: 1,
+                        substeps: 1,
+                        blocks: 2,
+                    };
+                    err(an::tracer_self_intermediate(&s, NAN, set))
+                }),
+                Box::new(|| {
+                    let f = field(4, 4).unwrap();
+                    let s = an::FieldSeries::new(vec![f.clone(), f], 1.0).unwrap();
+                    let set = an::TracerSettings {
+                        stride: 0,
+                        max_lag: 1,
+                        substeps: 1,
+                        blocks: 2,
+                    };
+                    err(an::tracer_self_intermediate(&s, 1.0, set))
+                }),
+            ],
+        ),
+        (
             "PivView::new",
             vec![
                 Box::new(|| err(an::PivView::new(bx(), NAN, 0.5))),

@@ -6,8 +6,9 @@
 //!
 //! Panel A, the first frame as arrows with its mask, is `OUT/STEM/plots/field_of_view.svg`.
 //!
-//! Not yet here (issue #22 stays open): `F_s` of tracers advected through the field,
-//! `--moduli-from` a scene, and `--simulate`.
+//! Panel F, `F_s` of tracers carried by the field, is `self_intermediate_scattering.csv`.
+//!
+//! Not yet here (issue #22 stays open): `--moduli-from` a scene, and `--simulate`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -215,6 +216,17 @@ fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
             r.frames, r.masked
         );
     }
+    s.push_str("\n| series | τ_α of tracers (F_s < 0.5) | at q |\n|---|---|---|\n");
+    for (stem, r) in done {
+        let (l, t) = &r.units;
+        let cell = r.tau_alpha.map_or("failed (see below)".into(), |a| {
+            format!("{} {:.4} {t}", if a.reached { "=" } else { "≥" }, a.value)
+        });
+        let q = r
+            .tau_alpha
+            .map_or("—".into(), |a| format!("{:.4} 1/{l}", a.q));
+        let _ = writeln!(s, "| {stem} | {cell} | {q} |");
+    }
     s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = &r.units;
@@ -248,7 +260,8 @@ fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
         "\n## Files\n\nPer series, in its folder: `velocity_structure.csv` (B), \
          `velocity_correlation.csv` (C), `velocity_autocorrelation.csv` (D), `mean_speed.csv` \
          (E), `speed_distribution.csv` (G), `results.json`, and `plots/` (with \
-         `field_of_view.svg`, A: the first frame's arrows and its masked vectors). \
+         `field_of_view.svg`, A: the first frame's arrows and its masked vectors), and \
+         `self_intermediate_scattering.csv` (F: tracers carried by the field). \
          `velocity_structure.svg` here draws every series' G(q).\n",
     );
     s

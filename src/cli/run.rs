@@ -168,6 +168,13 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
             "  τ = {tau:.4} ± {tse:.4} {tu} (95 %: {tlo:.4} – {thi:.4}), μ/ζ = {mz:.4} {lu}²/{tu}"
         );
     }
+    if let Some(t) = &res.tau_alpha {
+        let at_least = if t.reached { "=" } else { "≥" };
+        println!(
+            "  tracers carried by the field: τ_α {at_least} {:.4} {tu} (F_s at q = {:.4} 1/{lu})",
+            t.value, t.q
+        );
+    }
     for f in &res.failures {
         eprintln!("{f}");
     }

@@ -156,8 +156,11 @@ pub struct PivResults {
     pub persistence_time: Option<[f64; 4]>,
     /// `μ/ζ = ξ_T²/τ`.
     pub shear_over_friction: Option<f64>,
-    /// Each fit that failed, named, with the reason.
+    /// Each fit that failed, named, with the reason (and the tracers', if they could not be
+    /// followed).
     pub failures: Vec<String>,
+    /// `τ_α` of the tracers' `F_s` (panel F).
+    pub tau_alpha: Option<TracerRelaxation>,
     /// Curves: G(q), C_vv(r), the autocorrelation, the mean speed over time and the speed
     /// distribution.
     pub curves: Vec<Curve>,
@@ -188,6 +191,27 @@ impl WindowedReport {
             q_max: w.q_max,
             jackknife_blocks: blocks,
         }
+    }
+}
+
+/// `τ_α` of tracers carried by a PIV field: the first lag with `F_s(q, t) < 0.5`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TracerRelaxation {
+    /// The wave number (1/length).
+    pub q: f64,
+    /// `τ_α` (time unit), or the longest lag when `F_s` never fell below 0.5.
+    pub value: f64,
+    /// Whether `F_s` fell below 0.5 (`false`: `τ_α` is at least `value`).
+    pub reached: bool,
+}
+
+impl TracerRelaxation {
+    fn new(q: f64, r: swirl_analysis::Relaxation) -> Self {
+        let (value, reached) = match r {
+            swirl_analysis::Relaxation::Reached(t) => (t, true),
+            swirl_analysis::Relaxation::AtLeast(t) => (t, false),
+        };
+        Self { q, value, reached }
     }
 }
 
@@ -362,6 +386,8 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     let (series, units) = piv_series(scene, base)?;
     let m = measure(&series, &scene.fit)?;
     let speeds = super::piv_speed::speed_curves(&series, &units, scene.fit.blocks)?;
+    let a = scene.fit.cell_size.unwrap_or(m.spacing);
+    let tracers = super::piv_speed::tracer_curve(&series, &units, (a, scene.fit.blocks));
     let f = &scene.fit;
     let opts = paper_options(f, m.spacing);
     let mut failures = Vec::new();
@@ -369,25 +395,13 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         list: &mut failures,
         units: &units,
     };
-    let gs = &m.structure;
-    let xi = keep.keep(fit_correlation_length(
-        &gs.q,
-        &gs.mean,
-        Some(&gs.standard_error),
-        &opts,
-    ));
     let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
-    let tau = xi.and_then(|xi| {
-        keep.keep(fit_persistence_time(
-            &m.autocorrelation.lag,
-            &norm,
-            Some(&sigma),
-            xi.xi_transverse.value,
-            &opts,
-        ))
-    });
+    let (xi, tau) = paper_fits(&m, &opts, &mut keep);
     let (windowed, windowed_tau) =
         windowed_fits(&m, (f, scene.piv.synthetic.is_some()), &opts, &mut keep);
+    if let Err(e) = &tracers {
+        keep.list.push(format!("the tracers' F_s (panel F): {e}"));
+    }
     let predictions = match (&xi, &tau) {
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
         _ => None,
@@ -418,13 +432,47 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             let windowed_g = windowed.map(|(w, setup)| windowed_prediction(&m, &w, &setup));
             let mut c = piv_curves(&units, m, (predictions, windowed_g), (norm, sigma));
             c.extend(speeds);
+            c.extend(tracers.as_ref().ok().map(|t| t.0.clone()));
             c
         },
+        tau_alpha: tracers
+            .as_ref()
+            .ok()
+            .map(|&(_, q, r)| TracerRelaxation::new(q, r)),
     };
     let json = serde_json::to_string_pretty(&res)?;
     write_atomic(&out.join("results.json"), json.as_bytes())?;
     write_curves(&res.curves, out)?;
     Ok(res)
+}
+
+/// The paper's two fits: `ξ_T` from `G(q)`, then `τ` at it from the autocorrelation.
+fn paper_fits(
+    m: &Measured,
+    opts: &FitOptions,
+    keep: &mut Failures<'_>,
+) -> (
+    Option<swirl_continuum::fits::StructureFit>,
+    Option<swirl_continuum::fits::AutocorrelationFit>,
+) {
+    let gs = &m.structure;
+    let xi = keep.keep(fit_correlation_length(
+        &gs.q,
+        &gs.mean,
+        Some(&gs.standard_error),
+        opts,
+    ));
+    let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
+    let tau = xi.and_then(|xi| {
+        keep.keep(fit_persistence_time(
+            &m.autocorrelation.lag,
+            &norm,
+            Some(&sigma),
+            xi.xi_transverse.value,
+            opts,
+        ))
+    });
+    (xi, tau)
 }
 
 /// The paper's method's settings: `a` the cell size when given (cut-off `2π/a`), else the grid

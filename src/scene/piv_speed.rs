@@ -1,6 +1,7 @@
-//! The speeds of a PIV series (paper Fig. 4E and 4G): the mean speed of each frame over time,
-//! and the distribution of `s = |v|/⟨|v|⟩` (each frame's speeds over its own mean speed) with a
-//! band of one standard error from blocks of consecutive frames.
+//! The speeds and trajectories of a PIV series (paper Fig. 4E, 4G and the SI's F_s): the mean
+//! speed of each frame over time; the distribution of `s = |v|/⟨|v|⟩` (each frame's speeds over
+//! its own mean speed) with a band of one standard error from blocks of consecutive frames; and
+//! `F_s(q, t)` of tracers carried by the field ([`swirl_analysis::tracer_self_intermediate`]).
 
 use swirl_analysis::{FieldSeries, Units, block_mean_se};
 
@@ -108,4 +109,45 @@ pub(crate) fn speed_curves(
         ..Curve::default()
     };
     Ok([speed, distribution])
+}
+
+/// `F_s(q, t)` of tracers advected through the field, `q = 2π/a` (`a` the cell size, or the
+/// grid spacing), lags to half the series (or while tracers remain), origins every `T/24`
+/// frames, and its `τ_α`.
+pub(crate) fn tracer_curve(
+    series: &FieldSeries,
+    units: &Units,
+    (a, blocks): (f64, usize),
+) -> Result<(Curve, f64, swirl_analysis::Relaxation), SceneError> {
+    let t = series.frames().len();
+    let settings = swirl_analysis::TracerSettings {
+        stride: (t / 24).max(1),
+        max_lag: (t / 2).max(1),
+        substeps: 2,
+        blocks,
+    };
+    let q = std::f64::consts::TAU / a;
+    let fs = swirl_analysis::tracer_self_intermediate(series, q, settings)?;
+    let relaxation = swirl_analysis::relaxation_time(&fs);
+    let curve = Curve {
+        name: "self_intermediate_scattering".into(),
+        x_label: format!("t [{}]", units.time),
+        y_label: "F_s(q, t)".into(),
+        notes: vec![
+            format!(
+                "F_s(q, t) = <cos q·Δr> of tracers started at every grid point every {} frames \
+                 and carried by the field (bilinear in space, linear in time, midpoint rule with \
+                 2 steps per frame), over 16 directions of q, q = 2π/{a} = {q:.5} 1/{}; a tracer \
+                 that would leave the field or meet a masked vector stops and no longer counts",
+                settings.stride, units.length
+            ),
+            "standard_error: from blocks of consecutive time origins".into(),
+        ],
+        x: fs.lag,
+        y: fs.value,
+        se: fs.standard_error,
+        log_axes: [true, false],
+        ..Curve::default()
+    };
+    Ok((curve, q, relaxation))
 }

@@ -34,6 +34,7 @@ mod piv_tools;
 mod snapshot;
 mod structure;
 mod time;
+mod tracers;
 
 pub use error::Error;
 pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
@@ -51,3 +52,4 @@ pub use time::{
     VelocityAutocorrelation, WaveShell, cell_path, isotropic_wave_vectors, relaxation_time,
     wave_shell,
 };
+pub use tracers::{TracerSettings, tracer_self_intermediate};

@@ -474,3 +474,104 @@ fn windows_over_cells_average_the_cells_inside_them() {
     );
     assert!(view.sample(&pos, &vel[1..]).is_err());
 }
+
+/// Tracers in a uniform flow `(u, 0)` move `u t` exactly (bilinear and linear interpolation of a
+/// constant), so `F_s(q, t)` is the mean over the 16 directions of `cos(q u t cos θ)` whichever
+/// tracers remain; a masked column stops those that reach it.
+#[test]
+fn tracers_in_a_uniform_flow() {
+    let (nx, ny, u) = (20, 6, 0.3);
+    let frame = |masked_column: Option<usize>| {
+        let v = (0..nx * ny)
+            .map(|k| match masked_column {
+                Some(c) if k % nx == c => Vec2::new(f64::NAN, f64::NAN),
+                _ => Vec2::new(u, 0.0),
+            })
+            .collect();
+        swirl_analysis::VelocityField::new(nx, ny, [1.0, 1.0], Vec2::zeros(), v).unwrap()
+    };
+    let s = FieldSeries::new(vec![frame(None); 30], 0.5).unwrap();
+    let settings = swirl_analysis::TracerSettings {
+        stride: 3,
+        max_lag: 12,
+        substeps: 4,
+        blocks: 4,
+    };
+    let q = 2.0;
+    let fs = swirl_analysis::tracer_self_intermediate(&s, q, settings).unwrap();
+    for (l, f) in fs.value.iter().enumerate() {
+        let d = u * 0.5 * l as f64;
+        let want = (0..16)
+            .map(|a| (q * d * (std::f64::consts::PI * a as f64 / 16.0).cos()).cos())
+            .sum::<f64>()
+            / 16.0;
+        assert!((f - want).abs() < 1e-12, "lag {l}: {f} vs {want}");
+    }
+    assert_eq!(fs.value[0], 1.0);
+    // A masked column at x = 10: tracers starting left of it stop before it, the rest run to
+    // the grid's edge; F_s is the same law, on fewer tracers.
+    let m = FieldSeries::new(vec![frame(Some(10)); 30], 0.5).unwrap();
+    let fm = swirl_analysis::tracer_self_intermediate(&m, q, settings).unwrap();
+    for (a, b) in fs.value.iter().zip(&fm.value) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    assert!(swirl_analysis::tracer_self_intermediate(&s, 0.0, settings).is_err());
+    // Lags beyond the series are refused; a curve whose tracers all leave ends early.
+    let long = swirl_analysis::TracerSettings {
+        max_lag: 30,
+        ..settings
+    };
+    assert!(swirl_analysis::tracer_self_intermediate(&s, q, long).is_err());
+    let fast: Vec<Vec2> = vec![Vec2::new(4.0, 0.0); nx * ny];
+    let f = swirl_analysis::VelocityField::new(nx, ny, [1.0, 1.0], Vec2::zeros(), fast).unwrap();
+    let gone = FieldSeries::new(vec![f; 30], 0.5).unwrap();
+    let ends = swirl_analysis::tracer_self_intermediate(&gone, q, settings).unwrap();
+    // 2 grid spacings a frame on a grid 19 wide: no tracer is left after 9 frames.
+    assert!(ends.value.len() <= 10, "{} lags", ends.value.len());
+}
+
+/// Tracers in a shear flow `v = (γ y, 0)`: bilinear interpolation and the midpoint rule are
+/// exact for it, so each tracer moves `γ y0 t` along x; `F_s` against the direct average over
+/// the tracers still inside the grid (`0 ≤ x < nx − 1`) at each lag (γ chosen so that no
+/// tracer lands on the edge exactly, where rounding decides).
+#[test]
+fn tracers_in_a_shear_flow() {
+    let (nx, ny, g, dt) = (16, 8, 0.0517, 0.5);
+    let v = (0..nx * ny)
+        .map(|k| Vec2::new(g * (k / nx) as f64, 0.0))
+        .collect();
+    let f = swirl_analysis::VelocityField::new(nx, ny, [1.0, 1.0], Vec2::zeros(), v).unwrap();
+    let s = FieldSeries::new(vec![f; 40], dt).unwrap();
+    let settings = swirl_analysis::TracerSettings {
+        stride: 5,
+        max_lag: 20,
+        substeps: 3,
+        blocks: 4,
+    };
+    let q = 1.3;
+    let fs = swirl_analysis::tracer_self_intermediate(&s, q, settings).unwrap();
+    let dirs: Vec<f64> = (0..16)
+        .map(|a| (std::f64::consts::PI * a as f64 / 16.0).cos())
+        .collect();
+    for l in 0..=20usize {
+        let (mut sum, mut n) = (0.0, 0.0);
+        for _ in (0..39).step_by(5).filter(|o| o + l < 40) {
+            // Start points: every grid point except the top row (y = ny − 1 is outside).
+            for y0 in 0..ny - 1 {
+                for x0 in 0..nx - 1 {
+                    let dx = g * y0 as f64 * dt * l as f64;
+                    if (x0 as f64 + dx) < (nx - 1) as f64 {
+                        sum += dirs.iter().map(|c| (q * dx * c).cos()).sum::<f64>() / 16.0;
+                        n += 1.0;
+                    }
+                }
+            }
+        }
+        assert!(
+            (fs.value[l] - sum / n).abs() < 1e-12,
+            "lag {l}: {} vs {}",
+            fs.value[l],
+            sum / n
+        );
+    }
+}
