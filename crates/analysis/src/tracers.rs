@@ -41,6 +41,7 @@ fn at(frame: &VelocityField, p: Vec2) -> Option<Vec2> {
     if corners.iter().any(|&c| !frame.is_valid(c)) {
         return None;
     }
+    // Bilinear weights of four grid values (no crate: four products).
     let v = frame.velocity();
     Some(
         v[k] * ((1.0 - fx) * (1.0 - fy))

@@ -321,6 +321,8 @@ pub fn jackknife(fit: &Fit, samples: &[f64], confidence: f64) -> Result<Fit, Err
             expected: "between 0 and 1",
         });
     }
+    // The replicates are refits with blocks left out; stats-claw's jackknife resamples single
+    // observations itself, so only this three-line combination is needed here.
     let logs: Vec<f64> = samples.iter().map(|v| v.ln()).collect();
     let mean = logs.iter().sum::<f64>() / b as f64;
     let var = logs.iter().map(|p| (p - mean).powi(2)).sum::<f64>() * (b - 1) as f64 / b as f64;

@@ -136,6 +136,8 @@ impl WindowPower {
         if !(k >= 0.0 && (k as usize) < self.table.len() - 1) {
             return window_power(&self.window, q);
         }
+        // Hermite with w̄'s exact slope: spline1d and rsl-interpolation estimate slopes from the
+        // values, which would lose the table's h⁴ accuracy.
         let (i, t) = (k as usize, x - k);
         let ([y0, d0], [y1, d1]) = (self.table[i], self.table[i + 1]);
         let (t2, t3) = (t * t, t * t * t);
