@@ -32,11 +32,13 @@ fn windowed(fine: &VelocityField, n: usize) -> VelocityField {
     VelocityField::new(n, n, [1.0, 1.0], Vec2::zeros(), out).unwrap()
 }
 
-/// `G(q)` of `frames` windowed fields of the seed's stream, each frame normalised by its rms.
-fn measured(xi: f64, ratio: f64, seed: u64, frames: usize, n: usize) -> GridStructure {
+/// `G(q)` of `frames` windowed fields of the seed's stream, each frame normalised by its rms,
+/// and the frames' mean square speed.
+fn measured(xi: f64, ratio: f64, seed: u64, frames: usize, n: usize) -> (GridStructure, f64) {
     let fine_spacing = 1.0 / FINE as f64;
     let (t2, l2) = (xi * xi, ratio * xi * xi);
     let mut g: Option<GridStructure> = None;
+    let mut ms = 0.0;
     for f in 0..frames {
         let fine = synthetic_field(
             n * FINE,
@@ -48,12 +50,13 @@ fn measured(xi: f64, ratio: f64, seed: u64, frames: usize, n: usize) -> GridStru
         )
         .unwrap();
         let coarse = windowed(&fine, n);
+        ms += coarse.mean_square() / frames as f64;
         let g = g.get_or_insert_with(|| {
             GridStructure::new(&coarse, std::f64::consts::PI, true).unwrap()
         });
         g.accumulate(&coarse).unwrap();
     }
-    g.unwrap()
+    (g.unwrap(), ms)
 }
 
 #[test]
@@ -73,9 +76,9 @@ fn the_windowed_fit_covers_the_true_correlation_length() {
         .lattice()
         .vectors_by_shell();
     let (mut covered, mut covered_jk) = (0, 0);
-    let mut values = Vec::new();
+    let (mut values, mut speeds) = (Vec::new(), Vec::new());
     for seed in 0..seeds {
-        let gs = measured(xi, ratio, seed, frames, n);
+        let (gs, ms) = measured(xi, ratio, seed, frames, n);
         let m = gs.result(frames).unwrap();
         let data = ShellData {
             vectors: &vectors,
@@ -107,6 +110,9 @@ fn the_windowed_fit_covers_the_true_correlation_length() {
         let jk = swirl_continuum::fits::jackknife(&x, &samples, 0.95).unwrap();
         covered_jk += usize::from(jk.interval[0] <= xi && xi <= jk.interval[1]);
         values.push(x.value);
+        // The fine field has G = v0² S per fine point with v0 = 1: one "cell" of area
+        // (1/FINE)² per point, so v0² = A Δx Δy / a_c² · ⟨|v|²⟩ on the grid.
+        speeds.push((fit.amplitude.value * (FINE * FINE) as f64 * ms).sqrt());
         println!(
             "seed {seed}: ξ_T = {:.3} ± {:.3} [{:.3}, {:.3}], χ²_red {:.2}, A {:.4}, N {:.4}",
             x.value,
@@ -127,6 +133,18 @@ fn the_windowed_fit_covers_the_true_correlation_length() {
     assert!(
         covered_jk >= 34,
         "{covered_jk} of {seeds} jackknife intervals hold ξ_T = {xi}"
+    );
+    let n = speeds.len() as f64;
+    let v0 = speeds.iter().sum::<f64>() / n;
+    let sd = (speeds.iter().map(|v| (v - v0).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    println!(
+        "v0 from the amplitude: {v0:.4} ± {:.4} (sd {sd:.3})",
+        sd / n.sqrt()
+    );
+    assert!(
+        (v0 - 1.0).abs() < 3.0 * sd / n.sqrt(),
+        "v0 = {v0} ± {} for 1",
+        sd / n.sqrt()
     );
 }
 

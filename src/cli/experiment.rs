@@ -43,6 +43,9 @@ pub struct ExperimentArgs {
     /// the mode-count cut-off).
     #[arg(long, value_name = "A")]
     pub cell_size: Option<f64>,
+    /// Area per cell (length², e.g. 380 µm²): the windowed fit's amplitude then gives v0.
+    #[arg(long, value_name = "A")]
+    pub cell_area: Option<f64>,
     /// Blocks of frames for the standard errors and the jackknife.
     #[arg(long, default_value_t = 12, value_name = "B")]
     pub blocks: usize,
@@ -91,6 +94,7 @@ fn scene(a: &ExperimentArgs, file: &Path) -> Result<(String, PivScene), String> 
             window: a.window,
             overlap: a.overlap,
             q_max: a.q_max,
+            cell_area: a.cell_area,
         },
     };
     // The same checks, with the keys named, as a scene file gets.
@@ -195,15 +199,8 @@ fn cell(x: Option<[f64; 4]>, unit: &str) -> String {
     }
 }
 
-/// The report: inputs, the fits side by side, failures, what each file holds.
-fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
-    let mut s = String::from("# swirl experiment report\n\n");
-    let _ = writeln!(
-        s,
-        "(B+μ)/μ = {} held in every fit; 95 % intervals. The windowed fits' errors come from \
-         the jackknife over {} blocks of frames (physics §6).\n",
-        a.modulus_ratio, a.blocks
-    );
+/// The series: frames, grid, masked vectors, units.
+fn inputs_table(s: &mut String, done: &[(String, PivResults)]) {
     s.push_str(
         "| series | frames | grid spacing | masked vectors | units |\n|---|---|---|---|---|\n",
     );
@@ -216,6 +213,10 @@ fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
             r.frames, r.masked
         );
     }
+}
+
+/// Panel F's τ_α per series.
+fn tracer_table(s: &mut String, done: &[(String, PivResults)]) {
     s.push_str("\n| series | τ_α of tracers (F_s < 0.5) | at q |\n|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = &r.units;
@@ -227,15 +228,38 @@ fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
             .map_or("—".into(), |a| format!("{:.4} 1/{l}", a.q));
         let _ = writeln!(s, "| {stem} | {cell} | {q} |");
     }
+}
+
+/// v0 from the windowed amplitude, beside the grid's rms speed.
+fn speed_table(s: &mut String, done: &[(String, PivResults)]) {
+    s.push_str("\n| series | v0 (windowed amplitude) | rms speed on the grid | v0 / grid rms |\n|---|---|---|---|\n");
+    for (stem, r) in done {
+        let (l, t) = &r.units;
+        let Some(w) = &r.windowed else { continue };
+        let v0 = w
+            .self_propulsion_speed
+            .map_or("— (give --cell-area)".into(), |[v, se]| {
+                format!("{v:.4} ± {se:.2} {l}/{t}")
+            });
+        let ratio = w.self_propulsion_speed.map_or("—".into(), |[v, _]| {
+            format!("{:.3}", v / w.grid_rms_speed)
+        });
+        let _ = writeln!(
+            s,
+            "| {stem} | {v0} | {:.4} {l}/{t} | {ratio} |",
+            w.grid_rms_speed
+        );
+    }
+}
+
+/// The fits side by side.
+fn fit_table(s: &mut String, done: &[(String, PivResults)]) {
     s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = &r.units;
         let w = r.windowed.as_ref();
         let window = w.and_then(|w| w.window).map_or("—".into(), |[x, y]| {
-            format!(
-                "{x} × {y} {l}, |q| ≤ {:.4} 1/{l}",
-                w.map_or(0.0, |w| w.q_max)
-            )
+            format!("{x} × {y} {l}, q ≤ {:.4} 1/{l}", w.map_or(0.0, |w| w.q_max))
         });
         let _ = writeln!(
             s,
@@ -247,6 +271,21 @@ fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
                 .map_or("—".into(), |m| format!("{m:.4} {l}²/{t}")),
         );
     }
+}
+
+/// The report: inputs, the fits side by side, failures, what each file holds.
+fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
+    let mut s = String::from("# swirl experiment report\n\n");
+    let _ = writeln!(
+        s,
+        "(B+μ)/μ = {} held in every fit; 95 % intervals. The windowed fits' errors come from \
+         the jackknife over {} blocks of frames (physics §6).\n",
+        a.modulus_ratio, a.blocks
+    );
+    inputs_table(&mut s, done);
+    tracer_table(&mut s, done);
+    speed_table(&mut s, done);
+    fit_table(&mut s, done);
     let failures: Vec<String> = done
         .iter()
         .flat_map(|(stem, r)| r.failures.iter().map(move |f| format!("* {stem}: {f}")))

@@ -140,27 +140,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         );
     }
     if let Some(w) = &res.windowed {
-        let [xi, xse, xlo, xhi] = w.xi_transverse;
-        let window = w.window.map_or(
-            "a synthetic field on the grid's lattice".into(),
-            |[x, y]| format!("{x} × {y} {lu} windows"),
-        );
-        println!(
-            "  windowed fit ({window}, |q| ≤ {:.4} 1/{lu}, {} shells): ξ_T = {xi:.3} ± {xse:.3} \
-             {lu} (95 %: {xlo:.3} – {xhi:.3}), χ²_red = {:.2}",
-            w.q_max, w.shells, w.reduced_chi_squared
-        );
-        if let (Some([t, se, lo, hi]), Some(mz)) = (w.persistence_time, w.shear_over_friction) {
-            let how = if w.window.is_some() {
-                ", the modes seen through the window"
-            } else {
-                ""
-            };
-            println!(
-                "    τ at this ξ_T{how}: {t:.4} ± {se:.4} {tu} (95 %: {lo:.4} – {hi:.4}), μ/ζ = \
-                 {mz:.4} {lu}²/{tu}"
-            );
-        }
+        print_windowed(w, (lu, tu));
     }
     if let (Some([tau, tse, tlo, thi]), Some(mz)) = (res.persistence_time, res.shear_over_friction)
     {
@@ -184,6 +164,37 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS
+}
+
+/// The windowed fit's lines of a PIV run's summary.
+fn print_windowed(w: &crate::scene::WindowedReport, (lu, tu): (&str, &str)) {
+    let [xi, xse, xlo, xhi] = w.xi_transverse;
+    let window = w.window.map_or(
+        "a synthetic field on the grid's lattice".into(),
+        |[x, y]| format!("{x} × {y} {lu} windows"),
+    );
+    println!(
+        "  windowed fit ({window}, |q| ≤ {:.4} 1/{lu}, {} shells): ξ_T = {xi:.3} ± {xse:.3} \
+         {lu} (95 %: {xlo:.3} – {xhi:.3}), χ²_red = {:.2}",
+        w.q_max, w.shells, w.reduced_chi_squared
+    );
+    if let Some([v0, se]) = w.self_propulsion_speed {
+        println!(
+            "    v0 from the amplitude: {v0:.4} ± {se:.4} {lu}/{tu} (the grid's rms speed {:.4})",
+            w.grid_rms_speed
+        );
+    }
+    if let (Some([t, se, lo, hi]), Some(mz)) = (w.persistence_time, w.shear_over_friction) {
+        let how = if w.window.is_some() {
+            ", the modes seen through the window"
+        } else {
+            ""
+        };
+        println!(
+            "    τ at this ξ_T{how}: {t:.4} ± {se:.4} {tu} (95 %: {lo:.4} – {hi:.4}), μ/ζ = \
+             {mz:.4} {lu}²/{tu}"
+        );
+    }
 }
 
 /// The run's results, their curves plotted into `out/plots` unless `plots` is off; an error of

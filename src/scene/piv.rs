@@ -99,6 +99,9 @@ pub struct PivFit {
     /// Largest |q| of the windowed fit (1/length; default where the window's |W|² falls to ½).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q_max: Option<f64>,
+    /// Area per cell (length², e.g. 380 µm²): with it, the windowed fit's amplitude gives v0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_area: Option<f64>,
 }
 
 fn ratio() -> f64 {
@@ -168,14 +171,25 @@ pub struct PivResults {
 
 impl WindowedReport {
     fn new(
-        w: &WindowedFit,
-        setup: &WindowedSetup,
+        (w, setup): (&WindowedFit, &WindowedSetup),
         tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
-        blocks: usize,
+        m: &Measured,
+        cell_area: Option<f64>,
     ) -> Self {
         let x = &w.xi_transverse;
         let t = tau.map(|t| &t.persistence_time);
+        let [dx, dy] = setup.spacing;
+        let v0 = cell_area.map(|ac| {
+            let v0 = (w.amplitude.value * dx * dy / ac * m.mean_square).sqrt();
+            [
+                v0,
+                0.5 * v0 * w.amplitude.standard_error / w.amplitude.value.abs(),
+            ]
+        });
         Self {
+            grid_rms_speed: m.mean_square.sqrt(),
+            self_propulsion_speed: v0,
+            jackknife_blocks: m.jackknife.len(),
             persistence_time: t.map(|t| [t.value, t.standard_error, t.interval[0], t.interval[1]]),
             persistence_time_reduced_chi_squared: t.map(|t| t.reduced_chi_squared),
             shear_over_friction: tau.map(|t| t.shear_over_friction),
@@ -189,7 +203,6 @@ impl WindowedReport {
                 _ => None,
             },
             q_max: w.q_max,
-            jackknife_blocks: blocks,
         }
     }
 }
@@ -279,6 +292,13 @@ pub struct WindowedReport {
     /// Blocks of the jackknife that gives the standard errors and intervals (unless
     /// `failures` says it failed; then they are the fits' curvature's).
     pub jackknife_blocks: usize,
+    /// The field's rms speed `√⟨|v|²⟩` over frames and unmasked vectors (length/time): what the
+    /// windows leave of the cells' speeds.
+    pub grid_rms_speed: f64,
+    /// `v0 = √(A Δx Δy / a_c² · ⟨|v|²⟩)` with `a_c²` = `fit.cell_area` (length/time) and its
+    /// standard error from `A`'s: the continuum's `G = v0² S` per cell seen through the windows
+    /// on the grid.
+    pub self_propulsion_speed: Option<[f64; 2]>,
 }
 
 impl PivScene {
@@ -353,7 +373,11 @@ fn check_fit(f: &PivFit, c: &super::check::Checker<'_>) -> Result<(), SceneError
     if f.blocks < 2 {
         return Err(c.fail("fit.blocks", f.blocks, "must be at least 2"));
     }
-    for (key, v) in [("fit.window", f.window), ("fit.q_max", f.q_max)] {
+    for (key, v) in [
+        ("fit.window", f.window),
+        ("fit.q_max", f.q_max),
+        ("fit.cell_area", f.cell_area),
+    ] {
         if let Some(v) = v
             && !(v.is_finite() && v > 0.0)
         {
@@ -423,7 +447,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         xi_transverse_reduced_chi_squared: xi.map(|x| x.xi_transverse.reduced_chi_squared),
         speed_ratio: xi.map(|x| x.speed_ratio),
         windowed: windowed.as_ref().map(|(w, setup)| {
-            WindowedReport::new(w, setup, windowed_tau.as_ref(), m.jackknife.len())
+            WindowedReport::new((w, setup), windowed_tau.as_ref(), &m, f.cell_area)
         }),
         persistence_time: tau.map(|t| fit4(&t.persistence_time)),
         shear_over_friction: tau.map(|t| t.shear_over_friction),
@@ -777,6 +801,8 @@ struct Measured {
     autocorrelation: swirl_analysis::TimeCorrelation,
     /// Per block left out: the shells' `G` and the autocorrelation of the other blocks.
     jackknife: Vec<(Vec<f64>, Vec<f64>)>,
+    /// `⟨|v|²⟩` over frames of each frame's mean over its unmasked vectors (length²/time²).
+    mean_square: f64,
 }
 
 fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
@@ -816,6 +842,8 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         correlation: c.result(blocks)?,
         autocorrelation: series.velocity_autocorrelation(max_lag, blocks)?,
         jackknife,
+        mean_square: series.frames().iter().map(|f| f.mean_square()).sum::<f64>()
+            / series.frames().len() as f64,
     })
 }
 
