@@ -50,6 +50,19 @@ fn fft2(planner: &mut FftPlanner<f64>, a: &mut [Complex64], n: usize, inverse: b
     }
 }
 
+/// The wave vector of FFT bin `(ix, iy)` of an `n × n` grid of spacing `delta`, with signed
+/// indices.
+fn wave_vector(ix: usize, iy: usize, n: usize, delta: f64) -> Vec2 {
+    let m = |i: usize| {
+        if 2 * i > n {
+            i as f64 - n as f64
+        } else {
+            i as f64
+        }
+    };
+    Vec2::new(m(ix), m(iy)) * (std::f64::consts::TAU / (n as f64 * delta))
+}
+
 /// One branch of one mode: the frame map `A`, the Cholesky factors of the innovation and of
 /// the stationary covariance (unit variance of `n`).
 #[derive(Clone, Copy)]
@@ -102,17 +115,10 @@ fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> Fiel
     let modes: Vec<Option<(Vec2, [Branch; 2])>> = (0..n * n)
         .map(|k| {
             let (ix, iy) = (k % n, k / n);
-            let m = |i: usize| {
-                if 2 * i > n {
-                    i as f64 - n as f64
-                } else {
-                    i as f64
-                }
-            };
             if (ix == 0 && iy == 0) || 2 * ix == n || 2 * iy == n {
                 return None;
             }
-            let q = Vec2::new(m(ix), m(iy)) * (std::f64::consts::TAU / (n as f64 * delta));
+            let q = wave_vector(ix, iy, n, delta);
             let b = moduli.map(|mm| Branch::new(mm * q.norm_squared(), tau, 1.0, dt));
             Some((q / q.norm(), b))
         })
@@ -122,16 +128,9 @@ fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> Fiel
     let weight: Vec<f64> = (0..n * n)
         .map(|k| {
             let (ix, iy) = (k % n, k / n);
-            let m = |i: usize| {
-                if 2 * i > n {
-                    i as f64 - n as f64
-                } else {
-                    i as f64
-                }
-            };
-            let q = [m(ix), m(iy)].map(|v| v * std::f64::consts::TAU / (n as f64 * delta));
-            if q[0].hypot(q[1]) <= Q_MAX {
-                window.transfer(q)
+            let q = wave_vector(ix, iy, n, delta);
+            if q.norm() <= Q_MAX {
+                window.transfer([q.x, q.y])
             } else {
                 0.0
             }

@@ -420,9 +420,10 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         units: &units,
     };
     let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
-    let (xi, tau) = paper_fits(&m, &opts, &mut keep);
+    let (xi, tau) = paper_fits((&m, (&norm, &sigma)), &opts, &mut keep);
+    let synthetic = scene.piv.synthetic.is_some();
     let (windowed, windowed_tau) =
-        windowed_fits(&m, (f, scene.piv.synthetic.is_some()), &opts, &mut keep);
+        windowed_fits((&m, (&norm, &sigma)), (f, synthetic), &opts, &mut keep);
     if let Err(e) = &tracers {
         keep.list.push(format!("the tracers' F_s (panel F): {e}"));
     }
@@ -472,7 +473,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
 
 /// The paper's two fits: `ξ_T` from `G(q)`, then `τ` at it from the autocorrelation.
 fn paper_fits(
-    m: &Measured,
+    (m, (norm, sigma)): (&Measured, Curves<'_>),
     opts: &FitOptions,
     keep: &mut Failures<'_>,
 ) -> (
@@ -486,12 +487,11 @@ fn paper_fits(
         Some(&gs.standard_error),
         opts,
     ));
-    let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
     let tau = xi.and_then(|xi| {
         keep.keep(fit_persistence_time(
             &m.autocorrelation.lag,
-            &norm,
-            Some(&sigma),
+            norm,
+            Some(sigma),
             xi.xi_transverse.value,
             opts,
         ))
@@ -533,6 +533,9 @@ impl Failures<'_> {
     }
 }
 
+/// The normalised autocorrelation and its standard errors, computed once per run.
+type Curves<'a> = (&'a [f64], &'a [f64]);
+
 /// The autocorrelation over its value at 0, with its standard errors scaled alike (floored at
 /// 1e-12 so a zero error does not divide).
 fn normalised_autocorrelation(auto: &swirl_analysis::TimeCorrelation) -> (Vec<f64>, Vec<f64>) {
@@ -549,7 +552,7 @@ fn normalised_autocorrelation(auto: &swirl_analysis::TimeCorrelation) -> (Vec<f6
 /// blocks (every fit repeated with one block of frames left out; see
 /// [`swirl_continuum::fits::jackknife`]). A failure, of a fit or of a block's refit, is kept.
 fn windowed_fits(
-    m: &Measured,
+    (m, (norm, sigma)): (&Measured, Curves<'_>),
     (f, synthetic): (&PivFit, bool),
     opts: &FitOptions,
     keep: &mut Failures<'_>,
@@ -560,11 +563,10 @@ fn windowed_fits(
     let Some((mut w, setup)) = keep.keep(windowed_fit(m, f, synthetic)) else {
         return (None, None);
     };
-    let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
     let mut tau = keep.keep(tau_at(
         m,
         &setup,
-        (&norm, &sigma),
+        (norm, sigma),
         w.xi_transverse.value,
         opts,
     ));
@@ -581,7 +583,7 @@ fn windowed_fits(
         if tau.is_some() {
             let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
             samples.1.push(
-                tau_at(m, &setup, (&norm, &sigma), xi, opts)?
+                tau_at(m, &setup, (&norm, sigma), xi, opts)?
                     .persistence_time
                     .value,
             );

@@ -552,15 +552,7 @@ impl FieldSeries {
         blocks: usize,
     ) -> Result<TimeCorrelation, Error> {
         let t = self.frames.len();
-        let width = t.div_ceil(blocks.max(1)).max(1);
-        if blocks < 2 || t <= max_lag + width {
-            return Err(Error::NotEnoughData {
-                what: "frames: the largest lag must leave two blocks of time origins \
-                       (frames > max_lag + ⌈frames/blocks⌉, blocks ≥ 2; lower max_lag or blocks)",
-                have: t,
-                need: max_lag + width + 1,
-            });
-        }
+        let width = self.origin_width(max_lag, blocks)?;
         let lags = max_lag + 1;
         let (sums, counts) = self.origin_block_sums(lags, width);
         let (value, standard_error, used) = counted_block_means(&sums, &counts, lags)?;
@@ -578,6 +570,21 @@ impl FieldSeries {
 }
 
 impl FieldSeries {
+    /// The width `⌈T/B⌉` of the blocks of time origins, when the largest lag leaves two blocks.
+    fn origin_width(&self, max_lag: usize, blocks: usize) -> Result<usize, Error> {
+        let t = self.frames.len();
+        let width = t.div_ceil(blocks.max(1)).max(1);
+        if blocks < 2 || t <= max_lag + width {
+            return Err(Error::NotEnoughData {
+                what: "frames: the largest lag must leave two blocks of time origins \
+                       (frames > max_lag + ⌈frames/blocks⌉, blocks ≥ 2; lower max_lag or blocks)",
+                have: t,
+                need: max_lag + width + 1,
+            });
+        }
+        Ok(width)
+    }
+
     /// Per block of `width` time origins and lag `< lags` (`[b * lags + l]`): the sum of
     /// `v(t0)·v(t0 + l)` over the block's present pairs, and their number.
     fn origin_block_sums(&self, lags: usize, width: usize) -> (Vec<f64>, Vec<usize>) {
@@ -611,9 +618,7 @@ impl FieldSeries {
         max_lag: usize,
         blocks: usize,
     ) -> Result<Vec<Vec<f64>>, Error> {
-        // Validates the lags and blocks as the full estimate does.
-        self.velocity_autocorrelation(max_lag, blocks)?;
-        let width = self.frames.len().div_ceil(blocks);
+        let width = self.origin_width(max_lag, blocks)?;
         let lags = max_lag + 1;
         let (sums, counts) = self.origin_block_sums(lags, width);
         let nb = sums.len() / lags;
