@@ -390,3 +390,136 @@ fn the_field_of_view_draws_each_vector() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The rows `(frame, x, y, vx, vy)` of a CSV written by [`write_csv`].
+fn csv_rows(dir: &Path) -> Vec<[f64; 5]> {
+    let text = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let row = |l: &str| -> [f64; 5] {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        [v[0], v[1], v[2], v[3], v[4]]
+    };
+    text.lines().skip(1).map(row).collect()
+}
+
+/// Writes the CSV's frames as one file per frame, `frame_1 … frame_N` (so that a name sort
+/// would put frame_10 before frame_2), each line made by `line`.
+fn write_frames(dir: &Path, head: &str, line: &dyn Fn(&[f64; 5]) -> String) -> PathBuf {
+    let rows = csv_rows(dir);
+    let folder = dir.join(format!("frames-{}", head.len()));
+    std::fs::create_dir_all(&folder).unwrap();
+    let frames = rows.last().unwrap()[0] as usize + 1;
+    for k in 0..frames {
+        let mut text = format!("{head}\n");
+        for r in rows.iter().filter(|r| r[0] as usize == k) {
+            text.push_str(&line(r));
+            text.push('\n');
+        }
+        std::fs::write(folder.join(format!("frame_{}.txt", k + 1)), text).unwrap();
+    }
+    folder
+}
+
+fn frames_scene(folder: &Path, keys: &str) -> PivScene {
+    let text = format!(
+        "name = \"s\"\n[piv]\nframes = \"{}\"\nframe_interval = 0.5\n{keys}\n[fit]\nblocks = 6\n",
+        folder.display()
+    );
+    PivScene::from_toml(&text, "s.toml").unwrap()
+}
+
+/// ImageJ, OpenPIV and PIVlab exports of one series give the CSV's numbers: bit for bit where
+/// the unit conversion is exact in binary (pixels of 0.25 µm, frames of 0.5 h), to 1e-12 where
+/// it is not (PIVlab's metres and seconds); the frames are read in their numbers' order.
+#[test]
+fn per_frame_exports_give_the_csv_results() {
+    let dir = tmp("formats");
+    write_csv(&dir, "frame,x [µm],y [µm],vx [µm/h],vy [µm/h]", 30, false);
+    let truth = run_piv_scene(&scene(""), &dir, &dir.join("csv")).unwrap();
+    // 0.25 µm pixels and 0.5 h frames: x/0.25 px, a displacement of v·0.5/0.25 px per frame.
+    let px = |r: &[f64; 5]| {
+        format!(
+            "{} {} {} {}",
+            r[1] * 4.0,
+            r[2] * 4.0,
+            r[3] * 2.0,
+            r[4] * 2.0
+        )
+    };
+    let imagej = write_frames(&dir, "# ImageJ PIV", &px);
+    let openpiv = write_frames(&dir, "# x y u v flags mask", &|r| format!("{} 0 0", px(r)));
+    let si = |r: &[f64; 5]| {
+        let v = |u: f64| u * 1e-6 / 3600.0;
+        format!("{},{},{},{},1", r[1] * 1e-6, r[2] * 1e-6, v(r[3]), v(r[4]))
+    };
+    let pivlab = write_frames(&dir, "x [m],y [m],u [m/s],v [m/s],Vector type [-]", &si);
+    let exact = [
+        (imagej, "format = \"imagej\"\npixel_size = 0.25"),
+        (openpiv, "format = \"openpiv\"\npixel_size = 0.25"),
+    ];
+    for (k, (folder, keys)) in exact.iter().enumerate() {
+        let res = run_piv_scene(
+            &frames_scene(folder, keys),
+            &dir,
+            &dir.join(format!("e{k}")),
+        )
+        .unwrap();
+        assert_eq!(res.units, ("µm".to_string(), "h".to_string()));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        for (a, b) in res.curves.iter().zip(&truth.curves) {
+            assert_eq!(a.name, b.name);
+            assert_eq!((bits(&a.x), bits(&a.y)), (bits(&b.x), bits(&b.y)), "{keys}");
+        }
+    }
+    let res = run_piv_scene(
+        &frames_scene(&pivlab, "format = \"pivlab\""),
+        &dir,
+        &dir.join("p"),
+    )
+    .unwrap();
+    for (a, b) in res.curves.iter().zip(&truth.curves) {
+        for (p, q) in a.y.iter().zip(&b.y) {
+            let close = (p - q).abs() <= 1e-12 * q.abs().max(1e-300) || (p.is_nan() && q.is_nan());
+            assert!(close, "{}: {p} against {q}", a.name);
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A folder with a frame missing from its numbering, without `format`, or pixels without a
+/// pixel size is refused with the reason.
+#[test]
+fn a_folder_of_frames_is_checked() {
+    let dir = tmp("folder-checks");
+    write_csv(&dir, "frame,x,y,vx,vy", 6, false);
+    let folder = write_frames(&dir, "#", &|r| {
+        format!("{} {} {} {}", r[1], r[2], r[3], r[4])
+    });
+    std::fs::remove_file(folder.join("frame_4.txt")).unwrap();
+    let s = frames_scene(&folder, "format = \"imagej\"\npixel_size = 1.0");
+    let e = run_piv_scene(&s, &dir, &dir.join("out"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("from 3 to 5") && e.contains("frame_3.txt to frame_5.txt"),
+        "{e}"
+    );
+    let text = |keys: &str| format!("[piv]\nframes = \"f\"\nframe_interval = 1.0\n{keys}\n[fit]\n");
+    let keyed = |keys: &str| match PivScene::from_toml(
+        &format!("name = \"s\"\n{}", text(keys)),
+        "s.toml",
+    ) {
+        Err(SceneError::Value { key, .. }) => key,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(keyed(""), "piv.format");
+    assert_eq!(keyed("format = \"imagej\""), "piv.pixel_size");
+    assert_eq!(
+        keyed("format = \"pivlab\"\npixel_size = 2.0"),
+        "piv.pixel_size"
+    );
+    assert_eq!(
+        keyed("format = \"openpiv\"\npixel_size = -1.0"),
+        "piv.pixel_size"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -14,19 +14,34 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use crate::scene::{PivFit, PivResults, PivScene, PivSource, run_piv_scene};
+use crate::scene::{
+    PivFit, PivFormat, PivResults, PivScene, PivSource, read_piv_source, run_piv_scene,
+};
 
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
 /// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
 #[derive(Debug, clap::Args)]
 pub struct ExperimentArgs {
-    /// PIV series as CSV (`frame,x,y,vx,vy`, units in the header as `x [µm]`, `vx [µm/h]`),
-    /// one per experiment.
+    /// PIV series, one per experiment: a CSV file (`frame,x,y,vx,vy`, units in the header as
+    /// `x [µm]`, `vx [µm/h]`), or a folder of one file per frame written by `--format`.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Time between frames, in the series' time unit (the paper's: 1/6 h).
-    #[arg(long, value_name = "T")]
+    #[arg(long, visible_alias = "frame", value_name = "T")]
     pub frame_interval: f64,
+    /// The program that wrote the folders of per-frame files: imagej, pivlab or openpiv.
+    #[arg(long, value_parser = format_name, value_name = "PROGRAM")]
+    pub format: Option<PivFormat>,
+    /// Length of one pixel (µm unless --length-unit says otherwise), for ImageJ and OpenPIV
+    /// frames, which are in pixels and pixels per frame.
+    #[arg(long, visible_alias = "pixel", value_name = "L")]
+    pub pixel_size: Option<f64>,
+    /// Length unit of pixel-based frames and of CSVs without units in their header (default µm).
+    #[arg(long, value_name = "UNIT")]
+    pub length_unit: Option<String>,
+    /// Time unit of the frame interval for pixel-based frames and unit-less CSVs (default h).
+    #[arg(long, value_name = "UNIT")]
+    pub time_unit: Option<String>,
     /// `(B+μ)/μ` held in the fits (the paper's soft-disk value 4.3).
     #[arg(long, default_value_t = 4.3, value_name = "R")]
     pub modulus_ratio: f64,
@@ -79,13 +94,7 @@ fn scene(a: &ExperimentArgs, file: &Path) -> Result<(String, PivScene), String> 
         name: stem.clone(),
         description: format!("experiment {}", file.display()),
         seed: 0,
-        piv: PivSource {
-            synthetic: None,
-            csv: Some(path.display().to_string()),
-            frame_interval: a.frame_interval,
-            length_unit: None,
-            time_unit: None,
-        },
+        piv: source(a, &path)?,
         fit: PivFit {
             modulus_ratio: a.modulus_ratio,
             cell_size: a.cell_size,
@@ -102,6 +111,37 @@ fn scene(a: &ExperimentArgs, file: &Path) -> Result<(String, PivScene), String> 
     PivScene::from_toml(&text, &format!("{} (command line)", file.display()))
         .map(|s| (stem, s))
         .map_err(|e| e.to_string())
+}
+
+/// `--format`'s value.
+fn format_name(s: &str) -> Result<PivFormat, String> {
+    [PivFormat::Imagej, PivFormat::Pivlab, PivFormat::Openpiv]
+        .into_iter()
+        .find(|f| f.name() == s.to_lowercase())
+        .ok_or_else(|| format!("'{s}' is not one of imagej, pivlab, openpiv"))
+}
+
+/// The source of one series: a CSV file, or a folder of frames in `--format`.
+fn source(a: &ExperimentArgs, path: &Path) -> Result<PivSource, String> {
+    let folder = path.is_dir();
+    if folder && a.format.is_none() {
+        return Err(format!(
+            "{} is a folder of per-frame files: say which program wrote them with \
+             --format imagej|pivlab|openpiv",
+            path.display()
+        ));
+    }
+    let name = Some(path.display().to_string());
+    Ok(PivSource {
+        synthetic: None,
+        csv: if folder { None } else { name.clone() },
+        frames: if folder { name } else { None },
+        format: a.format.filter(|_| folder),
+        pixel_size: a.pixel_size.filter(|_| folder),
+        frame_interval: a.frame_interval,
+        length_unit: a.length_unit.clone(),
+        time_unit: a.time_unit.clone(),
+    })
 }
 
 fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
@@ -121,7 +161,7 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
         let res = run_piv_scene(&s, Path::new("/"), &dir).map_err(|e| e.to_string())?;
         if !a.no_plots {
             super::run::plot_all(&res.curves, &stem, &dir)?;
-            first_frame_quiver(file, a.frame_interval, (&stem, &res), &dir)?;
+            first_frame_quiver(&s.piv, (&stem, &res), &dir)?;
         }
         for f in &res.failures {
             eprintln!("  {f}");
@@ -141,15 +181,12 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
 
 /// Panel A: the series' first frame as arrows, `DIR/plots/field_of_view.svg`.
 fn first_frame_quiver(
-    file: &Path,
-    frame_interval: f64,
+    source: &PivSource,
     (stem, res): (&str, &PivResults),
     dir: &Path,
 ) -> Result<(), String> {
     let (l, t) = &res.units;
-    let data =
-        swirl_analysis::read_piv_csv_or(file, frame_interval, swirl_analysis::Units::new(l, t))
-            .map_err(|e| e.to_string())?;
+    let data = read_piv_source(source, Path::new("/")).map_err(|e| e.to_string())?;
     let first = &data.series.frames()[0];
     let title = format!("{stem}: frame 0");
     super::quiver::quiver(

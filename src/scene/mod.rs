@@ -38,6 +38,7 @@ mod observe;
 mod output;
 mod pause;
 mod piv;
+mod piv_input;
 mod piv_speed;
 mod piv_view;
 mod predict;
@@ -54,6 +55,7 @@ pub(crate) use output::write_curves;
 pub use piv::{
     PaperFits, PivFit, PivResults, PivScene, PivSource, Synthetic, WindowedReport, run_piv_scene,
 };
+pub use piv_input::{PivFormat, read_piv_source};
 pub use piv_view::{PivViewReport, write_piv_view};
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,

@@ -2,6 +2,10 @@
 //! normalised by its rms), C_vv(r) and autocorrelation, and the paper's two-step fit (ξ_T at fixed
 //! (B+μ)/μ, then τ at fixed ξ_T; physics §6).
 //!
+//! A scene reads a CSV file (`csv = "series.csv"`), a folder of per-frame exports
+//! (`frames = "piv/"`, `format = "imagej" | "pivlab" | "openpiv"`, `pixel_size` for the pixel
+//! formats), or generates its fields:
+//!
 //! ```toml
 //! name = "piv-fit-synthetic"
 //! seed = 7
@@ -17,9 +21,7 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use swirl_analysis::{
-    FieldSeries, GridCorrelation, GridStructure, Units, read_piv_csv_or, synthetic_field,
-};
+use swirl_analysis::{FieldSeries, GridCorrelation, GridStructure, Units, synthetic_field};
 use swirl_continuum::Cutoff;
 use swirl_continuum::fits::{FitOptions, fit_correlation_length, fit_persistence_time, jackknife};
 use swirl_continuum::window::{
@@ -28,6 +30,7 @@ use swirl_continuum::window::{
 };
 
 use super::output::{write_atomic, write_curves};
+use super::piv_input::PivFormat;
 use super::{Curve, SceneError};
 
 /// A synthetic field: continuum-shaped spectra `G_L ∝ 1/(1 + ξ_L²q²)`, `G_T ∝ 1/(1 + ξ_T²q²)` with
@@ -59,10 +62,20 @@ pub struct Synthetic {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PivSource {
-    /// A generated field (give this or `csv`).
+    /// A generated field (give this, `csv` or `frames`).
     pub synthetic: Option<Synthetic>,
     /// A CSV file `frame,x,y,vx,vy` (relative to the scene file).
     pub csv: Option<String>,
+    /// A folder of one file per frame (relative to the scene file), written by `format`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<String>,
+    /// The program that wrote `frames`: `imagej`, `pivlab` or `openpiv`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<PivFormat>,
+    /// Length of one pixel in the length unit (ImageJ and OpenPIV frames, which are in pixels
+    /// and pixels per frame).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pixel_size: Option<f64>,
     /// Time between frames.
     pub frame_interval: f64,
     /// Length unit. A CSV whose header names its units (`x [µm]`, `vx [µm/h]`) is read in
@@ -310,43 +323,9 @@ impl PivScene {
         })?;
         let c = super::check::Checker { file };
         let p = &s.piv;
-        match (&p.synthetic, &p.csv) {
-            (Some(g), None) => {
-                if g.nx < 4 || g.ny < 4 || g.nx * g.ny > 1 << 22 {
-                    return Err(c.fail("piv.synthetic.nx", g.nx, "nx, ny ≥ 4 and nx·ny ≤ 2^22"));
-                }
-                if !(g.spacing.is_finite() && g.spacing > 0.0) {
-                    return Err(c.fail("piv.synthetic.spacing", g.spacing, "must be > 0"));
-                }
-                if !(2..=100_000).contains(&g.frames) {
-                    return Err(c.fail("piv.synthetic.frames", g.frames, "must be in [2, 100000]"));
-                }
-                if !(g.xi_transverse.is_finite() && g.xi_transverse > 0.0) {
-                    return Err(c.fail(
-                        "piv.synthetic.xi_transverse",
-                        g.xi_transverse,
-                        "must be > 0",
-                    ));
-                }
-                if let Some(tc) = g.correlation_time
-                    && !(tc.is_finite() && tc > 0.0)
-                {
-                    return Err(c.fail("piv.synthetic.correlation_time", tc, "must be > 0"));
-                }
-                if let Some(r) = g.modulus_ratio
-                    && !(r.is_finite() && r >= 1.0)
-                {
-                    return Err(c.fail("piv.synthetic.modulus_ratio", r, "must be ≥ 1 ((B+μ)/μ)"));
-                }
-            }
-            (None, Some(_)) => {}
-            _ => {
-                return Err(c.fail(
-                    "piv",
-                    "synthetic/csv",
-                    "give exactly one of `synthetic` and `csv`",
-                ));
-            }
+        super::piv_input::check_source(p, &c)?;
+        if let Some(g) = &p.synthetic {
+            check_synthetic(g, &c)?;
         }
         if !(p.frame_interval.is_finite() && p.frame_interval > 0.0) {
             return Err(c.fail("piv.frame_interval", p.frame_interval, "must be > 0"));
@@ -354,6 +333,37 @@ impl PivScene {
         check_fit(&s.fit, &c)?;
         Ok(s)
     }
+}
+
+/// The `[piv.synthetic]` table's values, each named by its key when out of range.
+fn check_synthetic(g: &Synthetic, c: &super::check::Checker<'_>) -> Result<(), SceneError> {
+    if g.nx < 4 || g.ny < 4 || g.nx * g.ny > 1 << 22 {
+        return Err(c.fail("piv.synthetic.nx", g.nx, "nx, ny ≥ 4 and nx·ny ≤ 2^22"));
+    }
+    if !(g.spacing.is_finite() && g.spacing > 0.0) {
+        return Err(c.fail("piv.synthetic.spacing", g.spacing, "must be > 0"));
+    }
+    if !(2..=100_000).contains(&g.frames) {
+        return Err(c.fail("piv.synthetic.frames", g.frames, "must be in [2, 100000]"));
+    }
+    if !(g.xi_transverse.is_finite() && g.xi_transverse > 0.0) {
+        return Err(c.fail(
+            "piv.synthetic.xi_transverse",
+            g.xi_transverse,
+            "must be > 0",
+        ));
+    }
+    if let Some(tc) = g.correlation_time
+        && !(tc.is_finite() && tc > 0.0)
+    {
+        return Err(c.fail("piv.synthetic.correlation_time", tc, "must be > 0"));
+    }
+    if let Some(r) = g.modulus_ratio
+        && !(r.is_finite() && r >= 1.0)
+    {
+        return Err(c.fail("piv.synthetic.modulus_ratio", r, "must be ≥ 1 ((B+μ)/μ)"));
+    }
+    Ok(())
 }
 
 /// The `[fit]` table's values, each named by its key when out of range.
@@ -730,34 +740,10 @@ fn fitted_theory(
 /// read from its CSV file relative to `base`.
 fn piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {
     let p = &scene.piv;
-    let given = Units::new(
-        p.length_unit.as_deref().unwrap_or("µm"),
-        p.time_unit.as_deref().unwrap_or("h"),
-    );
+    let given = super::piv_input::given_units(p);
     let Some(g) = &p.synthetic else {
-        let csv = p.csv.as_ref().expect("checked: synthetic or csv");
-        let path = base.join(csv);
-        let data = read_piv_csv_or(&path, p.frame_interval, given.clone())?;
-        let units = data.units;
-        let set = [
-            (&p.length_unit, &units.length, "length_unit"),
-            (&p.time_unit, &units.time, "time_unit"),
-        ];
-        for (mine, header, key) in set {
-            if let Some(m) = mine
-                && m != header
-            {
-                return Err(SceneError::Value {
-                    file: path.display().to_string(),
-                    key: format!("piv.{key}"),
-                    value: m.clone(),
-                    allowed: format!(
-                        "the CSV header names [{header}]: drop the key or make it agree"
-                    ),
-                });
-            }
-        }
-        return Ok((data.series, units));
+        let data = super::piv_input::read_piv_source(p, base)?;
+        return Ok((data.series, data.units));
     };
     let r = g.modulus_ratio.unwrap_or(scene.fit.modulus_ratio);
     let t2 = g.xi_transverse.powi(2);
