@@ -523,3 +523,75 @@ fn a_folder_of_frames_is_checked() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--moduli-from`: the ratio comes from the scene's packing, as a run of that scene predicts
+/// its moduli when its transient is 0 (the same packing relaxed by the run's own path), and
+/// every fit is repeated at it.
+#[test]
+fn moduli_from_a_scene_give_a_second_ratio() {
+    let dir = tmp("moduli-from");
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/soft-disks-quick.toml"),
+    )
+    .unwrap()
+    .replace("transient = 200.0", "transient = 0.0")
+    .replace("duration = 4000.0", "duration = 20.0")
+    .replace("blocks = 20", "blocks = 4")
+    .replace("max_lag = 1000.0", "max_lag = 10.0")
+    .replace("max_lag = 100.0", "max_lag = 10.0");
+    let scene_file = dir.join("packing.toml");
+    std::fs::write(&scene_file, &text).unwrap();
+    let scene = swirl::scene::Scene::from_toml(&text, "packing.toml").unwrap();
+    let run = swirl::scene::run_scene(&scene, &dir.join("run"), &mut |_, _| {}).unwrap();
+    let by_run = run.moduli.unwrap();
+    let m = swirl::scene::packing_moduli(&scene).unwrap();
+    for (a, b) in [(m.bulk, by_run.bulk), (m.shear, by_run.shear)] {
+        assert!((a / b - 1.0).abs() < 1e-6, "{a} against the run's {b}");
+    }
+    let ratio = 1.0 + m.bulk / m.shear;
+    assert!((2.0..6.0).contains(&ratio), "{ratio}");
+    write_csv(&dir, "frame,x [µm],y [µm],vx [µm/h],vy [µm/h]", 60, false);
+    let out = dir.join("out");
+    let args = ["swirl", "experiment"]
+        .into_iter()
+        .map(String::from)
+        .chain([
+            dir.join("series.csv").display().to_string(),
+            "--frame".into(),
+            "0.5".into(),
+            "--blocks".into(),
+            "6".into(),
+            "--window".into(),
+            "16".into(),
+            "--no-plots".into(),
+            "--moduli-from".into(),
+            scene_file.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+        ]);
+    swirl::cli::main_from(args);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains(&format!("(B+μ)/μ = {ratio:.4} ±")),
+        "{report}"
+    );
+    // The second fit is the series' scene at that ratio.
+    let s = format!(
+        "name = \"s\"\n[piv]\ncsv = \"series.csv\"\nframe_interval = 0.5\n[fit]\nblocks = 6\nwindow = 16.0\nmodulus_ratio = {ratio}\n"
+    );
+    let direct = run_piv_scene(
+        &PivScene::from_toml(&s, "s.toml").unwrap(),
+        &dir,
+        &dir.join("d"),
+    )
+    .unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("series/moduli-from/results.json")).unwrap(),
+    )
+    .unwrap();
+    let xi = |v: &serde_json::Value| v["windowed"]["xi_transverse"][0].as_f64();
+    let direct_json = serde_json::to_value(&direct).unwrap();
+    assert_eq!(xi(&json), xi(&direct_json));
+    assert!(xi(&json).is_some());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -8,14 +8,18 @@
 //!
 //! Panel F, `F_s` of tracers carried by the field, is `self_intermediate_scattering.csv`.
 //!
-//! Not yet here (issue #22 stays open): `--moduli-from` a scene, and `--simulate`.
+//! With `--moduli-from SCENE`, every fit is repeated at the `(B+μ)/μ` of that scene's relaxed
+//! packing and both are reported.
+//!
+//! Not yet here (issue #22 stays open): `--simulate`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use crate::scene::{
-    PivFit, PivFormat, PivResults, PivScene, PivSource, read_piv_source, run_piv_scene,
+    FittedModuli, PivFit, PivFormat, PivResults, PivScene, PivSource, Scene, packing_moduli,
+    read_piv_source, run_piv_scene,
 };
 
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
@@ -64,6 +68,10 @@ pub struct ExperimentArgs {
     /// Blocks of frames for the standard errors and the jackknife.
     #[arg(long, default_value_t = 12, value_name = "B")]
     pub blocks: usize,
+    /// A simulation scene whose relaxed packing's moduli give a second `(B+μ)/μ`: every fit is
+    /// then reported at both ratios (that one's in `OUT/STEM/moduli-from/`).
+    #[arg(long, value_name = "SCENE")]
+    pub moduli_from: Option<PathBuf>,
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -84,8 +92,47 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
     }
 }
 
+/// `(B+μ)/μ` measured from a scene's packing, with what it came from.
+struct MeasuredRatio {
+    scene: String,
+    moduli: FittedModuli,
+    /// `1 + B/μ` and its standard error, `(B/μ)·√((σ_B/B)² + (σ_μ/μ)²)` (the two fits' errors
+    /// taken as independent).
+    ratio: [f64; 2],
+}
+
+/// Relaxes `path`'s packing and fits its moduli (a few seconds for the matched scenes' 1510
+/// cells).
+fn measured_ratio(path: &Path) -> Result<MeasuredRatio, String> {
+    let scene = Scene::read(path).map_err(|e| e.to_string())?;
+    eprintln!(
+        "{}: relaxing the packing and fitting its moduli",
+        path.display()
+    );
+    let m = packing_moduli(&scene).map_err(|e| format!("{}: {e}", path.display()))?;
+    if !(m.shear > 0.0 && m.bulk >= 0.0) {
+        return Err(format!(
+            "{}: the packing's moduli B = {}, μ = {} give no (B+μ)/μ: the packing is not a solid",
+            path.display(),
+            m.bulk,
+            m.shear
+        ));
+    }
+    let b_over_mu = m.bulk / m.shear;
+    let se = b_over_mu * ((m.bulk_se / m.bulk).powi(2) + (m.shear_se / m.shear).powi(2)).sqrt();
+    Ok(MeasuredRatio {
+        scene: scene.name,
+        moduli: m,
+        ratio: [1.0 + b_over_mu, se],
+    })
+}
+
 /// The PIV scene of one series, checked as a scene file would be.
-fn scene(a: &ExperimentArgs, file: &Path) -> Result<(String, PivScene), String> {
+fn scene(
+    a: &ExperimentArgs,
+    file: &Path,
+    modulus_ratio: f64,
+) -> Result<(String, PivScene), String> {
     let stem = file
         .file_stem()
         .map_or("series".into(), |s| s.to_string_lossy().into_owned());
@@ -96,7 +143,7 @@ fn scene(a: &ExperimentArgs, file: &Path) -> Result<(String, PivScene), String> 
         seed: 0,
         piv: source(a, &path)?,
         fit: PivFit {
-            modulus_ratio: a.modulus_ratio,
+            modulus_ratio,
             cell_size: a.cell_size,
             max_lag: None,
             blocks: a.blocks,
@@ -144,39 +191,78 @@ fn source(a: &ExperimentArgs, path: &Path) -> Result<PivSource, String> {
     })
 }
 
+/// One series' fits: at `--modulus-ratio`, and at the measured ratio when asked.
+struct Done {
+    stem: String,
+    res: PivResults,
+    measured: Option<PivResults>,
+}
+
+/// Runs the PIV scene into `dir`, with plots unless `--no-plots`, printing its failures.
+fn fitted(
+    a: &ExperimentArgs,
+    (stem, s): (&str, &PivScene),
+    dir: &Path,
+) -> Result<PivResults, String> {
+    let res = run_piv_scene(s, Path::new("/"), dir).map_err(|e| e.to_string())?;
+    if !a.no_plots {
+        super::run::plot_all(&res.curves, stem, dir)?;
+    }
+    for f in &res.failures {
+        eprintln!("  {f}");
+    }
+    Ok(res)
+}
+
 fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| super::report::output_root().join("experiment"));
-    let mut done: Vec<(String, PivResults)> = Vec::new();
+    let ratio = a.moduli_from.as_deref().map(measured_ratio).transpose()?;
+    let mut done: Vec<Done> = Vec::new();
     for file in &a.files {
-        let (stem, s) = scene(a, file)?;
+        let (stem, s) = scene(a, file, a.modulus_ratio)?;
         let dir = out.join(&stem);
         eprintln!(
             "{}: measuring and fitting into {}",
             file.display(),
             dir.display()
         );
-        let res = run_piv_scene(&s, Path::new("/"), &dir).map_err(|e| e.to_string())?;
+        let res = fitted(a, (&stem, &s), &dir)?;
         if !a.no_plots {
-            super::run::plot_all(&res.curves, &stem, &dir)?;
             first_frame_quiver(&s.piv, (&stem, &res), &dir)?;
         }
-        for f in &res.failures {
-            eprintln!("  {f}");
-        }
-        done.push((stem, res));
+        let measured = match &ratio {
+            Some(m) => {
+                let (_, s) = scene(a, file, m.ratio[0])?;
+                eprintln!("  again at (B+μ)/μ = {:.4} from {}", m.ratio[0], m.scene);
+                Some(fitted(a, (&stem, &s), &dir.join("moduli-from"))?)
+            }
+            None => None,
+        };
+        done.push(Done {
+            stem,
+            res,
+            measured,
+        });
     }
+    let primary: Vec<(String, PivResults)> = done
+        .iter()
+        .map(|d| (d.stem.clone(), d.res.clone()))
+        .collect();
     if !a.no_plots {
-        structure_overlay(&done, &out)?;
+        structure_overlay(&primary, &out)?;
     }
-    let report = report(&done, a);
+    let report = report(&done, a, ratio.as_ref());
     super::report::write_atomic(&out.join("report.md"), report.as_bytes())
         .map_err(|e| format!("{}: {e}", out.join("report.md").display()))?;
     println!("{report}");
     println!("outputs in {}", out.display());
-    Ok(done.iter().all(|(_, r)| r.failures.is_empty()))
+    let clean = |r: &PivResults| r.failures.is_empty();
+    Ok(done
+        .iter()
+        .all(|d| clean(&d.res) && d.measured.as_ref().is_none_or(clean)))
 }
 
 /// Panel A: the series' first frame as arrows, `DIR/plots/field_of_view.svg`.
@@ -310,22 +396,50 @@ fn fit_table(s: &mut String, done: &[(String, PivResults)]) {
     }
 }
 
-/// The report: inputs, the fits side by side, failures, what each file holds.
-fn report(done: &[(String, PivResults)], a: &ExperimentArgs) -> String {
+/// The report: inputs, the fits side by side (at both ratios with `--moduli-from`), failures,
+/// what each file holds.
+fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> String {
     let mut s = String::from("# swirl experiment report\n\n");
     let _ = writeln!(
         s,
-        "(B+μ)/μ = {} held in every fit; 95 % intervals. The windowed fits' errors come from \
-         the jackknife over {} blocks of frames (physics §6).\n",
-        a.modulus_ratio, a.blocks
+        "95 % intervals. The windowed fits' errors come from the jackknife over {} blocks of \
+         frames (physics §6).\n",
+        a.blocks
     );
-    inputs_table(&mut s, done);
-    tracer_table(&mut s, done);
-    speed_table(&mut s, done);
-    fit_table(&mut s, done);
+    let primary: Vec<(String, PivResults)> = done
+        .iter()
+        .map(|d| (d.stem.clone(), d.res.clone()))
+        .collect();
+    inputs_table(&mut s, &primary);
+    tracer_table(&mut s, &primary);
+    speed_table(&mut s, &primary);
+    let _ = writeln!(s, "\n## Fits at (B+μ)/μ = {}", a.modulus_ratio);
+    fit_table(&mut s, &primary);
+    if let Some(m) = ratio {
+        let at: Vec<(String, PivResults)> = done
+            .iter()
+            .filter_map(|d| Some((d.stem.clone(), d.measured.clone()?)))
+            .collect();
+        let [r, se] = m.ratio;
+        let f = &m.moduli;
+        let _ = writeln!(
+            s,
+            "\n## Fits at (B+μ)/μ = {r:.4} ± {se:.2}, from the packing of scene `{}`\n\n\
+             Its relaxed packing at v0 = 0: B = {:.4} ± {:.2}, μ = {:.4} ± {:.2} (in its units). \
+             Curves in `STEM/moduli-from/`.",
+            m.scene, f.bulk, f.bulk_se, f.shear, f.shear_se
+        );
+        speed_table(&mut s, &at);
+        fit_table(&mut s, &at);
+    }
     let failures: Vec<String> = done
         .iter()
-        .flat_map(|(stem, r)| r.failures.iter().map(move |f| format!("* {stem}: {f}")))
+        .flat_map(|d| {
+            let at = d.measured.iter().flat_map(|r| &r.failures);
+            let at = at.map(|f| format!("* {} at the measured ratio: {f}", d.stem));
+            let own = d.res.failures.iter().map(|f| format!("* {}: {f}", d.stem));
+            own.chain(at).collect::<Vec<_>>()
+        })
         .collect();
     if !failures.is_empty() {
         s.push_str("\n## Fits that failed\n\n");

@@ -57,6 +57,7 @@ pub use piv::{
 };
 pub use piv_input::{PivFormat, read_piv_source};
 pub use piv_view::{PivViewReport, write_piv_view};
+pub use predict::packing_moduli;
 pub use results::{
     AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
     PopulationReport, Prediction, RunResults, Stationarity, WaveVectors,

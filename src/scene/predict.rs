@@ -294,3 +294,23 @@ pub(crate) fn attach(
         mode_count_cutoff: mean_square_velocity(count),
     }))
 }
+
+/// The moduli `B`, `μ` (force/length, physics §5) of `scene`'s relaxed initial packing at
+/// `v0 = 0`, fitted to its `D(q)` over `|q| ≤ predictions.q_fit`, the way a run's `[predictions]
+/// moduli` are but without running it. An open sheet has no periodic `D(q)` and is refused.
+pub fn packing_moduli(scene: &Scene) -> Result<super::FittedModuli, SceneError> {
+    let mut p = super::build::pack(scene)?;
+    let Some(b) = p.domain else {
+        return Err(SceneError::Value {
+            file: scene.name.clone(),
+            key: "model.boundary".into(),
+            value: "open".into(),
+            allowed: "a periodic packing (the moduli come from its D(q))".into(),
+        });
+    };
+    let tolerance = p.shape().tolerance;
+    let potential = p.model.potential();
+    check_minimum(potential, &p.positions, 1e-6 + 10.0 * tolerance)?;
+    let h = potential.hessian(&p.positions)?;
+    Ok(moduli(&h, &b, &p.positions, scene.predictions.q_fit)?.into())
+}
