@@ -331,11 +331,18 @@ fn the_experiment_command_reports_each_series() {
     }
     let w = res.windowed.unwrap();
     let [xi, se, lo, hi] = w.xi_transverse;
-    let row = format!("{xi:.4} ± {se:.2} [{lo:.4}, {hi:.4}] µm");
-    assert_eq!(report.matches(&row).count(), 2, "{row} in\n{report}");
+    // The cells `v ± se [lo, hi] µm` (4 and 2 significant figures) of the two series.
+    let near = |a: f64, b: f64, digits: i32| (a / b - 1.0).abs() <= 0.5 * 10f64.powi(1 - digits);
+    let matching = intervals(&report, "µm")
+        .into_iter()
+        .filter(|c| {
+            near(c[0], xi, 4) && near(c[1], se, 2) && near(c[2], lo, 4) && near(c[3], hi, 4)
+        })
+        .count();
+    assert_eq!(matching, 2, "{xi} ± {se} [{lo}, {hi}] in\n{report}");
     // τ: in the report when it was fitted, "failed" in its cell when not.
     match w.persistence_time {
-        Some([t, ..]) => assert!(report.contains(&format!("{t:.4} ±")), "{report}"),
+        Some([t, ..]) => assert!(intervals(&report, "h").iter().any(|c| near(c[0], t, 4))),
         None => assert!(report.contains("failed (see below)"), "{report}"),
     }
     for stem in ["series", "second"] {
@@ -347,6 +354,26 @@ fn the_experiment_command_reports_each_series() {
         assert!(out.join(stem).join("speed_distribution.csv").exists());
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every `v ± se [lo, hi] UNIT` in a report, as numbers.
+fn intervals(report: &str, unit: &str) -> Vec<[f64; 4]> {
+    let mut out = Vec::new();
+    for cell in report.split('|') {
+        let cell = cell.trim();
+        let Some(rest) = cell.strip_suffix(&format!("] {unit}")) else {
+            continue;
+        };
+        let num = |t: &str| t.trim().parse::<f64>().ok();
+        let parsed = (|| {
+            let (v, rest) = rest.split_once(" ± ")?;
+            let (se, rest) = rest.split_once(" [")?;
+            let (lo, hi) = rest.split_once(", ")?;
+            Some([num(v)?, num(se)?, num(lo)?, num(hi)?])
+        })();
+        out.extend(parsed);
+    }
+    out
 }
 
 /// Panel A: the first frame drawn as one arrow (shaft and head) per present vector and one

@@ -11,12 +11,14 @@
 //! With `--moduli-from SCENE`, every fit is repeated at the `(B+μ)/μ` of that scene's relaxed
 //! packing and both are reported.
 //!
-//! Not yet here (issue #22 stays open): `--simulate`.
+//! With `--simulate` (and `--cell-area`), the matched simulations run in each series' fitted
+//! units and their curves are drawn over the series' (`super::simulate`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use super::simulate::{Simulated, overlays, simulate};
 use crate::scene::{
     FittedModuli, PivFit, PivFormat, PivResults, PivScene, PivSource, Scene, packing_moduli,
     read_piv_source, run_piv_scene,
@@ -72,6 +74,14 @@ pub struct ExperimentArgs {
     /// then reported at both ratios (that one's in `OUT/STEM/moduli-from/`).
     #[arg(long, value_name = "SCENE")]
     pub moduli_from: Option<PathBuf>,
+    /// Run the matched simulations (soft disks, dividing soft disks, SPV sheet) in each
+    /// series' fitted units (needs --cell-area), see them through its PIV grid and windows, and
+    /// draw their B, D, E, G over the series' (`STEM/plots/matched_*.svg`). Minutes per series.
+    #[arg(long)]
+    pub simulate: bool,
+    /// Simulated time after the transient (time unit; default the series' duration).
+    #[arg(long, value_name = "T", requires = "simulate")]
+    pub simulate_duration: Option<f64>,
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -196,6 +206,7 @@ struct Done {
     stem: String,
     res: PivResults,
     measured: Option<PivResults>,
+    simulated: Vec<Simulated>,
 }
 
 /// Runs the PIV scene into `dir`, with plots unless `--no-plots`, printing its failures.
@@ -241,10 +252,18 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
             }
             None => None,
         };
+        let simulated = match a.simulate {
+            true => simulate(a, (&s, &res), &dir)?,
+            false => Vec::new(),
+        };
+        if !a.no_plots && !simulated.is_empty() {
+            overlays((&stem, &res), &simulated, &dir)?;
+        }
         done.push(Done {
             stem,
             res,
             measured,
+            simulated,
         });
     }
     let primary: Vec<(String, PivResults)> = done
@@ -310,14 +329,35 @@ fn structure_overlay(done: &[(String, PivResults)], out: &Path) -> Result<(), St
         series,
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     };
     figure(&fig, &out.join("velocity_structure.svg"))
 }
 
-/// `value ± se [lo, hi] unit`, or the reason it is missing.
+/// `x` to `n` significant figures (scientific notation outside `[10⁻⁴, 10⁶)`), so that a
+/// standard error of 0.0001 does not print as 0.00.
+pub(super) fn sig(x: f64, n: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-4..6).contains(&e) {
+        return format!("{:.*e}", n.saturating_sub(1), x);
+    }
+    let places = (n as i32 - 1 - e).max(0) as usize;
+    format!("{x:.places$}")
+}
+
+/// `value ± se [lo, hi] unit` (4 and 2 significant figures), or the reason it is missing.
 fn cell(x: Option<[f64; 4]>, unit: &str) -> String {
     match x {
-        Some([v, se, lo, hi]) => format!("{v:.4} ± {se:.2} [{lo:.4}, {hi:.4}] {unit}"),
+        Some([v, se, lo, hi]) => format!(
+            "{} ± {} [{}, {}] {unit}",
+            sig(v, 4),
+            sig(se, 2),
+            sig(lo, 4),
+            sig(hi, 4)
+        ),
         None => "failed (see below)".into(),
     }
 }
@@ -362,7 +402,7 @@ fn speed_table(s: &mut String, done: &[(String, PivResults)]) {
         let v0 = w
             .self_propulsion_speed
             .map_or("— (give --cell-area)".into(), |[v, se]| {
-                format!("{v:.4} ± {se:.2} {l}/{t}")
+                format!("{} ± {} {l}/{t}", sig(v, 4), sig(se, 2))
             });
         let ratio = w.self_propulsion_speed.map_or("—".into(), |[v, _]| {
             format!("{:.3}", v / w.grid_rms_speed)
@@ -393,6 +433,52 @@ fn fit_table(s: &mut String, done: &[(String, PivResults)]) {
             w.and_then(|w| w.shear_over_friction)
                 .map_or("—".into(), |m| format!("{m:.4} {l}²/{t}")),
         );
+    }
+}
+
+/// The matched simulations beside each series: what they were given, and what the same PIV
+/// fits find in them.
+fn simulated_table(s: &mut String, done: &[Done]) {
+    if done.iter().all(|d| d.simulated.is_empty()) {
+        return;
+    }
+    s.push_str(
+        "\n## The matched simulations, seen through each series' PIV\n\n\
+         Each ran in the series' field of view (periodic) with its area per cell, the windowed \
+         fits' v0 and τ and the stiffness that gives its μ/ζ; frames at the series' interval, \
+         averaged over its windows. Curves over the series': `STEM/plots/matched_*.svg`.\n\n\
+         | series | simulation | cells | run | windowed ξ_T | τ (windowed) | v0 (windowed) |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for d in done {
+        let (l, t) = &d.res.units;
+        let v0 = |w: Option<&crate::scene::WindowedReport>| {
+            w.and_then(|w| w.self_propulsion_speed)
+                .map_or("—".into(), |[v, se]| {
+                    format!("{} ± {} {l}/{t}", sig(v, 4), sig(se, 2))
+                })
+        };
+        let row = |s: &mut String, what: &str, (cells, run): (String, String), r: &PivResults| {
+            let w = r.windowed.as_ref();
+            let _ = writeln!(
+                s,
+                "| {} | {what} | {cells} | {run} | {} | {} | {} |",
+                d.stem,
+                cell(w.map(|w| w.xi_transverse), l),
+                cell(w.and_then(|w| w.persistence_time), t),
+                v0(w)
+            );
+        };
+        row(s, "the experiment", (String::new(), String::new()), &d.res);
+        for m in &d.simulated {
+            let run = (m.cells.to_string(), format!("{:.0} s", m.seconds));
+            row(s, m.kind.name(), run, &m.res);
+        }
+        for m in &d.simulated {
+            for n in &m.notes {
+                let _ = writeln!(s, "\n* {} {}: {n}", d.stem, m.kind.name());
+            }
+        }
     }
 }
 
@@ -432,6 +518,7 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
         speed_table(&mut s, &at);
         fit_table(&mut s, &at);
     }
+    simulated_table(&mut s, done);
     let failures: Vec<String> = done
         .iter()
         .flat_map(|d| {

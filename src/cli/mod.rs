@@ -21,6 +21,7 @@ mod quiver;
 pub mod report;
 mod reproduce;
 mod run;
+mod simulate;
 mod sweep;
 mod sweep_plot;
 mod validate;

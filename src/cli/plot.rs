@@ -243,8 +243,10 @@ pub struct Figure {
     pub series: Vec<Series>,
     /// Where the legend goes (where the data leave room).
     pub legend: Legend,
-    /// A linear ordinate (for values that change sign); the abscissa stays logarithmic.
+    /// A linear ordinate (for values that change sign).
     pub linear_y: bool,
+    /// A linear abscissa (times of a series, speeds of a distribution); logarithmic otherwise.
+    pub linear_x: bool,
 }
 
 /// A corner of the plotting area for a [`Figure`]'s legend.
@@ -261,8 +263,8 @@ pub enum Legend {
 
 /// A point in axis coordinates (log10 on a log axis, `None` where it cannot be shown); its bar
 /// clipped to what a log axis can show.
-fn log_point(p: &Point, log_y: bool) -> Option<(f64, f64, f64, f64)> {
-    let (x, y) = (axis(p.x, true)?, axis(p.y, log_y)?);
+fn log_point(p: &Point, [log_x, log_y]: [bool; 2]) -> Option<(f64, f64, f64, f64)> {
+    let (x, y) = (axis(p.x, log_x)?, axis(p.y, log_y)?);
     let lo = axis(p.lo, log_y).unwrap_or(y).min(y);
     let hi = axis(p.hi, log_y).unwrap_or(y).max(y);
     Some((x, lo, y, hi))
@@ -271,7 +273,7 @@ fn log_point(p: &Point, log_y: bool) -> Option<(f64, f64, f64, f64)> {
 /// A point placed on log axes, `(x, lo, y, hi, label)`.
 type Placed<'a> = (f64, f64, f64, f64, &'a str);
 
-/// Draws `fig` on log–log axes to `path` (an SVG, written to a temporary name, then renamed).
+/// Draws `fig` on its axes (log–log unless `linear_x`/`linear_y`) to `path` (an SVG, written to a temporary name, then renamed).
 pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
     let mut svg = String::new();
     {
@@ -284,7 +286,7 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
                 s.points
                     .iter()
                     .filter_map(|p| {
-                        log_point(p, !fig.linear_y)
+                        log_point(p, [!fig.linear_x, !fig.linear_y])
                             .map(|(x, lo, y, hi)| (x, lo, y, hi, p.label.as_str()))
                     })
                     .collect()
@@ -293,7 +295,10 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
         let xs: Vec<f64> = pts.iter().flatten().map(|p| p.0).collect();
         let ys: Vec<f64> = pts.iter().flatten().flat_map(|p| [p.1, p.3]).collect();
         // At least half a decade on each log axis, so that ticks are distinct around one point.
-        let (x0, x1) = widened(bounds(&xs), 0.5);
+        let (x0, x1) = match fig.linear_x {
+            true => bounds(&xs),
+            false => widened(bounds(&xs), 0.5),
+        };
         let (y0, y1) = match fig.linear_y {
             true => bounds(&ys),
             false => widened(bounds(&ys), 0.5),
@@ -304,7 +309,7 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
             title: fig.title.as_str(),
             labels: [fig.x_label.as_str(), fig.y_label.as_str()],
             ranges: [(x0, x1), (y0, y1)],
-            log: [true, !fig.linear_y],
+            log: [!fig.linear_x, !fig.linear_y],
         };
         let mut chart = axes.draw(&root)?;
         for (s, p) in fig.series.iter().zip(&pts) {

@@ -61,6 +61,7 @@ pub(crate) fn draw(m: &Manifest, r: &MergeReport) -> Result<(), String> {
             series,
             legend: Legend::UpperLeft,
             linear_y,
+            linear_x: false,
         };
         let name = column.replace(['.', '/'], "_");
         figure(&fig, &dir.join(format!("{name}.svg")))?;

@@ -34,6 +34,7 @@ mod analyse;
 mod build;
 mod check;
 mod frames;
+mod matched;
 mod observe;
 mod output;
 mod pause;
@@ -50,6 +51,7 @@ mod timestep;
 
 pub use analyse::{Analysis, AnalysisResults, analyse_trajectory};
 pub use frames::{CellSeries, FrameStore};
+pub use matched::{MatchedKind, MatchedScene, Matching, matched_scene};
 #[cfg(feature = "cli")]
 pub(crate) use output::write_curves;
 pub use piv::{

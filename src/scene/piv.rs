@@ -156,6 +156,8 @@ pub struct PivResults {
     pub units: (String, String),
     /// The grid spacing `[Δx, Δy]` (length unit).
     pub grid_spacing: [f64; 2],
+    /// Grid points `[nx, ny]`: the field of view is `nx Δx × ny Δy`.
+    pub grid_points: [usize; 2],
     /// The microscopic length `a` of the paper's method's cut-off (length unit; the grid
     /// spacing unless `fit.cell_size` is given), and which cut-off it sets.
     pub cell_size: (f64, &'static str),
@@ -450,6 +452,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         masked: series.masked_count(),
         units: (units.length.clone(), units.time.clone()),
         grid_spacing: first.spacing(),
+        grid_points: [first.shape().0, first.shape().1],
         cell_size: match f.cell_size {
             Some(a) => (a, "fit.cell_size, cut-off 2π/a"),
             None => (m.spacing, "the grid spacing, cut-off 2√π/a"),

@@ -361,7 +361,8 @@ fn linear_two(b: &[f64], y: &[f64], sigma: &[f64]) -> Option<([f64; 2], [f64; 2]
 /// `A` and the floor `N` are solved by weighted least squares (variable projection), and `ξ_T`
 /// minimises the profiled χ²; its standard error comes from the curvature of that profile (which
 /// carries the correlation with `A` and `N`), its interval from Student's t with `n − 3` degrees
-/// of freedom. Shells above [`WindowedSetup::q_max`] are left out; at least 4 must remain.
+/// of freedom. Shells above [`WindowedSetup::q_max`] are left out; at least 4 must remain. A
+/// non-positive amplitude at the optimum (a `G(q)` rising with q) fails the fit.
 pub fn fit_windowed_structure(
     data: ShellData<'_>,
     setup: &WindowedSetup,
@@ -417,6 +418,13 @@ pub fn fit_windowed_structure(
         value: an[k],
         standard_error: var[k].sqrt(),
     };
+    if an[0].is_nan() || an[0] <= 0.0 {
+        return Err(Error::FitFailed(format!(
+            "the {} fit's amplitude is not positive (A = {:.4e} at ξ_T = {:.4e}): G(q) does not \
+             fall with q over the fitted shells as the model requires",
+            what.fit, an[0], xi.value
+        )));
+    }
     Ok(WindowedFit {
         xi_transverse: xi,
         amplitude: est(0),

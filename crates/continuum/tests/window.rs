@@ -117,6 +117,34 @@ fn a_field_without_a_length_is_refused_naming_the_fit() {
     );
 }
 
+/// A `G(q)` that rises with q is the model with a negative amplitude: refused, not reported.
+#[test]
+fn a_negative_amplitude_is_refused() {
+    let v = shells(40);
+    let s = setup();
+    let Sampling::Windows(w) = s.sampling else {
+        unreachable!()
+    };
+    // 2 − |W|² S(q) with ξ_T = 3: the windowed model exactly, with A = −1 and N = 2.
+    let model = |q: &[f64; 2]| {
+        let q2 = q[0] * q[0] + q[1] * q[1];
+        let t = 0.5 / (1.0 + 9.0 * q2) + 0.5 / (1.0 + 4.3 * 9.0 * q2);
+        2.0 - w.transfer(*q).powi(2) * t
+    };
+    let g: Vec<f64> = v
+        .iter()
+        .map(|sh| sh.iter().map(model).sum::<f64>() / sh.len() as f64)
+        .collect();
+    let sigma: Vec<f64> = g.iter().map(|g| 0.01 * g).collect();
+    let data = ShellData {
+        vectors: &v,
+        g: &g,
+        sigma: &sigma,
+    };
+    let e = fit_windowed_structure(data, &s).unwrap_err();
+    assert!(format!("{e}").contains("amplitude is not positive"), "{e}");
+}
+
 #[test]
 fn too_few_shells_and_bad_windows_are_refused() {
     let v = shells(8);

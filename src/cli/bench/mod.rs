@@ -291,6 +291,7 @@ fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Resul
         series,
         legend: axes.legend,
         linear_y: false,
+        linear_x: false,
     };
     figure(&fig, path)
 }

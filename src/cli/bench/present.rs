@@ -255,6 +255,7 @@ fn group_figure(g: &[&Setting], obs: Observable) -> Figure {
         // Error falls with cost: the lower left is empty.
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     }
 }
 

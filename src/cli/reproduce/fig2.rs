@@ -270,6 +270,7 @@ fn speeds(model: &str, m: &Manifest, r: &MergeReport) -> (Figure, String) {
         series,
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     };
     (fig, csv)
 }

@@ -258,6 +258,7 @@ fn figure(panels: &[Panel]) -> Figure {
         series,
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     }
 }
 

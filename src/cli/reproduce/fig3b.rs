@@ -54,6 +54,7 @@ fn g_figure(panels: &[(f64, Panel)]) -> Figure {
         series,
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     }
 }
 
@@ -81,6 +82,7 @@ fn deviation_figure(panels: &[(f64, Panel)]) -> Figure {
         series,
         legend: Legend::UpperLeft,
         linear_y: true,
+        linear_x: false,
     }
 }
 

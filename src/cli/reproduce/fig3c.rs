@@ -203,6 +203,7 @@ fn figure(panels: &[Panel]) -> Figure {
         series,
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     }
 }
 

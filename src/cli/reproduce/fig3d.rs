@@ -107,6 +107,7 @@ fn figure(runs: &[Run], lines: [Vec<(f64, f64)>; 2]) -> Figure {
         series,
         legend: Legend::LowerLeft,
         linear_y: false,
+        linear_x: false,
     }
 }
 

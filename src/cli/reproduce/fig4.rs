@@ -148,6 +148,7 @@ fn panel(fits: &[Fitted], name: &str, title: &str, linear_y: bool) -> Result<Fig
             Legend::LowerLeft
         },
         linear_y,
+        linear_x: false,
     })
 }
 

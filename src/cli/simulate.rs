@@ -1,0 +1,209 @@
+//! `swirl experiment … --simulate`: the matched simulations of each series
+//! ([`crate::scene::matched_scene`]: soft disks, dividing soft disks, SPV sheet in the series'
+//! fitted units), each run, seen through the series' own PIV grid and windows
+//! ([`crate::scene::write_piv_view`], number-weighted window means) and analysed by the same PIV
+//! scene, their B, D, E and G curves drawn over the experiment's in `STEM/plots/matched_*.svg`.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::experiment::ExperimentArgs;
+use super::plot::{Figure, Legend, Mark, Point, Series, figure};
+use crate::scene::{
+    Curve, MatchedKind, Matching, PivResults, PivScene, RunMonitor, matched_scene, run_piv_scene,
+    run_scene_with,
+};
+
+/// One matched simulation, seen through the experiment's PIV.
+pub(super) struct Simulated {
+    pub(super) kind: MatchedKind,
+    /// Cells at the start (a dividing population changes its number).
+    pub(super) cells: usize,
+    /// The simulation's PIV fits and curves.
+    pub(super) res: PivResults,
+    /// What the matching took from the templates.
+    pub(super) notes: Vec<String>,
+    /// Wall-clock seconds of the run.
+    pub(super) seconds: f64,
+}
+
+/// What the series fixes in its simulations; without `--cell-area` there is no size to match.
+fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, String> {
+    let Some(cell_area) = a.cell_area else {
+        return Err(
+            "--simulate needs --cell-area: the matched cells' area (the paper's \
+                    π·11² ≈ 380 µm²), which also gives v0 from the windowed fit"
+                .into(),
+        );
+    };
+    let w = exp.windowed.as_ref();
+    let [dx, dy] = exp.grid_spacing;
+    let [nx, ny] = exp.grid_points;
+    let m = Matching {
+        field_of_view: [nx as f64 * dx, ny as f64 * dy],
+        cell_area,
+        frame_interval: a.frame_interval,
+        duration: a
+            .simulate_duration
+            .unwrap_or(exp.frames as f64 * a.frame_interval),
+        speed: w.and_then(|w| w.self_propulsion_speed).map(|v| v[0]),
+        persistence_time: w.and_then(|w| w.persistence_time).map(|t| t[0]),
+        shear_over_friction: w.and_then(|w| w.shear_over_friction),
+    };
+    let fitted = [m.speed, m.persistence_time, m.shear_over_friction];
+    let (l, t) = &exp.units;
+    if fitted.iter().any(Option::is_none) && (l != "µm" || t != "h") {
+        return Err(format!(
+            "--simulate: a fit failed, and the templates' values that would replace it are in µm \
+             and h, not {l} and {t}: fix the fit (see the failures) or give the series in µm and h"
+        ));
+    }
+    Ok(m)
+}
+
+/// The progress bar of one run, with its notes above it.
+struct Bar(ProgressBar);
+
+impl RunMonitor for Bar {
+    fn progress(&mut self, done: u64, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+    }
+    fn note(&mut self, text: &str) {
+        self.0.suspend(|| eprintln!("    {text}"));
+    }
+}
+
+/// Runs the three matched simulations of one series into `DIR/simulated/KIND/` and fits each
+/// one's PIV view as the series was fitted.
+pub(super) fn simulate(
+    a: &ExperimentArgs,
+    (exp_scene, exp): (&PivScene, &PivResults),
+    dir: &Path,
+) -> Result<Vec<Simulated>, String> {
+    let m = matching(a, exp)?;
+    let mut out = Vec::new();
+    for kind in MatchedKind::ALL {
+        let matched = matched_scene(kind, &m).map_err(|e| format!("{}: {e}", kind.name()))?;
+        let sim_dir = dir.join("simulated").join(kind.name());
+        let bar = ProgressBar::new(1);
+        bar.set_style(
+            ProgressStyle::with_template("  {msg} [{bar:40}] {percent}% eta {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(format!("simulating {}", kind.name()));
+        let start = std::time::Instant::now();
+        let mut monitor = Bar(bar);
+        let run = run_scene_with(&matched.scene, &sim_dir, &mut monitor);
+        monitor.0.finish_and_clear();
+        let run = run.map_err(|e| format!("{}: {e}", kind.name()))?;
+        let seconds = start.elapsed().as_secs_f64();
+        let piv = seen_through_piv(exp, &sim_dir)?;
+        let mut s = exp_scene.clone();
+        s.name = format!("{}-{}", exp_scene.name, kind.name());
+        s.piv.csv = Some(piv.display().to_string());
+        (s.piv.frames, s.piv.format, s.piv.pixel_size) = (None, None, None);
+        (s.piv.length_unit, s.piv.time_unit) = (None, None);
+        let res = run_piv_scene(&s, Path::new("/"), &sim_dir.join("piv"))
+            .map_err(|e| format!("{}: {e}", kind.name()))?;
+        eprintln!(
+            "  {}: {} cells, {:.0} s; its PIV view fitted into {}",
+            kind.name(),
+            run.particles,
+            seconds,
+            sim_dir.join("piv").display()
+        );
+        out.push(Simulated {
+            kind,
+            cells: run.particles,
+            res,
+            notes: matched.notes,
+            seconds,
+        });
+    }
+    Ok(out)
+}
+
+/// The run's trajectory averaged over the experiment's windows (grid spacing `Δx`, the fitted
+/// window's overlap), written as `DIR/piv.csv` in the experiment's units.
+fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
+    let gsd = dir.join("trajectory.gsd");
+    let (frames, _) = crate::trajectory::read_trajectory(std::slice::from_ref(&gsd))
+        .map_err(|e| e.to_string())?;
+    let [lx, ly] = frames
+        .first()
+        .and_then(|f| f.domain)
+        .ok_or_else(|| format!("{}: no periodic box in the trajectory", gsd.display()))?;
+    let domain = swirl_geometry::PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?;
+    let spacing = exp.grid_spacing[0];
+    let window = exp
+        .windowed
+        .as_ref()
+        .and_then(|w| w.window)
+        .map_or(2.0 * spacing, |w| w[0]);
+    let overlap = (1.0 - spacing / window).max(0.0);
+    let refs: Vec<&crate::trajectory::Frame> = frames.iter().collect();
+    let (l, t) = (&exp.units.0, &exp.units.1);
+    let path = dir.join("piv.csv");
+    crate::scene::write_piv_view(
+        (&refs, &gsd.display().to_string()),
+        domain,
+        (spacing, overlap),
+        Some((l, t)),
+        &path,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(path)
+}
+
+/// The experiment's panels B, D, E and G with the matched simulations' curves over them, in
+/// `DIR/plots/matched_NAME.svg`.
+pub(super) fn overlays(
+    (stem, exp): (&str, &PivResults),
+    sims: &[Simulated],
+    dir: &Path,
+) -> Result<(), String> {
+    let panels = [
+        ("velocity_structure", "B", [false, false]),
+        ("velocity_autocorrelation", "D", [true, true]),
+        ("mean_speed", "E", [true, true]),
+        ("speed_distribution", "G", [true, true]),
+    ];
+    for (name, panel, [linear_x, linear_y]) in panels {
+        let Some(own) = exp.curves.iter().find(|c| c.name == name) else {
+            continue;
+        };
+        let mut series = vec![line(own, stem, 0, Mark::Bars)];
+        for (k, s) in sims.iter().enumerate() {
+            if let Some(c) = s.res.curves.iter().find(|c| c.name == name) {
+                series.push(line(c, s.kind.name(), k + 1, Mark::Line));
+            }
+        }
+        let fig = Figure {
+            title: format!(
+                "{stem} ({panel}): {} with the matched simulations",
+                name.replace('_', " ")
+            ),
+            x_label: own.x_label.clone(),
+            y_label: own.y_label.clone(),
+            series,
+            legend: Legend::UpperRight,
+            linear_y,
+            linear_x,
+        };
+        figure(&fig, &dir.join("plots").join(format!("matched_{name}.svg")))?;
+    }
+    Ok(())
+}
+
+/// A curve as a plotted series (its standard errors as bars).
+fn line(c: &Curve, label: &str, colour: usize, mark: Mark) -> Series {
+    Series {
+        label: label.to_string(),
+        colour,
+        mark,
+        points: Point::along(&c.x, &|i| (c.y[i], c.se.get(i).copied().unwrap_or(0.0))),
+    }
+}
