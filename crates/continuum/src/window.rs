@@ -336,6 +336,84 @@ pub fn windowed_shape(setup: &WindowedSetup, shell: &[[f64; 2]], xi_transverse: 
     sum / shell.len() as f64
 }
 
+/// How much finer than the grid's own lattice [`windowed_correlation`] samples `q` for PIV
+/// windows and points: the covariance of a field `4×` the field of view, so periodic images sit
+/// 4 fields away.
+pub const CORRELATION_PADDING: usize = 4;
+
+/// The real-space covariance `C(Δ)/⟨|v|²⟩` that a windowed `G(q)` fit implies at the grid's
+/// lags `Δ = (lx Δx, ly Δy)`, `0 ≤ lx < nx`, `0 ≤ ly < ny` (row-major, `ly` slow):
+///
+/// `C(Δ) = (1/(P² nx ny)) Σ_q [A Σ_K |W(q+K)|² S(|q+K|) + N] cos(q_x Δ_x) cos(q_y Δ_y)`
+///
+/// over the grid's Brillouin zone sampled `P` times finer than its own lattice
+/// (`P =` [`CORRELATION_PADDING`] for windows and points, the continuous field's covariance with
+/// images `P` fields away; `P = 1` for [`Sampling::Lattice`], whose fields are periodic on the
+/// grid). With `G` normalised so that its lattice mean is `⟨|v|²⟩`, this is the covariance the
+/// grid's `C_vv(r)` estimates (the floor `N` only at `Δ = 0`); `C(0) = 1` where the model
+/// describes every `q`, not only the fitted shells. The model is even in `q_x` and `q_y`
+/// separately, so the sines cancel and the sum factorises: `O(P² nx ny (ny + nx/P))`.
+pub fn windowed_correlation(
+    setup: &WindowedSetup,
+    fit: &WindowedFit,
+    [nx, ny]: [usize; 2],
+) -> Result<Vec<f64>, Error> {
+    let p = match setup.sampling {
+        Sampling::Lattice => 1,
+        _ => CORRELATION_PADDING,
+    };
+    if nx == 0 || ny == 0 || (nx * ny).saturating_mul(p * p) > 1 << 24 {
+        return Err(Error::InvalidParameter {
+            name: "grid points",
+            value: (nx * ny) as f64,
+            expected: "at least one along each axis and at most 2^20 in all",
+        });
+    }
+    let (mx, my) = (p * nx, p * ny);
+    // Signed index m ↔ q = 2π m/(P n Δ), m in [−⌊Pn/2⌋, ⌈Pn/2⌉).
+    let wave = |m: usize, count: usize, d: f64| {
+        let s = if m < count.div_ceil(2) {
+            m as f64
+        } else {
+            m as f64 - count as f64
+        };
+        std::f64::consts::TAU * s / (count as f64 * d)
+    };
+    let [dx, dy] = setup.spacing;
+    let qx: Vec<f64> = (0..mx).map(|m| wave(m, mx, dx)).collect();
+    let qy: Vec<f64> = (0..my).map(|n| wave(n, my, dy)).collect();
+    let (a, floor, xi) = (
+        fit.amplitude.value,
+        fit.floor.value,
+        fit.xi_transverse.value,
+    );
+    // cy[n][ly] = cos(q_y ly Δy); h[m][ly] = Σ_n G(m, n) cy[n][ly].
+    let cy: Vec<Vec<f64>> = qy
+        .iter()
+        .map(|q| (0..ny).map(|l| (q * l as f64 * dy).cos()).collect())
+        .collect();
+    let mut h = vec![0.0; mx * ny];
+    for (m, &q0) in qx.iter().enumerate() {
+        for (n, &q1) in qy.iter().enumerate() {
+            let g = a * windowed_shape(setup, &[[q0, q1]], xi) + floor;
+            for (l, c) in cy[n].iter().enumerate() {
+                h[m * ny + l] += g * c;
+            }
+        }
+    }
+    let norm = 1.0 / (mx * my) as f64;
+    let mut out = vec![0.0; nx * ny];
+    for (m, &q0) in qx.iter().enumerate() {
+        for lx in 0..nx {
+            let c = (q0 * lx as f64 * dx).cos() * norm;
+            for ly in 0..ny {
+                out[ly * nx + lx] += c * h[m * ny + ly];
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Weighted least squares of `y ≈ A b + N` for fixed `b`: `(A, N)` and their covariance
 /// diagonal, or `None` when `b` is constant over the points (then `A` and `N` are degenerate).
 fn linear_two(b: &[f64], y: &[f64], sigma: &[f64]) -> Option<([f64; 2], [f64; 2])> {

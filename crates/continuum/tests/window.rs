@@ -289,3 +289,99 @@ fn the_jackknife_by_hand() {
     assert!((j.interval[1] - 2.0 * (t * se).exp()).abs() < 1e-6);
     assert_eq!((j.value, j.reduced_chi_squared, j.points), (2.0, 1.3, 7));
 }
+
+fn fitted(xi: f64, amplitude: f64, floor: f64) -> swirl_continuum::window::WindowedFit {
+    use swirl_continuum::window::{Estimate2, WindowedFit};
+    let est = |value| Estimate2 {
+        value,
+        standard_error: 0.0,
+    };
+    WindowedFit {
+        xi_transverse: swirl_continuum::fits::Fit {
+            value: xi,
+            standard_error: 0.0,
+            interval: [xi, xi],
+            reduced_chi_squared: 1.0,
+            points: 10,
+        },
+        amplitude: est(amplitude),
+        floor: est(floor),
+        q_max: 1.0,
+    }
+}
+
+/// The factorised covariance equals the plain double sum `Σ_q G(q) e^{iq·Δ}/(P² N)` over the
+/// padded lattice, complex exponentials and all, to rounding.
+#[test]
+fn the_windowed_correlation_is_the_lattice_sum() {
+    use swirl_continuum::window::{CORRELATION_PADDING, windowed_correlation, windowed_shape};
+    let mut s = setup();
+    s.spacing = [1.0, 1.3];
+    s.sampling = Sampling::Windows(Window::from_overlap(s.spacing, 0.5).unwrap());
+    let (nx, ny) = (6usize, 5usize);
+    let fit = fitted(2.0, 0.8, 0.05);
+    let c = windowed_correlation(&s, &fit, [nx, ny]).unwrap();
+    let p = CORRELATION_PADDING;
+    let (mx, my) = (p * nx, p * ny);
+    for ly in 0..ny {
+        for lx in 0..nx {
+            let (mut re, mut im) = (0.0, 0.0);
+            for m in -(mx as i64) / 2..(mx as i64 + 1) / 2 {
+                for n in -(my as i64) / 2..(my as i64 + 1) / 2 {
+                    let q = [
+                        std::f64::consts::TAU * m as f64 / (mx as f64 * s.spacing[0]),
+                        std::f64::consts::TAU * n as f64 / (my as f64 * s.spacing[1]),
+                    ];
+                    let g = 0.8 * windowed_shape(&s, &[q], 2.0) + 0.05;
+                    let phase = q[0] * lx as f64 * s.spacing[0] + q[1] * ly as f64 * s.spacing[1];
+                    re += g * phase.cos();
+                    im += g * phase.sin();
+                }
+            }
+            let direct = re / (mx * my) as f64;
+            let got = c[ly * nx + lx];
+            assert!(
+                (got - direct).abs() < 1e-13,
+                "({lx}, {ly}): {got} vs {direct}"
+            );
+            assert!(im.abs() / ((mx * my) as f64) < 1e-13);
+        }
+    }
+    // The floor is white: it adds N at Δ = 0 and nothing elsewhere.
+    let without = windowed_correlation(&s, &fitted(2.0, 0.8, 0.0), [nx, ny]).unwrap();
+    assert!((c[0] - without[0] - 0.05).abs() < 1e-14);
+    assert!((c[7] - without[7]).abs() < 1e-14);
+}
+
+/// Point samples of the continuum: the covariance is the continuum's real-space
+/// `A Δx Δy Σ_{L,T} ½ K0(r/ξ)/(2π ξ²)` (the Fourier pair of `1/(1 + ξ²q²)`). The tolerance is the
+/// model's discretisation, not statistics: the aliases stop at `|q_x|, |q_y| < 5π/Δ`, and the
+/// tail of `S ~ 1/q²` beyond that is worst along the axes (measured 6.6e-4 at r = 2Δ, 2e-4 at
+/// 8Δ, below 1e-6 off the axes).
+#[test]
+fn point_samples_give_the_continuums_k0_form() {
+    use swirl_continuum::window::windowed_correlation;
+    let mut s = setup();
+    s.sampling = Sampling::Points;
+    let (xi_t, a) = (5.0, 1.0);
+    let xi_l = (4.3f64).sqrt() * xi_t;
+    let c = windowed_correlation(&s, &fitted(xi_t, a, 0.0), [64, 64]).unwrap();
+    let k0 = |r: f64, xi: f64| {
+        0.5 * swirl_continuum::bessel::k0(r / xi) / (std::f64::consts::TAU * xi * xi)
+    };
+    for (lx, ly, tolerance) in [
+        (2usize, 0usize, 2e-3),
+        (3, 4, 1e-5),
+        (8, 0, 1e-3),
+        (10, 10, 1e-5),
+        (20, 5, 1e-5),
+    ] {
+        let r = (lx as f64).hypot(ly as f64);
+        let exact = a * (k0(r, xi_l) + k0(r, xi_t));
+        let got = c[ly * 64 + lx];
+        assert!(
+            (got / exact - 1.0).abs() < tolerance,
+            "r = {r}: {got} vs {exact}"
+        );
+    }
+}
