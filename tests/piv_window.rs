@@ -195,3 +195,128 @@ fn the_lattice_fit_covers_the_synthetic_fields_correlation_length() {
         "{covered} of {seeds} intervals hold ξ_T = {xi}"
     );
 }
+
+/// Panel C under the window: the real-space `C_vv(r)/C_vv(0)` that the window model gives with
+/// the fields' true parameters (ξ_T = 2, no floor), against the `C_vv(r)/⟨|v|²⟩` measured on
+/// the windowed fields by the scene (an estimator that never sees the model), within 3
+/// standard errors where the signal is (r < 10). The fields are cut from a
+/// periodic field 4 times larger, so that, like a microscope's field of view, they are not
+/// periodic; the scene's own windowed-fit curve is the same function at the fitted values.
+#[test]
+fn the_window_model_predicts_the_measured_real_space_correlation() {
+    use swirl_continuum::window::{Estimate2, WindowedFit, windowed_correlation};
+    let (xi, ratio, n, frames) = (2.0, 4.3, 32usize, 48usize);
+    let fine_spacing = 1.0 / FINE as f64;
+    let mut csv = String::from("frame,x [µm],y [µm],vx [µm/h],vy [µm/h]\n");
+    for f in 0..frames {
+        let fine = synthetic_field(
+            4 * n * FINE,
+            4 * n * FINE,
+            [fine_spacing; 2],
+            |q| 0.5 / (1.0 + ratio * xi * xi * q * q),
+            |q| 0.5 / (1.0 + xi * xi * q * q),
+            78_000 + f as u64,
+        )
+        .unwrap();
+        let coarse = windowed(&fine, 4 * n);
+        for (r, u) in coarse.positions().iter().zip(coarse.velocity()) {
+            if r.x < n as f64 && r.y < n as f64 {
+                csv.push_str(&format!("{f},{:?},{:?},{:?},{:?}\n", r.x, r.y, u.x, u.y));
+            }
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("swirl-cvv-window-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("s.csv"), csv).unwrap();
+    let text = "name = \"s\"\n[piv]\ncsv = \"s.csv\"\nframe_interval = 1.0\n[fit]\nblocks = 8\nwindow = 2.0\nmodulus_ratio = 4.3\n";
+    let scene = swirl::scene::PivScene::from_toml(text, "s.toml").unwrap();
+    let res = swirl::scene::run_piv_scene(&scene, &dir, &dir.join("out")).unwrap();
+    let c = res
+        .curves
+        .iter()
+        .find(|c| c.name == "velocity_correlation")
+        .unwrap();
+    let setup = WindowedSetup {
+        sampling: Sampling::Windows(Window::new([2.0, 2.0]).unwrap()),
+        spacing: [1.0, 1.0],
+        modulus_ratio: ratio,
+        q_max: None,
+        confidence: 0.95,
+    };
+    let est = |value| Estimate2 {
+        value,
+        standard_error: 0.0,
+    };
+    let truth = WindowedFit {
+        xi_transverse: swirl_continuum::fits::Fit {
+            value: xi,
+            standard_error: 0.0,
+            interval: [xi, xi],
+            reduced_chi_squared: 1.0,
+            points: 1,
+        },
+        // The amplitude cancels in C(r)/C(0).
+        amplitude: est(1.0),
+        floor: est(0.0),
+        q_max: 1.0,
+    };
+    // C(r)/C(0) in bins of width 1 up to r = 16, each lag weighted by its unmasked pairs (both
+    // signs).
+    let binned = |fit: &WindowedFit| {
+        let lags = windowed_correlation(&setup, fit, [n, n]).unwrap();
+        let (mut sums, mut weights) = (vec![0.0; 16], vec![0.0; 16]);
+        for ly in 0..n {
+            for lx in 0..n {
+                let r = (lx as f64).hypot(ly as f64);
+                if r == 0.0 || r >= 16.0 {
+                    continue;
+                }
+                let w = [lx, ly].map(|l| if l == 0 { 1.0 } else { 2.0 });
+                let w = w[0] * w[1] * ((n - lx) * (n - ly)) as f64;
+                sums[r as usize] += w * lags[ly * n + lx] / lags[0];
+                weights[r as usize] += w;
+            }
+        }
+        let out: Vec<f64> = sums.iter().zip(&weights).map(|(s, w)| s / w).collect();
+        out
+    };
+    let expected = binned(&truth);
+    // The scene's curve is the same function at the fitted values.
+    let w = res.windowed.as_ref().unwrap();
+    let fitted = WindowedFit {
+        xi_transverse: swirl_continuum::fits::Fit {
+            value: w.xi_transverse[0],
+            ..truth.xi_transverse
+        },
+        amplitude: est(w.amplitude[0]),
+        floor: est(w.floor[0]),
+        ..truth
+    };
+    let scene_curve = &c
+        .predictions
+        .iter()
+        .find(|(k, _)| k == "windowed fit")
+        .unwrap()
+        .1;
+    for (k, v) in binned(&fitted).iter().enumerate().skip(1) {
+        assert!(
+            (v - scene_curve[k]).abs() < 1e-12,
+            "bin {k}: {v} vs {}",
+            scene_curve[k]
+        );
+    }
+    let mut checked = 0;
+    for k in 1..10 {
+        // Each frame is normalised by its own ⟨|v|²⟩: the model by its C(0).
+        let model = expected[k];
+        let z = (model - c.y[k]) / c.se[k];
+        println!(
+            "r = {:.1}: measured {:.4} ± {:.4}, model {model:.4} (z = {z:.2})",
+            c.x[k], c.y[k], c.se[k]
+        );
+        assert!(z.abs() < 3.0, "r = {}: z = {z}", c.x[k]);
+        checked += 1;
+    }
+    assert_eq!(checked, 9);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -439,6 +439,13 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     if let Err(e) = &tracers {
         keep.list.push(format!("the tracers' F_s (panel F): {e}"));
     }
+    let windowed_curves = windowed.as_ref().map(|(w, setup)| {
+        let g = windowed_prediction(&m, w, setup);
+        let c = keep.keep(windowed_cvv(&m, w, setup).map_err(|e| {
+            swirl_continuum::Error::FitFailed(format!("C_vv of the windowed fit (panel C): {e}"))
+        }));
+        (g, c)
+    });
     let predictions = match (&xi, &tau) {
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
         _ => None,
@@ -467,8 +474,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         shear_over_friction: tau.map(|t| t.shear_over_friction),
         failures,
         curves: {
-            let windowed_g = windowed.map(|(w, setup)| windowed_prediction(&m, &w, &setup));
-            let mut c = piv_curves(&units, m, (predictions, windowed_g), (norm, sigma));
+            let mut c = piv_curves(&units, m, (predictions, windowed_curves), (norm, sigma));
             c.extend(speeds);
             c.extend(tracers.as_ref().ok().map(|t| t.0.clone()));
             c
@@ -682,6 +688,40 @@ fn windowed_prediction(m: &Measured, w: &WindowedFit, setup: &WindowedSetup) -> 
         .collect()
 }
 
+/// The windowed fit's real-space `C_vv(r)/C_vv(0)` in the measured bins
+/// ([`swirl_continuum::window::windowed_correlation`] at each lattice lag, averaged over a bin
+/// with the lag's pair count in the unmasked field, `(nx − |lx|)(ny − |ly|)` for each sign),
+/// over its value at 0 as each measured frame is over its own `⟨|v|²⟩`.
+fn windowed_cvv(
+    m: &Measured,
+    w: &WindowedFit,
+    setup: &WindowedSetup,
+) -> Result<Vec<f64>, swirl_continuum::Error> {
+    let [nx, ny] = m.shape;
+    let c = swirl_continuum::window::windowed_correlation(setup, w, m.shape)?;
+    let (r_max, width) = m.correlation_bins;
+    let bins = m.correlation.r.len();
+    let (mut sums, mut weights) = (vec![0.0; bins], vec![0.0; bins]);
+    for ly in 0..ny {
+        for lx in 0..nx {
+            let r = (lx as f64 * m.grid[0]).hypot(ly as f64 * m.grid[1]);
+            if !(r > 0.0 && r < r_max) {
+                continue;
+            }
+            let signs = |l: usize| if l > 0 { 2.0 } else { 1.0 };
+            let weight = signs(lx) * signs(ly) * ((nx - lx) * (ny - ly)) as f64;
+            let b = ((r / width) as usize).min(bins - 1);
+            sums[b] += weight * c[ly * nx + lx] / c[0];
+            weights[b] += weight;
+        }
+    }
+    Ok(sums
+        .iter()
+        .zip(&weights)
+        .map(|(s, w)| if *w > 0.0 { s / w } else { f64::NAN })
+        .collect())
+}
+
 /// The paper's fit drawn over the data: `G(q)/⟨|v|²⟩`, `C_vv(r)/⟨|v|²⟩` and the normalised
 /// autocorrelation of the continuum at the fitted `ξ_T` and `τ`.
 fn predictions(
@@ -786,6 +826,10 @@ fn piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), Sce
 struct Measured {
     spacing: f64,
     grid: [f64; 2],
+    /// Grid points `[nx, ny]`.
+    shape: [usize; 2],
+    /// `C_vv`'s bins: `(r_max, bin_width)` (length).
+    correlation_bins: (f64, f64),
     shell_vectors: Vec<Vec<[f64; 2]>>,
     structure: swirl_analysis::ShellResult,
     correlation: swirl_analysis::RadialResult,
@@ -828,6 +872,8 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
     Ok(Measured {
         spacing,
         grid: first.spacing(),
+        shape: [nx, ny],
+        correlation_bins: (r_max, spacing),
         shell_vectors: g.lattice().vectors_by_shell(),
         structure: g.result(blocks)?,
         correlation: c.result(blocks)?,
@@ -881,7 +927,7 @@ fn structure_curve(
 fn piv_curves(
     p: &Units,
     m: Measured,
-    (paper, windowed): (Option<[Vec<f64>; 3]>, Option<Vec<f64>>),
+    (paper, windowed): (Option<[Vec<f64>; 3]>, Option<(Vec<f64>, Option<Vec<f64>>)>),
     normalised: (Vec<f64>, Vec<f64>),
 ) -> Vec<Curve> {
     let (gs, cs) = (m.structure, m.correlation);
@@ -891,8 +937,9 @@ fn piv_curves(
         cvv_fits.push(("continuum at the fit".to_string(), cvv));
         auto_fits.push(("continuum fit".to_string(), auto));
     }
-    if let Some(g) = windowed {
+    if let Some((g, c)) = windowed {
         g_fits.push(("windowed fit".to_string(), g));
+        cvv_fits.extend(c.map(|c| ("windowed fit".to_string(), c)));
     }
     vec![
         structure_curve(p, gs, g_fits),
@@ -912,6 +959,10 @@ fn piv_curves(
                 "standard_error: from blocks of consecutive frames".into(),
                 "continuum at the fit: C_vv(r)/<|v|²> of the continuum at the fitted ξ_T and τ \
                  (the K0 form, valid for r ≳ a)"
+                    .into(),
+                "windowed fit: the covariance that the windowed G(q) fit (A, N, ξ_T, window, \
+                 aliases) implies at each lag, over its value at r = 0, averaged over the bin \
+                 with unmasked pair counts"
                     .into(),
             ],
             predictions: cvv_fits,
