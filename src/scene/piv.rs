@@ -688,6 +688,9 @@ fn windowed_prediction(m: &Measured, w: &WindowedFit, setup: &WindowedSetup) -> 
         .collect()
 }
 
+/// The windowed fit's `G(q)` on the measured shells and, unless it failed, its `C_vv(r)`.
+type WindowedCurves = (Vec<f64>, Option<Vec<f64>>);
+
 /// The windowed fit's real-space `C_vv(r)/C_vv(0)` in the measured bins
 /// ([`swirl_continuum::window::windowed_correlation`] at each lattice lag, averaged over a bin
 /// with the lag's pair count in the unmasked field, `(nx − |lx|)(ny − |ly|)` for each sign),
@@ -927,7 +930,7 @@ fn structure_curve(
 fn piv_curves(
     p: &Units,
     m: Measured,
-    (paper, windowed): (Option<[Vec<f64>; 3]>, Option<(Vec<f64>, Option<Vec<f64>>)>),
+    (paper, windowed): (Option<[Vec<f64>; 3]>, Option<WindowedCurves>),
     normalised: (Vec<f64>, Vec<f64>),
 ) -> Vec<Curve> {
     let (gs, cs) = (m.structure, m.correlation);
