@@ -306,9 +306,8 @@ fn the_window_model_predicts_the_measured_real_space_correlation() {
         );
     }
     let mut checked = 0;
-    for k in 1..10 {
-        // Each frame is normalised by its own ⟨|v|²⟩: the model by its C(0).
-        let model = expected[k];
+    // Each frame is normalised by its own ⟨|v|²⟩: the model by its C(0).
+    for (k, &model) in expected.iter().enumerate().take(10).skip(1) {
         let z = (model - c.y[k]) / c.se[k];
         println!(
             "r = {:.1}: measured {:.4} ± {:.4}, model {model:.4} (z = {z:.2})",
