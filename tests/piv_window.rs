@@ -319,3 +319,47 @@ fn the_window_model_predicts_the_measured_real_space_correlation() {
     assert_eq!(checked, 9);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// v0 from the scene's windowed amplitude, with its jackknife interval (each block's refit moves
+/// `A` with its `ξ_T`): the fields of the coverage test above, one fine point per "cell" of
+/// area (1/8)² with v0 = 1, through the whole PIV scene; the intervals hold 1 in at least 34 of
+/// 40 series (95 % intervals: 38 expected, 34 is 2.2 binomial SD below).
+#[test]
+fn the_scenes_v0_interval_covers_the_true_speed() {
+    let (xi, ratio, n, frames, seeds) = (2.0, 4.3, 32usize, 8usize, 40u64);
+    let dir = std::env::temp_dir().join(format!("swirl-v0-cover-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut covered = 0;
+    for seed in 0..seeds {
+        let mut csv = String::from("frame,x [µm],y [µm],vx [µm/h],vy [µm/h]\n");
+        for f in 0..frames {
+            let fine = synthetic_field(
+                n * FINE,
+                n * FINE,
+                [1.0 / FINE as f64; 2],
+                |q| 0.5 / (1.0 + ratio * xi * xi * q * q),
+                |q| 0.5 / (1.0 + xi * xi * q * q),
+                seed * 1000 + f as u64,
+            )
+            .unwrap();
+            let coarse = windowed(&fine, n);
+            for (r, u) in coarse.positions().iter().zip(coarse.velocity()) {
+                csv.push_str(&format!("{f},{:?},{:?},{:?},{:?}\n", r.x, r.y, u.x, u.y));
+            }
+        }
+        std::fs::write(dir.join("s.csv"), csv).unwrap();
+        let text = format!(
+            "name = \"s\"\n[piv]\ncsv = \"s.csv\"\nframe_interval = 1.0\n[fit]\nblocks = {frames}\n\
+             window = 2.0\nmodulus_ratio = {ratio}\ncell_area = {}\n",
+            1.0 / (FINE * FINE) as f64
+        );
+        let scene = swirl::scene::PivScene::from_toml(&text, "s.toml").unwrap();
+        let res = swirl::scene::run_piv_scene(&scene, &dir, &dir.join("out")).unwrap();
+        let [v0, se, lo, hi] = res.windowed.unwrap().self_propulsion_speed.unwrap();
+        println!("seed {seed}: v0 = {v0:.4} ± {se:.4} [{lo:.4}, {hi:.4}]");
+        covered += usize::from(lo <= 1.0 && 1.0 <= hi);
+    }
+    println!("covered {covered}/{seeds}");
+    assert!(covered >= 34, "{covered} of {seeds} v0 intervals hold 1");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -399,18 +399,17 @@ fn speed_table(s: &mut String, done: &[(String, PivResults)]) {
     for (stem, r) in done {
         let (l, t) = &r.units;
         let Some(w) = &r.windowed else { continue };
-        let v0 = w
+        let v0 = match w.self_propulsion_speed {
+            Some(v) => cell(Some(v), &format!("{l}/{t}")),
+            None => "— (give --cell-area)".into(),
+        };
+        let ratio = w
             .self_propulsion_speed
-            .map_or("— (give --cell-area)".into(), |[v, se]| {
-                format!("{} ± {} {l}/{t}", sig(v, 4), sig(se, 2))
-            });
-        let ratio = w.self_propulsion_speed.map_or("—".into(), |[v, _]| {
-            format!("{:.3}", v / w.grid_rms_speed)
-        });
+            .map_or("—".into(), |[v, ..]| sig(v / w.grid_rms_speed, 4));
         let _ = writeln!(
             s,
-            "| {stem} | {v0} | {:.4} {l}/{t} | {ratio} |",
-            w.grid_rms_speed
+            "| {stem} | {v0} | {} {l}/{t} | {ratio} |",
+            sig(w.grid_rms_speed, 4)
         );
     }
 }
@@ -452,11 +451,11 @@ fn simulated_table(s: &mut String, done: &[Done]) {
     );
     for d in done {
         let (l, t) = &d.res.units;
-        let v0 = |w: Option<&crate::scene::WindowedReport>| {
-            w.and_then(|w| w.self_propulsion_speed)
-                .map_or("—".into(), |[v, se]| {
-                    format!("{} ± {} {l}/{t}", sig(v, 4), sig(se, 2))
-                })
+        let v0 = |w: Option<&crate::scene::WindowedReport>| match w {
+            Some(w) if w.self_propulsion_speed.is_some() => {
+                cell(w.self_propulsion_speed, &format!("{l}/{t}"))
+            }
+            _ => "—".into(),
         };
         let row = |s: &mut String, what: &str, (cells, run): (String, String), r: &PivResults| {
             let w = r.windowed.as_ref();

@@ -178,7 +178,7 @@ fn print_windowed(w: &crate::scene::WindowedReport, (lu, tu): (&str, &str)) {
          {lu} (95 %: {xlo:.3} – {xhi:.3}), χ²_red = {:.2}",
         w.q_max, w.shells, w.reduced_chi_squared
     );
-    if let Some([v0, se]) = w.self_propulsion_speed {
+    if let Some([v0, se, ..]) = w.self_propulsion_speed {
         println!(
             "    v0 from the amplitude: {v0:.4} ± {se:.4} {lu}/{tu} (the grid's rms speed {:.4})",
             w.grid_rms_speed

@@ -186,21 +186,14 @@ pub struct PivResults {
 
 impl WindowedReport {
     fn new(
-        (w, setup): (&WindowedFit, &WindowedSetup),
+        (w, setup, amplitudes): (&WindowedFit, &WindowedSetup, &[f64]),
         tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
         m: &Measured,
         cell_area: Option<f64>,
     ) -> Self {
         let x = &w.xi_transverse;
         let t = tau.map(|t| &t.persistence_time);
-        let [dx, dy] = setup.spacing;
-        let v0 = cell_area.map(|ac| {
-            let v0 = (w.amplitude.value * dx * dy / ac * m.mean_square).sqrt();
-            [
-                v0,
-                0.5 * v0 * w.amplitude.standard_error / w.amplitude.value.abs(),
-            ]
-        });
+        let v0 = cell_area.map(|ac| self_propulsion(w, (setup, amplitudes), m, ac));
         Self {
             grid_rms_speed: m.mean_square.sqrt(),
             self_propulsion_speed: v0,
@@ -219,6 +212,49 @@ impl WindowedReport {
             },
             q_max: w.q_max,
         }
+    }
+}
+
+/// `v0 = √(A Δx Δy/a_c · ⟨|v|²⟩)` with its jackknife interval over `amplitudes` (one refit per
+/// block left out, with the other blocks' mean square speed); without them, the error of `A` at
+/// fixed `ξ_T` and the interval `v0 ± 1.96 SE`.
+fn self_propulsion(
+    w: &WindowedFit,
+    (setup, amplitudes): (&WindowedSetup, &[f64]),
+    m: &Measured,
+    cell_area: f64,
+) -> [f64; 4] {
+    let [dx, dy] = setup.spacing;
+    let v0_of = |a: f64, ms: f64| (a * dx * dy / cell_area * ms).sqrt();
+    let v0 = v0_of(w.amplitude.value, m.mean_square);
+    let se = 0.5 * v0 * w.amplitude.standard_error / w.amplitude.value.abs();
+    let fallback = [v0, se, v0 - 1.96 * se, v0 + 1.96 * se];
+    let blocks = amplitudes.len();
+    if blocks < 2 || m.frame_mean_square.len() < blocks {
+        return fallback;
+    }
+    // The jackknife's partition: blocks of ⌊frames/B⌋ consecutive frames, the rest left out.
+    let size = m.frame_mean_square.len() / blocks;
+    let block_ms: Vec<f64> = m.frame_mean_square[..size * blocks]
+        .chunks(size)
+        .map(|c| c.iter().sum::<f64>() / size as f64)
+        .collect();
+    let total: f64 = block_ms.iter().sum();
+    let samples: Vec<f64> = amplitudes
+        .iter()
+        .zip(&block_ms)
+        .map(|(&a, &ms)| v0_of(a, (total - ms) / (blocks - 1) as f64))
+        .collect();
+    let fit = swirl_continuum::fits::Fit {
+        value: v0,
+        standard_error: se,
+        interval: [fallback[2], fallback[3]],
+        reduced_chi_squared: w.xi_transverse.reduced_chi_squared,
+        points: w.xi_transverse.points,
+    };
+    match jackknife(&fit, &samples, setup.confidence) {
+        Ok(j) => [j.value, j.standard_error, j.interval[0], j.interval[1]],
+        Err(_) => fallback,
     }
 }
 
@@ -310,10 +346,12 @@ pub struct WindowedReport {
     /// The field's rms speed `√⟨|v|²⟩` over frames and unmasked vectors (length/time): what the
     /// windows leave of the cells' speeds.
     pub grid_rms_speed: f64,
-    /// `v0 = √(A Δx Δy / a_c² · ⟨|v|²⟩)` with `a_c²` = `fit.cell_area` (length/time) and its
-    /// standard error from `A`'s: the continuum's `G = v0² S` per cell seen through the windows
-    /// on the grid.
-    pub self_propulsion_speed: Option<[f64; 2]>,
+    /// `v0 = √(A Δx Δy / a_c² · ⟨|v|²⟩)` with `a_c²` = `fit.cell_area` (length/time): the
+    /// continuum's `G = v0² S` per cell seen through the windows on the grid. Value, standard
+    /// error, 95 % interval, from the jackknife over the same blocks (each refit's `A`, which
+    /// moves with its `ξ_T`, and the other blocks' `⟨|v|²⟩`); from `A`'s error at fixed `ξ_T`
+    /// when the jackknife failed.
+    pub self_propulsion_speed: Option<[f64; 4]>,
 }
 
 impl PivScene {
@@ -439,7 +477,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     if let Err(e) = &tracers {
         keep.list.push(format!("the tracers' F_s (panel F): {e}"));
     }
-    let windowed_curves = windowed.as_ref().map(|(w, setup)| {
+    let windowed_curves = windowed.as_ref().map(|(w, setup, _)| {
         let g = windowed_prediction(&m, w, setup);
         let c = keep.keep(windowed_cvv(&m, w, setup).map_err(|e| {
             swirl_continuum::Error::FitFailed(format!("C_vv of the windowed fit (panel C): {e}"))
@@ -467,8 +505,13 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         xi_transverse: xi.map(|x| fit4(&x.xi_transverse)),
         xi_transverse_reduced_chi_squared: xi.map(|x| x.xi_transverse.reduced_chi_squared),
         speed_ratio: xi.map(|x| x.speed_ratio),
-        windowed: windowed.as_ref().map(|(w, setup)| {
-            WindowedReport::new((w, setup), windowed_tau.as_ref(), &m, f.cell_area)
+        windowed: windowed.as_ref().map(|(w, setup, amplitudes)| {
+            WindowedReport::new(
+                (w, setup, amplitudes),
+                windowed_tau.as_ref(),
+                &m,
+                f.cell_area,
+            )
         }),
         persistence_time: tau.map(|t| fit4(&t.persistence_time)),
         shear_over_friction: tau.map(|t| t.shear_over_friction),
@@ -576,7 +619,7 @@ fn windowed_fits(
     opts: &FitOptions,
     keep: &mut Failures<'_>,
 ) -> (
-    Option<(WindowedFit, WindowedSetup)>,
+    Option<(WindowedFit, WindowedSetup, Vec<f64>)>,
     Option<swirl_continuum::fits::AutocorrelationFit>,
 ) {
     let Some((mut w, setup)) = keep.keep(windowed_fit(m, f, synthetic)) else {
@@ -589,39 +632,62 @@ fn windowed_fits(
         w.xi_transverse.value,
         opts,
     ));
-    // The same two fits with each block left out.
-    let mut samples = (Vec::new(), Vec::new());
-    let refits = m.jackknife.iter().try_for_each(|(g, auto)| {
-        let data = ShellData {
-            vectors: &m.shell_vectors,
-            g,
-            sigma: &m.structure.standard_error,
-        };
-        let xi = fit_windowed_structure(data, &setup)?.xi_transverse.value;
-        samples.0.push(xi);
-        if tau.is_some() {
-            let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
-            samples.1.push(
-                tau_at(m, &setup, (&norm, sigma), xi, opts)?
+    // The same fits with each block left out: G(q)'s first (ξ_T, and A for v0), then τ at each
+    // refit's ξ_T, so that a τ refit that fails leaves ξ_T's and v0's intervals standing.
+    let refits: Result<Vec<WindowedFit>, _> = m
+        .jackknife
+        .iter()
+        .map(|(g, _)| {
+            let data = ShellData {
+                vectors: &m.shell_vectors,
+                g,
+                sigma: &m.structure.standard_error,
+            };
+            fit_windowed_structure(data, &setup)
+        })
+        .collect();
+    let refits = refits.and_then(|r| {
+        let xis: Vec<f64> = r.iter().map(|f| f.xi_transverse.value).collect();
+        Ok((jackknife(&w.xi_transverse, &xis, setup.confidence)?, r))
+    });
+    let refits = match refits {
+        Ok((x, r)) => {
+            w.xi_transverse = x;
+            r
+        }
+        Err(e) => {
+            keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
+                "the jackknife of the windowed G(q) fit (ξ_T's, v0's and τ's intervals are the \
+                 curvature's): {e}"
+            ))));
+            return (Some((w, setup, Vec::new())), tau);
+        }
+    };
+    let xis: Vec<f64> = refits.iter().map(|f| f.xi_transverse.value).collect();
+    let amplitudes: Vec<f64> = refits.iter().map(|f| f.amplitude.value).collect();
+    if let Some(t) = tau.as_mut() {
+        let samples: Result<Vec<f64>, _> = m
+            .jackknife
+            .iter()
+            .zip(&xis)
+            .map(|((_, auto), &xi)| {
+                let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
+                Ok(tau_at(m, &setup, (&norm, sigma), xi, opts)?
                     .persistence_time
-                    .value,
-            );
+                    .value)
+            })
+            .collect();
+        let jack = samples.and_then(|v| jackknife(&t.persistence_time, &v, setup.confidence));
+        match jack {
+            Ok(j) => t.persistence_time = j,
+            Err(e) => {
+                keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
+                    "the jackknife of the windowed τ fit (its interval is the curvature's): {e}"
+                ))));
+            }
         }
-        Ok::<(), swirl_continuum::Error>(())
-    });
-    let jack = refits.and_then(|()| {
-        w.xi_transverse = jackknife(&w.xi_transverse, &samples.0, setup.confidence)?;
-        if let Some(t) = tau.as_mut() {
-            t.persistence_time = jackknife(&t.persistence_time, &samples.1, setup.confidence)?;
-        }
-        Ok(())
-    });
-    if let Err(e) = jack {
-        keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
-            "the jackknife of the windowed fits (their intervals are the curvature's): {e}"
-        ))));
     }
-    (Some((w, setup)), tau)
+    (Some((w, setup, amplitudes)), tau)
 }
 
 /// `τ` at `xi` from the normalised autocorrelation `(norm, sigma)`, the modes seen through the
@@ -841,6 +907,8 @@ struct Measured {
     jackknife: Vec<(Vec<f64>, Vec<f64>)>,
     /// `⟨|v|²⟩` over frames of each frame's mean over its unmasked vectors (length²/time²).
     mean_square: f64,
+    /// Each frame's mean `|v|²` over its unmasked vectors (length²/time²).
+    frame_mean_square: Vec<f64>,
 }
 
 fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
@@ -867,6 +935,7 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         .max_lag
         .unwrap_or(series.frames().len() / 10)
         .clamp(1, series.frames().len() - 1);
+    let frame_mean_square: Vec<f64> = series.frames().iter().map(|f| f.mean_square()).collect();
     let jackknife = g
         .leave_one_block_out(blocks)?
         .into_iter()
@@ -882,8 +951,8 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         correlation: c.result(blocks)?,
         autocorrelation: series.velocity_autocorrelation(max_lag, blocks)?,
         jackknife,
-        mean_square: series.frames().iter().map(|f| f.mean_square()).sum::<f64>()
-            / series.frames().len() as f64,
+        mean_square: frame_mean_square.iter().sum::<f64>() / frame_mean_square.len() as f64,
+        frame_mean_square,
     })
 }
 
