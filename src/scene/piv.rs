@@ -610,6 +610,10 @@ fn normalised_autocorrelation(auto: &swirl_analysis::TimeCorrelation) -> (Vec<f6
     (auto.normalised(), sigma)
 }
 
+/// The windowed `G(q)` fit, its setup, and each block-left-out refit's amplitude (empty when
+/// the jackknife failed).
+type WindowedGFit = (WindowedFit, WindowedSetup, Vec<f64>);
+
 /// The windowed fits: `ξ_T` and `τ` at it, each with its interval from the jackknife over the
 /// blocks (every fit repeated with one block of frames left out; see
 /// [`swirl_continuum::fits::jackknife`]). A failure, of a fit or of a block's refit, is kept.
@@ -619,7 +623,7 @@ fn windowed_fits(
     opts: &FitOptions,
     keep: &mut Failures<'_>,
 ) -> (
-    Option<(WindowedFit, WindowedSetup, Vec<f64>)>,
+    Option<WindowedGFit>,
     Option<swirl_continuum::fits::AutocorrelationFit>,
 ) {
     let Some((mut w, setup)) = keep.keep(windowed_fit(m, f, synthetic)) else {
