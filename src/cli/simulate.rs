@@ -155,7 +155,8 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
         &path,
     )
     .map_err(|e| e.to_string())?;
-    Ok(path)
+    // The PIV scene reads it relative to "/": the absolute path.
+    std::fs::canonicalize(&path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// The experiment's panels B, D, E and G with the matched simulations' curves over them, in
