@@ -182,6 +182,9 @@ fn simulate_runs_each_matched_simulation_on_the_experiments_grid() {
     ] {
         let svg =
             std::fs::read_to_string(out.join(format!("exp/plots/matched_{name}.svg"))).unwrap();
+        // The series side by side (here one) in OUT/NAME.svg.
+        let side = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        assert!(side.contains("\nexp\n</text>"), "exp in {name}.svg");
         for label in ["exp", "soft-disks", "dividing", "spv"] {
             assert!(
                 svg.contains(&format!("\n{label}\n</text>")),

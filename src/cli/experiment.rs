@@ -1,8 +1,9 @@
 //! `swirl experiment PIV.csv… --frame-interval T [options]` (also `cargo xtask experiment`): the
 //! experiment workflow of physics §6 on one or several PIV series side by side — per series the
 //! measured `G(q)`, `C_vv(r)`, autocorrelation, mean speed and speed distribution with the
-//! paper's single-parameter fits and the windowed fits (CSV + SVG in `OUT/STEM/`), `G(q)` of
-//! every series on one plot, and one `report.md` with the fitted numbers and intervals.
+//! paper's single-parameter fits and the windowed fits (CSV + SVG in `OUT/STEM/`), panels B, D,
+//! E and G of every series on one plot each, and one `report.md` with the fitted numbers and
+//! intervals.
 //!
 //! Panel A, the first frame as arrows with its mask, is `OUT/STEM/plots/field_of_view.svg`.
 //!
@@ -18,7 +19,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::simulate::{Simulated, overlays, simulate};
+use super::simulate::{PANELS, Simulated, overlay, overlays, simulate};
 use crate::scene::{
     FittedModuli, PivFit, PivFormat, PivResults, PivScene, PivSource, Scene, packing_moduli,
     read_piv_source, run_piv_scene,
@@ -271,7 +272,7 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
         .map(|d| (d.stem.clone(), d.res.clone()))
         .collect();
     if !a.no_plots {
-        structure_overlay(&primary, &out)?;
+        series_overlays(&primary, &out)?;
     }
     let report = report(&done, a, ratio.as_ref());
     super::report::write_atomic(&out.join("report.md"), report.as_bytes())
@@ -302,36 +303,20 @@ fn first_frame_quiver(
     )
 }
 
-/// `G(q)/⟨|v|²⟩` of every series on one log–log plot, `OUT/velocity_structure.svg`.
-fn structure_overlay(done: &[(String, PivResults)], out: &Path) -> Result<(), String> {
-    use super::plot::{Figure, Legend, Mark, Point, Series, figure};
-    let series = done
-        .iter()
-        .enumerate()
-        .filter_map(|(k, (stem, r))| {
-            let c = r.curves.iter().find(|c| c.name == "velocity_structure")?;
-            Some(Series {
-                label: stem.clone(),
-                colour: k,
-                mark: Mark::Bars,
-                points: Point::along(&c.x, &|i| (c.y[i], c.se[i])),
-            })
-        })
-        .collect();
-    let first = done
-        .first()
-        .and_then(|(_, r)| r.curves.first())
-        .ok_or("no series")?;
-    let fig = Figure {
-        title: "G(q)/<|v|²> of each experiment".into(),
-        x_label: first.x_label.clone(),
-        y_label: first.y_label.clone(),
-        series,
-        legend: Legend::LowerLeft,
-        linear_y: false,
-        linear_x: false,
-    };
-    figure(&fig, &out.join("velocity_structure.svg"))
+/// Panels B, D, E and G of every series on one plot each, `OUT/NAME.svg`, as the paper sets
+/// its experiments side by side.
+fn series_overlays(done: &[(String, PivResults)], out: &Path) -> Result<(), String> {
+    let curves: Vec<(&str, &PivResults)> = done.iter().map(|(s, r)| (s.as_str(), r)).collect();
+    for (name, panel, axes) in PANELS {
+        let title = format!("{} of each experiment ({panel})", name.replace('_', " "));
+        overlay(
+            (name, title, axes),
+            &curves,
+            true,
+            &out.join(format!("{name}.svg")),
+        )?;
+    }
+    Ok(())
 }
 
 /// `x` to `n` significant figures (scientific notation outside `[10⁻⁴, 10⁶)`), so that a
@@ -538,7 +523,8 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
          (E), `speed_distribution.csv` (G), `results.json`, and `plots/` (with \
          `field_of_view.svg`, A: the first frame's arrows and its masked vectors), and \
          `self_intermediate_scattering.csv` (F: tracers carried by the field). \
-         `velocity_structure.svg` here draws every series' G(q).\n",
+         `velocity_structure.svg`, `velocity_autocorrelation.svg`, `mean_speed.svg` and \
+         `speed_distribution.svg` here draw every series' B, D, E and G.\n",
     );
     s
 }

@@ -159,6 +159,64 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
     std::fs::canonicalize(&path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// The panels drawn over each other: `(curve name, panel, [linear x, linear y])`, the way the
+/// paper draws them (B on log–log axes, D, E and G on linear ones).
+pub(super) const PANELS: [(&str, &str, [bool; 2]); 4] = [
+    ("velocity_structure", "B", [false, false]),
+    ("velocity_autocorrelation", "D", [true, true]),
+    ("mean_speed", "E", [true, true]),
+    ("speed_distribution", "G", [true, true]),
+];
+
+/// One panel with several labelled curves over each other (the first as measured points with
+/// bars, the rest as lines unless `all_points`), written to `path`; nothing when none has the
+/// curve.
+pub(super) fn overlay(
+    (name, title, [linear_x, linear_y]): (&str, String, [bool; 2]),
+    curves: &[(&str, &PivResults)],
+    all_points: bool,
+    path: &Path,
+) -> Result<(), String> {
+    let found: Vec<(&str, &Curve)> = curves
+        .iter()
+        .filter_map(|(label, r)| Some((*label, r.curves.iter().find(|c| c.name == name)?)))
+        .collect();
+    let Some((_, first)) = found.first() else {
+        return Ok(());
+    };
+    let series = found
+        .iter()
+        .enumerate()
+        .map(|(k, (label, c))| {
+            let mark = if k == 0 || all_points {
+                Mark::Bars
+            } else {
+                Mark::Line
+            };
+            Series {
+                label: label.to_string(),
+                colour: k,
+                mark,
+                points: Point::along(&c.x, &|i| (c.y[i], c.se.get(i).copied().unwrap_or(0.0))),
+            }
+        })
+        .collect();
+    let fig = Figure {
+        title,
+        x_label: first.x_label.clone(),
+        y_label: first.y_label.clone(),
+        series,
+        legend: if linear_y {
+            Legend::UpperRight
+        } else {
+            Legend::LowerLeft
+        },
+        linear_y,
+        linear_x,
+    };
+    figure(&fig, path)
+}
+
 /// The experiment's panels B, D, E and G with the matched simulations' curves over them, in
 /// `DIR/plots/matched_NAME.svg`.
 pub(super) fn overlays(
@@ -166,45 +224,15 @@ pub(super) fn overlays(
     sims: &[Simulated],
     dir: &Path,
 ) -> Result<(), String> {
-    let panels = [
-        ("velocity_structure", "B", [false, false]),
-        ("velocity_autocorrelation", "D", [true, true]),
-        ("mean_speed", "E", [true, true]),
-        ("speed_distribution", "G", [true, true]),
-    ];
-    for (name, panel, [linear_x, linear_y]) in panels {
-        let Some(own) = exp.curves.iter().find(|c| c.name == name) else {
-            continue;
-        };
-        let mut series = vec![line(own, stem, 0, Mark::Bars)];
-        for (k, s) in sims.iter().enumerate() {
-            if let Some(c) = s.res.curves.iter().find(|c| c.name == name) {
-                series.push(line(c, s.kind.name(), k + 1, Mark::Line));
-            }
-        }
-        let fig = Figure {
-            title: format!(
-                "{stem} ({panel}): {} with the matched simulations",
-                name.replace('_', " ")
-            ),
-            x_label: own.x_label.clone(),
-            y_label: own.y_label.clone(),
-            series,
-            legend: Legend::UpperRight,
-            linear_y,
-            linear_x,
-        };
-        figure(&fig, &dir.join("plots").join(format!("matched_{name}.svg")))?;
+    let mut curves = vec![(stem, exp)];
+    curves.extend(sims.iter().map(|s| (s.kind.name(), &s.res)));
+    for (name, panel, axes) in PANELS {
+        let title = format!(
+            "{stem} ({panel}): {} with the matched simulations",
+            name.replace('_', " ")
+        );
+        let path = dir.join("plots").join(format!("matched_{name}.svg"));
+        overlay((name, title, axes), &curves, false, &path)?;
     }
     Ok(())
-}
-
-/// A curve as a plotted series (its standard errors as bars).
-fn line(c: &Curve, label: &str, colour: usize, mark: Mark) -> Series {
-    Series {
-        label: label.to_string(),
-        colour,
-        mark,
-        points: Point::along(&c.x, &|i| (c.y[i], c.se.get(i).copied().unwrap_or(0.0))),
-    }
 }
