@@ -33,11 +33,16 @@ fn write_csv(dir: &Path, header: &str, frames: u64, white: bool) {
     std::fs::write(dir.join("series.csv"), csv).unwrap();
 }
 
-fn scene(extra: &str) -> PivScene {
+/// A PIV scene reading `source` (a `csv` or `frames` key), frames 0.5 h apart, 6 blocks.
+fn source_scene(source: &str, extra: &str) -> PivScene {
     let text = format!(
-        "name = \"s\"\n[piv]\ncsv = \"series.csv\"\nframe_interval = 0.5\n{extra}\n[fit]\nblocks = 6\n"
+        "name = \"s\"\n[piv]\n{source}\nframe_interval = 0.5\n{extra}\n[fit]\nblocks = 6\n"
     );
     PivScene::from_toml(&text, "s.toml").unwrap()
+}
+
+fn scene(extra: &str) -> PivScene {
+    source_scene("csv = \"series.csv\"", extra)
 }
 
 #[test]
@@ -447,11 +452,7 @@ fn write_frames(dir: &Path, head: &str, line: &dyn Fn(&[f64; 5]) -> String) -> P
 }
 
 fn frames_scene(folder: &Path, keys: &str) -> PivScene {
-    let text = format!(
-        "name = \"s\"\n[piv]\nframes = \"{}\"\nframe_interval = 0.5\n{keys}\n[fit]\nblocks = 6\n",
-        folder.display()
-    );
-    PivScene::from_toml(&text, "s.toml").unwrap()
+    source_scene(&format!("frames = \"{}\"", folder.display()), keys)
 }
 
 /// ImageJ, OpenPIV and PIVlab exports of one series give the CSV's numbers: bit for bit where
