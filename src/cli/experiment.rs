@@ -333,6 +333,16 @@ pub(super) fn sig(x: f64, n: usize) -> String {
     format!("{x:.places$}")
 }
 
+/// A setting (grid spacing, window side) to 6 significant figures without trailing zeros:
+/// 33.3462, 16.
+fn short(x: f64) -> String {
+    let s = sig(x, 6);
+    match s.contains('.') && !s.contains('e') {
+        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        false => s,
+    }
+}
+
 /// `value ± se [lo, hi] unit` (4 and 2 significant figures), or the reason it is missing.
 fn cell(x: Option<[f64; 4]>, unit: &str) -> String {
     match x {
@@ -357,8 +367,11 @@ fn inputs_table(s: &mut String, done: &[(String, PivResults)]) {
         let [dx, dy] = r.grid_spacing;
         let _ = writeln!(
             s,
-            "| {stem} | {} | {dx} × {dy} {l} | {} | {l}, {t} |",
-            r.frames, r.masked
+            "| {stem} | {} | {} × {} {l} | {} | {l}, {t} |",
+            r.frames,
+            short(dx),
+            short(dy),
+            r.masked
         );
     }
 }
@@ -406,7 +419,8 @@ fn fit_table(s: &mut String, done: &[(String, PivResults)]) {
         let (l, t) = &r.units;
         let w = r.windowed.as_ref();
         let window = w.and_then(|w| w.window).map_or("—".into(), |[x, y]| {
-            format!("{x} × {y} {l}, q ≤ {:.4} 1/{l}", w.map_or(0.0, |w| w.q_max))
+            let q = w.map_or(0.0, |w| w.q_max);
+            format!("{} × {} {l}, q ≤ {} 1/{l}", short(x), short(y), sig(q, 4))
         });
         let _ = writeln!(
             s,
@@ -415,7 +429,7 @@ fn fit_table(s: &mut String, done: &[(String, PivResults)]) {
             cell(w.map(|w| w.xi_transverse), l),
             cell(w.and_then(|w| w.persistence_time), t),
             w.and_then(|w| w.shear_over_friction)
-                .map_or("—".into(), |m| format!("{m:.4} {l}²/{t}")),
+                .map_or("—".into(), |m| format!("{} {l}²/{t}", sig(m, 4))),
         );
     }
 }
@@ -509,7 +523,14 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
             let at = d.measured.iter().flat_map(|r| &r.failures);
             let at = at.map(|f| format!("* {} at the measured ratio: {f}", d.stem));
             let own = d.res.failures.iter().map(|f| format!("* {}: {f}", d.stem));
-            own.chain(at).collect::<Vec<_>>()
+            let sims = d.simulated.iter().flat_map(|m| {
+                let kind = m.kind.name();
+                m.res
+                    .failures
+                    .iter()
+                    .map(move |f| format!("* {} {kind} (simulated): {f}", d.stem))
+            });
+            own.chain(at).chain(sims).collect::<Vec<_>>()
         })
         .collect();
     if !failures.is_empty() {
@@ -527,4 +548,20 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
          `speed_distribution.svg` here draw every series' B, D, E and G.\n",
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    /// Significant figures at every scale, and settings without trailing zeros.
+    #[test]
+    fn numbers_keep_their_significant_figures() {
+        assert_eq!(super::sig(0.000_123_4, 2), "0.00012");
+        assert_eq!(super::sig(0.0222, 4), "0.02220");
+        assert_eq!(super::sig(12_345.6, 4), "12346");
+        assert_eq!(super::sig(1.5e-7, 2), "1.5e-7");
+        assert_eq!(super::sig(-3.25, 2), "-3.2");
+        assert_eq!(super::short(16.0), "16");
+        assert_eq!(super::short(33.346_153_846_153_81), "33.3462");
+        assert_eq!(super::short(66.199_999_999_999_82), "66.2");
+    }
 }
