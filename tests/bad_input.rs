@@ -144,6 +144,37 @@ fn err<T, E>(r: Result<T, E>) -> bool {
 /// A bad-input case: `true` when the entry point answered as it must.
 type Case = Box<dyn Fn() -> bool>;
 
+/// Point sampling on a grid of `spacing`, (B+μ)/μ = 4.3.
+fn points_setup(spacing: [f64; 2]) -> co::window::WindowedSetup {
+    co::window::WindowedSetup {
+        sampling: co::window::Sampling::Points,
+        spacing,
+        modulus_ratio: 4.3,
+        q_max: None,
+        confidence: 0.95,
+    }
+}
+
+/// A windowed fit with `ξ_T = xi`, `A = 1`, no floor.
+fn fitted_window(xi: f64) -> co::window::WindowedFit {
+    let est = |value| co::window::Estimate2 {
+        value,
+        standard_error: 0.0,
+    };
+    co::window::WindowedFit {
+        xi_transverse: co::fits::Fit {
+            value: xi,
+            standard_error: 0.0,
+            interval: [xi, xi],
+            reduced_chi_squared: 1.0,
+            points: 4,
+        },
+        amplitude: est(1.0),
+        floor: est(0.0),
+        q_max: 1.0,
+    }
+}
+
 fn table() -> Vec<(&'static str, Vec<Case>)> {
     let b = bx();
     vec![
@@ -1289,6 +1320,32 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                     let o = co::fits::FitOptions::default();
                     let data: (&[f64], &[f64], Option<&[f64]>) = (&[0.0, 1.0], &[1.0, 0.5], None);
                     err(co::window::fit_windowed_persistence_time(data, NAN, &o, &w))
+                }),
+            ],
+        ),
+        (
+            "windowed_correlation",
+            vec![
+                Box::new(|| {
+                    err(co::window::windowed_correlation(
+                        &points_setup([1.0, 1.0]),
+                        &fitted_window(2.0),
+                        [0, 4],
+                    ))
+                }),
+                Box::new(|| {
+                    err(co::window::windowed_correlation(
+                        &points_setup([NAN, 1.0]),
+                        &fitted_window(2.0),
+                        [4, 4],
+                    ))
+                }),
+                Box::new(|| {
+                    err(co::window::windowed_correlation(
+                        &points_setup([1.0, 1.0]),
+                        &fitted_window(NAN),
+                        [4, 4],
+                    ))
                 }),
             ],
         ),

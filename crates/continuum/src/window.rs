@@ -369,6 +369,33 @@ pub fn windowed_correlation(
             expected: "at least one along each axis and at most 2^20 in all",
         });
     }
+    let positive = [
+        ("grid spacing", setup.spacing[0]),
+        ("grid spacing", setup.spacing[1]),
+        ("xi_transverse", fit.xi_transverse.value),
+    ];
+    let finite = [
+        ("amplitude", fit.amplitude.value),
+        ("floor", fit.floor.value),
+    ];
+    for (name, v) in positive {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::InvalidParameter {
+                name,
+                value: v,
+                expected: "finite and positive",
+            });
+        }
+    }
+    for (name, v) in finite {
+        if !v.is_finite() {
+            return Err(Error::InvalidParameter {
+                name,
+                value: v,
+                expected: "finite",
+            });
+        }
+    }
     let (mx, my) = (p * nx, p * ny);
     // Signed index m ↔ q = 2π m/(P n Δ), m in [−⌊Pn/2⌋, ⌈Pn/2⌉).
     let wave = |m: usize, count: usize, d: f64| {
