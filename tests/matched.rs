@@ -15,6 +15,10 @@ fn matching() -> Matching {
         speed: Some(50.0),
         persistence_time: Some(3.0),
         shear_over_friction: Some(5000.0),
+        units: swirl::scene::UnitNames {
+            length: "µm".into(),
+            time: "h".into(),
+        },
     }
 }
 

@@ -11,8 +11,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::experiment::ExperimentArgs;
 use super::plot::{Figure, Legend, Mark, Point, Series, figure};
 use crate::scene::{
-    Curve, MatchedKind, Matching, PivResults, PivScene, RunMonitor, matched_scene, run_piv_scene,
-    run_scene_with,
+    Curve, MatchedKind, Matching, PivResults, PivScene, RunMonitor, UnitNames, matched_scene,
+    run_piv_scene, run_scene_with,
 };
 
 /// One matched simulation, seen through the experiment's PIV.
@@ -50,6 +50,10 @@ fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, String> {
         speed: w.and_then(|w| w.self_propulsion_speed).map(|v| v[0]),
         persistence_time: w.and_then(|w| w.persistence_time).map(|t| t[0]),
         shear_over_friction: w.and_then(|w| w.shear_over_friction),
+        units: UnitNames {
+            length: exp.units.0.clone(),
+            time: exp.units.1.clone(),
+        },
     };
     let fitted = [m.speed, m.persistence_time, m.shear_over_friction];
     let (l, t) = &exp.units;

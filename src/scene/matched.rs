@@ -5,7 +5,7 @@
 //! modulus gives the fitted `μ/ζ` — and run at the series' frame interval.
 
 use super::schema::Model;
-use super::{Observables, Scene, SceneError, TrajectoryFormat, TrajectorySettings};
+use super::{Observables, Scene, SceneError, TrajectoryFormat, TrajectorySettings, UnitNames};
 
 /// One of the three matched simulations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,6 +58,9 @@ pub struct Matching {
     pub persistence_time: Option<f64>,
     /// `μ/ζ` (length²/time; `None`: the template's stiffnesses).
     pub shear_over_friction: Option<f64>,
+    /// The experiment's unit names, given to the scene's outputs (the templates are in µm and
+    /// h: a parameter left to the template is only meaningful in those).
+    pub units: UnitNames,
 }
 
 /// A matched scene and what it took from the experiment and what from its template.
@@ -127,6 +130,7 @@ pub fn matched_scene(kind: MatchedKind, m: &Matching) -> Result<MatchedScene, Sc
         ));
     }
     s.description = format!("{} (matched to an experiment)", s.description);
+    s.units = Some(m.units.clone());
     let template_dt = s.dynamics.dt;
     let scale = stiffness_scale(&s, m.shear_over_friction, &mut notes)?;
     scale_stiffness(&mut s, scale, template_dt)?;
