@@ -670,28 +670,38 @@ fn windowed_fits(
     let xis: Vec<f64> = refits.iter().map(|f| f.xi_transverse.value).collect();
     let amplitudes: Vec<f64> = refits.iter().map(|f| f.amplitude.value).collect();
     if let Some(t) = tau.as_mut() {
-        let samples: Result<Vec<f64>, _> = m
-            .jackknife
-            .iter()
-            .zip(&xis)
-            .map(|((_, auto), &xi)| {
-                let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
-                Ok(tau_at(m, &setup, (&norm, sigma), xi, opts)?
-                    .persistence_time
-                    .value)
-            })
-            .collect();
-        let jack = samples.and_then(|v| jackknife(&t.persistence_time, &v, setup.confidence));
-        match jack {
-            Ok(j) => t.persistence_time = j,
-            Err(e) => {
-                keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
-                    "the jackknife of the windowed τ fit (its interval is the curvature's): {e}"
-                ))));
-            }
-        }
+        jackknife_tau(t, (m, &setup, sigma), (&xis, opts), keep);
     }
     (Some((w, setup, amplitudes)), tau)
+}
+
+/// τ's interval from the jackknife: each block-left-out autocorrelation refitted at that
+/// block's `ξ_T` (`xis`); a refit that fails keeps the curvature's interval and is reported.
+fn jackknife_tau(
+    t: &mut swirl_continuum::fits::AutocorrelationFit,
+    (m, setup, sigma): (&Measured, &WindowedSetup, &[f64]),
+    (xis, opts): (&[f64], &FitOptions),
+    keep: &mut Failures<'_>,
+) {
+    let samples: Result<Vec<f64>, _> = m
+        .jackknife
+        .iter()
+        .zip(xis)
+        .map(|((_, auto), &xi)| {
+            let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
+            Ok(tau_at(m, setup, (&norm, sigma), xi, opts)?
+                .persistence_time
+                .value)
+        })
+        .collect();
+    match samples.and_then(|v| jackknife(&t.persistence_time, &v, setup.confidence)) {
+        Ok(j) => t.persistence_time = j,
+        Err(e) => {
+            keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
+                "the jackknife of the windowed τ fit (its interval is the curvature's): {e}"
+            ))));
+        }
+    }
 }
 
 /// `τ` at `xi` from the normalised autocorrelation `(norm, sigma)`, the modes seen through the
