@@ -341,32 +341,23 @@ pub fn windowed_shape(setup: &WindowedSetup, shell: &[[f64; 2]], xi_transverse: 
 /// 4 fields away.
 pub const CORRELATION_PADDING: usize = 4;
 
-/// The real-space covariance `C(Δ)/⟨|v|²⟩` that a windowed `G(q)` fit implies at the grid's
-/// lags `Δ = (lx Δx, ly Δy)`, `0 ≤ lx < nx`, `0 ≤ ly < ny` (row-major, `ly` slow):
-///
-/// `C(Δ) = (1/(P² nx ny)) Σ_q [A Σ_K |W(q+K)|² S(|q+K|) + N] cos(q_x Δ_x) cos(q_y Δ_y)`
-///
-/// over the grid's Brillouin zone sampled `P` times finer than its own lattice
-/// (`P =` [`CORRELATION_PADDING`] for windows and points, the continuous field's covariance with
-/// images `P` fields away; `P = 1` for [`Sampling::Lattice`], whose fields are periodic on the
-/// grid). With `G` normalised so that its lattice mean is `⟨|v|²⟩`, this is the covariance the
-/// grid's `C_vv(r)` estimates (the floor `N` only at `Δ = 0`); `C(0) = 1` where the model
-/// describes every `q`, not only the fitted shells. The model is even in `q_x` and `q_y`
-/// separately, so the sines cancel and the sum factorises: `O(P² nx ny (ny + nx/P))`.
-pub fn windowed_correlation(
+/// [`windowed_correlation`]'s padding `P`, once its inputs are checked: a grid of at least one
+/// point a side and at most 2^24 padded points, positive spacings and `ξ_T`, finite `A`, `N`.
+fn correlation_padding(
     setup: &WindowedSetup,
     fit: &WindowedFit,
     [nx, ny]: [usize; 2],
-) -> Result<Vec<f64>, Error> {
+) -> Result<usize, Error> {
     let p = match setup.sampling {
         Sampling::Lattice => 1,
         _ => CORRELATION_PADDING,
     };
-    if nx == 0 || ny == 0 || (nx * ny).saturating_mul(p * p) > 1 << 24 {
+    let points = nx.saturating_mul(ny);
+    if nx == 0 || ny == 0 || points.saturating_mul(p * p) > 1 << 24 {
         return Err(Error::InvalidParameter {
             name: "grid points",
-            value: (nx * ny) as f64,
-            expected: "at least one along each axis and at most 2^20 in all",
+            value: points as f64,
+            expected: "at least one along each axis, at most 2^20 in all (2^24 for a lattice)",
         });
     }
     let positive = [
@@ -396,6 +387,27 @@ pub fn windowed_correlation(
             });
         }
     }
+    Ok(p)
+}
+
+/// The real-space covariance `C(Δ)/⟨|v|²⟩` that a windowed `G(q)` fit implies at the grid's
+/// lags `Δ = (lx Δx, ly Δy)`, `0 ≤ lx < nx`, `0 ≤ ly < ny` (row-major, `ly` slow):
+///
+/// `C(Δ) = (1/(P² nx ny)) Σ_q [A Σ_K |W(q+K)|² S(|q+K|) + N] cos(q_x Δ_x) cos(q_y Δ_y)`
+///
+/// over the grid's Brillouin zone sampled `P` times finer than its own lattice
+/// (`P =` [`CORRELATION_PADDING`] for windows and points, the continuous field's covariance with
+/// images `P` fields away; `P = 1` for [`Sampling::Lattice`], whose fields are periodic on the
+/// grid). With `G` normalised so that its lattice mean is `⟨|v|²⟩`, this is the covariance the
+/// grid's `C_vv(r)` estimates (the floor `N` only at `Δ = 0`); `C(0) = 1` where the model
+/// describes every `q`, not only the fitted shells. The model is even in `q_x` and `q_y`
+/// separately, so the sines cancel and the sum factorises: `O(P² nx ny (ny + nx/P))`.
+pub fn windowed_correlation(
+    setup: &WindowedSetup,
+    fit: &WindowedFit,
+    [nx, ny]: [usize; 2],
+) -> Result<Vec<f64>, Error> {
+    let p = correlation_padding(setup, fit, [nx, ny])?;
     let (mx, my) = (p * nx, p * ny);
     // Signed index m ↔ q = 2π m/(P n Δ), m in [−⌊Pn/2⌋, ⌈Pn/2⌉).
     let wave = |m: usize, count: usize, d: f64| {
