@@ -155,23 +155,12 @@ fn points_setup(spacing: [f64; 2]) -> co::window::WindowedSetup {
     }
 }
 
-/// A windowed fit with `ξ_T = xi`, `A = 1`, no floor.
-fn fitted_window(xi: f64) -> co::window::WindowedFit {
-    let est = |value| co::window::Estimate2 {
-        value,
-        standard_error: 0.0,
-    };
-    co::window::WindowedFit {
-        xi_transverse: co::fits::Fit {
-            value: xi,
-            standard_error: 0.0,
-            interval: [xi, xi],
-            reduced_chi_squared: 1.0,
-            points: 4,
-        },
-        amplitude: est(1.0),
-        floor: est(0.0),
-        q_max: 1.0,
+/// The windowed model with `ξ_T = xi`, `A = 1`, no floor.
+fn fitted_window(xi: f64) -> co::window::WindowedModel {
+    co::window::WindowedModel {
+        xi_transverse: xi,
+        amplitude: 1.0,
+        floor: 0.0,
     }
 }
 
@@ -1751,6 +1740,20 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             vec![
                 Box::new(|| err(an::block_mean_se(&[], 2))),
                 Box::new(|| err(an::block_mean_se(&[1.0, 2.0], 1))),
+            ],
+        ),
+        (
+            "leave_one_block_out_means",
+            vec![
+                Box::new(|| err(an::leave_one_block_out_means(&[], 2))),
+                Box::new(|| err(an::leave_one_block_out_means(&[vec![1.0], vec![2.0]], 1))),
+                Box::new(|| err(an::leave_one_block_out_means(&[vec![1.0]], 2))),
+                Box::new(|| {
+                    err(an::leave_one_block_out_means(
+                        &[vec![1.0], vec![2.0, 3.0]],
+                        2,
+                    ))
+                }),
             ],
         ),
         // Total: the raw G(q) form of NaN is NaN (the checked entry is velocity_structure).

@@ -204,7 +204,7 @@ fn the_lattice_fit_covers_the_synthetic_fields_correlation_length() {
 /// periodic; the scene's own windowed-fit curve is the same function at the fitted values.
 #[test]
 fn the_window_model_predicts_the_measured_real_space_correlation() {
-    use swirl_continuum::window::{Estimate2, WindowedFit, windowed_correlation};
+    use swirl_continuum::window::{WindowedModel, windowed_correlation};
     let (xi, ratio, n, frames) = (2.0, 4.3, 32usize, 48usize);
     let fine_spacing = 1.0 / FINE as f64;
     let mut csv = String::from("frame,x [µm],y [µm],vx [µm/h],vy [µm/h]\n");
@@ -243,27 +243,16 @@ fn the_window_model_predicts_the_measured_real_space_correlation() {
         q_max: None,
         confidence: 0.95,
     };
-    let est = |value| Estimate2 {
-        value,
-        standard_error: 0.0,
-    };
-    let truth = WindowedFit {
-        xi_transverse: swirl_continuum::fits::Fit {
-            value: xi,
-            standard_error: 0.0,
-            interval: [xi, xi],
-            reduced_chi_squared: 1.0,
-            points: 1,
-        },
-        // The amplitude cancels in C(r)/C(0).
-        amplitude: est(1.0),
-        floor: est(0.0),
-        q_max: 1.0,
+    // The amplitude cancels in C(r)/C(0).
+    let truth = WindowedModel {
+        xi_transverse: xi,
+        amplitude: 1.0,
+        floor: 0.0,
     };
     // C(r)/C(0) in bins of width 1 up to r = 16, each lag weighted by its unmasked pairs (both
     // signs).
-    let binned = |fit: &WindowedFit| {
-        let lags = windowed_correlation(&setup, fit, [n, n]).unwrap();
+    let binned = |model: &WindowedModel| {
+        let lags = windowed_correlation(&setup, model, [n, n]).unwrap();
         let (mut sums, mut weights) = (vec![0.0; 16], vec![0.0; 16]);
         for ly in 0..n {
             for lx in 0..n {
@@ -283,14 +272,10 @@ fn the_window_model_predicts_the_measured_real_space_correlation() {
     let expected = binned(&truth);
     // The scene's curve is the same function at the fitted values.
     let w = res.windowed.as_ref().unwrap();
-    let fitted = WindowedFit {
-        xi_transverse: swirl_continuum::fits::Fit {
-            value: w.xi_transverse[0],
-            ..truth.xi_transverse
-        },
-        amplitude: est(w.amplitude[0]),
-        floor: est(w.floor[0]),
-        ..truth
+    let fitted = WindowedModel {
+        xi_transverse: w.xi_transverse[0],
+        amplitude: w.amplitude[0],
+        floor: w.floor[0],
     };
     let scene_curve = &c
         .predictions

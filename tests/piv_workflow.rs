@@ -33,6 +33,15 @@ fn write_csv(dir: &Path, header: &str, frames: u64, white: bool) {
     std::fs::write(dir.join("series.csv"), csv).unwrap();
 }
 
+/// `swirl experiment ARGS…`, as a user types it.
+fn experiment(args: &[&str]) -> std::process::ExitCode {
+    let args = ["swirl", "experiment"]
+        .iter()
+        .chain(args)
+        .map(|a| a.to_string());
+    swirl::cli::main_from(args)
+}
+
 /// A PIV scene reading `source` (a `csv` or `frames` key), frames 0.5 h apart, 6 blocks.
 fn source_scene(source: &str, extra: &str) -> PivScene {
     let text = format!(
@@ -305,23 +314,19 @@ fn the_experiment_command_reports_each_series() {
     write_csv(&dir, "frame,x [µm],y [µm],vx [µm/h],vy [µm/h]", 60, false);
     std::fs::copy(dir.join("series.csv"), dir.join("second.csv")).unwrap();
     let out = dir.join("out");
-    let args = ["swirl", "experiment"]
-        .into_iter()
-        .map(String::from)
-        .chain([
-            dir.join("series.csv").display().to_string(),
-            dir.join("second.csv").display().to_string(),
-            "--frame-interval".into(),
-            "0.5".into(),
-            "--blocks".into(),
-            "6".into(),
-            "--window".into(),
-            "16".into(),
-            "--no-plots".into(),
-            "--out".into(),
-            out.display().to_string(),
-        ]);
-    let code = swirl::cli::main_from(args);
+    let code = experiment(&[
+        &dir.join("series.csv").display().to_string(),
+        &dir.join("second.csv").display().to_string(),
+        "--frame-interval",
+        "0.5",
+        "--blocks",
+        "6",
+        "--window",
+        "16",
+        "--no-plots",
+        "--out",
+        &out.display().to_string(),
+    ]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     // The same series as a scene: the report carries its windowed ξ_T and τ, and its failures
     // (the exit code says whether there were any).
@@ -398,19 +403,15 @@ fn the_field_of_view_draws_each_vector() {
     }
     std::fs::write(dir.join("series.csv"), lines.join("\n") + "\n").unwrap();
     let out = dir.join("out");
-    let args = ["swirl", "experiment"]
-        .into_iter()
-        .map(String::from)
-        .chain([
-            dir.join("series.csv").display().to_string(),
-            "--frame-interval".into(),
-            "0.5".into(),
-            "--blocks".into(),
-            "2".into(),
-            "--out".into(),
-            out.display().to_string(),
-        ]);
-    let _ = swirl::cli::main_from(args);
+    let _ = experiment(&[
+        &dir.join("series.csv").display().to_string(),
+        "--frame-interval",
+        "0.5",
+        "--blocks",
+        "2",
+        "--out",
+        &out.display().to_string(),
+    ]);
     let svg = std::fs::read_to_string(out.join("series/plots/field_of_view.svg")).unwrap();
     let (valid, masked) = (480 - 69, 69);
     assert_eq!(svg.matches("<line").count(), 2 * masked);
@@ -580,24 +581,20 @@ fn moduli_from_a_scene_give_a_second_ratio() {
     assert!((2.0..6.0).contains(&ratio), "{ratio}");
     write_csv(&dir, "frame,x [µm],y [µm],vx [µm/h],vy [µm/h]", 60, false);
     let out = dir.join("out");
-    let args = ["swirl", "experiment"]
-        .into_iter()
-        .map(String::from)
-        .chain([
-            dir.join("series.csv").display().to_string(),
-            "--frame".into(),
-            "0.5".into(),
-            "--blocks".into(),
-            "6".into(),
-            "--window".into(),
-            "16".into(),
-            "--no-plots".into(),
-            "--moduli-from".into(),
-            scene_file.display().to_string(),
-            "--out".into(),
-            out.display().to_string(),
-        ]);
-    swirl::cli::main_from(args);
+    experiment(&[
+        &dir.join("series.csv").display().to_string(),
+        "--frame",
+        "0.5",
+        "--blocks",
+        "6",
+        "--window",
+        "16",
+        "--no-plots",
+        "--moduli-from",
+        &scene_file.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains(&format!("(B+μ)/μ = {ratio:.4} ±")),

@@ -107,8 +107,8 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
 struct MeasuredRatio {
     scene: String,
     moduli: FittedModuli,
-    /// `1 + B/μ` and its standard error, `(B/μ)·√((σ_B/B)² + (σ_μ/μ)²)` (the two fits' errors
-    /// taken as independent).
+    /// `1 + B/μ` and its standard error, `√((σ_B/μ)² + (B σ_μ/μ²)²)` (the two fits' errors
+    /// taken as independent; finite at B = 0).
     ratio: [f64; 2],
 }
 
@@ -130,7 +130,7 @@ fn measured_ratio(path: &Path) -> Result<MeasuredRatio, String> {
         ));
     }
     let b_over_mu = m.bulk / m.shear;
-    let se = b_over_mu * ((m.bulk_se / m.bulk).powi(2) + (m.shear_se / m.shear).powi(2)).sqrt();
+    let se = (m.bulk_se / m.shear).hypot(b_over_mu * m.shear_se / m.shear);
     Ok(MeasuredRatio {
         scene: scene.name,
         moduli: m,
@@ -202,6 +202,9 @@ fn source(a: &ExperimentArgs, path: &Path) -> Result<PivSource, String> {
     })
 }
 
+/// A series' name and results, borrowed for a table or a plot.
+type Row<'a> = (&'a str, &'a PivResults);
+
 /// One series' fits: at `--modulus-ratio`, and at the measured ratio when asked.
 struct Done {
     stem: String,
@@ -267,12 +270,8 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
             simulated,
         });
     }
-    let primary: Vec<(String, PivResults)> = done
-        .iter()
-        .map(|d| (d.stem.clone(), d.res.clone()))
-        .collect();
     if !a.no_plots {
-        series_overlays(&primary, &out)?;
+        series_overlays(&rows(&done), &out)?;
     }
     let report = report(&done, a, ratio.as_ref());
     super::report::write_atomic(&out.join("report.md"), report.as_bytes())
@@ -303,15 +302,19 @@ fn first_frame_quiver(
     )
 }
 
+/// Each series' name and its fits at `--modulus-ratio`.
+fn rows(done: &[Done]) -> Vec<Row<'_>> {
+    done.iter().map(|d| (d.stem.as_str(), &d.res)).collect()
+}
+
 /// Panels B, D, E and G of every series on one plot each, `OUT/NAME.svg`, as the paper sets
 /// its experiments side by side.
-fn series_overlays(done: &[(String, PivResults)], out: &Path) -> Result<(), String> {
-    let curves: Vec<(&str, &PivResults)> = done.iter().map(|(s, r)| (s.as_str(), r)).collect();
+fn series_overlays(curves: &[Row<'_>], out: &Path) -> Result<(), String> {
     for (name, panel, axes) in PANELS {
         let title = format!("{} of each experiment ({panel})", name.replace('_', " "));
         overlay(
             (name, title, axes),
-            &curves,
+            curves,
             true,
             &out.join(format!("{name}.svg")),
         )?;
@@ -358,7 +361,7 @@ fn cell(x: Option<[f64; 4]>, unit: &str) -> String {
 }
 
 /// The series: frames, grid, masked vectors, units.
-fn inputs_table(s: &mut String, done: &[(String, PivResults)]) {
+fn inputs_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str(
         "| series | frames | grid spacing | masked vectors | units |\n|---|---|---|---|---|\n",
     );
@@ -377,7 +380,7 @@ fn inputs_table(s: &mut String, done: &[(String, PivResults)]) {
 }
 
 /// Panel F's τ_α per series.
-fn tracer_table(s: &mut String, done: &[(String, PivResults)]) {
+fn tracer_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str("\n| series | τ_α of tracers (F_s < 0.5) | at q |\n|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = &r.units;
@@ -392,7 +395,7 @@ fn tracer_table(s: &mut String, done: &[(String, PivResults)]) {
 }
 
 /// v0 from the windowed amplitude, beside the grid's rms speed.
-fn speed_table(s: &mut String, done: &[(String, PivResults)]) {
+fn speed_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str("\n| series | v0 (windowed amplitude) | rms speed on the grid | v0 / grid rms |\n|---|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = &r.units;
@@ -413,7 +416,7 @@ fn speed_table(s: &mut String, done: &[(String, PivResults)]) {
 }
 
 /// The fits side by side.
-fn fit_table(s: &mut String, done: &[(String, PivResults)]) {
+fn fit_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = &r.units;
@@ -490,19 +493,16 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
          frames (physics §6).\n",
         a.blocks
     );
-    let primary: Vec<(String, PivResults)> = done
-        .iter()
-        .map(|d| (d.stem.clone(), d.res.clone()))
-        .collect();
+    let primary = rows(done);
     inputs_table(&mut s, &primary);
     tracer_table(&mut s, &primary);
     speed_table(&mut s, &primary);
     let _ = writeln!(s, "\n## Fits at (B+μ)/μ = {}", a.modulus_ratio);
     fit_table(&mut s, &primary);
     if let Some(m) = ratio {
-        let at: Vec<(String, PivResults)> = done
+        let at: Vec<Row<'_>> = done
             .iter()
-            .filter_map(|d| Some((d.stem.clone(), d.measured.clone()?)))
+            .filter_map(|d| Some((d.stem.as_str(), d.measured.as_ref()?)))
             .collect();
         let [r, se] = m.ratio;
         let f = &m.moduli;

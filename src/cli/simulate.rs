@@ -172,6 +172,9 @@ pub(super) const PANELS: [(&str, &str, [bool; 2]); 4] = [
     ("speed_distribution", "G", [true, true]),
 ];
 
+/// A time series without error bars (E, one value per frame) is drawn as lines.
+const LINES: &str = "mean_speed";
+
 /// One panel with several labelled curves over each other (the first as measured points with
 /// bars, the rest as lines unless `all_points`), written to `path`; nothing when none has the
 /// curve.
@@ -192,16 +195,20 @@ pub(super) fn overlay(
         .iter()
         .enumerate()
         .map(|(k, (label, c))| {
-            let mark = if k == 0 || all_points {
-                Mark::Bars
-            } else {
-                Mark::Line
+            let mark = match (name == LINES, k == 0 || all_points) {
+                (false, true) => Mark::Bars,
+                _ => Mark::Line,
             };
+            // A linear axis shows x = 0 (D's and E's first point); a log axis only x > 0.
+            let points = (0..c.x.len())
+                .filter(|&i| c.y[i].is_finite() && (linear_x || c.x[i] > 0.0))
+                .map(|i| Point::new(c.x[i], c.y[i], c.se.get(i).copied().unwrap_or(0.0)))
+                .collect();
             Series {
                 label: label.to_string(),
                 colour: k,
                 mark,
-                points: Point::along(&c.x, &|i| (c.y[i], c.se.get(i).copied().unwrap_or(0.0))),
+                points,
             }
         })
         .collect();

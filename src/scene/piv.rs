@@ -229,21 +229,15 @@ fn self_propulsion(
     let v0 = v0_of(w.amplitude.value, m.mean_square);
     let se = 0.5 * v0 * w.amplitude.standard_error / w.amplitude.value.abs();
     let fallback = [v0, se, v0 - 1.96 * se, v0 + 1.96 * se];
-    let blocks = amplitudes.len();
-    if blocks < 2 || m.frame_mean_square.len() < blocks {
+    // The other blocks' ⟨|v|²⟩, over the jackknife's blocks of frames.
+    let rows: Vec<Vec<f64>> = m.frame_mean_square.iter().map(|&x| vec![x]).collect();
+    let Ok(others) = swirl_analysis::leave_one_block_out_means(&rows, amplitudes.len()) else {
         return fallback;
-    }
-    // The jackknife's partition: blocks of ⌊frames/B⌋ consecutive frames, the rest left out.
-    let size = m.frame_mean_square.len() / blocks;
-    let block_ms: Vec<f64> = m.frame_mean_square[..size * blocks]
-        .chunks(size)
-        .map(|c| c.iter().sum::<f64>() / size as f64)
-        .collect();
-    let total: f64 = block_ms.iter().sum();
+    };
     let samples: Vec<f64> = amplitudes
         .iter()
-        .zip(&block_ms)
-        .map(|(&a, &ms)| v0_of(a, (total - ms) / (blocks - 1) as f64))
+        .zip(&others)
+        .map(|(&a, ms)| v0_of(a, ms[0]))
         .collect();
     let fit = swirl_continuum::fits::Fit {
         value: v0,
@@ -346,7 +340,8 @@ pub struct WindowedReport {
     /// The field's rms speed `√⟨|v|²⟩` over frames and unmasked vectors (length/time): what the
     /// windows leave of the cells' speeds.
     pub grid_rms_speed: f64,
-    /// `v0 = √(A Δx Δy / a_c² · ⟨|v|²⟩)` with `a_c²` = `fit.cell_area` (length/time): the
+    /// `v0 = √(A Δx Δy / a_c · ⟨|v|²⟩)` with the area per cell `a_c` = `fit.cell_area`
+    /// (length/time): the
     /// continuum's `G = v0² S` per cell seen through the windows on the grid. Value, standard
     /// error, 95 % interval, from the jackknife over the same blocks (each refit's `A`, which
     /// moves with its `ξ_T`, and the other blocks' `⟨|v|²⟩`); from `A`'s error at fixed `ξ_T`
@@ -535,7 +530,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
 
 /// The paper's two fits: `ξ_T` from `G(q)`, then `τ` at it from the autocorrelation.
 fn paper_fits(
-    (m, (norm, sigma)): (&Measured, Curves<'_>),
+    (m, (norm, sigma)): (&Measured, Normalised<'_>),
     opts: &FitOptions,
     keep: &mut Failures<'_>,
 ) -> (
@@ -596,7 +591,7 @@ impl Failures<'_> {
 }
 
 /// The normalised autocorrelation and its standard errors, computed once per run.
-type Curves<'a> = (&'a [f64], &'a [f64]);
+type Normalised<'a> = (&'a [f64], &'a [f64]);
 
 /// The autocorrelation over its value at 0, with its standard errors scaled alike (floored at
 /// 1e-12 so a zero error does not divide).
@@ -618,7 +613,7 @@ type WindowedGFit = (WindowedFit, WindowedSetup, Vec<f64>);
 /// blocks (every fit repeated with one block of frames left out; see
 /// [`swirl_continuum::fits::jackknife`]). A failure, of a fit or of a block's refit, is kept.
 fn windowed_fits(
-    (m, (norm, sigma)): (&Measured, Curves<'_>),
+    (m, (norm, sigma)): (&Measured, Normalised<'_>),
     (f, synthetic): (&PivFit, bool),
     opts: &FitOptions,
     keep: &mut Failures<'_>,
@@ -650,14 +645,19 @@ fn windowed_fits(
             fit_windowed_structure(data, &setup)
         })
         .collect();
-    let refits = refits.and_then(|r| {
+    let jack = refits.and_then(|r| {
         let xis: Vec<f64> = r.iter().map(|f| f.xi_transverse.value).collect();
-        Ok((jackknife(&w.xi_transverse, &xis, setup.confidence)?, r))
+        let amplitudes: Vec<f64> = r.iter().map(|f| f.amplitude.value).collect();
+        Ok((
+            jackknife(&w.xi_transverse, &xis, setup.confidence)?,
+            xis,
+            amplitudes,
+        ))
     });
-    let refits = match refits {
-        Ok((x, r)) => {
+    let (xis, amplitudes) = match jack {
+        Ok((x, xis, amplitudes)) => {
             w.xi_transverse = x;
-            r
+            (xis, amplitudes)
         }
         Err(e) => {
             keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
@@ -667,8 +667,6 @@ fn windowed_fits(
             return (Some((w, setup, Vec::new())), tau);
         }
     };
-    let xis: Vec<f64> = refits.iter().map(|f| f.xi_transverse.value).collect();
-    let amplitudes: Vec<f64> = refits.iter().map(|f| f.amplitude.value).collect();
     if let Some(t) = tau.as_mut() {
         jackknife_tau(t, (m, &setup, sigma), (&xis, opts), keep);
     }
@@ -772,37 +770,23 @@ fn windowed_prediction(m: &Measured, w: &WindowedFit, setup: &WindowedSetup) -> 
 type WindowedCurves = (Vec<f64>, Option<Vec<f64>>);
 
 /// The windowed fit's real-space `C_vv(r)/C_vv(0)` in the measured bins
-/// ([`swirl_continuum::window::windowed_correlation`] at each lattice lag, averaged over a bin
-/// with the lag's pair count in the unmasked field, `(nx − |lx|)(ny − |ly|)` for each sign),
-/// over its value at 0 as each measured frame is over its own `⟨|v|²⟩`.
+/// ([`swirl_continuum::window::windowed_correlation`] at each lattice lag, binned by
+/// [`GridCorrelation::bin_lags`] with each lag's pair count), over its value at 0 as each
+/// measured frame is over its own `⟨|v|²⟩`.
 fn windowed_cvv(
     m: &Measured,
     w: &WindowedFit,
     setup: &WindowedSetup,
 ) -> Result<Vec<f64>, swirl_continuum::Error> {
-    let [nx, ny] = m.shape;
-    let c = swirl_continuum::window::windowed_correlation(setup, w, m.shape)?;
-    let (r_max, width) = m.correlation_bins;
-    let bins = m.correlation.r.len();
-    let (mut sums, mut weights) = (vec![0.0; bins], vec![0.0; bins]);
-    for ly in 0..ny {
-        for lx in 0..nx {
-            let r = (lx as f64 * m.grid[0]).hypot(ly as f64 * m.grid[1]);
-            if !(r > 0.0 && r < r_max) {
-                continue;
-            }
-            let signs = |l: usize| if l > 0 { 2.0 } else { 1.0 };
-            let weight = signs(lx) * signs(ly) * ((nx - lx) * (ny - ly)) as f64;
-            let b = ((r / width) as usize).min(bins - 1);
-            sums[b] += weight * c[ly * nx + lx] / c[0];
-            weights[b] += weight;
-        }
+    let [nx, _] = m.shape;
+    let c = swirl_continuum::window::windowed_correlation(setup, &w.model(), m.shape)?;
+    if c[0].is_nan() || c[0] <= 0.0 {
+        return Err(swirl_continuum::Error::FitFailed(format!(
+            "the windowed fit's variance C(0) = {:.4e} is not positive (a negative floor)",
+            c[0]
+        )));
     }
-    Ok(sums
-        .iter()
-        .zip(&weights)
-        .map(|(s, w)| if *w > 0.0 { s / w } else { f64::NAN })
-        .collect())
+    Ok(m.correlation_lags.bin_lags(|lx, ly| c[ly * nx + lx] / c[0]))
 }
 
 /// The paper's fit drawn over the data: `G(q)/⟨|v|²⟩`, `C_vv(r)/⟨|v|²⟩` and the normalised
@@ -911,8 +895,8 @@ struct Measured {
     grid: [f64; 2],
     /// Grid points `[nx, ny]`.
     shape: [usize; 2],
-    /// `C_vv`'s bins: `(r_max, bin_width)` (length).
-    correlation_bins: (f64, f64),
+    /// The `C_vv` estimator, for its bins.
+    correlation_lags: GridCorrelation,
     shell_vectors: Vec<Vec<[f64; 2]>>,
     structure: swirl_analysis::ShellResult,
     correlation: swirl_analysis::RadialResult,
@@ -950,6 +934,7 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         .unwrap_or(series.frames().len() / 10)
         .clamp(1, series.frames().len() - 1);
     let frame_mean_square: Vec<f64> = series.frames().iter().map(|f| f.mean_square()).collect();
+    let correlation_result = c.result(blocks)?;
     let jackknife = g
         .leave_one_block_out(blocks)?
         .into_iter()
@@ -959,10 +944,10 @@ fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
         spacing,
         grid: first.spacing(),
         shape: [nx, ny],
-        correlation_bins: (r_max, spacing),
+        correlation_lags: c,
         shell_vectors: g.lattice().vectors_by_shell(),
         structure: g.result(blocks)?,
-        correlation: c.result(blocks)?,
+        correlation: correlation_result,
         autocorrelation: series.velocity_autocorrelation(max_lag, blocks)?,
         jackknife,
         mean_square: frame_mean_square.iter().sum::<f64>() / frame_mean_square.len() as f64,

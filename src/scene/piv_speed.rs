@@ -25,15 +25,15 @@ fn mean_speeds(series: &FieldSeries) -> Result<Vec<f64>, SceneError> {
                     (s + f.velocity()[i].norm(), n + 1)
                 });
             if n == 0 || sum <= 0.0 {
-                return Err(SceneError::Analysis(swirl_analysis::Error::NotEnoughData {
-                    what: if n == 0 {
-                        "vectors in a frame (all masked)"
-                    } else {
-                        "moving vectors in a frame"
-                    },
-                    have: k,
-                    need: 1,
-                }));
+                let what = match n {
+                    0 => "every vector is masked: no mean speed",
+                    _ => "no vector moves: no mean speed to divide the speeds by",
+                };
+                return Err(SceneError::Trajectory {
+                    file: "the PIV series".into(),
+                    frame: k,
+                    what: what.into(),
+                });
             }
             Ok(sum / n as f64)
         })

@@ -333,40 +333,7 @@ impl GridStructure {
     /// blocks of [`GridStructure::result`], trailing frames dropped), the per-shell mean over
     /// the other blocks. A fit repeated on each gives its spread over blocks.
     pub fn leave_one_block_out(&self, blocks: usize) -> Result<Vec<Vec<f64>>, Error> {
-        let n = self.snapshots.len();
-        if blocks < 2 || n < blocks {
-            return Err(Error::NotEnoughData {
-                what: "frames for the blocks of the jackknife",
-                have: n,
-                need: blocks.max(2),
-            });
-        }
-        let size = n / blocks;
-        let shells = self.lattice.shells().len();
-        let block_means: Vec<Vec<f64>> = (0..blocks)
-            .map(|b| {
-                let mut m = vec![0.0; shells];
-                for snap in &self.snapshots[b * size..(b + 1) * size] {
-                    m.iter_mut()
-                        .zip(snap)
-                        .for_each(|(a, v)| *a += v / size as f64);
-                }
-                m
-            })
-            .collect();
-        Ok((0..blocks)
-            .map(|b| {
-                (0..shells)
-                    .map(|s| {
-                        let others: f64 = (0..blocks)
-                            .filter(|&c| c != b)
-                            .map(|c| block_means[c][s])
-                            .sum();
-                        others / (blocks - 1) as f64
-                    })
-                    .collect()
-            })
-            .collect())
+        crate::structure::leave_one_block_out_means(&self.snapshots, blocks)
     }
 }
 
@@ -482,6 +449,33 @@ impl GridCorrelation {
     /// Mean and standard error per bin from `blocks` blocks of consecutive frames.
     pub fn result(&self, blocks: usize) -> Result<RadialResult, Error> {
         self.series.result(&self.centres(), blocks)
+    }
+
+    /// `value(|lx|, |ly|)` averaged over each bin's lags `Δ = (lx Δx, ly Δy)` (every sign), each
+    /// weighted by its number of pairs in an unmasked frame, `(nx − |lx|)(ny − |ly|)`: a model's
+    /// covariance in the bins of [`GridCorrelation::result`]; NaN for a bin without lags.
+    pub fn bin_lags(&self, value: impl Fn(usize, usize) -> f64) -> Vec<f64> {
+        let (nx, ny, _) = self.template;
+        let (px, py) = (2 * nx, 2 * ny);
+        let (mut sums, mut weights) = (vec![0.0; self.bins], vec![0.0; self.bins]);
+        for jy in 0..py {
+            for jx in 0..px {
+                let b = self.bin_of[jy * px + jx];
+                if b == usize::MAX {
+                    continue;
+                }
+                // Padded index j ↔ lag j (j < n) or j − 2n, as in `new`.
+                let lx = if jx < nx { jx } else { px - jx };
+                let ly = if jy < ny { jy } else { py - jy };
+                let w = ((nx - lx) * (ny - ly)) as f64;
+                sums[b] += w * value(lx, ly);
+                weights[b] += w;
+            }
+        }
+        sums.iter()
+            .zip(&weights)
+            .map(|(s, w)| if *w > 0.0 { s / w } else { f64::NAN })
+            .collect()
     }
 }
 
@@ -622,16 +616,18 @@ impl FieldSeries {
         let lags = max_lag + 1;
         let (sums, counts) = self.origin_block_sums(lags, width);
         let nb = sums.len() / lags;
-        let total = |l: usize| -> (f64, usize) {
-            (0..nb).fold((0.0, 0), |(s, c), b| {
-                (s + sums[b * lags + l], c + counts[b * lags + l])
+        let totals: Vec<(f64, usize)> = (0..lags)
+            .map(|l| {
+                (0..nb).fold((0.0, 0), |(s, c), b| {
+                    (s + sums[b * lags + l], c + counts[b * lags + l])
+                })
             })
-        };
+            .collect();
         (0..nb)
             .map(|b| {
                 (0..lags)
                     .map(|l| {
-                        let (s, c) = total(l);
+                        let (s, c) = totals[l];
                         let (s, c) = (s - sums[b * lags + l], c - counts[b * lags + l]);
                         if c == 0 {
                             return Err(Error::NotEnoughData {
@@ -658,29 +654,39 @@ fn counted_block_means(sums: &[f64], counts: &[usize], lags: usize) -> Result<Bl
     let nb = sums.len() / lags;
     let (mut value, mut se, mut used) = (Vec::new(), Vec::new(), Vec::new());
     for l in 0..lags {
-        let n: usize = (0..nb).map(|b| counts[b * lags + l]).sum();
-        let full: Vec<usize> = (0..nb).filter(|&b| counts[b * lags + l] > 0).collect();
-        if full.len() < 2 {
+        let per_block = (0..nb).map(|b| (sums[b * lags + l], counts[b * lags + l] as f64));
+        let Some((m, e, k)) = ratio_block_mean(per_block) else {
             return Err(Error::NotEnoughData {
                 what: "blocks of time origins with vector pairs at this lag",
-                have: full.len(),
+                have: (0..nb).filter(|&b| counts[b * lags + l] > 0).count(),
                 need: 2,
             });
-        }
-        let mean = (0..nb).map(|b| sums[b * lags + l]).sum::<f64>() / n as f64;
-        let var: f64 = full
-            .iter()
-            .map(|&b| {
-                let nbk = counts[b * lags + l] as f64;
-                (nbk / n as f64 * (sums[b * lags + l] / nbk - mean)).powi(2)
-            })
-            .sum();
-        let k = full.len() as f64;
-        value.push(mean);
-        se.push((var * k / (k - 1.0)).sqrt());
-        used.push(full.len());
+        };
+        value.push(m);
+        se.push(e);
+        used.push(k);
     }
     Ok((value, se, used))
+}
+
+/// One lag's ratio estimate from per-block sums and counts `(s_b, n_b)`: `x̄ = Σ s_b / Σ n_b`
+/// and `SE² = B'/(B' − 1) Σ_b (n_b/n)² (s_b/n_b − x̄)²` over the `B'` blocks with `n_b > 0`,
+/// with `B'`; `None` when fewer than two blocks hold pairs.
+pub(crate) fn ratio_block_mean(
+    per_block: impl Iterator<Item = (f64, f64)>,
+) -> Option<(f64, f64, usize)> {
+    let full: Vec<(f64, f64)> = per_block.filter(|&(_, n)| n > 0.0).collect();
+    if full.len() < 2 {
+        return None;
+    }
+    let n: f64 = full.iter().map(|p| p.1).sum();
+    let mean = full.iter().map(|p| p.0).sum::<f64>() / n;
+    let var: f64 = full
+        .iter()
+        .map(|&(s, nb)| (nb / n * (s / nb - mean)).powi(2))
+        .sum();
+    let k = full.len() as f64;
+    Some((mean, (var * k / (k - 1.0)).sqrt(), full.len()))
 }
 
 /// A Gaussian random velocity field on a periodic `nx × ny` grid of spacing `(dx, dy)` whose

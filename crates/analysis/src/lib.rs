@@ -46,7 +46,7 @@ pub use piv::{
 pub use piv_sample::PivView;
 pub use piv_tools::{parse_openpiv, parse_pivlab, read_openpiv, read_pivlab};
 pub use snapshot::{Snapshot, TrajectoryObservable};
-pub use structure::{ShellResult, VelocityStructure, block_mean_se};
+pub use structure::{ShellResult, VelocityStructure, block_mean_se, leave_one_block_out_means};
 pub use time::{
     CellCorrelation, Displacements, Drift, Lags, Relaxation, TimeCorrelation,
     VelocityAutocorrelation, WaveShell, cell_path, isotropic_wave_vectors, relaxation_time,

@@ -346,6 +346,57 @@ pub fn block_mean_se(series: &[f64], blocks: usize) -> Result<(f64, f64), Error>
     Ok((m, (var / blocks as f64).sqrt()))
 }
 
+/// The jackknife's samples of a mean over snapshots: `rows[t][k]` is quantity `k` of snapshot
+/// `t`; for each of `blocks` blocks of `⌊T/B⌋` consecutive snapshots (the blocks of
+/// [`block_mean_se`], trailing snapshots dropped), the mean of every quantity over the other
+/// blocks, `Σ_{c ≠ b} m_c/(B − 1)` from the block means `m_c`.
+pub fn leave_one_block_out_means(rows: &[Vec<f64>], blocks: usize) -> Result<Vec<Vec<f64>>, Error> {
+    let n = rows.len();
+    if blocks < 2 || n < blocks {
+        return Err(Error::NotEnoughData {
+            what: "snapshots for the blocks of the jackknife",
+            have: n,
+            need: blocks.max(2),
+        });
+    }
+    let size = n / blocks;
+    let width = rows[0].len();
+    if let Some(r) = rows.iter().find(|r| r.len() != width) {
+        return Err(Error::InvalidParameter {
+            name: "snapshot length (every snapshot needs the first one's quantities)",
+            value: r.len() as f64,
+            expected: "the first snapshot's length",
+        });
+    }
+    let block_means: Vec<Vec<f64>> = rows[..size * blocks]
+        .chunks(size)
+        .map(|block| {
+            let mut m = vec![0.0; width];
+            for row in block {
+                m.iter_mut()
+                    .zip(row)
+                    .for_each(|(a, v)| *a += v / size as f64);
+            }
+            m
+        })
+        .collect();
+    // Σ over the other blocks directly (not the total less one block, which would round
+    // differently): B² · width additions, a few thousand.
+    Ok((0..blocks)
+        .map(|b| {
+            (0..width)
+                .map(|k| {
+                    let others: f64 = (0..blocks)
+                        .filter(|&c| c != b)
+                        .map(|c| block_means[c][k])
+                        .sum();
+                    others / (blocks - 1) as f64
+                })
+                .collect()
+        })
+        .collect())
+}
+
 /// Block-averaged mean and standard error per shell of per-snapshot shell averages.
 pub(crate) fn shell_result(
     lattice: &QLattice,

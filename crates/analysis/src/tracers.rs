@@ -130,7 +130,9 @@ pub fn tracer_self_intermediate(
     Ok(fs)
 }
 
-/// The mean over (tracer, origin) pairs at each lag and its block standard error.
+/// The mean over (tracer, origin) pairs at each lag and its block standard error
+/// ([`crate::field::ratio_block_mean`] over blocks of consecutive origins); the curve ends at
+/// the first lag where fewer than two blocks still hold tracers.
 fn origin_blocks(
     per_origin: &[(Vec<f64>, Vec<f64>)],
     lags: usize,
@@ -141,39 +143,26 @@ fn origin_blocks(
     let groups: Vec<&[(Vec<f64>, Vec<f64>)]> = per_origin.chunks(width).collect();
     let (mut value, mut se, mut used) = (Vec::new(), Vec::new(), Vec::new());
     for l in 0..lags {
-        let sums: Vec<(f64, f64)> = groups
-            .iter()
-            .map(|g| {
-                g.iter()
-                    .fold((0.0, 0.0), |(s, n), (a, b)| (s + a[l], n + b[l]))
-            })
-            .filter(|&(_, n)| n > 0.0)
-            .collect();
-        let n: f64 = sums.iter().map(|p| p.1).sum();
-        if sums.len() < 2 {
-            // The curve ends where fewer than two blocks still hold tracers.
+        let per_block = groups.iter().map(|g| {
+            g.iter()
+                .fold((0.0, 0.0), |(s, n), (a, b)| (s + a[l], n + b[l]))
+        });
+        let Some((m, e, k)) = crate::field::ratio_block_mean(per_block) else {
             if l >= 2 {
                 break;
             }
             return Err(Error::NotEnoughData {
                 what: "blocks of origins with tracers still in the field after one frame",
-                have: sums.len(),
+                have: groups
+                    .iter()
+                    .filter(|g| g.iter().any(|(_, n)| n[l] > 0.0))
+                    .count(),
                 need: 2,
             });
-        }
-        let mean = sums.iter().map(|p| p.0).sum::<f64>() / n;
-        let var: f64 = sums
-            .iter()
-            .map(|&(s, m)| (m / n * (s / m - mean)).powi(2))
-            .sum();
-        let k = sums.len() as f64;
-        value.push(mean);
-        se.push(if l == 0 {
-            0.0
-        } else {
-            (var * k / (k - 1.0)).sqrt()
-        });
-        used.push(sums.len());
+        };
+        value.push(m);
+        se.push(e);
+        used.push(k);
     }
     Ok(TimeCorrelation {
         lag: (0..value.len()).map(|l| l as f64 * dt).collect(),

@@ -575,3 +575,35 @@ fn tracers_in_a_shear_flow() {
         );
     }
 }
+
+/// A model's covariance in C_vv's bins: `bin_lags(f)` is the average of `f(|lx|, |ly|)` over the
+/// ordered pairs of grid points whose separation falls in each bin, counted pair by pair.
+#[test]
+fn binned_lags_are_the_average_over_the_bins_pairs() {
+    let (nx, ny, d) = (7usize, 5usize, [1.0, 1.3]);
+    let f = VelocityField::new(nx, ny, d, Vec2::zeros(), vec![Vec2::zeros(); nx * ny]).unwrap();
+    let (r_max, width) = (3.0, 1.0);
+    let g = GridCorrelation::new(&f, r_max, width).unwrap();
+    let value = |lx: usize, ly: usize| 1.0 + 0.3 * lx as f64 - 0.11 * (ly * ly) as f64;
+    let got = g.bin_lags(value);
+    let bins = got.len();
+    let (mut sums, mut counts) = (vec![0.0; bins], vec![0usize; bins]);
+    for a in 0..nx * ny {
+        for b in 0..nx * ny {
+            let (lx, ly) = ((a % nx).abs_diff(b % nx), (a / nx).abs_diff(b / nx));
+            let r = (lx as f64 * d[0]).hypot(ly as f64 * d[1]);
+            if r > 0.0 && r < r_max {
+                let k = ((r / width) as usize).min(bins - 1);
+                sums[k] += value(lx, ly);
+                counts[k] += 1;
+            }
+        }
+    }
+    for k in 0..bins {
+        match counts[k] {
+            0 => assert!(got[k].is_nan(), "bin {k}"),
+            n => assert!((got[k] - sums[k] / n as f64).abs() < 1e-14, "bin {k}"),
+        }
+    }
+    assert!(counts.iter().filter(|&&c| c > 0).count() >= 2);
+}

@@ -118,6 +118,19 @@ pub enum Cutoff {
     Value(f64),
 }
 
+impl Cutoff {
+    /// `q_m` (1/length) for the cell size `a` (length, finite and positive): `2π/a`, `2√π/a`,
+    /// or the value itself (finite and positive).
+    pub fn wave_number(self, cell_size: f64) -> Result<f64, Error> {
+        let a = check("cell_size", cell_size, false)?;
+        match self {
+            Cutoff::Paper => Ok(2.0 * PI / a),
+            Cutoff::ModeCount => Ok(2.0 * PI.sqrt() / a),
+            Cutoff::Value(q) => check("cutoff", q, false),
+        }
+    }
+}
+
 /// A continuum active elastic solid: the active noise plus bulk modulus `B` and shear modulus `μ`
 /// (per cell, force·length), the microscopic length `a` (cell size) and the cut-off `q_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,11 +155,7 @@ impl Elastic {
         let bulk = check("bulk_modulus", bulk_modulus, true)?;
         let shear = check("shear_modulus", shear_modulus, false)?;
         let a = check("cell_size", cell_size, false)?;
-        let q_max = match cutoff {
-            Cutoff::Paper => 2.0 * PI / a,
-            Cutoff::ModeCount => 2.0 * PI.sqrt() / a,
-            Cutoff::Value(q) => check("cutoff", q, false)?,
-        };
+        let q_max = cutoff.wave_number(a)?;
         Ok(Self {
             noise,
             bulk,
@@ -191,5 +200,21 @@ impl Elastic {
     }
     fn tau_over_zeta(&self) -> f64 {
         self.noise.persistence_time / self.noise.friction
+    }
+}
+
+#[cfg(test)]
+mod cutoff_tests {
+    use super::*;
+
+    /// The three cut-offs for a cell size, and the refusals.
+    #[test]
+    fn cutoff_wave_numbers() {
+        assert_eq!(Cutoff::Paper.wave_number(2.0).unwrap(), PI);
+        assert_eq!(Cutoff::ModeCount.wave_number(1.0).unwrap(), 2.0 * PI.sqrt());
+        assert_eq!(Cutoff::Value(3.0).wave_number(5.0).unwrap(), 3.0);
+        assert!(Cutoff::Value(-1.0).wave_number(1.0).is_err());
+        assert!(Cutoff::Paper.wave_number(0.0).is_err());
+        assert!(Cutoff::ModeCount.wave_number(f64::NAN).is_err());
     }
 }

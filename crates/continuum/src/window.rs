@@ -224,10 +224,7 @@ pub fn fit_windowed_persistence_time(
         symbol: "τ",
         linear: 0,
     };
-    let q_max = {
-        let noise = crate::ActiveNoise::new(1.0, 1.0, 1.0)?;
-        crate::Elastic::new(noise, 1.0, 1.0, opts.cell_size, opts.cutoff)?.q_max()
-    };
+    let q_max = opts.cutoff.wave_number(opts.cell_size)?;
     let power = WindowPower::new(*window, q_max)?;
     let auto = |s: &crate::Elastic, t: f64| Ok(windowed_autocorrelation(s, &power, t, 1e-8)?.value);
     crate::fits::fit_tau_with((t, c, sigma), xi_transverse, opts, &auto, what)
@@ -312,6 +309,30 @@ pub struct WindowedFit {
     pub q_max: f64,
 }
 
+/// The windowed model's parameters, `G_PIV(q) = A Σ_K |W(q+K)|² S(|q+K|; ξ_T) + N`: a fit's
+/// ([`WindowedFit::model`]) or a field's true ones.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct WindowedModel {
+    /// `ξ_T` (length).
+    pub xi_transverse: f64,
+    /// The amplitude `A` (unit of the data's `G`).
+    pub amplitude: f64,
+    /// The white floor `N` (unit of the data's `G`).
+    pub floor: f64,
+}
+
+impl WindowedFit {
+    /// The fitted values of the model's parameters.
+    pub fn model(&self) -> WindowedModel {
+        WindowedModel {
+            xi_transverse: self.xi_transverse.value,
+            amplitude: self.amplitude.value,
+            floor: self.floor.value,
+        }
+    }
+}
+
 /// `Σ_K |W(q + K)|² S(|q + K|)` averaged over a shell's vectors: the windowed, aliased continuum
 /// shape the grid sees (dimensionless). Total: a NaN `xi_transverse` gives NaN.
 pub fn windowed_shape(setup: &WindowedSetup, shell: &[[f64; 2]], xi_transverse: f64) -> f64 {
@@ -345,7 +366,7 @@ pub const CORRELATION_PADDING: usize = 4;
 /// point a side and at most 2^24 padded points, positive spacings and `ξ_T`, finite `A`, `N`.
 fn correlation_padding(
     setup: &WindowedSetup,
-    fit: &WindowedFit,
+    model: &WindowedModel,
     [nx, ny]: [usize; 2],
 ) -> Result<usize, Error> {
     let p = match setup.sampling {
@@ -363,12 +384,9 @@ fn correlation_padding(
     let positive = [
         ("grid spacing", setup.spacing[0]),
         ("grid spacing", setup.spacing[1]),
-        ("xi_transverse", fit.xi_transverse.value),
+        ("xi_transverse", model.xi_transverse),
     ];
-    let finite = [
-        ("amplitude", fit.amplitude.value),
-        ("floor", fit.floor.value),
-    ];
+    let finite = [("amplitude", model.amplitude), ("floor", model.floor)];
     for (name, v) in positive {
         if !(v.is_finite() && v > 0.0) {
             return Err(Error::InvalidParameter {
@@ -390,7 +408,7 @@ fn correlation_padding(
     Ok(p)
 }
 
-/// The real-space covariance `C(Δ)/⟨|v|²⟩` that a windowed `G(q)` fit implies at the grid's
+/// The real-space covariance `C(Δ)/⟨|v|²⟩` that the windowed model implies at the grid's
 /// lags `Δ = (lx Δx, ly Δy)`, `0 ≤ lx < nx`, `0 ≤ ly < ny` (row-major, `ly` slow):
 ///
 /// `C(Δ) = (1/(P² nx ny)) Σ_q [A Σ_K |W(q+K)|² S(|q+K|) + N] cos(q_x Δ_x) cos(q_y Δ_y)`
@@ -404,10 +422,10 @@ fn correlation_padding(
 /// separately, so the sines cancel and the sum factorises: `O(P² nx ny (ny + nx/P))`.
 pub fn windowed_correlation(
     setup: &WindowedSetup,
-    fit: &WindowedFit,
+    model: &WindowedModel,
     [nx, ny]: [usize; 2],
 ) -> Result<Vec<f64>, Error> {
-    let p = correlation_padding(setup, fit, [nx, ny])?;
+    let p = correlation_padding(setup, model, [nx, ny])?;
     let (mx, my) = (p * nx, p * ny);
     // Signed index m ↔ q = 2π m/(P n Δ), m in [−⌊Pn/2⌋, ⌈Pn/2⌉).
     let wave = |m: usize, count: usize, d: f64| {
@@ -421,11 +439,7 @@ pub fn windowed_correlation(
     let [dx, dy] = setup.spacing;
     let qx: Vec<f64> = (0..mx).map(|m| wave(m, mx, dx)).collect();
     let qy: Vec<f64> = (0..my).map(|n| wave(n, my, dy)).collect();
-    let (a, floor, xi) = (
-        fit.amplitude.value,
-        fit.floor.value,
-        fit.xi_transverse.value,
-    );
+    let (a, floor, xi) = (model.amplitude, model.floor, model.xi_transverse);
     // cy[n][ly] = cos(q_y ly Δy); h[m][ly] = Σ_n G(m, n) cy[n][ly].
     let cy: Vec<Vec<f64>> = qy
         .iter()

@@ -290,23 +290,11 @@ fn the_jackknife_by_hand() {
     assert_eq!((j.value, j.reduced_chi_squared, j.points), (2.0, 1.3, 7));
 }
 
-fn fitted(xi: f64, amplitude: f64, floor: f64) -> swirl_continuum::window::WindowedFit {
-    use swirl_continuum::window::{Estimate2, WindowedFit};
-    let est = |value| Estimate2 {
-        value,
-        standard_error: 0.0,
-    };
-    WindowedFit {
-        xi_transverse: swirl_continuum::fits::Fit {
-            value: xi,
-            standard_error: 0.0,
-            interval: [xi, xi],
-            reduced_chi_squared: 1.0,
-            points: 10,
-        },
-        amplitude: est(amplitude),
-        floor: est(floor),
-        q_max: 1.0,
+fn fitted(xi: f64, amplitude: f64, floor: f64) -> swirl_continuum::window::WindowedModel {
+    swirl_continuum::window::WindowedModel {
+        xi_transverse: xi,
+        amplitude,
+        floor,
     }
 }
 
