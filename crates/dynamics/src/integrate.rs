@@ -218,7 +218,7 @@ impl Integrator {
         state: &State,
     ) -> Result<(), Error> {
         self.forces.resize(state.len(), Vec2::zeros());
-        potential.forces(&state.positions, &mut self.forces)?;
+        potential.forces_only(&state.positions, &mut self.forces)?;
         Ok(())
     }
 
@@ -309,7 +309,7 @@ impl Integrator {
                 self.old_orientations.extend_from_slice(&state.orientations);
                 self.rotate(state);
                 self.predicted_forces.resize(n, Vec2::zeros());
-                potential.forces(&self.predicted, &mut self.predicted_forces)?;
+                potential.forces_only(&self.predicted, &mut self.predicted_forces)?;
                 let half = 0.5 * dt;
                 for i in 0..n {
                     let (a, b) = (self.old_orientations[i], state.orientations[i]);
@@ -430,6 +430,21 @@ impl Integrator {
     /// Non-finite positions, or a displacement beyond `limit` in one step, are errors.
     fn check_step(&self, state: &State, limit: f64) -> Result<(), Error> {
         let (v0, dt) = (self.drive.speed(), self.dt);
+        // The common case first, in loops without an early exit (they vectorise): every
+        // position finite and the largest force within the limit; the cell at fault is looked
+        // for only when one is not.
+        let finite = state
+            .positions
+            .iter()
+            .fold(true, |ok, r| ok & (r.x.is_finite() & r.y.is_finite()));
+        let largest = self
+            .forces
+            .iter()
+            .fold(0.0_f64, |m, f| m.max(f.x * f.x + f.y * f.y));
+        let inv_zeta = 1.0 / self.drive.friction();
+        if finite && !(limit.is_finite() && dt * (v0 + largest.sqrt() * inv_zeta) > limit) {
+            return Ok(());
+        }
         for (i, r) in state.positions.iter().enumerate() {
             if !(r.x.is_finite() && r.y.is_finite()) {
                 return Err(Error::Unstable {

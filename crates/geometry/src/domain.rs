@@ -22,6 +22,16 @@ pub trait Domain: Send + Sync + std::fmt::Debug {
     fn area(&self) -> Option<f64> {
         self.periods().map(|[lx, ly]| lx * ly)
     }
+
+    /// Many displacements at once, in place: on entry `dx[k], dy[k]` hold the plain difference
+    /// `to − from`, on return [`Domain::displacement`] of it, bit for bit. The default reduces
+    /// them one by one; a domain may override it with a loop the compiler can vectorise.
+    fn reduce_differences(&self, dx: &mut [f64], dy: &mut [f64]) {
+        for (x, y) in dx.iter_mut().zip(dy.iter_mut()) {
+            let d = self.displacement(Vec2::zeros(), Vec2::new(*x, *y));
+            (*x, *y) = (d.x, d.y);
+        }
+    }
 }
 
 /// A rectangular periodic box `[0, Lx) × [0, Ly)` (lengths in simulation units).
@@ -73,6 +83,24 @@ impl PeriodicBox {
         if y >= l { 0.0 } else { y }
     }
 
+    /// [`PeriodicBox::min_image`] of every entry of `d`, in place. Where every `|d/l|` is
+    /// within the fast nearest integer's range (always, but for differences of 10¹⁵ periods)
+    /// the loop has no call and vectorises; otherwise each entry goes through `min_image`.
+    #[inline]
+    fn min_image_all(d: &mut [f64], l: f64, inv_l: f64) {
+        const MAGIC: f64 = 6_755_399_441_055_744.0;
+        if d.iter().fold(true, |ok, x| ok & ((x * inv_l).abs() < 1e15)) {
+            for x in d.iter_mut() {
+                let q = *x * inv_l;
+                *x -= l * ((q + MAGIC) - MAGIC);
+            }
+        } else {
+            for x in d.iter_mut() {
+                *x = Self::min_image(*x, l, inv_l);
+            }
+        }
+    }
+
     /// Minimum-image reduction of a coordinate difference `d` for period `l`, into `[−l/2, l/2]`:
     /// `d − l·nint(d/l)`. The nearest integer is taken by adding and subtracting 1.5·2⁵², exact
     /// for |d/l| < 2⁵¹ and several times faster than `f64::round` (a libm call on baseline x86-64).
@@ -107,6 +135,13 @@ impl Domain for PeriodicBox {
     fn periods(&self) -> Option<[f64; 2]> {
         Some([self.lx, self.ly])
     }
+
+    /// The differences reduced component by component, as [`PeriodicBox::min_image`] does.
+    #[inline]
+    fn reduce_differences(&self, dx: &mut [f64], dy: &mut [f64]) {
+        Self::min_image_all(dx, self.lx, self.inv_lx);
+        Self::min_image_all(dy, self.ly, self.inv_ly);
+    }
 }
 
 /// The open, unbounded plane (a cluster or sheet with free boundaries).
@@ -127,6 +162,10 @@ impl Domain for OpenPlane {
     fn periods(&self) -> Option<[f64; 2]> {
         None
     }
+
+    /// Nothing to reduce: the plain difference is the displacement.
+    #[inline]
+    fn reduce_differences(&self, _dx: &mut [f64], _dy: &mut [f64]) {}
 }
 
 /// Checks that every position is finite; returns the first offending index otherwise.
@@ -147,6 +186,40 @@ pub(crate) fn check_finite(positions: &[Vec2]) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The batch reduction is `displacement` of each difference, bit for bit: ordinary ones,
+    /// ties at half a period, differences beyond the fast path's 10¹⁵ periods (the whole batch
+    /// then goes one by one), infinities and NaN; and nothing at all in the open plane.
+    #[test]
+    fn reduce_differences_is_displacement_bit_for_bit() {
+        let b = PeriodicBox::new(3.7, 0.9).unwrap();
+        let ordinary: Vec<f64> = (0..150).map(|k| (k as f64 - 75.0) * 0.61).collect();
+        let mut odd = ordinary.clone();
+        odd.extend([
+            1.85,
+            -1.85,
+            0.45,
+            4e16,
+            -3.9e15,
+            f64::INFINITY,
+            f64::NAN,
+            -0.0,
+        ]);
+        for xs in [ordinary, odd] {
+            let ys: Vec<f64> = xs.iter().rev().map(|x| -0.3 * x).collect();
+            let (mut dx, mut dy) = (xs.clone(), ys.clone());
+            b.reduce_differences(&mut dx, &mut dy);
+            for k in 0..xs.len() {
+                let d = b.displacement(Vec2::zeros(), Vec2::new(xs[k], ys[k]));
+                assert_eq!(dx[k].to_bits(), d.x.to_bits(), "x = {}", xs[k]);
+                assert_eq!(dy[k].to_bits(), d.y.to_bits(), "y = {}", ys[k]);
+            }
+            let (mut ox, mut oy) = (xs.clone(), ys.clone());
+            OpenPlane.reduce_differences(&mut ox, &mut oy);
+            assert!(ox.iter().zip(&xs).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(oy.iter().zip(&ys).all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
+    }
 
     #[test]
     fn minimum_image_by_hand() {

@@ -111,12 +111,7 @@ impl NeighbourList {
     ) -> Result<bool, Error> {
         if self.builds_valid && self.reference.len() == positions.len() {
             let limit = 0.25 * self.skin * self.skin;
-            // A NaN displacement also forces the rebuild, whose finiteness check reports it.
-            let moved_far = self.reference.iter().zip(positions).any(|(r0, r)| {
-                let d2 = domain.displacement(*r0, *r).norm_squared();
-                d2.is_nan() || d2 > limit
-            });
-            if !moved_far {
+            if !moved_far(domain, &self.reference, positions, limit) {
                 return Ok(false);
             }
         }
@@ -311,6 +306,31 @@ impl NeighbourList {
         }
         len
     }
+}
+
+/// Whether some point of `now` is more than `√limit` (minimum image) from where it was in
+/// `then`, or at a NaN displacement (which forces the rebuild, whose finiteness check reports
+/// it). In blocks of 64: the differences are reduced together ([`Domain::reduce_differences`])
+/// and counted without an early exit, loops that vectorise.
+fn moved_far<D: Domain + ?Sized>(domain: &D, then: &[Vec2], now: &[Vec2], limit: f64) -> bool {
+    const BLOCK: usize = 64;
+    let (mut dx, mut dy) = ([0.0; BLOCK], [0.0; BLOCK]);
+    for (a, b) in then.chunks(BLOCK).zip(now.chunks(BLOCK)) {
+        let m = a.len();
+        for (k, (r0, r)) in a.iter().zip(b).enumerate() {
+            dx[k] = r.x - r0.x;
+            dy[k] = r.y - r0.y;
+        }
+        domain.reduce_differences(&mut dx[..m], &mut dy[..m]);
+        let far = dx[..m]
+            .iter()
+            .zip(&dy[..m])
+            .fold(false, |far, (x, y)| far | !(x * x + y * y <= limit));
+        if far {
+            return true;
+        }
+    }
+    false
 }
 
 /// A point in cell order: folded coordinates and its index.

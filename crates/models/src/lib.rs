@@ -58,6 +58,13 @@ pub trait Potential {
     /// Energy `V`, with the forces `F_i = −∂V/∂r_i` written (overwritten) into `forces`.
     fn forces(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<f64, Error>;
 
+    /// The forces `F_i = −∂V/∂r_i` alone, written (overwritten) into `forces`: what a time step
+    /// needs. The same bits as [`Potential::forces`]; a model may skip summing the energy. The
+    /// default calls [`Potential::forces`].
+    fn forces_only(&mut self, positions: &[Vec2], forces: &mut [Vec2]) -> Result<(), Error> {
+        self.forces(positions, forces).map(|_| ())
+    }
+
     /// Sparse symmetric Hessian `∂²V/∂r_i∂r_j`.
     fn hessian(&mut self, positions: &[Vec2]) -> Result<BlockHessian, Error>;
 

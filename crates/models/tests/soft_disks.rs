@@ -225,6 +225,61 @@ fn parallel_forces_equal_the_serial_sum() {
     assert!((e - 0.75 * e_want).abs() < 1e-12 * e);
 }
 
+/// Below `PARALLEL_DISKS` the batched pair loop gives the bits of the plain pair-by-pair loop
+/// over the sorted pairs (each force the same terms in the same order), with unwrapped
+/// positions many periods apart and in the open plane; `forces_only` gives the same forces.
+#[test]
+fn serial_forces_equal_the_plain_pair_loop_bit_for_bit() {
+    use rand::{RngExt, SeedableRng};
+    use swirl_geometry::Domain;
+    fn plain<D: Domain>(d: &D, pos: &[Vec2], radii: &[f64], k: f64) -> (Vec<Vec2>, f64) {
+        let mut want = vec![Vec2::zeros(); pos.len()];
+        let mut e = 0.0;
+        for [i, j] in swirl_geometry::details::brute_force_pairs(d, pos, 2.3) {
+            let (i, j) = (i as usize, j as usize);
+            let dij = d.displacement(pos[i], pos[j]);
+            let r = dij.norm_squared().sqrt();
+            let overlap = (radii[i] + radii[j] - r).max(0.0);
+            e += overlap * overlap;
+            let g = dij * if r > 0.0 { k * overlap / r } else { 0.0 };
+            want[i] -= g;
+            want[j] += g;
+        }
+        (want, 0.5 * k * e)
+    }
+    let n = 2000;
+    let l = (n as f64 * std::f64::consts::PI).sqrt();
+    let b = PeriodicBox::square(l).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+    // Unwrapped: each disk some whole periods away from its folded place.
+    let pos: Vec<Vec2> = (0..n)
+        .map(|_| {
+            let shift = Vec2::new(
+                rng.random_range(-40..40) as f64,
+                rng.random_range(-3..3) as f64,
+            );
+            Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l) + shift * l
+        })
+        .collect();
+    let radii: Vec<f64> = (0..n).map(|_| 0.85 + 0.3 * rng.random::<f64>()).collect();
+    let (want, e_want) = plain(&b, &pos, &radii, 1.5);
+    let mut disks = SoftDisks::new(b, radii.clone(), 1.5).unwrap();
+    let mut f = vec![Vec2::zeros(); n];
+    let e = disks.forces(&pos, &mut f).unwrap();
+    assert_eq!(f, want);
+    assert_eq!(e.to_bits(), e_want.to_bits());
+    let mut g = vec![Vec2::zeros(); n];
+    disks.forces_only(&pos, &mut g).unwrap();
+    assert_eq!(g, want);
+    // The open plane: a cluster.
+    let cluster: Vec<Vec2> = pos.iter().map(|p| b.wrap(*p)).collect();
+    let (want, e_want) = plain(&OpenPlane, &cluster, &radii, 1.5);
+    let mut open = SoftDisks::new(OpenPlane, radii, 1.5).unwrap();
+    let e = open.forces(&cluster, &mut f).unwrap();
+    assert_eq!(f, want);
+    assert_eq!(e.to_bits(), e_want.to_bits());
+}
+
 /// The forces depend on the positions alone, not on when the neighbour list was last built: a
 /// list kept from earlier positions and a fresh one give the same bits (what makes a restarted
 /// run, whose list is fresh, repeat the uninterrupted one), on the serial and the parallel path.
