@@ -8,7 +8,35 @@ use rand_distr::{Distribution, StandardNormal};
 use swirl_models::{Potential, Vec2};
 
 use crate::noise::{CHUNK, Purpose, stream};
+use crate::trig::sin_cos_into;
 use crate::{Drive, Error, State};
+
+/// The headings `n_i = (cos θ_i, sin θ_i)` of one chunk of at most [`CHUNK`] cells, computed
+/// together ([`sin_cos_into`], vectorised) on the stack.
+struct Headings {
+    cos: [f64; CHUNK],
+    sin: [f64; CHUNK],
+}
+
+impl Headings {
+    /// The headings of `theta` (at most [`CHUNK`] angles, radians).
+    #[inline]
+    fn of(theta: &[f64]) -> Self {
+        let mut h = Headings {
+            cos: [0.0; CHUNK],
+            sin: [0.0; CHUNK],
+        };
+        let m = theta.len();
+        sin_cos_into(theta, &mut h.sin[..m], &mut h.cos[..m]);
+        h
+    }
+
+    /// `n_k`, the `k`-th heading.
+    #[inline]
+    fn get(&self, k: usize) -> Vec2 {
+        Vec2::new(self.cos[k], self.sin[k])
+    }
+}
 
 /// Time-stepping scheme for the positions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -233,15 +261,18 @@ impl Integrator {
         let active = potential.active_count();
         let forces = self.forces(potential, state)?;
         out.clear();
-        out.extend(
-            forces
-                .iter()
-                .zip(&state.orientations)
-                .enumerate()
-                .map(|(i, (f, &th))| {
-                    Vec2::new(th.cos(), th.sin()) * speed(i, active, v0) + f * inv_zeta
-                }),
-        );
+        for (c, (fs, ths)) in forces
+            .chunks(CHUNK)
+            .zip(state.orientations.chunks(CHUNK))
+            .enumerate()
+        {
+            let h = Headings::of(ths);
+            out.extend(
+                fs.iter()
+                    .enumerate()
+                    .map(|(k, f)| h.get(k) * speed(c * CHUNK + k, active, v0) + f * inv_zeta),
+            );
+        }
         Ok(())
     }
 
@@ -266,64 +297,87 @@ impl Integrator {
         }
         match self.scheme {
             Scheme::EulerMaruyama => {
-                let update = |(i, ((r, f), &th)): (usize, ((&mut Vec2, &Vec2), &f64))| {
-                    let v = speed(i, active, v0);
-                    *r += (Vec2::new(th.cos(), th.sin()) * v + f * inv_zeta) * dt;
+                // r_i += (v n(θ_i) + F_i/ζ) dt, a chunk of cells at a time (their headings
+                // together). Every cell's update is independent: the same bits on any number of
+                // threads.
+                type Chunk<'a> = (usize, ((&'a mut [Vec2], &'a [Vec2]), &'a [f64]));
+                let update = |(c, ((rs, fs), ths)): Chunk<'_>| {
+                    let h = Headings::of(ths);
+                    for (k, (r, f)) in rs.iter_mut().zip(fs).enumerate() {
+                        let v = speed(c * CHUNK + k, active, v0);
+                        *r += (h.get(k) * v + f * inv_zeta) * dt;
+                    }
                 };
-                // Every cell's update is independent: the same bits on any number of threads.
                 if n >= PARALLEL_CELLS {
                     use p3_maybe_rayon::prelude::*;
                     state
                         .positions
-                        .par_iter_mut()
-                        .zip(self.forces.par_iter())
-                        .zip(state.orientations.par_iter())
+                        .par_chunks_mut(CHUNK)
+                        .zip(self.forces.par_chunks(CHUNK))
+                        .zip(state.orientations.par_chunks(CHUNK))
                         .enumerate()
                         .for_each(update);
                 } else {
                     state
                         .positions
-                        .iter_mut()
-                        .zip(&self.forces)
-                        .zip(&state.orientations)
+                        .chunks_mut(CHUNK)
+                        .zip(self.forces.chunks(CHUNK))
+                        .zip(state.orientations.chunks(CHUNK))
                         .enumerate()
                         .for_each(update);
                 }
                 self.rotate(state);
             }
-            Scheme::Heun => {
-                self.predicted.clear();
-                self.predicted.extend(
-                    state
-                        .positions
-                        .iter()
-                        .zip(&self.forces)
-                        .zip(&state.orientations)
-                        .enumerate()
-                        .map(|(i, ((r, f), &th))| {
-                            let v = speed(i, active, v0);
-                            r + (Vec2::new(th.cos(), th.sin()) * v + f * inv_zeta) * dt
-                        }),
-                );
-                self.old_orientations.clear();
-                self.old_orientations.extend_from_slice(&state.orientations);
-                self.rotate(state);
-                self.predicted_forces.resize(n, Vec2::zeros());
-                potential.forces_only(&self.predicted, &mut self.predicted_forces)?;
-                let half = 0.5 * dt;
-                for i in 0..n {
-                    let (a, b) = (self.old_orientations[i], state.orientations[i]);
-                    let v = speed(i, active, v0);
-                    let u0 = Vec2::new(a.cos(), a.sin()) * v + self.forces[i] * inv_zeta;
-                    let u1 = Vec2::new(b.cos(), b.sin()) * v + self.predicted_forces[i] * inv_zeta;
-                    state.positions[i] += (u0 + u1) * half;
-                }
-            }
+            Scheme::Heun => self.heun(state, potential, (active, v0, inv_zeta))?,
             Scheme::Brownian => self.kick(state, inv_zeta),
         }
         state.step += 1;
         self.forces_at = None;
         self.check_step(state, limit)
+    }
+
+    /// The stochastic Heun step ([`Scheme::Heun`]) from the forces at the current positions:
+    /// the predictor with the headings at `θ_n`, the angle update, the forces at the predicted
+    /// positions, then the corrector with the headings at `θ_n` and `θ_{n+1}`.
+    fn heun(
+        &mut self,
+        state: &mut State,
+        potential: &mut dyn Potential,
+        (active, v0, inv_zeta): (usize, f64, f64),
+    ) -> Result<(), Error> {
+        let (n, dt) = (state.len(), self.dt);
+        self.predicted.clear();
+        for (c, ((rs, fs), ths)) in state
+            .positions
+            .chunks(CHUNK)
+            .zip(self.forces.chunks(CHUNK))
+            .zip(state.orientations.chunks(CHUNK))
+            .enumerate()
+        {
+            let h = Headings::of(ths);
+            self.predicted
+                .extend(rs.iter().zip(fs).enumerate().map(|(k, (r, f))| {
+                    r + (h.get(k) * speed(c * CHUNK + k, active, v0) + f * inv_zeta) * dt
+                }));
+        }
+        self.old_orientations.clear();
+        self.old_orientations.extend_from_slice(&state.orientations);
+        self.rotate(state);
+        self.predicted_forces.resize(n, Vec2::zeros());
+        potential.forces_only(&self.predicted, &mut self.predicted_forces)?;
+        let half = 0.5 * dt;
+        for (c, start) in (0..n).step_by(CHUNK).enumerate() {
+            let end = (start + CHUNK).min(n);
+            let h0 = Headings::of(&self.old_orientations[start..end]);
+            let h1 = Headings::of(&state.orientations[start..end]);
+            for (k, i) in (start..end).enumerate() {
+                let v = speed(c * CHUNK + k, active, v0);
+                let u0 = h0.get(k) * v + self.forces[i] * inv_zeta;
+                let u1 = h1.get(k) * v + self.predicted_forces[i] * inv_zeta;
+                state.positions[i] += (u0 + u1) * half;
+            }
+        }
+        Ok(())
     }
 
     /// The Brownian update: drift `dt F/ζ` plus `√(2T dt/ζ) ξ`, two normals (x, y) per cell
@@ -373,7 +427,8 @@ impl Integrator {
                 .zip(self.forces.iter().zip(&state.orientations))
                 .enumerate()
             {
-                let n = Vec2::new(th.cos(), th.sin());
+                let (sin, cos) = crate::trig::sin_cos(th);
+                let n = Vec2::new(cos, sin);
                 let v = n * speed(i, active, v0) + f * inv_zeta;
                 let norm = v.norm();
                 if norm > 0.0 {

@@ -33,6 +33,7 @@ pub mod noise;
 mod packing;
 mod population;
 mod run;
+mod trig;
 
 use rand::RngExt;
 use swirl_models::Vec2;

@@ -310,10 +310,19 @@ impl NeighbourList {
 
 /// Whether some point of `now` is more than `√limit` (minimum image) from where it was in
 /// `then`, or at a NaN displacement (which forces the rebuild, whose finiteness check reports
-/// it). In blocks of 64: the differences are reduced together ([`Domain::reduce_differences`])
-/// and counted without an early exit, loops that vectorise.
+/// it). Positions are normally unwrapped, so the plain difference is the minimum image: when
+/// no plain difference is too long (it is never shorter than the minimum image), no point has
+/// moved far, found in one pass without an early exit (it vectorises). Otherwise in blocks of
+/// 64, the differences reduced together ([`Domain::reduce_differences`]).
 fn moved_far<D: Domain + ?Sized>(domain: &D, then: &[Vec2], now: &[Vec2], limit: f64) -> bool {
     const BLOCK: usize = 64;
+    let plain_far = then.iter().zip(now).fold(false, |far, (a, b)| {
+        let (x, y) = (b.x - a.x, b.y - a.y);
+        far | !(x * x + y * y <= limit)
+    });
+    if !plain_far {
+        return false;
+    }
     let (mut dx, mut dy) = ([0.0; BLOCK], [0.0; BLOCK]);
     for (a, b) in then.chunks(BLOCK).zip(now.chunks(BLOCK)) {
         let m = a.len();
