@@ -5,6 +5,7 @@
 mod numpy;
 mod packing;
 mod present;
+mod step_profile;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -19,7 +20,7 @@ use crate::cli::plot::{Figure, Legend, Mark, Point, Series, figure};
 use crate::cli::report::{output_root, write_atomic};
 use crate::cli::validate::reference::autocorrelation_cases;
 
-/// `swirl bench [--quick | --numpy]`: error against run time for each numerical knob, tables in
+/// `swirl bench [--quick | --numpy | --profile]`: error against run time for each numerical knob, tables in
 /// `runs/bench/`.
 #[derive(Debug, Default, clap::Args)]
 pub struct BenchArgs {
@@ -30,6 +31,9 @@ pub struct BenchArgs {
     /// numpy; minutes).
     #[arg(long)]
     pub numpy: bool,
+    /// Only where a soft-disk step's time goes, phase by phase, at the paper's N = 3183.
+    #[arg(long, conflicts_with_all = ["quick", "numpy"])]
+    pub profile: bool,
 }
 
 /// One measured setting of a knob.
@@ -301,6 +305,8 @@ fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Resul
 pub fn run(args: &BenchArgs) -> ExitCode {
     let done = if args.numpy {
         numpy::against_numpy(2).map(|md| print!("{md}"))
+    } else if args.profile {
+        step_profile::soft_disks(false).map(|md| print!("{md}"))
     } else {
         all_tables(args.quick)
     };
@@ -393,6 +399,7 @@ fn all_tables(quick: bool) -> Result<(), String> {
         "# swirl benchmarks: error against run time\n\nMachine: {cores} cores; {build} build{}.\n",
         if quick { "; --quick (smoke sizes)" } else { "" }
     );
+    md.push_str(&step_profile::soft_disks(quick)?);
     let settings = packing::settings(quick)?;
     md.push_str(&present::integrators(&settings));
     let pictures = present::integrator_figures(&settings, &dir)?;
