@@ -297,16 +297,18 @@ impl Integrator {
         }
         match self.scheme {
             Scheme::EulerMaruyama => {
-                // r_i += (v n(θ_i) + F_i/ζ) dt, a chunk of cells at a time (their headings
-                // together). Every cell's update is independent: the same bits on any number of
-                // threads.
-                type Chunk<'a> = (usize, ((&'a mut [Vec2], &'a [Vec2]), &'a [f64]));
+                // r_i += (v n(θ_i) + F_i/ζ) dt, then θ_i's update, a chunk of cells at a time
+                // (their headings together). Every cell's update is independent: the same bits
+                // on any number of threads.
+                type Chunk<'a> = (usize, ((&'a mut [Vec2], &'a [Vec2]), &'a mut [f64]));
+                let turn = self.turn(state.step);
                 let update = |(c, ((rs, fs), ths)): Chunk<'_>| {
                     let h = Headings::of(ths);
                     for (k, (r, f)) in rs.iter_mut().zip(fs).enumerate() {
                         let v = speed(c * CHUNK + k, active, v0);
                         *r += (h.get(k) * v + f * inv_zeta) * dt;
                     }
+                    turn.chunk(c, ths);
                 };
                 if n >= PARALLEL_CELLS {
                     use p3_maybe_rayon::prelude::*;
@@ -314,7 +316,7 @@ impl Integrator {
                         .positions
                         .par_chunks_mut(CHUNK)
                         .zip(self.forces.par_chunks(CHUNK))
-                        .zip(state.orientations.par_chunks(CHUNK))
+                        .zip(state.orientations.par_chunks_mut(CHUNK))
                         .enumerate()
                         .for_each(update);
                 } else {
@@ -322,11 +324,10 @@ impl Integrator {
                         .positions
                         .chunks_mut(CHUNK)
                         .zip(self.forces.chunks(CHUNK))
-                        .zip(state.orientations.chunks(CHUNK))
+                        .zip(state.orientations.chunks_mut(CHUNK))
                         .enumerate()
                         .for_each(update);
                 }
-                self.rotate(state);
             }
             Scheme::Heun => self.heun(state, potential, (active, v0, inv_zeta))?,
             Scheme::Brownian => self.kick(state, inv_zeta),
@@ -451,21 +452,8 @@ impl Integrator {
     /// every cell's stream is the same whatever the model); the alignment's `dt·dθ/dt` first,
     /// when it is on.
     fn rotate(&self, state: &mut State) {
-        let amplitude = (2.0 * self.dt / self.drive.persistence_time()).sqrt();
-        let (seed, step, dt) = (self.seed, state.step, self.dt);
-        let torques = &self.torques;
-        let aligned = self.alignment.is_on();
-        // One stream per chunk of CHUNK cells: chunks can turn in parallel.
-        let turn = |(c, chunk): (usize, &mut [f64])| {
-            let mut rng = stream(seed, Purpose::Rotation, step, c as u64);
-            for (k, th) in chunk.iter_mut().enumerate() {
-                let xi: f64 = StandardNormal.sample(&mut rng);
-                if aligned {
-                    *th += dt * torques[c * CHUNK + k];
-                }
-                *th += amplitude * xi;
-            }
-        };
+        let turning = self.turn(state.step);
+        let turn = |(c, chunk): (usize, &mut [f64])| turning.chunk(c, chunk);
         if state.orientations.len() >= PARALLEL_CELLS {
             use p3_maybe_rayon::prelude::*;
             state
@@ -479,6 +467,17 @@ impl Integrator {
                 .chunks_mut(CHUNK)
                 .enumerate()
                 .for_each(turn);
+        }
+    }
+
+    /// The angle update of step `step` ([`Turn`]).
+    fn turn(&self, step: u64) -> Turn<'_> {
+        Turn {
+            seed: self.seed,
+            step,
+            dt: self.dt,
+            amplitude: (2.0 * self.dt / self.drive.persistence_time()).sqrt(),
+            torques: self.alignment.is_on().then_some(&self.torques[..]),
         }
     }
 
@@ -528,6 +527,34 @@ impl Integrator {
             }
         }
         Ok(())
+    }
+}
+
+/// The exact angle update of one step, `θ_i += dt·dθ_i/dt|_align + √(2dt/τ) ξ_i`, chunk by
+/// chunk: chunk `c` (cells `CHUNK·c …`) draws its normals from its own stream, so chunks can
+/// turn in any order or in parallel with the same bits.
+struct Turn<'a> {
+    seed: u64,
+    step: u64,
+    dt: f64,
+    /// `√(2dt/τ)`.
+    amplitude: f64,
+    /// The alignment's `dθ_i/dt` when it is on.
+    torques: Option<&'a [f64]>,
+}
+
+impl Turn<'_> {
+    /// Turns the angles of chunk `c`.
+    #[inline]
+    fn chunk(&self, c: usize, chunk: &mut [f64]) {
+        let mut rng = stream(self.seed, Purpose::Rotation, self.step, c as u64);
+        for (k, th) in chunk.iter_mut().enumerate() {
+            let xi: f64 = StandardNormal.sample(&mut rng);
+            if let Some(t) = self.torques {
+                *th += self.dt * t[c * CHUNK + k];
+            }
+            *th += self.amplitude * xi;
+        }
     }
 }
 
