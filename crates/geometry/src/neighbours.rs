@@ -318,7 +318,8 @@ fn moved_far<D: Domain + ?Sized>(domain: &D, then: &[Vec2], now: &[Vec2], limit:
     const BLOCK: usize = 64;
     let plain_far = then.iter().zip(now).fold(false, |far, (a, b)| {
         let (x, y) = (b.x - a.x, b.y - a.y);
-        far | !(x * x + y * y <= limit)
+        let d2 = x * x + y * y;
+        far | d2.is_nan() | (d2 > limit)
     });
     if !plain_far {
         return false;
@@ -331,10 +332,10 @@ fn moved_far<D: Domain + ?Sized>(domain: &D, then: &[Vec2], now: &[Vec2], limit:
             dy[k] = r.y - r0.y;
         }
         domain.reduce_differences(&mut dx[..m], &mut dy[..m]);
-        let far = dx[..m]
-            .iter()
-            .zip(&dy[..m])
-            .fold(false, |far, (x, y)| far | !(x * x + y * y <= limit));
+        let far = dx[..m].iter().zip(&dy[..m]).fold(false, |far, (x, y)| {
+            let d2 = x * x + y * y;
+            far | d2.is_nan() | (d2 > limit)
+        });
         if far {
             return true;
         }

@@ -77,7 +77,14 @@ pub(super) fn soft_disks(quick: bool) -> Result<String, String> {
         calls.div_ceil(10),
         repeats,
     )?;
-    let noise = per_call(|| Ok(rotational_noise(n, state.step)), calls, repeats)?;
+    let noise = per_call(
+        || {
+            rotational_noise(n, state.step);
+            Ok(())
+        },
+        calls,
+        repeats,
+    )?;
     let mut free = Free::new(n).map_err(|x| e(&x))?;
     let mut free_state = state.clone();
     let free_step = per_call(
