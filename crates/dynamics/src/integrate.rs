@@ -100,7 +100,9 @@ pub struct Integrator {
     forces_positions: Vec<Vec2>,
     predicted: Vec<Vec2>,
     predicted_forces: Vec<Vec2>,
-    old_orientations: Vec<f64>,
+    /// Heun's `u_n = v0 n(θ_n) + F(r_n)/ζ` of every cell, kept from the predictor for the
+    /// corrector.
+    drift: Vec<Vec2>,
     alignment: Alignment,
     /// `dθ_i/dt` of the alignment at the start of the step (empty when it is off).
     torques: Vec<f64>,
@@ -131,7 +133,7 @@ impl Integrator {
             forces_positions: Vec::new(),
             predicted: Vec::new(),
             predicted_forces: Vec::new(),
-            old_orientations: Vec::new(),
+            drift: Vec::new(),
             alignment: Alignment::NONE,
             torques: Vec::new(),
         })
@@ -347,35 +349,53 @@ impl Integrator {
         (active, v0, inv_zeta): (usize, f64, f64),
     ) -> Result<(), Error> {
         let (n, dt) = (state.len(), self.dt);
-        self.predicted.clear();
-        for (c, ((rs, fs), ths)) in state
-            .positions
-            .chunks(CHUNK)
-            .zip(self.forces.chunks(CHUNK))
-            .zip(state.orientations.chunks(CHUNK))
+        // Per chunk: u_n with the headings at θ_n, the predictor r̃ = r_n + dt u_n, then the
+        // chunk's angle update (as the Euler–Maruyama step does).
+        let (mut drift, mut predicted) = (
+            std::mem::take(&mut self.drift),
+            std::mem::take(&mut self.predicted),
+        );
+        drift.resize(n, Vec2::zeros());
+        predicted.resize(n, Vec2::zeros());
+        let turn = self.turn(state.step);
+        for (c, (((us, ps), (rs, fs)), ths)) in drift
+            .chunks_mut(CHUNK)
+            .zip(predicted.chunks_mut(CHUNK))
+            .zip(state.positions.chunks(CHUNK).zip(self.forces.chunks(CHUNK)))
+            .zip(state.orientations.chunks_mut(CHUNK))
             .enumerate()
         {
             let h = Headings::of(ths);
-            self.predicted
-                .extend(rs.iter().zip(fs).enumerate().map(|(k, (r, f))| {
-                    r + (h.get(k) * speed(c * CHUNK + k, active, v0) + f * inv_zeta) * dt
-                }));
+            for (k, ((u, p), (r, f))) in us
+                .iter_mut()
+                .zip(ps.iter_mut())
+                .zip(rs.iter().zip(fs))
+                .enumerate()
+            {
+                *u = h.get(k) * speed(c * CHUNK + k, active, v0) + f * inv_zeta;
+                *p = r + *u * dt;
+            }
+            turn.chunk(c, ths);
         }
-        self.old_orientations.clear();
-        self.old_orientations.extend_from_slice(&state.orientations);
-        self.rotate(state);
+        (self.drift, self.predicted) = (drift, predicted);
         self.predicted_forces.resize(n, Vec2::zeros());
         potential.forces_only(&self.predicted, &mut self.predicted_forces)?;
         let half = 0.5 * dt;
-        for (c, start) in (0..n).step_by(CHUNK).enumerate() {
-            let end = (start + CHUNK).min(n);
-            let h0 = Headings::of(&self.old_orientations[start..end]);
-            let h1 = Headings::of(&state.orientations[start..end]);
-            for (k, i) in (start..end).enumerate() {
-                let v = speed(c * CHUNK + k, active, v0);
-                let u0 = h0.get(k) * v + self.forces[i] * inv_zeta;
-                let u1 = h1.get(k) * v + self.predicted_forces[i] * inv_zeta;
-                state.positions[i] += (u0 + u1) * half;
+        for (c, ((rs, (u0s, fs)), ths)) in state
+            .positions
+            .chunks_mut(CHUNK)
+            .zip(
+                self.drift
+                    .chunks(CHUNK)
+                    .zip(self.predicted_forces.chunks(CHUNK)),
+            )
+            .zip(state.orientations.chunks(CHUNK))
+            .enumerate()
+        {
+            let h1 = Headings::of(ths);
+            for (k, ((r, u0), f)) in rs.iter_mut().zip(u0s).zip(fs).enumerate() {
+                let u1 = h1.get(k) * speed(c * CHUNK + k, active, v0) + f * inv_zeta;
+                *r += (u0 + u1) * half;
             }
         }
         Ok(())
@@ -448,28 +468,6 @@ impl Integrator {
         Ok(())
     }
 
-    /// The exact angle update, with the streams of this step (passive particles turn too, so
-    /// every cell's stream is the same whatever the model); the alignment's `dt·dθ/dt` first,
-    /// when it is on.
-    fn rotate(&self, state: &mut State) {
-        let turning = self.turn(state.step);
-        let turn = |(c, chunk): (usize, &mut [f64])| turning.chunk(c, chunk);
-        if state.orientations.len() >= PARALLEL_CELLS {
-            use p3_maybe_rayon::prelude::*;
-            state
-                .orientations
-                .par_chunks_mut(CHUNK)
-                .enumerate()
-                .for_each(turn);
-        } else {
-            state
-                .orientations
-                .chunks_mut(CHUNK)
-                .enumerate()
-                .for_each(turn);
-        }
-    }
-
     /// The angle update of step `step` ([`Turn`]).
     fn turn(&self, step: u64) -> Turn<'_> {
         Turn {
@@ -532,7 +530,8 @@ impl Integrator {
 
 /// The exact angle update of one step, `θ_i += dt·dθ_i/dt|_align + √(2dt/τ) ξ_i`, chunk by
 /// chunk: chunk `c` (cells `CHUNK·c …`) draws its normals from its own stream, so chunks can
-/// turn in any order or in parallel with the same bits.
+/// turn in any order or in parallel with the same bits. Passive particles turn too, so every
+/// cell's stream is the same whatever the model; the alignment's term comes first, when it is on.
 struct Turn<'a> {
     seed: u64,
     step: u64,
