@@ -289,41 +289,46 @@ const PAIR_BATCH: usize = 64;
 /// With AVX2 where the processor has it: the same operations in the same order, four at a time
 /// instead of two (no fused multiply–add, so the same bits).
 fn pair_loop<D: Domain>(
-    domain: &D,
-    radii: &[f64],
-    k: f64,
+    disks: Harmonic<'_, D>,
     positions: &[Vec2],
-    pairs: (&[[u32; 2]], bool),
+    pairs: &[[u32; 2]],
+    energy: bool,
     forces: &mut [Vec2],
 ) -> f64 {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor supports AVX2, checked on the line above.
-        return unsafe { pair_loop_avx2(domain, radii, k, positions, pairs, forces) };
+        return unsafe { pair_loop_avx2(disks, positions, pairs, energy, forces) };
     }
-    pair_loop_portable(domain, radii, k, positions, pairs, forces)
+    pair_loop_portable(disks, positions, pairs, energy, forces)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn pair_loop_avx2<D: Domain>(
-    domain: &D,
-    radii: &[f64],
-    k: f64,
+    disks: Harmonic<'_, D>,
     positions: &[Vec2],
-    pairs: (&[[u32; 2]], bool),
+    pairs: &[[u32; 2]],
+    energy: bool,
     forces: &mut [Vec2],
 ) -> f64 {
-    pair_loop_portable(domain, radii, k, positions, pairs, forces)
+    pair_loop_portable(disks, positions, pairs, energy, forces)
+}
+
+/// What the harmonic pair loop reads of the disks: the domain, the radii `σ_i` and `k`.
+#[derive(Clone, Copy)]
+struct Harmonic<'a, D> {
+    domain: &'a D,
+    radii: &'a [f64],
+    k: f64,
 }
 
 #[inline(always)]
 fn pair_loop_portable<D: Domain>(
-    domain: &D,
-    radii: &[f64],
-    k: f64,
+    Harmonic { domain, radii, k }: Harmonic<'_, D>,
     positions: &[Vec2],
-    (pairs, energy): (&[[u32; 2]], bool),
+    pairs: &[[u32; 2]],
+    energy: bool,
     forces: &mut [Vec2],
 ) -> f64 {
     let mut e = 0.0;
@@ -475,12 +480,12 @@ impl<D: Domain + Sync> SoftDisks<D> {
             .for_each(|(b, (buf, e))| {
                 buf.clear();
                 buf.resize(n, Vec2::zeros());
+                let disks = Harmonic { domain, radii, k };
                 *e = pair_loop(
-                    domain,
-                    radii,
-                    k,
+                    disks,
                     positions,
-                    (&pairs[bounds[b]..bounds[b + 1]], energy),
+                    &pairs[bounds[b]..bounds[b + 1]],
+                    energy,
                     buf,
                 );
             });
@@ -518,14 +523,12 @@ impl<D: Domain + Sync> SoftDisks<D> {
             return self.forces_parallel(positions, forces, energy);
         }
         forces.fill(Vec2::zeros());
-        let e = pair_loop(
-            &self.domain,
-            &self.radii,
-            self.stiffness,
-            positions,
-            (self.list.pairs(), energy),
-            forces,
-        );
+        let disks = Harmonic {
+            domain: &self.domain,
+            radii: &self.radii,
+            k: self.stiffness,
+        };
+        let e = pair_loop(disks, positions, self.list.pairs(), energy, forces);
         0.5 * self.stiffness * e
     }
 
