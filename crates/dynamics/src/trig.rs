@@ -1,7 +1,7 @@
 //! `sin θ` and `cos θ` of every heading, in a loop the compiler vectorises.
 //!
 //! A step needs `n_i = (cos θ_i, sin θ_i)` of every cell, and the platform's `sincos` (one call
-//! per cell, no vectorisation) was a fifth of a soft-disk step. No crate offers an `f64`
+//! per cell, no vectorisation) was 14–19 % of a soft-disk step. No crate offers an `f64`
 //! sine and cosine in vectorisable form on stable Rust (sleef needs nightly's `portable_simd`;
 //! libm and pxfm are scalar), so here are fdlibm's: the argument reduced by `π/2` in three
 //! Cody–Waite steps (`__ieee754_rem_pio2`'s medium range, each step taken where fdlibm takes
