@@ -18,11 +18,13 @@ pub use swirl_geometry as geometry;
 pub use swirl_models as models;
 pub use swirl_modes as modes;
 
+pub mod atomic;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod compare;
 pub mod config;
 pub mod gsd;
+pub mod memory;
 pub mod scene;
 pub mod sweep;
 

@@ -187,7 +187,5 @@ pub fn write_vtp_series(dir: &Path, frames: &[Frame], shapes: Shapes) -> Result<
 }
 
 fn atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+    crate::atomic::write(path, bytes)
 }

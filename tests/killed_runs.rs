@@ -74,10 +74,13 @@ fn kill_at(scene: &Path, out: &Path, moment: &str) -> bool {
         None => assert!(status.success(), "the run failed before {moment}: {status}"),
     }
     if let Some(name) = moment.strip_prefix("write:") {
-        assert!(
-            out.join(format!("{name}.tmp")).exists(),
-            "{name} is written through a temporary"
-        );
+        // NAME.PID.K.tmp: unique to the process and the call.
+        let pid = child.id();
+        let tmp = std::fs::read_dir(out).unwrap().flatten().any(|e| {
+            let n = e.file_name().into_string().unwrap();
+            n.starts_with(&format!("{name}.{pid}.")) && n.ends_with(".tmp")
+        });
+        assert!(tmp, "{name} is written through a temporary");
     }
     status.code().is_none()
 }

@@ -74,6 +74,34 @@ fn specs_are_refused_by_key_and_planned_as_their_product() {
             "seeds",
         ),
         (good.replace("[scene]\nname", "[nothing]\nname"), "base"),
+        // One key on two axes, or `seed` as an axis beside `seeds`: one would override the other.
+        (
+            good.replace(
+                "dynamics.effective_temperature",
+                "dynamics.persistence_time",
+            ),
+            "set by axis[0] too",
+        ),
+        (
+            good.replace(
+                "dynamics.effective_temperature\"\nvalues = [1e-2, 1e-1]",
+                "seed\"\nvalues = [1, 2]",
+            )
+            .replace("retries = 1", "retries = 1\nseeds = [3]"),
+            "'seed' is an axis and `seeds` are given",
+        ),
+        // Two axes of 10⁵ points: 10¹⁰ runs, above the cap of 10⁵.
+        (
+            good.replace(
+                "values = [0.5, 2.0]",
+                "range = { from = 0.5, to = 2.0, points = 100000 }",
+            )
+            .replace(
+                "values = [1e-2, 1e-1]",
+                "range = { from = 1e-2, to = 1e-1, points = 100000 }",
+            ),
+            "1.000e10 runs, more than the 100000",
+        ),
     ] {
         let e = refused(&bad);
         assert!(
@@ -219,6 +247,11 @@ fn killed_sweeps_resume_to_the_uninterrupted_table_and_failures_are_reported() {
     ] {
         let (paused, _) = swirl(&["run", s, "--out", bs, "--local", "-j", "1"], Some(moment));
         assert!(paused, "{moment}: the sweep did not reach the moment");
+        if moment.starts_with("checkpoint") {
+            // Killed after its checkpoint: interrupted and resumable, not missing.
+            let (_, out) = swirl(&["status", s, "--out", bs], None);
+            assert_eq!(out.matches(" interrupted ").count(), 1, "{out}");
+        }
     }
     let (_, out) = swirl(&["status", s, "--out", bs], None);
     assert!(out.contains("missing") || out.contains("done"), "{out}");
@@ -251,6 +284,14 @@ fn killed_sweeps_resume_to_the_uninterrupted_table_and_failures_are_reported() {
         log.contains("try 1:") && log.contains("try 2:") && log.contains("dt"),
         "{log}"
     );
+    // A merged column no finished run has is refused by name, not filled with NaN.
+    let mut absent = m.clone();
+    absent.columns.push("no_such.value".into());
+    let states = swirl::sweep::status(&absent, &|_| None);
+    let e = swirl::sweep::merge(&absent, &states)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("'no_such.value' is in no finished run"), "{e}");
     // A second merge of finished runs reads, never reruns: the status says done for four.
     let (_, out) = swirl(&["status", s, "--out", bs], None);
     assert_eq!(out.matches(" done ").count(), 4, "{out}");

@@ -121,9 +121,14 @@ fn a_sweep_through_slurm_with_a_cancelled_task_equals_the_local_sweep() {
     });
     let st = swirl(&["sweep", "status", s, "--out", c]);
     println!("{st}");
+    // Cancelled after its checkpoint: interrupted and resumable; before it: missing.
+    let expect = match first.join(".work/checkpoint.bin").exists() {
+        true => "interrupted",
+        false => "missing",
+    };
     assert!(
-        st.lines().next().unwrap().contains("missing"),
-        "run 0 should be missing: {st}"
+        st.lines().next().unwrap().contains(expect),
+        "run 0 should be {expect}: {st}"
     );
     println!("{}", swirl(&["sweep", "submit", s, "--out", c, "--slurm"]));
     wait(Duration::from_secs(300), "the resubmitted task", || {

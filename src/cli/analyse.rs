@@ -88,9 +88,12 @@ pub enum Measure {
     Speed,
 }
 
-/// The scene's `[observables]` for the measures asked for, with the command line's settings.
-fn observables(a: &AnalyseArgs) -> Observables {
+/// The scene's `[observables]` for the measures asked for, with the command line's settings;
+/// blocks of frames for the standard errors: the scenes' default 10, or one frame each when
+/// fewer than 10 `frames` are used.
+fn observables(a: &AnalyseArgs, frames: usize) -> Observables {
     let has = |m: Measure| a.observables.contains(&m);
+    let blocks = StructureSettings::default().blocks.min(frames);
     let lag = LagSettings {
         max_lag: a.max_lag,
         ..LagSettings::default()
@@ -98,12 +101,13 @@ fn observables(a: &AnalyseArgs) -> Observables {
     Observables {
         velocity_structure: has(Measure::Gq).then(|| StructureSettings {
             q_max: a.q_max,
+            blocks,
             ..StructureSettings::default()
         }),
-        velocity_correlation: has(Measure::Cvv).then(|| CorrelationSettings {
+        velocity_correlation: has(Measure::Cvv).then_some(CorrelationSettings {
             r_max: a.r_max,
             bin_width: a.bin_width,
-            ..CorrelationSettings::default()
+            blocks,
         }),
         velocity_autocorrelation: has(Measure::Autocorr).then(|| lag.clone()),
         self_intermediate_scattering: has(Measure::Fs).then(|| LagSettings {
@@ -117,12 +121,13 @@ fn observables(a: &AnalyseArgs) -> Observables {
 }
 
 /// Runs `analyse`.
+/// Runs `analyse`; a trajectory or option it refuses exits with 2.
 pub fn run(a: &AnalyseArgs) -> ExitCode {
     match analyse(a) {
         Ok(()) => ExitCode::SUCCESS,
         Err(m) => {
             eprintln!("error: {m}");
-            ExitCode::FAILURE
+            ExitCode::from(2)
         }
     }
 }
@@ -138,6 +143,19 @@ fn analyse(a: &AnalyseArgs) -> Result<(), String> {
         }
     } else if a.dt.is_some() {
         return Err("--dt applies to GSD files (their steps); give --frame-interval".into());
+    } else if let Some(steps) = &steps
+        && frames.iter().all(|f| f.time.is_none())
+    {
+        uneven_steps(steps, a)?;
+    }
+    let used = frames.len().div_ceil(a.every.max(1));
+    if used < 2 {
+        return Err(format!(
+            "{}: {used} frame used (of {} with --every {}): the observables need at least 2",
+            a.files[0].display(),
+            frames.len(),
+            a.every
+        ));
     }
     let first = &a.files[0];
     let stem = first
@@ -150,7 +168,7 @@ fn analyse(a: &AnalyseArgs) -> Result<(), String> {
     let analysis = Analysis {
         name: stem.clone(),
         file,
-        observables: observables(a),
+        observables: observables(a, used),
         every: a.every,
         domain: a.domain,
         frame_interval: a.frame_interval,
@@ -160,7 +178,7 @@ fn analyse(a: &AnalyseArgs) -> Result<(), String> {
             .join("analyse")
             .join(&stem)
     });
-    let res = analyse_trajectory(&frames, &analysis, &out).map_err(|e| e.to_string())?;
+    let res = analyse_trajectory(&frames, &analysis, &out).map_err(with_flags)?;
     let unit = if res.time_unit == "frame" {
         " frames"
     } else {
@@ -198,6 +216,64 @@ fn analyse(a: &AnalyseArgs) -> Result<(), String> {
         piv_view(a, &frames, (spacing, res.frame_interval), &out)?;
     }
     println!("  outputs in {}", out.display());
+    Ok(())
+}
+
+/// `e`, with the flag that sets what it names: `analyse` takes the scene keys and the analysis
+/// crate's parameters as flags.
+fn with_flags(e: crate::scene::SceneError) -> String {
+    use crate::scene::SceneError;
+    const FLAGS: [(&str, &str); 8] = [
+        ("q_max", "--q-max"),
+        ("r_max", "--r-max"),
+        ("bin_width", "--bin-width"),
+        ("max_lag", "--max-lag"),
+        ("self_intermediate_scattering.q", "--fs-q"),
+        ("frame_interval", "--frame-interval"),
+        ("every", "--every"),
+        (
+            "velocity_structure",
+            "--observables (gq needs a box: --box)",
+        ),
+    ];
+    let name = match &e {
+        SceneError::Value { key, .. } => key.clone(),
+        SceneError::Analysis(swirl_analysis::Error::InvalidParameter { name, .. }) => {
+            name.to_string()
+        }
+        _ => return e.to_string(),
+    };
+    match FLAGS
+        .iter()
+        .find(|(k, _)| name == *k || name.ends_with(&format!(".{k}")))
+    {
+        Some((_, flag)) if !e.to_string().contains(flag) => format!("{e} (set by {flag})"),
+        _ => e.to_string(),
+    }
+}
+
+/// A GSD that logs no time and no `--dt`: its frames are counted as frames, which needs their
+/// steps evenly spaced (of the frames used).
+fn uneven_steps(steps: &[u64], a: &AnalyseArgs) -> Result<(), String> {
+    if a.frame_interval.is_some() {
+        return Ok(());
+    }
+    let used: Vec<u64> = steps.iter().step_by(a.every.max(1)).copied().collect();
+    if let Some(w) = used
+        .windows(2)
+        .find(|w| w[1].wrapping_sub(w[0]) != used[1].wrapping_sub(used[0]))
+    {
+        return Err(format!(
+            "{}: the frames log no time and their steps are unevenly spaced ({} after {}, where \
+             the first two are {} and {}): give --dt (the time per step) to time them by their \
+             steps",
+            a.files[0].display(),
+            w[1],
+            w[0],
+            used[0],
+            used[1]
+        ));
+    }
     Ok(())
 }
 

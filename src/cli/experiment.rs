@@ -91,9 +91,18 @@ pub struct ExperimentArgs {
     pub no_plots: bool,
 }
 
-/// Runs `experiment`; a series whose fits failed is reported and makes the exit code 1.
+/// Runs `experiment`; a series whose fits failed is reported and makes the exit code 1. Every
+/// series is read and checked before anything is written: a refused one (bad file, option out
+/// of range) exits with 2 and leaves the output folder as it was.
 pub fn run(a: &ExperimentArgs) -> ExitCode {
-    match experiment(a) {
+    let planned = match plan(a) {
+        Ok(p) => p,
+        Err(m) => {
+            eprintln!("error: {m}");
+            return ExitCode::from(2);
+        }
+    };
+    match experiment(a, planned) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(m) => {
@@ -101,6 +110,74 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// One output name per series: the file's stem, or, where two series share it, enough of their
+/// folders to tell them apart (`a/piv.csv`, `b/piv.csv` → `a-piv`, `b-piv`); the same file
+/// given twice is refused.
+fn series_names(files: &[PathBuf]) -> Result<Vec<String>, String> {
+    let paths: Vec<PathBuf> = files
+        .iter()
+        .map(|f| std::fs::canonicalize(f).map_err(|e| format!("{}: {e}", f.display())))
+        .collect::<Result<_, _>>()?;
+    for (i, p) in paths.iter().enumerate() {
+        if let Some(j) = paths[..i].iter().position(|q| q == p) {
+            return Err(format!(
+                "{} and {} are the same series: give each once",
+                files[j].display(),
+                files[i].display()
+            ));
+        }
+    }
+    // Components from the last (the stem, without extension) backwards.
+    let parts = |p: &Path| -> Vec<String> {
+        let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned());
+        let up = p.parent().into_iter().flat_map(|d| {
+            d.components().rev().filter_map(|c| match c {
+                std::path::Component::Normal(s) => Some(s.to_string_lossy().into_owned()),
+                _ => None,
+            })
+        });
+        stem.into_iter().chain(up).collect()
+    };
+    let all: Vec<Vec<String>> = paths.iter().map(|p| parts(p)).collect();
+    let suffix = |v: &[String], k: usize| v[..k.min(v.len())].to_vec();
+    Ok(all
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            // The fewest trailing components no other series ends with.
+            let k = (1..=v.len())
+                .find(|&k| {
+                    let mine = suffix(v, k);
+                    all.iter()
+                        .enumerate()
+                        .all(|(j, w)| j == i || suffix(w, k) != mine)
+                })
+                .unwrap_or(v.len());
+            let mut n = suffix(v, k);
+            n.reverse();
+            if n.is_empty() {
+                "series".to_string()
+            } else {
+                n.join("-")
+            }
+        })
+        .collect())
+}
+
+/// The checked scene of every series, read once to refuse a bad one before anything is
+/// written.
+fn plan(a: &ExperimentArgs) -> Result<Vec<(String, PivScene)>, String> {
+    let names = series_names(&a.files)?;
+    let mut out = Vec::new();
+    for (file, name) in a.files.iter().zip(names) {
+        let (_, mut s) = scene(a, file, a.modulus_ratio)?;
+        s.name = name.clone();
+        crate::scene::load_piv_series(&s, Path::new("/")).map_err(|e| e.to_string())?;
+        out.push((name, s));
+    }
+    Ok(out)
 }
 
 /// `(B+μ)/μ` measured from a scene's packing, with what it came from.
@@ -229,15 +306,14 @@ fn fitted(
     Ok(res)
 }
 
-fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
+fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bool, String> {
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| super::report::output_root().join("experiment"));
     let ratio = a.moduli_from.as_deref().map(measured_ratio).transpose()?;
     let mut done: Vec<Done> = Vec::new();
-    for file in &a.files {
-        let (stem, s) = scene(a, file, a.modulus_ratio)?;
+    for (file, (stem, s)) in a.files.iter().zip(planned) {
         let dir = out.join(&stem);
         eprintln!(
             "{}: measuring and fitting into {}",
@@ -250,7 +326,8 @@ fn experiment(a: &ExperimentArgs) -> Result<bool, String> {
         }
         let measured = match &ratio {
             Some(m) => {
-                let (_, s) = scene(a, file, m.ratio[0])?;
+                let (_, mut s) = scene(a, file, m.ratio[0])?;
+                s.name = stem.clone();
                 eprintln!("  again at (B+μ)/μ = {:.4} from {}", m.ratio[0], m.scene);
                 Some(fitted(a, (&stem, &s), &dir.join("moduli-from"))?)
             }

@@ -551,10 +551,7 @@ pub(crate) fn write_svg(path: &Path, svg: String) -> Result<(), String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, svg).map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    crate::atomic::write(path, svg.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// `(lo, hi)` widened symmetrically to a span of at least `span`.

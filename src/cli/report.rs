@@ -1,6 +1,5 @@
 //! Where the commands write, and how: every report through a temporary name and a rename.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The folder under which the commands write (`runs/` in the working directory): `runs/NAME`
@@ -14,13 +13,5 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".{}.tmp", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
+    crate::atomic::write(path, contents)
 }

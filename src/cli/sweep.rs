@@ -148,12 +148,18 @@ fn plan_sweep(at: &Where, trial: u64) -> Result<ExitCode, SweepError> {
     let spec = SweepSpec::read(&at.spec)?;
     let m = plan(&spec, &root(at, &spec), trial)?;
     m.write()?;
+    let cost = match trial {
+        0 => "no cost estimate (--trial 0)".to_string(),
+        _ => format!(
+            "{:.3} core-hours estimated (longest {:.3} h)",
+            m.core_hours(),
+            m.entries.iter().map(|e| e.core_hours).fold(0.0, f64::max)
+        ),
+    };
     println!(
-        "{}: {} runs, {:.3} core-hours estimated (longest {:.3} h); manifest in {}",
+        "{}: {} runs, {cost}; manifest in {}",
         m.name,
         m.entries.len(),
-        m.core_hours(),
-        m.entries.iter().map(|e| e.core_hours).fold(0.0, f64::max),
         m.root.join("manifest.json").display()
     );
     Ok(ExitCode::SUCCESS)
@@ -196,14 +202,15 @@ fn show_status(at: &Where) -> Result<ExitCode, SweepError> {
     let q = slurm::queue(&m);
     let states = status(&m, &|k| q.get(&k).cloned());
     for (e, s) in m.entries.iter().zip(&states) {
-        println!(
-            "{:4}  {:8}  {}",
-            e.index,
-            state_word(s),
-            crate::sweep::label(e)
-        );
-        if let RunState::Failed(why) = s {
-            println!("      {why}");
+        println!("{:4}  {:8}  {}", e.index, s.word(), crate::sweep::label(e));
+        match s {
+            RunState::Failed(why) => println!("      {why}"),
+            RunState::Interrupted => {
+                println!(
+                    "      resumes from its checkpoint: `sweep run` or `sweep submit` continues it"
+                )
+            }
+            _ => {}
         }
     }
     let done = states.iter().filter(|s| **s == RunState::Done).count();
@@ -229,16 +236,6 @@ fn merge_sweep(at: &Where) -> Result<ExitCode, SweepError> {
     let merged = r.runs.len() - r.missing.len();
     println!("{}: {merged} runs merged into {}", m.name, m.root.display());
     Ok(ExitCode::SUCCESS)
-}
-
-fn state_word(s: &RunState) -> &'static str {
-    match s {
-        RunState::Done => "done",
-        RunState::Running => "running",
-        RunState::Pending => "pending",
-        RunState::Failed(_) => "failed",
-        RunState::Missing => "missing",
-    }
 }
 
 /// Counts the outcomes; failure (exit 1) when any run failed.

@@ -86,7 +86,15 @@ pub fn analyse_trajectory(
     let scene = stand_in(analysis, &layout, used.len(), dt);
     observables(&c, &scene.observables, &scene.dynamics)?;
     let lattice = match (&scene.observables.velocity_structure, layout.domain) {
-        (Some(s), Some(b)) => Some(QLattice::new(&b, s.q_max)?),
+        (Some(s), Some(b)) => {
+            let (bytes, what) =
+                super::check::lattice_bytes(layout.cells as f64, b.lx() * b.ly(), s.q_max);
+            crate::memory::check(bytes).map_err(|e| {
+                let key = "observables.velocity_structure.q_max (--q-max, in the box of --box)";
+                c.fail(key, what, &format!("G(q) {e}"))
+            })?;
+            Some(QLattice::new(&b, s.q_max)?)
+        }
         (Some(_), None) => {
             return Err(c.fail(
                 "observables.velocity_structure",
@@ -233,6 +241,21 @@ impl Layout {
 fn interval(frames: &[&Frame], a: &Analysis) -> Result<(f64, &'static str), SceneError> {
     let c = Checker { file: &a.file };
     let times: Option<Vec<f64>> = frames.iter().map(|f| f.time).collect();
+    if times.is_none()
+        && a.frame_interval.is_none()
+        && let Some(first) = frames.iter().position(|f| f.time.is_some())
+    {
+        let k = frames.iter().position(|f| f.time.is_none()).unwrap_or(0);
+        return Err(SceneError::Trajectory {
+            file: a.file.clone(),
+            frame: k * a.every,
+            what: format!(
+                "states no time where frame {} does: every frame must state its Time, or give \
+                 --frame-interval to count frames instead",
+                first * a.every
+            ),
+        });
+    }
     let every = a.every as f64;
     let (dt, unit) = match (times, a.frame_interval) {
         (_, Some(dt)) => {

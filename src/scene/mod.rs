@@ -55,7 +55,8 @@ pub use matched::{MatchedKind, MatchedScene, Matching, matched_scene};
 #[cfg(feature = "cli")]
 pub(crate) use output::write_curves;
 pub use piv::{
-    PaperFits, PivFit, PivResults, PivScene, PivSource, Synthetic, WindowedReport, run_piv_scene,
+    PaperFits, PivFit, PivResults, PivScene, PivSource, Synthetic, WindowedReport, load_piv_series,
+    run_piv_scene,
 };
 pub use piv_input::{PivFormat, read_piv_source};
 pub use piv_view::{PivViewReport, write_piv_view};

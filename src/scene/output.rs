@@ -1,7 +1,7 @@
 //! Writing a run's outputs: every file through a temporary name and a rename, so a killed run
 //! never leaves a partial file under a final name.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use swirl_geometry::{Domain, PeriodicBox, Vec2};
 
@@ -18,9 +18,7 @@ pub(crate) fn io_err(path: &Path, e: std::io::Error) -> SceneError {
 /// never leaves a partial file under the final name.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
     use std::io::Write;
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
+    let tmp = crate::atomic::temporary_name(path);
     let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
     f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
     f.sync_all().map_err(|e| io_err(&tmp, e))?;

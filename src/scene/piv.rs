@@ -357,6 +357,7 @@ impl PivScene {
             message: e.to_string(),
         })?;
         let c = super::check::Checker { file };
+        c.file_name("name", &s.name)?;
         let p = &s.piv;
         super::piv_input::check_source(p, &c)?;
         if let Some(g) = &p.synthetic {
@@ -372,7 +373,7 @@ impl PivScene {
 
 /// The `[piv.synthetic]` table's values, each named by its key when out of range.
 fn check_synthetic(g: &Synthetic, c: &super::check::Checker<'_>) -> Result<(), SceneError> {
-    if g.nx < 4 || g.ny < 4 || g.nx * g.ny > 1 << 22 {
+    if g.nx < 4 || g.ny < 4 || g.nx.checked_mul(g.ny).is_none_or(|n| n > 1 << 22) {
         return Err(c.fail("piv.synthetic.nx", g.nx, "nx, ny ≥ 4 and nx·ny ≤ 2^22"));
     }
     if !(g.spacing.is_finite() && g.spacing > 0.0) {
@@ -381,6 +382,12 @@ fn check_synthetic(g: &Synthetic, c: &super::check::Checker<'_>) -> Result<(), S
     if !(2..=100_000).contains(&g.frames) {
         return Err(c.fail("piv.synthetic.frames", g.frames, "must be in [2, 100000]"));
     }
+    // The series is held whole: 16 B per vector and frame.
+    let bytes = 16.0 * g.frames as f64 * (g.nx * g.ny) as f64;
+    crate::memory::check(bytes).map_err(|e| {
+        let what = format!("{} frames of {} × {}", g.frames, g.nx, g.ny);
+        c.fail("piv.synthetic.frames", what, &format!("the series {e}"))
+    })?;
     if !(g.xi_transverse.is_finite() && g.xi_transverse > 0.0) {
         return Err(c.fail(
             "piv.synthetic.xi_transverse",
@@ -447,13 +454,14 @@ fn check_fit(f: &PivFit, c: &super::check::Checker<'_>) -> Result<(), SceneError
 /// Runs a PIV scene into `out`: `results.json` and one CSV per curve. `base` is the directory
 /// relative to which a CSV source is found. A fit that fails is named in
 /// [`PivResults::failures`] and the measured curves are still written.
+/// A refused series writes nothing: `out` is made only once the series is read and measured.
 pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivResults, SceneError> {
+    let (series, units) = load_piv_series(scene, base)?;
+    let m = measure(&series, &scene.fit)?;
     std::fs::create_dir_all(out).map_err(|e| SceneError::Io {
         path: out.display().to_string(),
         message: e.to_string(),
     })?;
-    let (series, units) = piv_series(scene, base)?;
-    let m = measure(&series, &scene.fit)?;
     let speeds = super::piv_speed::speed_curves(&series, &units, scene.fit.blocks)?;
     let a = scene.fit.cell_size.unwrap_or(m.spacing);
     let tracers = super::piv_speed::tracer_curve(&series, &units, (a, scene.fit.blocks));
@@ -848,6 +856,25 @@ fn fitted_theory(
 
 /// The scene's frames: generated (synthetic Gaussian fields, correlated in time when asked), or
 /// read from its CSV file relative to `base`.
+/// The series of a PIV scene (read, or generated) and its units, with the scene's `fit.blocks`
+/// checked against its frames: each block must hold a frame, or the block errors and the
+/// jackknife are not over the blocks they claim.
+pub fn load_piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {
+    let (series, units) = piv_series(scene, base)?;
+    let frames = series.frames().len();
+    if scene.fit.blocks > frames && frames >= 4 {
+        return Err(SceneError::Value {
+            file: scene.name.clone(),
+            key: "fit.blocks (--blocks)".into(),
+            value: scene.fit.blocks.to_string(),
+            allowed: format!(
+                "must be at most {frames}, this series' frames (a frame a block at least)"
+            ),
+        });
+    }
+    Ok((series, units))
+}
+
 fn piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {
     let p = &scene.piv;
     let given = super::piv_input::given_units(p);

@@ -38,6 +38,24 @@ pub fn write_piv_view(
     units: Option<(&str, &str)>,
     path: &Path,
 ) -> Result<PivViewReport, SceneError> {
+    // The grid, and the CSV text of every frame held until it is written (64 B a vector).
+    let points = (domain.lx() / spacing).ceil() * (domain.ly() / spacing).ceil();
+    let bytes = points * (48.0 + 64.0 * frames.len() as f64);
+    // A spacing that is no length is PivView's to refuse.
+    let bytes = if spacing > 0.0 && spacing.is_finite() {
+        bytes
+    } else {
+        0.0
+    };
+    crate::memory::check(bytes).map_err(|e| SceneError::Value {
+        file: file.into(),
+        key: "--piv-spacing (piv spacing)".into(),
+        value: format!(
+            "{spacing} ({points:.3e} grid points, {} frames)",
+            frames.len()
+        ),
+        allowed: format!("the PIV view {e}"),
+    })?;
     let view = PivView::new(domain, spacing, overlap)?;
     let mut text = match units {
         Some((l, t)) => format!("frame,x [{l}],y [{l}],vx [{l}/{t}],vy [{l}/{t}]\n"),

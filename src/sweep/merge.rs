@@ -67,21 +67,14 @@ fn pick(v: &serde_json::Value, path: &str) -> f64 {
     }
 }
 
-fn state_name(s: &RunState) -> String {
-    match s {
-        RunState::Done => "done".into(),
-        RunState::Running => "running".into(),
-        RunState::Pending => "pending".into(),
-        RunState::Failed(_) => "failed".into(),
-        RunState::Missing => "missing".into(),
-    }
-}
-
 /// Merges the finished runs of `m` (their states from `states`, as [`super::status`] gives
 /// them) into `m.root`: `runs.csv`, `runs.json`, `merged.csv`, `merged.json`.
 pub fn merge(m: &Manifest, states: &[RunState]) -> Result<MergeReport, SweepError> {
     let mut runs = Vec::new();
     let mut missing = Vec::new();
+    // Per column, whether any finished run's results have it.
+    let mut found = vec![false; m.columns.len()];
+    let mut done_doc: Option<serde_json::Value> = None;
     for (e, s) in m.entries.iter().zip(states) {
         let values = match (s, is_done(e)) {
             (RunState::Done, true) => {
@@ -89,12 +82,17 @@ pub fn merge(m: &Manifest, states: &[RunState]) -> Result<MergeReport, SweepErro
                 let text = std::fs::read_to_string(&path).map_err(|x| SweepError::io(&path, x))?;
                 let doc: serde_json::Value =
                     serde_json::from_str(&text).map_err(|x| SweepError::io(&path, x))?;
-                m.columns.iter().map(|c| pick(&doc, c)).collect()
+                for (f, c) in found.iter_mut().zip(&m.columns) {
+                    *f |= c.split('.').try_fold(&doc, |at, p| at.get(p)).is_some();
+                }
+                let v = m.columns.iter().map(|c| pick(&doc, c)).collect();
+                done_doc.get_or_insert(doc);
+                v
             }
             _ => {
                 let why = match s {
                     RunState::Failed(f) => format!("failed: {f}"),
-                    other => state_name(other),
+                    other => other.word().to_string(),
                 };
                 missing.push((e.index, why));
                 vec![f64::NAN; m.columns.len()]
@@ -103,9 +101,14 @@ pub fn merge(m: &Manifest, states: &[RunState]) -> Result<MergeReport, SweepErro
         runs.push(RunRow {
             index: e.index,
             axes: e.axes.clone(),
-            state: state_name(s),
+            state: s.word().to_string(),
             values,
         });
+    }
+    if let Some(doc) = &done_doc
+        && let Some(k) = found.iter().position(|f| !f)
+    {
+        return Err(absent_column(m, &m.columns[k], doc));
     }
     let points = points(&runs, m.columns.len());
     let mut report = MergeReport {
@@ -117,6 +120,39 @@ pub fn merge(m: &Manifest, states: &[RunState]) -> Result<MergeReport, SweepErro
     };
     write_tables(m, &mut report)?;
     Ok(report)
+}
+
+/// A merged column that no finished run's `results.json` has, with the keys it does have at
+/// the level where the path stops.
+fn absent_column(m: &Manifest, column: &str, doc: &serde_json::Value) -> SweepError {
+    let mut at = doc;
+    let mut path = Vec::new();
+    for p in column.split('.') {
+        match at.get(p) {
+            Some(x) => {
+                at = x;
+                path.push(p);
+            }
+            None => break,
+        }
+    }
+    let keys: Vec<&str> = at
+        .as_object()
+        .map(|o| o.keys().map(String::as_str).collect())
+        .unwrap_or_default();
+    SweepError::Spec {
+        file: m.root.join("manifest.json").display().to_string(),
+        key: "merge.columns".into(),
+        what: format!(
+            "'{column}' is in no finished run's results.json; at '{}' it has: {}",
+            if path.is_empty() {
+                "(top)".to_string()
+            } else {
+                path.join(".")
+            },
+            keys.join(", ")
+        ),
+    }
 }
 
 /// The runs grouped by their axes without `seed`, in manifest order.

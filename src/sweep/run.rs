@@ -40,8 +40,25 @@ pub enum RunState {
     Pending,
     /// Its last tries failed: the error kept beside its outputs.
     Failed(String),
-    /// Not run (or killed and not yet resumed).
+    /// Started and stopped before it finished (killed, or its node lost): its checkpoint
+    /// resumes it.
+    Interrupted,
+    /// Not run.
     Missing,
+}
+
+impl RunState {
+    /// The state in one word, as `sweep status` and the merged tables show it.
+    pub fn word(&self) -> &'static str {
+        match self {
+            RunState::Done => "done",
+            RunState::Running => "running",
+            RunState::Pending => "pending",
+            RunState::Failed(_) => "failed",
+            RunState::Interrupted => "interrupted",
+            RunState::Missing => "missing",
+        }
+    }
 }
 
 /// `done.json`: the hash the outputs belong to.
@@ -61,11 +78,7 @@ struct Failed {
 
 /// Writes `bytes` to `path` through a temporary name and a rename.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp).map_err(|e| SweepError::io(&tmp, e))?;
-    f.write_all(bytes).map_err(|e| SweepError::io(&tmp, e))?;
-    f.sync_all().map_err(|e| SweepError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| SweepError::io(path, e))
+    crate::atomic::write(path, bytes).map_err(|e| SweepError::io(path, e))
 }
 
 fn json<T: Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
@@ -219,6 +232,8 @@ pub fn status(m: &Manifest, queue: &dyn Fn(usize) -> Option<String>) -> Vec<RunS
                 RunState::Running
             } else if let Some(f) = failure(e) {
                 RunState::Failed(f)
+            } else if e.out.join(".work").join("checkpoint.bin").exists() {
+                RunState::Interrupted
             } else {
                 RunState::Missing
             }

@@ -147,6 +147,7 @@ impl SweepSpec {
         for (k, a) in raw.axis.into_iter().enumerate() {
             axes.push(axis(a, &format!("axis[{k}]"), &bad)?);
         }
+        check_axes(&axes, &seeds, &bad)?;
         Ok(Self {
             name: raw.name,
             description: raw.description,
@@ -158,6 +159,58 @@ impl SweepSpec {
             file: path.to_path_buf(),
         })
     }
+}
+
+/// The most runs a sweep may plan (the product of its axes' lengths and its seeds).
+pub const MAX_RUNS: usize = 100_000;
+
+/// Every scene key set by one axis only (an axis's own key, or one its values `set`), `seed`
+/// on no axis when `seeds` is given, and at most [`MAX_RUNS`] runs.
+fn check_axes(
+    axes: &[Axis],
+    seeds: &[u64],
+    bad: &dyn Fn(&str, String) -> SweepError,
+) -> Result<(), SweepError> {
+    let mut owner: std::collections::BTreeMap<&str, usize> = Default::default();
+    for (k, a) in axes.iter().enumerate() {
+        let mut keys: Vec<&str> = vec![a.key.as_str()];
+        for v in &a.values {
+            keys.extend(v.set.iter().map(|(key, _)| key.as_str()));
+        }
+        keys.sort_unstable();
+        keys.dedup();
+        for key in keys {
+            if let Some(j) = owner.insert(key, k)
+                && j != k
+            {
+                return Err(bad(
+                    &format!("axis[{k}].key"),
+                    format!("'{key}' is set by axis[{j}] too: one key, one axis (combine them)"),
+                ));
+            }
+        }
+    }
+    if !seeds.is_empty()
+        && let Some(&k) = owner.get("seed")
+    {
+        return Err(bad(
+            &format!("axis[{k}].key"),
+            "'seed' is an axis and `seeds` are given: replicas come from `seeds`, leave one out"
+                .into(),
+        ));
+    }
+    let runs =
+        axes.iter().map(|a| a.values.len() as f64).product::<f64>() * seeds.len().max(1) as f64;
+    if runs > MAX_RUNS as f64 {
+        return Err(bad(
+            "axis",
+            format!(
+                "the axes and seeds make {runs:.3e} runs, more than the {MAX_RUNS} a sweep may \
+                 plan: use fewer points or split the sweep"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn axis(

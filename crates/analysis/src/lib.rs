@@ -40,8 +40,8 @@ pub use error::Error;
 pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
 pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};
 pub use piv::{
-    PivData, Units, parse_imagej_piv, parse_piv_csv, parse_piv_csv_or, read_imagej_piv,
-    read_piv_csv, read_piv_csv_or,
+    PIV_MIN_FILL, PivData, Units, parse_imagej_piv, parse_piv_csv, parse_piv_csv_or,
+    read_imagej_piv, read_piv_csv, read_piv_csv_or,
 };
 pub use piv_sample::PivView;
 pub use piv_tools::{parse_openpiv, parse_pivlab, read_openpiv, read_pivlab};

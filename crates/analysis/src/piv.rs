@@ -181,8 +181,9 @@ fn column(header: &str) -> (String, Option<String>) {
 /// Reads a PIV series from CSV text: a header naming the columns `frame`, `x`, `y`, `vx`, `vy`
 /// (any order, `ux`/`uy` accepted for `vx`/`vy`, other columns ignored, units optionally in
 /// brackets: `x [µm]`, `vx [µm/h]`), then one row per vector. Frame numbers must be consecutive
-/// integers; positions must lie on one regular grid shared by all frames; a grid point missing
-/// from a frame, or a NaN velocity, is masked. Units come from the header or from `units`
+/// integers; positions must lie on one regular grid shared by all frames, at least
+/// [`PIV_MIN_FILL`] of whose points (over all frames) hold a row; a grid point missing from a
+/// frame, or a NaN velocity, is masked. Units come from the header or from `units`
 /// (needed if the header has none; an error if both are given and differ). `frame_interval` is
 /// the time between frames in the time unit.
 pub fn parse_piv_csv(
@@ -401,6 +402,12 @@ fn data_row(
     Ok((frame as i64, x, y, Vec2::new(vx, vy), line))
 }
 
+/// The smallest share of the grid's points (over every frame) a CSV's rows must fill: below it
+/// the positions are not one grid (a frame on another grid, scattered points), and the masked
+/// grid would also cost memory out of proportion to the file (at most 1/`PIV_MIN_FILL` slots of
+/// 24 B per row).
+pub const PIV_MIN_FILL: f64 = 0.25;
+
 /// The rows on their grid, one field per frame (missing vectors NaN); every frame from the
 /// first to the last present, no vector given twice.
 fn fields(rows: &[Row], file: &str) -> Result<Vec<VelocityField>, Error> {
@@ -416,6 +423,25 @@ fn fields(rows: &[Row], file: &str) -> Result<Vec<VelocityField>, Error> {
             format!(
                 "frames {first} to {last} but only {} rows: frames are missing",
                 rows.len()
+            ),
+        ));
+    }
+    let slots = frames as f64 * ax.count as f64 * ay.count as f64;
+    if (rows.len() as f64) < PIV_MIN_FILL * slots {
+        return Err(parse_error(
+            file,
+            rows[0].4,
+            format!(
+                "{} vectors fill {:.2} % of the {} × {} grid (steps {:.6}, {:.6}) over {frames} \
+                 frames: the positions are not one regular grid shared by all frames (a frame \
+                 on another grid, or scattered points); at least {:.0} % must hold a vector",
+                rows.len(),
+                100.0 * rows.len() as f64 / slots,
+                ax.count,
+                ay.count,
+                ax.step,
+                ay.step,
+                100.0 * PIV_MIN_FILL
             ),
         ));
     }

@@ -91,7 +91,8 @@ fn write_bytes(path: &Path, buf: Vec<u8>) -> Result<(), Error> {
         source,
     };
     let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
+    // Unique per process: two runs of one scene into one folder never share a temporary.
+    tmp.push(format!(".{}.tmp", std::process::id()));
     let tmp = std::path::PathBuf::from(tmp);
     {
         let mut f = std::fs::File::create(&tmp).map_err(io)?;

@@ -84,8 +84,16 @@ impl DivisionRules {
         if !(self.max_coordination.is_finite() && self.max_coordination > 0.0) {
             return bad("max_coordination", self.max_coordination, "finite and > 0");
         }
-        if !(self.split_distance.is_finite() && self.split_distance > 0.0) {
-            return bad("split_distance", self.split_distance, "finite and > 0");
+        if !(self.split_distance.is_finite()
+            && self.split_distance > 0.0
+            && self.split_distance <= 2.0)
+        {
+            return bad(
+                "split_distance",
+                self.split_distance,
+                "in (0, 2] mother's radii: at 2 the sisters just touch, beyond it the daughter \
+                 lands among other cells",
+            );
         }
         if !(self.split_fraction.is_finite() && (0.0..=1.0).contains(&self.split_fraction)) {
             return bad("split_fraction", self.split_fraction, "in [0, 1]");
