@@ -8,7 +8,7 @@ use crate::trajectory::num;
 
 /// A malformed configuration file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}, line {line}: {what}")]
+#[error("{file}{}: {what}", at_line(*.line))]
 pub struct ConfigError {
     /// The file.
     pub file: String,
@@ -16,6 +16,14 @@ pub struct ConfigError {
     pub line: usize,
     /// What is wrong and how to fix it.
     pub what: String,
+}
+
+/// `, line N`, or nothing for the file as a whole (line 0: a binary file has no lines).
+fn at_line(line: usize) -> String {
+    match line {
+        0 => String::new(),
+        n => format!(", line {n}"),
+    }
 }
 
 /// Which format a configuration came in.

@@ -173,12 +173,23 @@ pub fn read_gsd(path: &Path) -> Result<(Vec<Frame>, Vec<u64>), GsdError> {
 }
 
 fn read_frames(path: &Path) -> Result<(Vec<Frame>, Vec<u64>), GsdError> {
-    let f = GsdFile::open(path, Mode::Read).map_err(|e| error(path, 0, e))?;
+    let f = GsdFile::open(path, Mode::Read).map_err(|e| {
+        let len = std::fs::metadata(path).map_or(0, |m| m.len());
+        error(
+            path,
+            0,
+            format!(
+                "is not a complete GSD file ({len} bytes: truncated, still being written, or \
+                 another format): {e}"
+            ),
+        )
+    })?;
     let mut frames = Vec::new();
     let mut steps = Vec::new();
     for k in 0..f.n_frames() {
         let r = Reader { f: &f, frame: k };
         let (frame, step) = r.frame().map_err(|e| error(path, k, e))?;
+        finite(&frame).map_err(|what| error(path, k, what))?;
         frames.push(frame);
         steps.push(step);
     }
@@ -186,6 +197,32 @@ fn read_frames(path: &Path) -> Result<(Vec<Frame>, Vec<u64>), GsdError> {
         return Err(error(path, 0, "the file holds no frame"));
     }
     Ok((frames, steps))
+}
+
+/// Every position finite, and every velocity, polarity and radius given: a NaN or an infinity
+/// would pass into the observables unseen.
+fn finite(f: &Frame) -> Result<(), String> {
+    let bad = |v: &[Vec2]| v.iter().position(|p| !(p.x.is_finite() && p.y.is_finite()));
+    let columns = [
+        ("particles/position", Some(&f.positions)),
+        ("particles/velocity", f.velocities.as_ref()),
+        ("particles/orientation", f.polarities.as_ref()),
+    ];
+    for (what, v) in columns {
+        if let Some(i) = v.and_then(|v| bad(v)) {
+            return Err(format!(
+                "{what} of particle {i} is not finite (NaN or infinite)"
+            ));
+        }
+    }
+    if let Some(i) = f
+        .radii
+        .as_ref()
+        .and_then(|r| r.iter().position(|r| !r.is_finite()))
+    {
+        return Err(format!("particles/diameter of particle {i} is not finite"));
+    }
+    Ok(())
 }
 
 /// A chunk of `width` columns of `$t` read flat, for the widths a type-name table takes

@@ -396,7 +396,8 @@ pub fn read_trajectory(
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         match ext.to_ascii_lowercase().as_str() {
             "gsd" => {
-                let (f, s) = crate::gsd::read_gsd(path).map_err(|e| err(&name, 0, e.what))?;
+                let (f, s) = crate::gsd::read_gsd(path)
+                    .map_err(|e| err(&name, 0, format!("frame {}: {}", e.frame, e.what)))?;
                 frames.extend(f);
                 if let Some(all) = steps.as_mut() {
                     all.extend(s);

@@ -321,3 +321,107 @@ fn analyse_refuses_what_it_would_misread_or_could_not_hold() {
     refused(&["analyse", g, "--out", o], &["dimensions = 3", "2-D"]);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// An extended-XYZ frame of `positions` in a box of side 10, without velocities.
+fn xyz(positions: &[(f64, f64)]) -> String {
+    let mut s = format!(
+        "{}\nLattice=\"10 0 0 0 10 0 0 0 0\" Properties=species:S:1:pos:R:2\n",
+        positions.len()
+    );
+    for (x, y) in positions {
+        s += &format!("A {x} {y}\n");
+    }
+    s
+}
+
+#[test]
+fn messages_say_what_is_wrong() {
+    let d = dir("messages");
+    let o = d.join("out");
+    let o = o.to_str().unwrap();
+    // 16. One periodic SPV cell; two points at one place, or 10⁻¹² apart (they stalled a
+    // relaxation for 86 s): named at once, for both models.
+    let one = write(&d, "one.xyz", &xyz(&[(1.0, 1.0)]));
+    refused(
+        &["inspect", &one, "--model", "spv"],
+        &["1 cells", "at least 4"],
+    );
+    for (name, dx) in [("same", 0.0), ("near", 1e-12)] {
+        let f = write(
+            &d,
+            &format!("{name}.xyz"),
+            &xyz(&[(1.0, 1.0), (1.0 + dx, 1.0), (5.0, 5.0), (5.0, 1.0)]),
+        );
+        for model in ["spv", "soft"] {
+            refused(
+                &["inspect", &f, "--model", model],
+                &["particles 0 and 1", "apart"],
+            );
+        }
+    }
+    // 17. A truncated GSD: no "line 0", what is wrong; NaN in a frame: the frame named.
+    let frames_ok = frames(4, |k| Some(0.5 * k as f64));
+    let gsd = d.join("t.gsd");
+    swirl::gsd::write_gsd(&gsd, &frames_ok, &[0, 1, 2, 3]).unwrap();
+    let bytes = std::fs::read(&gsd).unwrap();
+    let cut = write(&d, "cut.gsd", "");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    refused(&["analyse", &cut, "--out", o], &["not a complete GSD file"]);
+    assert!(!String::from_utf8_lossy(&swirl(&["analyse", &cut]).stderr).contains("line 0"));
+    let mut bad = frames_ok.clone();
+    bad[2].positions[7].x = f64::NAN;
+    swirl::gsd::write_gsd(&gsd, &bad, &[0, 1, 2, 3]).unwrap();
+    refused(
+        &["analyse", gsd.to_str().unwrap(), "--out", o],
+        &["t.gsd", "frame 2", "particle 7", "not finite"],
+    );
+    // A one-frame file: what analyse needs, not a scene key it has no flag for.
+    let mut text = String::new();
+    append_xyz_frame(&mut text, &frames_ok[0]);
+    let single = write(&d, "single.xyz", &text);
+    refused(
+        &["analyse", &single, "--out", o],
+        &["1 frame used", "at least 2"],
+    );
+    let e = String::from_utf8_lossy(&swirl(&["analyse", &single]).stderr).into_owned();
+    assert!(!e.contains("observables."), "{e}");
+    // C_vv's r_max beyond half the box: the flag named.
+    let mut text = String::new();
+    for f in &frames_ok {
+        append_xyz_frame(&mut text, f);
+    }
+    let four = write(&d, "four.xyz", &text);
+    refused(
+        &["analyse", &four, "--out", o, "--r-max", "20"],
+        &["r_max", "--r-max"],
+    );
+    // A field where nothing moves, and one that drifts as a whole.
+    for (name, vx, says) in [
+        ("still", 0.0, "nothing moves"),
+        ("drift", 1.5, "uniform drift"),
+    ] {
+        let mut csv = String::from("frame,x [um],y [um],vx [um/h],vy [um/h]\n");
+        for f in 0..20 {
+            for i in 0..8 {
+                for j in 0..8 {
+                    csv += &format!("{f},{},{},{vx},0\n", 16 * i, 16 * j);
+                }
+            }
+        }
+        let file = write(&d, &format!("{name}.csv"), &csv);
+        refused(
+            &["experiment", &file, "--frame-interval", "1", "--out", o],
+            &[says],
+        );
+    }
+    // A 5 MB line is not echoed whole.
+    let long = format!(
+        "name = \"x\"\nseed = 1\ndescription = \"{}\n",
+        "a".repeat(5_000_000)
+    );
+    let o2 = swirl(&["run", &write(&d, "long.toml", &long)]);
+    assert_eq!(o2.status.code(), Some(2));
+    assert!(o2.stderr.len() < 2000, "{} bytes of error", o2.stderr.len());
+    assert!(String::from_utf8_lossy(&o2.stderr).contains("more bytes"));
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use crate::config::{Configuration, read_configuration};
 use crate::dynamics::{Minimiser, minimise};
-use crate::geometry::{OpenPlane, PeriodicBox, Vec2};
+use crate::geometry::{Domain, OpenPlane, PeriodicBox, Vec2};
 use crate::models::{PaperBoundary, Potential, SoftDisks, Spv, SpvCells};
 use crate::modes::{DenseModes, moduli};
 // The defaults of the scene schema, so that a file inspected and a scene run agree.
@@ -154,12 +154,63 @@ impl Model {
     }
 }
 
+/// The first pair of particles closer than `1e-9` of the mean spacing `√(A/N)` (`A` the box's
+/// area, or the positions' bounding box in the open plane), by a hash grid of that cell size
+/// (O(N)): such a pair has no direction to be pushed apart (soft disks) or a Voronoi edge of no
+/// length (SPV), and a relaxation would stall on it.
+fn too_close(positions: &[Vec2], domain: Option<PeriodicBox>) -> Result<(), String> {
+    let n = positions.len();
+    let p: Vec<Vec2> = match domain {
+        Some(b) => positions.iter().map(|&r| b.wrap(r)).collect(),
+        None => positions.to_vec(),
+    };
+    let area = match domain {
+        Some(b) => b.lx() * b.ly(),
+        None => {
+            let (lo, hi) = p
+                .iter()
+                .fold((p[0], p[0]), |(lo, hi), r| (lo.inf(r), hi.sup(r)));
+            ((hi.x - lo.x) * (hi.y - lo.y)).max(f64::MIN_POSITIVE)
+        }
+    };
+    let eps = 1e-9 * (area / n as f64).sqrt();
+    let cell = |r: Vec2| ((r.x / eps).floor() as i64, (r.y / eps).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for (i, &r) in p.iter().enumerate() {
+        let (cx, cy) = cell(r);
+        for (dx, dy) in (-1..=1).flat_map(|dx| (-1..=1).map(move |dy| (dx, dy))) {
+            for &j in grid.get(&(cx + dx, cy + dy)).into_iter().flatten() {
+                let d = (p[j] - r).norm();
+                if d < eps {
+                    return Err(format!(
+                        "particles {j} and {i} are {d:.3e} apart at ({}, {}), closer than 1e-9 \
+                         of the mean spacing: two particles at one point cannot be relaxed \
+                         apart; remove or displace one of them",
+                        r.x, r.y
+                    ));
+                }
+            }
+        }
+        grid.entry((cx, cy)).or_default().push(i);
+    }
+    Ok(())
+}
+
 fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), String> {
     let domain = match a.domain.or(c.domain) {
         Some([lx, ly]) => Some(PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?),
         None => None,
     };
     let n = c.positions.len();
+    if n > 0 {
+        too_close(&c.positions, domain)?;
+    }
+    if a.model == InspectModel::Spv && domain.is_some() && n < 4 {
+        return Err(format!(
+            "{n} cells: periodic SPV needs at least 4 (fewer cells' periodic images form a \
+             lattice whose Delaunay triangulation is not unique)"
+        ));
+    }
     let e = |e: crate::models::Error| e.to_string();
     if a.model == InspectModel::Soft {
         let radii = match (&c.sizes, a.radius) {
@@ -208,8 +259,19 @@ fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBo
 }
 
 /// Runs `inspect`.
+/// A file or option refused exits with 2; a relaxation that fails with 1.
 pub fn run(a: &InspectArgs) -> ExitCode {
-    match inspect(a) {
+    let built = read_configuration(&a.config)
+        .map_err(|e| e.to_string())
+        .and_then(|c| build(a, &c).map(|(m, d)| (c, m, d)));
+    let (c, model, domain) = match built {
+        Ok(b) => b,
+        Err(m) => {
+            eprintln!("error: {m}");
+            return ExitCode::from(2);
+        }
+    };
+    match inspect(a, c, (model, domain)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(m) => {
             eprintln!("error: {m}");
@@ -218,9 +280,11 @@ pub fn run(a: &InspectArgs) -> ExitCode {
     }
 }
 
-fn inspect(a: &InspectArgs) -> Result<(), String> {
-    let c = read_configuration(&a.config).map_err(|e| e.to_string())?;
-    let (mut model, domain) = build(a, &c)?;
+fn inspect(
+    a: &InspectArgs,
+    c: Configuration,
+    (mut model, domain): (Model, Option<PeriodicBox>),
+) -> Result<(), String> {
     let mut pos = c.positions.clone();
     let n = pos.len();
     let p = model.potential();

@@ -142,11 +142,25 @@ impl Checker<'_> {
     }
 }
 
+/// A TOML error's message with every line cut to 200 characters: the parser quotes the line it
+/// stopped in, which may be megabytes long.
+pub fn syntax_message(e: &toml::de::Error) -> String {
+    const WIDTH: usize = 200;
+    e.to_string()
+        .lines()
+        .map(|l| match l.char_indices().nth(WIDTH) {
+            Some((at, _)) => format!("{}… ({} more bytes)", &l[..at], l.len() - at),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Parses and checks a scene; `file` names it in errors.
 pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
     let raw: RawScene = toml::from_str(text).map_err(|e| SceneError::Syntax {
         file: file.to_string(),
-        message: e.to_string(),
+        message: syntax_message(&e),
     })?;
     let c = Checker { file };
     c.file_name("name", &raw.name)?;

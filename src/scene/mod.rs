@@ -33,6 +33,7 @@
 mod analyse;
 mod build;
 mod check;
+pub use check::syntax_message;
 mod frames;
 mod matched;
 mod observe;

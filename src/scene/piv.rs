@@ -354,7 +354,7 @@ impl PivScene {
     pub fn from_toml(text: &str, file: &str) -> Result<Self, SceneError> {
         let s: PivScene = toml::from_str(text).map_err(|e| SceneError::Syntax {
             file: file.into(),
-            message: e.to_string(),
+            message: super::check::syntax_message(&e),
         })?;
         let c = super::check::Checker { file };
         c.file_name("name", &s.name)?;
@@ -872,7 +872,37 @@ pub fn load_piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Un
             ),
         });
     }
+    still_or_uniform(&series, &scene.name)?;
     Ok((series, units))
+}
+
+/// Refuses a series in which nothing moves (every vector zero) or everything moves alike (each
+/// frame's vectors equal to their mean): the correlations of velocity fluctuations are then
+/// empty, and every fit would fail with a zero scale.
+fn still_or_uniform(series: &FieldSeries, name: &str) -> Result<(), SceneError> {
+    let (mut moving, mut varying) = (false, false);
+    for f in series.frames() {
+        let v: Vec<swirl_geometry::Vec2> = (0..f.velocity().len())
+            .filter(|&k| f.is_valid(k))
+            .map(|k| f.velocity()[k])
+            .collect();
+        moving |= v.iter().any(|u| u.x != 0.0 || u.y != 0.0);
+        varying |= v.iter().any(|&u| u != v[0]);
+    }
+    let what = match (moving, varying) {
+        (false, _) => "every vector of every frame is zero: nothing moves",
+        (true, false) => {
+            "every frame's vectors are equal (a uniform drift): no fluctuation is left to \
+             correlate once each frame's mean velocity is removed"
+        }
+        _ => return Ok(()),
+    };
+    Err(SceneError::Value {
+        file: name.into(),
+        key: "piv (the series)".into(),
+        value: format!("{} frames", series.frames().len()),
+        allowed: format!("{what}; check the file's velocity columns and units"),
+    })
 }
 
 fn piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {

@@ -112,7 +112,7 @@ impl SweepSpec {
         let raw: RawSpec = toml::from_str(text).map_err(|e| SweepError::Spec {
             file: file.clone(),
             key: "(syntax)".into(),
-            what: e.to_string(),
+            what: crate::scene::syntax_message(&e),
         })?;
         let bad = |key: &str, what: String| SweepError::Spec {
             file: file.clone(),
