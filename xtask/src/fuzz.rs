@@ -1,5 +1,6 @@
 //! `cargo xtask fuzz [--cases N | --quick]`: property-based fuzzing of every reader (scenes,
-//! configurations, trajectories, PIV CSV, PIVlab ASCII, OpenPIV text, ImageJ PIV) with
+//! configurations, trajectories, PIV CSV, PIVlab ASCII, OpenPIV text, ImageJ PIV, the PIV folder
+//! formats, sweep specs and memory-bounded cases: `fuzz_more`) with
 //! proptest — arbitrary bytes, and mutations of valid
 //! files (truncation, deleted and duplicated lines, swapped columns, NaN/inf/huge/garbage tokens,
 //! duplicated keys). Counts panics (must be 0) and rejections that fail to name the file and the
@@ -48,11 +49,11 @@ const PIVLAB: &str = "PIVlab, ASCII chart output - 16-Dec-2026\nFRAME: 1, filena
 const OPENPIV: &str = "# x\ty\tu\tv\tflags\tmask\n1.6000e+01\t1.6000e+01\t2.0000e+00\t-1.0000e+00\t0.0000e+00\t0.0000e+00\n4.8000e+01\t1.6000e+01\t9.0000e+00\t9.0000e+00\t1.0000e+00\t0.0000e+00\n1.6000e+01\t4.8000e+01\t0.0000e+00\t0.0000e+00\t0.0000e+00\t1.0000e+00\n";
 
 /// One reader: its name, a valid file, the file name it is given, and the call.
-struct Reader {
-    name: &'static str,
-    valid: &'static str,
-    file: &'static str,
-    read: fn(&str, &str) -> Result<(), String>,
+pub(crate) struct Reader {
+    pub(crate) name: &'static str,
+    pub(crate) valid: &'static str,
+    pub(crate) file: &'static str,
+    pub(crate) read: fn(&str, &str) -> Result<(), String>,
 }
 
 fn readers() -> Vec<Reader> {
@@ -97,6 +98,7 @@ fn readers() -> Vec<Reader> {
         },
     ];
     all.extend(piv_readers());
+    all.extend(crate::fuzz_more::readers());
     all
 }
 
@@ -327,8 +329,11 @@ fn fuzz_reader(r: &Reader, cases: u32) -> Result<Row, String> {
             Ok(Ok(())) => row.accepted += 1,
             Ok(Err(msg)) => {
                 row.rejected += 1;
-                // The file, and where in it: a line (readers, TOML syntax) or a key.
-                let located = msg.contains("line") || msg.contains('`');
+                // The file, and where in it: a line (readers, TOML syntax), a key, a frame or
+                // particle, or the file as a whole.
+                let located = ["line", "`", "frame", "particle", "the file"]
+                    .iter()
+                    .any(|w| msg.contains(w));
                 if !msg.contains(r.file) || !located {
                     row.unnamed_rejections += 1;
                     row.example_unnamed.get_or_insert(msg);
@@ -371,6 +376,9 @@ pub fn run(args: &[String]) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // The memory-bounded cases refuse above 1 GB, whatever the machine (set before any thread).
+    // SAFETY: no other thread runs yet.
+    unsafe { std::env::set_var(swirl::memory::ENV, "1G") };
     // Panics are counted, not printed.
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));

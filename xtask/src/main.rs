@@ -15,6 +15,7 @@
 mod criterion;
 mod fuzz;
 mod fuzz_gsd;
+mod fuzz_more;
 mod report;
 
 use std::process::ExitCode;
