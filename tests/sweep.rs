@@ -297,3 +297,43 @@ fn killed_sweeps_resume_to_the_uninterrupted_table_and_failures_are_reported() {
     assert_eq!(out.matches(" done ").count(), 4, "{out}");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Two `sweep run --local` started at once on a fresh folder (each plans and writes the
+/// manifest through its own temporary): both finish, the runs split between them, and the
+/// merged table equals that of one run alone.
+#[test]
+fn two_local_runs_at_once_share_a_fresh_folder() {
+    let d = dir("twice");
+    let spec_path = d.join("small.toml");
+    std::fs::write(&spec_path, spec(false)).unwrap();
+    let s = spec_path.to_str().unwrap();
+    let (one, both) = (d.join("one"), d.join("both"));
+    let b = both.to_str().unwrap();
+    let start = || {
+        Command::new(env!("CARGO_BIN_EXE_swirl"))
+            .args(["sweep", "run", s, "--out", b, "--local"])
+            .env_remove("SWIRL_PAUSE_AT")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (p, q) = (start(), start());
+    for c in [p, q] {
+        let o = c.wait_with_output().unwrap();
+        let text =
+            String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{text}");
+    }
+    let (ok, out) = swirl(&["run", s, "--out", one.to_str().unwrap(), "--local"], None);
+    assert!(ok, "{out}");
+    for root in [&one, &both] {
+        assert!(swirl(&["merge", s, "--out", root.to_str().unwrap()], None).0);
+    }
+    let (fa, fb) = (files(&one), files(&both));
+    assert_eq!(fa.len(), fb.len());
+    for ((na, xa), (_, xb)) in fa.iter().zip(&fb) {
+        assert!(xa == xb, "{na} differs between one run and two at once");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
