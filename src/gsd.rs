@@ -343,25 +343,7 @@ impl Reader<'_> {
             .is_none_or(|p| p.first() != Some(&0));
         let exact_box = self.scalars::<f64>("log/configuration/box_f64")?;
         let schema_box = self.scalars::<f32>("configuration/box")?;
-        if let Some(b) = &schema_box
-            && let Some(t) = b.get(3..6).filter(|t| t.iter().any(|&x| x != 0.0))
-        {
-            return Err(format!(
-                "configuration/box has tilt factors xy = {}, xz = {}, yz = {}: a tilted box is \
-                 not supported (swirl's periodic boxes are rectangular)",
-                t[0], t[1], t[2]
-            )
-            .into());
-        }
-        if let Some(d) = self.scalars::<u8>("configuration/dimensions")?
-            && d.first().is_some_and(|&d| d != 2)
-        {
-            return Err(format!(
-                "configuration/dimensions = {}: swirl analyses 2-D frames only",
-                d[0]
-            )
-            .into());
-        }
+        self.flat_2d(schema_box.as_deref())?;
         let side = match (exact_box, schema_box) {
             (Some(b), _) if b.len() == 2 => Some([b[0], b[1]]),
             (_, Some(b)) if b.len() >= 2 => Some([f64::from(b[0]), f64::from(b[1])]),
@@ -384,6 +366,30 @@ impl Reader<'_> {
             count("log/particles/swirl_id", ids.len())?;
         }
         Ok((frame, step))
+    }
+
+    /// Refuses a tilted box and a frame that is not 2-D (`configuration/dimensions`).
+    fn flat_2d(&self, schema_box: Option<&[f32]>) -> Result<(), Failure> {
+        if let Some(b) = schema_box
+            && let Some(t) = b.get(3..6).filter(|t| t.iter().any(|&x| x != 0.0))
+        {
+            return Err(format!(
+                "configuration/box has tilt factors xy = {}, xz = {}, yz = {}: a tilted box is \
+                 not supported (swirl's periodic boxes are rectangular)",
+                t[0], t[1], t[2]
+            )
+            .into());
+        }
+        if let Some(d) = self.scalars::<u8>("configuration/dimensions")?
+            && d.first().is_some_and(|&d| d != 2)
+        {
+            return Err(format!(
+                "configuration/dimensions = {}: swirl analyses 2-D frames only",
+                d[0]
+            )
+            .into());
+        }
+        Ok(())
     }
 
     /// Each particle's type name (`A` when the file names none, as HOOMD does).

@@ -9,7 +9,7 @@ use crate::scene::{
     Analysis, CorrelationSettings, HistogramSettings, LagSettings, Observables, StructureSettings,
     analyse_trajectory,
 };
-use crate::trajectory::read_trajectory;
+use crate::trajectory::{Frame, read_trajectory};
 
 /// `swirl analyse TRAJ… [options]`: the observables of a trajectory in `runs/analyse/STEM`
 /// unless `--out` (CSVs, `results.json`, SVG plots).
@@ -134,20 +134,7 @@ pub fn run(a: &AnalyseArgs) -> ExitCode {
 
 fn analyse(a: &AnalyseArgs) -> Result<(), String> {
     let (mut frames, steps) = read_trajectory(&a.files).map_err(|e| e.to_string())?;
-    if let (Some(dt), Some(steps)) = (a.dt, &steps) {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(format!("--dt {dt}: must be finite and > 0"));
-        }
-        for (f, &s) in frames.iter_mut().zip(steps) {
-            f.time.get_or_insert(s as f64 * dt);
-        }
-    } else if a.dt.is_some() {
-        return Err("--dt applies to GSD files (their steps); give --frame-interval".into());
-    } else if let Some(steps) = &steps
-        && frames.iter().all(|f| f.time.is_none())
-    {
-        uneven_steps(steps, a)?;
-    }
+    frame_times(a, &mut frames, steps.as_deref())?;
     let used = frames.len().div_ceil(a.every.max(1));
     if used < 2 {
         return Err(format!(
@@ -250,6 +237,25 @@ fn with_flags(e: crate::scene::SceneError) -> String {
         Some((_, flag)) if !e.to_string().contains(flag) => format!("{e} (set by {flag})"),
         _ => e.to_string(),
     }
+}
+
+/// The frames' times from a GSD's steps and `--dt`; a GSD without both must have even steps.
+fn frame_times(a: &AnalyseArgs, frames: &mut [Frame], steps: Option<&[u64]>) -> Result<(), String> {
+    if let (Some(dt), Some(steps)) = (a.dt, steps) {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(format!("--dt {dt}: must be finite and > 0"));
+        }
+        for (f, &s) in frames.iter_mut().zip(steps) {
+            f.time.get_or_insert(s as f64 * dt);
+        }
+    } else if a.dt.is_some() {
+        return Err("--dt applies to GSD files (their steps); give --frame-interval".into());
+    } else if let Some(steps) = steps
+        && frames.iter().all(|f| f.time.is_none())
+    {
+        uneven_steps(steps, a)?;
+    }
+    Ok(())
 }
 
 /// A GSD that logs no time and no `--dt`: its frames are counted as frames, which needs their

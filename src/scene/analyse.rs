@@ -85,25 +85,7 @@ pub fn analyse_trajectory(
     let (dt, time_unit) = interval(&used, analysis)?;
     let scene = stand_in(analysis, &layout, used.len(), dt);
     observables(&c, &scene.observables, &scene.dynamics)?;
-    let lattice = match (&scene.observables.velocity_structure, layout.domain) {
-        (Some(s), Some(b)) => {
-            let (bytes, what) =
-                super::check::lattice_bytes(layout.cells as f64, b.lx() * b.ly(), s.q_max);
-            crate::memory::check(bytes).map_err(|e| {
-                let key = "observables.velocity_structure.q_max (--q-max, in the box of --box)";
-                c.fail(key, what, &format!("G(q) {e}"))
-            })?;
-            Some(QLattice::new(&b, s.q_max)?)
-        }
-        (Some(_), None) => {
-            return Err(c.fail(
-                "observables.velocity_structure",
-                "(set)",
-                "needs a periodic box: the frames state none, so give one (--box LX,LY)",
-            ));
-        }
-        _ => None,
-    };
+    let lattice = lattice(&c, &scene, &layout)?;
     let work = out.join(".work");
     std::fs::create_dir_all(&work).map_err(|e| super::output::io_err(&work, e))?;
     let mut store = FrameStore::create(&work.join("frames.bin"), layout.cells, false)?;
@@ -144,6 +126,31 @@ pub fn analyse_trajectory(
     let json = serde_json::to_string_pretty(&res)?;
     super::output::write_atomic(&out.join("results.json"), json.as_bytes())?;
     Ok(res)
+}
+
+/// The q lattice of G(q) in the frames' box, its tables checked against the memory limit.
+fn lattice(c: &Checker, scene: &Scene, layout: &Layout) -> Result<Option<QLattice>, SceneError> {
+    Ok(
+        match (&scene.observables.velocity_structure, layout.domain) {
+            (Some(s), Some(b)) => {
+                let (bytes, what) =
+                    super::check::lattice_bytes(layout.cells as f64, b.lx() * b.ly(), s.q_max);
+                crate::memory::check(bytes).map_err(|e| {
+                    let key = "observables.velocity_structure.q_max (--q-max, in the box of --box)";
+                    c.fail(key, what, &format!("G(q) {e}"))
+                })?;
+                Some(QLattice::new(&b, s.q_max)?)
+            }
+            (Some(_), None) => {
+                return Err(c.fail(
+                    "observables.velocity_structure",
+                    "(set)",
+                    "needs a periodic box: the frames state none, so give one (--box LX,LY)",
+                ));
+            }
+            _ => None,
+        },
+    )
 }
 
 /// The particles every frame shares.

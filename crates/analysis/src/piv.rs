@@ -408,24 +408,13 @@ fn data_row(
 /// 24 B per row).
 pub const PIV_MIN_FILL: f64 = 0.25;
 
-/// The rows on their grid, one field per frame (missing vectors NaN); every frame from the
-/// first to the last present, no vector given twice.
-fn fields(rows: &[Row], file: &str) -> Result<Vec<VelocityField>, Error> {
-    let points: Vec<(f64, f64, usize)> = rows.iter().map(|r| (r.1, r.2, r.4)).collect();
-    let (ax, ay) = grid(&points, file)?;
-    let first = rows.iter().map(|r| r.0).min().unwrap_or(0);
-    let last = rows.iter().map(|r| r.0).max().unwrap_or(0);
-    let frames = (last - first + 1) as usize;
-    if frames > rows.len() {
-        return Err(parse_error(
-            file,
-            rows[0].4,
-            format!(
-                "frames {first} to {last} but only {} rows: frames are missing",
-                rows.len()
-            ),
-        ));
-    }
+/// Refuses rows that fill less than [`PIV_MIN_FILL`] of the grid's points over `frames`.
+fn check_fill(
+    rows: &[Row],
+    frames: usize,
+    (ax, ay): (&Axis, &Axis),
+    file: &str,
+) -> Result<(), Error> {
     let slots = frames as f64 * ax.count as f64 * ay.count as f64;
     if (rows.len() as f64) < PIV_MIN_FILL * slots {
         return Err(parse_error(
@@ -445,6 +434,28 @@ fn fields(rows: &[Row], file: &str) -> Result<Vec<VelocityField>, Error> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// The rows on their grid, one field per frame (missing vectors NaN); every frame from the
+/// first to the last present, no vector given twice.
+fn fields(rows: &[Row], file: &str) -> Result<Vec<VelocityField>, Error> {
+    let points: Vec<(f64, f64, usize)> = rows.iter().map(|r| (r.1, r.2, r.4)).collect();
+    let (ax, ay) = grid(&points, file)?;
+    let first = rows.iter().map(|r| r.0).min().unwrap_or(0);
+    let last = rows.iter().map(|r| r.0).max().unwrap_or(0);
+    let frames = (last - first + 1) as usize;
+    if frames > rows.len() {
+        return Err(parse_error(
+            file,
+            rows[0].4,
+            format!(
+                "frames {first} to {last} but only {} rows: frames are missing",
+                rows.len()
+            ),
+        ));
+    }
+    check_fill(rows, frames, (&ax, &ay), file)?;
     let cells = ax.count * ay.count;
     let mut data = vec![Vec2::new(f64::NAN, f64::NAN); frames * cells];
     let mut seen = vec![0usize; frames * cells];
