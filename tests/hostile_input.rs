@@ -228,6 +228,22 @@ fn experiment_refuses_series_before_writing_and_keeps_series_apart() {
         report.contains("A-series") && report.contains("B-series"),
         "{report}"
     );
+    // 9. Another experiment into the same folder: the series it does not write are gone, a
+    // folder it never wrote is kept.
+    std::fs::create_dir_all(out.join("mine")).unwrap();
+    let args = run(&[&good], &[]);
+    let o = Command::new(env!("CARGO_BIN_EXE_swirl"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert_ne!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.join("good/results.json").exists() && out.join("mine").exists());
+    assert!(!out.join("A-series").exists() && !out.join("B-series").exists());
     std::fs::remove_dir_all(&d).unwrap();
 }
 

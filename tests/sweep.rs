@@ -309,6 +309,22 @@ fn two_local_runs_at_once_share_a_fresh_folder() {
     let s = spec_path.to_str().unwrap();
     let (one, both) = (d.join("one"), d.join("both"));
     let b = both.to_str().unwrap();
+    // Without a timing trial there is no estimate, and plan says so (not 0 core-hours).
+    let (ok, out) = swirl(
+        &[
+            "plan",
+            s,
+            "--out",
+            d.join("plan").to_str().unwrap(),
+            "--trial",
+            "0",
+        ],
+        None,
+    );
+    assert!(
+        ok && out.contains("no cost estimate") && !out.contains("core-hours"),
+        "{out}"
+    );
     let start = || {
         Command::new(env!("CARGO_BIN_EXE_swirl"))
             .args(["sweep", "run", s, "--out", b, "--local"])

@@ -166,6 +166,26 @@ fn series_names(files: &[PathBuf]) -> Result<Vec<String>, String> {
         .collect())
 }
 
+/// Makes `out` hold this run's series only: the series folders an earlier `experiment` listed
+/// in `out/series.json` and this one does not write are removed (nothing it did not write is
+/// touched), and `series.json` lists `names`.
+fn claim_folder(out: &Path, names: &[String]) -> Result<(), String> {
+    let list = out.join("series.json");
+    let earlier: Vec<String> = std::fs::read_to_string(&list)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
+    for old in earlier.iter().filter(|o| !names.contains(o)) {
+        // A listed name is one path component (series_names), never `..` or absolute.
+        if Path::new(old).components().count() == 1 && !old.starts_with('.') {
+            let _ = std::fs::remove_dir_all(out.join(old));
+        }
+    }
+    let text = serde_json::to_string_pretty(names).map_err(|e| e.to_string())?;
+    super::report::write_atomic(&list, text.as_bytes())
+        .map_err(|e| format!("{}: {e}", list.display()))
+}
+
 /// The checked scene of every series, read once to refuse a bad one before anything is
 /// written.
 fn plan(a: &ExperimentArgs) -> Result<Vec<(String, PivScene)>, String> {
@@ -312,6 +332,8 @@ fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bo
         .clone()
         .unwrap_or_else(|| super::report::output_root().join("experiment"));
     let ratio = a.moduli_from.as_deref().map(measured_ratio).transpose()?;
+    let names: Vec<String> = planned.iter().map(|(n, _)| n.clone()).collect();
+    claim_folder(&out, &names)?;
     let mut done: Vec<Done> = Vec::new();
     for (file, (stem, s)) in a.files.iter().zip(planned) {
         let dir = out.join(&stem);
