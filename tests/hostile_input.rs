@@ -375,6 +375,27 @@ fn messages_say_what_is_wrong() {
             );
         }
     }
+    // Four disks in a box of side 10⁶: the neighbour grid follows the points (it asked for
+    // 756 GB of cells and aborted); the modes then find no rigid network and say so.
+    let four = write(
+        &d,
+        "four.xyz",
+        &xyz(&[(1.0, 1.0), (5.0, 5.0), (5.0, 1.0), (1.0, 5.0)]),
+    );
+    let args = [
+        "inspect",
+        &four,
+        "--model",
+        "soft",
+        "--box",
+        "1e6,1e6",
+        "--predict",
+        "gq",
+    ];
+    let o3 = swirl(&args);
+    let e = String::from_utf8_lossy(&o3.stderr);
+    assert_eq!(o3.status.code(), Some(1), "{e}");
+    assert!(e.contains("no rigid network"), "{e}");
     // 17. A truncated GSD: no "line 0", what is wrong; NaN in a frame: the frame named.
     let frames_ok = frames(4, |k| Some(0.5 * k as f64));
     let gsd = d.join("t.gsd");

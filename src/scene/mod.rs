@@ -33,6 +33,7 @@
 mod analyse;
 mod build;
 mod check;
+pub(crate) use check::lattice_bytes;
 pub use check::syntax_message;
 mod frames;
 mod matched;

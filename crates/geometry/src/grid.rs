@@ -15,20 +15,29 @@ pub(crate) struct CellGrid {
 
 impl CellGrid {
     /// Cells of side ≥ `cell`. A periodic box's sides are cut into whole cells, at most `cap` a
-    /// side (`None` below `min` a side: the caller's brute-force search). In the open plane: the
+    /// side and `most` in all (`None` below `min` a side: the caller's brute-force search). In the open plane: the
     /// points' bounding box, with cells doubled until there are at most ~4 per point, so that a
     /// sparse or very elongated cloud cannot ask for a huge grid.
     pub(crate) fn new(
         periods: Option<[f64; 2]>,
         positions: &[Vec2],
         cell: f64,
-        [min, cap]: [usize; 2],
+        [min, cap, most]: [usize; 3],
     ) -> Option<Self> {
         if let Some([lx, ly]) = periods {
-            let nx = ((lx / cell).floor() as usize).min(cap);
-            let ny = ((ly / cell).floor() as usize).min(cap);
+            let mut nx = ((lx / cell).floor() as usize).min(cap);
+            let mut ny = ((ly / cell).floor() as usize).min(cap);
             if nx < min || ny < min {
                 return None;
+            }
+            // A sparse box (few points, huge sides): fewer, larger cells, at most `most` in
+            // all, so that the grid's memory follows the points and not the box.
+            while nx as f64 * ny as f64 > most.max(min * min) as f64 {
+                if nx >= ny {
+                    nx = (nx / 2).max(min);
+                } else {
+                    ny = (ny / 2).max(min);
+                }
             }
             return Some(Self {
                 origin: Vec2::zeros(),

@@ -197,7 +197,13 @@ impl NeighbourList {
         }
         let range = self.range();
         // Cells of side ≥ the range, at least 3 a side in a periodic box.
-        let Some(g) = CellGrid::new(domain.periods(), positions, range, [3, usize::MAX]) else {
+        let Some(g) = CellGrid::new(
+            domain.periods(),
+            positions,
+            range,
+            // At most ~4 cells a point: a sparse box's grid follows its points, not its area.
+            [3, usize::MAX, 4 * positions.len() + 16],
+        ) else {
             self.scratch.clear();
             push_brute_force(domain, positions, range, &mut self.scratch);
             self.found = self.scratch.len();

@@ -276,7 +276,7 @@ impl PairVisitor {
         // Cells of side ≥ r_max/SUB (at most 4096 a side), at least 2·SUB + 1 a side in a
         // periodic box (else one row per point, by minimum image).
         let cell = r_max / SUB as f64;
-        let Some(g) = CellGrid::new(periods, &pts, cell, [2 * SUB + 1, 1 << 12]) else {
+        let Some(g) = CellGrid::new(periods, &pts, cell, [2 * SUB + 1, 1 << 12, usize::MAX]) else {
             return Ok(CellBlocks {
                 sorted: &[],
                 start: &[],
