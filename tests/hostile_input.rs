@@ -157,6 +157,16 @@ fn piv_csv(frames: usize, n: usize) -> String {
     s
 }
 
+/// Not refused: the command ran (its fits may fail on these random fields, exit 1).
+fn accepted(args: &[String]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_swirl"))
+        .args(args)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(2), "{err}");
+}
+
 #[test]
 fn experiment_refuses_series_before_writing_and_keeps_series_apart() {
     let d = dir("experiment");
@@ -209,17 +219,7 @@ fn experiment_refuses_series_before_writing_and_keeps_series_apart() {
         write(&d, "A/series.csv", &piv_csv(60, 10)),
         write(&d, "B/series.csv", &piv_csv(60, 10)),
     );
-    let args = run(&[&a, &b], &[]);
-    let o = Command::new(env!("CARGO_BIN_EXE_swirl"))
-        .args(&args)
-        .output()
-        .unwrap();
-    assert_ne!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    accepted(&run(&[&a, &b], &[]));
     for name in ["A-series", "B-series"] {
         assert!(out.join(name).join("results.json").exists(), "{name}");
     }
@@ -231,17 +231,7 @@ fn experiment_refuses_series_before_writing_and_keeps_series_apart() {
     // 9. Another experiment into the same folder: the series it does not write are gone, a
     // folder it never wrote is kept.
     std::fs::create_dir_all(out.join("mine")).unwrap();
-    let args = run(&[&good], &[]);
-    let o = Command::new(env!("CARGO_BIN_EXE_swirl"))
-        .args(&args)
-        .output()
-        .unwrap();
-    assert_ne!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    accepted(&run(&[&good], &[]));
     assert!(out.join("good/results.json").exists() && out.join("mine").exists());
     assert!(!out.join("A-series").exists() && !out.join("B-series").exists());
     std::fs::remove_dir_all(&d).unwrap();

@@ -13,6 +13,7 @@
 mod analyse;
 mod bench;
 mod experiment;
+mod experiment_series;
 mod inspect;
 mod inspect_predict;
 pub mod plot;

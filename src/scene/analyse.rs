@@ -133,8 +133,11 @@ fn lattice(c: &Checker, scene: &Scene, layout: &Layout) -> Result<Option<QLattic
     Ok(
         match (&scene.observables.velocity_structure, layout.domain) {
             (Some(s), Some(b)) => {
-                let (bytes, what) =
-                    super::check::lattice_bytes(layout.cells as f64, b.lx() * b.ly(), s.q_max);
+                let (bytes, what) = super::memory_check::lattice_bytes(
+                    layout.cells as f64,
+                    b.lx() * b.ly(),
+                    s.q_max,
+                );
                 crate::memory::check(bytes).map_err(|e| {
                     let key = "observables.velocity_structure.q_max (--q-max, in the box of --box)";
                     c.fail(key, what, &format!("G(q) {e}"))

@@ -33,8 +33,9 @@
 mod analyse;
 mod build;
 mod check;
-pub(crate) use check::lattice_bytes;
+mod memory_check;
 pub use check::syntax_message;
+pub(crate) use memory_check::lattice_bytes;
 mod frames;
 mod matched;
 mod observe;

@@ -178,3 +178,38 @@ pub(crate) fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneErro
     }
     Ok(())
 }
+
+/// Removes the outputs an earlier run of another scene (or an edited one) left in its folder
+/// `out`, which held its `.work/scene.json`, so that the folder holds exactly the run that
+/// writes it: `results.json`, `timing.json`, every `.csv` and `.xyz` at the top and every `.svg`
+/// in `plots/` (the names a run writes; nothing else is touched).
+pub(crate) fn remove_stale_outputs(out: &Path) -> Result<(), SceneError> {
+    let sweep = |dir: &Path, exts: &[&str]| -> Result<(), SceneError> {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return Ok(());
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            let ext = p.extension().and_then(|x| x.to_str()).unwrap_or("");
+            let name = p.file_name().and_then(|x| x.to_str()).unwrap_or("");
+            let ours = exts.contains(&ext) || name == "results.json" || name == "timing.json";
+            if ours && p.is_file() {
+                std::fs::remove_file(&p).map_err(|e| io_err(&p, e))?;
+            }
+        }
+        Ok(())
+    };
+    sweep(out, &["csv", "xyz"])?;
+    sweep(&out.join("plots"), &["svg"])
+}
+
+/// After a run that failed (not one that was killed, and not a file error, whose checkpoint a
+/// retry resumes from): its working files are dropped, and `out` too when nothing else is in
+/// it, so that a refused run leaves nothing behind.
+pub(crate) fn clean_after_failure(out: &Path, error: &SceneError) {
+    if matches!(error, SceneError::Io { .. }) {
+        return;
+    }
+    let _ = std::fs::remove_dir_all(out.join(".work"));
+    let _ = std::fs::remove_dir(out);
+}

@@ -31,7 +31,7 @@ struct WorkFiles {
 
 impl WorkFiles {
     /// Creates `out/.work`; if it holds another scene's files (or an edited one's), they are
-    /// dropped with that run's outputs ([`remove_stale_outputs`]) and the run starts over.
+    /// dropped with that run's outputs ([`super::output::remove_stale_outputs`]) and the run starts over.
     fn open(out: &Path, scene: &Scene) -> Result<Self, SceneError> {
         let work = out.join(".work");
         let earlier = work.join("scene.json").exists();
@@ -51,7 +51,7 @@ impl WorkFiles {
                 let _ = std::fs::remove_file(f);
             }
             if earlier {
-                remove_stale_outputs(out)?;
+                super::output::remove_stale_outputs(out)?;
             }
             write_atomic(&fingerprint, this.as_bytes())?;
         }
@@ -135,41 +135,6 @@ impl WorkFiles {
             }
         }
     }
-}
-
-/// Removes the outputs an earlier run of another scene (or an edited one) left in its folder
-/// `out`, which held its `.work/scene.json`, so that the folder holds exactly the run that
-/// writes it: `results.json`, `timing.json`, every `.csv` and `.xyz` at the top and every `.svg`
-/// in `plots/` (the names a run writes; nothing else is touched).
-fn remove_stale_outputs(out: &Path) -> Result<(), SceneError> {
-    let sweep = |dir: &Path, exts: &[&str]| -> Result<(), SceneError> {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return Ok(());
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            let ext = p.extension().and_then(|x| x.to_str()).unwrap_or("");
-            let name = p.file_name().and_then(|x| x.to_str()).unwrap_or("");
-            let ours = exts.contains(&ext) || name == "results.json" || name == "timing.json";
-            if ours && p.is_file() {
-                std::fs::remove_file(&p).map_err(|e| io_err(&p, e))?;
-            }
-        }
-        Ok(())
-    };
-    sweep(out, &["csv", "xyz"])?;
-    sweep(&out.join("plots"), &["svg"])
-}
-
-/// After a run that failed (not one that was killed, and not a file error, whose checkpoint a
-/// retry resumes from): its working files are dropped, and `out` too when nothing else is in
-/// it, so that a refused run leaves nothing behind.
-fn clean_after_failure(out: &Path, error: &SceneError) {
-    if matches!(error, SceneError::Io { .. }) {
-        return;
-    }
-    let _ = std::fs::remove_dir_all(out.join(".work"));
-    let _ = std::fs::remove_dir(out);
 }
 
 /// Where a run starts: its state, its snapshot stream, the step it resumed from, and the
@@ -457,7 +422,7 @@ fn packed(scene: &Scene, stages: &mut Stages) -> Result<(build::Packing, (f64, f
 }
 
 /// [`run_scene`], telling `monitor` its progress and its notes as they are known. A run that
-/// fails leaves no working files ([`clean_after_failure`]).
+/// fails leaves no working files ([`super::output::clean_after_failure`]).
 pub fn run_scene_with(
     scene: &Scene,
     out: &Path,
@@ -465,7 +430,7 @@ pub fn run_scene_with(
 ) -> Result<RunResults, SceneError> {
     let r = run_scene_in(scene, out, monitor);
     if let Err(e) = &r {
-        clean_after_failure(out, e);
+        super::output::clean_after_failure(out, e);
     }
     r
 }
