@@ -3,8 +3,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use swirl::geometry::Vec2;
-use swirl::gsd::{read_gsd, write_gsd};
-use swirl::trajectory::Frame;
+use swirl::io::Frame;
+use swirl::io::gsd::{read_gsd, write_gsd};
 
 const N: usize = 1_000_000;
 

@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let (domain, mut positions, radii): (PeriodicBox, Vec<Vec2>, Vec<f64>) = match args.get(1) {
         Some(path) => {
-            let c = swirl::config::read_configuration(path.as_ref())?;
+            let c = swirl::io::config::read_configuration(path.as_ref())?;
             let (lx, ly): (f64, f64) = (args[2].parse()?, args[3].parse()?);
             let radii = c.sizes.ok_or("the file gives no radius column")?;
             (PeriodicBox::new(lx, ly)?, c.positions, radii)

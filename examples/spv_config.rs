@@ -32,14 +32,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let (config, lx, ly) = match args.get(1) {
         Some(path) => (
-            swirl::config::read_configuration(path.as_ref())?,
+            swirl::io::config::read_configuration(path.as_ref())?,
             args[2].parse()?,
             args[3].parse()?,
         ),
         None => {
             let (text, l) = samos_frame();
             (
-                swirl::config::parse_configuration(&text, "built-in SAMoS frame")?,
+                swirl::io::config::parse_configuration(&text, "built-in SAMoS frame")?,
                 l,
                 l,
             )

@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use swirl::geometry::Vec2;
+use swirl::io::{Frame, trajectory::read_trajectory};
 use swirl::scene::{
     Analysis, LagSettings, Observables, Scene, SceneError, analyse_trajectory, run_scene,
 };
-use swirl::trajectory::{Frame, read_trajectory};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("swirl-analyse-{name}-{}", std::process::id()));
@@ -225,7 +225,7 @@ fn the_command_reads_xyz_and_samos_frames() {
         .iter()
         .enumerate()
         .map(|(k, f)| {
-            swirl::trajectory::append_xyz_frame(&mut xyz, f);
+            swirl::io::xyz::append_xyz_frame(&mut xyz, f);
             let mut t = String::from("# id type x y vx vy\n");
             for (i, (r, v)) in f
                 .positions

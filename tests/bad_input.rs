@@ -1818,8 +1818,14 @@ fn the_table_covers_every_entry_point() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("crates");
     let mut missing = Vec::new();
     for krate in std::fs::read_dir(&root).unwrap() {
-        let src = krate.unwrap().path().join("src");
-        for file in std::fs::read_dir(&src).unwrap() {
+        let krate = krate.unwrap().path();
+        // The six libraries' entry points take numbers; the application's crates (io, scene,
+        // sweep) take files and scenes, which tests/hostile_input.rs and `cargo xtask fuzz` feed.
+        let name = krate.file_name().unwrap().to_string_lossy().into_owned();
+        if ["io", "scene", "sweep"].contains(&name.as_str()) {
+            continue;
+        }
+        for file in std::fs::read_dir(krate.join("src")).unwrap() {
             let path = file.unwrap().path();
             let text = std::fs::read_to_string(&path).unwrap();
             let mut ty = String::new();

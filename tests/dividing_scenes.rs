@@ -14,7 +14,7 @@ fn dir(tag: &str) -> PathBuf {
 
 /// A built-in scene with its run shortened to `duration` hours after a 0.5 h transient.
 fn shortened(file: &str, duration: f64) -> Scene {
-    let path = format!("{}/scenes/{file}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/crates/scene/scenes/{file}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let text = text
         .replace("duration = 40.0", &format!("duration = {duration}"))
@@ -156,8 +156,8 @@ fn a_dividing_scene_resumed_gives_the_same_bytes() {
     let gsd = Scene::from_toml(&gsd_text, "dividing.toml").unwrap();
     let g = dir("gsd");
     run_scene(&gsd, &g, &mut |_, _| {}).unwrap();
-    let xyz = swirl::trajectory::read_xyz_frames(&a.join("trajectory.xyz")).unwrap();
-    let (frames, _) = swirl::gsd::read_gsd(&g.join("trajectory.gsd")).unwrap();
+    let xyz = swirl::io::xyz::read_xyz_frames(&a.join("trajectory.xyz")).unwrap();
+    let (frames, _) = swirl::io::gsd::read_gsd(&g.join("trajectory.gsd")).unwrap();
     assert_eq!(frames.len(), xyz.len());
     for (x, y) in xyz.iter().zip(&frames) {
         assert_eq!(
@@ -182,7 +182,7 @@ fn a_dividing_scene_resumed_gives_the_same_bytes() {
 /// stable ids (distinct), radii and polarities; the tracers lead every frame with the same ids;
 /// the number of cells changes from frame to frame.
 fn trajectory_of_dividing_cells(out: &std::path::Path, r: &swirl::scene::RunResults) {
-    let frames = swirl::trajectory::read_xyz_frames(&out.join("trajectory.xyz")).unwrap();
+    let frames = swirl::io::xyz::read_xyz_frames(&out.join("trajectory.xyz")).unwrap();
     let p = r.population.unwrap();
     assert_eq!(frames.len() as u64, r.snapshots.div_ceil(5));
     let tracers: Vec<u64> = frames[0].ids.as_ref().unwrap()[..p.tracers].to_vec();

@@ -5,8 +5,8 @@
 
 use hoomd_gsd::file_layer::{GsdFile, Mode};
 use swirl::geometry::Vec2;
-use swirl::gsd::{read_gsd, write_gsd};
-use swirl::trajectory::Frame;
+use swirl::io::Frame;
+use swirl::io::gsd::{read_gsd, write_gsd};
 
 fn frames() -> Vec<Frame> {
     let mk = |k: usize| {
@@ -173,7 +173,7 @@ fn a_scene_writes_the_same_trajectory_as_gsd_and_as_xyz() {
     };
     let res = run(&toml(""), "xyz");
     run(&toml(", format = \"gsd\""), "gsd");
-    let xyz = swirl::trajectory::read_xyz_frames(&d.join("xyz/trajectory.xyz")).unwrap();
+    let xyz = swirl::io::xyz::read_xyz_frames(&d.join("xyz/trajectory.xyz")).unwrap();
     let (gsd, steps) = read_gsd(&d.join("gsd/trajectory.gsd")).unwrap();
     assert_eq!(xyz.len() as u64, res.snapshots.div_ceil(2));
     assert_eq!(gsd.len(), xyz.len());

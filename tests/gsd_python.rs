@@ -9,8 +9,8 @@ use std::process::Command;
 
 use serde_json::Value;
 use swirl::geometry::Vec2;
-use swirl::gsd::{read_gsd, write_gsd};
-use swirl::trajectory::Frame;
+use swirl::io::Frame;
+use swirl::io::gsd::{read_gsd, write_gsd};
 
 const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/gsd_check.py");
 

@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 use hoomd_gsd::file_layer::GsdFile;
 use swirl::geometry::Vec2;
-use swirl::trajectory::{Frame, append_xyz_frame};
+use swirl::io::{Frame, xyz::append_xyz_frame};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("swirl-hostile-{name}-{}", std::process::id()));
@@ -389,7 +389,7 @@ fn messages_say_what_is_wrong() {
     // 17. A truncated GSD: no "line 0", what is wrong; NaN in a frame: the frame named.
     let frames_ok = frames(4, |k| Some(0.5 * k as f64));
     let gsd = d.join("t.gsd");
-    swirl::gsd::write_gsd(&gsd, &frames_ok, &[0, 1, 2, 3]).unwrap();
+    swirl::io::gsd::write_gsd(&gsd, &frames_ok, &[0, 1, 2, 3]).unwrap();
     let bytes = std::fs::read(&gsd).unwrap();
     let cut = write(&d, "cut.gsd", "");
     std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
@@ -397,7 +397,7 @@ fn messages_say_what_is_wrong() {
     assert!(!String::from_utf8_lossy(&swirl(&["analyse", &cut]).stderr).contains("line 0"));
     let mut bad = frames_ok.clone();
     bad[2].positions[7].x = f64::NAN;
-    swirl::gsd::write_gsd(&gsd, &bad, &[0, 1, 2, 3]).unwrap();
+    swirl::io::gsd::write_gsd(&gsd, &bad, &[0, 1, 2, 3]).unwrap();
     refused(
         &["analyse", gsd.to_str().unwrap(), "--out", o],
         &["t.gsd", "frame 2", "particle 7", "not finite"],

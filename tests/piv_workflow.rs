@@ -166,7 +166,7 @@ fn a_series_that_cannot_be_measured_is_refused() {
 #[test]
 fn a_trajectory_seen_through_piv_reads_back_exactly() {
     use swirl::geometry::{PeriodicBox, Vec2};
-    use swirl::trajectory::Frame;
+    use swirl::io::Frame;
     let dir = tmp("view");
     let domain = PeriodicBox::new(24.0, 18.0).unwrap();
     let cells: Vec<Vec2> = (0..400)

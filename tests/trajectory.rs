@@ -5,8 +5,11 @@
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use swirl::geometry::Vec2;
+use swirl::io::{
+    Frame,
+    xyz::{append_xyz_frame, parse_xyz_frames},
+};
 use swirl::scene::{Scene, run_scene};
-use swirl::trajectory::{Frame, append_xyz_frame, parse_xyz_frames};
 
 fn bits(v: &[Vec2]) -> Vec<u64> {
     v.iter()
@@ -104,7 +107,7 @@ fn a_runs_trajectory_holds_every_snapshot_exactly() {
     let dir = std::env::temp_dir().join(format!("swirl-traj-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let res = run_scene(&scene, &dir, &mut |_, _| {}).unwrap();
-    let frames = swirl::trajectory::read_xyz_frames(&dir.join("trajectory.xyz")).unwrap();
+    let frames = swirl::io::xyz::read_xyz_frames(&dir.join("trajectory.xyz")).unwrap();
     assert_eq!(frames.len() as u64, res.snapshots);
     // <|v|²> over the snapshots from the file's velocities equals the run's own.
     let msv: f64 = frames

@@ -4,8 +4,8 @@
 //! the package, with `--ignored`; there a missing package fails it.
 
 use swirl::geometry::Vec2;
-use swirl::trajectory::Frame;
-use swirl::vtk::{Shapes, vtp_text};
+use swirl::io::Frame;
+use swirl::io::vtk::{Shapes, vtp_text};
 
 fn dir(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("swirl-vtk-{tag}-{}", std::process::id()));
@@ -107,7 +107,7 @@ fn vtks_reader_reads_a_scenes_series() {
         run("vtp");
         run("gsd");
         let (frames, _) =
-            swirl::gsd::read_gsd(&d.join(format!("{shapes}-gsd/trajectory.gsd"))).unwrap();
+            swirl::io::gsd::read_gsd(&d.join(format!("{shapes}-gsd/trajectory.gsd"))).unwrap();
         let pvd = d.join(format!("{shapes}-vtp/trajectory/trajectory.pvd"));
         let o = std::process::Command::new("python3")
             .args([

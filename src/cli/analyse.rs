@@ -9,7 +9,7 @@ use crate::scene::{
     Analysis, CorrelationSettings, HistogramSettings, LagSettings, Observables, StructureSettings,
     analyse_trajectory,
 };
-use crate::trajectory::{Frame, read_trajectory};
+use swirl_io::{Frame, trajectory::read_trajectory};
 
 /// `swirl analyse TRAJ… [options]`: the observables of a trajectory in `runs/analyse/STEM`
 /// unless `--out` (CSVs, `results.json`, SVG plots).
@@ -286,7 +286,7 @@ fn uneven_steps(steps: &[u64], a: &AnalyseArgs) -> Result<(), String> {
 /// `piv.csv` of the used frames (`--piv-spacing`), in the box of `--box` or of the frames.
 fn piv_view(
     a: &AnalyseArgs,
-    frames: &[crate::trajectory::Frame],
+    frames: &[swirl_io::Frame],
     (spacing, interval): (f64, f64),
     out: &std::path::Path,
 ) -> Result<(), String> {
@@ -295,7 +295,7 @@ fn piv_view(
         .or(frames[0].domain)
         .ok_or("--piv-spacing needs a periodic box: the frames state none, so give --box LX,LY")?;
     let domain = swirl_geometry::PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?;
-    let used: Vec<&crate::trajectory::Frame> = frames.iter().step_by(a.every).collect();
+    let used: Vec<&swirl_io::Frame> = frames.iter().step_by(a.every).collect();
     let path = out.join("piv.csv");
     let file = a.files[0].display().to_string();
     let r = crate::scene::write_piv_view(

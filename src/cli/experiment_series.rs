@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::experiment::ExperimentArgs;
-use crate::scene::{PivFit, PivFormat, PivScene, PivSource};
+use super::experiment_args::ExperimentArgs;
+use crate::scene::{PivFit, PivScene, PivSource};
 
 /// One output name per series: the file's stem, or, where two series share it, enough of their
 /// folders to tell them apart (`a/piv.csv`, `b/piv.csv` → `a-piv`, `b-piv`); the same file
@@ -121,18 +121,9 @@ pub(super) fn scene(
         },
     };
     // The same checks, with the keys named, as a scene file gets.
-    let text = toml::to_string(&s).map_err(|e| e.to_string())?;
-    PivScene::from_toml(&text, &format!("{} (command line)", file.display()))
+    s.checked(&format!("{} (command line)", file.display()))
         .map(|s| (stem, s))
         .map_err(|e| e.to_string())
-}
-
-/// `--format`'s value.
-pub(super) fn format_name(s: &str) -> Result<PivFormat, String> {
-    [PivFormat::Imagej, PivFormat::Pivlab, PivFormat::Openpiv]
-        .into_iter()
-        .find(|f| f.name() == s.to_lowercase())
-        .ok_or_else(|| format!("'{s}' is not one of imagej, pivlab, openpiv"))
 }
 
 /// The source of one series: a CSV file, or a folder of frames in `--format`.

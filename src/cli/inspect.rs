@@ -5,11 +5,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::config::{Configuration, read_configuration};
 use crate::dynamics::{Minimiser, minimise};
 use crate::geometry::{Domain, OpenPlane, PeriodicBox, Vec2};
 use crate::models::{PaperBoundary, Potential, SoftDisks, Spv, SpvCells};
 use crate::modes::{DenseModes, moduli};
+use swirl_io::config::{Configuration, read_configuration};
 // The defaults of the scene schema, so that a file inspected and a scene run agree.
 use crate::scene::{SoftDiskModel, SpvModel};
 use serde::Serialize;
@@ -17,7 +17,7 @@ use serde::Serialize;
 #[derive(Serialize)]
 struct Report {
     file: String,
-    format: crate::config::Format,
+    format: swirl_io::config::Format,
     model: String,
     particles: usize,
     domain: Option<[f64; 2]>,
@@ -246,7 +246,7 @@ fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBo
     let default_a0 = domain.map_or(std::f64::consts::PI, |b| b.lx() * b.ly() / n as f64);
     let a0 = match (&c.sizes, a.a0) {
         (_, Some(x)) => vec![x; cells],
-        (Some(s), None) if c.format == crate::config::Format::Table => s[..cells].to_vec(),
+        (Some(s), None) if c.format == swirl_io::config::Format::Table => s[..cells].to_vec(),
         _ => vec![default_a0; cells],
     };
     let spv_cells = SpvCells::new(a0, a.p0, a.ka, a.kp).map_err(e)?;

@@ -75,7 +75,8 @@ pub(crate) fn predict_gq(
     let h = potential.hessian(positions).map_err(|e| e.to_string())?;
     let (bytes, what) =
         crate::scene::lattice_bytes(positions.len() as f64, b.lx() * b.ly(), a.q_max);
-    crate::memory::check(bytes).map_err(|e| format!("--q-max {} ({what}): G(q) {e}", a.q_max))?;
+    crate::scene::memory::check(bytes)
+        .map_err(|e| format!("--q-max {} ({what}): G(q) {e}", a.q_max))?;
     let lat = QLattice::new(&b, a.q_max).map_err(|e| e.to_string())?;
     // The sparse path: no eigendecomposition, 0.67 s at N = 3183 against 94 s dense.
     let p =

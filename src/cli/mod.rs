@@ -13,6 +13,7 @@
 mod analyse;
 mod bench;
 mod experiment;
+mod experiment_args;
 mod experiment_series;
 mod inspect;
 mod inspect_predict;
@@ -34,7 +35,7 @@ use clap::{Parser, Subcommand};
 
 pub use analyse::{AnalyseArgs, Measure};
 pub use bench::BenchArgs;
-pub use experiment::ExperimentArgs;
+pub use experiment_args::ExperimentArgs;
 pub use inspect::{InspectArgs, InspectModel};
 pub use reproduce::{ReproduceArgs, Scale};
 pub use run::RunArgs;

@@ -551,7 +551,7 @@ pub(crate) fn write_svg(path: &Path, svg: String) -> Result<(), String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    crate::atomic::write(path, svg.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+    swirl_io::atomic::write(path, svg.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// `(lo, hi)` widened symmetrically to a span of at least `span`.

@@ -13,5 +13,5 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    crate::atomic::write(path, contents)
+    swirl_io::atomic::write(path, contents)
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::experiment::ExperimentArgs;
+use super::experiment_args::ExperimentArgs;
 use super::plot::{Figure, Legend, Mark, Point, Series, figure};
 use crate::scene::{
     Curve, MatchedKind, Matching, PivResults, PivScene, RunMonitor, UnitNames, matched_scene,
@@ -134,7 +134,7 @@ pub(super) fn simulate(
 /// window's overlap), written as `DIR/piv.csv` in the experiment's units.
 fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
     let gsd = dir.join("trajectory.gsd");
-    let (frames, _) = crate::trajectory::read_trajectory(std::slice::from_ref(&gsd))
+    let (frames, _) = swirl_io::trajectory::read_trajectory(std::slice::from_ref(&gsd))
         .map_err(|e| e.to_string())?;
     let [lx, ly] = frames
         .first()
@@ -148,7 +148,7 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
         .and_then(|w| w.window)
         .map_or(2.0 * spacing, |w| w[0]);
     let overlap = (1.0 - spacing / window).max(0.0);
-    let refs: Vec<&crate::trajectory::Frame> = frames.iter().collect();
+    let refs: Vec<&swirl_io::Frame> = frames.iter().collect();
     let (l, t) = (&exp.units.0, &exp.units.1);
     let path = dir.join("piv.csv");
     crate::scene::write_piv_view(

@@ -9,10 +9,10 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::process::ExitCode;
 
+use crate::fuzz_case::{Reader, Row};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use serde::Serialize;
 
 const SCENE: &str = r#"name = "fuzz"
 seed = 1
@@ -48,14 +48,6 @@ const PIVLAB: &str = "PIVlab, ASCII chart output - 16-Dec-2026\nFRAME: 1, filena
 
 const OPENPIV: &str = "# x\ty\tu\tv\tflags\tmask\n1.6000e+01\t1.6000e+01\t2.0000e+00\t-1.0000e+00\t0.0000e+00\t0.0000e+00\n4.8000e+01\t1.6000e+01\t9.0000e+00\t9.0000e+00\t1.0000e+00\t0.0000e+00\n1.6000e+01\t4.8000e+01\t0.0000e+00\t0.0000e+00\t0.0000e+00\t1.0000e+00\n";
 
-/// One reader: its name, a valid file, the file name it is given, and the call.
-pub(crate) struct Reader {
-    pub(crate) name: &'static str,
-    pub(crate) valid: &'static str,
-    pub(crate) file: &'static str,
-    pub(crate) read: fn(&str, &str) -> Result<(), String>,
-}
-
 fn readers() -> Vec<Reader> {
     let mut all = vec![
         Reader {
@@ -79,7 +71,7 @@ fn readers() -> Vec<Reader> {
             valid: TRAJECTORY,
             file: "traj.xyz",
             read: |t, f| {
-                swirl::trajectory::parse_xyz_frames(t, f)
+                swirl::io::xyz::parse_xyz_frames(t, f)
                     .map(|_| ())
                     .map_err(|e| e.to_string())
             },
@@ -150,7 +142,7 @@ fn piv_readers() -> Vec<Reader> {
 }
 
 fn read_config(t: &str, f: &str) -> Result<(), String> {
-    swirl::config::parse_configuration(t, f)
+    swirl::io::config::parse_configuration(t, f)
         .map(|_| ())
         .map_err(|e| e.to_string())
 }
@@ -255,33 +247,6 @@ fn inputs(valid: &'static str) -> impl Strategy<Value = String> {
     ]
 }
 
-#[derive(Serialize)]
-pub(crate) struct Row {
-    pub(crate) reader: &'static str,
-    pub(crate) cases: u64,
-    pub(crate) accepted: u64,
-    pub(crate) rejected: u64,
-    pub(crate) panics: u64,
-    pub(crate) unnamed_rejections: u64,
-    pub(crate) example_panic: Option<String>,
-    pub(crate) example_unnamed: Option<String>,
-}
-
-impl Row {
-    pub(crate) fn new(reader: &'static str) -> Self {
-        Self {
-            reader,
-            cases: 0,
-            accepted: 0,
-            rejected: 0,
-            panics: 0,
-            unnamed_rejections: 0,
-            example_panic: None,
-            example_unnamed: None,
-        }
-    }
-}
-
 /// `[--cases N | --quick]` → the number of cases per reader.
 fn parse(args: &[String]) -> Result<u32, String> {
     let mut cases: u32 = 100_000;
@@ -378,7 +343,7 @@ pub fn run(args: &[String]) -> ExitCode {
     };
     // The memory-bounded cases refuse above 1 GB, whatever the machine (set before any thread).
     // SAFETY: no other thread runs yet.
-    unsafe { std::env::set_var(swirl::memory::ENV, "1G") };
+    unsafe { std::env::set_var(swirl::scene::memory::ENV, "1G") };
     // Panics are counted, not printed.
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));

@@ -8,12 +8,12 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-use super::fuzz::Row;
+use crate::fuzz_case::Row;
 
 /// A valid file's bytes: two frames of three particles with every field swirl writes.
 fn valid(dir: &std::path::Path) -> Result<Vec<u8>, String> {
     use swirl::geometry::Vec2;
-    let frame = |k: f64| swirl::trajectory::Frame {
+    let frame = |k: f64| swirl::io::Frame {
         time: Some(k),
         domain: Some([10.0, 8.0]),
         species: vec!["C".into(), "C".into(), "R".into()],
@@ -28,7 +28,8 @@ fn valid(dir: &std::path::Path) -> Result<Vec<u8>, String> {
         ids: None,
     };
     let path = dir.join("valid.gsd");
-    swirl::gsd::write_gsd(&path, &[frame(0.0), frame(1.0)], &[0, 10]).map_err(|e| e.to_string())?;
+    swirl::io::gsd::write_gsd(&path, &[frame(0.0), frame(1.0)], &[0, 10])
+        .map_err(|e| e.to_string())?;
     std::fs::read(&path).map_err(|e| e.to_string())
 }
 
@@ -54,7 +55,7 @@ fn mutations(valid: Vec<u8>) -> impl Strategy<Value = Vec<u8>> {
     ]
 }
 
-/// `cases` mutated files through `swirl::gsd::read_gsd`.
+/// `cases` mutated files through `swirl::io::gsd::read_gsd`.
 pub(crate) fn fuzz_gsd(cases: u32) -> Result<Row, String> {
     let dir = std::env::temp_dir().join(format!("swirl-fuzz-gsd-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
@@ -76,7 +77,7 @@ pub(crate) fn fuzz_gsd(cases: u32) -> Result<Row, String> {
         let bytes = tree.current();
         std::fs::write(&path, &bytes).map_err(|e| e.to_string())?;
         row.cases += 1;
-        match catch_unwind(AssertUnwindSafe(|| swirl::gsd::read_gsd(&path))) {
+        match catch_unwind(AssertUnwindSafe(|| swirl::io::gsd::read_gsd(&path))) {
             Ok(Ok(_)) => row.accepted += 1,
             Ok(Err(e)) => {
                 row.rejected += 1;

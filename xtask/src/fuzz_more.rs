@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::fuzz::Reader;
+use crate::fuzz_case::Reader;
 
 const IMAGEJ: &str = "4 4 1.0 0.5 1.1 0.4 0.9\n12 4 -1.0 0.0 1.0 3.1 0.8\n4 12 NaN NaN NaN NaN 0\n12 12 2.0 2.0 2.8 0.7 0.9\n@@\n4 4 1.5 0.5 1.1 0.4 0.9\n12 4 -1.0 0.5 1.0 3.1 0.8\n4 12 1.0 NaN NaN NaN 0\n12 12 2.0 1.0 2.8 0.7 0.9\n";
 

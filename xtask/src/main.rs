@@ -14,6 +14,7 @@
 
 mod criterion;
 mod fuzz;
+mod fuzz_case;
 mod fuzz_gsd;
 mod fuzz_more;
 mod report;

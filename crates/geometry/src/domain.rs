@@ -136,7 +136,8 @@ impl Domain for PeriodicBox {
         Some([self.lx, self.ly])
     }
 
-    /// The differences reduced component by component, as [`PeriodicBox::min_image`] does.
+    /// The differences reduced component by component, as the minimum image
+    /// (`PeriodicBox::min_image`) does.
     #[inline]
     fn reduce_differences(&self, dx: &mut [f64], dy: &mut [f64]) {
         Self::min_image_all(dx, self.lx, self.inv_lx);

@@ -18,7 +18,7 @@ use std::path::Path;
 use hoomd_gsd::file_layer::{GsdFile, Mode};
 use swirl_geometry::Vec2;
 
-use crate::trajectory::Frame;
+use crate::Frame;
 
 /// A GSD file that could not be read or written, with the file and the frame.
 #[derive(Debug, thiserror::Error)]

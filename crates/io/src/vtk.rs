@@ -12,7 +12,7 @@ use std::path::Path;
 
 use swirl_geometry::{PeriodicBox, Tessellation, Vec2};
 
-use crate::trajectory::Frame;
+use crate::Frame;
 
 /// A frame that cannot be written as PolyData, or a file that cannot be written.
 #[derive(Debug, thiserror::Error)]

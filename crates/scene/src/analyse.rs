@@ -8,12 +8,16 @@ use std::path::Path;
 use serde::Serialize;
 use swirl_geometry::{Domain, PeriodicBox, QLattice, Vec2};
 
-use super::check::{Checker, observables};
-use super::observe::{Observables as Accumulators, Sample};
-use super::results::AlphaRelaxation;
-use super::schema::{Dynamics, IntegratorKind, Model, Observables, SoftDiskModel};
-use super::{Curve, FrameStore, Scene, SceneError};
-use crate::trajectory::Frame;
+use crate::check_observables::observables;
+use crate::checker::Checker;
+use crate::error::SceneError;
+use crate::frames::FrameStore;
+use crate::observe::{Observables as Accumulators, Sample};
+use crate::results::AlphaRelaxation;
+use crate::results::Curve;
+use crate::schema::Scene;
+use crate::schema::{Dynamics, IntegratorKind, Model, Observables, SoftDiskModel};
+use swirl_io::Frame;
 
 /// What to measure of a trajectory and how to read its frames.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,7 +91,7 @@ pub fn analyse_trajectory(
     observables(&c, &scene.observables, &scene.dynamics)?;
     let lattice = lattice(&c, &scene, &layout)?;
     let work = out.join(".work");
-    std::fs::create_dir_all(&work).map_err(|e| super::output::io_err(&work, e))?;
+    std::fs::create_dir_all(&work).map_err(|e| crate::output::io_err(&work, e))?;
     let mut store = FrameStore::create(&work.join("frames.bin"), layout.cells, false)?;
     let zeros = vec![Vec2::zeros(); layout.cells];
     for (k, f) in used.iter().enumerate() {
@@ -108,7 +112,7 @@ pub fn analyse_trajectory(
     let mut acc = Accumulators::new(&scene, sample, lattice.as_ref())?;
     acc.feed(&mut store)?;
     let measured = acc.results(out)?;
-    super::output::write_curves(&measured.curves, out)?;
+    crate::output::write_curves(&measured.curves, out)?;
     let res = AnalysisResults {
         name: analysis.name.clone(),
         particles: layout.cells,
@@ -124,7 +128,7 @@ pub fn analyse_trajectory(
         curves: measured.curves,
     };
     let json = serde_json::to_string_pretty(&res)?;
-    super::output::write_atomic(&out.join("results.json"), json.as_bytes())?;
+    crate::output::write_atomic(&out.join("results.json"), json.as_bytes())?;
     Ok(res)
 }
 
@@ -133,7 +137,7 @@ fn lattice(c: &Checker, scene: &Scene, layout: &Layout) -> Result<Option<QLattic
     Ok(
         match (&scene.observables.velocity_structure, layout.domain) {
             (Some(s), Some(b)) => {
-                let (bytes, what) = super::memory_check::lattice_bytes(
+                let (bytes, what) = crate::memory_check::lattice_bytes(
                     layout.cells as f64,
                     b.lx() * b.ly(),
                     s.q_max,

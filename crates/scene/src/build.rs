@@ -9,9 +9,10 @@ use swirl_geometry::{PeriodicBox, Vec2};
 use swirl_models::{PairLaw, PaperBoundary, Potential, SoftDisks, Spv};
 use swirl_modes::{Chain, ModePredictor, Solver};
 
-use super::results::MeshCounts;
-use super::schema::{self, SoftDiskModel, SpvBoundary, SpvModel};
-use super::{IntegratorKind, Scene, SceneError};
+use crate::error::SceneError;
+use crate::results::MeshCounts;
+use crate::schema::{self, SoftDiskModel, SpvBoundary, SpvModel};
+use crate::schema::{IntegratorKind, Scene};
 
 /// The potential of a scene.
 pub(crate) enum Model {

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use swirl_geometry::Vec2;
 
-use super::SceneError;
+use crate::error::SceneError;
 
 const MAGIC: &[u8; 8] = b"SWIRLFR1";
 /// The magic of a store that keeps each snapshot's orientations too.

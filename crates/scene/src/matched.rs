@@ -4,8 +4,9 @@
 //! cell, the windowed fits' `v0` and `τ`, and stiffnesses scaled so that the packing's shear
 //! modulus gives the fitted `μ/ζ` — and run at the series' frame interval.
 
-use super::schema::Model;
-use super::{Observables, Scene, SceneError, TrajectoryFormat, TrajectorySettings, UnitNames};
+use crate::error::SceneError;
+use crate::schema::Model;
+use crate::schema::{Observables, Scene, TrajectoryFormat, TrajectorySettings, UnitNames};
 
 /// One of the three matched simulations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,9 +35,9 @@ impl MatchedKind {
     /// The scene file it starts from.
     fn template(self) -> &'static str {
         match self {
-            Self::SoftDisks => include_str!("../../scenes/matched-soft-disks.toml"),
-            Self::Dividing => include_str!("../../scenes/matched-dividing.toml"),
-            Self::Spv => include_str!("../../scenes/matched-spv.toml"),
+            Self::SoftDisks => include_str!("../scenes/matched-soft-disks.toml"),
+            Self::Dividing => include_str!("../scenes/matched-dividing.toml"),
+            Self::Spv => include_str!("../scenes/matched-spv.toml"),
         }
     }
 }
@@ -152,7 +153,7 @@ fn stiffness_scale(
         notes.push("stiffness of the template (μ/ζ was not fitted)".into());
         return Ok(1.0);
     };
-    let mu = super::packing_moduli(s)?.shear / s.dynamics.friction;
+    let mu = crate::predict::packing_moduli(s)?.shear / s.dynamics.friction;
     if mu.is_nan() || mu <= 0.0 {
         return Err(SceneError::Value {
             file: s.name.clone(),
@@ -199,7 +200,7 @@ fn scale_stiffness(s: &mut Scene, scale: f64, template_dt: f64) -> Result<(), Sc
 
 /// The matching's numbers, each finite and positive.
 fn check(m: &Matching) -> Result<(), SceneError> {
-    let c = super::check::Checker { file: "matching" };
+    let c = crate::checker::Checker { file: "matching" };
     let [lx, ly] = m.field_of_view;
     c.positive("field_of_view.x", lx)?;
     c.positive("field_of_view.y", ly)?;

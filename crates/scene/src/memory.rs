@@ -9,9 +9,9 @@
 //!
 //! ```
 //! // 10¹⁸ bytes exceed any machine's limit; the message gives the estimate and the fix.
-//! let e = swirl::memory::check(1e18).unwrap_err();
+//! let e = swirl_scene::memory::check(1e18).unwrap_err();
 //! assert!(e.to_string().contains("1000000000.0 GB"));
-//! assert!(swirl::memory::check(1e3).is_ok());
+//! assert!(swirl_scene::memory::check(1e3).is_ok());
 //! ```
 
 use std::sync::OnceLock;

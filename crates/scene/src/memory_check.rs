@@ -1,14 +1,14 @@
 //! A scene's largest allocations, estimated from its keys before anything is built and checked
 //! against the memory limit ([`crate::memory`]).
 
-use super::SceneError;
-use super::check::Checker;
-use super::schema::{Dynamics, Model, Observables};
+use crate::checker::Checker;
+use crate::error::SceneError;
+use crate::schema::{Dynamics, Model, Observables};
 
 /// The bytes of `G(q)`'s tables for `n` cells in a box of area `area` up to `q_max`: the wave
 /// vectors (64 B each, `q_max² A/8π` of them) and the phase tables (16 B per cell and lattice
 /// column, `3 q_max √A/2π` columns); and what they are, for a refusal.
-pub(crate) fn lattice_bytes(n: f64, area: f64, q_max: f64) -> (f64, String) {
+pub fn lattice_bytes(n: f64, area: f64, q_max: f64) -> (f64, String) {
     let vectors = q_max * q_max * area / (8.0 * std::f64::consts::PI);
     let columns = 3.0 * q_max * area.sqrt() / std::f64::consts::TAU;
     let what = format!("{vectors:.3e} wave vectors, phase tables of {n:.3e} cells");

@@ -12,11 +12,14 @@ use swirl_dynamics::{
 };
 use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
 
-use super::build::{Packing, Window};
-use super::output::TrajectoryOut;
-use super::results::{AlphaRelaxation, Observable};
-use super::timecorr::{TimeCurves, time_correlations};
-use super::{Curve, FrameStore, Scene, SceneError};
+use crate::build::{Packing, Window};
+use crate::error::SceneError;
+use crate::frames::FrameStore;
+use crate::output::TrajectoryOut;
+use crate::results::Curve;
+use crate::results::{AlphaRelaxation, Observable};
+use crate::schema::Scene;
+use crate::timecorr::{TimeCurves, time_correlations};
 
 /// The step schedule of a run (all in steps): snapshots every `every` after the transient,
 /// checkpoints every `checkpoint_every` (a multiple of `every`) before the end.
@@ -115,7 +118,7 @@ impl Observer for Recorder<'_> {
                 None => write_checkpoint(self.checkpoint, &state, self.seed, self.dt)?,
                 Some(p) => write_population_checkpoint(self.checkpoint, &state, p, self.dt)?,
             }
-            super::pause::at_checkpoint(s);
+            crate::pause::at_checkpoint(s);
         }
         Ok(())
     }
@@ -225,7 +228,7 @@ impl Packing {
             domain: self.domain,
             window: self.window.as_ref(),
             radii: match &self.model {
-                super::build::Model::Disks(d) => Some(d.radii().to_vec()),
+                crate::build::Model::Disks(d) => Some(d.radii().to_vec()),
                 _ => None,
             },
         }
@@ -258,7 +261,7 @@ impl<'a> Observables<'a> {
             )?)),
             _ => None,
         };
-        let removes = |s: &Option<super::LagSettings>| {
+        let removes = |s: &Option<crate::schema::LagSettings>| {
             s.as_ref().is_some_and(|s| s.remove_drift.unwrap_or(true))
         };
         let drift = (removes(&o.self_intermediate_scattering)
@@ -305,7 +308,7 @@ impl<'a> Observables<'a> {
     fn accumulate(
         &mut self,
         step: u64,
-        (pos, vel, angles): super::frames::Arrays<'_>,
+        (pos, vel, angles): crate::frames::Arrays<'_>,
         ids_radii: Option<(&[u64], &[f64])>,
     ) -> Result<(), SceneError> {
         // Cells only: the boundary ring of an open sheet is not measured. Cells that divide are
@@ -404,7 +407,7 @@ impl<'a> Observables<'a> {
 }
 
 /// What an open sheet's `G(q)` sums over, for the curve's notes.
-fn window_note(w: &super::build::Window) -> String {
+fn window_note(w: &crate::build::Window) -> String {
     format!(
         "open sheet: N in v(q) is the {} cells of the Fourier window (the ring excluded), at \
          their current positions; wave vectors of the square box of side L = {:.4} that holds the \
@@ -447,7 +450,10 @@ fn structure_curve(r: &swirl_analysis::ShellResult, blocks: usize) -> Curve {
     }
 }
 
-fn correlation_curve(r: swirl_analysis::RadialResult, s: &super::CorrelationSettings) -> Curve {
+fn correlation_curve(
+    r: swirl_analysis::RadialResult,
+    s: &crate::schema::CorrelationSettings,
+) -> Curve {
     Curve {
         name: Observable::VelocityCorrelation.name().into(),
         x_label: "r".into(),

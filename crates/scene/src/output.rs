@@ -5,7 +5,8 @@ use std::path::Path;
 
 use swirl_geometry::{Domain, PeriodicBox, Vec2};
 
-use super::{Curve, RunResults, SceneError};
+use crate::error::SceneError;
+use crate::results::{Curve, RunResults};
 
 pub(crate) fn io_err(path: &Path, e: std::io::Error) -> SceneError {
     SceneError::Io {
@@ -18,32 +19,32 @@ pub(crate) fn io_err(path: &Path, e: std::io::Error) -> SceneError {
 /// never leaves a partial file under the final name.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
     use std::io::Write;
-    let tmp = crate::atomic::temporary_name(path);
+    let tmp = swirl_io::atomic::temporary_name(path);
     let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
     f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
     f.sync_all().map_err(|e| io_err(&tmp, e))?;
-    super::pause::at_write(path);
+    crate::pause::at_write(path);
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
 /// The trajectory a scene asks for, gathered snapshot by snapshot: every `every`-th as one
 /// frame with positions wrapped into the box (if periodic), velocities, polarities, species `C` for the
 /// first `cells` particles and `R` for an open sheet's ring, radii when the model has them;
-/// written as `trajectory.xyz`, `trajectory.gsd` or `trajectory/*.vtp` ([`crate::trajectory`],
-/// [`crate::gsd`], [`crate::vtk`]).
+/// written as `trajectory.xyz`, `trajectory.gsd` or `trajectory/*.vtp` ([`swirl_io::xyz`],
+/// [`swirl_io::gsd`], [`swirl_io::vtk`]).
 pub(crate) struct TrajectoryOut {
-    settings: super::TrajectorySettings,
+    settings: crate::schema::TrajectorySettings,
     domain: Option<PeriodicBox>,
     cells: usize,
     radii: Option<Vec<f64>>,
     text: String,
-    frames: Vec<crate::trajectory::Frame>,
+    frames: Vec<swirl_io::Frame>,
     steps: Vec<u64>,
 }
 
 impl TrajectoryOut {
     pub(crate) fn new(
-        settings: super::TrajectorySettings,
+        settings: crate::schema::TrajectorySettings,
         domain: Option<PeriodicBox>,
         (cells, radii): (usize, Option<Vec<f64>>),
     ) -> Self {
@@ -73,7 +74,7 @@ impl TrajectoryOut {
             return;
         }
         let domain = self.domain;
-        let frame = crate::trajectory::Frame {
+        let frame = swirl_io::Frame {
             time: Some(time),
             domain: domain.map(|b| [b.lx(), b.ly()]),
             species: (0..pos.len())
@@ -93,10 +94,8 @@ impl TrajectoryOut {
                 .then(|| angles.iter().map(|a| Vec2::new(a.cos(), a.sin())).collect()),
         };
         match self.settings.format {
-            super::TrajectoryFormat::Xyz => {
-                crate::trajectory::append_xyz_frame(&mut self.text, &frame)
-            }
-            super::TrajectoryFormat::Gsd | super::TrajectoryFormat::Vtp => {
+            crate::TrajectoryFormat::Xyz => swirl_io::xyz::append_xyz_frame(&mut self.text, &frame),
+            crate::TrajectoryFormat::Gsd | crate::TrajectoryFormat::Vtp => {
                 self.frames.push(frame);
                 self.steps.push(step);
             }
@@ -106,25 +105,25 @@ impl TrajectoryOut {
     /// Writes the file into `out` (atomically).
     pub(crate) fn write(&self, out: &Path) -> Result<(), SceneError> {
         match self.settings.format {
-            super::TrajectoryFormat::Xyz => {
+            crate::TrajectoryFormat::Xyz => {
                 write_atomic(&out.join("trajectory.xyz"), self.text.as_bytes())
             }
-            super::TrajectoryFormat::Gsd => {
+            crate::TrajectoryFormat::Gsd => {
                 let path = out.join("trajectory.gsd");
-                crate::gsd::write_gsd(&path, &self.frames, &self.steps).map_err(|e| {
+                swirl_io::gsd::write_gsd(&path, &self.frames, &self.steps).map_err(|e| {
                     SceneError::Io {
                         path: path.display().to_string(),
                         message: e.to_string(),
                     }
                 })
             }
-            super::TrajectoryFormat::Vtp => {
+            crate::TrajectoryFormat::Vtp => {
                 let shapes = match self.radii {
-                    Some(_) => crate::vtk::Shapes::Points,
-                    None => crate::vtk::Shapes::Tiles,
+                    Some(_) => swirl_io::vtk::Shapes::Points,
+                    None => swirl_io::vtk::Shapes::Tiles,
                 };
                 let dir = out.join("trajectory");
-                crate::vtk::write_vtp_series(&dir, &self.frames, shapes).map_err(|e| {
+                swirl_io::vtk::write_vtp_series(&dir, &self.frames, shapes).map_err(|e| {
                     SceneError::Io {
                         path: e.file,
                         message: e.what,
@@ -155,7 +154,7 @@ pub(crate) fn write_outputs(res: &RunResults, out: &Path) -> Result<(), SceneErr
 /// One CSV per curve, written atomically: the notes as `# ` lines (numpy's and pandas'
 /// `comment='#'`), then `x, y, standard_error, columns…, predictions…`; a value that does not
 /// exist (an empty bin) is `NaN`.
-pub(crate) fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
+pub fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
     for c in curves {
         let mut csv = String::new();
         for note in &c.notes {

@@ -13,9 +13,12 @@ use swirl_geometry::{PeriodicBox, QLattice, Vec2};
 use swirl_models::{BlockHessian, Potential};
 use swirl_modes::{DenseModes, DrivenCovariance, ModePredictor, Moduli, check_minimum, moduli};
 
-use super::build::{Shape, Window};
-use super::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
-use super::{Curve, Scene, SceneError, Stationarity, TimeStepCost};
+use crate::build::{Shape, Window};
+use crate::error::SceneError;
+use crate::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
+use crate::results::{Curve, Stationarity};
+use crate::schema::Scene;
+use crate::timestep::TimeStepCost;
 
 /// The most cells for which the sparse path's exact trace gives the modes' `⟨|v|²⟩`.
 const EXACT_TRACE_MAX: usize = 20_000;
@@ -298,8 +301,8 @@ pub(crate) fn attach(
 /// The moduli `B`, `μ` (force/length, physics §5) of `scene`'s relaxed initial packing at
 /// `v0 = 0`, fitted to its `D(q)` over `|q| ≤ predictions.q_fit`, the way a run's `[predictions]
 /// moduli` are but without running it. An open sheet has no periodic `D(q)` and is refused.
-pub fn packing_moduli(scene: &Scene) -> Result<super::FittedModuli, SceneError> {
-    let mut p = super::build::pack(scene)?;
+pub fn packing_moduli(scene: &Scene) -> Result<crate::results::FittedModuli, SceneError> {
+    let mut p = crate::build::pack(scene)?;
     let Some(b) = p.domain else {
         return Err(SceneError::Value {
             file: scene.name.clone(),

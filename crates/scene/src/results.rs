@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::Scene;
+use crate::schema::Scene;
 
 /// A measured curve with its standard errors and the predictions drawn beside it.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -354,7 +354,7 @@ pub struct RunResults {
     /// Whether the measured part was long enough to be stationary.
     pub stationarity: Stationarity,
     /// What the time step costs: the bias of `⟨|v|²⟩` against continuous time.
-    pub time_step: super::TimeStepCost,
+    pub time_step: crate::timestep::TimeStepCost,
     /// Whether a Hessian was assembled (only when modes or moduli were asked for).
     pub built_hessian: bool,
     /// Repair/flip/rebuild counts of an SPV triangulation.

@@ -11,15 +11,16 @@ use swirl_dynamics::{
 use swirl_geometry::QLattice;
 use swirl_models::Potential;
 
-use super::build;
-use super::observe::{Observables, Progress, Recorder, Schedule};
-use super::output::{io_err, write_atomic, write_outputs};
-use super::predict::{self, Predicted, Predictor};
-use super::results::FittedModuli;
-use super::{
-    ContinuumMeanSquareVelocity, FrameStore, PopulationReport, RunResults, Scene, SceneError,
-    TimeStepCost,
-};
+use crate::build;
+use crate::error::SceneError;
+use crate::frames::FrameStore;
+use crate::observe::{Observables, Progress, Recorder, Schedule};
+use crate::output::{io_err, write_atomic, write_outputs};
+use crate::predict::{self, Predicted, Predictor};
+use crate::results::FittedModuli;
+use crate::results::{ContinuumMeanSquareVelocity, PopulationReport, RunResults};
+use crate::schema::Scene;
+use crate::timestep::TimeStepCost;
 
 /// The working files of a run in `out/.work`: checkpoint, snapshot stream, relaxed snapshot, and
 /// the scene they belong to.
@@ -31,13 +32,13 @@ struct WorkFiles {
 
 impl WorkFiles {
     /// Creates `out/.work`; if it holds another scene's files (or an edited one's), they are
-    /// dropped with that run's outputs ([`super::output::remove_stale_outputs`]) and the run starts over.
+    /// dropped with that run's outputs ([`crate::output::remove_stale_outputs`]) and the run starts over.
     fn open(out: &Path, scene: &Scene) -> Result<Self, SceneError> {
         let work = out.join(".work");
         let earlier = work.join("scene.json").exists();
         std::fs::create_dir_all(&work).map_err(|e| io_err(&work, e))?;
         for d in [out, &work, &out.join("plots")] {
-            crate::atomic::remove_orphans(d);
+            swirl_io::atomic::remove_orphans(d);
         }
         let files = Self {
             checkpoint: work.join("checkpoint.bin"),
@@ -51,7 +52,7 @@ impl WorkFiles {
                 let _ = std::fs::remove_file(f);
             }
             if earlier {
-                super::output::remove_stale_outputs(out)?;
+                crate::output::remove_stale_outputs(out)?;
             }
             write_atomic(&fingerprint, this.as_bytes())?;
         }
@@ -245,7 +246,7 @@ impl Stepper<'_> {
             total: plan.total,
             report: &mut report,
         };
-        let mut pause = super::pause::step_observer();
+        let mut pause = crate::pause::step_observer();
         let mut observers: Vec<&mut dyn Observer> = Vec::new();
         if let Some(p) = &mut pause {
             observers.push(p);
@@ -368,7 +369,7 @@ fn lattice_of(scene: &Scene, packing: &build::Packing) -> Result<Option<QLattice
 
 /// The measured curves and the continuum `⟨|v|²⟩`.
 type Analysed = (
-    super::observe::Measured,
+    crate::observe::Measured,
     Option<ContinuumMeanSquareVelocity>,
 );
 
@@ -422,7 +423,7 @@ fn packed(scene: &Scene, stages: &mut Stages) -> Result<(build::Packing, (f64, f
 }
 
 /// [`run_scene`], telling `monitor` its progress and its notes as they are known. A run that
-/// fails leaves no working files ([`super::output::clean_after_failure`]).
+/// fails leaves no working files (a file error keeps them, so that a retry resumes).
 pub fn run_scene_with(
     scene: &Scene,
     out: &Path,
@@ -430,7 +431,7 @@ pub fn run_scene_with(
 ) -> Result<RunResults, SceneError> {
     let r = run_scene_in(scene, out, monitor);
     if let Err(e) = &r {
-        super::output::clean_after_failure(out, e);
+        crate::output::clean_after_failure(out, e);
     }
     r
 }
@@ -512,7 +513,7 @@ fn run_scene_in(
         seconds: stages.seconds,
     };
     write_outputs(&res, out)?;
-    super::pause::at_finish();
+    crate::pause::at_finish();
     Ok(res)
 }
 

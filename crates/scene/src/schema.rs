@@ -3,13 +3,13 @@
 //! written once, in its `Default` (or, for a model whose size has no default, its `new`).
 //!
 //! The TOML keeps its flat `[model]` table (`kind = "soft_disks"` or `"spv"` beside the
-//! parameters); [`super::check`] turns it into these types, naming the key of anything wrong.
+//! parameters); [`crate::check`] turns it into these types, naming the key of anything wrong.
 
 use serde::{Deserialize, Serialize};
 use swirl_dynamics::SpvRecipe;
 use swirl_models::PaperBoundary;
 
-/// A whole scene (see the module docs of [`crate::scene`] for the file).
+/// A whole scene (see the crate docs of [`crate`] for the file).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scene {
     /// Name (used in outputs).
@@ -526,7 +526,7 @@ pub enum TrajectoryFormat {
     /// GSD with the HOOMD schema.
     Gsd,
     /// VTK PolyData for ParaView: `trajectory/frame_NNNNNN.vtp` and `trajectory/trajectory.pvd`
-    /// ([`crate::vtk`]; disks as points, SPV cells as their tiles).
+    /// ([`swirl_io::vtk`]; disks as points, SPV cells as their tiles).
     Vtp,
 }
 

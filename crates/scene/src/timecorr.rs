@@ -10,8 +10,11 @@ use swirl_geometry::{PeriodicBox, Vec2};
 
 use swirl_analysis::{Drift, Snapshot, TrajectoryObservable};
 
-use super::results::{AlphaRelaxation, Observable, WaveVectors};
-use super::{Curve, FrameStore, LagSettings, Scene, SceneError};
+use crate::error::SceneError;
+use crate::frames::FrameStore;
+use crate::results::Curve;
+use crate::results::{AlphaRelaxation, Observable, WaveVectors};
+use crate::schema::{LagSettings, Scene};
 
 /// Bytes of cell series read into memory at once: positions, velocities and up to two paths
 /// (drift removed and kept), 16 bytes per cell and snapshot each.

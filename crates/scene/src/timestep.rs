@@ -14,7 +14,8 @@
 use serde::Serialize;
 use swirl_modes::{Chain, Drive};
 
-use super::{IntegratorKind, SceneError};
+use crate::error::SceneError;
+use crate::schema::IntegratorKind;
 
 /// Stiffnesses sampled on `[0, λ_max]` by the trap bound (the per-mode bias is smooth in λ).
 const TRAP_SAMPLES: usize = 512;

@@ -3,8 +3,42 @@
 //! a content hash, an output folder and an estimated cost; [`run_local`] runs them here (resuming,
 //! retrying, one copy at a time under a lock), [`slurm`] submits them as a job array whose tasks
 //! run [`run_one`], the same code path; [`status`] and [`merge()`] read the output folders.
+//!
+//! ```
+//! use swirl_sweep::{SweepSpec, plan};
+//! let text = r#"
+//! name = "tiny"
+//! seeds = [1, 2]
+//! [scene]
+//! name = "tiny"
+//! seed = 1
+//! [scene.model]
+//! kind = "soft_disks"
+//! box_side = 12.0
+//! [scene.dynamics]
+//! effective_temperature = 5e-4
+//! persistence_time = 20.0
+//! dt = 0.01
+//! duration = 10.0
+//! snapshot_interval = 1.0
+//! [[axis]]
+//! key = "dynamics.persistence_time"
+//! values = [2.0, 20.0, 200.0]
+//! "#;
+//! let spec = SweepSpec::from_toml(text, "tiny.toml".as_ref())?;
+//! let root = std::env::temp_dir().join(format!("swirl-sweep-doc-{}", std::process::id()));
+//! // Three persistence times × two seeds; a trial of 0 steps plans without a cost estimate.
+//! let m = plan(&spec, &root, 0)?;
+//! assert_eq!(m.entries.len(), 6);
+//! assert_eq!(m.entries[0].axes["dynamics.persistence_time"], "2.0");
+//! assert_eq!(m.entries[5].axes["seed"], "2");
+//! std::fs::remove_dir_all(&root).ok();
+//! # Ok::<(), swirl_sweep::SweepError>(())
+//! ```
 
+mod error;
 mod lock;
+mod manifest;
 mod merge;
 mod run;
 pub mod slurm;
@@ -13,121 +47,15 @@ mod spec;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::scene::{Scene, SceneError, step_cost};
+use swirl_scene::{Scene, SceneError, step_cost};
 
+pub use error::SweepError;
+pub use manifest::{Entry, Manifest};
 pub use merge::{MergeReport, merge};
 pub use run::{RunOutcome, RunState, label, run_local, run_one, status};
 pub use spec::{Axis, AxisValue, SweepSpec};
-
-/// What went wrong with a sweep: its spec, one of its runs, or a file.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// The spec is malformed: the file, the key and what is wrong.
-    #[error("{file}: `{key}`: {what}")]
-    Spec {
-        /// The spec file.
-        file: String,
-        /// The key.
-        key: String,
-        /// What is wrong and how to fix it.
-        what: String,
-    },
-    /// A run's scene is refused (a swept value out of range, an unknown key).
-    #[error("{file}, run {index} ({axes}): {source}")]
-    Scene {
-        /// The spec file.
-        file: String,
-        /// The run.
-        index: usize,
-        /// Its axis values.
-        axes: String,
-        /// The scene's error (naming the key).
-        #[source]
-        source: Box<SceneError>,
-    },
-    /// A file could not be read or written.
-    #[error("{path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The system's message.
-        message: String,
-    },
-    /// Slurm refused or is missing (the command and its message).
-    #[error("slurm: {0}")]
-    Slurm(String),
-}
-
-impl SweepError {
-    pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> Self {
-        Self::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }
-    }
-}
-
-/// One independent run of a sweep.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Entry {
-    /// Its index in the manifest (a Slurm array task's `SLURM_ARRAY_TASK_ID`).
-    pub index: usize,
-    /// The axis values' labels, by key, and `seed`.
-    pub axes: BTreeMap<String, String>,
-    /// The full scene (TOML).
-    pub scene: String,
-    /// SHA-256 of `scene` (hex): a run's outputs are complete only for this hash.
-    pub hash: String,
-    /// Its output folder.
-    pub out: PathBuf,
-    /// Estimated cost (core-hours): steps × the measured time per step of its model and size.
-    pub core_hours: f64,
-}
-
-/// Every run of a sweep (`manifest.json` in the sweep's folder).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// The sweep's name.
-    pub name: String,
-    /// The spec file it was planned from.
-    pub spec: PathBuf,
-    /// The sweep's folder.
-    pub root: PathBuf,
-    /// Attempts after the first when a run fails.
-    pub retries: u32,
-    /// Columns of `results.json` to merge.
-    pub columns: Vec<String>,
-    /// The axis keys in order (with `seed` last when there are replicas).
-    pub keys: Vec<String>,
-    /// The runs.
-    pub entries: Vec<Entry>,
-}
-
-impl Manifest {
-    /// Total estimated cost (core-hours).
-    pub fn core_hours(&self) -> f64 {
-        self.entries.iter().map(|e| e.core_hours).sum()
-    }
-
-    /// Reads `root/manifest.json`.
-    pub fn read(root: &Path) -> Result<Self, SweepError> {
-        let path = root.join("manifest.json");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| SweepError::io(&path, format!("{e} (run `sweep plan` first)")))?;
-        serde_json::from_str(&text).map_err(|e| SweepError::io(&path, e))
-    }
-
-    /// Writes `root/manifest.json` (through a temporary name and a rename).
-    pub fn write(&self) -> Result<(), SweepError> {
-        std::fs::create_dir_all(&self.root).map_err(|e| SweepError::io(&self.root, e))?;
-        let path = self.root.join("manifest.json");
-        let json = serde_json::to_string_pretty(self).map_err(|e| SweepError::io(&path, e))?;
-        run::write_atomic(&path, json.as_bytes())
-    }
-}
 
 /// The default folder of a sweep named `name`: `runs/sweeps/NAME`.
 pub fn default_root(name: &str) -> PathBuf {

@@ -6,7 +6,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::SweepError;
+use crate::error::SweepError;
 
 /// A held lock, released (its file removed) when dropped.
 #[derive(Debug)]

@@ -8,8 +8,9 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use super::run::{RunState, is_done, write_atomic};
-use super::{Manifest, SweepError};
+use crate::error::{SweepError, write_atomic};
+use crate::manifest::Manifest;
+use crate::run::{RunState, is_done};
 
 /// What [`merge`] wrote and found.
 #[derive(Debug, Clone, Serialize)]
@@ -67,7 +68,7 @@ fn pick(v: &serde_json::Value, path: &str) -> f64 {
     }
 }
 
-/// Merges the finished runs of `m` (their states from `states`, as [`super::status`] gives
+/// Merges the finished runs of `m` (their states from `states`, as [`crate::status`] gives
 /// them) into `m.root`: `runs.csv`, `runs.json`, `merged.csv`, `merged.json`.
 pub fn merge(m: &Manifest, states: &[RunState]) -> Result<MergeReport, SweepError> {
     let mut runs = Vec::new();

@@ -9,9 +9,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
-use super::lock::RunLock;
-use super::{Entry, Manifest, SweepError};
-use crate::scene::{Scene, run_scene};
+use crate::error::{SweepError, write_atomic};
+use crate::lock::RunLock;
+use crate::manifest::{Entry, Manifest};
+use swirl_scene::{Scene, run_scene};
 
 /// What one call of [`run_one`] did with a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,11 +75,6 @@ struct Failed {
     hash: String,
     attempts: u32,
     error: String,
-}
-
-/// Writes `bytes` to `path` through a temporary name and a rename.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    crate::atomic::write(path, bytes).map_err(|e| SweepError::io(path, e))
 }
 
 fn json<T: Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {

@@ -8,8 +8,8 @@ use std::process::Command;
 
 use serde::{Deserialize, Serialize};
 
-use super::run::write_atomic;
-use super::{Manifest, SweepError};
+use crate::error::{SweepError, write_atomic};
+use crate::manifest::Manifest;
 
 /// How to submit.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::SweepError;
+use crate::error::SweepError;
 
 /// A parsed and checked sweep spec.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,7 +112,7 @@ impl SweepSpec {
         let raw: RawSpec = toml::from_str(text).map_err(|e| SweepError::Spec {
             file: file.clone(),
             key: "(syntax)".into(),
-            what: crate::scene::syntax_message(&e),
+            what: swirl_scene::syntax_message(&e),
         })?;
         let bad = |key: &str, what: String| SweepError::Spec {
             file: file.clone(),

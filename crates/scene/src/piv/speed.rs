@@ -5,7 +5,8 @@
 
 use swirl_analysis::{FieldSeries, Units, block_mean_se};
 
-use super::{Curve, SceneError};
+use crate::error::SceneError;
+use crate::results::Curve;
 
 /// Bins of the speed distribution over `0 ≤ s < S_MAX`.
 const BINS: usize = 40;

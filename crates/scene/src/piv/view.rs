@@ -9,9 +9,9 @@ use std::path::Path;
 use swirl_analysis::PivView;
 use swirl_geometry::PeriodicBox;
 
-use super::SceneError;
-use super::output::write_atomic;
-use crate::trajectory::Frame;
+use crate::error::SceneError;
+use crate::output::write_atomic;
+use swirl_io::Frame;
 
 /// What was written.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,83 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
 use swirl_analysis::{PivData, Units, read_imagej_piv, read_openpiv, read_piv_csv_or, read_pivlab};
 
-use super::SceneError;
-use super::check::Checker;
-use super::piv::PivSource;
-
-/// The program that wrote a folder of per-frame PIV files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PivFormat {
-    /// ImageJ's iterative PIV plugin: `x y ux uy …` in pixels and pixels per frame; needs
-    /// `pixel_size`.
-    Imagej,
-    /// PIVlab's ASCII export with its header (`x [m]`, `u [m/s]`): units converted from the
-    /// header's.
-    Pivlab,
-    /// OpenPIV's `tools.save` output (`# x y u v flags mask`), read as pixels and pixels per
-    /// frame (its default `dt = 1`); needs `pixel_size`.
-    Openpiv,
-}
-
-impl PivFormat {
-    /// The name a scene file and `--format` use.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Imagej => "imagej",
-            Self::Pivlab => "pivlab",
-            Self::Openpiv => "openpiv",
-        }
-    }
-}
-
-/// Checks the source keys: exactly one of `synthetic`, `csv` and `frames`; `format` with
-/// `frames` only; `pixel_size` where the format is in pixels and nowhere else.
-pub(crate) fn check_source(p: &PivSource, c: &Checker<'_>) -> Result<(), SceneError> {
-    let given = [p.synthetic.is_some(), p.csv.is_some(), p.frames.is_some()];
-    if given.iter().filter(|&&g| g).count() != 1 {
-        return Err(c.fail(
-            "piv",
-            "synthetic/csv/frames",
-            "give exactly one of `synthetic`, `csv` and `frames`",
-        ));
-    }
-    match (&p.frames, p.format) {
-        (Some(_), None) => {
-            return Err(c.fail(
-                "piv.format",
-                "missing",
-                "a folder of frames needs the program that wrote them: imagej, pivlab or openpiv",
-            ));
-        }
-        (None, Some(f)) => {
-            return Err(c.fail(
-                "piv.format",
-                f.name(),
-                "only a folder of frames (`frames`) has a format; a `csv` file is swirl's CSV",
-            ));
-        }
-        _ => {}
-    }
-    let in_pixels = matches!(p.format, Some(PivFormat::Imagej | PivFormat::Openpiv));
-    match (p.pixel_size, in_pixels) {
-        (None, true) => Err(c.fail(
-            "piv.pixel_size",
-            "missing",
-            "ImageJ and OpenPIV write pixels: give the length of one pixel (e.g. 0.65 for µm)",
-        )),
-        (Some(s), true) => c.positive("piv.pixel_size", s),
-        (Some(s), false) => Err(c.fail(
-            "piv.pixel_size",
-            s,
-            "only for ImageJ and OpenPIV frames (CSV and PIVlab files name their units)",
-        )),
-        (None, false) => Ok(()),
-    }
-}
+use super::schema::{PivFormat, PivSource};
+use crate::error::SceneError;
 
 /// The units a source is read in unless its files name their own: the scene's
 /// `length_unit`/`time_unit`, by default µm and h.
@@ -132,7 +59,7 @@ pub fn read_piv_source(p: &PivSource, base: &Path) -> Result<PivData, SceneError
 }
 
 /// A unit the scene sets must agree with the one the CSV header names.
-fn header_agrees(p: &PivSource, units: &Units, path: &Path) -> Result<(), SceneError> {
+pub(super) fn header_agrees(p: &PivSource, units: &Units, path: &Path) -> Result<(), SceneError> {
     let set = [
         (&p.length_unit, &units.length, "length_unit"),
         (&p.time_unit, &units.time, "time_unit"),
@@ -183,7 +110,7 @@ pub(crate) fn frame_files(folder: &Path) -> Result<Vec<PathBuf>, SceneError> {
 }
 
 /// The number at the end of a file's stem (`piv_0012.txt` → 12), if it has one.
-fn trailing_number(name: &str) -> Option<u64> {
+pub(super) fn trailing_number(name: &str) -> Option<u64> {
     let stem = name.rsplit_once('.').map_or(name, |(s, _)| s);
     let digits = stem.len() - stem.trim_end_matches(|c: char| c.is_ascii_digit()).len();
     stem[stem.len() - digits..].parse().ok()
@@ -191,7 +118,7 @@ fn trailing_number(name: &str) -> Option<u64> {
 
 /// When every name ends in a number, successive numbers must step evenly; the first uneven
 /// step names the two files (a frame missing between them, or one given twice).
-fn numbering_is_even(names: &[String]) -> Result<(), String> {
+pub(super) fn numbering_is_even(names: &[String]) -> Result<(), String> {
     let numbers: Option<Vec<u64>> = names.iter().map(|n| trailing_number(n)).collect();
     let Some(numbers) = numbers else {
         return Ok(());

@@ -1,0 +1,253 @@
+//! The `[model]` section of a scene: soft disks or SPV, periodic or open, each key checked.
+
+use serde::Deserialize;
+use swirl_models::SoftDisks;
+
+use crate::checker::Checker;
+use crate::error::SceneError;
+use crate::schema::{Model, OpenSheet, SoftDiskModel, SpvBoundary, SpvModel};
+
+/// `[model]` as written: one flat table for both models, so that a key of the other model is
+/// named as such.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawModel {
+    pub(crate) kind: Kind,
+    pub(crate) box_side: Option<f64>,
+    pub(crate) box_height: Option<f64>,
+    pub(crate) box_aspect: Option<f64>,
+    pub(crate) radius: Option<f64>,
+    pub(crate) attraction: Option<f64>,
+    pub(crate) packing_fraction: Option<f64>,
+    pub(crate) polydispersity: Option<f64>,
+    pub(crate) stiffness: Option<f64>,
+    pub(crate) cells: Option<usize>,
+    pub(crate) shape_index: Option<f64>,
+    pub(crate) area_spread: Option<f64>,
+    pub(crate) area_stiffness: Option<f64>,
+    pub(crate) perimeter_stiffness: Option<f64>,
+    pub(crate) boundary: Option<Boundary>,
+    pub(crate) line_tension: Option<f64>,
+    pub(crate) bending: Option<f64>,
+    pub(crate) boundary_particles: Option<usize>,
+    pub(crate) relax_tolerance: Option<f64>,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum Kind {
+    SoftDisks,
+    Spv,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum Boundary {
+    Periodic,
+    Open,
+}
+
+/// `model.radius`, the mean cell radius of either model (length).
+pub(crate) fn mean_radius(c: &Checker, r: f64) -> Result<(), SceneError> {
+    c.range(
+        "model.radius",
+        r,
+        1e-6,
+        1e6,
+        "must be in [1e-6, 1e6] (length)",
+    )
+}
+
+pub(crate) fn model(c: &Checker, m: &RawModel) -> Result<Model, SceneError> {
+    let model = match m.kind {
+        Kind::SoftDisks => Model::SoftDisks(soft_disks(c, m)?),
+        Kind::Spv => Model::Spv(spv(c, m)?),
+    };
+    if let Some(t) = m.relax_tolerance {
+        c.range(
+            "model.relax_tolerance",
+            t,
+            1e-14,
+            1.0,
+            "must be in [1e-14, 1]",
+        )?;
+    }
+    Ok(model)
+}
+
+pub(crate) fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
+    let why = "applies to `kind = \"spv\"` only";
+    c.forbid("model.cells", &m.cells, why)?;
+    c.forbid("model.box_aspect", &m.box_aspect, why)?;
+    c.forbid("model.shape_index", &m.shape_index, why)?;
+    c.forbid("model.area_spread", &m.area_spread, why)?;
+    c.forbid("model.area_stiffness", &m.area_stiffness, why)?;
+    c.forbid("model.perimeter_stiffness", &m.perimeter_stiffness, why)?;
+    c.forbid("model.boundary", &m.boundary, why)?;
+    c.forbid("model.line_tension", &m.line_tension, why)?;
+    c.forbid("model.bending", &m.bending, why)?;
+    c.forbid("model.boundary_particles", &m.boundary_particles, why)?;
+    let Some(l) = m.box_side else {
+        return Err(c.fail(
+            "model.box_side",
+            "(missing)",
+            "soft disks need the box side",
+        ));
+    };
+    let d = SoftDiskModel::new(l);
+    let out = SoftDiskModel {
+        box_height: m.box_height,
+        radius: m.radius,
+        attraction: m.attraction,
+        packing_fraction: m.packing_fraction.unwrap_or(d.packing_fraction),
+        polydispersity: m.polydispersity.unwrap_or(d.polydispersity),
+        stiffness: m.stiffness.unwrap_or(d.stiffness),
+        relax_tolerance: m.relax_tolerance,
+        ..d
+    };
+    let r = out.mean_radius();
+    mean_radius(c, r)?;
+    c.range("model.box_side", l, r, 1e5 * r, "must be in [1, 1e5] radii")?;
+    let ly = out.sides()[1];
+    c.range(
+        "model.box_height",
+        ly,
+        r,
+        1e5 * r,
+        "must be in [1, 1e5] radii",
+    )?;
+    if let Some(e) = out.attraction {
+        let key = "model.attraction";
+        c.range(
+            key,
+            e,
+            1.0 + 1e-9,
+            2.0,
+            "ε must be in (1, 2]: the reach is (2ε − 1)(σ_i + σ_j)",
+        )?;
+    }
+    let phi = out.packing_fraction;
+    let key = "model.packing_fraction";
+    c.range(key, phi, 1e-3, 3.0, "must be in [0.001, 3]")?;
+    let n = (phi * l * ly / (std::f64::consts::PI * r * r)).round();
+    if n < 1.0 {
+        return Err(c.fail(
+            "model.box_side",
+            l,
+            "too small to hold one disk at this packing fraction",
+        ));
+    }
+    soft_disk_box(c, &out)?;
+    let k = out.stiffness;
+    c.range("model.stiffness", k, 1e-6, 1e6, "must be in [1e-6, 1e6]")?;
+    Ok(out)
+}
+
+/// The box must hold a disk and exceed twice the largest reach plus skin, so that no disk meets
+/// two images of another.
+pub(crate) fn soft_disk_box(c: &Checker, out: &SoftDiskModel) -> Result<(), SceneError> {
+    let (r, [l, ly], phi) = (out.mean_radius(), out.sides(), out.packing_fraction);
+    let p = out.polydispersity;
+    c.range("model.polydispersity", p, 0.0, 1.9, "must be in [0, 1.9]")?;
+    // Radii are uniform in σ̄[1 − p/2, 1 + p/2]: the largest σ̄(1 + p/2); the attraction
+    // reaches (2ε − 1) times further.
+    let reach = out.law().range_factor();
+    let smallest = SoftDisks::smallest_box_side(reach * r * (1.0 + p / 2.0), r);
+    if l.min(ly) <= smallest {
+        let range = smallest / 2.0;
+        let key = if l <= smallest {
+            "model.box_side"
+        } else {
+            "model.box_height"
+        };
+        return Err(c.fail(
+            key,
+            l.min(ly),
+            &format!(
+                "must exceed {smallest:.2} (twice the largest contact distance plus skin) so \
+                 that no disk meets two images of another; at this packing fraction that means \
+                 N ≥ {}",
+                (phi * 4.0 * range * range / (std::f64::consts::PI * r * r)).ceil()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+pub(crate) fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
+    let why = "applies to `kind = \"soft_disks\"` only";
+    c.forbid("model.box_side", &m.box_side, why)?;
+    c.forbid("model.box_height", &m.box_height, why)?;
+    c.forbid("model.attraction", &m.attraction, why)?;
+    c.forbid("model.packing_fraction", &m.packing_fraction, why)?;
+    c.forbid("model.polydispersity", &m.polydispersity, why)?;
+    c.forbid("model.stiffness", &m.stiffness, why)?;
+    let Some(n) = m.cells else {
+        return Err(c.fail("model.cells", "(missing)", "SPV needs the number of cells"));
+    };
+    if !(4..=2_000_000).contains(&n) {
+        return Err(c.fail("model.cells", n, "must be in [4, 2000000]"));
+    }
+    let d = SpvModel::new(n);
+    let out = SpvModel {
+        radius: m.radius,
+        box_aspect: m.box_aspect,
+        shape_index: m.shape_index.unwrap_or(d.shape_index),
+        area_spread: m.area_spread.unwrap_or(d.area_spread),
+        area_stiffness: m.area_stiffness.unwrap_or(d.area_stiffness),
+        perimeter_stiffness: m.perimeter_stiffness.unwrap_or(d.perimeter_stiffness),
+        relax_tolerance: m.relax_tolerance,
+        ..d
+    };
+    let p0 = out.shape_index;
+    c.range("model.shape_index", p0, 0.0, 10.0, "must be in [0, 10]")?;
+    let s = out.area_spread;
+    c.range("model.area_spread", s, 0.0, 1.9, "must be in [0, 1.9]")?;
+    c.non_negative("model.area_stiffness", out.area_stiffness)?;
+    c.non_negative("model.perimeter_stiffness", out.perimeter_stiffness)?;
+    if let Some(r) = out.radius {
+        mean_radius(c, r)?;
+    }
+    if let Some(a) = out.box_aspect {
+        c.range(
+            "model.box_aspect",
+            a,
+            0.1,
+            10.0,
+            "must be in [0.1, 10] (Ly/Lx)",
+        )?;
+    }
+    let boundary = spv_boundary(c, m)?;
+    if boundary != SpvBoundary::Periodic && out.box_aspect.is_some() {
+        return Err(c.fail(
+            "model.box_aspect",
+            "(set)",
+            "applies to a periodic box only: an open sheet is a disk",
+        ));
+    }
+    Ok(SpvModel { boundary, ..out })
+}
+
+pub(crate) fn spv_boundary(c: &Checker, m: &RawModel) -> Result<SpvBoundary, SceneError> {
+    if m.boundary != Some(Boundary::Open) {
+        let why = "applies to `boundary = \"open\"` only";
+        c.forbid("model.line_tension", &m.line_tension, why)?;
+        c.forbid("model.bending", &m.bending, why)?;
+        c.forbid("model.boundary_particles", &m.boundary_particles, why)?;
+        return Ok(SpvBoundary::Periodic);
+    }
+    let d = OpenSheet::default();
+    let sheet = OpenSheet {
+        line_tension: m.line_tension.unwrap_or(d.line_tension),
+        bending: m.bending.unwrap_or(d.bending),
+        boundary_particles: m.boundary_particles,
+    };
+    c.non_negative("model.line_tension", sheet.line_tension)?;
+    c.non_negative("model.bending", sheet.bending)?;
+    if let Some(k) = sheet.boundary_particles
+        && k < 3
+    {
+        return Err(c.fail("model.boundary_particles", k, "must be at least 3"));
+    }
+    Ok(SpvBoundary::Open(sheet))
+}

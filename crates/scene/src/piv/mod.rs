@@ -1,0 +1,35 @@
+//! PIV scenes: velocity fields from a file or a synthetic generator, their G(q) (each frame
+//! normalised by its rms), C_vv(r) and autocorrelation, and the paper's two-step fit (ξ_T at fixed
+//! (B+μ)/μ, then τ at fixed ξ_T; physics §6).
+//!
+//! A scene reads a CSV file (`csv = "series.csv"`), a folder of per-frame exports
+//! (`frames = "piv/"`, `format = "imagej" | "pivlab" | "openpiv"`, `pixel_size` for the pixel
+//! formats), or generates its fields:
+//!
+//! ```toml
+//! name = "piv-fit-synthetic"
+//! seed = 7
+//! [piv]
+//! synthetic = { nx = 54, ny = 40, spacing = 16.0, frames = 288, xi_transverse = 40.0 }
+//! frame_interval = 0.16667          # time between frames (h)
+//! length_unit = "µm"
+//! time_unit = "h"
+//! [fit]
+//! modulus_ratio = 4.3
+//! ```
+
+mod check;
+mod fits;
+mod input;
+mod measure;
+mod results;
+mod run;
+mod schema;
+mod speed;
+mod view;
+
+pub use input::read_piv_source;
+pub use results::{PaperFits, PivResults, TracerRelaxation, WindowedReport};
+pub use run::{load_piv_series, run_piv_scene};
+pub use schema::{PivFit, PivFormat, PivScene, PivSource, Synthetic};
+pub use view::{PivViewReport, write_piv_view};

@@ -1,0 +1,216 @@
+//! What a PIV scene measured and fitted, as written to `results.json`.
+
+use serde::Serialize;
+use swirl_continuum::fits::jackknife;
+use swirl_continuum::window::{Sampling, WindowedFit, WindowedSetup};
+
+use super::measure::Measured;
+use super::schema::PivScene;
+use crate::results::Curve;
+
+/// What a PIV scene produced. A fit that failed leaves its fields `None` and says why in
+/// `failures`; the measured curves are written all the same.
+#[derive(Debug, Clone, Serialize)]
+pub struct PivResults {
+    /// The scene.
+    pub scene: PivScene,
+    /// Frames analysed.
+    pub frames: usize,
+    /// Masked vectors over all frames.
+    pub masked: usize,
+    /// The units `(length, time)`: the CSV header's, else the scene's, else µm and h.
+    pub units: (String, String),
+    /// The grid spacing `[Δx, Δy]` (length unit).
+    pub grid_spacing: [f64; 2],
+    /// Grid points `[nx, ny]`: the field of view is `nx Δx × ny Δy`.
+    pub grid_points: [usize; 2],
+    /// The microscopic length `a` of the paper's method's cut-off (length unit; the grid
+    /// spacing unless `fit.cell_size` is given), and which cut-off it sets.
+    pub cell_size: (f64, &'static str),
+    /// The paper's single-parameter `ξ_T` (amplitude tied to the continuum's `⟨|v|²⟩`, no
+    /// window): value, standard error, 95 % interval.
+    pub xi_transverse: Option<[f64; 4]>,
+    /// Reduced χ² of the paper's fit.
+    pub xi_transverse_reduced_chi_squared: Option<f64>,
+    /// Implied `v0/v̄` of the paper's fit.
+    pub speed_ratio: Option<f64>,
+    /// The windowed fit (free amplitude and floor; see [`WindowedReport`]).
+    pub windowed: Option<WindowedReport>,
+    /// Fitted `τ` at the paper's `ξ_T`, with its standard error and interval.
+    pub persistence_time: Option<[f64; 4]>,
+    /// `μ/ζ = ξ_T²/τ`.
+    pub shear_over_friction: Option<f64>,
+    /// Each fit that failed, named, with the reason (and the tracers', if they could not be
+    /// followed).
+    pub failures: Vec<String>,
+    /// `τ_α` of the tracers' `F_s` (panel F).
+    pub tau_alpha: Option<TracerRelaxation>,
+    /// Curves: G(q), C_vv(r), the autocorrelation, the mean speed over time and the speed
+    /// distribution.
+    pub curves: Vec<Curve>,
+}
+
+impl WindowedReport {
+    pub(super) fn new(
+        (w, setup, amplitudes): (&WindowedFit, &WindowedSetup, &[f64]),
+        tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
+        m: &Measured,
+        cell_area: Option<f64>,
+    ) -> Self {
+        let x = &w.xi_transverse;
+        let t = tau.map(|t| &t.persistence_time);
+        let v0 = cell_area.map(|ac| self_propulsion(w, (setup, amplitudes), m, ac));
+        Self {
+            grid_rms_speed: m.mean_square.sqrt(),
+            self_propulsion_speed: v0,
+            jackknife_blocks: m.jackknife.len(),
+            persistence_time: t.map(|t| [t.value, t.standard_error, t.interval[0], t.interval[1]]),
+            persistence_time_reduced_chi_squared: t.map(|t| t.reduced_chi_squared),
+            shear_over_friction: tau.map(|t| t.shear_over_friction),
+            xi_transverse: [x.value, x.standard_error, x.interval[0], x.interval[1]],
+            reduced_chi_squared: x.reduced_chi_squared,
+            shells: x.points,
+            amplitude: [w.amplitude.value, w.amplitude.standard_error],
+            floor: [w.floor.value, w.floor.standard_error],
+            window: match setup.sampling {
+                Sampling::Windows(w) => Some(w.side()),
+                _ => None,
+            },
+            q_max: w.q_max,
+        }
+    }
+}
+
+/// `v0 = √(A Δx Δy/a_c · ⟨|v|²⟩)` with its jackknife interval over `amplitudes` (one refit per
+/// block left out, with the other blocks' mean square speed); without them, the error of `A` at
+/// fixed `ξ_T` and the interval `v0 ± 1.96 SE`.
+pub(super) fn self_propulsion(
+    w: &WindowedFit,
+    (setup, amplitudes): (&WindowedSetup, &[f64]),
+    m: &Measured,
+    cell_area: f64,
+) -> [f64; 4] {
+    let [dx, dy] = setup.spacing;
+    let v0_of = |a: f64, ms: f64| (a * dx * dy / cell_area * ms).sqrt();
+    let v0 = v0_of(w.amplitude.value, m.mean_square);
+    let se = 0.5 * v0 * w.amplitude.standard_error / w.amplitude.value.abs();
+    let fallback = [v0, se, v0 - 1.96 * se, v0 + 1.96 * se];
+    // The other blocks' ⟨|v|²⟩, over the jackknife's blocks of frames.
+    let rows: Vec<Vec<f64>> = m.frame_mean_square.iter().map(|&x| vec![x]).collect();
+    let Ok(others) = swirl_analysis::leave_one_block_out_means(&rows, amplitudes.len()) else {
+        return fallback;
+    };
+    let samples: Vec<f64> = amplitudes
+        .iter()
+        .zip(&others)
+        .map(|(&a, ms)| v0_of(a, ms[0]))
+        .collect();
+    let fit = swirl_continuum::fits::Fit {
+        value: v0,
+        standard_error: se,
+        interval: [fallback[2], fallback[3]],
+        reduced_chi_squared: w.xi_transverse.reduced_chi_squared,
+        points: w.xi_transverse.points,
+    };
+    match jackknife(&fit, &samples, setup.confidence) {
+        Ok(j) => [j.value, j.standard_error, j.interval[0], j.interval[1]],
+        Err(_) => fallback,
+    }
+}
+
+/// `τ_α` of tracers carried by a PIV field: the first lag with `F_s(q, t) < 0.5`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TracerRelaxation {
+    /// The wave number (1/length).
+    pub q: f64,
+    /// `τ_α` (time unit), or the longest lag when `F_s` never fell below 0.5.
+    pub value: f64,
+    /// Whether `F_s` fell below 0.5 (`false`: `τ_α` is at least `value`).
+    pub reached: bool,
+}
+
+impl TracerRelaxation {
+    pub(super) fn new(q: f64, r: swirl_analysis::Relaxation) -> Self {
+        let (value, reached) = match r {
+            swirl_analysis::Relaxation::Reached(t) => (t, true),
+            swirl_analysis::Relaxation::AtLeast(t) => (t, false),
+        };
+        Self { q, value, reached }
+    }
+}
+
+/// The paper's method's numbers, when its two fits held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperFits {
+    /// `ξ_T`: value, standard error, 95 % interval (length unit).
+    pub xi_transverse: [f64; 4],
+    /// Implied `v0/v̄`.
+    pub speed_ratio: f64,
+    /// `τ`: value, standard error, 95 % interval (time unit).
+    pub persistence_time: [f64; 4],
+    /// `μ/ζ = ξ_T²/τ` (length²/time).
+    pub shear_over_friction: f64,
+}
+
+impl PivResults {
+    /// The paper's two fits, or the failures that stopped them.
+    pub fn paper_fits(&self) -> Result<PaperFits, String> {
+        match (
+            self.xi_transverse,
+            self.speed_ratio,
+            self.persistence_time,
+            self.shear_over_friction,
+        ) {
+            (Some(xi_transverse), Some(speed_ratio), Some(persistence_time), Some(mz)) => {
+                Ok(PaperFits {
+                    xi_transverse,
+                    speed_ratio,
+                    persistence_time,
+                    shear_over_friction: mz,
+                })
+            }
+            _ => Err(self.failures.join("; ")),
+        }
+    }
+}
+
+/// The windowed `G(q)` fit of [`swirl_continuum::window`]: `ξ_T` with the window's transfer
+/// function, the grid's aliases and a white floor in the model.
+#[derive(Debug, Clone, Serialize)]
+pub struct WindowedReport {
+    /// `ξ_T` (length unit): value, standard error, 95 % interval.
+    pub xi_transverse: [f64; 4],
+    /// Reduced χ² (n − 3 degrees of freedom).
+    pub reduced_chi_squared: f64,
+    /// Shells fitted.
+    pub shells: usize,
+    /// The amplitude `A` and its standard error (units of G/⟨|v|²⟩).
+    pub amplitude: [f64; 2],
+    /// The white floor `N` and its standard error (units of G/⟨|v|²⟩).
+    pub floor: [f64; 2],
+    /// The window's sides (length unit), or `None` for a synthetic field (its spectrum on the
+    /// grid's lattice: no window, no aliases).
+    pub window: Option<[f64; 2]>,
+    /// The largest |q| fitted (1/length).
+    pub q_max: f64,
+    /// `τ` at this `ξ_T`, the model's modes seen through the same window (time unit): value,
+    /// standard error, 95 % interval.
+    pub persistence_time: Option<[f64; 4]>,
+    /// Reduced χ² of the `τ` fit.
+    pub persistence_time_reduced_chi_squared: Option<f64>,
+    /// `μ/ζ = ξ_T²/τ` (length²/time).
+    pub shear_over_friction: Option<f64>,
+    /// Blocks of the jackknife that gives the standard errors and intervals (unless
+    /// `failures` says it failed; then they are the fits' curvature's).
+    pub jackknife_blocks: usize,
+    /// The field's rms speed `√⟨|v|²⟩` over frames and unmasked vectors (length/time): what the
+    /// windows leave of the cells' speeds.
+    pub grid_rms_speed: f64,
+    /// `v0 = √(A Δx Δy / a_c · ⟨|v|²⟩)` with the area per cell `a_c` = `fit.cell_area`
+    /// (length/time): the
+    /// continuum's `G = v0² S` per cell seen through the windows on the grid. Value, standard
+    /// error, 95 % interval, from the jackknife over the same blocks (each refit's `A`, which
+    /// moves with its `ξ_T`, and the other blocks' `⟨|v|²⟩`); from `A`'s error at fixed `ξ_T`
+    /// when the jackknife failed.
+    pub self_propulsion_speed: Option<[f64; 4]>,
+}

@@ -1,0 +1,79 @@
+//! The flags of `swirl experiment`.
+
+use std::path::PathBuf;
+
+use crate::scene::PivFormat;
+
+/// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
+/// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
+#[derive(Debug, clap::Args)]
+pub struct ExperimentArgs {
+    /// PIV series, one per experiment: a CSV file (`frame,x,y,vx,vy`, units in the header as
+    /// `x [µm]`, `vx [µm/h]`), or a folder of one file per frame written by `--format`.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Time between frames, in the series' time unit (the paper's: 1/6 h).
+    #[arg(long, visible_alias = "frame", value_name = "T")]
+    pub frame_interval: f64,
+    /// The program that wrote the folders of per-frame files: imagej, pivlab or openpiv.
+    #[arg(long, value_parser = format_name, value_name = "PROGRAM")]
+    pub format: Option<PivFormat>,
+    /// Length of one pixel (µm unless --length-unit says otherwise), for ImageJ and OpenPIV
+    /// frames, which are in pixels and pixels per frame.
+    #[arg(long, visible_alias = "pixel", value_name = "L")]
+    pub pixel_size: Option<f64>,
+    /// Length unit of pixel-based frames and of CSVs without units in their header (default µm).
+    #[arg(long, value_name = "UNIT")]
+    pub length_unit: Option<String>,
+    /// Time unit of the frame interval for pixel-based frames and unit-less CSVs (default h).
+    #[arg(long, value_name = "UNIT")]
+    pub time_unit: Option<String>,
+    /// `(B+μ)/μ` held in the fits (the paper's soft-disk value 4.3).
+    #[arg(long, default_value_t = 4.3, value_name = "R")]
+    pub modulus_ratio: f64,
+    /// Side of the PIV interrogation window (length; default: from the overlap and the grid).
+    #[arg(long, value_name = "W", conflicts_with = "overlap")]
+    pub window: Option<f64>,
+    /// Overlap of neighbouring windows (default 0.5).
+    #[arg(long, value_name = "F")]
+    pub overlap: Option<f64>,
+    /// Largest |q| of the windowed fit (1/length; default where the window's |W|² is ½).
+    #[arg(long, value_name = "Q")]
+    pub q_max: Option<f64>,
+    /// Cell size `a` of the paper's fit's cut-off 2π/a (length; default the grid spacing with
+    /// the mode-count cut-off).
+    #[arg(long, value_name = "A")]
+    pub cell_size: Option<f64>,
+    /// Area per cell (length², e.g. 380 µm²): the windowed fit's amplitude then gives v0.
+    #[arg(long, value_name = "A")]
+    pub cell_area: Option<f64>,
+    /// Blocks of frames for the standard errors and the jackknife.
+    #[arg(long, default_value_t = 12, value_name = "B")]
+    pub blocks: usize,
+    /// A simulation scene whose relaxed packing's moduli give a second `(B+μ)/μ`: every fit is
+    /// then reported at both ratios (that one's in `OUT/STEM/moduli-from/`).
+    #[arg(long, value_name = "SCENE")]
+    pub moduli_from: Option<PathBuf>,
+    /// Run the matched simulations (soft disks, dividing soft disks, SPV sheet) in each
+    /// series' fitted units (needs --cell-area), see them through its PIV grid and windows, and
+    /// draw their B, D, E, G over the series' (`STEM/plots/matched_*.svg`). Minutes per series.
+    #[arg(long)]
+    pub simulate: bool,
+    /// Simulated time after the transient (time unit; default the series' duration).
+    #[arg(long, value_name = "T", requires = "simulate")]
+    pub simulate_duration: Option<f64>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write no SVG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// `--format`'s value.
+fn format_name(s: &str) -> Result<PivFormat, String> {
+    [PivFormat::Imagej, PivFormat::Pivlab, PivFormat::Openpiv]
+        .into_iter()
+        .find(|f| f.name() == s.to_lowercase())
+        .ok_or_else(|| format!("'{s}' is not one of imagej, pivlab, openpiv"))
+}
