@@ -194,14 +194,13 @@ fn a_trajectory_seen_through_piv_reads_back_exactly() {
         .collect();
     let used: Vec<&Frame> = frames.iter().collect();
     let path = dir.join("piv.csv");
-    let r = swirl::scene::write_piv_view(
-        (&used, "t.gsd"),
+    let grid = |units| swirl::scene::PivGrid {
         domain,
-        (3.0, 0.5),
-        Some(("µm", "h")),
-        &path,
-    )
-    .unwrap();
+        spacing: 3.0,
+        overlap: 0.5,
+        units,
+    };
+    let r = swirl::scene::write_piv_view(&used, "t.gsd", &grid(Some(("µm", "h"))), &path).unwrap();
     assert_eq!(r.shape, [8, 6]);
     let back = swirl::analysis::read_piv_csv(&path, 0.5, None).unwrap();
     assert_eq!(
@@ -243,14 +242,8 @@ fn a_trajectory_seen_through_piv_reads_back_exactly() {
         positions: cells.clone(),
         ..Frame::default()
     };
-    let e = swirl::scene::write_piv_view(
-        (&[&frames[0], &bare], "t.gsd"),
-        domain,
-        (3.0, 0.5),
-        None,
-        &path,
-    )
-    .unwrap_err();
+    let e = swirl::scene::write_piv_view(&[&frames[0], &bare], "t.gsd", &grid(None), &path)
+        .unwrap_err();
     assert!(
         e.to_string().contains("frame 1") && e.to_string().contains("velocities"),
         "{e}"

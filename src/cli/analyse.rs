@@ -67,7 +67,7 @@ pub struct AnalyseArgs {
     #[arg(long, value_name = "S")]
     pub piv_spacing: Option<f64>,
     /// Overlap of neighbouring PIV windows (window side = spacing/(1 − overlap)).
-    #[arg(long, default_value_t = 0.5, value_name = "F")]
+    #[arg(long, default_value_t = crate::scene::DEFAULT_OVERLAP, value_name = "F")]
     pub piv_overlap: f64,
 }
 
@@ -298,14 +298,13 @@ fn piv_view(
     let used: Vec<&swirl_io::Frame> = frames.iter().step_by(a.every).collect();
     let path = out.join("piv.csv");
     let file = a.files[0].display().to_string();
-    let r = crate::scene::write_piv_view(
-        (&used, &file),
+    let grid = crate::scene::PivGrid {
         domain,
-        (spacing, a.piv_overlap),
-        None,
-        &path,
-    )
-    .map_err(|e| e.to_string())?;
+        spacing,
+        overlap: a.piv_overlap,
+        units: None,
+    };
+    let r = crate::scene::write_piv_view(&used, &file, &grid, &path).map_err(|e| e.to_string())?;
     println!(
         "  PIV view: {} × {} grid, spacing {:.4} × {:.4}, windows {:.4} wide, {} frames {interval} \
          apart, {} empty windows masked: {}",

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::scene::PivFormat;
+use crate::scene::{DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, PivFormat};
 
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
 /// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
@@ -29,7 +29,7 @@ pub struct ExperimentArgs {
     #[arg(long, value_name = "UNIT")]
     pub time_unit: Option<String>,
     /// `(B+μ)/μ` held in the fits (the paper's soft-disk value 4.3).
-    #[arg(long, default_value_t = 4.3, value_name = "R")]
+    #[arg(long, default_value_t = DEFAULT_MODULUS_RATIO, value_name = "R")]
     pub modulus_ratio: f64,
     /// Side of the PIV interrogation window (length; default: from the overlap and the grid).
     #[arg(long, value_name = "W", conflicts_with = "overlap")]
@@ -48,7 +48,7 @@ pub struct ExperimentArgs {
     #[arg(long, value_name = "A")]
     pub cell_area: Option<f64>,
     /// Blocks of frames for the standard errors and the jackknife.
-    #[arg(long, default_value_t = 12, value_name = "B")]
+    #[arg(long, default_value_t = DEFAULT_BLOCKS, value_name = "B")]
     pub blocks: usize,
     /// A simulation scene whose relaxed packing's moduli give a second `(B+μ)/μ`: every fit is
     /// then reported at both ratios (that one's in `OUT/STEM/moduli-from/`).

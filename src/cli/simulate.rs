@@ -151,14 +151,14 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
     let refs: Vec<&swirl_io::Frame> = frames.iter().collect();
     let (l, t) = (&exp.units.0, &exp.units.1);
     let path = dir.join("piv.csv");
-    crate::scene::write_piv_view(
-        (&refs, &gsd.display().to_string()),
+    let grid = crate::scene::PivGrid {
         domain,
-        (spacing, overlap),
-        Some((l, t)),
-        &path,
-    )
-    .map_err(|e| e.to_string())?;
+        spacing,
+        overlap,
+        units: Some((l, t)),
+    };
+    crate::scene::write_piv_view(&refs, &gsd.display().to_string(), &grid, &path)
+        .map_err(|e| e.to_string())?;
     // The PIV scene reads it relative to "/": the absolute path.
     std::fs::canonicalize(&path).map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -5,7 +5,7 @@
 
 use serde::Deserialize;
 
-use crate::check_model::{RawModel, model};
+use crate::check_model::{ModelFile, model};
 use crate::check_observables::observables;
 use crate::checker::{Checker, syntax_message};
 use crate::error::SceneError;
@@ -13,68 +13,89 @@ use crate::schema::{
     Dynamics, Model, Observables, PopulationSettings, Predictions, Scene, UnitNames,
 };
 
-/// The scene file as written.
-#[derive(Deserialize)]
+/// A scene as its file is written: the flat `[model]` table ([`ModelFile`]) and the other
+/// sections as they are. It is the one way to a [`Scene`]: a TOML file
+/// ([`Scene::from_toml`]), or a program (sweeps, reproduce, matched scenes) that fills or edits
+/// one and then calls [`SceneFile::check`], which applies the defaults and checks every value
+/// against its range, naming its key.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawScene {
-    name: String,
+pub struct SceneFile {
+    /// The scene's name, which names its output folder `runs/NAME`.
+    pub name: String,
+    /// One line saying what the scene is.
     #[serde(default)]
-    description: String,
-    seed: u64,
-    model: RawModel,
-    dynamics: Dynamics,
+    pub description: String,
+    /// The seed of every random stream of the run.
+    pub seed: u64,
+    /// `[model]`.
+    pub model: ModelFile,
+    /// `[dynamics]`.
+    pub dynamics: Dynamics,
+    /// `[observables]`: what to measure (nothing not listed).
     #[serde(default)]
-    observables: Observables,
+    pub observables: Observables,
+    /// `[predictions]`.
     #[serde(default)]
-    predictions: Predictions,
-    population: Option<PopulationSettings>,
-    units: Option<UnitNames>,
+    pub predictions: Predictions,
+    /// `[population]`: cells that divide and are extruded.
+    pub population: Option<PopulationSettings>,
+    /// `[units]`: the names of the length and time units in the outputs.
+    pub units: Option<UnitNames>,
 }
 
-/// Parses and checks a scene; `file` names it in errors.
-pub(crate) fn scene(text: &str, file: &str) -> Result<Scene, SceneError> {
-    let raw: RawScene = toml::from_str(text).map_err(|e| SceneError::Syntax {
-        file: file.to_string(),
-        message: syntax_message(&e),
-    })?;
-    let c = Checker { file };
-    c.file_name("name", &raw.name)?;
-    let model = model(&c, &raw.model)?;
-    dynamics(&c, &raw.dynamics)?;
-    observables(&c, &raw.observables, &raw.dynamics)?;
-    predictions(&c, &raw.predictions, &raw.observables, &model)?;
-    let p = &raw.predictions;
-    if raw.dynamics.integrator.is_thermal() && (p.modes || p.moduli || p.continuum) {
-        return Err(c.fail(
-            "predictions",
-            "(modes, moduli or continuum)",
-            "predict active velocities: a thermal scene has none, leave them out",
-        ));
+impl SceneFile {
+    /// Parses a scene file's TOML (no value is checked yet); `file` names it in errors.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Syntax {
+            file: file.to_string(),
+            message: syntax_message(&e),
+        })
     }
-    crate::memory_check::memory(&c, &model, &raw.observables, &raw.dynamics)?;
-    if let Some(pop) = &raw.population {
-        population(&c, pop, &model, &raw.dynamics)?;
-        population_observables(&c, pop, &raw.observables)?;
-        if p.modes || p.moduli || p.continuum {
+
+    /// The checked scene: every section's defaults applied and every value in its range (an
+    /// error names the key, the value and the range); `file` names the scene in errors.
+    pub fn check(self, file: &str) -> Result<Scene, SceneError> {
+        let raw = self;
+        let c = Checker { file };
+        c.file_name("name", &raw.name)?;
+        let model = model(&c, &raw.model)?;
+        dynamics(&c, &raw.dynamics)?;
+        observables(&c, &raw.observables, &raw.dynamics)?;
+        predictions(&c, &raw.predictions, &raw.observables, &model)?;
+        let p = &raw.predictions;
+        if raw.dynamics.integrator.is_thermal() && (p.modes || p.moduli || p.continuum) {
             return Err(c.fail(
                 "predictions",
                 "(modes, moduli or continuum)",
-                "need one fixed configuration: cells that divide have none; leave out the \
-                 predictions or the [population] section",
+                "predict active velocities: a thermal scene has none, leave them out",
             ));
         }
+        crate::memory_check::memory(&c, &model, &raw.observables, &raw.dynamics)?;
+        if let Some(pop) = &raw.population {
+            population(&c, pop, &model, &raw.dynamics)?;
+            population_observables(&c, pop, &raw.observables)?;
+            if p.modes || p.moduli || p.continuum {
+                return Err(c.fail(
+                    "predictions",
+                    "(modes, moduli or continuum)",
+                    "need one fixed configuration: cells that divide have none; leave out the \
+                     predictions or the [population] section",
+                ));
+            }
+        }
+        Ok(Scene {
+            name: raw.name,
+            description: raw.description,
+            seed: raw.seed,
+            model,
+            dynamics: raw.dynamics,
+            observables: raw.observables,
+            predictions: raw.predictions,
+            population: raw.population,
+            units: raw.units,
+        })
     }
-    Ok(Scene {
-        name: raw.name,
-        description: raw.description,
-        seed: raw.seed,
-        model,
-        dynamics: raw.dynamics,
-        observables: raw.observables,
-        predictions: raw.predictions,
-        population: raw.population,
-        units: raw.units,
-    })
 }
 
 /// `[population]`: soft disks under active dynamics; every rule within range, each attempt's
@@ -170,7 +191,7 @@ fn dynamics(c: &Checker, d: &Dynamics) -> Result<(), SceneError> {
     }
     let tau = d.persistence_time;
     let key = "dynamics.persistence_time";
-    c.range(key, tau, 1e-9, 1e9, "must be in [1e-9, 1e9]")?;
+    c.range(key, tau, 1e-9..=1e9, "must be in [1e-9, 1e9]")?;
     c.positive("dynamics.dt", d.dt)?;
     c.non_negative("dynamics.transient", d.transient)?;
     c.positive("dynamics.duration", d.duration)?;
@@ -232,8 +253,7 @@ fn predictions(
     c.range(
         "predictions.q_fit",
         p.q_fit,
-        1e-3,
-        100.0,
+        1e-3..=100.0,
         "must be in (0, 100]",
     )?;
     let open = !model.is_periodic();
@@ -253,7 +273,7 @@ fn predictions(
                 "is for open sheets only: a periodic box has no edge",
             ));
         }
-        c.range(key, f, 1e-9, 1.0, "must be in (0, 1]")?;
+        c.range(key, f, 1e-9..=1.0, "must be in (0, 1]")?;
     }
     if let (true, true, Model::Spv(m)) = (open, p.modes, model)
         && m.cells > OPEN_MODES_MAX
@@ -280,7 +300,7 @@ fn predictions(
 impl Scene {
     /// Parses and checks a scene; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, SceneError> {
-        scene(text, file)
+        SceneFile::from_toml(text, file)?.check(file)
     }
 
     /// Reads and checks a scene file.

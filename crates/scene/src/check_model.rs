@@ -8,42 +8,71 @@ use crate::error::SceneError;
 use crate::schema::{Model, OpenSheet, SoftDiskModel, SpvBoundary, SpvModel};
 
 /// `[model]` as written: one flat table for both models, so that a key of the other model is
-/// named as such.
-#[derive(Deserialize)]
+/// named as such. Every key is optional but `kind`; [`SceneFile::check`](crate::SceneFile::check)
+/// applies the defaults and the ranges the scene file documents (the typed [`Model`] it gives
+/// states each default it took).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct RawModel {
-    pub(crate) kind: Kind,
-    pub(crate) box_side: Option<f64>,
-    pub(crate) box_height: Option<f64>,
-    pub(crate) box_aspect: Option<f64>,
-    pub(crate) radius: Option<f64>,
-    pub(crate) attraction: Option<f64>,
-    pub(crate) packing_fraction: Option<f64>,
-    pub(crate) polydispersity: Option<f64>,
-    pub(crate) stiffness: Option<f64>,
-    pub(crate) cells: Option<usize>,
-    pub(crate) shape_index: Option<f64>,
-    pub(crate) area_spread: Option<f64>,
-    pub(crate) area_stiffness: Option<f64>,
-    pub(crate) perimeter_stiffness: Option<f64>,
-    pub(crate) boundary: Option<Boundary>,
-    pub(crate) line_tension: Option<f64>,
-    pub(crate) bending: Option<f64>,
-    pub(crate) boundary_particles: Option<usize>,
-    pub(crate) relax_tolerance: Option<f64>,
+pub struct ModelFile {
+    /// Soft disks or SPV.
+    pub kind: ModelKind,
+    /// Side `Lx` of the disks' box (length; N = round(φ Lx Ly/(π σ̄²))).
+    pub box_side: Option<f64>,
+    /// Height `Ly` of the box (length; soft disks; default `box_side`).
+    pub box_height: Option<f64>,
+    /// `Ly/Lx` of a periodic SPV box (default 1, square).
+    pub box_aspect: Option<f64>,
+    /// Mean cell radius (length; default 1).
+    pub radius: Option<f64>,
+    /// Soft attraction `ε ∈ (1, 2]` of the disks (reach `(2ε − 1)(σ_i + σ_j)`; none: purely
+    /// repulsive).
+    pub attraction: Option<f64>,
+    /// Packing fraction `φ` of the disks (default [`SoftDiskModel::new`]'s, the paper's 1).
+    pub packing_fraction: Option<f64>,
+    /// Polydispersity of the disks' radii (default [`SoftDiskModel::new`]'s, the paper's 0.3).
+    pub polydispersity: Option<f64>,
+    /// Pair stiffness `k` of the disks (force/length; default [`SoftDiskModel::new`]'s, 1).
+    pub stiffness: Option<f64>,
+    /// Number of SPV cells.
+    pub cells: Option<usize>,
+    /// SPV target shape index `p0` (default [`SpvModel::new`]'s, the paper's).
+    pub shape_index: Option<f64>,
+    /// Relative spread of the SPV target areas (default [`SpvModel::new`]'s, the paper's).
+    pub area_spread: Option<f64>,
+    /// SPV area stiffness `K` (default [`SpvModel::new`]'s, the paper's).
+    pub area_stiffness: Option<f64>,
+    /// SPV perimeter stiffness `Γ` (default [`SpvModel::new`]'s, the paper's).
+    pub perimeter_stiffness: Option<f64>,
+    /// Periodic box or open sheet (SPV; default periodic).
+    pub boundary: Option<BoundaryKind>,
+    /// Line tension of an open sheet's ring (default [`OpenSheet::default`]'s, the paper's).
+    pub line_tension: Option<f64>,
+    /// Bending stiffness of an open sheet's ring (default [`OpenSheet::default`]'s).
+    pub bending: Option<f64>,
+    /// Ring particles of an open sheet (default: from its perimeter).
+    pub boundary_particles: Option<usize>,
+    /// Force tolerance of the initial relaxation (default: [`Model::relax_tolerance`]).
+    pub relax_tolerance: Option<f64>,
 }
 
-#[derive(Deserialize, Clone, Copy, PartialEq)]
+/// `model.kind`.
+#[derive(Debug, Deserialize, Clone, Copy, Default, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
-pub(crate) enum Kind {
+pub enum ModelKind {
+    /// Soft harmonic disks.
+    #[default]
     SoftDisks,
+    /// The self-propelled Voronoi model.
     Spv,
 }
 
-#[derive(Deserialize, Clone, Copy, PartialEq)]
+/// `model.boundary`.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
-pub(crate) enum Boundary {
+pub enum BoundaryKind {
+    /// A periodic box.
     Periodic,
+    /// An open sheet with its ring of boundary particles.
     Open,
 }
 
@@ -52,30 +81,28 @@ pub(crate) fn mean_radius(c: &Checker, r: f64) -> Result<(), SceneError> {
     c.range(
         "model.radius",
         r,
-        1e-6,
-        1e6,
+        1e-6..=1e6,
         "must be in [1e-6, 1e6] (length)",
     )
 }
 
-pub(crate) fn model(c: &Checker, m: &RawModel) -> Result<Model, SceneError> {
+pub(crate) fn model(c: &Checker, m: &ModelFile) -> Result<Model, SceneError> {
     let model = match m.kind {
-        Kind::SoftDisks => Model::SoftDisks(soft_disks(c, m)?),
-        Kind::Spv => Model::Spv(spv(c, m)?),
+        ModelKind::SoftDisks => Model::SoftDisks(soft_disks(c, m)?),
+        ModelKind::Spv => Model::Spv(spv(c, m)?),
     };
     if let Some(t) = m.relax_tolerance {
         c.range(
             "model.relax_tolerance",
             t,
-            1e-14,
-            1.0,
+            1e-14..=1.0,
             "must be in [1e-14, 1]",
         )?;
     }
     Ok(model)
 }
 
-pub(crate) fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, SceneError> {
+pub(crate) fn soft_disks(c: &Checker, m: &ModelFile) -> Result<SoftDiskModel, SceneError> {
     let why = "applies to `kind = \"spv\"` only";
     c.forbid("model.cells", &m.cells, why)?;
     c.forbid("model.box_aspect", &m.box_aspect, why)?;
@@ -107,13 +134,17 @@ pub(crate) fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, Sce
     };
     let r = out.mean_radius();
     mean_radius(c, r)?;
-    c.range("model.box_side", l, r, 1e5 * r, "must be in [1, 1e5] radii")?;
+    c.range(
+        "model.box_side",
+        l,
+        r..=1e5 * r,
+        "must be in [1, 1e5] radii",
+    )?;
     let ly = out.sides()[1];
     c.range(
         "model.box_height",
         ly,
-        r,
-        1e5 * r,
+        r..=1e5 * r,
         "must be in [1, 1e5] radii",
     )?;
     if let Some(e) = out.attraction {
@@ -121,14 +152,13 @@ pub(crate) fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, Sce
         c.range(
             key,
             e,
-            1.0 + 1e-9,
-            2.0,
+            1.0 + 1e-9..=2.0,
             "ε must be in (1, 2]: the reach is (2ε − 1)(σ_i + σ_j)",
         )?;
     }
     let phi = out.packing_fraction;
     let key = "model.packing_fraction";
-    c.range(key, phi, 1e-3, 3.0, "must be in [0.001, 3]")?;
+    c.range(key, phi, 1e-3..=3.0, "must be in [0.001, 3]")?;
     let n = (phi * l * ly / (std::f64::consts::PI * r * r)).round();
     if n < 1.0 {
         return Err(c.fail(
@@ -139,7 +169,7 @@ pub(crate) fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, Sce
     }
     soft_disk_box(c, &out)?;
     let k = out.stiffness;
-    c.range("model.stiffness", k, 1e-6, 1e6, "must be in [1e-6, 1e6]")?;
+    c.range("model.stiffness", k, 1e-6..=1e6, "must be in [1e-6, 1e6]")?;
     Ok(out)
 }
 
@@ -148,7 +178,7 @@ pub(crate) fn soft_disks(c: &Checker, m: &RawModel) -> Result<SoftDiskModel, Sce
 pub(crate) fn soft_disk_box(c: &Checker, out: &SoftDiskModel) -> Result<(), SceneError> {
     let (r, [l, ly], phi) = (out.mean_radius(), out.sides(), out.packing_fraction);
     let p = out.polydispersity;
-    c.range("model.polydispersity", p, 0.0, 1.9, "must be in [0, 1.9]")?;
+    c.range("model.polydispersity", p, 0.0..=1.9, "must be in [0, 1.9]")?;
     // Radii are uniform in σ̄[1 − p/2, 1 + p/2]: the largest σ̄(1 + p/2); the attraction
     // reaches (2ε − 1) times further.
     let reach = out.law().range_factor();
@@ -174,7 +204,7 @@ pub(crate) fn soft_disk_box(c: &Checker, out: &SoftDiskModel) -> Result<(), Scen
     Ok(())
 }
 
-pub(crate) fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
+pub(crate) fn spv(c: &Checker, m: &ModelFile) -> Result<SpvModel, SceneError> {
     let why = "applies to `kind = \"soft_disks\"` only";
     c.forbid("model.box_side", &m.box_side, why)?;
     c.forbid("model.box_height", &m.box_height, why)?;
@@ -200,9 +230,9 @@ pub(crate) fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
         ..d
     };
     let p0 = out.shape_index;
-    c.range("model.shape_index", p0, 0.0, 10.0, "must be in [0, 10]")?;
+    c.range("model.shape_index", p0, 0.0..=10.0, "must be in [0, 10]")?;
     let s = out.area_spread;
-    c.range("model.area_spread", s, 0.0, 1.9, "must be in [0, 1.9]")?;
+    c.range("model.area_spread", s, 0.0..=1.9, "must be in [0, 1.9]")?;
     c.non_negative("model.area_stiffness", out.area_stiffness)?;
     c.non_negative("model.perimeter_stiffness", out.perimeter_stiffness)?;
     if let Some(r) = out.radius {
@@ -212,8 +242,7 @@ pub(crate) fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
         c.range(
             "model.box_aspect",
             a,
-            0.1,
-            10.0,
+            0.1..=10.0,
             "must be in [0.1, 10] (Ly/Lx)",
         )?;
     }
@@ -228,8 +257,8 @@ pub(crate) fn spv(c: &Checker, m: &RawModel) -> Result<SpvModel, SceneError> {
     Ok(SpvModel { boundary, ..out })
 }
 
-pub(crate) fn spv_boundary(c: &Checker, m: &RawModel) -> Result<SpvBoundary, SceneError> {
-    if m.boundary != Some(Boundary::Open) {
+pub(crate) fn spv_boundary(c: &Checker, m: &ModelFile) -> Result<SpvBoundary, SceneError> {
+    if m.boundary != Some(BoundaryKind::Open) {
         let why = "applies to `boundary = \"open\"` only";
         c.forbid("model.line_tension", &m.line_tension, why)?;
         c.forbid("model.bending", &m.bending, why)?;

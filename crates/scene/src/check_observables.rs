@@ -20,7 +20,7 @@ pub(crate) fn observables(c: &Checker, o: &Observables, d: &Dynamics) -> Result<
     };
     if let Some(s) = &o.velocity_structure {
         let key = "observables.velocity_structure.q_max";
-        c.range(key, s.q_max, 1e-6, 100.0, "must be in (0, 100]")?;
+        c.range(key, s.q_max, 1e-6..=100.0, "must be in (0, 100]")?;
         need_blocks("observables.velocity_structure.blocks", s.blocks)?;
     }
     if let Some(s) = &o.velocity_correlation {
@@ -45,7 +45,7 @@ pub(crate) fn observables(c: &Checker, o: &Observables, d: &Dynamics) -> Result<
             ));
         }
         let key = "observables.speed_distribution.s_max";
-        c.range(key, h.s_max, 1e-3, 1e3, "must be in [0.001, 1000]")?;
+        c.range(key, h.s_max, 1e-3..=1e3, "must be in [0.001, 1000]")?;
     }
     if let Some(t) = &o.trajectory
         && t.every == 0
@@ -73,8 +73,7 @@ pub(crate) fn time_correlations(
             c.range(
                 &format!("observables.{key}.max_lag"),
                 l,
-                d.snapshot_interval,
-                d.duration - d.snapshot_interval,
+                d.snapshot_interval..=d.duration - d.snapshot_interval,
                 "must be between one snapshot interval and the duration less one interval",
             )?;
         }
@@ -85,11 +84,11 @@ pub(crate) fn time_correlations(
         only_for(c, key, "max_vectors", s.max_vectors.is_some(), FS)?;
         if let Some(q) = s.q {
             let key = format!("observables.{key}.q");
-            c.range(&key, q, 1e-6, 1e3, "must be in (0, 1000]")?;
+            c.range(&key, q, 1e-6..=1e3, "must be in (0, 1000]")?;
         }
         if let Some(w) = s.shell_width {
             let key = format!("observables.{key}.shell_width");
-            c.range(&key, w, 1e-9, 1e3, "must be in (0, 1000]")?;
+            c.range(&key, w, 1e-9..=1e3, "must be in (0, 1000]")?;
         }
         if s.max_vectors == Some(0) {
             let key = format!("observables.{key}.max_vectors");

@@ -39,15 +39,15 @@ impl Checker<'_> {
         }
     }
 
+    /// `x` finite and within `bounds` (both ends included), or an error saying `allowed`.
     pub(crate) fn range(
         &self,
         key: &str,
         x: f64,
-        lo: f64,
-        hi: f64,
+        bounds: std::ops::RangeInclusive<f64>,
         allowed: &str,
     ) -> Result<(), SceneError> {
-        if x.is_finite() && x >= lo && x <= hi {
+        if x.is_finite() && bounds.contains(&x) {
             Ok(())
         } else {
             Err(self.fail(key, x, allowed))

@@ -61,7 +61,9 @@ mod error;
 pub use error::SceneError;
 mod build;
 mod check;
+pub use check::SceneFile;
 mod check_model;
+pub use check_model::{BoundaryKind, ModelFile, ModelKind};
 mod check_observables;
 mod checker;
 mod memory_check;
@@ -86,9 +88,9 @@ pub use frames::{CellSeries, FrameStore};
 pub use matched::{MatchedKind, MatchedScene, Matching, matched_scene};
 pub use output::write_curves;
 pub use piv::{
-    PaperFits, PivFit, PivFormat, PivResults, PivScene, PivSource, PivViewReport, Synthetic,
-    TracerRelaxation, WindowedReport, load_piv_series, read_piv_source, run_piv_scene,
-    write_piv_view,
+    DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PaperFits, PivFit, PivFormat, PivGrid,
+    PivResults, PivScene, PivSource, PivViewReport, Synthetic, TracerRelaxation, WindowedReport,
+    load_piv_series, read_piv_source, run_piv_scene, write_piv_view,
 };
 pub use predict::packing_moduli;
 pub use results::{

@@ -4,6 +4,8 @@
 //! cell, the windowed fits' `v0` and `τ`, and stiffnesses scaled so that the packing's shear
 //! modulus gives the fitted `μ/ζ` — and run at the series' frame interval.
 
+use crate::check::SceneFile;
+use crate::check_model::ModelFile;
 use crate::error::SceneError;
 use crate::schema::Model;
 use crate::schema::{Observables, Scene, TrajectoryFormat, TrajectorySettings, UnitNames};
@@ -80,25 +82,12 @@ pub struct MatchedScene {
 /// the stiffness from `μ/ζ`) relaxes one packing (seconds for ~1500 cells).
 pub fn matched_scene(kind: MatchedKind, m: &Matching) -> Result<MatchedScene, SceneError> {
     check(m)?;
-    let mut s = Scene::from_toml(kind.template(), kind.name())?;
+    let mut f = SceneFile::from_toml(kind.template(), kind.name())?;
+    // The template's values, its defaults applied, for the parameters derived from them.
+    let template = f.clone().check(kind.name())?;
     let mut notes = Vec::new();
-    let [lx, ly] = m.field_of_view;
-    let radius = (m.cell_area / std::f64::consts::PI).sqrt();
-    match &mut s.model {
-        Model::SoftDisks(d) => {
-            d.box_side = lx;
-            d.box_height = Some(ly);
-            // N = φ Lx Ly/(π σ̄²): a_c = π σ̄²/φ per disk.
-            d.radius = Some(radius * d.packing_fraction.sqrt());
-        }
-        Model::Spv(c) => {
-            c.cells = (lx * ly / m.cell_area).round().max(4.0) as usize;
-            c.radius = Some(radius);
-            c.box_aspect = Some(ly / lx);
-            // The template's K r̄² = Γ at the new radius.
-            c.area_stiffness = c.perimeter_stiffness / (radius * radius);
-        }
-    }
+    fit_model(&mut f.model, &template.model, m);
+    let s = &mut f;
     let d = &mut s.dynamics;
     let template_tau = d.persistence_time;
     match m.speed {
@@ -132,14 +121,42 @@ pub fn matched_scene(kind: MatchedKind, m: &Matching) -> Result<MatchedScene, Sc
     }
     s.description = format!("{} (matched to an experiment)", s.description);
     s.units = Some(m.units.clone());
+    let file = format!("{} (matched)", s.name);
     let template_dt = s.dynamics.dt;
-    let scale = stiffness_scale(&s, m.shear_over_friction, &mut notes)?;
-    scale_stiffness(&mut s, scale, template_dt)?;
+    // The packing whose shear modulus sets the scale: the template's stiffnesses, with a time
+    // step that divides the frame interval so that the scene checks.
+    let mut probe = f.clone();
+    fit_time_step(&mut probe, template_dt, 1.0);
+    let unscaled = probe.check(&file)?;
+    let scale = stiffness_scale(&unscaled, m.shear_over_friction, &mut notes)?;
+    scale_stiffness(&mut f.model, &unscaled.model, scale);
+    fit_time_step(&mut f, template_dt, scale);
     Ok(MatchedScene {
         kind,
-        scene: s,
+        scene: f.check(&file)?,
         notes,
     })
+}
+
+/// The template's model in the series' units: its field of view as the box, the radius from
+/// its area per cell (the disks' `N = φ Lx Ly/(π σ̄²)`, so `a_c = π σ̄²/φ` per disk; the SPV
+/// sheet's `N = Lx Ly/a_c` cells with the template's `K r̄² = Γ` at the new radius).
+fn fit_model(f: &mut ModelFile, template: &Model, m: &Matching) {
+    let [lx, ly] = m.field_of_view;
+    let radius = (m.cell_area / std::f64::consts::PI).sqrt();
+    match template {
+        Model::SoftDisks(d) => {
+            f.box_side = Some(lx);
+            f.box_height = Some(ly);
+            f.radius = Some(radius * d.packing_fraction.sqrt());
+        }
+        Model::Spv(c) => {
+            f.cells = Some((lx * ly / m.cell_area).round().max(4.0) as usize);
+            f.radius = Some(radius);
+            f.box_aspect = Some(ly / lx);
+            f.area_stiffness = Some(c.perimeter_stiffness / (radius * radius));
+        }
+    }
 }
 
 /// The factor on the stiffnesses that gives the packing `μ/ζ` = `target`: `μ ∝ k` (soft disks'
@@ -169,33 +186,30 @@ fn stiffness_scale(
     Ok(target / mu)
 }
 
-/// Multiplies the stiffnesses by `scale`, with the time step `dt/scale` (the template's `k dt`,
-/// 0.055), at most `τ/200`, rounded down to a whole number of steps per frame, and the
-/// population's step counts kept in time.
-fn scale_stiffness(s: &mut Scene, scale: f64, template_dt: f64) -> Result<(), SceneError> {
-    match &mut s.model {
-        Model::SoftDisks(d) => d.stiffness *= scale,
+/// Multiplies the stiffnesses of `model` (the scene's, checked) by `scale` in `f`.
+fn scale_stiffness(f: &mut ModelFile, model: &Model, scale: f64) {
+    match model {
+        Model::SoftDisks(d) => f.stiffness = Some(d.stiffness * scale),
         Model::Spv(c) => {
-            c.area_stiffness *= scale;
-            c.perimeter_stiffness *= scale;
+            f.area_stiffness = Some(c.area_stiffness * scale);
+            f.perimeter_stiffness = Some(c.perimeter_stiffness * scale);
         }
     }
-    let frame = s.dynamics.snapshot_interval;
-    let wanted = (template_dt / scale).min(s.dynamics.persistence_time / 200.0);
+}
+
+/// The time step for stiffnesses `scale` times the template's: `dt/scale` (the template's
+/// `k dt`, 0.055), at most `τ/200`, rounded down to a whole number of steps per frame, and the
+/// population's step counts kept in time.
+fn fit_time_step(f: &mut SceneFile, template_dt: f64, scale: f64) {
+    let frame = f.dynamics.snapshot_interval;
+    let wanted = (template_dt / scale).min(f.dynamics.persistence_time / 200.0);
     let steps = (frame / wanted).ceil().max(1.0);
-    s.dynamics.dt = frame / steps;
-    if let Some(p) = &mut s.population {
-        let ratio = template_dt / s.dynamics.dt;
+    f.dynamics.dt = frame / steps;
+    if let Some(p) = &mut f.population {
+        let ratio = template_dt / f.dynamics.dt;
         p.every = ((p.every as f64) * ratio).round().max(1.0) as u64;
         p.phase_in_steps = ((p.phase_in_steps as f64) * ratio).round() as u64;
     }
-    // The same checks as a scene file gets.
-    let text = toml::to_string(&*s).map_err(|e| SceneError::Syntax {
-        file: s.name.clone(),
-        message: e.to_string(),
-    })?;
-    *s = Scene::from_toml(&text, &format!("{} (matched)", s.name))?;
-    Ok(())
 }
 
 /// The matching's numbers, each finite and positive.

@@ -15,7 +15,7 @@ use swirl_geometry::{OpenPlane, PeriodicBox, QLattice, Vec2};
 use crate::build::{Packing, Window};
 use crate::error::SceneError;
 use crate::frames::FrameStore;
-use crate::output::TrajectoryOut;
+use crate::output::{Shot, TrajectoryOut};
 use crate::results::Curve;
 use crate::results::{AlphaRelaxation, Observable};
 use crate::schema::Scene;
@@ -353,7 +353,15 @@ impl<'a> Observables<'a> {
             }
         }
         if let Some(t) = &mut self.trajectory {
-            t.push(self.count, (step, time), (pos, vel), angles, ids_radii);
+            t.push(&Shot {
+                count: self.count,
+                step,
+                time,
+                positions: pos,
+                velocities: vel,
+                angles,
+                cells: ids_radii,
+            });
         }
         self.count += 1;
         Ok(())

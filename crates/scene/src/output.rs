@@ -27,9 +27,28 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> 
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
+/// One snapshot as the trajectory writer takes it.
+#[derive(Clone, Copy)]
+pub(crate) struct Shot<'a> {
+    /// Its number among the run's snapshots (0 for the first).
+    pub(crate) count: u64,
+    /// Its step.
+    pub(crate) step: u64,
+    /// Its time (time units).
+    pub(crate) time: f64,
+    /// Positions of every particle (cells, then an open sheet's ring).
+    pub(crate) positions: &'a [Vec2],
+    /// Velocities.
+    pub(crate) velocities: &'a [Vec2],
+    /// Headings θ_i (empty when the model has none).
+    pub(crate) angles: &'a [f64],
+    /// For cells that divide: their ids and radii.
+    pub(crate) cells: Option<(&'a [u64], &'a [f64])>,
+}
+
 /// The trajectory a scene asks for, gathered snapshot by snapshot: every `every`-th as one
-/// frame with positions wrapped into the box (if periodic), velocities, polarities, species `C` for the
-/// first `cells` particles and `R` for an open sheet's ring, radii when the model has them;
+/// frame with positions wrapped into the box (if periodic), velocities, polarities, species `C`
+/// for the first `cells` particles and `R` for an open sheet's ring, radii when the model has them;
 /// written as `trajectory.xyz`, `trajectory.gsd` or `trajectory/*.vtp` ([`swirl_io::xyz`],
 /// [`swirl_io::gsd`], [`swirl_io::vtk`]).
 pub(crate) struct TrajectoryOut {
@@ -59,17 +78,19 @@ impl TrajectoryOut {
         }
     }
 
-    /// Snapshot number `count` (at `step`, `time`): kept if it is an `every`-th one, with the
-    /// polarities `n_i = (cos θ_i, sin θ_i)` of `angles` (none if empty), and for cells that
-    /// divide this snapshot's `(ids, radii)`.
-    pub(crate) fn push(
-        &mut self,
-        count: u64,
-        (step, time): (u64, f64),
-        (pos, vel): (&[Vec2], &[Vec2]),
-        angles: &[f64],
-        cells: Option<(&[u64], &[f64])>,
-    ) {
+    /// Snapshot `s`: kept if it is an `every`-th one, with the polarities
+    /// `n_i = (cos θ_i, sin θ_i)` of its angles (none if empty), and for cells that divide its
+    /// ids and radii.
+    pub(crate) fn push(&mut self, s: &Shot<'_>) {
+        let Shot {
+            count,
+            step,
+            time,
+            positions: pos,
+            velocities: vel,
+            angles,
+            cells,
+        } = *s;
         if !count.is_multiple_of(self.settings.every as u64) {
             return;
         }

@@ -377,12 +377,13 @@ type Analysed = (
 /// continuum `⟨|v|²⟩`. `tracers`: the cells divide, and the stream's records are led by this
 /// many tracers.
 fn analyse(
-    (scene, packing, tracers): (&Scene, &build::Packing, Option<usize>),
-    lattice: Option<&QLattice>,
+    p: &Predictor<'_>,
+    (packing, tracers): (&build::Packing, Option<usize>),
     frames: &mut FrameStore,
     out: &Path,
     predicted: &Predicted,
 ) -> Result<Analysed, SceneError> {
+    let (scene, lattice) = (p.scene, p.lattice);
     let drive = build::drive(scene)?;
     let mut sample = packing.sample();
     sample.tracers = tracers;
@@ -391,7 +392,7 @@ fn analyse(
     let mut measured = observables.results(out)?;
     let area = packing.area_per_cell;
     let continuum = predict::continuum(scene, drive, predicted.moduli.as_ref(), area)?;
-    let chain = build::predictor(scene, drive, packing.positions.len())?.chain();
+    let chain = p.modes.chain();
     let continuum_msv = predict::attach(
         &mut measured.curves,
         (predicted.structure.as_ref(), &predict::chain_label(chain)),
@@ -478,8 +479,8 @@ fn run_scene_in(
     )?;
 
     let (measured, continuum_msv) = analyse(
-        (scene, &packing, stepper.tracers()),
-        lattice.as_ref(),
+        &predictor,
+        (&packing, stepper.tracers()),
         &mut frames,
         out,
         &predicted,

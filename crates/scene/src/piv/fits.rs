@@ -11,7 +11,7 @@ use swirl_continuum::window::{
 };
 
 use super::measure::{Measured, Normalised};
-use super::schema::PivFit;
+use super::schema::{DEFAULT_OVERLAP, PivFit};
 use crate::error::SceneError;
 
 /// The paper's two fits: `ξ_T` from `G(q)`, then `τ` at it from the autocorrelation.
@@ -96,11 +96,14 @@ pub(super) fn windowed_fits(
         return (None, None);
     };
     let mut tau = keep.keep(tau_at(
-        m,
-        &setup,
-        (norm, sigma),
+        TauData {
+            m,
+            setup: &setup,
+            sigma,
+            opts,
+        },
+        norm,
         w.xi_transverse.value,
-        opts,
     ));
     // The same fits with each block left out: G(q)'s first (ξ_T, and A for v0), then τ at each
     // refit's ξ_T, so that a τ refit that fails leaves ξ_T's and v0's intervals standing.
@@ -139,7 +142,13 @@ pub(super) fn windowed_fits(
         }
     };
     if let Some(t) = tau.as_mut() {
-        jackknife_tau(t, (m, &setup, sigma), (&xis, opts), keep);
+        let d = TauData {
+            m,
+            setup: &setup,
+            sigma,
+            opts,
+        };
+        jackknife_tau(t, d, &xis, keep);
     }
     (Some((w, setup, amplitudes)), tau)
 }
@@ -148,22 +157,20 @@ pub(super) fn windowed_fits(
 /// block's `ξ_T` (`xis`); a refit that fails keeps the curvature's interval and is reported.
 pub(super) fn jackknife_tau(
     t: &mut swirl_continuum::fits::AutocorrelationFit,
-    (m, setup, sigma): (&Measured, &WindowedSetup, &[f64]),
-    (xis, opts): (&[f64], &FitOptions),
+    d: TauData<'_>,
+    xis: &[f64],
     keep: &mut Failures<'_>,
 ) {
-    let samples: Result<Vec<f64>, _> = m
-        .jackknife
-        .iter()
-        .zip(xis)
-        .map(|((_, auto), &xi)| {
-            let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
-            Ok(tau_at(m, setup, (&norm, sigma), xi, opts)?
-                .persistence_time
-                .value)
-        })
-        .collect();
-    match samples.and_then(|v| jackknife(&t.persistence_time, &v, setup.confidence)) {
+    let samples: Result<Vec<f64>, _> =
+        d.m.jackknife
+            .iter()
+            .zip(xis)
+            .map(|((_, auto), &xi)| {
+                let norm: Vec<f64> = auto.iter().map(|c| c / auto[0]).collect();
+                Ok(tau_at(d, &norm, xi)?.persistence_time.value)
+            })
+            .collect();
+    match samples.and_then(|v| jackknife(&t.persistence_time, &v, d.setup.confidence)) {
         Ok(j) => t.persistence_time = j,
         Err(e) => {
             keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
@@ -173,15 +180,29 @@ pub(super) fn jackknife_tau(
     }
 }
 
-/// `τ` at `xi` from the normalised autocorrelation `(norm, sigma)`, the modes seen through the
-/// setup's windows when it has them.
+/// What every `τ` fit of one windowed fit shares: the measured curves, the windows' setup, the
+/// standard errors of the normalised autocorrelation, and the fit's options.
+#[derive(Clone, Copy)]
+pub(super) struct TauData<'a> {
+    pub(super) m: &'a Measured,
+    pub(super) setup: &'a WindowedSetup,
+    pub(super) sigma: &'a [f64],
+    pub(super) opts: &'a FitOptions,
+}
+
+/// `τ` at `xi` from the normalised autocorrelation `norm` (standard errors `d.sigma`), the
+/// modes seen through the setup's windows when it has them.
 pub(super) fn tau_at(
-    m: &Measured,
-    setup: &WindowedSetup,
-    (norm, sigma): (&[f64], &[f64]),
+    d: TauData<'_>,
+    norm: &[f64],
     xi: f64,
-    opts: &FitOptions,
 ) -> Result<swirl_continuum::fits::AutocorrelationFit, swirl_continuum::Error> {
+    let TauData {
+        m,
+        setup,
+        sigma,
+        opts,
+    } = d;
     let data = (&m.autocorrelation.lag[..], norm, Some(sigma));
     match setup.sampling {
         Sampling::Windows(window) => fit_windowed_persistence_time(data, xi, opts, &window),
@@ -201,7 +222,7 @@ pub(super) fn windowed_fit(
         // Synthetic fields are generated on the grid's lattice; PIV's vectors are averages
         // over windows.
         (None, None, true) => Sampling::Lattice,
-        (None, None, false) => Sampling::Windows(Window::from_overlap(m.grid, 0.5)?),
+        (None, None, false) => Sampling::Windows(Window::from_overlap(m.grid, DEFAULT_OVERLAP)?),
     };
     let setup = WindowedSetup {
         sampling,

@@ -31,5 +31,8 @@ mod view;
 pub use input::read_piv_source;
 pub use results::{PaperFits, PivResults, TracerRelaxation, WindowedReport};
 pub use run::{load_piv_series, run_piv_scene};
-pub use schema::{PivFit, PivFormat, PivScene, PivSource, Synthetic};
-pub use view::{PivViewReport, write_piv_view};
+pub use schema::{
+    DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource,
+    Synthetic,
+};
+pub use view::{PivGrid, PivViewReport, write_piv_view};

@@ -60,22 +60,22 @@ pub struct PivSource {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PivFit {
-    /// `(B+μ)/μ` held fixed (default 4.3, the paper's).
+    /// `(B+μ)/μ` held fixed (default [`DEFAULT_MODULUS_RATIO`], the paper's).
     #[serde(default = "ratio")]
     pub modulus_ratio: f64,
     /// Microscopic length `a` (default: the grid spacing, with the mode-count cut-off `2√π/a`).
     pub cell_size: Option<f64>,
     /// Largest lag of the autocorrelation fit, in frames (default a tenth of the frames).
     pub max_lag: Option<usize>,
-    /// Blocks of frames for the standard errors (default 12).
+    /// Blocks of frames for the standard errors (default [`DEFAULT_BLOCKS`]).
     #[serde(default = "twelve")]
     pub blocks: usize,
     /// Side of the PIV interrogation window (length unit; default: from `overlap` and the grid
     /// for a CSV source, none — vectors sampled at the grid points — for a synthetic one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<f64>,
-    /// Fraction by which neighbouring windows overlap (default 0.5): the window's side is
-    /// `spacing/(1 − overlap)` unless `window` is given.
+    /// Fraction by which neighbouring windows overlap (default [`DEFAULT_OVERLAP`]): the
+    /// window's side is `spacing/(1 − overlap)` unless `window` is given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub overlap: Option<f64>,
     /// Largest |q| of the windowed fit (1/length; default where the window's |W|² falls to ½).
@@ -86,12 +86,23 @@ pub struct PivFit {
     pub cell_area: Option<f64>,
 }
 
-pub(super) fn ratio() -> f64 {
-    4.3
+/// `(B+μ)/μ` held in the fits when a scene or the command line gives none: the paper's
+/// soft-disk value.
+pub const DEFAULT_MODULUS_RATIO: f64 = 4.3;
+
+/// Blocks of frames for the standard errors and the jackknife when none are given.
+pub const DEFAULT_BLOCKS: usize = 12;
+
+/// Overlap of neighbouring PIV windows when none is given (window side = spacing/(1 − overlap)),
+/// the usual 50 % of PIV software.
+pub const DEFAULT_OVERLAP: f64 = 0.5;
+
+fn ratio() -> f64 {
+    DEFAULT_MODULUS_RATIO
 }
 
-pub(super) fn twelve() -> usize {
-    12
+fn twelve() -> usize {
+    DEFAULT_BLOCKS
 }
 
 /// A PIV scene.

@@ -28,16 +28,34 @@ pub struct PivViewReport {
     pub masked: usize,
 }
 
-/// Writes `frames` of `file` (all with velocities, in the periodic `domain`) seen through
-/// windows of the grid closest to `spacing` with the given `overlap` to `path`, with
-/// `units = (length, time)` in the header when given.
+/// How a trajectory is seen through PIV: its periodic box, the grid spacing asked for (length;
+/// the grid closest to it that tiles the box is used), the overlap of neighbouring windows (0 to
+/// 1), and the units `(length, time)` the CSV header states, if any.
+#[derive(Debug, Clone, Copy)]
+pub struct PivGrid<'a> {
+    /// The periodic box of the frames.
+    pub domain: PeriodicBox,
+    /// Grid spacing asked for (length).
+    pub spacing: f64,
+    /// Overlap of neighbouring windows (window side `spacing / (1 − overlap)`).
+    pub overlap: f64,
+    /// `(length, time)` unit names for the header, or none.
+    pub units: Option<(&'a str, &'a str)>,
+}
+
+/// Writes `frames` of `file` (all with velocities) seen through the windows of `grid` to `path`.
 pub fn write_piv_view(
-    (frames, file): (&[&Frame], &str),
-    domain: PeriodicBox,
-    (spacing, overlap): (f64, f64),
-    units: Option<(&str, &str)>,
+    frames: &[&Frame],
+    file: &str,
+    grid: &PivGrid<'_>,
     path: &Path,
 ) -> Result<PivViewReport, SceneError> {
+    let PivGrid {
+        domain,
+        spacing,
+        overlap,
+        units,
+    } = *grid;
     // The grid, and the CSV text of every frame held until it is written (64 B a vector).
     let points = (domain.lx() / spacing).ceil() * (domain.ly() / spacing).ceil();
     let bytes = points * (48.0 + 64.0 * frames.len() as f64);
