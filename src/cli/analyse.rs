@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use crate::scene::{
-    Analysis, CorrelationSettings, HistogramSettings, LagSettings, Observables, StructureSettings,
-    analyse_trajectory,
+    Analysis, CorrelationSettings, HistogramSettings, LagSettings, Observable, Observables,
+    StructureSettings, analyse_trajectory,
 };
 use swirl_io::{Frame, trajectory::read_trajectory};
 
@@ -27,9 +27,10 @@ pub struct AnalyseArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "gq,cvv,autocorr,fs,msd,speed"
+        default_value = "gq,cvv,autocorr,fs,msd,speed",
+        value_parser = observable_names()
     )]
-    pub observables: Vec<Measure>,
+    pub observables: Vec<Observable>,
     /// Periodic box `LX,LY` (default: the file's; none means the open plane).
     #[arg(long = "box", value_name = "LX,LY", value_parser = super::inspect::parse_box)]
     pub domain: Option<[f64; 2]>,
@@ -71,51 +72,44 @@ pub struct AnalyseArgs {
     pub piv_overlap: f64,
 }
 
-/// One observable of `swirl analyse`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Measure {
-    /// `G(q) = ⟨|v(q)|²⟩`.
-    Gq,
-    /// `C_vv(r)`.
-    Cvv,
-    /// `⟨v(t)·v(0)⟩`.
-    Autocorr,
-    /// `F_s(q, t)` and `τ_α`.
-    Fs,
-    /// Mean square displacement.
-    Msd,
-    /// Distribution of `|v|/√⟨|v|²⟩`.
-    Speed,
+/// `--observables`' value: a short name of [`Observable::short_name`], listed in `--help`.
+fn observable_names() -> impl clap::builder::TypedValueParser<Value = Observable> {
+    use clap::builder::TypedValueParser;
+    let names = Observable::ALL.map(Observable::short_name);
+    clap::builder::PossibleValuesParser::new(names)
+        .map(|s| Observable::from_name(&s).expect("clap admits the listed names only"))
 }
 
 /// The scene's `[observables]` for the measures asked for, with the command line's settings;
 /// blocks of frames for the standard errors: the scenes' default 10, or one frame each when
 /// fewer than 10 `frames` are used.
 fn observables(a: &AnalyseArgs, frames: usize) -> Observables {
-    let has = |m: Measure| a.observables.contains(&m);
+    let has = |m: Observable| a.observables.contains(&m);
     let blocks = StructureSettings::default().blocks.min(frames);
     let lag = LagSettings {
         max_lag: a.max_lag,
         ..LagSettings::default()
     };
     Observables {
-        velocity_structure: has(Measure::Gq).then(|| StructureSettings {
+        velocity_structure: has(Observable::VelocityStructure).then(|| StructureSettings {
             q_max: a.q_max,
             blocks,
             ..StructureSettings::default()
         }),
-        velocity_correlation: has(Measure::Cvv).then_some(CorrelationSettings {
+        velocity_correlation: has(Observable::VelocityCorrelation).then_some(CorrelationSettings {
             r_max: a.r_max,
             bin_width: a.bin_width,
             blocks,
         }),
-        velocity_autocorrelation: has(Measure::Autocorr).then(|| lag.clone()),
-        self_intermediate_scattering: has(Measure::Fs).then(|| LagSettings {
-            q: a.fs_q,
-            ..lag.clone()
+        velocity_autocorrelation: has(Observable::VelocityAutocorrelation).then(|| lag.clone()),
+        self_intermediate_scattering: has(Observable::SelfIntermediateScattering).then(|| {
+            LagSettings {
+                q: a.fs_q,
+                ..lag.clone()
+            }
         }),
-        mean_square_displacement: has(Measure::Msd).then(|| lag.clone()),
-        speed_distribution: has(Measure::Speed).then(HistogramSettings::default),
+        mean_square_displacement: has(Observable::MeanSquareDisplacement).then(|| lag.clone()),
+        speed_distribution: has(Observable::SpeedDistribution).then(HistogramSettings::default),
         trajectory: None,
     }
 }

@@ -33,7 +33,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-pub use analyse::{AnalyseArgs, Measure};
+pub use analyse::AnalyseArgs;
 pub use bench::BenchArgs;
 pub use experiment_args::ExperimentArgs;
 pub use inspect::{InspectArgs, InspectModel};

@@ -62,6 +62,36 @@ pub enum Observable {
 }
 
 impl Observable {
+    /// Every observable, in the order scenes and the command line list them.
+    pub const ALL: [Observable; 6] = [
+        Self::VelocityStructure,
+        Self::VelocityCorrelation,
+        Self::VelocityAutocorrelation,
+        Self::SelfIntermediateScattering,
+        Self::MeanSquareDisplacement,
+        Self::SpeedDistribution,
+    ];
+
+    /// The short name the command line uses (`swirl analyse --observables gq,cvv,…`).
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Self::VelocityStructure => "gq",
+            Self::VelocityCorrelation => "cvv",
+            Self::VelocityAutocorrelation => "autocorr",
+            Self::SelfIntermediateScattering => "fs",
+            Self::MeanSquareDisplacement => "msd",
+            Self::SpeedDistribution => "speed",
+        }
+    }
+
+    /// The observable of a short name ([`Observable::short_name`]) or of a scene key
+    /// ([`Observable::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|o| o.short_name() == name || o.name() == name)
+    }
+
     /// The scene key, the CSV file stem and the curve's name.
     pub fn name(self) -> &'static str {
         match self {

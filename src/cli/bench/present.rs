@@ -10,31 +10,31 @@ use crate::cli::plot::{Figure, Legend, Mark, Point, Series, figure};
 /// The error targets of the "fastest" table.
 const TARGETS: [f64; 2] = [0.01, 0.001];
 
-/// The two observables compared.
+/// The two quantities the bench compares (not scene observables: a number each, per setting).
 #[derive(Clone, Copy)]
-enum Observable {
+enum Quantity {
     MeanSquareVelocity,
     LowestShell,
 }
 
-impl Observable {
-    const ALL: [Observable; 2] = [Observable::MeanSquareVelocity, Observable::LowestShell];
+impl Quantity {
+    const ALL: [Quantity; 2] = [Quantity::MeanSquareVelocity, Quantity::LowestShell];
     fn of(self, s: &Setting) -> &Compared {
         match self {
-            Observable::MeanSquareVelocity => &s.mean_square_velocity,
-            Observable::LowestShell => &s.lowest_shell,
+            Quantity::MeanSquareVelocity => &s.mean_square_velocity,
+            Quantity::LowestShell => &s.lowest_shell,
         }
     }
     fn label(self) -> &'static str {
         match self {
-            Observable::MeanSquareVelocity => "<|v|²>",
-            Observable::LowestShell => "G(q_min)",
+            Quantity::MeanSquareVelocity => "<|v|²>",
+            Quantity::LowestShell => "G(q_min)",
         }
     }
     fn file(self) -> &'static str {
         match self {
-            Observable::MeanSquareVelocity => "v2",
-            Observable::LowestShell => "gq",
+            Quantity::MeanSquareVelocity => "v2",
+            Quantity::LowestShell => "gq",
         }
     }
 }
@@ -53,7 +53,7 @@ fn groups(settings: &[Setting]) -> Vec<Vec<&Setting>> {
 
 /// The settings on the Pareto front of (cost, |bias|): none is both cheaper and more accurate.
 /// Sorted by cost.
-fn pareto<'a>(group: &[&'a Setting], obs: Observable) -> Vec<&'a Setting> {
+fn pareto<'a>(group: &[&'a Setting], obs: Quantity) -> Vec<&'a Setting> {
     let mut by_cost = group.to_vec();
     by_cost.sort_by(|a, b| a.seconds_per_time.total_cmp(&b.seconds_per_time));
     // From the cheapest: a setting is on the front when it is more accurate than every cheaper
@@ -71,7 +71,7 @@ fn pareto<'a>(group: &[&'a Setting], obs: Observable) -> Vec<&'a Setting> {
 }
 
 /// The cheapest setting whose exact bias is at most `target`.
-fn fastest<'a>(group: &[&'a Setting], obs: Observable, target: f64) -> Option<&'a Setting> {
+fn fastest<'a>(group: &[&'a Setting], obs: Quantity, target: f64) -> Option<&'a Setting> {
     group
         .iter()
         .copied()
@@ -105,7 +105,7 @@ pub(super) fn integrators(settings: &[Setting]) -> String {
     );
     let groups = groups(settings);
     for g in &groups {
-        for obs in Observable::ALL {
+        for obs in Quantity::ALL {
             let cells: Vec<String> = TARGETS
                 .iter()
                 .map(|&t| {
@@ -160,7 +160,7 @@ fn group_table(g: &[&Setting]) -> String {
             col(&s.lowest_shell)
         ));
     }
-    let front: Vec<String> = pareto(g, Observable::MeanSquareVelocity)
+    let front: Vec<String> = pareto(g, Quantity::MeanSquareVelocity)
         .iter()
         .map(|s| setting_name(s))
         .collect();
@@ -172,7 +172,7 @@ fn group_table(g: &[&Setting]) -> String {
 pub(super) fn integrator_figures(settings: &[Setting], dir: &Path) -> Result<Vec<String>, String> {
     let mut names = Vec::new();
     for g in groups(settings) {
-        for obs in Observable::ALL {
+        for obs in Quantity::ALL {
             let name = format!(
                 "integrator_{}_tau{}_{}.svg",
                 g[0].system.replace(' ', "_"),
@@ -189,7 +189,7 @@ pub(super) fn integrator_figures(settings: &[Setting], dir: &Path) -> Result<Vec
 
 /// Exact bias per scheme (joined markers labelled by dt), the runs' errors with their SEs, and
 /// the Pareto front.
-fn group_figure(g: &[&Setting], obs: Observable) -> Figure {
+fn group_figure(g: &[&Setting], obs: Quantity) -> Figure {
     let mut schemes: Vec<&str> = g.iter().map(|s| s.scheme).collect();
     schemes.dedup();
     let mut series = Vec::new();
@@ -299,7 +299,7 @@ mod tests {
             setting("d", 0.01, 20.0, 1e-4),
         ];
         let group: Vec<&Setting> = all.iter().collect();
-        let obs = Observable::MeanSquareVelocity;
+        let obs = Quantity::MeanSquareVelocity;
         let front: Vec<&str> = pareto(&group, obs).iter().map(|s| s.scheme).collect();
         assert_eq!(front, ["a", "c", "d"]);
         assert_eq!(fastest(&group, obs, 0.01).unwrap().scheme, "c");
