@@ -3,7 +3,7 @@
 //! the key, the value and the allowed range of anything wrong and applies the section's
 //! defaults. Limits that belong to a crate (the smallest box soft disks accept) are asked of it.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::check_model::{ModelFile, model};
 use crate::check_observables::observables;
@@ -18,13 +18,13 @@ use crate::schema::{
 /// ([`Scene::from_toml`]), or a program (sweeps, reproduce, matched scenes) that fills or edits
 /// one and then calls [`SceneFile::check`], which applies the defaults and checks every value
 /// against its range, naming its key.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     /// The scene's name, which names its output folder `runs/NAME`.
     pub name: String,
     /// One line saying what the scene is.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
     /// The seed of every random stream of the run.
     pub seed: u64,
@@ -39,12 +39,38 @@ pub struct SceneFile {
     #[serde(default)]
     pub predictions: Predictions,
     /// `[population]`: cells that divide and are extruded.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub population: Option<PopulationSettings>,
     /// `[units]`: the names of the length and time units in the outputs.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub units: Option<UnitNames>,
 }
 
 impl SceneFile {
+    /// The scene file `name` with `seed`, `model` and `dynamics`, measuring nothing and
+    /// predicting nothing until its `observables` and `predictions` are set.
+    pub fn new(name: &str, seed: u64, model: ModelFile, dynamics: Dynamics) -> Self {
+        Self {
+            name: name.to_string(),
+            description: String::new(),
+            seed,
+            model,
+            dynamics,
+            observables: Observables::default(),
+            predictions: Predictions::default(),
+            population: None,
+            units: None,
+        }
+    }
+
+    /// The file's TOML text, as a scene file would be written.
+    pub fn to_toml(&self) -> Result<String, SceneError> {
+        toml::to_string(self).map_err(|e| SceneError::Syntax {
+            file: self.name.clone(),
+            message: e.to_string(),
+        })
+    }
+
     /// Parses a scene file's TOML (no value is checked yet); `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, SceneError> {
         toml::from_str(text).map_err(|e| SceneError::Syntax {

@@ -1,6 +1,6 @@
 //! The `[model]` section of a scene: soft disks or SPV, periodic or open, each key checked.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use swirl_models::SoftDisks;
 
 use crate::checker::Checker;
@@ -11,52 +11,70 @@ use crate::schema::{Model, OpenSheet, SoftDiskModel, SpvBoundary, SpvModel};
 /// named as such. Every key is optional but `kind`; [`SceneFile::check`](crate::SceneFile::check)
 /// applies the defaults and the ranges the scene file documents (the typed [`Model`] it gives
 /// states each default it took).
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
     /// Soft disks or SPV.
     pub kind: ModelKind,
     /// Side `Lx` of the disks' box (length; N = round(φ Lx Ly/(π σ̄²))).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub box_side: Option<f64>,
     /// Height `Ly` of the box (length; soft disks; default `box_side`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub box_height: Option<f64>,
     /// `Ly/Lx` of a periodic SPV box (default 1, square).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub box_aspect: Option<f64>,
     /// Mean cell radius (length; default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
     /// Soft attraction `ε ∈ (1, 2]` of the disks (reach `(2ε − 1)(σ_i + σ_j)`; none: purely
     /// repulsive).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub attraction: Option<f64>,
     /// Packing fraction `φ` of the disks (default [`SoftDiskModel::new`]'s, the paper's 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub packing_fraction: Option<f64>,
     /// Polydispersity of the disks' radii (default [`SoftDiskModel::new`]'s, the paper's 0.3).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub polydispersity: Option<f64>,
     /// Pair stiffness `k` of the disks (force/length; default [`SoftDiskModel::new`]'s, 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness: Option<f64>,
     /// Number of SPV cells.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub cells: Option<usize>,
     /// SPV target shape index `p0` (default [`SpvModel::new`]'s, the paper's).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub shape_index: Option<f64>,
     /// Relative spread of the SPV target areas (default [`SpvModel::new`]'s, the paper's).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub area_spread: Option<f64>,
     /// SPV area stiffness `K` (default [`SpvModel::new`]'s, the paper's).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub area_stiffness: Option<f64>,
     /// SPV perimeter stiffness `Γ` (default [`SpvModel::new`]'s, the paper's).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub perimeter_stiffness: Option<f64>,
     /// Periodic box or open sheet (SPV; default periodic).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub boundary: Option<BoundaryKind>,
     /// Line tension of an open sheet's ring (default [`OpenSheet::default`]'s, the paper's).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub line_tension: Option<f64>,
     /// Bending stiffness of an open sheet's ring (default [`OpenSheet::default`]'s).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub bending: Option<f64>,
     /// Ring particles of an open sheet (default: from its perimeter).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub boundary_particles: Option<usize>,
     /// Force tolerance of the initial relaxation (default: [`Model::relax_tolerance`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub relax_tolerance: Option<f64>,
 }
 
 /// `model.kind`.
-#[derive(Debug, Deserialize, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Deserialize, Serialize, Clone, Copy, Default, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
     /// Soft harmonic disks.
@@ -67,7 +85,7 @@ pub enum ModelKind {
 }
 
 /// `model.boundary`.
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Deserialize, Serialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundaryKind {
     /// A periodic box.

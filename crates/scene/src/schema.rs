@@ -326,6 +326,27 @@ pub struct Dynamics {
 }
 
 impl Dynamics {
+    /// Dynamics of persistence time `τ` measured for `duration` (time units), every other key
+    /// at its scene-file default: ζ = 1, dt = 0.01, no transient, Euler–Maruyama, a snapshot
+    /// every time unit, no checkpoints, no alignment; give `speed` or
+    /// `effective_temperature` before the scene is checked.
+    pub fn new(persistence_time: f64, duration: f64) -> Self {
+        Self {
+            friction: defaults::friction(),
+            speed: None,
+            effective_temperature: None,
+            persistence_time,
+            dt: defaults::dt(),
+            transient: 0.0,
+            duration,
+            integrator: IntegratorKind::default(),
+            snapshot_interval: defaults::snapshot_interval(),
+            checkpoint_interval: None,
+            velocity_alignment_time: None,
+            neighbour_alignment: None,
+        }
+    }
+
     /// The polar alignment of the orientations (none unless asked).
     pub fn alignment(&self) -> swirl_dynamics::Alignment {
         swirl_dynamics::Alignment {

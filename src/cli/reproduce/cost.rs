@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use std::path::Path;
 
 use super::{Figure, Scale};
-use crate::scene::{Scene, step_cost};
+use crate::scene::step_cost;
 
 /// Steps of each trial run (from the relaxed packing, nothing written).
 const TRIAL_STEPS: u64 = 300;
@@ -30,8 +30,8 @@ pub(super) fn announce(chosen: &[&Figure], scale: Scale, dir: &Path) -> Result<f
     let mut total = 0.0;
     for f in chosen {
         let (mut seconds, mut runs, mut steps) = (0.0, 0, 0u64);
-        for text in (f.scenes)(scale) {
-            let scene = Scene::from_toml(&text, "reproduce").map_err(|e| e.to_string())?;
+        for file in (f.scenes)(scale) {
+            let scene = file.check("reproduce").map_err(|e| e.to_string())?;
             let done = dir.join("runs").join(&scene.name).join("results.json");
             if !seen.insert(scene.name.clone()) || done.exists() {
                 continue;

@@ -8,7 +8,10 @@ use swirl_geometry::QLattice;
 use super::report::{PAPER_BULK, PAPER_SHEAR, Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
-use crate::scene::{Observable, Prediction, RunResults, Scene, run_scene};
+use crate::scene::{
+    Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults, SceneFile,
+    StructureSettings, run_scene,
+};
 
 /// The persistence times of the figure.
 pub(super) const TAUS: [f64; 5] = [0.2, 2.0, 20.0, 200.0, 2000.0];
@@ -22,22 +25,40 @@ pub(super) const Q_CHECKED: f64 = 1.2;
 
 /// The soft-disk scene of one (τ, T_eff) at `scale` (physics §8: φ = 1, 30 % polydispersity,
 /// dt = 0.01; the modes from the snapshot at the end of the transient, relaxed at v0 = 0).
-pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> String {
+pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> SceneFile {
     let (side, transient, duration, every) = match scale {
         Scale::Quick => (30.0, 250.0, (10.0 * tau).max(2000.0), 2.0),
         Scale::Paper => (100.0, 2500.0, 5e4, 50.0),
     };
-    format!(
-        "name = \"soft-disks-L{side}-tau{tau}-T{t_eff}\"\nseed = 31\n[model]\nkind = \"soft_disks\"\n\
-         box_side = {side}\nrelax_tolerance = 1e-12\n[dynamics]\neffective_temperature = {t_eff}\n\
-         persistence_time = {tau}\ndt = 0.01\ntransient = {transient}\nduration = {duration}\n\
-         snapshot_interval = {every}\n[observables]\nvelocity_structure = {{ q_max = 3.0 }}\n\
-         [predictions]\nmodes = true\nmoduli = true\ncontinuum = true\n"
-    )
+    let model = ModelFile {
+        kind: ModelKind::SoftDisks,
+        box_side: Some(side),
+        relax_tolerance: Some(1e-12),
+        ..ModelFile::default()
+    };
+    let dynamics = Dynamics {
+        effective_temperature: Some(t_eff),
+        transient,
+        snapshot_interval: every,
+        ..Dynamics::new(tau, duration)
+    };
+    let name = format!("soft-disks-L{side}-tau{tau}-T{t_eff}");
+    let mut f = SceneFile::new(&name, 31, model, dynamics);
+    f.observables.velocity_structure = Some(StructureSettings {
+        q_max: 3.0,
+        ..StructureSettings::default()
+    });
+    f.predictions = Predictions {
+        modes: true,
+        moduli: true,
+        continuum: true,
+        ..Predictions::default()
+    };
+    f
 }
 
 /// The scenes the figure runs.
-pub(super) fn scenes(scale: Scale) -> Vec<String> {
+pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
     TAUS.iter().map(|&tau| scene(scale, tau, T_EFF)).collect()
 }
 
@@ -45,8 +66,8 @@ pub(super) fn scenes(scale: Scale) -> Vec<String> {
 /// finished earlier with the same scene is read back from its checkpoint: no step is redone,
 /// only the predictions (from the kept relaxed snapshot) and the analysis, so figures that share
 /// runs (3a, 3b, 3d) pay for each simulation once.
-pub(super) fn run_scene_text(text: &str, w: &Writer) -> Result<RunResults, String> {
-    let scene = Scene::from_toml(text, "reproduce").map_err(|e| e.to_string())?;
+pub(super) fn run_scene_file(file: SceneFile, w: &Writer) -> Result<RunResults, String> {
+    let scene = file.check("reproduce").map_err(|e| e.to_string())?;
     if let Some(reason) = scene.stationarity().reason {
         return Err(format!("{}: {reason}", scene.name));
     }
@@ -56,6 +77,16 @@ pub(super) fn run_scene_text(text: &str, w: &Writer) -> Result<RunResults, Strin
         Some(reason) => Err(format!("{}: {reason}", scene.name)),
         None => Ok(res),
     }
+}
+
+/// A scene file on one line for the report's protocol: its TOML lines joined by `; `.
+pub(super) fn one_line(file: &SceneFile) -> Result<String, String> {
+    let text = file.to_toml().map_err(|e| e.to_string())?;
+    Ok(text
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .collect::<Vec<_>>()
+        .join("; "))
 }
 
 /// The continuum G(q) per shell of `lattice` with moduli `(B, μ)` (paper cut-off), shell
@@ -271,7 +302,7 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
     );
     for tau in TAUS {
         eprintln!("reproduce: fig3a τ = {tau}…");
-        let res = run_scene_text(&scene(scale, tau, T_EFF), w)?;
+        let res = run_scene_file(scene(scale, tau, T_EFF), w)?;
         if let Some(m) = res.moduli {
             notes.push(format!(
                 "τ = {tau}: N = {}, {} snapshots; swirl's B = {:.4} ± {:.4}, μ = {:.4} ± {:.4}; {}",
@@ -304,7 +335,7 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
         protocol: format!(
             "{}: {}",
             scale.describe(),
-            scene(scale, 20.0, T_EFF).replace('\n', "; ")
+            one_line(&scene(scale, 20.0, T_EFF))?
         ),
         rows,
         files,

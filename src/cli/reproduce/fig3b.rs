@@ -2,10 +2,11 @@
 //! and continuum, and `G_sim/G_modes − 1` against T_eff per shell with standard errors: where the
 //! harmonic theory ends.
 
-use super::fig3a::{Panel, T_EFF as PAPER_T_EFF, panel, run_scene_text, scene};
+use super::fig3a::{Panel, T_EFF as PAPER_T_EFF, panel, run_scene_file, scene};
 use super::report::{Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
+use crate::scene::SceneFile;
 
 /// The persistence time of the scan.
 const TAU: f64 = 20.0;
@@ -140,9 +141,8 @@ fn rows(panels: &[(f64, Panel)]) -> (Vec<Row>, Vec<String>) {
     (rows, notes)
 }
 
-/// The section.
 /// The scenes the figure runs.
-pub(super) fn scenes(scale: Scale) -> Vec<String> {
+pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
     T_EFFS
         .iter()
         .map(|&t| super::fig3a::scene(scale, TAU, t))
@@ -156,7 +156,7 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
     );
     for t in T_EFFS {
         eprintln!("reproduce: fig3b T_eff = {t:e}…");
-        let p = panel(&run_scene_text(&scene(scale, TAU, t), w)?)?;
+        let p = panel(&run_scene_file(scene(scale, TAU, t), w)?)?;
         for k in 0..p.q.len() {
             csv.push_str(&format!(
                 "{t},{},{},{},{},{}\n",

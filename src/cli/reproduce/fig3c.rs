@@ -7,11 +7,14 @@
 //! with the dense modes of the whole sheet, ring included, the drive on the cells only
 //! (physics §4; `swirl_modes::DrivenCovariance`).
 
-use super::fig3a::{MODEL_TOLERANCE, Q_CHECKED, run_scene_text, style_key, worst_shell};
+use super::fig3a::{MODEL_TOLERANCE, Q_CHECKED, run_scene_file, style_key, worst_shell};
 use super::report::{Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
-use crate::scene::{Observable, Prediction, RunResults};
+use crate::scene::{
+    BoundaryKind, Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults,
+    SceneFile, StructureSettings,
+};
 
 /// The paper's glassy effective temperature and the persistence time of the panel.
 const T_EFF: f64 = 0.005;
@@ -56,35 +59,50 @@ fn sheets() -> [Sheet; 3] {
 /// The SPV scene of one sheet at `scale` (physics §2, §8: A0 = π·U[0.85, 1.15], K = Γ = 1;
 /// the open sheet with the paper's ring, λ = 0.3, κ = 0.5; dt = 0.01; the modes from the
 /// snapshot at the end of the transient, relaxed at v0 = 0).
-fn scene(scale: Scale, sheet: Sheet) -> String {
+fn scene(scale: Scale, sheet: Sheet) -> SceneFile {
     let (cells, transient, duration, every) = match scale {
         Scale::Quick => (300, 250.0, 2000.0, 2.0),
         Scale::Paper => (3183, 2500.0, 5e4, 50.0),
     };
     let p0 = sheet.shape_index;
-    let (tag, boundary, predictions) = match sheet.open {
-        true => (
-            "open",
-            "boundary = \"open\"\nline_tension = 0.3\nbending = 0.5\n",
-            "modes = true\n",
-        ),
-        false => (
-            "periodic",
-            "",
-            "modes = true\nmoduli = true\ncontinuum = true\n",
-        ),
+    let mut model = ModelFile {
+        kind: ModelKind::Spv,
+        cells: Some(cells),
+        shape_index: Some(p0),
+        area_spread: Some(0.3),
+        relax_tolerance: Some(1e-10),
+        ..ModelFile::default()
     };
-    format!(
-        "name = \"spv-{tag}-N{cells}-p{p0:.4}-tau{TAU}-T{T_EFF}\"\nseed = 2020\n[model]\nkind = \"spv\"\n\
-         cells = {cells}\nshape_index = {p0}\narea_spread = 0.3\n{boundary}relax_tolerance = 1e-10\n\
-         [dynamics]\neffective_temperature = {T_EFF}\npersistence_time = {TAU}\ndt = 0.01\n\
-         transient = {transient}\nduration = {duration}\nsnapshot_interval = {every}\n\
-         [observables]\nvelocity_structure = {{ q_max = 2.0 }}\n[predictions]\n{predictions}"
-    )
+    if sheet.open {
+        model.boundary = Some(BoundaryKind::Open);
+        model.line_tension = Some(0.3);
+        model.bending = Some(0.5);
+    }
+    let dynamics = Dynamics {
+        effective_temperature: Some(T_EFF),
+        transient,
+        snapshot_interval: every,
+        ..Dynamics::new(TAU, duration)
+    };
+    let tag = if sheet.open { "open" } else { "periodic" };
+    let name = format!("spv-{tag}-N{cells}-p{p0:.4}-tau{TAU}-T{T_EFF}");
+    let mut f = SceneFile::new(&name, 2020, model, dynamics);
+    f.observables.velocity_structure = Some(StructureSettings {
+        q_max: 2.0,
+        ..StructureSettings::default()
+    });
+    // The open sheet has no D(q) moduli, so no continuum either.
+    f.predictions = Predictions {
+        modes: true,
+        moduli: !sheet.open,
+        continuum: !sheet.open,
+        ..Predictions::default()
+    };
+    f
 }
 
 /// The scenes the figure runs.
-pub(super) fn scenes(scale: Scale) -> Vec<String> {
+pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
     sheets().iter().map(|&s| scene(scale, s)).collect()
 }
 
@@ -217,7 +235,7 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
     for sheet in sheets() {
         let label = sheet.label();
         eprintln!("reproduce: fig3c {label}…");
-        let res = run_scene_text(&scene(scale, sheet), w)?;
+        let res = run_scene_file(scene(scale, sheet), w)?;
         let g = res.curve(Observable::VelocityStructure).ok_or("no G(q)")?;
         let window = g.notes.iter().find(|n| n.starts_with("open sheet"));
         notes.push(format!(
@@ -251,7 +269,7 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
         protocol: format!(
             "{}: {}",
             scale.describe(),
-            scene(scale, sheets()[0]).replace('\n', "; ")
+            super::fig3a::one_line(&scene(scale, sheets()[0]))?
         ),
         rows,
         files,

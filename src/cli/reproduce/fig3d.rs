@@ -4,12 +4,12 @@
 
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic, mean_square_velocity};
 
-use super::fig3a::{T_EFF, TAUS, run_scene_text, scene};
+use super::fig3a::{T_EFF, TAUS, run_scene_file, scene};
 use super::fig3b::T_EFFS;
 use super::report::{Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
-use crate::scene::RunResults;
+use crate::scene::{RunResults, SceneFile};
 
 /// One run's point.
 struct Run {
@@ -111,9 +111,8 @@ fn figure(runs: &[Run], lines: [Vec<(f64, f64)>; 2]) -> Figure {
     }
 }
 
-/// The section.
 /// The scenes the figure runs: fig3a's and fig3b's.
-pub(super) fn scenes(scale: Scale) -> Vec<String> {
+pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
     let mut all = super::fig3a::scenes(scale);
     all.extend(super::fig3b::scenes(scale));
     all
@@ -123,14 +122,14 @@ pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
     let mut runs = Vec::new();
     let mut reference = None;
     for tau in TAUS {
-        let res = run_scene_text(&scene(scale, tau, T_EFF), w)?;
+        let res = run_scene_file(scene(scale, tau, T_EFF), w)?;
         runs.push(point(&res, format!("τ = {tau}, T_eff = {T_EFF}"))?);
         if tau == 20.0 {
             reference = Some(res);
         }
     }
     for t in T_EFFS.into_iter().filter(|&t| t != T_EFF) {
-        let res = run_scene_text(&scene(scale, 20.0, t), w)?;
+        let res = run_scene_file(scene(scale, 20.0, t), w)?;
         runs.push(point(&res, format!("τ = 20, T_eff = {t:e}"))?);
     }
     let reference = reference.ok_or("no τ = 20 run")?;

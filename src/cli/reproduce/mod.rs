@@ -13,6 +13,7 @@ mod fig4;
 mod moduli;
 mod report;
 
+use crate::scene::SceneFile;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -62,11 +63,11 @@ pub struct ReproduceArgs {
 
 /// What runs one figure: its section of the report, its panels written by the [`Writer`].
 type FigureFn = fn(Scale, &Writer) -> Result<Section, String>;
-/// The scenes (TOML) a figure runs at a scale, for the cost said before it starts.
-type ScenesFn = fn(Scale) -> Vec<String>;
+/// The scenes a figure runs at a scale, for the cost said before it starts.
+type ScenesFn = fn(Scale) -> Vec<SceneFile>;
 
 /// A figure that runs no scene of its own.
-fn no_scenes(_: Scale) -> Vec<String> {
+fn no_scenes(_: Scale) -> Vec<SceneFile> {
     Vec::new()
 }
 

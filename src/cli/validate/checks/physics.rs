@@ -21,13 +21,16 @@
 use crate::geometry::{PeriodicBox, QLattice, Vec2};
 use crate::models::{BlockHessian, Potential, SoftDisks};
 use crate::modes::{Chain, Drive, ModePredictor, Solver, moduli};
-use crate::scene::{Observable, Prediction, RunResults, Scene, run_scene};
+use crate::scene::{
+    Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults, SceneFile,
+    StructureSettings, run_scene,
+};
 
 use crate::cli::report::output_root;
 use crate::cli::validate::{Check, Level, Outcome};
 
-fn run(text: &str, name: &str) -> Result<RunResults, String> {
-    let scene = Scene::from_toml(text, name).map_err(|e| e.to_string())?;
+fn run(file: SceneFile, name: &str) -> Result<RunResults, String> {
+    let scene = file.check(name).map_err(|e| e.to_string())?;
     // A comparison with a run that cannot be stationary would mean nothing: refused.
     if let Some(reason) = scene.stationarity().reason {
         return Err(format!("{name}: {reason}"));
@@ -41,34 +44,43 @@ fn run(text: &str, name: &str) -> Result<RunResults, String> {
     run_scene(&scene, &out, &mut |_, _| {}).map_err(|e| e.to_string())
 }
 
-fn soft_disk_scene(tau: f64, t_eff: f64, side: f64, duration: f64) -> String {
+fn soft_disk_scene(tau: f64, t_eff: f64, side: f64, duration: f64) -> SceneFile {
     soft_disk_scene_after(tau, t_eff, side, (10.0 * tau).max(200.0), duration)
 }
 
 /// The soft-disk validation scene with an explicit `transient` (time units discarded; the modes
 /// come from its last snapshot relaxed at v0 = 0).
-fn soft_disk_scene_after(tau: f64, t_eff: f64, side: f64, transient: f64, duration: f64) -> String {
-    format!(
-        r#"
-name = "validate-soft-disks-tau{tau}-T{t_eff}"
-seed = 21
-[model]
-kind = "soft_disks"
-box_side = {side}
-relax_tolerance = 1e-12
-[dynamics]
-effective_temperature = {t_eff}
-persistence_time = {tau}
-transient = {transient}
-duration = {duration}
-snapshot_interval = 1.0
-[observables]
-velocity_structure = {{ q_max = 1.2, blocks = 20 }}
-[predictions]
-modes = true
-continuum = true
-"#
-    )
+fn soft_disk_scene_after(
+    tau: f64,
+    t_eff: f64,
+    side: f64,
+    transient: f64,
+    duration: f64,
+) -> SceneFile {
+    let model = ModelFile {
+        kind: ModelKind::SoftDisks,
+        box_side: Some(side),
+        relax_tolerance: Some(1e-12),
+        ..ModelFile::default()
+    };
+    let dynamics = Dynamics {
+        effective_temperature: Some(t_eff),
+        transient,
+        ..Dynamics::new(tau, duration)
+    };
+    let name = format!("validate-soft-disks-tau{tau}-T{t_eff}");
+    let mut f = SceneFile::new(&name, 21, model, dynamics);
+    f.observables.velocity_structure = Some(StructureSettings {
+        q_max: 1.2,
+        blocks: 20,
+        ..StructureSettings::default()
+    });
+    f.predictions = Predictions {
+        modes: true,
+        continuum: true,
+        ..Predictions::default()
+    };
+    f
 }
 
 /// Largest |z| = |G_sim − G_modes|/SE over the shells, with the continuum value at the lowest
@@ -111,7 +123,7 @@ fn g_against_modes(res: &RunResults, what: &str) -> Result<Outcome, String> {
 fn soft_disks_tau(tau: f64) -> Result<Outcome, String> {
     let duration = (40.0 * tau).max(4000.0);
     let res = run(
-        &soft_disk_scene(tau, 5e-5, 30.0, duration),
+        soft_disk_scene(tau, 5e-5, 30.0, duration),
         "soft-disks.toml",
     )?;
     g_against_modes(&res, &format!("286 soft disks, τ = {tau}, T_eff = 5e-5"))
@@ -134,7 +146,7 @@ fn soft_disks_tau200() -> Result<Outcome, String> {
 /// continuum value against ξ_T/a with both cut-offs in the detail.
 fn mean_square_velocity() -> Result<Outcome, String> {
     let tau = 20.0;
-    let res = run(&soft_disk_scene(tau, 5e-5, 30.0, 4000.0), "soft-disks.toml")?;
+    let res = run(soft_disk_scene(tau, 5e-5, 30.0, 4000.0), "soft-disks.toml")?;
     let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
         .map_err(|e| e.to_string())?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
@@ -326,7 +338,8 @@ velocity_structure = { q_max = 1.2, blocks = 20 }
 modes = true
 continuum = true
 "#;
-    let res = run(text, "spv.toml")?;
+    let file = SceneFile::from_toml(text, "spv.toml").map_err(|e| e.to_string())?;
+    let res = run(file, "spv.toml")?;
     let mut o = g_against_modes(&res, "300 SPV cells, p0 = 3.6, τ = 20, T_eff = 5e-5")?;
     if let Some(m) = res.moduli {
         let (b, mu) = (m.bulk, m.shear);
@@ -340,7 +353,7 @@ continuum = true
 /// after the paper's transient of 2500, whose last snapshot, relaxed, gives the modes.
 fn paper_soft_disks() -> Result<Outcome, String> {
     let res = run(
-        &soft_disk_scene_after(20.0, 0.005, 100.0, 2500.0, 50_000.0),
+        soft_disk_scene_after(20.0, 0.005, 100.0, 2500.0, 50_000.0),
         "paper.toml",
     )?;
     g_against_modes(&res, "3183 soft disks, τ = 20, T_eff = 0.005 (paper)")
@@ -406,8 +419,8 @@ mod tests {
     /// anything runs.
     #[test]
     fn a_run_that_cannot_be_stationary_is_refused() {
-        let text = super::soft_disk_scene_after(1e8, 5e-4, 12.0, 0.0, 50.0);
-        let e = super::run(&text, "short.toml").unwrap_err();
+        let file = super::soft_disk_scene_after(1e8, 5e-4, 12.0, 0.0, 50.0);
+        let e = super::run(file, "short.toml").unwrap_err();
         assert!(
             e.contains("not stationary") && e.contains("5.000e-7"),
             "{e}"
