@@ -3,7 +3,7 @@
 //! the key, the value and the allowed range of anything wrong and applies the section's
 //! defaults. Limits that belong to a crate (the smallest box soft disks accept) are asked of it.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::check_model::{ModelFile, model};
 use crate::check_observables::observables;
@@ -44,6 +44,16 @@ pub struct SceneFile {
     /// `[units]`: the names of the length and time units in the outputs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub units: Option<UnitNames>,
+}
+
+/// A scene is read back (from a run's `scene.json` or `results.json`) the one checked way: as
+/// a [`SceneFile`], then [`SceneFile::check`]ed, so no unchecked scene can be made.
+impl<'de> Deserialize<'de> for Scene {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        SceneFile::deserialize(d)?
+            .check("scene")
+            .map_err(serde::de::Error::custom)
+    }
 }
 
 impl SceneFile {

@@ -72,6 +72,7 @@ pub use memory_check::lattice_bytes;
 mod frames;
 mod matched;
 pub mod memory;
+mod nonfinite;
 mod observe;
 mod output;
 mod pause;

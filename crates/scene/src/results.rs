@@ -1,11 +1,12 @@
 //! What a run produces: typed results for programs, and the curves written as CSV and plotted.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use crate::error::SceneError;
 use crate::schema::Scene;
 
 /// A measured curve with its standard errors and the predictions drawn beside it.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Curve {
     /// File stem and plot title, e.g. `velocity_structure` ([`Observable::name`] for a scene's
     /// observables).
@@ -15,12 +16,16 @@ pub struct Curve {
     /// Axis labels with units.
     pub y_label: String,
     /// Abscissae.
+    #[serde(deserialize_with = "crate::nonfinite::vec")]
     pub x: Vec<f64>,
     /// Measured values.
+    #[serde(deserialize_with = "crate::nonfinite::vec")]
     pub y: Vec<f64>,
     /// Their standard errors (zero where not estimated, NaN where they cannot be).
+    #[serde(deserialize_with = "crate::nonfinite::vec")]
     pub se: Vec<f64>,
     /// Further measured columns `(header, values at x)`, e.g. counts and normalised forms.
+    #[serde(deserialize_with = "crate::nonfinite::columns")]
     pub columns: Vec<(String, Vec<f64>)>,
     /// What each column means and its units, and how it was measured: the CSV's `# ` header
     /// lines.
@@ -29,6 +34,7 @@ pub struct Curve {
     /// log–log, the time correlations against log t); values ≤ 0 are left off a log axis.
     pub log_axes: [bool; 2],
     /// Predictions `(label, values at x)`; the labels of a scene's are [`Prediction::label`].
+    #[serde(deserialize_with = "crate::nonfinite::columns")]
     pub predictions: Vec<(String, Vec<f64>)>,
 }
 
@@ -125,15 +131,19 @@ impl Prediction {
 }
 
 /// `B`, `μ` (force/length in 2-D, per cell) from `D(q)` with their fit standard errors.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FittedModuli {
     /// Bulk modulus `B`.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub bulk: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub bulk_se: f64,
     /// Shear modulus `μ`.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub shear: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub shear_se: f64,
 }
 
@@ -149,18 +159,21 @@ impl From<swirl_modes::Moduli> for FittedModuli {
 }
 
 /// The continuum `⟨|v|²⟩` (length²/time²) with the two cut-offs of docs/physics.md.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ContinuumMeanSquareVelocity {
     /// With `q_m = 2π/a` (the paper's).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub paper_cutoff: f64,
     /// With `q_m = 2√π/a` (one mode per cell and component).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub mode_count_cutoff: f64,
 }
 
 /// `τ_α` (time), the first lag at which `F_s(q, t)` falls below `0.5` (physics §6).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AlphaRelaxation {
     /// `τ_α`, or the longest lag measured when `F_s` never fell that far.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub value: f64,
     /// Whether `F_s` fell below `0.5` (`false`: `τ_α` is at least `value`).
     pub reached: bool,
@@ -171,11 +184,13 @@ pub struct AlphaRelaxation {
 }
 
 /// The wave vectors of `F_s(q, t)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WaveVectors {
     /// The wave number asked for (1/length): the shell's centre.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub q: f64,
     /// Mean `|q|` of the vectors used (1/length).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub mean_q: f64,
     /// Width of the lattice shell (1/length; `None` in the open plane, where the vectors are
     /// `vectors` directions at exactly `|q| = q`).
@@ -194,11 +209,12 @@ pub struct WaveVectors {
 /// (τ = 10⁸ over 50 time units, say) measures a transient, not a steady state: the CLI says so
 /// before it starts (and again after the transient when the modes are what is too slow),
 /// `results.json` marks it, and validation refuses it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Stationarity {
     /// Whether the measured part lasts long enough.
     pub stationary: bool,
     /// Duration after the transient in units of `τ`.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub persistence_times: f64,
     /// The slowest mode's relaxation time `ζ/λ_min` (time units), when the dense modes of the
     /// relaxed packing were computed.
@@ -269,7 +285,7 @@ impl Stationarity {
 }
 
 /// What the SPV model's kept Delaunay mesh did during the run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct MeshCounts {
     /// Repairs (calls that found the mesh no longer Delaunay).
     pub repairs: u64,
@@ -281,7 +297,7 @@ pub struct MeshCounts {
 
 /// What the cells' division and extrusion did over the whole run (transient included), with
 /// the measured rates beside the rule's.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PopulationReport {
     /// Cells at the start and at the end.
     pub initial_cells: usize,
@@ -289,6 +305,7 @@ pub struct PopulationReport {
     pub final_cells: usize,
     /// Mean number of cells over the first and the second half of the snapshots: equal within
     /// their fluctuations when the density is steady.
+    #[serde(deserialize_with = "crate::nonfinite::pair")]
     pub mean_cells_halves: [f64; 2],
     /// Tracers (never divide nor die; the time correlations are theirs).
     pub tracers: usize,
@@ -299,14 +316,18 @@ pub struct PopulationReport {
     /// Extrusions that happened.
     pub deaths: u64,
     /// Mean coordination `⟨z⟩` of the cells given a chance to divide.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub mean_coordination: f64,
     /// Measured division rate per cell (1/time): divisions over cell-time at risk.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub division_rate: f64,
     /// The rule's expectation `⟨d(1 − z_i/z_max)⟩` over the same chances (1/time), and the
     /// binomial standard error of the measured rate.
+    #[serde(deserialize_with = "crate::nonfinite::pair")]
     pub division_rate_rule: [f64; 2],
     /// Measured extrusion rate per cell (1/time), and the binomial standard error about the set
     /// rate `a`.
+    #[serde(deserialize_with = "crate::nonfinite::pair")]
     pub death_rate: [f64; 2],
 }
 
@@ -346,25 +367,31 @@ impl PopulationReport {
 
 /// Everything a run produced (also written as `results.json`; run times go to `timing.json` so
 /// that two runs of one scene give byte-identical result files).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunResults {
     /// The scene as run.
     pub scene: Scene,
     /// Number of particles (cells, plus boundary particles of an open sheet).
     pub particles: usize,
     /// Self-propulsion speed `v0` used.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub speed: f64,
     /// Effective temperature `ζ v0² τ/2`.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub effective_temperature: f64,
     /// Max |F| and energy of the initial minimum.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub initial_max_force: f64,
     /// Energy of the initial minimum.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub initial_energy: f64,
     /// `B`, `μ` and their standard errors, when asked for.
     pub moduli: Option<FittedModuli>,
     /// Measured `⟨|v|²⟩` over all snapshots.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub mean_square_velocity: f64,
     /// Its standard error (block averaging in 20 blocks of snapshots, or fewer if short).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub mean_square_velocity_se: f64,
     /// The mode sum `⟨|v|²⟩` of the chain the run integrates (exact Euler–Maruyama, Heun up to
     /// 2500 cells, else continuous time), when the modes were asked for (up to 20 000 cells:
@@ -378,8 +405,10 @@ pub struct RunResults {
     pub snapshots: u64,
     /// Time of the first snapshot analysed (time units from step 0, so the transient included;
     /// the trajectory's `Time` has the same origin).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub first_snapshot_time: f64,
     /// Time between snapshots (time units): the unit step of every lag.
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub snapshot_interval: f64,
     /// Whether the measured part was long enough to be stationary.
     pub stationarity: Stationarity,
@@ -402,6 +431,35 @@ pub struct RunResults {
 }
 
 impl RunResults {
+    /// A finished run read back from its `results.json` at `path`: the scene in it is checked
+    /// again ([`SceneFile::check`](crate::SceneFile::check)), every finite number comes back to
+    /// the bit, a non-finite one (written `null`) as NaN, and the stage times (kept out of the
+    /// file) are empty. The file is read whole: at most [`Self::MAX_FILE_BYTES`].
+    pub fn read(path: &std::path::Path) -> Result<Self, SceneError> {
+        let io = |message: String| SceneError::Io {
+            path: path.display().to_string(),
+            message,
+        };
+        let len = std::fs::metadata(path)
+            .map_err(|e| io(e.to_string()))?
+            .len();
+        if len > Self::MAX_FILE_BYTES {
+            return Err(io(format!(
+                "{len} bytes is more than a results.json holds (at most {})",
+                Self::MAX_FILE_BYTES
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
+        serde_json::from_str(&text).map_err(|e| SceneError::Syntax {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The largest `results.json` [`RunResults::read`] reads (bytes): its curves are at most
+    /// a few thousand points each.
+    pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
     /// The curve of `observable`, if the scene asked for it.
     pub fn curve(&self, observable: Observable) -> Option<&Curve> {
         self.curves.iter().find(|c| c.name == observable.name())

@@ -11,7 +11,7 @@
 //! * **modes**, once the dense modes of the relaxed packing are known (the predictions after the
 //!   transient): `Σ_ν w_dt(λ_ν) / Σ_ν w_0(λ_ν) − 1`, the bias itself.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use swirl_modes::{Chain, Drive};
 
 use crate::error::SceneError;
@@ -21,23 +21,27 @@ use crate::schema::IntegratorKind;
 const TRAP_SAMPLES: usize = 512;
 
 /// One estimate of the time step's bias.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BiasEstimate {
     /// Relative bias of `⟨|v|²⟩` at the scene's `dt` (signed for the modes, a magnitude for
     /// the trap bound).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub relative_bias: f64,
     /// The time step at which the same estimate is half as large (time units).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub halving_dt: f64,
 }
 
 /// The time step's cost, written to `results.json` as `time_step`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimeStepCost {
     /// The integrator.
     pub integrator: IntegratorKind,
     /// The time step (time units).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub dt: f64,
     /// The bound on the Hessian's largest eigenvalue used by the trap bound (force/length).
+    #[serde(deserialize_with = "crate::nonfinite::f64")]
     pub lambda_max_bound: f64,
     /// The largest per-mode bias over stiffnesses up to `lambda_max_bound`.
     pub trap_bound: BiasEstimate,

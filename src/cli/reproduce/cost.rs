@@ -22,7 +22,7 @@ pub(super) fn human(seconds: f64) -> String {
 /// Prints, for each figure, the runs it still has to do and their stepping cost on this
 /// machine; runs shared between figures are priced once, under the first that needs them.
 /// Returns the total (seconds).
-pub(super) fn announce(chosen: &[&Figure], scale: Scale, dir: &Path) -> Result<f64, String> {
+pub(super) fn announce(chosen: &[&Figure], scale: Scale, runs_dir: &Path) -> Result<f64, String> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     // The per-step time of each model and step, measured once: (model and dt, seconds).
     let mut timed: Vec<(String, f64)> = Vec::new();
@@ -32,7 +32,7 @@ pub(super) fn announce(chosen: &[&Figure], scale: Scale, dir: &Path) -> Result<f
         let (mut seconds, mut runs, mut steps) = (0.0, 0, 0u64);
         for file in (f.scenes)(scale) {
             let scene = file.check("reproduce").map_err(|e| e.to_string())?;
-            let done = dir.join("runs").join(&scene.name).join("results.json");
+            let done = runs_dir.join(&scene.name).join("results.json");
             if !seen.insert(scene.name.clone()) || done.exists() {
                 continue;
             }
@@ -72,7 +72,7 @@ pub(super) fn announce(chosen: &[&Figure], scale: Scale, dir: &Path) -> Result<f
         "reproduce: expected cost {} of stepping on {cores} cores (packings, predictions and \
          analysis come on top; finished runs in {} are read back, not redone)",
         human(total),
-        dir.join("runs").display()
+        runs_dir.display()
     );
     Ok(total)
 }

@@ -2,6 +2,8 @@
 //! G(q)/v0², the exact Euler–Maruyama mode prediction from the relaxed snapshot after the
 //! transient, and the continuum drawn twice, with swirl's own B, μ and with the paper's.
 
+use std::path::Path;
+
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic, velocity_structure};
 use swirl_geometry::QLattice;
 
@@ -9,8 +11,8 @@ use super::report::{PAPER_BULK, PAPER_SHEAR, Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
 use crate::scene::{
-    Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults, SceneFile,
-    StructureSettings, run_scene,
+    Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults, Scene,
+    SceneFile, StructureSettings, run_scene,
 };
 
 /// The persistence times of the figure.
@@ -63,30 +65,89 @@ pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
 }
 
 /// One scene's run in `runs/` of the output folder, refused if it cannot be stationary. A run
-/// finished earlier with the same scene is read back from its checkpoint: no step is redone,
-/// only the predictions (from the kept relaxed snapshot) and the analysis, so figures that share
-/// runs (3a, 3b, 3d) pay for each simulation once.
+/// finished earlier with the same scene is read back: from its `results.json` when that holds
+/// this very scene (nothing is recomputed, so committed runs give their figures again), else
+/// from its checkpoint (no step is redone, only the predictions from the kept relaxed snapshot
+/// and the analysis), so figures that share runs (3a, 3b, 3d) pay for each simulation once.
 pub(super) fn run_scene_file(file: SceneFile, w: &Writer) -> Result<RunResults, String> {
     let scene = file.check("reproduce").map_err(|e| e.to_string())?;
     if let Some(reason) = scene.stationarity().reason {
         return Err(format!("{}: {reason}", scene.name));
     }
-    let out = w.dir.join("runs").join(&scene.name);
-    let res = run_scene(&scene, &out, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let out = w.runs.join(&scene.name);
+    let res = match finished_run(&scene, &out.join("results.json")) {
+        Ok(Some(res)) => res,
+        Err(e) if w.read_only => return Err(e),
+        _ if w.read_only => {
+            return Err(format!(
+                "{}: no finished run of this scene (its results.json, holding this very scene)",
+                out.display()
+            ));
+        }
+        _ => run_scene(&scene, &out, &mut |_, _| {}).map_err(|e| e.to_string())?,
+    };
     match &res.stationarity.reason {
         Some(reason) => Err(format!("{}: {reason}", scene.name)),
         None => Ok(res),
     }
 }
 
-/// A scene file on one line for the report's protocol: its TOML lines joined by `; `.
+/// The results in `path` if they are a finished run of `scene` itself (`None` when the file is
+/// missing or holds another scene; an error when it cannot be read).
+pub(super) fn finished_run(scene: &Scene, path: &Path) -> Result<Option<RunResults>, String> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let res = RunResults::read(path).map_err(|e| e.to_string())?;
+    Ok((res.scene == *scene).then_some(res))
+}
+
+/// A scene file on one line for the report's protocol, as TOML: its top-level keys, then each
+/// section as `[section]; key = value; …`, a nested table inline; numbers in their shortest
+/// exact form (`1e-12`, not `0.000000000001`), keys left unset left out.
 pub(super) fn one_line(file: &SceneFile) -> Result<String, String> {
-    let text = file.to_toml().map_err(|e| e.to_string())?;
-    Ok(text
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .collect::<Vec<_>>()
-        .join("; "))
+    let value = serde_json::to_value(file).map_err(|e| e.to_string())?;
+    let serde_json::Value::Object(top) = value else {
+        return Err("a scene file serialises to a table".into());
+    };
+    let mut parts = Vec::new();
+    let mut sections = Vec::new();
+    for (key, v) in &top {
+        match v {
+            serde_json::Value::Object(t) => sections.push((key, t)),
+            serde_json::Value::Null => {}
+            _ => parts.push(format!("{key} = {}", toml_value(v))),
+        }
+    }
+    for (key, t) in sections {
+        parts.push(format!("[{key}]"));
+        parts.extend(
+            t.iter()
+                .filter(|(_, v)| !v.is_null())
+                .map(|(k, v)| format!("{k} = {}", toml_value(v))),
+        );
+    }
+    Ok(parts.join("; "))
+}
+
+/// A JSON value as a TOML value: numbers and strings as JSON writes them (both valid TOML),
+/// tables inline.
+fn toml_value(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Object(t) => {
+            let inner: Vec<String> = t
+                .iter()
+                .filter(|(_, v)| !v.is_null())
+                .map(|(k, v)| format!("{k} = {}", toml_value(v)))
+                .collect();
+            format!("{{ {} }}", inner.join(", "))
+        }
+        serde_json::Value::Array(a) => {
+            let inner: Vec<String> = a.iter().map(toml_value).collect();
+            format!("[{}]", inner.join(", "))
+        }
+        other => other.to_string(),
+    }
 }
 
 /// The continuum G(q) per shell of `lattice` with moduli `(B, μ)` (paper cut-off), shell

@@ -196,7 +196,7 @@ fn fit_both(
     ] {
         let mut s = scene.clone();
         s.fit.modulus_ratio = ratio;
-        let out = w.dir.join("runs").join(format!("fig4-ratio{ratio:.4}"));
+        let out = w.runs.join(format!("fig4-ratio{ratio:.4}"));
         let res = run_piv_scene(&s, base, &out).map_err(|e| e.to_string())?;
         let paper = res.paper_fits()?;
         fits.push(Fitted {

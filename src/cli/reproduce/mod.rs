@@ -12,6 +12,7 @@ mod fig3d;
 mod fig4;
 mod moduli;
 mod report;
+mod verify;
 
 use crate::scene::SceneFile;
 use std::path::PathBuf;
@@ -59,6 +60,11 @@ pub struct ReproduceArgs {
     /// interval and units); the built-in synthetic series when not given.
     #[arg(long, value_name = "SCENE")]
     pub piv: Option<PathBuf>,
+    /// Derive a committed reproduction (`docs/reproduction`) again from its committed runs and
+    /// fail on any difference, missing run or missing provenance field (nothing is stepped;
+    /// si-moduli is recomputed at paper scale).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["figures", "list", "out", "piv"])]
+    pub verify: Option<PathBuf>,
 }
 
 /// What runs one figure: its section of the report, its panels written by the [`Writer`].
@@ -131,6 +137,11 @@ fn figures() -> Vec<Figure> {
 /// Where a figure writes its panels.
 pub(crate) struct Writer {
     dir: PathBuf,
+    /// Where the runs are (`DIR/runs`, or the committed runs under `--verify`): a finished run
+    /// is read back from `RUNS/NAME/results.json`, any other is run there.
+    runs: PathBuf,
+    /// Only finished runs are read, none is stepped (`--verify`): a missing one is an error.
+    read_only: bool,
     /// fig4's PIV scene, if the user gave one.
     piv: Option<PathBuf>,
 }
@@ -174,6 +185,9 @@ pub fn run(args: &ReproduceArgs) -> ExitCode {
         }
         return ExitCode::SUCCESS;
     }
+    if let Some(dir) = &args.verify {
+        return verify::run(dir, &all);
+    }
     for name in &args.figures {
         if !all.iter().any(|f| f.name == name) {
             eprintln!("error: no figure named `{name}`; `swirl reproduce --list` shows them");
@@ -191,7 +205,9 @@ pub fn run(args: &ReproduceArgs) -> ExitCode {
         .clone()
         .unwrap_or_else(|| output_root().join("reproduce"));
     let w = Writer {
+        runs: dir.join("runs"),
         dir,
+        read_only: false,
         piv: args.piv.clone(),
     };
     match reproduce(&chosen, args.scale, &w) {
@@ -211,12 +227,15 @@ fn reproduce(chosen: &[&Figure], scale: Scale, w: &Writer) -> Result<usize, Stri
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut md = format!(
-        "# swirl reproduce: {}\n\nMachine: {cores} cores. {}. Each row sets a value the paper states \
+        "# swirl reproduce: {}\n\nMachine: {cores} core{} available. {}. Each row sets a value the paper states \
          (or a prediction) beside swirl's, with a computed verdict.\n",
         report::PAPER,
+        if cores == 1 { "" } else { "s" },
         scale.describe()
     );
-    cost::announce(chosen, scale, dir)?;
+    if !w.read_only {
+        cost::announce(chosen, scale, &w.runs)?;
+    }
     let (mut sections, mut failed) = (Vec::new(), 0);
     for f in chosen {
         eprintln!("reproduce: {} ({})…", f.name, f.what);

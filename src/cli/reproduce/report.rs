@@ -164,7 +164,7 @@ impl Row {
         let reason = match (verdict, swirl, tolerance) {
             (Verdict::Agrees, _, _) => String::new(),
             (Verdict::NotComparable, Some(s), Tolerance::Relative(r)) => format!(
-                "the statistics cannot decide: {:+.1} % ± {:.1} % (SE) against a {:.0} % tolerance; a longer run (--scale paper) can",
+                "the statistics cannot decide: {:+.1} % ± {:.1} % (SE) against a {:.0} % tolerance; a longer run can",
                 100.0 * (s.value / reference.value - 1.0),
                 100.0 * relative_se(s, reference),
                 100.0 * r
@@ -212,9 +212,46 @@ pub(crate) struct Section {
 }
 
 fn value(v: &Option<Value>) -> String {
-    v.map_or("—".into(), |v| {
-        format!("{:.4} ± {:.4}", v.value, v.standard_error)
-    })
+    v.map_or("—".into(), value_text)
+}
+
+/// A value as a physicist writes it: with its standard error to two significant digits and the
+/// value to the same decimal (`0.0579 ± 0.0013`, `(5.630 ± 0.010)e-6` in scientific form below
+/// 10⁻³ or from 10⁵), or, with no error (an exact prediction), to four significant digits and
+/// no `±`.
+pub(crate) fn value_text(v: Value) -> String {
+    let (x, se) = (v.value, v.standard_error);
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let scientific = x != 0.0 && !(1e-3..1e5).contains(&x.abs());
+    let exp = if scientific {
+        x.abs().log10().floor() as i32
+    } else {
+        0
+    };
+    let scale = 10f64.powi(exp);
+    let (m, s) = (x / scale, se / scale);
+    let decimals = if se > 0.0 && se.is_finite() {
+        (1 - s.log10().floor() as i32).clamp(0, 12) as usize
+    } else {
+        let lead = if m == 0.0 {
+            0
+        } else {
+            m.abs().log10().floor() as i32
+        };
+        (3 - lead).clamp(0, 12) as usize
+    };
+    let body = if se > 0.0 && se.is_finite() {
+        format!("{m:.decimals$} ± {s:.decimals$}")
+    } else {
+        format!("{m:.decimals$}")
+    };
+    match (scientific, se > 0.0 && se.is_finite()) {
+        (false, _) => body,
+        (true, true) => format!("({body})e{exp}"),
+        (true, false) => format!("{body}e{exp}"),
+    }
 }
 
 fn tolerance(t: Tolerance) -> String {
@@ -254,6 +291,22 @@ pub(crate) fn markdown(s: &Section) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Values written by hand the way a paper prints them: the SE to two significant digits,
+    /// the value to the same decimal, no `± 0.0000` for an exact value.
+    #[test]
+    fn values_print_with_their_errors_to_two_significant_digits() {
+        let t = |v, se| value_text(Value::new(v, se));
+        assert_eq!(t(0.0579, 0.0013), "0.0579 ± 0.0013");
+        assert_eq!(t(0.989, 0.004), "0.9890 ± 0.0040");
+        assert_eq!(t(3.6031, 0.01), "3.603 ± 0.010");
+        assert_eq!(t(0.0556, 0.0), "0.05560");
+        assert_eq!(t(2.5, 0.0), "2.500");
+        assert_eq!(t(5.63e-6, 1.0e-8), "(5.630 ± 0.010)e-6");
+        assert_eq!(t(3.957e-5, 0.0), "3.957e-5");
+        assert_eq!(t(1234.6, 56.0), "1235 ± 56");
+        assert_eq!(t(0.0, 0.0), "0.000");
+    }
 
     /// A prediction that agrees, and the same prediction with a planted 5 % error: the verdict
     /// changes under a model tolerance of 2 % and under a 3-SE statistical one.

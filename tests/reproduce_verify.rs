@@ -1,0 +1,87 @@
+//! `swirl reproduce --verify`: a copy of the committed reproduction's runs with fig3d (which
+//! reads the runs of 3a and 3b, and steps nothing) verifies; the same copy with one digit of a
+//! committed panel changed, a provenance field removed, or one run left out fails, naming what.
+//! (`.ci/run` verifies the whole of docs/reproduction.)
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let dest = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_dir(&path, &dest);
+        } else {
+            std::fs::copy(&path, &dest).unwrap();
+        }
+    }
+}
+
+/// A reproduction folder holding every committed run and the committed fig3d.
+fn fig3d_copy(tag: &str) -> PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reproduction");
+    let dir = std::env::temp_dir().join(format!("swirl-verify-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    copy_dir(&src.join("runs"), &dir.join("runs"));
+    copy_dir(&src.join("figures/fig3d"), &dir.join("figures/fig3d"));
+    dir
+}
+
+/// Exit code and stderr of `swirl reproduce --verify dir`.
+fn verify(dir: &Path) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_swirl"))
+        .args(["reproduce", "--verify"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_committed_fig3d_verifies_and_a_changed_digit_does_not() {
+    let dir = fig3d_copy("digit");
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("fig3d: 33 rows and every panel as committed"),
+        "{err}"
+    );
+    // One digit of the panel's CSV changed (the last digit of its last line's first number).
+    let csv = dir.join("figures/fig3d/fig3d.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last = text.trim_end().rfind(|c: char| c.is_ascii_digit()).unwrap();
+    let mut bytes = text.into_bytes();
+    bytes[last] = if bytes[last] == b'1' { b'2' } else { b'1' };
+    std::fs::write(&csv, bytes).unwrap();
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("figures/fig3d/fig3d.csv: differs"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_missing_provenance_field_or_run_fails_naming_it() {
+    let dir = fig3d_copy("missing");
+    let run = dir.join("runs/soft-disks-L100-tau200-T0.005");
+    let prov = run.join("provenance.json");
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&prov).unwrap()).unwrap();
+    p.as_object_mut().unwrap().remove("commit");
+    std::fs::write(&prov, p.to_string()).unwrap();
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("provenance.json: no `commit`"), "{err}");
+    std::fs::remove_dir_all(&run).unwrap();
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("soft-disks-L100-tau200-T0.005: no finished run of this scene"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
