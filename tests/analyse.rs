@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use swirl::geometry::Vec2;
 use swirl::io::{Frame, trajectory::read_trajectory};
 use swirl::scene::{
-    Analysis, LagSettings, Observables, Scene, SceneError, analyse_trajectory, run_scene,
+    Analysis, LagSettings, Observable, Observables, Scene, SceneError, analyse_trajectory,
+    run_scene,
 };
 
 fn dir(name: &str) -> PathBuf {
@@ -141,8 +142,14 @@ fn straight_lines_give_the_exact_msd_and_autocorrelation() {
     let u2: f64 = 0.3 * 0.3 + 0.1 * 0.1;
     let auto = &res.curves[0];
     let msd = &res.curves[1];
-    assert_eq!(auto.name, "velocity_autocorrelation");
-    assert_eq!(msd.name, "mean_square_displacement");
+    assert_eq!(
+        auto.name.observable(),
+        Some(Observable::VelocityAutocorrelation)
+    );
+    assert_eq!(
+        msd.name.observable(),
+        Some(Observable::MeanSquareDisplacement)
+    );
     assert_eq!(msd.x.len(), 9);
     for k in 0..msd.x.len() {
         let t = msd.x[k];

@@ -234,7 +234,7 @@ fn the_window_model_predicts_the_measured_real_space_correlation() {
     let c = res
         .curves
         .iter()
-        .find(|c| c.name == "velocity_correlation")
+        .find(|c| c.name == swirl::scene::Observable::VelocityCorrelation.into())
         .unwrap();
     let setup = WindowedSetup {
         sampling: Sampling::Windows(Window::new([2.0, 2.0]).unwrap()),
@@ -273,16 +273,16 @@ fn the_window_model_predicts_the_measured_real_space_correlation() {
     // The scene's curve is the same function at the fitted values.
     let w = res.windowed.as_ref().unwrap();
     let fitted = WindowedModel {
-        xi_transverse: w.xi_transverse[0],
+        xi_transverse: w.xi_transverse.value,
         amplitude: w.amplitude[0],
         floor: w.floor[0],
     };
     let scene_curve = &c
         .predictions
         .iter()
-        .find(|(k, _)| k == "windowed fit")
+        .find(|p| p.label == "windowed fit")
         .unwrap()
-        .1;
+        .values;
     for (k, v) in binned(&fitted).iter().enumerate().skip(1) {
         assert!(
             (v - scene_curve[k]).abs() < 1e-12,
@@ -340,7 +340,8 @@ fn the_scenes_v0_interval_covers_the_true_speed() {
         );
         let scene = swirl::scene::PivScene::from_toml(&text, "s.toml").unwrap();
         let res = swirl::scene::run_piv_scene(&scene, &dir, &dir.join("out")).unwrap();
-        let [v0, se, lo, hi] = res.windowed.unwrap().self_propulsion_speed.unwrap();
+        let v = res.windowed.unwrap().self_propulsion_speed.unwrap();
+        let (v0, se, [lo, hi]) = (v.value, v.standard_error, v.interval);
         println!("seed {seed}: v0 = {v0:.4} ± {se:.4} [{lo:.4}, {hi:.4}]");
         covered += usize::from(lo <= 1.0 && 1.0 <= hi);
     }

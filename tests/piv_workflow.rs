@@ -59,7 +59,10 @@ fn units_come_from_the_csv_header() {
     let dir = tmp("units");
     write_csv(&dir, "frame,x [R],y [R],vx [R/t],vy [R/t]", 60, false);
     let res = run_piv_scene(&scene(""), &dir, &dir.join("out")).unwrap();
-    assert_eq!(res.units, ("R".to_string(), "t".to_string()));
+    assert_eq!(
+        (res.units.length.as_str(), res.units.time.as_str()),
+        ("R", "t")
+    );
     let g = &res.curves[0];
     assert_eq!(g.x_label, "q [1/R]");
     assert_eq!(res.curves[2].x_label, "t [t]");
@@ -75,7 +78,10 @@ fn units_come_from_the_csv_header() {
     // No units anywhere: µm and h, stated in the results.
     write_csv(&dir, "frame,x,y,vx,vy", 60, false);
     let res = run_piv_scene(&scene(""), &dir, &dir.join("out4")).unwrap();
-    assert_eq!(res.units, ("µm".to_string(), "h".to_string()));
+    assert_eq!(
+        (res.units.length.as_str(), res.units.time.as_str()),
+        ("µm", "h")
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -265,7 +271,11 @@ fn the_speeds_of_a_gaussian_field() {
         Some(swirl::analysis::Units::new("µm", "h")),
     )
     .unwrap();
-    let mean = res.curves.iter().find(|c| c.name == "mean_speed").unwrap();
+    let mean = res
+        .curves
+        .iter()
+        .find(|c| c.name.as_str() == "mean_speed")
+        .unwrap();
     for (k, f) in data.series.frames().iter().enumerate() {
         let want = f.velocity().iter().map(|v| v.norm()).sum::<f64>() / f.velocity().len() as f64;
         assert!((mean.y[k] - want).abs() < 1e-12 * want);
@@ -275,7 +285,7 @@ fn the_speeds_of_a_gaussian_field() {
     let p = res
         .curves
         .iter()
-        .find(|c| c.name == "speed_distribution")
+        .find(|c| c.name == swirl::scene::Observable::SpeedDistribution.into())
         .unwrap();
     let cdf = |s: f64| 1.0 - (-std::f64::consts::PI * s * s / 4.0).exp();
     // The vectors of a white field are independent: a bin of probability P among n = 60 × 480
@@ -333,7 +343,11 @@ fn the_experiment_command_reports_each_series() {
         assert_eq!(report.matches(f.as_str()).count(), 2, "{f}");
     }
     let w = res.windowed.unwrap();
-    let [xi, se, lo, hi] = w.xi_transverse;
+    let (xi, se, [lo, hi]) = (
+        w.xi_transverse.value,
+        w.xi_transverse.standard_error,
+        w.xi_transverse.interval,
+    );
     // The cells `v ± se [lo, hi] µm` (4 and 2 significant figures) of the two series.
     let near = |a: f64, b: f64, digits: i32| (a / b - 1.0).abs() <= 0.5 * 10f64.powi(1 - digits);
     let matching = intervals(&report, "µm")
@@ -345,7 +359,11 @@ fn the_experiment_command_reports_each_series() {
     assert_eq!(matching, 2, "{xi} ± {se} [{lo}, {hi}] in\n{report}");
     // τ: in the report when it was fitted, "failed" in its cell when not.
     match w.persistence_time {
-        Some([t, ..]) => assert!(intervals(&report, "h").iter().any(|c| near(c[0], t, 4))),
+        Some(e) => assert!(
+            intervals(&report, "h")
+                .iter()
+                .any(|c| near(c[0], e.value, 4))
+        ),
         None => assert!(report.contains("failed (see below)"), "{report}"),
     }
     for stem in ["series", "second"] {
@@ -485,7 +503,10 @@ fn per_frame_exports_give_the_csv_results() {
             &dir.join(format!("e{k}")),
         )
         .unwrap();
-        assert_eq!(res.units, ("µm".to_string(), "h".to_string()));
+        assert_eq!(
+            (res.units.length.as_str(), res.units.time.as_str()),
+            ("µm", "h")
+        );
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
         for (a, b) in res.curves.iter().zip(&truth.curves) {
             assert_eq!(a.name, b.name);

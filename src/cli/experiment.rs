@@ -23,8 +23,8 @@ use super::experiment_args::ExperimentArgs;
 use super::experiment_series::{claim_folder, plan, scene};
 use super::simulate::{PANELS, Simulated, overlay, overlays, simulate};
 use crate::scene::{
-    FittedModuli, PivResults, PivScene, PivSource, Scene, packing_moduli, read_piv_source,
-    run_piv_scene,
+    Estimate, FittedModuli, PivResults, PivScene, PivSource, Scene, packing_moduli,
+    read_piv_source, run_piv_scene,
 };
 
 /// Runs `experiment`; a series whose fits failed is reported and makes the exit code 1. Every
@@ -173,7 +173,7 @@ fn first_frame_quiver(
     (stem, res): (&str, &PivResults),
     dir: &Path,
 ) -> Result<(), String> {
-    let (l, t) = &res.units;
+    let (l, t) = (&res.units.length, &res.units.time);
     let data = read_piv_source(source, Path::new("/")).map_err(|e| e.to_string())?;
     let first = &data.series.frames()[0];
     let title = format!("{stem}: frame 0");
@@ -230,9 +230,13 @@ fn short(x: f64) -> String {
 }
 
 /// `value ± se [lo, hi] unit` (4 and 2 significant figures), or the reason it is missing.
-fn cell(x: Option<[f64; 4]>, unit: &str) -> String {
+fn cell(x: Option<Estimate>, unit: &str) -> String {
     match x {
-        Some([v, se, lo, hi]) => format!(
+        Some(Estimate {
+            value: v,
+            standard_error: se,
+            interval: [lo, hi],
+        }) => format!(
             "{} ± {} [{}, {}] {unit}",
             sig(v, 4),
             sig(se, 2),
@@ -249,7 +253,7 @@ fn inputs_table(s: &mut String, done: &[Row<'_>]) {
         "| series | frames | grid spacing | masked vectors | units |\n|---|---|---|---|---|\n",
     );
     for (stem, r) in done {
-        let (l, t) = &r.units;
+        let (l, t) = (&r.units.length, &r.units.time);
         let [dx, dy] = r.grid_spacing;
         let _ = writeln!(
             s,
@@ -266,7 +270,7 @@ fn inputs_table(s: &mut String, done: &[Row<'_>]) {
 fn tracer_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str("\n| series | τ_α of tracers (F_s < 0.5) | at q |\n|---|---|---|\n");
     for (stem, r) in done {
-        let (l, t) = &r.units;
+        let (l, t) = (&r.units.length, &r.units.time);
         let cell = r.tau_alpha.map_or("failed (see below)".into(), |a| {
             format!("{} {:.4} {t}", if a.reached { "=" } else { "≥" }, a.value)
         });
@@ -281,7 +285,7 @@ fn tracer_table(s: &mut String, done: &[Row<'_>]) {
 fn speed_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str("\n| series | v0 (windowed amplitude) | rms speed on the grid | v0 / grid rms |\n|---|---|---|---|\n");
     for (stem, r) in done {
-        let (l, t) = &r.units;
+        let (l, t) = (&r.units.length, &r.units.time);
         let Some(w) = &r.windowed else { continue };
         let v0 = match w.self_propulsion_speed {
             Some(v) => cell(Some(v), &format!("{l}/{t}")),
@@ -289,7 +293,7 @@ fn speed_table(s: &mut String, done: &[Row<'_>]) {
         };
         let ratio = w
             .self_propulsion_speed
-            .map_or("—".into(), |[v, ..]| sig(v / w.grid_rms_speed, 4));
+            .map_or("—".into(), |v| sig(v.value / w.grid_rms_speed, 4));
         let _ = writeln!(
             s,
             "| {stem} | {v0} | {} {l}/{t} | {ratio} |",
@@ -302,7 +306,7 @@ fn speed_table(s: &mut String, done: &[Row<'_>]) {
 fn fit_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|\n");
     for (stem, r) in done {
-        let (l, t) = &r.units;
+        let (l, t) = (&r.units.length, &r.units.time);
         let w = r.windowed.as_ref();
         let window = w.and_then(|w| w.window).map_or("—".into(), |[x, y]| {
             let q = w.map_or(0.0, |w| w.q_max);
@@ -335,7 +339,7 @@ fn simulated_table(s: &mut String, done: &[Done]) {
          |---|---|---|---|---|---|---|\n",
     );
     for d in done {
-        let (l, t) = &d.res.units;
+        let (l, t) = (&d.res.units.length, &d.res.units.time);
         let v0 = |w: Option<&crate::scene::WindowedReport>| match w {
             Some(w) if w.self_propulsion_speed.is_some() => {
                 cell(w.self_propulsion_speed, &format!("{l}/{t}"))

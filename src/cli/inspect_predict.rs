@@ -153,7 +153,7 @@ fn write(p: &Predicted, json: &Path) -> Result<(), String> {
     let dir = json.parent().unwrap_or(Path::new("."));
     let v2 = p.speed * p.speed;
     let mut c = Curve {
-        name: format!("{stem}_gq"),
+        name: format!("{stem}_gq").into(),
         x_label: "q".into(),
         y_label: "G(q)".into(),
         x: p.q.clone(),
@@ -172,7 +172,11 @@ fn write(p: &Predicted, json: &Path) -> Result<(), String> {
         ..Curve::default()
     };
     if let Some(g) = &p.continuum {
-        c.predictions.push(("continuum".into(), g.clone()));
+        c.predictions.push(crate::scene::PredictedCurve::of(
+            crate::scene::Prediction::Continuum,
+            "",
+            g.clone(),
+        ));
     }
     crate::scene::write_curves(std::slice::from_ref(&c), dir).map_err(|e| e.to_string())?;
     use super::plot::{Figure, Mark, Point, Series};

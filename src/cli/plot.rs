@@ -88,7 +88,8 @@ fn on_axes(curve: &Curve) -> (Vec<Bar>, Vec<Line<'_>>) {
     let lines = curve
         .predictions
         .iter()
-        .map(|(label, p)| {
+        .map(|pred| {
+            let (label, p) = (&pred.label, &pred.values);
             let line = curve
                 .x
                 .iter()

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::scene::{RunMonitor, Scene, run_scene_with};
+use crate::scene::{Estimate, RunMonitor, Scene, run_scene_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::plot;
@@ -121,7 +121,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         Ok(r) => r,
         Err(code) => return code,
     };
-    let (lu, tu) = (&res.units.0, &res.units.1);
+    let (lu, tu) = (&res.units.length, &res.units.time);
     println!(
         "{}: {} frames, {} masked vectors, grid spacing {} × {} {lu}",
         scene.name, res.frames, res.masked, res.grid_spacing[0], res.grid_spacing[1]
@@ -132,7 +132,15 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
             g.xi_transverse, scene.fit.modulus_ratio
         );
     }
-    if let (Some([xi, xse, xlo, xhi]), Some(r)) = (res.xi_transverse, res.speed_ratio) {
+    if let (
+        Some(Estimate {
+            value: xi,
+            standard_error: xse,
+            interval: [xlo, xhi],
+        }),
+        Some(r),
+    ) = (res.xi_transverse, res.speed_ratio)
+    {
         println!(
             "  paper's single-parameter fit: ξ_T = {xi:.3} ± {xse:.3} {lu} (95 %: {xlo:.3} – \
              {xhi:.3}), v0/v̄ = {r:.3}; a = {} {lu} ({})",
@@ -142,7 +150,14 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     if let Some(w) = &res.windowed {
         print_windowed(w, (lu, tu));
     }
-    if let (Some([tau, tse, tlo, thi]), Some(mz)) = (res.persistence_time, res.shear_over_friction)
+    if let (
+        Some(Estimate {
+            value: tau,
+            standard_error: tse,
+            interval: [tlo, thi],
+        }),
+        Some(mz),
+    ) = (res.persistence_time, res.shear_over_friction)
     {
         println!(
             "  τ = {tau:.4} ± {tse:.4} {tu} (95 %: {tlo:.4} – {thi:.4}), μ/ζ = {mz:.4} {lu}²/{tu}"
@@ -168,7 +183,11 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
 
 /// The windowed fit's lines of a PIV run's summary.
 fn print_windowed(w: &crate::scene::WindowedReport, (lu, tu): (&str, &str)) {
-    let [xi, xse, xlo, xhi] = w.xi_transverse;
+    let Estimate {
+        value: xi,
+        standard_error: xse,
+        interval: [xlo, xhi],
+    } = w.xi_transverse;
     let window = w.window.map_or(
         "a synthetic field on the grid's lattice".into(),
         |[x, y]| format!("{x} × {y} {lu} windows"),
@@ -178,13 +197,26 @@ fn print_windowed(w: &crate::scene::WindowedReport, (lu, tu): (&str, &str)) {
          {lu} (95 %: {xlo:.3} – {xhi:.3}), χ²_red = {:.2}",
         w.q_max, w.shells, w.reduced_chi_squared
     );
-    if let Some([v0, se, ..]) = w.self_propulsion_speed {
+    if let Some(Estimate {
+        value: v0,
+        standard_error: se,
+        ..
+    }) = w.self_propulsion_speed
+    {
         println!(
             "    v0 from the amplitude: {v0:.4} ± {se:.4} {lu}/{tu} (the grid's rms speed {:.4})",
             w.grid_rms_speed
         );
     }
-    if let (Some([t, se, lo, hi]), Some(mz)) = (w.persistence_time, w.shear_over_friction) {
+    if let (
+        Some(Estimate {
+            value: t,
+            standard_error: se,
+            interval: [lo, hi],
+        }),
+        Some(mz),
+    ) = (w.persistence_time, w.shear_over_friction)
+    {
         let how = if w.window.is_some() {
             ", the modes seen through the window"
         } else {
@@ -226,7 +258,7 @@ fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
         let scale = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x /= by);
         scale(&mut c.y);
         scale(&mut c.se);
-        c.predictions.iter_mut().for_each(|(_, p)| scale(p));
+        c.predictions.iter_mut().for_each(|p| scale(&mut p.values));
         c.y_label = label.to_string();
         c
     };
@@ -235,9 +267,9 @@ fn normalised(res: &crate::scene::RunResults) -> Vec<crate::scene::Curve> {
     res.curves
         .iter()
         .map(|c| {
-            let mut c = if c.name == Observable::VelocityStructure.name() && v2 > 0.0 {
+            let mut c = if c.name.observable() == Some(Observable::VelocityStructure) && v2 > 0.0 {
                 scaled(c, v2, "G(q)/v0²")
-            } else if c.name == Observable::VelocityAutocorrelation.name()
+            } else if c.name.observable() == Some(Observable::VelocityAutocorrelation)
                 && c.y.first().is_some_and(|&y0| y0 > 0.0)
             {
                 scaled(c, c.y[0], "⟨v(t)·v(0)⟩/⟨v²⟩")
@@ -268,7 +300,7 @@ fn units(scene: &crate::scene::Scene) -> (&str, &str) {
 /// Units in the axis labels of a plotted curve (its CSV keeps the bare names).
 pub(crate) fn with_units(c: &mut crate::scene::Curve, length: &str, time: &str) {
     use crate::scene::Observable as O;
-    let is = |o: O| c.name == o.name();
+    let is = |o: O| c.name.observable() == Some(o);
     if is(O::VelocityStructure) {
         c.x_label = format!("q (1/{length})");
     } else if is(O::VelocityCorrelation) {
@@ -291,7 +323,7 @@ pub(crate) fn plot_all(
     let dir = out.join("plots");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     for c in curves {
-        let title = format!("{name}: {}", c.name.replace('_', " "));
+        let title = format!("{name}: {}", c.name.as_str().replace('_', " "));
         plot::curve(c, &title, &dir.join(format!("{}.svg", c.name)))
             .map_err(|e| format!("plotting {}: {e}", c.name))?;
     }

@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::experiment_args::ExperimentArgs;
 use super::plot::{Figure, Legend, Mark, Point, Series, figure};
 use crate::scene::{
-    Curve, MatchedKind, Matching, PivResults, PivScene, RunMonitor, UnitNames, matched_scene,
+    Curve, CurveName, MatchedKind, Matching, PivResults, PivScene, RunMonitor, matched_scene,
     run_piv_scene, run_scene_with,
 };
 
@@ -47,16 +47,13 @@ fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, String> {
         duration: a
             .simulate_duration
             .unwrap_or(exp.frames as f64 * a.frame_interval),
-        speed: w.and_then(|w| w.self_propulsion_speed).map(|v| v[0]),
-        persistence_time: w.and_then(|w| w.persistence_time).map(|t| t[0]),
+        speed: w.and_then(|w| w.self_propulsion_speed).map(|v| v.value),
+        persistence_time: w.and_then(|w| w.persistence_time).map(|t| t.value),
         shear_over_friction: w.and_then(|w| w.shear_over_friction),
-        units: UnitNames {
-            length: exp.units.0.clone(),
-            time: exp.units.1.clone(),
-        },
+        units: exp.units.clone(),
     };
     let fitted = [m.speed, m.persistence_time, m.shear_over_friction];
-    let (l, t) = &exp.units;
+    let (l, t) = (&exp.units.length, &exp.units.time);
     if fitted.iter().any(Option::is_none) && (l != "µm" || t != "h") {
         return Err(format!(
             "--simulate: a fit failed, and the templates' values that would replace it are in µm \
@@ -149,7 +146,7 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
         .map_or(2.0 * spacing, |w| w[0]);
     let overlap = (1.0 - spacing / window).max(0.0);
     let refs: Vec<&swirl_io::Frame> = frames.iter().collect();
-    let (l, t) = (&exp.units.0, &exp.units.1);
+    let (l, t) = (&exp.units.length, &exp.units.time);
     let path = dir.join("piv.csv");
     let grid = crate::scene::PivGrid {
         domain,
@@ -186,7 +183,12 @@ pub(super) fn overlay(
 ) -> Result<(), String> {
     let found: Vec<(&str, &Curve)> = curves
         .iter()
-        .filter_map(|(label, r)| Some((*label, r.curves.iter().find(|c| c.name == name)?)))
+        .filter_map(|(label, r)| {
+            Some((
+                *label,
+                r.curves.iter().find(|c| c.name == CurveName::from(name))?,
+            ))
+        })
         .collect();
     let Some((_, first)) = found.first() else {
         return Ok(());

@@ -89,14 +89,15 @@ pub use frames::{CellSeries, FrameStore};
 pub use matched::{MatchedKind, MatchedScene, Matching, matched_scene};
 pub use output::write_curves;
 pub use piv::{
-    DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PaperFits, PivFit, PivFormat, PivGrid,
-    PivResults, PivScene, PivSource, PivViewReport, Synthetic, TracerRelaxation, WindowedReport,
-    load_piv_series, read_piv_source, run_piv_scene, write_piv_view,
+    DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, Estimate, PaperFits, PivFit, PivFormat,
+    PivGrid, PivResults, PivScene, PivSource, PivViewReport, Synthetic, TracerRelaxation,
+    WindowedReport, load_piv_series, read_piv_source, run_piv_scene, write_piv_view,
 };
 pub use predict::packing_moduli;
 pub use results::{
-    AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, FittedModuli, MeshCounts, Observable,
-    PopulationReport, Prediction, RunResults, Stationarity, WaveVectors,
+    AlphaRelaxation, ContinuumMeanSquareVelocity, Curve, CurveName, FittedModuli, MeshCounts,
+    Observable, PopulationReport, PredictedCurve, Prediction, RunResults, Stationarity,
+    WaveVectors,
 };
 pub use runner::{RunMonitor, StepCost, run_scene, run_scene_with, step_cost};
 pub use schema::{

@@ -428,7 +428,7 @@ fn window_note(w: &crate::build::Window) -> String {
 
 fn structure_curve(r: &swirl_analysis::ShellResult, blocks: usize) -> Curve {
     Curve {
-        name: Observable::VelocityStructure.name().into(),
+        name: Observable::VelocityStructure.into(),
         x_label: "q".into(),
         y_label: "G(q)".into(),
         x: r.q.clone(),
@@ -463,7 +463,7 @@ fn correlation_curve(
     s: &crate::schema::CorrelationSettings,
 ) -> Curve {
     Curve {
-        name: Observable::VelocityCorrelation.name().into(),
+        name: Observable::VelocityCorrelation.into(),
         x_label: "r".into(),
         y_label: "C_vv(r)".into(),
         x: r.r,
@@ -505,7 +505,7 @@ fn correlation_curve(
 fn speed_curve(h: &SpeedDistribution) -> Result<Curve, SceneError> {
     let r = h.result()?;
     Ok(Curve {
-        name: Observable::SpeedDistribution.name().into(),
+        name: Observable::SpeedDistribution.into(),
         x_label: "|v|/sqrt<|v|²>".into(),
         y_label: "density".into(),
         se: vec![0.0; r.s.len()],

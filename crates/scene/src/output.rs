@@ -182,7 +182,16 @@ pub fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
             csv.push_str(&format!("# {note}\n"));
         }
         csv.push_str(&format!("{},{},standard_error", c.x_label, c.y_label));
-        let extra: Vec<&(String, Vec<f64>)> = c.columns.iter().chain(&c.predictions).collect();
+        let extra: Vec<(&str, &[f64])> = c
+            .columns
+            .iter()
+            .map(|(l, v)| (l.as_str(), v.as_slice()))
+            .chain(
+                c.predictions
+                    .iter()
+                    .map(|p| (p.label.as_str(), p.values.as_slice())),
+            )
+            .collect();
         for (label, _) in &extra {
             csv.push_str(&format!(",{label}"));
         }

@@ -15,7 +15,7 @@ use swirl_modes::{DenseModes, DrivenCovariance, ModePredictor, Moduli, check_min
 
 use crate::build::{Shape, Window};
 use crate::error::SceneError;
-use crate::results::{ContinuumMeanSquareVelocity, Observable, Prediction};
+use crate::results::{ContinuumMeanSquareVelocity, Observable, PredictedCurve, Prediction};
 use crate::results::{Curve, Stationarity};
 use crate::schema::Scene;
 use crate::timestep::TimeStepCost;
@@ -246,17 +246,15 @@ pub(crate) fn attach(
     continuum: Option<&(Elastic, Elastic)>,
     lattice: Option<&QLattice>,
 ) -> Result<Option<ContinuumMeanSquareVelocity>, SceneError> {
-    let is = |c: &Curve, o: Observable| c.name == o.name();
+    let is = |c: &Curve, o: Observable| c.name.observable() == Some(o);
     if let (Some(g), Some(c)) = (
         modes_structure,
         curves
             .iter_mut()
             .find(|c| is(c, Observable::VelocityStructure)),
     ) {
-        c.predictions.push((
-            format!("{} ({chain})", Prediction::Modes.label()),
-            g.clone(),
-        ));
+        c.predictions
+            .push(PredictedCurve::of(Prediction::Modes, chain, g.clone()));
     }
     let Some((paper, count)) = continuum else {
         return Ok(None);
@@ -287,10 +285,8 @@ pub(crate) fn attach(
             paper.bulk_modulus(),
             paper.shear_modulus()
         );
-        c.predictions.push((
-            format!("{} ({inputs})", Prediction::Continuum.label()),
-            pred?,
-        ));
+        c.predictions
+            .push(PredictedCurve::of(Prediction::Continuum, &inputs, pred?));
     }
     Ok(Some(ContinuumMeanSquareVelocity {
         paper_cutoff: mean_square_velocity(paper),

@@ -8,9 +8,9 @@ use crate::schema::Scene;
 /// A measured curve with its standard errors and the predictions drawn beside it.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Curve {
-    /// File stem and plot title, e.g. `velocity_structure` ([`Observable::name`] for a scene's
-    /// observables).
-    pub name: String,
+    /// What the curve is, its key: one of the [`Observable`]s, or another named curve. Its
+    /// name is the CSV's file stem and the plot's title (`velocity_structure`).
+    pub name: CurveName,
     /// Axis labels with units.
     pub x_label: String,
     /// Axis labels with units.
@@ -33,20 +33,156 @@ pub struct Curve {
     /// Logarithmic `[x, y]` axes for the plot, as the field draws the curve (G(q) and the MSD
     /// log–log, the time correlations against log t); values ≤ 0 are left off a log axis.
     pub log_axes: [bool; 2],
-    /// Predictions `(label, values at x)`; the labels of a scene's are [`Prediction::label`].
-    #[serde(deserialize_with = "crate::nonfinite::columns")]
-    pub predictions: Vec<(String, Vec<f64>)>,
+    /// The predictions drawn beside the measured values.
+    pub predictions: Vec<PredictedCurve>,
+}
+
+/// A prediction drawn beside a curve: which one it is (one of the scene's [`Prediction`]s, or
+/// none for a fit's curve), its label (the CSV header and the legend, with its inputs, e.g.
+/// `continuum (q_m = 2π/a; B = 2.581, μ = 0.993 from D(q))`) and its values at the curve's `x`.
+/// Written in `results.json` as `[label, values]`; read back, a label that is a
+/// [`Prediction::label`], alone or followed by its inputs in parentheses, is that prediction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PredictedCurve {
+    /// Which prediction it is, if one of the scene's.
+    pub kind: Option<Prediction>,
+    /// The label.
+    pub label: String,
+    /// The values at the curve's `x`.
+    pub values: Vec<f64>,
+}
+
+impl PredictedCurve {
+    /// `kind`'s values, labelled with its [`Prediction::label`] and, if not empty, its
+    /// `inputs` in parentheses.
+    pub fn of(kind: Prediction, inputs: &str, values: Vec<f64>) -> Self {
+        let label = match inputs {
+            "" => kind.label().to_string(),
+            _ => format!("{} ({inputs})", kind.label()),
+        };
+        Self {
+            kind: Some(kind),
+            label,
+            values,
+        }
+    }
+
+    /// A curve that is none of the scene's predictions (a fit, a reference line).
+    pub fn other(label: impl Into<String>, values: Vec<f64>) -> Self {
+        Self {
+            kind: None,
+            label: label.into(),
+            values,
+        }
+    }
+}
+
+impl Serialize for PredictedCurve {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (&self.label, &self.values).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for PredictedCurve {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (label, values) = <(String, Vec<Option<f64>>)>::deserialize(d)?;
+        let kind = [Prediction::Modes, Prediction::Continuum]
+            .into_iter()
+            .find(|p| {
+                let l = p.label();
+                label == l || label.strip_prefix(l).is_some_and(|r| r.starts_with(" ("))
+            });
+        Ok(Self {
+            kind,
+            label,
+            values: values.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect(),
+        })
+    }
 }
 
 impl Curve {
-    /// The values of `prediction` at `x`, if the curve carries it (its label is
-    /// [`Prediction::label`], alone or followed by its inputs in parentheses).
+    /// The values of `prediction` at `x`, if the curve carries it.
     pub fn prediction(&self, prediction: Prediction) -> Option<&[f64]> {
-        let label = prediction.label();
         self.predictions
             .iter()
-            .find(|(l, _)| l == label || l.strip_prefix(label).is_some_and(|r| r.starts_with(" (")))
-            .map(|(_, v)| v.as_slice())
+            .find(|p| p.kind == Some(prediction))
+            .map(|p| p.values.as_slice())
+    }
+}
+
+/// What a curve is: one of the [`Observable`]s (wherever it was measured: a scene's run, a
+/// trajectory's analysis, a PIV series), or another curve named by its file stem (a PIV
+/// series' mean speed, a D(q) panel). Written in `results.json` as its name; a name that is an
+/// [`Observable::name`] is that observable.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum CurveName {
+    /// One of the observables.
+    Observable(Observable),
+    /// Any other curve, by its file stem.
+    Other(String),
+}
+
+impl CurveName {
+    /// The name: the CSV's file stem and the plot's title.
+    pub fn as_str(&self) -> &str {
+        match self {
+            Self::Observable(o) => o.name(),
+            Self::Other(s) => s,
+        }
+    }
+
+    /// The observable the curve is, if it is one.
+    pub fn observable(&self) -> Option<Observable> {
+        match self {
+            Self::Observable(o) => Some(*o),
+            Self::Other(_) => None,
+        }
+    }
+}
+
+impl Default for CurveName {
+    fn default() -> Self {
+        Self::Other(String::new())
+    }
+}
+
+impl From<Observable> for CurveName {
+    fn from(o: Observable) -> Self {
+        Self::Observable(o)
+    }
+}
+
+impl From<&str> for CurveName {
+    /// The observable named `name` ([`Observable::name`]), else another curve.
+    fn from(name: &str) -> Self {
+        match Observable::ALL.into_iter().find(|o| o.name() == name) {
+            Some(o) => Self::Observable(o),
+            None => Self::Other(name.to_string()),
+        }
+    }
+}
+
+impl From<String> for CurveName {
+    fn from(name: String) -> Self {
+        Self::from(name.as_str())
+    }
+}
+
+impl std::fmt::Display for CurveName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for CurveName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for CurveName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(Self::from(String::deserialize(d)?))
     }
 }
 
@@ -462,6 +598,8 @@ impl RunResults {
 
     /// The curve of `observable`, if the scene asked for it.
     pub fn curve(&self, observable: Observable) -> Option<&Curve> {
-        self.curves.iter().find(|c| c.name == observable.name())
+        self.curves
+            .iter()
+            .find(|c| c.name == CurveName::Observable(observable))
     }
 }

@@ -285,7 +285,7 @@ impl Wanted {
             });
         }
         Curve {
-            name: self.observable.name().to_string(),
+            name: self.observable.into(),
             x_label: "t".to_string(),
             y_label: y_label.to_string(),
             x: c.lag,

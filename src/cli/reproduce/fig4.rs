@@ -13,7 +13,7 @@ use super::report::{
 };
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
-use crate::scene::{Curve, PaperFits, PivResults, PivScene, run_piv_scene};
+use crate::scene::{Curve, Estimate, PaperFits, PivResults, PivScene, run_piv_scene};
 
 /// The built-in series: the synthetic field of `scenes/piv-fit-synthetic.toml`.
 const SYNTHETIC: &str = include_str!("../../../scenes/piv-fit-synthetic.toml");
@@ -48,8 +48,8 @@ struct Fitted {
     fits: PaperFits,
 }
 
-fn value(x: [f64; 4]) -> Value {
-    Value::new(x[0], x[1])
+fn value(x: Estimate) -> Value {
+    Value::new(x.value, x.standard_error)
 }
 
 /// The rows of one fit: against the paper's experimental values when the series is the
@@ -62,7 +62,7 @@ fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
         let approx = Tolerance::Relative(APPROXIMATE);
         let paper = |s: &Stated| (Value::new(s.value, 0.0), s.source);
         // The paper's values are in µm and h: a series in other units is not compared.
-        let (length, time) = &f.res.units;
+        let (length, time) = (&f.res.units.length, &f.res.units.time);
         let in_um = ["µm", "μm", "um"].contains(&length.as_str());
         let in_h = time == "h";
         let unit = |ok: bool, v: Value| ok.then_some(v);
@@ -100,7 +100,7 @@ fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
         Tolerance::Relative(NORMALISATION),
         format!(
             "{:+.1} %: the fit's ratio is not the series' {}",
-            100.0 * (r.xi_transverse[0] / xi_in - 1.0),
+            100.0 * (r.xi_transverse.value / xi_in - 1.0),
             PAPER_RATIO.value
         ),
     )]
@@ -111,7 +111,7 @@ fn curve<'a>(f: &'a Fitted, name: &str) -> Result<&'a Curve, String> {
     f.res
         .curves
         .iter()
-        .find(|c| c.name == name)
+        .find(|c| c.name == crate::scene::CurveName::from(name))
         .ok_or_else(|| format!("the PIV fit has no {name}"))
 }
 
@@ -127,7 +127,10 @@ fn panel(fits: &[Fitted], name: &str, title: &str, linear_y: bool) -> Result<Fig
         points: points(&|k| (first.y[k], first.se[k])),
     }];
     for (c, f) in fits.iter().enumerate() {
-        let line = curve(f, name)?.predictions.first().map(|p| p.1.clone());
+        let line = curve(f, name)?
+            .predictions
+            .first()
+            .map(|p| p.values.clone());
         let line = line.ok_or_else(|| format!("{name} has no fit"))?;
         series.push(Series {
             label: format!("continuum, {}", f.label),
@@ -161,16 +164,16 @@ fn shift_note(paper: &Fitted, own: &Fitted) -> String {
          (ξ_T = {:.2} against {:.2}, v0/v̄ = {:.3} against {:.3}, τ = {:.3} against {:.3})",
         own.ratio,
         paper.ratio,
-        pct(p.xi_transverse[0], o.xi_transverse[0]),
+        pct(p.xi_transverse.value, o.xi_transverse.value),
         pct(p.speed_ratio, o.speed_ratio),
-        pct(p.persistence_time[0], o.persistence_time[0]),
+        pct(p.persistence_time.value, o.persistence_time.value),
         pct(p.shear_over_friction, o.shear_over_friction),
-        o.xi_transverse[0],
-        p.xi_transverse[0],
+        o.xi_transverse.value,
+        p.xi_transverse.value,
         o.speed_ratio,
         p.speed_ratio,
-        o.persistence_time[0],
-        p.persistence_time[0],
+        o.persistence_time.value,
+        p.persistence_time.value,
     )
 }
 

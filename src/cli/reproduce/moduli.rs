@@ -223,13 +223,14 @@ fn dq_panel(
     for (name, modulus, y, [affine, relaxed, paper]) in panels {
         let (a, b) = line(&q2, &y);
         let flat = |v: f64| vec![v; y.len()];
+        use crate::scene::PredictedCurve;
         let curve = crate::scene::Curve {
             name: name.into(),
             x_label: "q² (1/σ̄²)".into(),
             y_label: format!("λ/q² per shell (force·length): → {modulus} as q → 0"),
             se: vec![0.0; y.len()],
             predictions: vec![
-                (
+                PredictedCurve::other(
                     format!(
                         "route (1): {a:.4} {} {:.4} q²",
                         if b < 0.0 { "−" } else { "+" },
@@ -237,9 +238,9 @@ fn dq_panel(
                     ),
                     q2.iter().map(|x| a + b * x).collect(),
                 ),
-                (format!("strain, affine: {affine:.4}"), flat(affine)),
-                (format!("strain, relaxed: {relaxed:.4}"), flat(relaxed)),
-                (format!("the paper: {paper:.3}"), flat(paper)),
+                PredictedCurve::other(format!("strain, affine: {affine:.4}"), flat(affine)),
+                PredictedCurve::other(format!("strain, relaxed: {relaxed:.4}"), flat(relaxed)),
+                PredictedCurve::other(format!("the paper: {paper:.3}"), flat(paper)),
             ],
             x: q2.clone(),
             y,

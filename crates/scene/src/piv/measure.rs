@@ -5,7 +5,7 @@ use swirl_analysis::{FieldSeries, GridCorrelation, GridStructure, Units};
 
 use super::schema::PivFit;
 use crate::error::SceneError;
-use crate::results::Curve;
+use crate::results::{Curve, Observable, PredictedCurve};
 
 /// What a PIV series measures: `G(q)`, `C_vv(r)` and the velocity autocorrelation.
 pub(super) struct Measured {
@@ -77,10 +77,10 @@ pub(super) fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, Scen
 pub(super) fn structure_curve(
     p: &Units,
     gs: swirl_analysis::ShellResult,
-    fits: Vec<(String, Vec<f64>)>,
+    fits: Vec<PredictedCurve>,
 ) -> Curve {
     Curve {
-        name: "velocity_structure".into(),
+        name: Observable::VelocityStructure.into(),
         x_label: format!("q [1/{}]", p.length),
         y_label: "G(q)/<|v|²>".into(),
         x: gs.q,

@@ -29,7 +29,7 @@ mod speed;
 mod view;
 
 pub use input::read_piv_source;
-pub use results::{PaperFits, PivResults, TracerRelaxation, WindowedReport};
+pub use results::{Estimate, PaperFits, PivResults, TracerRelaxation, WindowedReport};
 pub use run::{load_piv_series, run_piv_scene};
 pub use schema::{
     DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource,

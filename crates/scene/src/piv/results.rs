@@ -7,6 +7,63 @@ use swirl_continuum::window::{Sampling, WindowedFit, WindowedSetup};
 use super::measure::Measured;
 use super::schema::PivScene;
 use crate::results::Curve;
+use crate::schema::UnitNames;
+
+/// `units` as `[length, time]` in `results.json`.
+fn units_pair<S: serde::Serializer>(u: &UnitNames, s: S) -> Result<S::Ok, S::Error> {
+    (&u.length, &u.time).serialize(s)
+}
+
+/// A fitted value with its standard error and its confidence interval (95 % unless the scene
+/// says otherwise), in the value's units. Written in `results.json` as
+/// `[value, standard_error, lo, hi]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The value.
+    pub value: f64,
+    /// Its standard error.
+    pub standard_error: f64,
+    /// The confidence interval `[lo, hi]`.
+    pub interval: [f64; 2],
+}
+
+impl Estimate {
+    /// `value ± 1.96 SE`: the normal 95 % interval.
+    pub fn normal(value: f64, standard_error: f64) -> Self {
+        Self {
+            value,
+            standard_error,
+            interval: [value - 1.96 * standard_error, value + 1.96 * standard_error],
+        }
+    }
+
+    /// Whether `x` lies in the interval (ends included).
+    pub fn covers(&self, x: f64) -> bool {
+        self.interval[0] <= x && x <= self.interval[1]
+    }
+}
+
+impl From<&swirl_continuum::fits::Fit> for Estimate {
+    fn from(f: &swirl_continuum::fits::Fit) -> Self {
+        Self {
+            value: f.value,
+            standard_error: f.standard_error,
+            interval: f.interval,
+        }
+    }
+}
+
+impl Serialize for Estimate {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        [
+            self.value,
+            self.standard_error,
+            self.interval[0],
+            self.interval[1],
+        ]
+        .serialize(s)
+    }
+}
 
 /// What a PIV scene produced. A fit that failed leaves its fields `None` and says why in
 /// `failures`; the measured curves are written all the same.
@@ -18,8 +75,10 @@ pub struct PivResults {
     pub frames: usize,
     /// Masked vectors over all frames.
     pub masked: usize,
-    /// The units `(length, time)`: the CSV header's, else the scene's, else µm and h.
-    pub units: (String, String),
+    /// The units: the CSV header's, else the scene's, else µm and h (written as
+    /// `[length, time]`).
+    #[serde(serialize_with = "units_pair")]
+    pub units: UnitNames,
     /// The grid spacing `[Δx, Δy]` (length unit).
     pub grid_spacing: [f64; 2],
     /// Grid points `[nx, ny]`: the field of view is `nx Δx × ny Δy`.
@@ -29,7 +88,7 @@ pub struct PivResults {
     pub cell_size: (f64, &'static str),
     /// The paper's single-parameter `ξ_T` (amplitude tied to the continuum's `⟨|v|²⟩`, no
     /// window): value, standard error, 95 % interval.
-    pub xi_transverse: Option<[f64; 4]>,
+    pub xi_transverse: Option<Estimate>,
     /// Reduced χ² of the paper's fit.
     pub xi_transverse_reduced_chi_squared: Option<f64>,
     /// Implied `v0/v̄` of the paper's fit.
@@ -37,7 +96,7 @@ pub struct PivResults {
     /// The windowed fit (free amplitude and floor; see [`WindowedReport`]).
     pub windowed: Option<WindowedReport>,
     /// Fitted `τ` at the paper's `ξ_T`, with its standard error and interval.
-    pub persistence_time: Option<[f64; 4]>,
+    pub persistence_time: Option<Estimate>,
     /// `μ/ζ = ξ_T²/τ`.
     pub shear_over_friction: Option<f64>,
     /// Each fit that failed, named, with the reason (and the tracers', if they could not be
@@ -64,10 +123,10 @@ impl WindowedReport {
             grid_rms_speed: m.mean_square.sqrt(),
             self_propulsion_speed: v0,
             jackknife_blocks: m.jackknife.len(),
-            persistence_time: t.map(|t| [t.value, t.standard_error, t.interval[0], t.interval[1]]),
+            persistence_time: t.map(Estimate::from),
             persistence_time_reduced_chi_squared: t.map(|t| t.reduced_chi_squared),
             shear_over_friction: tau.map(|t| t.shear_over_friction),
-            xi_transverse: [x.value, x.standard_error, x.interval[0], x.interval[1]],
+            xi_transverse: Estimate::from(x),
             reduced_chi_squared: x.reduced_chi_squared,
             shells: x.points,
             amplitude: [w.amplitude.value, w.amplitude.standard_error],
@@ -89,12 +148,12 @@ pub(super) fn self_propulsion(
     (setup, amplitudes): (&WindowedSetup, &[f64]),
     m: &Measured,
     cell_area: f64,
-) -> [f64; 4] {
+) -> Estimate {
     let [dx, dy] = setup.spacing;
     let v0_of = |a: f64, ms: f64| (a * dx * dy / cell_area * ms).sqrt();
     let v0 = v0_of(w.amplitude.value, m.mean_square);
     let se = 0.5 * v0 * w.amplitude.standard_error / w.amplitude.value.abs();
-    let fallback = [v0, se, v0 - 1.96 * se, v0 + 1.96 * se];
+    let fallback = Estimate::normal(v0, se);
     // The other blocks' ⟨|v|²⟩, over the jackknife's blocks of frames.
     let rows: Vec<Vec<f64>> = m.frame_mean_square.iter().map(|&x| vec![x]).collect();
     let Ok(others) = swirl_analysis::leave_one_block_out_means(&rows, amplitudes.len()) else {
@@ -108,12 +167,12 @@ pub(super) fn self_propulsion(
     let fit = swirl_continuum::fits::Fit {
         value: v0,
         standard_error: se,
-        interval: [fallback[2], fallback[3]],
+        interval: fallback.interval,
         reduced_chi_squared: w.xi_transverse.reduced_chi_squared,
         points: w.xi_transverse.points,
     };
     match jackknife(&fit, &samples, setup.confidence) {
-        Ok(j) => [j.value, j.standard_error, j.interval[0], j.interval[1]],
+        Ok(j) => Estimate::from(&j),
         Err(_) => fallback,
     }
 }
@@ -143,11 +202,11 @@ impl TracerRelaxation {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperFits {
     /// `ξ_T`: value, standard error, 95 % interval (length unit).
-    pub xi_transverse: [f64; 4],
+    pub xi_transverse: Estimate,
     /// Implied `v0/v̄`.
     pub speed_ratio: f64,
     /// `τ`: value, standard error, 95 % interval (time unit).
-    pub persistence_time: [f64; 4],
+    pub persistence_time: Estimate,
     /// `μ/ζ = ξ_T²/τ` (length²/time).
     pub shear_over_friction: f64,
 }
@@ -179,7 +238,7 @@ impl PivResults {
 #[derive(Debug, Clone, Serialize)]
 pub struct WindowedReport {
     /// `ξ_T` (length unit): value, standard error, 95 % interval.
-    pub xi_transverse: [f64; 4],
+    pub xi_transverse: Estimate,
     /// Reduced χ² (n − 3 degrees of freedom).
     pub reduced_chi_squared: f64,
     /// Shells fitted.
@@ -195,7 +254,7 @@ pub struct WindowedReport {
     pub q_max: f64,
     /// `τ` at this `ξ_T`, the model's modes seen through the same window (time unit): value,
     /// standard error, 95 % interval.
-    pub persistence_time: Option<[f64; 4]>,
+    pub persistence_time: Option<Estimate>,
     /// Reduced χ² of the `τ` fit.
     pub persistence_time_reduced_chi_squared: Option<f64>,
     /// `μ/ζ = ξ_T²/τ` (length²/time).
@@ -212,5 +271,5 @@ pub struct WindowedReport {
     /// error, 95 % interval, from the jackknife over the same blocks (each refit's `A`, which
     /// moves with its `ξ_T`, and the other blocks' `⟨|v|²⟩`); from `A`'s error at fixed `ξ_T`
     /// when the jackknife failed.
-    pub self_propulsion_speed: Option<[f64; 4]>,
+    pub self_propulsion_speed: Option<Estimate>,
 }

@@ -9,11 +9,12 @@ use super::fits::{
     windowed_prediction,
 };
 use super::measure::{Measured, measure, normalised_autocorrelation, structure_curve};
-use super::results::{PivResults, TracerRelaxation, WindowedReport};
+use super::results::{Estimate, PivResults, TracerRelaxation, WindowedReport};
 use super::schema::PivScene;
 use crate::error::SceneError;
 use crate::output::{write_atomic, write_curves};
-use crate::results::Curve;
+use crate::results::{Curve, Observable, PredictedCurve};
+use crate::schema::UnitNames;
 
 /// Runs a PIV scene into `out`: `results.json` and one CSV per curve. `base` is the directory
 /// relative to which a CSV source is found. A fit that fails is named in
@@ -55,21 +56,22 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
         _ => None,
     };
-    let fit4 =
-        |x: &swirl_continuum::fits::Fit| [x.value, x.standard_error, x.interval[0], x.interval[1]];
     let first = &series.frames()[0];
     let res = PivResults {
         scene: scene.clone(),
         frames: series.frames().len(),
         masked: series.masked_count(),
-        units: (units.length.clone(), units.time.clone()),
+        units: UnitNames {
+            length: units.length.clone(),
+            time: units.time.clone(),
+        },
         grid_spacing: first.spacing(),
         grid_points: [first.shape().0, first.shape().1],
         cell_size: match f.cell_size {
             Some(a) => (a, "fit.cell_size, cut-off 2π/a"),
             None => (m.spacing, "the grid spacing, cut-off 2√π/a"),
         },
-        xi_transverse: xi.map(|x| fit4(&x.xi_transverse)),
+        xi_transverse: xi.map(|x| Estimate::from(&x.xi_transverse)),
         xi_transverse_reduced_chi_squared: xi.map(|x| x.xi_transverse.reduced_chi_squared),
         speed_ratio: xi.map(|x| x.speed_ratio),
         windowed: windowed.as_ref().map(|(w, setup, amplitudes)| {
@@ -80,7 +82,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
                 f.cell_area,
             )
         }),
-        persistence_time: tau.map(|t| fit4(&t.persistence_time)),
+        persistence_time: tau.map(|t| Estimate::from(&t.persistence_time)),
         shear_over_friction: tau.map(|t| t.shear_over_friction),
         failures,
         curves: {
@@ -206,18 +208,18 @@ pub(super) fn piv_curves(
     let (gs, cs) = (m.structure, m.correlation);
     let (mut g_fits, mut cvv_fits, mut auto_fits) = (Vec::new(), Vec::new(), Vec::new());
     if let Some([g, cvv, auto]) = paper {
-        g_fits.push(("paper's single-parameter fit".to_string(), g));
-        cvv_fits.push(("continuum at the fit".to_string(), cvv));
-        auto_fits.push(("continuum fit".to_string(), auto));
+        g_fits.push(PredictedCurve::other("paper's single-parameter fit", g));
+        cvv_fits.push(PredictedCurve::other("continuum at the fit", cvv));
+        auto_fits.push(PredictedCurve::other("continuum fit", auto));
     }
     if let Some((g, c)) = windowed {
-        g_fits.push(("windowed fit".to_string(), g));
-        cvv_fits.extend(c.map(|c| ("windowed fit".to_string(), c)));
+        g_fits.push(PredictedCurve::other("windowed fit", g));
+        cvv_fits.extend(c.map(|c| PredictedCurve::other("windowed fit", c)));
     }
     vec![
         structure_curve(p, gs, g_fits),
         Curve {
-            name: "velocity_correlation".into(),
+            name: Observable::VelocityCorrelation.into(),
             x_label: format!("r [{}]", p.length),
             y_label: "C_vv(r)/<|v|²>".into(),
             x: cs.r,
@@ -241,7 +243,7 @@ pub(super) fn piv_curves(
             predictions: cvv_fits,
         },
         Curve {
-            name: "velocity_autocorrelation".into(),
+            name: Observable::VelocityAutocorrelation.into(),
             x_label: format!("t [{}]", p.time),
             y_label: "<v(t)·v(0)>/<|v|²>".into(),
             x: m.autocorrelation.lag,

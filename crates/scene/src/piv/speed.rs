@@ -6,7 +6,7 @@
 use swirl_analysis::{FieldSeries, Units, block_mean_se};
 
 use crate::error::SceneError;
-use crate::results::Curve;
+use crate::results::{Curve, Observable};
 
 /// Bins of the speed distribution over `0 ≤ s < S_MAX`.
 const BINS: usize = 40;
@@ -95,7 +95,7 @@ pub(crate) fn speed_curves(
         ..Curve::default()
     };
     let distribution = Curve {
-        name: "speed_distribution".into(),
+        name: Observable::SpeedDistribution.into(),
         x_label: "|v|/<|v|>".into(),
         y_label: "P(|v|/<|v|>)".into(),
         x: (0..BINS).map(|b| (b as f64 + 0.5) * width).collect(),
@@ -131,7 +131,7 @@ pub(crate) fn tracer_curve(
     let fs = swirl_analysis::tracer_self_intermediate(series, q, settings)?;
     let relaxation = swirl_analysis::relaxation_time(&fs);
     let curve = Curve {
-        name: "self_intermediate_scattering".into(),
+        name: Observable::SelfIntermediateScattering.into(),
         x_label: format!("t [{}]", units.time),
         y_label: "F_s(q, t)".into(),
         notes: vec![
