@@ -2,6 +2,7 @@
 //! (also `cargo xtask analyse`): a scene's observables and plots of a trajectory from HOOMD-blue
 //! (GSD), OVITO or swirl (extended XYZ) or SAMoS (one text file per frame), without simulating.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -126,8 +127,8 @@ pub fn run(a: &AnalyseArgs) -> ExitCode {
     }
 }
 
-fn analyse(a: &AnalyseArgs) -> Result<(), String> {
-    let (mut frames, steps) = read_trajectory(&a.files).map_err(|e| e.to_string())?;
+fn analyse(a: &AnalyseArgs) -> Result<(), CliError> {
+    let (mut frames, steps) = read_trajectory(&a.files)?;
     frame_times(a, &mut frames, steps.as_deref())?;
     let used = frames.len().div_ceil(a.every.max(1));
     if used < 2 {
@@ -136,7 +137,8 @@ fn analyse(a: &AnalyseArgs) -> Result<(), String> {
             a.files[0].display(),
             frames.len(),
             a.every
-        ));
+        )
+        .into());
     }
     let first = &a.files[0];
     let stem = first
@@ -234,10 +236,14 @@ fn with_flags(e: crate::scene::SceneError) -> String {
 }
 
 /// The frames' times from a GSD's steps and `--dt`; a GSD without both must have even steps.
-fn frame_times(a: &AnalyseArgs, frames: &mut [Frame], steps: Option<&[u64]>) -> Result<(), String> {
+fn frame_times(
+    a: &AnalyseArgs,
+    frames: &mut [Frame],
+    steps: Option<&[u64]>,
+) -> Result<(), CliError> {
     if let (Some(dt), Some(steps)) = (a.dt, steps) {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(format!("--dt {dt}: must be finite and > 0"));
+            return Err(format!("--dt {dt}: must be finite and > 0").into());
         }
         for (f, &s) in frames.iter_mut().zip(steps) {
             f.time.get_or_insert(s as f64 * dt);
@@ -254,7 +260,7 @@ fn frame_times(a: &AnalyseArgs, frames: &mut [Frame], steps: Option<&[u64]>) -> 
 
 /// A GSD that logs no time and no `--dt`: its frames are counted as frames, which needs their
 /// steps evenly spaced (of the frames used).
-fn uneven_steps(steps: &[u64], a: &AnalyseArgs) -> Result<(), String> {
+fn uneven_steps(steps: &[u64], a: &AnalyseArgs) -> Result<(), CliError> {
     if a.frame_interval.is_some() {
         return Ok(());
     }
@@ -272,7 +278,8 @@ fn uneven_steps(steps: &[u64], a: &AnalyseArgs) -> Result<(), String> {
             w[0],
             used[0],
             used[1]
-        ));
+        )
+        .into());
     }
     Ok(())
 }
@@ -283,12 +290,12 @@ fn piv_view(
     frames: &[swirl_io::Frame],
     (spacing, interval): (f64, f64),
     out: &std::path::Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let [lx, ly] = a
         .domain
         .or(frames[0].domain)
         .ok_or("--piv-spacing needs a periodic box: the frames state none, so give --box LX,LY")?;
-    let domain = swirl_geometry::PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?;
+    let domain = swirl_geometry::PeriodicBox::new(lx, ly)?;
     let used: Vec<&swirl_io::Frame> = frames.iter().step_by(a.every).collect();
     let path = out.join("piv.csv");
     let file = a.files[0].display().to_string();
@@ -298,7 +305,7 @@ fn piv_view(
         overlap: a.piv_overlap,
         units: None,
     };
-    let r = crate::scene::write_piv_view(&used, &file, &grid, &path).map_err(|e| e.to_string())?;
+    let r = crate::scene::write_piv_view(&used, &file, &grid, &path)?;
     println!(
         "  PIV view: {} × {} grid, spacing {:.4} × {:.4}, windows {:.4} wide, {} frames {interval} \
          apart, {} empty windows masked: {}",

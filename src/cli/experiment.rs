@@ -15,6 +15,7 @@
 //! With `--simulate` (and `--cell-area`), the matched simulations run in each series' fitted
 //! units and their curves are drawn over the series' (`super::simulate`).
 
+use crate::cli::CliError;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
@@ -59,20 +60,21 @@ struct MeasuredRatio {
 
 /// Relaxes `path`'s packing and fits its moduli (a few seconds for the matched scenes' 1510
 /// cells).
-fn measured_ratio(path: &Path) -> Result<MeasuredRatio, String> {
-    let scene = Scene::read(path).map_err(|e| e.to_string())?;
+fn measured_ratio(path: &Path) -> Result<MeasuredRatio, CliError> {
+    let scene = Scene::read(path)?;
     eprintln!(
         "{}: relaxing the packing and fitting its moduli",
         path.display()
     );
-    let m = packing_moduli(&scene).map_err(|e| format!("{}: {e}", path.display()))?;
+    let m = packing_moduli(&scene).map_err(|e| CliError::file(path, e))?;
     if !(m.shear > 0.0 && m.bulk >= 0.0) {
         return Err(format!(
             "{}: the packing's moduli B = {}, μ = {} give no (B+μ)/μ: the packing is not a solid",
             path.display(),
             m.bulk,
             m.shear
-        ));
+        )
+        .into());
     }
     let b_over_mu = m.bulk / m.shear;
     let se = (m.bulk_se / m.shear).hypot(b_over_mu * m.shear_se / m.shear);
@@ -99,8 +101,8 @@ fn fitted(
     a: &ExperimentArgs,
     (stem, s): (&str, &PivScene),
     dir: &Path,
-) -> Result<PivResults, String> {
-    let res = run_piv_scene(s, Path::new("/"), dir).map_err(|e| e.to_string())?;
+) -> Result<PivResults, CliError> {
+    let res = run_piv_scene(s, Path::new("/"), dir)?;
     if !a.no_plots {
         super::run::plot_all(&res.curves, stem, dir)?;
     }
@@ -110,7 +112,7 @@ fn fitted(
     Ok(res)
 }
 
-fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bool, String> {
+fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bool, CliError> {
     let out = a
         .out
         .clone()
@@ -172,9 +174,9 @@ fn first_frame_quiver(
     source: &PivSource,
     (stem, res): (&str, &PivResults),
     dir: &Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let (l, t) = (&res.units.length, &res.units.time);
-    let data = read_piv_source(source, Path::new("/")).map_err(|e| e.to_string())?;
+    let data = read_piv_source(source, Path::new("/"))?;
     let first = &data.series.frames()[0];
     let title = format!("{stem}: frame 0");
     super::quiver::quiver(
@@ -192,7 +194,7 @@ fn rows(done: &[Done]) -> Vec<Row<'_>> {
 
 /// Panels B, D, E and G of every series on one plot each, `OUT/NAME.svg`, as the paper sets
 /// its experiments side by side.
-fn series_overlays(curves: &[Row<'_>], out: &Path) -> Result<(), String> {
+fn series_overlays(curves: &[Row<'_>], out: &Path) -> Result<(), CliError> {
     for (name, panel, axes) in PANELS {
         let title = format!("{} of each experiment ({panel})", name.replace('_', " "));
         overlay(

@@ -1,6 +1,7 @@
 //! The series of one `swirl experiment`: their output names, their checked PIV scenes (each
 //! read once before anything is written), and the output folder claimed for them.
 
+use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 
 use super::experiment_args::ExperimentArgs;
@@ -9,10 +10,10 @@ use crate::scene::{PivFit, PivScene, PivSource};
 /// One output name per series: the file's stem, or, where two series share it, enough of their
 /// folders to tell them apart (`a/piv.csv`, `b/piv.csv` → `a-piv`, `b-piv`); the same file
 /// given twice is refused.
-pub(super) fn series_names(files: &[PathBuf]) -> Result<Vec<String>, String> {
+pub(super) fn series_names(files: &[PathBuf]) -> Result<Vec<String>, CliError> {
     let paths: Vec<PathBuf> = files
         .iter()
-        .map(|f| std::fs::canonicalize(f).map_err(|e| format!("{}: {e}", f.display())))
+        .map(|f| std::fs::canonicalize(f).map_err(|e| CliError::file(f, e)))
         .collect::<Result<_, _>>()?;
     for (i, p) in paths.iter().enumerate() {
         if let Some(j) = paths[..i].iter().position(|q| q == p) {
@@ -20,7 +21,8 @@ pub(super) fn series_names(files: &[PathBuf]) -> Result<Vec<String>, String> {
                 "{} and {} are the same series: give each once",
                 files[j].display(),
                 files[i].display()
-            ));
+            )
+            .into());
         }
     }
     // Components from the last (the stem, without extension) backwards.
@@ -63,7 +65,7 @@ pub(super) fn series_names(files: &[PathBuf]) -> Result<Vec<String>, String> {
 /// Makes `out` hold this run's series only: the series folders an earlier `experiment` listed
 /// in `out/series.json` and this one does not write are removed (nothing it did not write is
 /// touched), and `series.json` lists `names`.
-pub(super) fn claim_folder(out: &Path, names: &[String]) -> Result<(), String> {
+pub(super) fn claim_folder(out: &Path, names: &[String]) -> Result<(), CliError> {
     let list = out.join("series.json");
     let earlier: Vec<String> = std::fs::read_to_string(&list)
         .ok()
@@ -75,20 +77,19 @@ pub(super) fn claim_folder(out: &Path, names: &[String]) -> Result<(), String> {
             let _ = std::fs::remove_dir_all(out.join(old));
         }
     }
-    let text = serde_json::to_string_pretty(names).map_err(|e| e.to_string())?;
-    super::report::write_atomic(&list, text.as_bytes())
-        .map_err(|e| format!("{}: {e}", list.display()))
+    let text = serde_json::to_string_pretty(names)?;
+    super::report::write_atomic(&list, text.as_bytes()).map_err(|e| CliError::file(&list, e))
 }
 
 /// The checked scene of every series, read once to refuse a bad one before anything is
 /// written.
-pub(super) fn plan(a: &ExperimentArgs) -> Result<Vec<(String, PivScene)>, String> {
+pub(super) fn plan(a: &ExperimentArgs) -> Result<Vec<(String, PivScene)>, CliError> {
     let names = series_names(&a.files)?;
     let mut out = Vec::new();
     for (file, name) in a.files.iter().zip(names) {
         let (_, mut s) = scene(a, file, a.modulus_ratio)?;
         s.name = name.clone();
-        crate::scene::load_piv_series(&s, Path::new("/")).map_err(|e| e.to_string())?;
+        crate::scene::load_piv_series(&s, Path::new("/"))?;
         out.push((name, s));
     }
     Ok(out)
@@ -103,7 +104,7 @@ pub(super) fn scene(
     let stem = file
         .file_stem()
         .map_or("series".into(), |s| s.to_string_lossy().into_owned());
-    let path = std::fs::canonicalize(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let path = std::fs::canonicalize(file).map_err(|e| CliError::file(file, e))?;
     let s = PivScene {
         name: stem.clone(),
         description: format!("experiment {}", file.display()),
@@ -127,14 +128,15 @@ pub(super) fn scene(
 }
 
 /// The source of one series: a CSV file, or a folder of frames in `--format`.
-pub(super) fn source(a: &ExperimentArgs, path: &Path) -> Result<PivSource, String> {
+pub(super) fn source(a: &ExperimentArgs, path: &Path) -> Result<PivSource, CliError> {
     let folder = path.is_dir();
     if folder && a.format.is_none() {
         return Err(format!(
             "{} is a folder of per-frame files: say which program wrote them with \
              --format imagej|pivlab|openpiv",
             path.display()
-        ));
+        )
+        .into());
     }
     let name = Some(path.display().to_string());
     Ok(PivSource {

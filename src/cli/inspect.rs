@@ -2,6 +2,7 @@
 //! perimeters of one configuration from swirl or another code, optionally minimised, with the
 //! Hessian spectrum and the moduli.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -126,14 +127,14 @@ impl InspectModel {
     }
 }
 
-pub(crate) fn parse_box(v: &str) -> Result<[f64; 2], String> {
+pub(crate) fn parse_box(v: &str) -> Result<[f64; 2], CliError> {
     let p: Vec<f64> = v
         .split(',')
         .map(|s| s.trim().parse::<f64>())
         .collect::<Result<_, _>>()
         .map_err(|_| format!("{v}: expected LX,LY"))?;
     if p.len() != 2 || p.iter().any(|&l| !(l.is_finite() && l > 0.0)) {
-        return Err(format!("{v}: expected two positive lengths LX,LY"));
+        return Err(format!("{v}: expected two positive lengths LX,LY").into());
     }
     Ok([p[0], p[1]])
 }
@@ -158,7 +159,7 @@ impl Model {
 /// area, or the positions' bounding box in the open plane), by a hash grid of that cell size
 /// (O(N)): such a pair has no direction to be pushed apart (soft disks) or a Voronoi edge of no
 /// length (SPV), and a relaxation would stall on it.
-fn too_close(positions: &[Vec2], domain: Option<PeriodicBox>) -> Result<(), String> {
+fn too_close(positions: &[Vec2], domain: Option<PeriodicBox>) -> Result<(), CliError> {
     let n = positions.len();
     let p: Vec<Vec2> = match domain {
         Some(b) => positions.iter().map(|&r| b.wrap(r)).collect(),
@@ -187,7 +188,8 @@ fn too_close(positions: &[Vec2], domain: Option<PeriodicBox>) -> Result<(), Stri
                          of the mean spacing: two particles at one point cannot be relaxed \
                          apart; remove or displace one of them",
                         r.x, r.y
-                    ));
+                    )
+                    .into());
                 }
             }
         }
@@ -196,9 +198,9 @@ fn too_close(positions: &[Vec2], domain: Option<PeriodicBox>) -> Result<(), Stri
     Ok(())
 }
 
-fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), String> {
+fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBox>), CliError> {
     let domain = match a.domain.or(c.domain) {
-        Some([lx, ly]) => Some(PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?),
+        Some([lx, ly]) => Some(PeriodicBox::new(lx, ly)?),
         None => None,
     };
     let n = c.positions.len();
@@ -209,7 +211,8 @@ fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBo
         return Err(format!(
             "{n} cells: periodic SPV needs at least 4 (fewer cells' periodic images form a \
              lattice whose Delaunay triangulation is not unique)"
-        ));
+        )
+        .into());
     }
     let e = |e: crate::models::Error| e.to_string();
     if a.model == InspectModel::Soft {
@@ -238,9 +241,7 @@ fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBo
         )?,
     };
     if ring >= n {
-        return Err(format!(
-            "--boundary-particles {ring} leaves no cells of {n} particles"
-        ));
+        return Err(format!("--boundary-particles {ring} leaves no cells of {n} particles").into());
     }
     let cells = n - ring;
     let default_a0 = domain.map_or(std::f64::consts::PI, |b| b.lx() * b.ly() / n as f64);
@@ -262,7 +263,7 @@ fn build(a: &InspectArgs, c: &Configuration) -> Result<(Model, Option<PeriodicBo
 /// A file or option refused exits with 2; a relaxation that fails with 1.
 pub fn run(a: &InspectArgs) -> ExitCode {
     let built = read_configuration(&a.config)
-        .map_err(|e| e.to_string())
+        .map_err(CliError::from)
         .and_then(|c| build(a, &c).map(|(m, d)| (c, m, d)));
     let (c, model, domain) = match built {
         Ok(b) => b,
@@ -284,12 +285,12 @@ fn inspect(
     a: &InspectArgs,
     c: Configuration,
     (mut model, domain): (Model, Option<PeriodicBox>),
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let mut pos = c.positions.clone();
     let n = pos.len();
     let p = model.potential();
     let mut f = vec![Vec2::zeros(); n];
-    let energy = p.forces(&pos, &mut f).map_err(|e| e.to_string())?;
+    let energy = p.forces(&pos, &mut f)?;
     let max_force = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
     let areas = |m: &mut Model, pos: &[Vec2]| match m {
         Model::Spv(s) => s.areas_perimeters(pos).map(Some).map_err(|e| e.to_string()),
@@ -322,7 +323,7 @@ fn inspect(
                 q_max: a.q_max,
             };
             if let Some(dir) = out.parent() {
-                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, e))?;
             }
             let p = model.potential();
             Some(super::inspect_predict::predict_gq(
@@ -346,10 +347,10 @@ fn inspect(
         prediction,
     };
     if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, e))?;
     }
-    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    crate::cli::report::write_atomic(&out, json.as_bytes()).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&report)?;
+    crate::cli::report::write_atomic(&out, json.as_bytes())?;
     println!("  report in {}", out.display());
     Ok(())
 }
@@ -368,9 +369,8 @@ fn report_path(a: &InspectArgs) -> PathBuf {
 }
 
 /// FIRE to max |F| < 1e-10, reported.
-fn relax(model: &mut Model, pos: &mut [Vec2]) -> Result<Minimised, String> {
-    let m = minimise(model.potential(), pos, Minimiser::Fire, 1e-10, 10_000_000)
-        .map_err(|e| e.to_string())?;
+fn relax(model: &mut Model, pos: &mut [Vec2]) -> Result<Minimised, CliError> {
+    let m = minimise(model.potential(), pos, Minimiser::Fire, 1e-10, 10_000_000)?;
     println!(
         "  minimised: energy = {:.10e}, max |F| = {:.3e} after {} FIRE iterations",
         m.energy, m.max_force, m.iterations
@@ -385,15 +385,15 @@ fn relax(model: &mut Model, pos: &mut [Vec2]) -> Result<Minimised, String> {
 
 /// The dense Hessian spectrum and, in a periodic box, `B` and `μ` (fitted up to the scenes'
 /// default `q_fit`), reported.
-fn modes(model: &mut Model, pos: &[Vec2], domain: Option<PeriodicBox>) -> Result<Modes, String> {
+fn modes(model: &mut Model, pos: &[Vec2], domain: Option<PeriodicBox>) -> Result<Modes, CliError> {
     let n = pos.len();
     if n > 4000 {
-        return Err(format!(
-            "--modes diagonalises densely: {n} particles is too many (≤ 4000)"
-        ));
+        return Err(
+            format!("--modes diagonalises densely: {n} particles is too many (≤ 4000)").into(),
+        );
     }
-    let h = model.potential().hessian(pos).map_err(|e| e.to_string())?;
-    let dm = DenseModes::new(&h).map_err(|e| e.to_string())?;
+    let h = model.potential().hessian(pos)?;
+    let dm = DenseModes::new(&h)?;
     let q_fit = crate::scene::Predictions::default().q_fit;
     let (bulk, shear) = match domain.map(|b| moduli(&h, &b, pos, q_fit)) {
         Some(Ok(m)) => {

@@ -2,6 +2,7 @@
 //! of one configuration at a minimum, by the sparse path (no eigendecomposition, physics §3–§5),
 //! beside the continuum's `G(q)` with the configuration's own moduli from `D(q)` (physics §5).
 
+use crate::cli::CliError;
 use std::path::Path;
 
 use crate::continuum::{ActiveNoise, Cutoff, Elastic, mean_square_velocity, velocity_structure};
@@ -63,7 +64,7 @@ pub(crate) fn predict_gq(
     domain: Option<PeriodicBox>,
     a: PredictArgs,
     json: &Path,
-) -> Result<Predicted, String> {
+) -> Result<Predicted, CliError> {
     let b = domain.ok_or(
         "--predict gq needs a periodic box (the file's Lattice, or --box LX,LY): the modes' G(q) \
          lives on the box's q-lattice",
@@ -71,21 +72,18 @@ pub(crate) fn predict_gq(
     check_minimum(potential, positions, 1e-6).map_err(|e| {
         format!("{e}: --predict gq needs a mechanical minimum, add --minimise to relax first")
     })?;
-    let drive = Drive::from_effective_temperature(1.0, a.teff, a.tau).map_err(|e| e.to_string())?;
-    let h = potential.hessian(positions).map_err(|e| e.to_string())?;
+    let drive = Drive::from_effective_temperature(1.0, a.teff, a.tau)?;
+    let h = potential.hessian(positions)?;
     let (bytes, what) =
         crate::scene::lattice_bytes(positions.len() as f64, b.lx() * b.ly(), a.q_max);
     crate::scene::memory::check(bytes)
         .map_err(|e| format!("--q-max {} ({what}): G(q) {e}", a.q_max))?;
-    let lat = QLattice::new(&b, a.q_max).map_err(|e| e.to_string())?;
+    let lat = QLattice::new(&b, a.q_max)?;
     // The sparse path: no eigendecomposition, 0.67 s at N = 3183 against 94 s dense.
-    let p =
-        ModePredictor::new(drive, Chain::Continuous, Solver::Sparse).map_err(|e| e.to_string())?;
-    let per = p
-        .structure(&h, &lat, &b, positions)
-        .map_err(|e| e.to_string())?;
+    let p = ModePredictor::new(drive, Chain::Continuous, Solver::Sparse)?;
+    let per = p.structure(&h, &lat, &b, positions)?;
     let modes = lat.radial_average(&per);
-    let msv = p.mean_square_velocity(&h).map_err(|e| e.to_string())?;
+    let msv = p.mean_square_velocity(&h)?;
     let q: Vec<f64> = lat.shells().iter().map(|s| s.q).collect();
     let fitted = moduli(&h, &b, positions, q_fit());
     let (continuum, continuum_msv, fitted) = match fitted {
@@ -131,9 +129,9 @@ fn continuum_gq(
     drive: Drive,
     moduli: [f64; 2],
     a: f64,
-) -> Result<Continuum, String> {
+) -> Result<Continuum, CliError> {
     let [bulk, shear] = moduli;
-    let noise = ActiveNoise::try_from(drive).map_err(|e| e.to_string())?;
+    let noise = ActiveNoise::try_from(drive)?;
     let e = |cut| Elastic::new(noise, bulk.max(0.0), shear, a, cut).map_err(|e| e.to_string());
     let (paper, count) = (e(Cutoff::Paper)?, e(Cutoff::ModeCount)?);
     let per: Result<Vec<f64>, _> = lat
@@ -142,11 +140,11 @@ fn continuum_gq(
         .map(|q| velocity_structure(&paper, q.norm()))
         .collect();
     let msv = [mean_square_velocity(&paper), mean_square_velocity(&count)];
-    Ok((lat.radial_average(&per.map_err(|e| e.to_string())?), msv))
+    Ok((lat.radial_average(&per?), msv))
 }
 
 /// `STEM_gq.csv` (raw values) and `STEM_gq.svg` (over `v0²`, log–log as the paper draws it).
-fn write(p: &Predicted, json: &Path) -> Result<(), String> {
+fn write(p: &Predicted, json: &Path) -> Result<(), CliError> {
     let stem = json
         .file_stem()
         .map_or("config".into(), |s| s.to_string_lossy());
@@ -178,7 +176,7 @@ fn write(p: &Predicted, json: &Path) -> Result<(), String> {
             g.clone(),
         ));
     }
-    crate::scene::write_curves(std::slice::from_ref(&c), dir).map_err(|e| e.to_string())?;
+    crate::scene::write_curves(std::slice::from_ref(&c), dir)?;
     use super::plot::{Figure, Mark, Point, Series};
     let over_v2 = |g: &[f64]| Point::along(&p.q, &|k| (g[k] / v2, 0.0));
     let mut series = vec![Series {

@@ -12,6 +12,7 @@
 
 mod analyse;
 mod bench;
+mod error;
 mod experiment;
 mod experiment_args;
 mod experiment_series;
@@ -35,6 +36,7 @@ use clap::{Parser, Subcommand};
 
 pub use analyse::AnalyseArgs;
 pub use bench::BenchArgs;
+pub use error::CliError;
 pub use experiment_args::ExperimentArgs;
 pub use inspect::{InspectArgs, InspectModel};
 pub use reproduce::{ReproduceArgs, Scale};

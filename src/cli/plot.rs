@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use crate::cli::CliError;
 use crate::scene::Curve;
 use plotters::prelude::*;
 
@@ -104,12 +105,12 @@ fn on_axes(curve: &Curve) -> (Vec<Bar>, Vec<Line<'_>>) {
 
 /// Draws `curve` to `path` (its folder created if missing; written to a temporary name, then
 /// renamed), on the axes its [`Curve::log_axes`] asks for.
-pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
+pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), CliError> {
     let [lx, ly] = curve.log_axes;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (720, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(CliError::drawing)?;
         let (pts, lines) = on_axes(curve);
         let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
         let mut ys: Vec<f64> = pts.iter().map(|p| p.2).collect();
@@ -128,14 +129,14 @@ pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
                 pts.iter()
                     .map(|&(x, lo, y, hi)| ErrorBar::new_vertical(x, lo, y, hi, BLACK.filled(), 4)),
             )
-            .map_err(|e| e.to_string())?
+            .map_err(CliError::drawing)?
             .label("measured")
             .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
         for (k, (label, line)) in lines.into_iter().enumerate() {
             let c = COLOURS[k % COLOURS.len()];
             chart
                 .draw_series(LineSeries::new(line, c.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .map_err(CliError::drawing)?
                 .label(label)
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
@@ -146,8 +147,8 @@ pub fn curve(curve: &Curve, title: &str, path: &Path) -> Result<(), String> {
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+            .map_err(CliError::drawing)?;
+        root.present().map_err(CliError::drawing)?;
     }
     write_svg(path, svg)
 }
@@ -275,11 +276,11 @@ fn log_point(p: &Point, [log_x, log_y]: [bool; 2]) -> Option<(f64, f64, f64, f64
 type Placed<'a> = (f64, f64, f64, f64, &'a str);
 
 /// Draws `fig` on its axes (log–log unless `linear_x`/`linear_y`) to `path` (an SVG, written to a temporary name, then renamed).
-pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
+pub fn figure(fig: &Figure, path: &Path) -> Result<(), CliError> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(CliError::drawing)?;
         let pts: Vec<Vec<Placed<'_>>> = fig
             .series
             .iter()
@@ -328,8 +329,8 @@ pub fn figure(fig: &Figure, path: &Path) -> Result<(), String> {
             .border_style(BLACK)
             .label_font(("sans-serif", 13))
             .draw()
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+            .map_err(CliError::drawing)?;
+        root.present().map_err(CliError::drawing)?;
     }
     write_svg(path, svg)
 }
@@ -354,7 +355,7 @@ impl Axes<'_> {
     fn draw<'a, 'b>(
         &self,
         root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
-    ) -> Result<LogChart<'a, 'b>, String> {
+    ) -> Result<LogChart<'a, 'b>, CliError> {
         let [(x0, x1), (y0, y1)] = self.ranges;
         let mut chart = ChartBuilder::on(root)
             .caption(self.title, ("sans-serif", 18))
@@ -362,7 +363,7 @@ impl Axes<'_> {
             .x_label_area_size(44)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
+            .map_err(CliError::drawing)?;
         let [lx, ly] = self.log;
         let (xf, yf) = (
             |v: &f64| tick(*v, lx, x1 - x0),
@@ -375,7 +376,7 @@ impl Axes<'_> {
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(CliError::drawing)?;
         Ok(chart)
     }
 }
@@ -394,14 +395,14 @@ fn draw_marks<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     pts: &[Placed<'_>],
-) -> Result<(), String>
+) -> Result<(), CliError>
 where
     'b: 'a,
 {
     let c = COLOURS[s.colour % COLOURS.len()];
     let grey = RGBColor(110, 110, 110);
     let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.2)).collect();
-    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| CliError::drawing(e);
     let label = s.label.as_str();
     match s.mark {
         Mark::Circles | Mark::Triangles => {
@@ -474,13 +475,13 @@ fn draw_line<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     line: Vec<(f64, f64)>,
-) -> Result<(), String>
+) -> Result<(), CliError>
 where
     'b: 'a,
 {
     let style = COLOURS[s.colour % COLOURS.len()].stroke_width(2);
     let label = s.label.as_str();
-    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| CliError::drawing(e);
     // The legend draws the line's own style: solid, dashed (two dashes) or dotted (four dots).
     let segment = move |a: i32, b: i32| PathElement::new(vec![(a, 0), (b, 0)], style);
     match s.mark {
@@ -527,13 +528,13 @@ fn draw_series<'a, 'b>(
     chart: &mut LogChart<'a, 'b>,
     s: &Series,
     pts: &[Placed<'_>],
-) -> Result<(), String>
+) -> Result<(), CliError>
 where
     'b: 'a,
 {
     draw_marks(chart, s, pts)?;
     let c = COLOURS[s.colour % COLOURS.len()];
-    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| CliError::drawing(e);
     let font = ("sans-serif", 11).into_font().color(&c);
     chart
         .draw_series(
@@ -548,11 +549,11 @@ where
 }
 
 /// Writes `svg` to `path` (its folder created if missing) under a temporary name, then renames.
-pub(crate) fn write_svg(path: &Path, svg: String) -> Result<(), String> {
+pub(crate) fn write_svg(path: &Path, svg: String) -> Result<(), CliError> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, e))?;
     }
-    swirl_io::atomic::write(path, svg.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+    swirl_io::atomic::write(path, svg.as_bytes()).map_err(|e| CliError::file(path, e))
 }
 
 /// `(lo, hi)` widened symmetrically to a span of at least `span`.

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use crate::cli::CliError;
 use plotters::prelude::*;
 
 /// One map.
@@ -26,7 +27,7 @@ pub struct GreyMap {
 }
 
 /// Draws `map` to `path` (SVG, written to a temporary name, then renamed).
-pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
+pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), CliError> {
     let (nx, ny) = (map.x.1.len(), map.y.1.len());
     let finite: Vec<f64> = map
         .values
@@ -41,7 +42,7 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
     {
         let root = SVGBackend::with_string(&mut svg, (160 + 110 * nx as u32, 150 + 60 * ny as u32))
             .into_drawing_area();
-        let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+        let err = |e: DrawingAreaErrorKind<std::io::Error>| CliError::drawing(e);
         root.fill(&WHITE).map_err(err)?;
         let (_, h) = root.dim_in_pixel();
         let note = ("sans-serif", 12).into_font().color(&BLACK);
@@ -54,7 +55,7 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
             .x_label_area_size(44)
             .y_label_area_size(90)
             .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
-            .map_err(|e| e.to_string())?;
+            .map_err(CliError::drawing)?;
         let label = |labels: &[String], v: f64| {
             let k = (v - 0.5).round();
             if (v - 0.5 - k).abs() < 1e-9 && k >= 0.0 && (k as usize) < labels.len() {
@@ -74,7 +75,7 @@ pub fn grey_map(map: &GreyMap, path: &Path) -> Result<(), String> {
             .x_desc(map.x.0.as_str())
             .y_desc(map.y.0.as_str())
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(CliError::drawing)?;
         for r in 0..ny {
             for c in 0..nx {
                 draw_cell(&mut chart, map, (r, c), (lo, hi))?;
@@ -98,9 +99,9 @@ fn draw_cell(
     map: &GreyMap,
     (r, c): (usize, usize),
     (lo, hi): (f64, f64),
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     use plotters::style::text_anchor::{HPos, Pos, VPos};
-    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| CliError::drawing(e);
     let v = map.values[r][c];
     let shade = if v.is_finite() && hi > lo {
         (v - lo) / (hi - lo)

@@ -2,6 +2,7 @@
 //! marked with a red cross. Arrows are scaled so that the median speed draws 0.8 grid spacings;
 //! the caption states the scale in the data's units.
 
+use crate::cli::CliError;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -14,7 +15,7 @@ pub(crate) fn quiver(
     title: &str,
     (length, time): (&str, &str),
     path: &Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let pos = field.positions();
     let [dx, dy] = field.spacing();
     let (nx, ny) = field.shape();
@@ -37,7 +38,7 @@ pub(crate) fn quiver(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let caption = format!(
             "{title} (arrow of one grid spacing {:.3} {length}: {:.3} {length}/{time})",
             dx.min(dy),
@@ -48,15 +49,13 @@ pub(crate) fn quiver(
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(x0..x1, y0..y1)?;
         chart
             .configure_mesh()
             .disable_mesh()
             .x_desc(format!("x ({length})"))
             .y_desc(format!("y ({length})"))
-            .draw()
-            .map_err(|e| e.to_string())?;
+            .draw()?;
         let arrows = valid.iter().map(|&k| {
             let (p, v) = (pos[k], field.velocity()[k] * scale);
             let tip = (p.x + v.x, p.y + v.y);
@@ -74,14 +73,12 @@ pub(crate) fn quiver(
                 PathElement::new(head.to_vec(), BLACK.stroke_width(1)),
             ]
         });
-        chart
-            .draw_series(arrows.flatten())
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(arrows.flatten())?;
         let masked = (0..pos.len()).filter(|&k| !field.is_valid(k));
-        chart
-            .draw_series(masked.map(|k| Cross::new((pos[k].x, pos[k].y), 3, RED.stroke_width(1))))
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+        chart.draw_series(
+            masked.map(|k| Cross::new((pos[k].x, pos[k].y), 3, RED.stroke_width(1))),
+        )?;
+        root.present()?;
     }
     super::plot::write_svg(path, svg)
 }

@@ -1,6 +1,7 @@
 //! `swirl run SCENE.toml [--out DIR] [--no-plots]` (also `cargo xtask run`): runs a scene with a
 //! progress bar, then plots each measured curve beside its predictions.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -319,9 +320,9 @@ pub(crate) fn plot_all(
     curves: &[crate::scene::Curve],
     name: &str,
     out: &std::path::Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let dir = out.join("plots");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::file(&dir, e))?;
     for c in curves {
         let title = format!("{name}: {}", c.name.as_str().replace('_', " "));
         plot::curve(c, &title, &dir.join(format!("{}.svg", c.name)))

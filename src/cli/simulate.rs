@@ -4,6 +4,7 @@
 //! ([`crate::scene::write_piv_view`], number-weighted window means) and analysed by the same PIV
 //! scene, their B, D, E and G curves drawn over the experiment's in `STEM/plots/matched_*.svg`.
 
+use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,7 +30,7 @@ pub(super) struct Simulated {
 }
 
 /// What the series fixes in its simulations; without `--cell-area` there is no size to match.
-fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, String> {
+fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, CliError> {
     let Some(cell_area) = a.cell_area else {
         return Err(
             "--simulate needs --cell-area: the matched cells' area (the paper's \
@@ -58,7 +59,8 @@ fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, String> {
         return Err(format!(
             "--simulate: a fit failed, and the templates' values that would replace it are in µm \
              and h, not {l} and {t}: fix the fit (see the failures) or give the series in µm and h"
-        ));
+        )
+        .into());
     }
     Ok(m)
 }
@@ -82,7 +84,7 @@ pub(super) fn simulate(
     a: &ExperimentArgs,
     (exp_scene, exp): (&PivScene, &PivResults),
     dir: &Path,
-) -> Result<Vec<Simulated>, String> {
+) -> Result<Vec<Simulated>, CliError> {
     let m = matching(a, exp)?;
     let mut out = Vec::new();
     for kind in MatchedKind::ALL {
@@ -129,15 +131,14 @@ pub(super) fn simulate(
 
 /// The run's trajectory averaged over the experiment's windows (grid spacing `Δx`, the fitted
 /// window's overlap), written as `DIR/piv.csv` in the experiment's units.
-fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
+fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, CliError> {
     let gsd = dir.join("trajectory.gsd");
-    let (frames, _) = swirl_io::trajectory::read_trajectory(std::slice::from_ref(&gsd))
-        .map_err(|e| e.to_string())?;
+    let (frames, _) = swirl_io::trajectory::read_trajectory(std::slice::from_ref(&gsd))?;
     let [lx, ly] = frames
         .first()
         .and_then(|f| f.domain)
         .ok_or_else(|| format!("{}: no periodic box in the trajectory", gsd.display()))?;
-    let domain = swirl_geometry::PeriodicBox::new(lx, ly).map_err(|e| e.to_string())?;
+    let domain = swirl_geometry::PeriodicBox::new(lx, ly)?;
     let spacing = exp.grid_spacing[0];
     let window = exp
         .windowed
@@ -154,10 +155,9 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, String> {
         overlap,
         units: Some((l, t)),
     };
-    crate::scene::write_piv_view(&refs, &gsd.display().to_string(), &grid, &path)
-        .map_err(|e| e.to_string())?;
+    crate::scene::write_piv_view(&refs, &gsd.display().to_string(), &grid, &path)?;
     // The PIV scene reads it relative to "/": the absolute path.
-    std::fs::canonicalize(&path).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::canonicalize(&path).map_err(|e| CliError::file(&path, e))
 }
 
 /// The panels drawn over each other: `(curve name, panel, [linear x, linear y])`, the way the
@@ -180,7 +180,7 @@ pub(super) fn overlay(
     curves: &[(&str, &PivResults)],
     all_points: bool,
     path: &Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let found: Vec<(&str, &Curve)> = curves
         .iter()
         .filter_map(|(label, r)| {
@@ -236,7 +236,7 @@ pub(super) fn overlays(
     (stem, exp): (&str, &PivResults),
     sims: &[Simulated],
     dir: &Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let mut curves = vec![(stem, exp)];
     curves.extend(sims.iter().map(|s| (s.kind.name(), &s.res)));
     for (name, panel, axes) in PANELS {

@@ -3,17 +3,18 @@
 //! means with their standard errors; an incomplete merge says so in the title.
 
 use super::plot::{Figure, Legend, Mark, Point, Series, figure};
+use crate::cli::CliError;
 use crate::sweep::{Manifest, MergeReport};
 
 /// `ROOT/plots/COLUMN.svg` for each column of `m`, when the first axis is numeric.
-pub(crate) fn draw(m: &Manifest, r: &MergeReport) -> Result<(), String> {
+pub(crate) fn draw(m: &Manifest, r: &MergeReport) -> Result<(), CliError> {
     let axes: Vec<&String> = m.keys.iter().filter(|k| *k != "seed").collect();
     let Some(x_key) = axes.first() else {
         return Ok(());
     };
     let group_key = axes.get(1);
     let dir = m.root.join("plots");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::file(&dir, e))?;
     for (c, column) in m.columns.iter().enumerate() {
         let mut groups: Vec<(String, Vec<Point>)> = Vec::new();
         for p in &r.points {

@@ -297,7 +297,7 @@ fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Resul
         linear_y: false,
         linear_x: false,
     };
-    figure(&fig, path)
+    Ok(figure(&fig, path)?)
 }
 
 /// Runs the benchmark tables; `--quick` runs a smoke subset; `--numpy` only compares the dense

@@ -1,6 +1,7 @@
 //! What the chosen figures will cost, said before they start: per figure, the runs not yet
 //! finished in the output folder, each priced from a short timed run of its own packing.
 
+use crate::cli::CliError;
 use std::collections::HashSet;
 use std::path::Path;
 
@@ -22,7 +23,7 @@ pub(super) fn human(seconds: f64) -> String {
 /// Prints, for each figure, the runs it still has to do and their stepping cost on this
 /// machine; runs shared between figures are priced once, under the first that needs them.
 /// Returns the total (seconds).
-pub(super) fn announce(chosen: &[&Figure], scale: Scale, runs_dir: &Path) -> Result<f64, String> {
+pub(super) fn announce(chosen: &[&Figure], scale: Scale, runs_dir: &Path) -> Result<f64, CliError> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     // The per-step time of each model and step, measured once: (model and dt, seconds).
     let mut timed: Vec<(String, f64)> = Vec::new();
@@ -31,20 +32,20 @@ pub(super) fn announce(chosen: &[&Figure], scale: Scale, runs_dir: &Path) -> Res
     for f in chosen {
         let (mut seconds, mut runs, mut steps) = (0.0, 0, 0u64);
         for file in (f.scenes)(scale) {
-            let scene = file.check("reproduce").map_err(|e| e.to_string())?;
+            let scene = file.check("reproduce")?;
             let done = runs_dir.join(&scene.name).join("results.json");
             if !seen.insert(scene.name.clone()) || done.exists() {
                 continue;
             }
             let key = format!(
                 "{}|{}",
-                serde_json::to_string(&scene.model).map_err(|e| e.to_string())?,
+                serde_json::to_string(&scene.model)?,
                 scene.dynamics.dt
             );
             let per_step = match timed.iter().find(|(k, _)| *k == key) {
                 Some(&(_, s)) => s,
                 None => {
-                    let c = step_cost(&scene, TRIAL_STEPS).map_err(|e| e.to_string())?;
+                    let c = step_cost(&scene, TRIAL_STEPS)?;
                     eprintln!(
                         "reproduce: {} particles step in {:.0} µs ({} on {cores} cores)",
                         c.particles,

@@ -5,6 +5,7 @@
 //! built-in sweeps run here; at `paper` scale a finished sweep (`swirl sweep submit --slurm`) is
 //! merged from `runs/sweeps/fig2-MODEL-paper`.
 
+use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 
 use super::report::{Row, Section, Tolerance, Value};
@@ -48,14 +49,14 @@ fn sweep(
     scale: Scale,
     w: &Writer,
     (model, quick, paper): (&str, &str, &str),
-) -> Result<(Manifest, MergeReport), String> {
+) -> Result<(Manifest, MergeReport), CliError> {
     let m = match scale {
         Scale::Quick => {
             let file = PathBuf::from(format!("sweeps/fig2-{model}-quick.toml"));
-            let spec = SweepSpec::from_toml(quick, &file).map_err(|e| e.to_string())?;
+            let spec = SweepSpec::from_toml(quick, &file)?;
             // Priced from a 200-step trial per model and integrator, said before it runs.
-            let m = plan(&spec, &w.dir.join(&spec.name), 200).map_err(|e| e.to_string())?;
-            m.write().map_err(|e| e.to_string())?;
+            let m = plan(&spec, &w.dir.join(&spec.name), 200)?;
+            m.write()?;
             let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
             eprintln!(
                 "reproduce: fig2: {}: {} runs, about {} of stepping on {jobs} cores",
@@ -63,7 +64,7 @@ fn sweep(
                 m.entries.len(),
                 super::cost::human(3600.0 * m.core_hours() / jobs as f64)
             );
-            run_local(&m, jobs, &|_| {}).map_err(|e| e.to_string())?;
+            run_local(&m, jobs, &|_| {})?;
             m
         }
         Scale::Paper => Manifest::read(&default_root(paper)).map_err(|e| {
@@ -78,9 +79,10 @@ fn sweep(
             "{}: merges {:?}, fig2 reads {COLUMNS:?}",
             m.spec.display(),
             m.columns
-        ));
+        )
+        .into());
     }
-    let r = merge(&m, &status(&m, &|_| None)).map_err(|e| e.to_string())?;
+    let r = merge(&m, &status(&m, &|_| None))?;
     Ok((m, r))
 }
 
@@ -276,7 +278,7 @@ fn speeds(model: &str, m: &Manifest, r: &MergeReport) -> (Figure, String) {
 }
 
 /// The figure at `scale`: both models' maps, speed plots, and the two trends as rows.
-pub(crate) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(crate) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let (mut rows, mut files, mut notes) = (Vec::new(), Vec::new(), Vec::new());
     for spec in models() {
         let model = spec.0;
@@ -306,7 +308,7 @@ pub(crate) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
             if against > 0 || rises == 0 {
                 return Err(format!(
                     "{model}: the paper's trend '{what}' is not shown: {against} of {n} adjacent pairs against it, {rises} rising beyond 2 SE"
-                ));
+                ).into());
             }
         }
         if r.incomplete {

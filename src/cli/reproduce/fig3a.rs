@@ -2,6 +2,7 @@
 //! G(q)/v0², the exact Euler–Maruyama mode prediction from the relaxed snapshot after the
 //! transient, and the continuum drawn twice, with swirl's own B, μ and with the paper's.
 
+use crate::cli::CliError;
 use std::path::Path;
 
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic, velocity_structure};
@@ -69,10 +70,10 @@ pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
 /// this very scene (nothing is recomputed, so committed runs give their figures again), else
 /// from its checkpoint (no step is redone, only the predictions from the kept relaxed snapshot
 /// and the analysis), so figures that share runs (3a, 3b, 3d) pay for each simulation once.
-pub(super) fn run_scene_file(file: SceneFile, w: &Writer) -> Result<RunResults, String> {
-    let scene = file.check("reproduce").map_err(|e| e.to_string())?;
+pub(super) fn run_scene_file(file: SceneFile, w: &Writer) -> Result<RunResults, CliError> {
+    let scene = file.check("reproduce")?;
     if let Some(reason) = scene.stationarity().reason {
-        return Err(format!("{}: {reason}", scene.name));
+        return Err(format!("{}: {reason}", scene.name).into());
     }
     let out = w.runs.join(&scene.name);
     let res = match finished_run(&scene, &out.join("results.json")) {
@@ -82,31 +83,32 @@ pub(super) fn run_scene_file(file: SceneFile, w: &Writer) -> Result<RunResults, 
             return Err(format!(
                 "{}: no finished run of this scene (its results.json, holding this very scene)",
                 out.display()
-            ));
+            )
+            .into());
         }
-        _ => run_scene(&scene, &out, &mut |_, _| {}).map_err(|e| e.to_string())?,
+        _ => run_scene(&scene, &out, &mut |_, _| {})?,
     };
     match &res.stationarity.reason {
-        Some(reason) => Err(format!("{}: {reason}", scene.name)),
+        Some(reason) => Err(format!("{}: {reason}", scene.name).into()),
         None => Ok(res),
     }
 }
 
 /// The results in `path` if they are a finished run of `scene` itself (`None` when the file is
 /// missing or holds another scene; an error when it cannot be read).
-pub(super) fn finished_run(scene: &Scene, path: &Path) -> Result<Option<RunResults>, String> {
+pub(super) fn finished_run(scene: &Scene, path: &Path) -> Result<Option<RunResults>, CliError> {
     if !path.exists() {
         return Ok(None);
     }
-    let res = RunResults::read(path).map_err(|e| e.to_string())?;
+    let res = RunResults::read(path)?;
     Ok((res.scene == *scene).then_some(res))
 }
 
 /// A scene file on one line for the report's protocol, as TOML: its top-level keys, then each
 /// section as `[section]; key = value; …`, a nested table inline; numbers in their shortest
 /// exact form (`1e-12`, not `0.000000000001`), keys left unset left out.
-pub(super) fn one_line(file: &SceneFile) -> Result<String, String> {
-    let value = serde_json::to_value(file).map_err(|e| e.to_string())?;
+pub(super) fn one_line(file: &SceneFile) -> Result<String, CliError> {
+    let value = serde_json::to_value(file)?;
     let serde_json::Value::Object(top) = value else {
         return Err("a scene file serialises to a table".into());
     };
@@ -156,21 +158,20 @@ fn continuum(
     res: &RunResults,
     lattice: &QLattice,
     (b, mu): (f64, f64),
-) -> Result<Vec<f64>, String> {
-    let e = |x: swirl_continuum::Error| x.to_string();
-    let noise = ActiveNoise::new(1.0, res.speed, res.scene.dynamics.persistence_time).map_err(e)?;
+) -> Result<Vec<f64>, CliError> {
+    let noise = ActiveNoise::new(1.0, res.speed, res.scene.dynamics.persistence_time)?;
     let side = match &res.scene.model {
         crate::scene::Model::SoftDisks(m) => m.box_side,
         _ => return Err("fig3a runs soft disks".into()),
     };
     let a = (side * side / res.particles as f64).sqrt();
-    let solid = Elastic::new(noise, b, mu, a, Cutoff::Paper).map_err(e)?;
+    let solid = Elastic::new(noise, b, mu, a, Cutoff::Paper)?;
     let per: Result<Vec<f64>, _> = lattice
         .vectors()
         .iter()
         .map(|q| velocity_structure(&solid, q.norm()))
         .collect();
-    Ok(lattice.radial_average(&per.map_err(e)?))
+    Ok(lattice.radial_average(&per?))
 }
 
 /// What one τ contributes: the normalised curves, and its rows.
@@ -188,7 +189,7 @@ pub(super) struct Panel {
     pub(super) paper: Vec<f64>,
 }
 
-pub(super) fn panel(res: &RunResults) -> Result<Panel, String> {
+pub(super) fn panel(res: &RunResults) -> Result<Panel, CliError> {
     let g = res.curve(Observable::VelocityStructure).ok_or("no G(q)")?;
     let v2 = res.speed * res.speed;
     let modes = g
@@ -201,8 +202,8 @@ pub(super) fn panel(res: &RunResults) -> Result<Panel, String> {
         crate::scene::Model::SoftDisks(m) => m.box_side,
         _ => return Err("fig3a runs soft disks".into()),
     };
-    let b = swirl_geometry::PeriodicBox::square(side).map_err(|e| e.to_string())?;
-    let lattice = QLattice::new(&b, 3.0).map_err(|e| e.to_string())?;
+    let b = swirl_geometry::PeriodicBox::square(side)?;
+    let lattice = QLattice::new(&b, 3.0)?;
     let paper = continuum(res, &lattice, (PAPER_BULK.value, PAPER_SHEAR.value))?;
     Ok(Panel {
         tau: res.scene.dynamics.persistence_time,
@@ -355,7 +356,7 @@ fn figure(panels: &[Panel]) -> Figure {
 }
 
 /// The section.
-pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let mut panels = Vec::new();
     let mut notes = Vec::new();
     let mut csv = String::from(

@@ -5,6 +5,7 @@
 use super::fig3a::{Panel, T_EFF as PAPER_T_EFF, panel, run_scene_file, scene};
 use super::report::{Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
+use crate::cli::CliError;
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
 use crate::scene::SceneFile;
 
@@ -149,7 +150,7 @@ pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
         .collect()
 }
 
-pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let mut panels = Vec::new();
     let mut csv = String::from(
         "# T_eff, q (1/sigma), G_sim/v0^2, SE, G_modes/v0^2, G_continuum(swirl B, mu)/v0^2 at tau = 20\nt_eff,q,g_sim,se,g_modes,g_continuum\n",

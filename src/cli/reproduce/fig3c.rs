@@ -10,6 +10,7 @@
 use super::fig3a::{MODEL_TOLERANCE, Q_CHECKED, run_scene_file, style_key, worst_shell};
 use super::report::{Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
+use crate::cli::CliError;
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
 use crate::scene::{
     BoundaryKind, Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults,
@@ -120,7 +121,7 @@ struct Panel {
     msv: (Value, f64),
 }
 
-fn panel(res: &RunResults, label: String) -> Result<Panel, String> {
+fn panel(res: &RunResults, label: String) -> Result<Panel, CliError> {
     let g = res.curve(Observable::VelocityStructure).ok_or("no G(q)")?;
     let v2 = res.speed * res.speed;
     let norm = |y: &[f64]| y.iter().map(|m| m / v2).collect::<Vec<f64>>();
@@ -226,7 +227,7 @@ fn figure(panels: &[Panel]) -> Figure {
 }
 
 /// The section.
-pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let mut panels = Vec::new();
     let mut notes = Vec::new();
     let mut csv = String::from(

@@ -2,6 +2,7 @@
 //! continuum curve for both cut-offs (q_m = 2π/a and 2√π/a), drawn with the moduli of the
 //! τ = 20, T_eff = 0.005 packing.
 
+use crate::cli::CliError;
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic, mean_square_velocity};
 
 use super::fig3a::{T_EFF, TAUS, run_scene_file, scene};
@@ -22,14 +23,14 @@ struct Run {
 }
 
 /// `a = √(A/N)`, the cell size (length).
-fn cell_size(res: &RunResults) -> Result<f64, String> {
+fn cell_size(res: &RunResults) -> Result<f64, CliError> {
     match &res.scene.model {
         crate::scene::Model::SoftDisks(m) => Ok(m.box_side / (res.particles as f64).sqrt()),
         _ => Err("fig3d draws the soft-disk runs".into()),
     }
 }
 
-fn point(res: &RunResults, label: String) -> Result<Run, String> {
+fn point(res: &RunResults, label: String) -> Result<Run, CliError> {
     let m = res.moduli.ok_or("the run has no moduli")?;
     let tau = res.scene.dynamics.persistence_time;
     let v2 = res.speed * res.speed;
@@ -53,15 +54,14 @@ fn point(res: &RunResults, label: String) -> Result<Run, String> {
 }
 
 /// The continuum ⟨v²⟩/v0² against ξ_T/a at fixed B, μ, a, τ swept, for one cut-off.
-fn curve(res: &RunResults, cutoff: Cutoff) -> Result<Vec<(f64, f64)>, String> {
+fn curve(res: &RunResults, cutoff: Cutoff) -> Result<Vec<(f64, f64)>, CliError> {
     let m = res.moduli.ok_or("the run has no moduli")?;
     let a = cell_size(res)?;
     (0..=60)
         .map(|k| {
             let tau = 10f64.powf(-2.0 + 7.0 * k as f64 / 60.0);
-            let e = |x: swirl_continuum::Error| x.to_string();
-            let noise = ActiveNoise::new(1.0, 1.0, tau).map_err(e)?;
-            let solid = Elastic::new(noise, m.bulk.max(0.0), m.shear, a, cutoff).map_err(e)?;
+            let noise = ActiveNoise::new(1.0, 1.0, tau)?;
+            let solid = Elastic::new(noise, m.bulk.max(0.0), m.shear, a, cutoff)?;
             Ok(((m.shear * tau).sqrt() / a, mean_square_velocity(&solid)))
         })
         .collect()
@@ -118,7 +118,7 @@ pub(super) fn scenes(scale: Scale) -> Vec<SceneFile> {
     all
 }
 
-pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let mut runs = Vec::new();
     let mut reference = None;
     for tau in TAUS {

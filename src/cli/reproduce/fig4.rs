@@ -5,6 +5,7 @@
 //! implied v0/v̄. Each once with the paper's (B+μ)/μ = 4.3 and once with the ratio swirl measures
 //! on the paper's soft disks (si-moduli's route (1)), so the report shows what the ratio does.
 
+use crate::cli::CliError;
 use std::path::Path;
 
 use super::moduli::disks_ratio;
@@ -25,17 +26,16 @@ const NORMALISATION: f64 = 0.10;
 
 /// The PIV scene: the user's, or the built-in synthetic one with its generating ratio fixed at
 /// the paper's 4.3 (so that both fits see the same frames).
-fn piv_scene(piv: Option<&Path>) -> Result<(PivScene, std::path::PathBuf), String> {
+fn piv_scene(piv: Option<&Path>) -> Result<(PivScene, std::path::PathBuf), CliError> {
     let Some(path) = piv else {
-        let mut s =
-            PivScene::from_toml(SYNTHETIC, "piv-fit-synthetic.toml").map_err(|e| e.to_string())?;
+        let mut s = PivScene::from_toml(SYNTHETIC, "piv-fit-synthetic.toml")?;
         if let Some(g) = &mut s.piv.synthetic {
             g.modulus_ratio = Some(PAPER_RATIO.value);
         }
         return Ok((s, std::path::PathBuf::from(".")));
     };
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let s = PivScene::from_toml(&text, &path.display().to_string()).map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::file(path, e))?;
+    let s = PivScene::from_toml(&text, &path.display().to_string())?;
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     Ok((s, base))
 }
@@ -107,17 +107,17 @@ fn rows(f: &Fitted, synthetic: Option<f64>) -> Vec<Row> {
 }
 
 /// The curve named `name` of a fit.
-fn curve<'a>(f: &'a Fitted, name: &str) -> Result<&'a Curve, String> {
+fn curve<'a>(f: &'a Fitted, name: &str) -> Result<&'a Curve, CliError> {
     f.res
         .curves
         .iter()
         .find(|c| c.name == crate::scene::CurveName::from(name))
-        .ok_or_else(|| format!("the PIV fit has no {name}"))
+        .ok_or_else(|| CliError::Result(format!("the PIV fit has no {name}")))
 }
 
 /// One panel: the measured curve (points with SE bars; positive x only, for the log axis) and
 /// each fit's prediction as a line.
-fn panel(fits: &[Fitted], name: &str, title: &str, linear_y: bool) -> Result<Figure, String> {
+fn panel(fits: &[Fitted], name: &str, title: &str, linear_y: bool) -> Result<Figure, CliError> {
     let first = curve(&fits[0], name)?;
     let points = |y: &dyn Fn(usize) -> (f64, f64)| Point::along(&first.x, y);
     let mut series = vec![Series {
@@ -184,7 +184,7 @@ fn fit_both(
     base: &Path,
     scale: Scale,
     w: &Writer,
-) -> Result<Vec<Fitted>, String> {
+) -> Result<Vec<Fitted>, CliError> {
     let (own, packing) = disks_ratio(scale)?;
     let mut fits = Vec::new();
     for (ratio, label) in [
@@ -200,7 +200,7 @@ fn fit_both(
         let mut s = scene.clone();
         s.fit.modulus_ratio = ratio;
         let out = w.runs.join(format!("fig4-ratio{ratio:.4}"));
-        let res = run_piv_scene(&s, base, &out).map_err(|e| e.to_string())?;
+        let res = run_piv_scene(&s, base, &out)?;
         let paper = res.paper_fits()?;
         fits.push(Fitted {
             ratio,
@@ -213,7 +213,7 @@ fn fit_both(
 }
 
 /// The three panels (SVG) and the fits' CSVs, by name.
-fn panels(fits: &[Fitted], w: &Writer) -> Result<Vec<String>, String> {
+fn panels(fits: &[Fitted], w: &Writer) -> Result<Vec<String>, CliError> {
     let mut files: Vec<String> = fits
         .iter()
         .flat_map(|f| {
@@ -257,7 +257,7 @@ fn panels(fits: &[Fitted], w: &Writer) -> Result<Vec<String>, String> {
 }
 
 /// The section.
-pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let (scene, base) = piv_scene(w.piv.as_deref())?;
     let synthetic = scene.piv.synthetic.as_ref().map(|g| g.xi_transverse);
     let fits = fit_both(&scene, &base, scale, w)?;

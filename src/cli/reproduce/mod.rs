@@ -14,6 +14,7 @@ mod moduli;
 mod report;
 mod verify;
 
+use crate::cli::CliError;
 use crate::scene::SceneFile;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -68,7 +69,7 @@ pub struct ReproduceArgs {
 }
 
 /// What runs one figure: its section of the report, its panels written by the [`Writer`].
-type FigureFn = fn(Scale, &Writer) -> Result<Section, String>;
+type FigureFn = fn(Scale, &Writer) -> Result<Section, CliError>;
 /// The scenes a figure runs at a scale, for the cost said before it starts.
 type ScenesFn = fn(Scale) -> Vec<SceneFile>;
 
@@ -148,25 +149,24 @@ pub(crate) struct Writer {
 
 impl Writer {
     /// `curve` as `NAME.csv` and `NAME.svg`; returns the file names.
-    fn curve(&self, curve: &crate::scene::Curve, title: &str) -> Result<Vec<String>, String> {
-        crate::scene::write_curves(std::slice::from_ref(curve), &self.dir)
-            .map_err(|e| e.to_string())?;
+    fn curve(&self, curve: &crate::scene::Curve, title: &str) -> Result<Vec<String>, CliError> {
+        crate::scene::write_curves(std::slice::from_ref(curve), &self.dir)?;
         let svg = format!("{}.svg", curve.name);
         plot::curve(curve, title, &self.dir.join(&svg))?;
         Ok(vec![format!("{}.csv", curve.name), svg])
     }
 
     /// A log–log figure as `NAME.svg`.
-    fn figure(&self, fig: &plot::Figure, name: &str) -> Result<String, String> {
+    fn figure(&self, fig: &plot::Figure, name: &str) -> Result<String, CliError> {
         let svg = format!("{name}.svg");
         plot::figure(fig, &self.dir.join(&svg))?;
         Ok(svg)
     }
 
     /// A text file.
-    fn text(&self, name: &str, text: &str) -> Result<String, String> {
+    fn text(&self, name: &str, text: &str) -> Result<String, CliError> {
         let path = self.dir.join(name);
-        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_atomic(&path, text.as_bytes()).map_err(|e| CliError::file(&path, e))?;
         Ok(name.to_string())
     }
 }
@@ -222,9 +222,9 @@ pub fn run(args: &ReproduceArgs) -> ExitCode {
 
 /// Each figure in turn (a failure is reported and the others still run); the report. Returns
 /// how many failed.
-fn reproduce(chosen: &[&Figure], scale: Scale, w: &Writer) -> Result<usize, String> {
+fn reproduce(chosen: &[&Figure], scale: Scale, w: &Writer) -> Result<usize, CliError> {
     let dir = &w.dir;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, e))?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut md = format!(
         "# swirl reproduce: {}\n\nMachine: {cores} core{} available. {}. Each row sets a value the paper states \
@@ -242,7 +242,7 @@ fn reproduce(chosen: &[&Figure], scale: Scale, w: &Writer) -> Result<usize, Stri
         let t0 = std::time::Instant::now();
         let result = match f.run {
             Ok(run) => run(scale, w),
-            Err(why) => Err(format!("not reproduced yet: {why}")),
+            Err(why) => Err(format!("not reproduced yet: {why}").into()),
         };
         match result {
             Ok(s) => {
@@ -264,10 +264,7 @@ fn reproduce(chosen: &[&Figure], scale: Scale, w: &Writer) -> Result<usize, Stri
     print!("{md}");
     let json = serde_json::json!({ "cores": cores, "scale": scale, "sections": sections });
     w.text("REPORT.md", &md)?;
-    w.text(
-        "report.json",
-        &serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?,
-    )?;
+    w.text("report.json", &serde_json::to_string_pretty(&json)?)?;
     eprintln!("reproduce: report in {}", dir.join("REPORT.md").display());
     Ok(failed)
 }

@@ -4,6 +4,7 @@
 //! homogeneous strain of the box, relaxed (Born minus Ξᵀ K⁺ Ξ) and affine (Born and stress
 //! alone) — for the soft disks and for SPV at p0 = 3.6 and 3.5.
 
+use crate::cli::CliError;
 use swirl_geometry::{PeriodicBox, Vec2};
 use swirl_models::{BlockHessian, Potential, SoftDisks, Spv};
 use swirl_modes::{
@@ -39,15 +40,14 @@ impl Routes {
         (domain, positions): (&PeriodicBox, &[Vec2]),
         potential: &mut dyn Potential,
         make: &mut swirl_modes::InBox<'_>,
-    ) -> Result<(Self, BlockHessian), String> {
-        let e = |x: swirl_modes::Error| x.to_string();
+    ) -> Result<(Self, BlockHessian), CliError> {
         let h = potential.hessian(positions).map_err(|x| x.to_string())?;
         let routes = Self {
             name,
-            dq: moduli(&h, domain, positions, Q_FIT).map_err(e)?,
-            origin: moduli_through_origin(&h, domain, positions, PAPER_SHELLS).map_err(e)?,
-            per_component: moduli_per_component(&h, domain, positions, Q_FIT).map_err(e)?,
-            strain: moduli_from_strain(make, domain, positions, &h).map_err(e)?,
+            dq: moduli(&h, domain, positions, Q_FIT)?,
+            origin: moduli_through_origin(&h, domain, positions, PAPER_SHELLS)?,
+            per_component: moduli_per_component(&h, domain, positions, Q_FIT)?,
+            strain: moduli_from_strain(make, domain, positions, &h)?,
         };
         Ok((routes, h))
     }
@@ -80,13 +80,13 @@ struct Disks {
 }
 
 /// The paper's soft disks (φ = 1, 30 % polydispersity, k = 1) at the scale's box side.
-fn soft_disks(scale: Scale) -> Result<Disks, String> {
+fn soft_disks(scale: Scale) -> Result<Disks, CliError> {
     let side = match scale {
         Scale::Quick => 40.0,
         Scale::Paper => 100.0,
     };
-    let p = soft_disk_packing(side, 1.0, 0.3, 1.0, 1, 1e-12).map_err(|e| e.to_string())?;
-    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
+    let p = soft_disk_packing(side, 1.0, 0.3, 1.0, 1, 1e-12)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
     let radii = p.radii.clone();
     let mut make = move |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_modes::Error> {
         Ok(Box::new(SoftDisks::new(b, radii.clone(), 1.0)?))
@@ -103,13 +103,13 @@ fn soft_disks(scale: Scale) -> Result<Disks, String> {
 
 /// The soft disks' `(B + μ)/μ` by route (1), the D(q) moduli the continuum takes, with the
 /// packing it was measured on.
-pub(super) fn disks_ratio(scale: Scale) -> Result<(Value, String), String> {
+pub(super) fn disks_ratio(scale: Scale) -> Result<(Value, String), CliError> {
     let d = soft_disks(scale)?;
     Ok((ratio(&d.routes.dq), d.routes.name))
 }
 
 /// Periodic SPV at shape index `p0` (the paper's cells otherwise).
-fn spv(scale: Scale, p0: f64) -> Result<Routes, String> {
+fn spv(scale: Scale, p0: f64) -> Result<Routes, CliError> {
     let cells = match scale {
         Scale::Quick => 400,
         Scale::Paper => 3183,
@@ -118,13 +118,13 @@ fn spv(scale: Scale, p0: f64) -> Result<Routes, String> {
         shape_index: p0,
         ..SpvRecipe::paper(cells)
     };
-    let p = spv_periodic_packing(&recipe, 1, 1e-12).map_err(|e| e.to_string())?;
+    let p = spv_periodic_packing(&recipe, 1, 1e-12)?;
     let domain = p.domain.ok_or("a periodic SPV packing has a box")?;
     let tiles = p.cells.clone();
     let mut make = move |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_modes::Error> {
         Ok(Box::new(Spv::periodic(b, tiles.clone())?))
     };
-    let mut model = Spv::periodic(domain, p.cells.clone()).map_err(|e| e.to_string())?;
+    let mut model = Spv::periodic(domain, p.cells.clone())?;
     let name = format!("SPV, periodic, p0 = {p0}, N = {cells}");
     Ok(Routes::of(name, (&domain, &p.positions), &mut model, &mut make)?.0)
 }
@@ -196,9 +196,9 @@ fn dq_panel(
     positions: &[Vec2],
     r: &Routes,
     w: &Writer,
-) -> Result<Vec<String>, String> {
+) -> Result<Vec<String>, CliError> {
     // The dispersion route (1) fits.
-    let d = dispersion(h, domain, positions, Q_FIT).map_err(|e| e.to_string())?;
+    let d = dispersion(h, domain, positions, Q_FIT)?;
     let q2 = d.q2;
     let (sa, sr) = (r.strain.affine, r.strain.moduli);
     let panels = [
@@ -253,7 +253,7 @@ fn dq_panel(
 }
 
 /// The section.
-pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, String> {
+pub(super) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let d = soft_disks(scale)?;
     let mut rows = rows(&d.routes, true);
     let mut notes = Vec::new();

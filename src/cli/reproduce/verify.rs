@@ -5,6 +5,7 @@
 //! has no runs, is recomputed at paper scale), and its section of `report.json`, its CSVs and its
 //! SVGs must be the committed bytes; each SVG has its PNG beside it.
 
+use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -40,7 +41,7 @@ pub(super) fn run(dir: &Path, all: &[Figure]) -> ExitCode {
     }
     let mut problems = match check_runs(&runs) {
         Ok(p) => p,
-        Err(e) => vec![e],
+        Err(e) => vec![e.to_string()],
     };
     let scratch = std::env::temp_dir().join(format!("swirl-verify-{}", std::process::id()));
     match folders(&figures) {
@@ -54,7 +55,7 @@ pub(super) fn run(dir: &Path, all: &[Figure]) -> ExitCode {
                 ));
             }
         }
-        Err(e) => problems.push(e),
+        Err(e) => problems.push(e.to_string()),
     }
     let _ = std::fs::remove_dir_all(&scratch);
     for p in &problems {
@@ -70,10 +71,10 @@ pub(super) fn run(dir: &Path, all: &[Figure]) -> ExitCode {
 }
 
 /// The sub-folders of `dir`, sorted.
-fn folders(dir: &Path) -> Result<Vec<String>, String> {
+fn folders(dir: &Path) -> Result<Vec<String>, CliError> {
     let mut names = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
-        let entry = entry.map_err(|e| format!("{}: {e}", dir.display()))?;
+    for entry in std::fs::read_dir(dir).map_err(|e| CliError::file(dir, e))? {
+        let entry = entry.map_err(|e| CliError::file(dir, e))?;
         if entry.path().is_dir() {
             names.push(entry.file_name().to_string_lossy().into_owned());
         }
@@ -83,7 +84,7 @@ fn folders(dir: &Path) -> Result<Vec<String>, String> {
 }
 
 /// Every run's results, scene and provenance, and whether they agree.
-fn check_runs(runs: &Path) -> Result<Vec<String>, String> {
+fn check_runs(runs: &Path) -> Result<Vec<String>, CliError> {
     let mut problems = Vec::new();
     let names = folders(runs)?;
     if names.is_empty() {
@@ -91,17 +92,17 @@ fn check_runs(runs: &Path) -> Result<Vec<String>, String> {
     }
     for name in names {
         if let Err(e) = check_run(&runs.join(&name), &name) {
-            problems.push(e);
+            problems.push(e.to_string());
         }
     }
     Ok(problems)
 }
 
 /// One run folder: `results.json`, `scene.json` and `provenance.json`, consistent.
-fn check_run(dir: &Path, name: &str) -> Result<(), String> {
+fn check_run(dir: &Path, name: &str) -> Result<(), CliError> {
     let at = |f: &str| dir.join(f);
-    let read = |f: &str| std::fs::read(at(f)).map_err(|e| format!("{}: {e}", at(f).display()));
-    let res = RunResults::read(&at("results.json")).map_err(|e| e.to_string())?;
+    let read = |f: &str| std::fs::read(at(f)).map_err(|e| CliError::file(&at(f), e));
+    let res = RunResults::read(&at("results.json"))?;
     let scene_bytes = read("scene.json")?;
     let scene: Scene = serde_json::from_slice(&scene_bytes)
         .map_err(|e| format!("{}: {e}", at("scene.json").display()))?;
@@ -110,7 +111,7 @@ fn check_run(dir: &Path, name: &str) -> Result<(), String> {
     let p = at("provenance.json").display().to_string();
     for field in PROVENANCE_FIELDS {
         if prov.get(field).is_none_or(|v| v.is_null()) {
-            return Err(format!("{p}: no `{field}`"));
+            return Err(format!("{p}: no `{field}`").into());
         }
     }
     let sha: String = Sha256::digest(&scene_bytes)
@@ -137,17 +138,15 @@ fn check_run(dir: &Path, name: &str) -> Result<(), String> {
     ];
     for (field, want, what) in expect {
         if prov[field] != want {
-            return Err(format!(
-                "{p}: `{field}` = {} is not {what}, {want}",
-                prov[field]
-            ));
+            return Err(format!("{p}: `{field}` = {} is not {what}, {want}", prov[field]).into());
         }
     }
     if scene != res.scene {
         return Err(format!(
             "{}: its scene is not the one in scene.json",
             at("results.json").display()
-        ));
+        )
+        .into());
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The validation harness: a list of named checks, each comparing a measured number with an
 //! independent reference within a stated tolerance.
 
+use crate::cli::CliError;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -44,7 +45,7 @@ pub struct Check {
     /// What it verifies, in one line.
     pub what: &'static str,
     /// Runs it; an `Err` is a failure with its message.
-    pub run: fn() -> Result<Outcome, String>,
+    pub run: fn() -> Result<Outcome, CliError>,
 }
 
 #[derive(Serialize)]
@@ -167,7 +168,7 @@ fn run_one(c: &Check) -> Row {
             seconds,
             detail: o.detail,
         },
-        Ok(Err(msg)) => failed(c, seconds, msg),
+        Ok(Err(msg)) => failed(c, seconds, msg.to_string()),
         Err(_) => failed(c, seconds, "panicked (see message above)".into()),
     }
 }

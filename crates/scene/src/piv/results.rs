@@ -17,6 +17,13 @@ fn units_pair<S: serde::Serializer>(u: &UnitNames, s: S) -> Result<S::Ok, S::Err
 /// A fitted value with its standard error and its confidence interval (95 % unless the scene
 /// says otherwise), in the value's units. Written in `results.json` as
 /// `[value, standard_error, lo, hi]`.
+///
+/// ```
+/// let tau = swirl_scene::Estimate::normal(20.0, 1.0);
+/// assert_eq!(tau.interval, [18.04, 21.96]);
+/// assert!(tau.covers(21.0) && !tau.covers(22.0));
+/// assert_eq!(serde_json::to_string(&tau).unwrap(), "[20.0,1.0,18.04,21.96]");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
     /// The value.

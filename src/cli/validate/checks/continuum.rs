@@ -1,5 +1,6 @@
 //! Continuum checks: the identities of physics §5 and the 20-digit reference values.
 
+use crate::cli::CliError;
 use swirl_continuum::{
     ActiveNoise, Cutoff, Elastic, mean_square_velocity, quadrature, velocity_autocorrelation,
     velocity_correlation_regularised, velocity_structure,
@@ -8,20 +9,20 @@ use swirl_continuum::{
 use crate::cli::validate::{Check, Level, Outcome};
 
 /// The soft-disk solid of the paper: ζ = v0 = a = 1, B = 1.684, μ = 0.51, q_m = 2π/a.
-fn soft_disks(tau: f64) -> Result<Elastic, String> {
-    let noise = ActiveNoise::new(1.0, 1.0, tau).map_err(|e| e.to_string())?;
-    Elastic::new(noise, 1.684, 0.51, 1.0, Cutoff::Paper).map_err(|e| e.to_string())
+fn soft_disks(tau: f64) -> Result<Elastic, CliError> {
+    let noise = ActiveNoise::new(1.0, 1.0, tau)?;
+    Ok(Elastic::new(noise, 1.684, 0.51, 1.0, Cutoff::Paper)?)
 }
 
 fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
-fn autocorrelation_at_zero() -> Result<Outcome, String> {
+fn autocorrelation_at_zero() -> Result<Outcome, CliError> {
     let mut worst: f64 = 0.0;
     for tau in [0.2, 2.0, 20.0, 200.0, 2000.0] {
         let p = soft_disks(tau)?;
-        let c0 = velocity_autocorrelation(&p, 0.0).map_err(|e| e.to_string())?;
+        let c0 = velocity_autocorrelation(&p, 0.0)?;
         worst = worst.max(rel(c0.value, mean_square_velocity(&p)));
     }
     Ok(Outcome {
@@ -32,7 +33,7 @@ fn autocorrelation_at_zero() -> Result<Outcome, String> {
     })
 }
 
-fn autocorrelation_integral() -> Result<Outcome, String> {
+fn autocorrelation_integral() -> Result<Outcome, CliError> {
     let p = soft_disks(20.0)?;
     let mut breaks = vec![0.0];
     let mut t = 1e-4;
@@ -41,10 +42,8 @@ fn autocorrelation_integral() -> Result<Outcome, String> {
         t *= 4.0;
     }
     let c = |t: f64| velocity_autocorrelation(&p, t).map_or(f64::NAN, |e| e.value);
-    let abs = quadrature::integrate(|t| c(t).abs(), &breaks, 0.0, 1e-8, 4000)
-        .map_err(|e| e.to_string())?;
-    let signed = quadrature::integrate(c, &breaks, 1e-13 * abs.value, 0.0, 4000)
-        .map_err(|e| e.to_string())?;
+    let abs = quadrature::integrate(|t| c(t).abs(), &breaks, 0.0, 1e-8, 4000)?;
+    let signed = quadrature::integrate(c, &breaks, 1e-13 * abs.value, 0.0, 4000)?;
     Ok(Outcome {
         measured: signed.value / abs.value,
         reference: 0.0,
@@ -56,14 +55,11 @@ fn autocorrelation_integral() -> Result<Outcome, String> {
     })
 }
 
-fn structure_factor_fast_limit() -> Result<Outcome, String> {
+fn structure_factor_fast_limit() -> Result<Outcome, CliError> {
     let p = soft_disks(1e-18)?;
     let mut worst: f64 = 0.0;
     for q in [0.0, 0.5, 1.0, 2.0, 6.0] {
-        worst = worst.max(rel(
-            velocity_structure(&p, q).map_err(|e| e.to_string())?,
-            1.0,
-        ));
+        worst = worst.max(rel(velocity_structure(&p, q)?, 1.0));
     }
     Ok(Outcome {
         measured: worst,
@@ -73,9 +69,9 @@ fn structure_factor_fast_limit() -> Result<Outcome, String> {
     })
 }
 
-fn regularised_origin() -> Result<Outcome, String> {
+fn regularised_origin() -> Result<Outcome, CliError> {
     let p = soft_disks(20.0)?;
-    let c = velocity_correlation_regularised(&p, 0.0).map_err(|e| e.to_string())?;
+    let c = velocity_correlation_regularised(&p, 0.0)?;
     Ok(Outcome {
         measured: rel(c.value, mean_square_velocity(&p)),
         reference: 0.0,
@@ -84,11 +80,11 @@ fn regularised_origin() -> Result<Outcome, String> {
     })
 }
 
-fn reference_autocorrelation() -> Result<Outcome, String> {
+fn reference_autocorrelation() -> Result<Outcome, CliError> {
     let mut worst: f64 = 0.0;
     let mut count = 0;
     for (p, t, want) in crate::cli::validate::reference::autocorrelation_cases()? {
-        let got = velocity_autocorrelation(&p, t).map_err(|e| e.to_string())?;
+        let got = velocity_autocorrelation(&p, t)?;
         worst = worst.max(rel(got.value, want));
         count += 1;
     }

@@ -1,6 +1,7 @@
 //! Dynamics checks: the exact results of physics §7, with tolerances of 3 standard errors
 //! measured from independent cells, and FIRE's force balance.
 
+use crate::cli::CliError;
 use swirl_dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
 use swirl_models::{Free, HarmonicTrap, Potential, SoftDisks, Vec2};
 
@@ -15,23 +16,18 @@ fn mean_se(x: &[f64]) -> (f64, f64) {
 
 /// Euler–Maruyama in a trap (k = ζ = τ = v0 = 1, dt = 0.2): stationary <|r|²> against the exact
 /// discrete chain v0²dt²(1 + sρ)/((1 − s²)(1 − sρ)), s = 1 − k dt/ζ, ρ = e^{−dt/τ}.
-fn trap_chain() -> Result<Outcome, String> {
+fn trap_chain() -> Result<Outcome, CliError> {
     let (dt, cells, steps) = (0.2f64, 400, 20_000u64);
-    let drive = Drive::new(1.0, 1.0, 1.0).map_err(|e| e.to_string())?;
-    let mut trap = HarmonicTrap::new(cells, 1.0, Vec2::zeros()).map_err(|e| e.to_string())?;
-    let mut state = State::new(vec![Vec2::zeros(); cells], 1).map_err(|e| e.to_string())?;
-    let mut integ =
-        Integrator::new(drive, dt, Scheme::EulerMaruyama, 1).map_err(|e| e.to_string())?;
+    let drive = Drive::new(1.0, 1.0, 1.0)?;
+    let mut trap = HarmonicTrap::new(cells, 1.0, Vec2::zeros())?;
+    let mut state = State::new(vec![Vec2::zeros(); cells], 1)?;
+    let mut integ = Integrator::new(drive, dt, Scheme::EulerMaruyama, 1)?;
     for _ in 0..100 {
-        integ
-            .step(&mut state, &mut trap)
-            .map_err(|e| e.to_string())?;
+        integ.step(&mut state, &mut trap)?;
     }
     let mut acc = vec![0.0; cells];
     for _ in 0..steps {
-        integ
-            .step(&mut state, &mut trap)
-            .map_err(|e| e.to_string())?;
+        integ.step(&mut state, &mut trap)?;
         for (a, r) in acc.iter_mut().zip(&state.positions) {
             *a += r.norm_squared();
         }
@@ -49,18 +45,15 @@ fn trap_chain() -> Result<Outcome, String> {
 }
 
 /// Free cells: <n(t)·n(0)> = e^{−t/τ} at t = τ.
-fn orientation() -> Result<Outcome, String> {
+fn orientation() -> Result<Outcome, CliError> {
     let (n, tau, dt) = (4000, 1.0, 0.01);
-    let drive = Drive::new(1.0, 1.0, tau).map_err(|e| e.to_string())?;
-    let mut free = Free::new(n).map_err(|e| e.to_string())?;
-    let mut state = State::new(vec![Vec2::zeros(); n], 3).map_err(|e| e.to_string())?;
+    let drive = Drive::new(1.0, 1.0, tau)?;
+    let mut free = Free::new(n)?;
+    let mut state = State::new(vec![Vec2::zeros(); n], 3)?;
     let theta0 = state.orientations.clone();
-    let mut integ =
-        Integrator::new(drive, dt, Scheme::EulerMaruyama, 3).map_err(|e| e.to_string())?;
+    let mut integ = Integrator::new(drive, dt, Scheme::EulerMaruyama, 3)?;
     for _ in 0..100 {
-        integ
-            .step(&mut state, &mut free)
-            .map_err(|e| e.to_string())?;
+        integ.step(&mut state, &mut free)?;
     }
     let c: Vec<f64> = state
         .orientations
@@ -78,13 +71,11 @@ fn orientation() -> Result<Outcome, String> {
 }
 
 /// FIRE on the paper's protocol at N = 1002 (box side 56.1, φ = 1): max |F| after relaxation.
-fn fire() -> Result<Outcome, String> {
-    let p = soft_disk_packing(56.1, 1.0, 0.3, 1.0, 3, 1e-12).map_err(|e| e.to_string())?;
-    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
+fn fire() -> Result<Outcome, CliError> {
+    let p = soft_disk_packing(56.1, 1.0, 0.3, 1.0, 3, 1e-12)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
     let mut f = vec![Vec2::zeros(); p.radii.len()];
-    disks
-        .forces(&p.positions, &mut f)
-        .map_err(|e| e.to_string())?;
+    disks.forces(&p.positions, &mut f)?;
     let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
     Ok(Outcome {
         measured: fmax,

@@ -2,6 +2,7 @@
 //! relation on the torus, and the cell-list neighbour search equals the O(N²) search — on random
 //! points and on a triangular lattice.
 
+use crate::cli::CliError;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use swirl_geometry::details::brute_force_pairs;
@@ -38,8 +39,8 @@ fn lattice() -> (PeriodicBox, Vec<Vec2>) {
     (b, pts)
 }
 
-fn area_sum((b, pts): (PeriodicBox, Vec<Vec2>)) -> Result<Outcome, String> {
-    let t = Tessellation::periodic(&b, &pts).map_err(|e| e.to_string())?;
+fn area_sum((b, pts): (PeriodicBox, Vec<Vec2>)) -> Result<Outcome, CliError> {
+    let t = Tessellation::periodic(&b, &pts)?;
     let mut total = 0.0;
     for i in 0..t.len() {
         total += t.area(i).ok_or("periodic tile without area")?;
@@ -57,8 +58,8 @@ fn area_sum((b, pts): (PeriodicBox, Vec<Vec2>)) -> Result<Outcome, String> {
     })
 }
 
-fn euler((b, pts): (PeriodicBox, Vec<Vec2>)) -> Result<Outcome, String> {
-    let t = Tessellation::periodic(&b, &pts).map_err(|e| e.to_string())?;
+fn euler((b, pts): (PeriodicBox, Vec<Vec2>)) -> Result<Outcome, CliError> {
+    let t = Tessellation::periodic(&b, &pts)?;
     let (e, f) = t.euler_counts();
     Ok(Outcome {
         measured: t.len() as f64 - e as f64 + f as f64,
@@ -68,9 +69,9 @@ fn euler((b, pts): (PeriodicBox, Vec<Vec2>)) -> Result<Outcome, String> {
     })
 }
 
-fn neighbours((b, pts): (PeriodicBox, Vec<Vec2>), cutoff: f64) -> Result<Outcome, String> {
-    let mut list = NeighbourList::new(cutoff, 0.3).map_err(|e| e.to_string())?;
-    list.update(&b, &pts).map_err(|e| e.to_string())?;
+fn neighbours((b, pts): (PeriodicBox, Vec<Vec2>), cutoff: f64) -> Result<Outcome, CliError> {
+    let mut list = NeighbourList::new(cutoff, 0.3)?;
+    list.update(&b, &pts)?;
     let mut got = list.pairs().to_vec();
     got.sort_unstable();
     let mut want = brute_force_pairs(&b, &pts, list.range());

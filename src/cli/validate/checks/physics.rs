@@ -18,6 +18,7 @@
 //! t = 2500 … 12 500 (T_eff = 5·10⁻³) give predictions within 1–3 % of one another, all below the
 //! simulation: the excess is not the choice of snapshot.
 
+use crate::cli::CliError;
 use crate::geometry::{PeriodicBox, QLattice, Vec2};
 use crate::models::{BlockHessian, Potential, SoftDisks};
 use crate::modes::{Chain, Drive, ModePredictor, Solver, moduli};
@@ -29,11 +30,11 @@ use crate::scene::{
 use crate::cli::report::output_root;
 use crate::cli::validate::{Check, Level, Outcome};
 
-fn run(file: SceneFile, name: &str) -> Result<RunResults, String> {
-    let scene = file.check(name).map_err(|e| e.to_string())?;
+fn run(file: SceneFile, name: &str) -> Result<RunResults, CliError> {
+    let scene = file.check(name)?;
     // A comparison with a run that cannot be stationary would mean nothing: refused.
     if let Some(reason) = scene.stationarity().reason {
-        return Err(format!("{name}: {reason}"));
+        return Err(format!("{name}: {reason}").into());
     }
     let out = output_root()
         .join("validate")
@@ -41,7 +42,7 @@ fn run(file: SceneFile, name: &str) -> Result<RunResults, String> {
         .join(&scene.name);
     // A fresh run every time: no resuming from an earlier validation's checkpoint.
     let _ = std::fs::remove_dir_all(&out);
-    run_scene(&scene, &out, &mut |_, _| {}).map_err(|e| e.to_string())
+    Ok(run_scene(&scene, &out, &mut |_, _| {})?)
 }
 
 fn soft_disk_scene(tau: f64, t_eff: f64, side: f64, duration: f64) -> SceneFile {
@@ -85,7 +86,7 @@ fn soft_disk_scene_after(
 
 /// Largest |z| = |G_sim − G_modes|/SE over the shells, with the continuum value at the lowest
 /// shell in the detail.
-fn g_against_modes(res: &RunResults, what: &str) -> Result<Outcome, String> {
+fn g_against_modes(res: &RunResults, what: &str) -> Result<Outcome, CliError> {
     let g = res
         .curve(Observable::VelocityStructure)
         .ok_or("no G(q) in the run")?;
@@ -120,7 +121,7 @@ fn g_against_modes(res: &RunResults, what: &str) -> Result<Outcome, String> {
     })
 }
 
-fn soft_disks_tau(tau: f64) -> Result<Outcome, String> {
+fn soft_disks_tau(tau: f64) -> Result<Outcome, CliError> {
     let duration = (40.0 * tau).max(4000.0);
     let res = run(
         soft_disk_scene(tau, 5e-5, 30.0, duration),
@@ -129,34 +130,32 @@ fn soft_disks_tau(tau: f64) -> Result<Outcome, String> {
     g_against_modes(&res, &format!("286 soft disks, τ = {tau}, T_eff = 5e-5"))
 }
 
-fn soft_disks_tau2() -> Result<Outcome, String> {
+fn soft_disks_tau2() -> Result<Outcome, CliError> {
     soft_disks_tau(2.0)
 }
 
-fn soft_disks_tau20() -> Result<Outcome, String> {
+fn soft_disks_tau20() -> Result<Outcome, CliError> {
     soft_disks_tau(20.0)
 }
 
-fn soft_disks_tau200() -> Result<Outcome, String> {
+fn soft_disks_tau200() -> Result<Outcome, CliError> {
     soft_disks_tau(200.0)
 }
 
 /// ⟨|v|²⟩ of the run against the exact Euler–Maruyama mode sum
 /// `(v0²/2N) Σ_ν [1 + h(1 + sρ)/((2 − h)(1 − sρ)) − 2hρ/(1 − sρ)]`, `h = λ_ν dt/ζ`; the
 /// continuum value against ξ_T/a with both cut-offs in the detail.
-fn mean_square_velocity() -> Result<Outcome, String> {
+fn mean_square_velocity() -> Result<Outcome, CliError> {
     let tau = 20.0;
     let res = run(soft_disk_scene(tau, 5e-5, 30.0, 4000.0), "soft-disks.toml")?;
-    let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
-        .map_err(|e| e.to_string())?;
-    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
-    let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
+    let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
+    let h = disks.hessian(&p.positions)?;
     let (dt, v0) = (0.01, res.speed);
     let n = p.positions.len() as f64;
-    let drive = Drive::new(1.0, v0, tau).map_err(|e| e.to_string())?;
+    let drive = Drive::new(1.0, v0, tau)?;
     let exact = ModePredictor::new(drive, Chain::EulerMaruyama { dt }, Solver::Dense)
-        .and_then(|m| m.mean_square_velocity(&h))
-        .map_err(|e| e.to_string())?;
+        .and_then(|m| m.mean_square_velocity(&h))?;
     let (b, mu) = res
         .moduli
         .map_or((f64::NAN, f64::NAN), |m| (m.bulk, m.shear));
@@ -259,12 +258,11 @@ fn dense_moduli(h: &BlockHessian, b: &PeriodicBox, pos: &[Vec2], q_fit: f64) -> 
 
 /// B and μ of a 509-disk packing: the sparse D(q) of `moduli` against a direct dense double sum
 /// (to 1e-9), with the two fits reported.
-fn moduli_two_ways() -> Result<Outcome, String> {
-    let p = crate::dynamics::soft_disk_packing(40.0, 1.0, 0.3, 1.0, 17, 1e-12)
-        .map_err(|e| e.to_string())?;
-    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
-    let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
-    let m = moduli(&h, &p.domain, &p.positions, 1.5).map_err(|e| e.to_string())?;
+fn moduli_two_ways() -> Result<Outcome, CliError> {
+    let p = crate::dynamics::soft_disk_packing(40.0, 1.0, 0.3, 1.0, 17, 1e-12)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
+    let h = disks.hessian(&p.positions)?;
+    let m = moduli(&h, &p.domain, &p.positions, 1.5)?;
     let [bd, mud, b2, mu2] = dense_moduli(&h, &p.domain, &p.positions, 1.5);
     let paths = ((m.bulk - bd).abs() / m.bulk).max((m.shear - mud).abs() / m.shear);
     // The fit in λ weights the high-q shells more: its difference from the intercept fit is the
@@ -289,14 +287,12 @@ fn moduli_two_ways() -> Result<Outcome, String> {
 /// continuum value when B and μ move by their fit standard errors. (At finite τ the two differ by
 /// the spread of a plane wave over the modes; that is physics and is reported by the G(q)
 /// checks, not tested here.)
-fn continuum_low_q() -> Result<Outcome, String> {
-    let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)
-        .map_err(|e| e.to_string())?;
-    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|e| e.to_string())?;
-    let h = disks.hessian(&p.positions).map_err(|e| e.to_string())?;
-    let lattice = QLattice::new(&p.domain, 0.5).map_err(|e| e.to_string())?;
-    let low = crate::compare::low_q_first_order(&h, &p.domain, &p.positions, &lattice, 1.5)
-        .map_err(|e| e.to_string())?;
+fn continuum_low_q() -> Result<Outcome, CliError> {
+    let p = crate::dynamics::soft_disk_packing(30.0, 1.0, 0.3, 1.0, 21, 1e-12)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
+    let h = disks.hessian(&p.positions)?;
+    let lattice = QLattice::new(&p.domain, 0.5)?;
+    let low = crate::compare::low_q_first_order(&h, &p.domain, &p.positions, &lattice, 1.5)?;
     let m = &low.moduli;
     Ok(Outcome {
         measured: low.modes,
@@ -317,7 +313,7 @@ fn continuum_low_q() -> Result<Outcome, String> {
 
 /// SPV: simulated G(q) against the SPV's own normal modes (its exact Hessian), continuum with its
 /// own moduli reported beside.
-fn spv_against_modes() -> Result<Outcome, String> {
+fn spv_against_modes() -> Result<Outcome, CliError> {
     let text = r#"
 name = "validate-spv"
 seed = 8
@@ -338,7 +334,7 @@ velocity_structure = { q_max = 1.2, blocks = 20 }
 modes = true
 continuum = true
 "#;
-    let file = SceneFile::from_toml(text, "spv.toml").map_err(|e| e.to_string())?;
+    let file = SceneFile::from_toml(text, "spv.toml")?;
     let res = run(file, "spv.toml")?;
     let mut o = g_against_modes(&res, "300 SPV cells, p0 = 3.6, τ = 20, T_eff = 5e-5")?;
     if let Some(m) = res.moduli {
@@ -351,7 +347,7 @@ continuum = true
 
 /// The paper-scale comparison (`--full`): 3183 disks at T_eff = 0.005, τ = 20, 5·10⁴ time units
 /// after the paper's transient of 2500, whose last snapshot, relaxed, gives the modes.
-fn paper_soft_disks() -> Result<Outcome, String> {
+fn paper_soft_disks() -> Result<Outcome, CliError> {
     let res = run(
         soft_disk_scene_after(20.0, 0.005, 100.0, 2500.0, 50_000.0),
         "paper.toml",
@@ -420,7 +416,7 @@ mod tests {
     #[test]
     fn a_run_that_cannot_be_stationary_is_refused() {
         let file = super::soft_disk_scene_after(1e8, 5e-4, 12.0, 0.0, 50.0);
-        let e = super::run(file, "short.toml").unwrap_err();
+        let e = super::run(file, "short.toml").unwrap_err().to_string();
         assert!(
             e.contains("not stationary") && e.contains("5.000e-7"),
             "{e}"
