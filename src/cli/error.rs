@@ -91,11 +91,3 @@ impl From<&str> for CliError {
         Self::Result(message.to_string())
     }
 }
-
-impl From<CliError> for String {
-    /// The message, for a command whose functions still return `Result<_, String>` (the
-    /// bridge while they move to [`CliError`]).
-    fn from(e: CliError) -> Self {
-        e.to_string()
-    }
-}

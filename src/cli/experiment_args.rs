@@ -1,5 +1,6 @@
 //! The flags of `swirl experiment`.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 
 use crate::scene::{DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, PivFormat};
@@ -71,9 +72,9 @@ pub struct ExperimentArgs {
 }
 
 /// `--format`'s value.
-fn format_name(s: &str) -> Result<PivFormat, String> {
+fn format_name(s: &str) -> Result<PivFormat, CliError> {
     [PivFormat::Imagej, PivFormat::Pivlab, PivFormat::Openpiv]
         .into_iter()
         .find(|f| f.name() == s.to_lowercase())
-        .ok_or_else(|| format!("'{s}' is not one of imagej, pivlab, openpiv"))
+        .ok_or_else(|| CliError::Result(format!("'{s}' is not one of imagej, pivlab, openpiv")))
 }

@@ -100,7 +100,7 @@ pub(super) fn scene(
     a: &ExperimentArgs,
     file: &Path,
     modulus_ratio: f64,
-) -> Result<(String, PivScene), String> {
+) -> Result<(String, PivScene), CliError> {
     let stem = file
         .file_stem()
         .map_or("series".into(), |s| s.to_string_lossy().into_owned());
@@ -124,7 +124,7 @@ pub(super) fn scene(
     // The same checks, with the keys named, as a scene file gets.
     s.checked(&format!("{} (command line)", file.display()))
         .map(|s| (stem, s))
-        .map_err(|e| e.to_string())
+        .map_err(CliError::from)
 }
 
 /// The source of one series: a CSV file, or a folder of frames in `--format`.

@@ -7,6 +7,7 @@ mod packing;
 mod present;
 mod step_profile;
 
+use crate::cli::CliError;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -63,7 +64,7 @@ fn median_seconds(mut f: impl FnMut(), calls: usize, repeats: usize) -> f64 {
 
 /// Continuum quadrature: relative tolerance → max relative error over the 18 reference values →
 /// median time per evaluation.
-fn continuum(quick: bool) -> Result<Vec<TableRow>, String> {
+fn continuum(quick: bool) -> Result<Vec<TableRow>, CliError> {
     let cases = autocorrelation_cases()?;
     let tols: &[f64] = if quick {
         &[1e-6, 1e-10]
@@ -99,19 +100,18 @@ fn continuum(quick: bool) -> Result<Vec<TableRow>, String> {
 /// solves for G(q) at q ≤ 1, the exact sparse trace for ⟨|v|²⟩ and Hutchinson's stochastic
 /// trace with 64 probes. Error: the sparse G's max relative difference from the dense one; the
 /// stochastic trace's relative difference from the exact one, with its own standard error.
-fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
+fn modes(quick: bool) -> Result<Vec<TableRow>, CliError> {
     use crate::dynamics::soft_disk_packing;
     use crate::geometry::QLattice;
     use crate::models::{Potential, SoftDisks};
     use crate::modes::{Chain, Drive, ModePredictor, Solver, stochastic_mean_square_velocity};
-    let e = |x: &dyn std::fmt::Display| x.to_string();
     let sides: &[f64] = if quick {
         &[20.0]
     } else {
         &[20.0, 40.0, 56.0, 80.0, 100.0, 177.0]
     };
-    let act = Drive::new(1.0, 1.0, 20.0).map_err(|x| e(&x))?;
-    let predictor = |solver| ModePredictor::new(act, Chain::Continuous, solver).map_err(|x| e(&x));
+    let act = Drive::new(1.0, 1.0, 20.0)?;
+    let predictor = |solver| ModePredictor::new(act, Chain::Continuous, solver);
     let (sparse_path, dense_path) = (predictor(Solver::Sparse)?, predictor(Solver::Dense)?);
     let mut rows = Vec::new();
     let mut row = |knob: &str, n: usize, error: f64, standard_error: f64, seconds: f64| {
@@ -124,28 +124,28 @@ fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
         })
     };
     for &l in sides {
-        let p = soft_disk_packing(l, 1.0, 0.3, 1.0, 5, 1e-10).map_err(|x| e(&x))?;
+        let p = soft_disk_packing(l, 1.0, 0.3, 1.0, 5, 1e-10)?;
         let n = p.radii.len();
-        let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| e(&x))?;
-        let h = disks.hessian(&p.positions).map_err(|x| e(&x))?;
-        let lat = QLattice::new(&p.domain, 1.0).map_err(|x| e(&x))?;
-        let timed = |f: &mut dyn FnMut() -> Result<Vec<f64>, String>| {
+        let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
+        let h = disks.hessian(&p.positions)?;
+        let lat = QLattice::new(&p.domain, 1.0)?;
+        let timed = |f: &mut dyn FnMut() -> Result<Vec<f64>, CliError>| {
             let t0 = Instant::now();
             f().map(|v| (v, t0.elapsed().as_secs_f64()))
         };
         let (sparse, ts) = timed(&mut || {
             sparse_path
                 .structure(&h, &lat, &p.domain, &p.positions)
-                .map_err(|x| e(&x))
+                .map_err(CliError::from)
         })?;
         let (exact, tt) = timed(&mut || {
             sparse_path
                 .mean_square_velocity(&h)
                 .map(|v| vec![v])
-                .map_err(|x| e(&x))
+                .map_err(CliError::from)
         })?;
         let (est, th) = timed(&mut || {
-            let t = stochastic_mean_square_velocity(&h, &act, 64, 9).map_err(|x| e(&x))?;
+            let t = stochastic_mean_square_velocity(&h, &act, 64, 9)?;
             Ok(vec![t.value, t.standard_error])
         })?;
         let mut error = f64::NAN;
@@ -153,7 +153,7 @@ fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
             let (dense, td) = timed(&mut || {
                 dense_path
                     .structure(&h, &lat, &p.domain, &p.positions)
-                    .map_err(|x| e(&x))
+                    .map_err(CliError::from)
             })?;
             error = sparse
                 .iter()
@@ -179,16 +179,15 @@ fn modes(quick: bool) -> Result<Vec<TableRow>, String> {
 /// Statistics: standard error of G(q) at the lowest shell against the number of snapshots, for
 /// 286 soft disks at T_eff = 5e-4, τ = 20, a snapshot every time unit (time: simulated wall time
 /// to produce them); 10 blocks.
-fn statistics(quick: bool) -> Result<Vec<TableRow>, String> {
+fn statistics(quick: bool) -> Result<Vec<TableRow>, CliError> {
     use crate::analysis::{VelocityStructure, block_mean_se};
     use crate::dynamics::{Drive, Integrator, Scheme, State, soft_disk_packing};
     use crate::models::SoftDisks;
-    let e = |e: crate::dynamics::Error| e.to_string();
-    let p = soft_disk_packing(30.0, 1.0, 0.3, 1.0, 3, 1e-10).map_err(e)?;
+    let p = soft_disk_packing(30.0, 1.0, 0.3, 1.0, 3, 1e-10)?;
     let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| x.to_string())?;
     let drive = Drive::from_effective_temperature(1.0, 5e-4, 20.0).map_err(|e| e.to_string())?;
-    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 3).map_err(e)?;
-    let mut state = State::new(p.positions.clone(), 3).map_err(e)?;
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 3)?;
+    let mut state = State::new(p.positions.clone(), 3)?;
     let mut g = VelocityStructure::new(p.domain, 0.5).map_err(|x| x.to_string())?;
     let counts: &[usize] = if quick {
         &[100, 200]
@@ -200,14 +199,14 @@ fn statistics(quick: bool) -> Result<Vec<TableRow>, String> {
     let mut v = Vec::new();
     let t0 = Instant::now();
     for _ in 0..20_000 {
-        integ.step(&mut state, &mut disks).map_err(e)?;
+        integ.step(&mut state, &mut disks)?;
     }
     let mut rows = Vec::new();
     for k in 1..=total {
         for _ in 0..100 {
-            integ.step(&mut state, &mut disks).map_err(e)?;
+            integ.step(&mut state, &mut disks)?;
         }
-        integ.velocities(&mut disks, &state, &mut v).map_err(e)?;
+        integ.velocities(&mut disks, &state, &mut v)?;
         g.accumulate(&crate::analysis::Snapshot::new(&state.positions, &v))
             .map_err(|x| x.to_string())?;
         series.push(g.last().expect("accumulated")[0]);
@@ -259,7 +258,7 @@ struct Axes {
 }
 
 /// One picture of a table, a series per knob, on log–log axes.
-fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Result<(), String> {
+fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Result<(), CliError> {
     // Each knob once, in the order first seen (rows of different knobs interleave).
     let mut knobs: Vec<&str> = Vec::new();
     for r in rows {
@@ -297,7 +296,7 @@ fn plot_table(title: &str, rows: &[TableRow], axes: &Axes, path: &Path) -> Resul
         linear_y: false,
         linear_x: false,
     };
-    Ok(figure(&fig, path)?)
+    figure(&fig, path)
 }
 
 /// Runs the benchmark tables; `--quick` runs a smoke subset; `--numpy` only compares the dense
@@ -331,7 +330,7 @@ struct Section {
 }
 
 /// The continuum, modes and statistics tables.
-fn sections(quick: bool) -> Result<Vec<Section>, String> {
+fn sections(quick: bool) -> Result<Vec<Section>, CliError> {
     let err = |r: &TableRow| (r.error, r.standard_error);
     Ok(vec![
         Section {
@@ -386,7 +385,7 @@ fn sections(quick: bool) -> Result<Vec<Section>, String> {
 }
 
 /// Every table, printed and written to `runs/bench/` (Markdown, JSON, the pictures).
-fn all_tables(quick: bool) -> Result<(), String> {
+fn all_tables(quick: bool) -> Result<(), CliError> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let dir = output_root().join("bench");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -416,5 +415,5 @@ fn all_tables(quick: bool) -> Result<(), String> {
     let json = serde_json::json!({ "cores": cores, "integrators": settings, "tables": tables });
     write_atomic(&dir.join("bench.md"), md.as_bytes())
         .and_then(|_| write_atomic(&dir.join("bench.json"), json.to_string().as_bytes()))
-        .map_err(|e| format!("could not write the bench report: {e}"))
+        .map_err(|e| CliError::Result(format!("could not write the bench report: {e}")))
 }

@@ -1,5 +1,6 @@
 //! `swirl bench --numpy`: faer's dense eigendecomposition against numpy's `eigh`.
 
+use crate::cli::CliError;
 use std::time::Instant;
 
 use crate::cli::report::{output_root, write_atomic};
@@ -9,7 +10,7 @@ use crate::cli::report::{output_root, write_atomic};
 /// the same N = 3183 soft-disk packing (the paper's, box side 100, φ = 1), `repeats` times each,
 /// medians. numpy is only called as an outside program (`python3` with numpy installed), never
 /// a dependency. Writes `runs/bench/eigh.md`.
-pub(super) fn against_numpy(repeats: usize) -> Result<String, String> {
+pub(super) fn against_numpy(repeats: usize) -> Result<String, CliError> {
     use crate::dynamics::soft_disk_packing;
     use crate::models::{Potential, SoftDisks};
     use crate::modes::DenseModes;
@@ -49,7 +50,8 @@ pub(super) fn against_numpy(repeats: usize) -> Result<String, String> {
             "{} failed (is numpy installed? pip install numpy): {}",
             script.display(),
             String::from_utf8_lossy(&out.stderr).trim()
-        ));
+        )
+        .into());
     }
     let line = String::from_utf8_lossy(&out.stdout);
     let fields: Vec<f64> = line
@@ -63,10 +65,7 @@ pub(super) fn against_numpy(repeats: usize) -> Result<String, String> {
             )
         })?;
     let [numpy, lo, hi] = fields[..] else {
-        return Err(format!(
-            "unexpected output from {}: {line:?}",
-            script.display()
-        ));
+        return Err(format!("unexpected output from {}: {line:?}", script.display()).into());
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let md = format!(

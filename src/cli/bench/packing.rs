@@ -10,6 +10,7 @@
 //! * the measured value with its block standard error, which must agree with the chain (the
 //!   `z` column) and shows what statistics a run of the given length adds.
 
+use crate::cli::CliError;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -47,7 +48,7 @@ impl System {
         mut potential: Box<dyn Potential>,
         domain: PeriodicBox,
         positions: Vec<Vec2>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, CliError> {
         let h = potential.hessian(&positions).map_err(|e| e.to_string())?;
         let modes = DenseModes::new(&h).map_err(|e| e.to_string())?;
         // Just the lowest shell, |q| = 2π/L.
@@ -79,7 +80,7 @@ impl System {
     }
 
     /// `(⟨|v|²⟩, G(q_min))` of `chain` from the modes (length²/time²).
-    fn exact(&self, chain: Chain, drive: &Drive) -> Result<[f64; 2], String> {
+    fn exact(&self, chain: Chain, drive: &Drive) -> Result<[f64; 2], CliError> {
         let w = |l: f64| chain.velocity_variance(drive, l.max(0.0));
         let e = self.modes.eigenvalues();
         let mut mean = 0.0;
@@ -102,10 +103,9 @@ impl System {
 
 /// The packings: soft disks at φ = 1 with 30 % polydispersity (box side 20, or 10 when quick)
 /// and the paper's SPV cells (p0 = 3.6, 64 cells, or 36 when quick), both relaxed to 1e-12.
-fn systems(quick: bool) -> Result<Vec<System>, String> {
-    let e = |x: crate::dynamics::Error| x.to_string();
+fn systems(quick: bool) -> Result<Vec<System>, CliError> {
     let side = if quick { 10.0 } else { 20.0 };
-    let p = soft_disk_packing(side, 1.0, 0.3, 1.0, 5, 1e-12).map_err(e)?;
+    let p = soft_disk_packing(side, 1.0, 0.3, 1.0, 5, 1e-12)?;
     let disks =
         crate::models::SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| x.to_string())?;
     let mut out = vec![System::new(
@@ -115,9 +115,9 @@ fn systems(quick: bool) -> Result<Vec<System>, String> {
         p.positions,
     )?];
     if !quick {
-        let s = spv_periodic_packing(&SpvRecipe::paper(64), 5, 1e-12).map_err(e)?;
+        let s = spv_periodic_packing(&SpvRecipe::paper(64), 5, 1e-12)?;
         let domain = s.domain.ok_or("the periodic SPV packing has no box")?;
-        let spv = s.potential(PaperBoundary::default()).map_err(e)?;
+        let spv = s.potential(PaperBoundary::default())?;
         out.push(System::new("SPV", Box::new(spv), domain, s.positions)?);
     }
     Ok(out)
@@ -185,7 +185,7 @@ fn time_steps(quick: bool, bound: f64) -> Vec<f64> {
 }
 
 /// Every setting of the table.
-pub(super) fn settings(quick: bool) -> Result<Vec<Setting>, String> {
+pub(super) fn settings(quick: bool) -> Result<Vec<Setting>, CliError> {
     let taus: &[f64] = if quick { &[20.0] } else { &[2.0, 20.0, 200.0] };
     let mut rows = Vec::new();
     for mut system in systems(quick)? {
@@ -259,14 +259,13 @@ struct Run {
 impl Run {
     /// `⟨|v|²⟩` and `G(q_min)` with their standard errors, and the wall seconds of the measured
     /// part, from a run started at the relaxed packing.
-    fn measure(&self, system: &mut System) -> Result<([(f64, f64); 2], f64), String> {
-        let e = |x: crate::dynamics::Error| x.to_string();
-        let mut integ = Integrator::new(self.drive, self.dt, self.scheme, 17).map_err(e)?;
-        let mut state = State::new(system.positions.clone(), 17).map_err(e)?;
+    fn measure(&self, system: &mut System) -> Result<([(f64, f64); 2], f64), CliError> {
+        let mut integ = Integrator::new(self.drive, self.dt, self.scheme, 17)?;
+        let mut state = State::new(system.positions.clone(), 17)?;
         let potential = system.potential.as_mut();
         let steps = |t: f64| (t / self.dt).ceil() as u64;
         for _ in 0..steps(self.burn) {
-            integ.step(&mut state, potential).map_err(e)?;
+            integ.step(&mut state, potential)?;
         }
         let every = steps(SNAPSHOT).max(1);
         let mut g = VelocityStructure::new(system.domain, system.lattice.shells()[0].q * 1.001)
@@ -274,9 +273,9 @@ impl Run {
         let (mut v2, mut gq, mut v) = (Vec::new(), Vec::new(), Vec::new());
         let t0 = Instant::now();
         for k in 1..=steps(self.duration) {
-            integ.step(&mut state, potential).map_err(e)?;
+            integ.step(&mut state, potential)?;
             if k % every == 0 {
-                integ.velocities(potential, &state, &mut v).map_err(e)?;
+                integ.velocities(potential, &state, &mut v)?;
                 v2.push(v.iter().map(|u| u.norm_squared()).sum::<f64>() / v.len() as f64);
                 g.accumulate(&Snapshot::new(&state.positions, &v))
                     .map_err(|x| x.to_string())?;

@@ -2,6 +2,7 @@
 //! which setting reaches 1 % and 0.1 % fastest, the Pareto front, and one log–log picture per
 //! observable of error against wall time per simulated time unit.
 
+use crate::cli::CliError;
 use std::path::Path;
 
 use super::packing::{Compared, Setting};
@@ -169,7 +170,10 @@ fn group_table(g: &[&Setting]) -> String {
 }
 
 /// One picture per group and observable; returns the file names.
-pub(super) fn integrator_figures(settings: &[Setting], dir: &Path) -> Result<Vec<String>, String> {
+pub(super) fn integrator_figures(
+    settings: &[Setting],
+    dir: &Path,
+) -> Result<Vec<String>, CliError> {
     let mut names = Vec::new();
     for g in groups(settings) {
         for obs in Quantity::ALL {

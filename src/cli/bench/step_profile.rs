@@ -4,6 +4,7 @@
 //! them), the rotational noise, and the rest of the integration (headings, position update,
 //! checks), each timed on its own from the public calls, as µs per step and ns per particle-step.
 
+use crate::cli::CliError;
 use std::time::Instant;
 
 use rand_distr::{Distribution, StandardNormal};
@@ -21,10 +22,10 @@ struct Phase {
 
 /// Median over `repeats` of the time per call of `f` (`calls` calls per timing).
 fn per_call(
-    mut f: impl FnMut() -> Result<(), String>,
+    mut f: impl FnMut() -> Result<(), CliError>,
     calls: usize,
     repeats: usize,
-) -> Result<f64, String> {
+) -> Result<f64, CliError> {
     let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {
         let t0 = Instant::now();
@@ -38,26 +39,21 @@ fn per_call(
 }
 
 /// The Markdown section: the table and the ns per particle-step of the whole step.
-pub(super) fn soft_disks(quick: bool) -> Result<String, String> {
-    let e = |x: &dyn std::fmt::Display| x.to_string();
+pub(super) fn soft_disks(quick: bool) -> Result<String, CliError> {
     let side = if quick { 40.0 } else { 100.0 };
-    let p = soft_disk_packing(side, 1.0, 0.3, 1.0, 1, 1e-8).map_err(|x| e(&x))?;
+    let p = soft_disk_packing(side, 1.0, 0.3, 1.0, 1, 1e-8)?;
     let n = p.radii.len();
-    let drive = Drive::from_effective_temperature(1.0, 0.005, 20.0).map_err(|x| e(&x))?;
-    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0).map_err(|x| e(&x))?;
-    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 1).map_err(|x| e(&x))?;
-    let mut state = State::new(p.positions.clone(), 1).map_err(|x| e(&x))?;
+    let drive = Drive::from_effective_temperature(1.0, 0.005, 20.0)?;
+    let mut disks = SoftDisks::new(p.domain, p.radii.clone(), 1.0)?;
+    let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 1)?;
+    let mut state = State::new(p.positions.clone(), 1)?;
     let (calls, repeats) = if quick { (50, 5) } else { (1000, 9) };
     // Past the start, so the list has been rebuilt on moving disks.
     for _ in 0..2000 {
-        integ.step(&mut state, &mut disks).map_err(|x| e(&x))?;
+        integ.step(&mut state, &mut disks)?;
     }
     let builds0 = disks.list_builds();
-    let step = per_call(
-        || integ.step(&mut state, &mut disks).map_err(|x| e(&x)),
-        calls,
-        repeats,
-    )?;
+    let step = per_call(|| Ok(integ.step(&mut state, &mut disks)?), calls, repeats)?;
     let stepped = (calls * repeats) as f64;
     let rebuild_share = (disks.list_builds() - builds0) as f64 / stepped;
     let mut f = vec![Vec2::zeros(); n];
@@ -65,15 +61,15 @@ pub(super) fn soft_disks(quick: bool) -> Result<String, String> {
         || {
             disks
                 .forces_only(&state.positions, &mut f)
-                .map_err(|x| e(&x))
+                .map_err(CliError::from)
         },
         calls,
         repeats,
     )?;
     let max = p.radii.iter().cloned().fold(0.0, f64::max);
-    let mut list = NeighbourList::new(2.0 * max, SKIN_FRACTION).map_err(|x| e(&x))?;
+    let mut list = NeighbourList::new(2.0 * max, SKIN_FRACTION)?;
     let rebuild = per_call(
-        || list.rebuild(&p.domain, &state.positions).map_err(|x| e(&x)),
+        || Ok(list.rebuild(&p.domain, &state.positions)?),
         calls.div_ceil(10),
         repeats,
     )?;
@@ -85,10 +81,10 @@ pub(super) fn soft_disks(quick: bool) -> Result<String, String> {
         calls,
         repeats,
     )?;
-    let mut free = Free::new(n).map_err(|x| e(&x))?;
+    let mut free = Free::new(n)?;
     let mut free_state = state.clone();
     let free_step = per_call(
-        || integ.step(&mut free_state, &mut free).map_err(|x| e(&x)),
+        || Ok(integ.step(&mut free_state, &mut free)?),
         calls,
         repeats,
     )?;
