@@ -73,6 +73,19 @@ pub struct ModelFile {
     pub relax_tolerance: Option<f64>,
 }
 
+impl ModelFile {
+    /// The paper's soft disks (φ = 1, polydispersity 0.3, k = 1, each a default) in a square
+    /// box of side `box_side` (length), relaxed to a force tolerance `relax_tolerance` (force).
+    pub fn soft_disks(box_side: f64, relax_tolerance: f64) -> Self {
+        Self {
+            kind: ModelKind::SoftDisks,
+            box_side: Some(box_side),
+            relax_tolerance: Some(relax_tolerance),
+            ..Self::default()
+        }
+    }
+}
+
 /// `model.kind`.
 #[derive(Debug, Deserialize, Serialize, Clone, Copy, Default, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]

@@ -12,8 +12,8 @@ use super::report::{PAPER_BULK, PAPER_SHEAR, Row, Section, Tolerance, Value};
 use super::{Scale, Writer};
 use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
 use crate::scene::{
-    Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults, Scene,
-    SceneFile, StructureSettings, run_scene,
+    Dynamics, ModelFile, Observable, Prediction, Predictions, RunResults, Scene, SceneFile,
+    StructureSettings, run_scene,
 };
 
 /// The persistence times of the figure.
@@ -33,12 +33,7 @@ pub(super) fn scene(scale: Scale, tau: f64, t_eff: f64) -> SceneFile {
         Scale::Quick => (30.0, 250.0, (10.0 * tau).max(2000.0), 2.0),
         Scale::Paper => (100.0, 2500.0, 5e4, 50.0),
     };
-    let model = ModelFile {
-        kind: ModelKind::SoftDisks,
-        box_side: Some(side),
-        relax_tolerance: Some(1e-12),
-        ..ModelFile::default()
-    };
+    let model = ModelFile::soft_disks(side, 1e-12);
     let dynamics = Dynamics {
         effective_temperature: Some(t_eff),
         transient,

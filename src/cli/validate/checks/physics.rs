@@ -23,7 +23,7 @@ use crate::geometry::{PeriodicBox, QLattice, Vec2};
 use crate::models::{BlockHessian, Potential, SoftDisks};
 use crate::modes::{Chain, Drive, ModePredictor, Solver, moduli};
 use crate::scene::{
-    Dynamics, ModelFile, ModelKind, Observable, Prediction, Predictions, RunResults, SceneFile,
+    Dynamics, ModelFile, Observable, Prediction, Predictions, RunResults, SceneFile,
     StructureSettings, run_scene,
 };
 
@@ -58,12 +58,7 @@ fn soft_disk_scene_after(
     transient: f64,
     duration: f64,
 ) -> SceneFile {
-    let model = ModelFile {
-        kind: ModelKind::SoftDisks,
-        box_side: Some(side),
-        relax_tolerance: Some(1e-12),
-        ..ModelFile::default()
-    };
+    let model = ModelFile::soft_disks(side, 1e-12);
     let dynamics = Dynamics {
         effective_temperature: Some(t_eff),
         transient,
