@@ -45,6 +45,16 @@ pub struct UnitNames {
     pub time: String,
 }
 
+impl From<&swirl_analysis::Units> for UnitNames {
+    /// The names of a PIV series' units.
+    fn from(u: &swirl_analysis::Units) -> Self {
+        Self {
+            length: u.length.clone(),
+            time: u.time.clone(),
+        }
+    }
+}
+
 /// `[population]`: SAMoS's division and extrusion at confluence (physics §1), every key but the
 /// two rates defaulting to [`swirl_dynamics::DivisionRules::new`]'s.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]

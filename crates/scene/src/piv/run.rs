@@ -61,10 +61,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         scene: scene.clone(),
         frames: series.frames().len(),
         masked: series.masked_count(),
-        units: UnitNames {
-            length: units.length.clone(),
-            time: units.time.clone(),
-        },
+        units: UnitNames::from(&units),
         grid_spacing: first.spacing(),
         grid_points: [first.shape().0, first.shape().1],
         cell_size: match f.cell_size {
