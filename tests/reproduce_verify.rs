@@ -47,10 +47,15 @@ fn the_committed_fig3d_verifies_and_a_changed_digit_does_not() {
     let dir = fig3d_copy("digit");
     let (code, err) = verify(&dir);
     assert_eq!(code, 0, "{err}");
-    assert!(
-        err.contains("fig3d: 33 rows and every panel as committed"),
-        "{err}"
-    );
+    // The count of rows is the committed report's own, read independently of swirl.
+    let committed: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("figures/fig3d/report.json")).unwrap(),
+    )
+    .unwrap();
+    let rows = committed["sections"][0]["rows"].as_array().unwrap().len();
+    assert!(rows > 0);
+    let said = format!("fig3d: {rows} rows and every panel as committed");
+    assert!(err.contains(&said), "{err}");
     // One digit of the panel's CSV changed (the last digit of its last line's first number).
     let csv = dir.join("figures/fig3d/fig3d.csv");
     let text = std::fs::read_to_string(&csv).unwrap();

@@ -16,16 +16,16 @@ pub struct Curve {
     /// Axis labels with units.
     pub y_label: String,
     /// Abscissae.
-    #[serde(deserialize_with = "crate::nonfinite::vec")]
+    #[serde(with = "crate::nonfinite::vec")]
     pub x: Vec<f64>,
     /// Measured values.
-    #[serde(deserialize_with = "crate::nonfinite::vec")]
+    #[serde(with = "crate::nonfinite::vec")]
     pub y: Vec<f64>,
     /// Their standard errors (zero where not estimated, NaN where they cannot be).
-    #[serde(deserialize_with = "crate::nonfinite::vec")]
+    #[serde(with = "crate::nonfinite::vec")]
     pub se: Vec<f64>,
     /// Further measured columns `(header, values at x)`, e.g. counts and normalised forms.
-    #[serde(deserialize_with = "crate::nonfinite::columns")]
+    #[serde(with = "crate::nonfinite::columns")]
     pub columns: Vec<(String, Vec<f64>)>,
     /// What each column means and its units, and how it was measured: the CSV's `# ` header
     /// lines.
@@ -270,16 +270,16 @@ impl Prediction {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FittedModuli {
     /// Bulk modulus `B`.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub bulk: f64,
     /// Its standard error.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub bulk_se: f64,
     /// Shear modulus `μ`.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub shear: f64,
     /// Its standard error.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub shear_se: f64,
 }
 
@@ -298,10 +298,10 @@ impl From<swirl_modes::Moduli> for FittedModuli {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ContinuumMeanSquareVelocity {
     /// With `q_m = 2π/a` (the paper's).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub paper_cutoff: f64,
     /// With `q_m = 2√π/a` (one mode per cell and component).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub mode_count_cutoff: f64,
 }
 
@@ -309,7 +309,7 @@ pub struct ContinuumMeanSquareVelocity {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AlphaRelaxation {
     /// `τ_α`, or the longest lag measured when `F_s` never fell that far.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub value: f64,
     /// Whether `F_s` fell below `0.5` (`false`: `τ_α` is at least `value`).
     pub reached: bool,
@@ -323,10 +323,10 @@ pub struct AlphaRelaxation {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WaveVectors {
     /// The wave number asked for (1/length): the shell's centre.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub q: f64,
     /// Mean `|q|` of the vectors used (1/length).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub mean_q: f64,
     /// Width of the lattice shell (1/length; `None` in the open plane, where the vectors are
     /// `vectors` directions at exactly `|q| = q`).
@@ -350,7 +350,7 @@ pub struct Stationarity {
     /// Whether the measured part lasts long enough.
     pub stationary: bool,
     /// Duration after the transient in units of `τ`.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub persistence_times: f64,
     /// The slowest mode's relaxation time `ζ/λ_min` (time units), when the dense modes of the
     /// relaxed packing were computed.
@@ -441,7 +441,7 @@ pub struct PopulationReport {
     pub final_cells: usize,
     /// Mean number of cells over the first and the second half of the snapshots: equal within
     /// their fluctuations when the density is steady.
-    #[serde(deserialize_with = "crate::nonfinite::pair")]
+    #[serde(with = "crate::nonfinite::pair")]
     pub mean_cells_halves: [f64; 2],
     /// Tracers (never divide nor die; the time correlations are theirs).
     pub tracers: usize,
@@ -452,18 +452,18 @@ pub struct PopulationReport {
     /// Extrusions that happened.
     pub deaths: u64,
     /// Mean coordination `⟨z⟩` of the cells given a chance to divide.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub mean_coordination: f64,
     /// Measured division rate per cell (1/time): divisions over cell-time at risk.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub division_rate: f64,
     /// The rule's expectation `⟨d(1 − z_i/z_max)⟩` over the same chances (1/time), and the
     /// binomial standard error of the measured rate.
-    #[serde(deserialize_with = "crate::nonfinite::pair")]
+    #[serde(with = "crate::nonfinite::pair")]
     pub division_rate_rule: [f64; 2],
     /// Measured extrusion rate per cell (1/time), and the binomial standard error about the set
     /// rate `a`.
-    #[serde(deserialize_with = "crate::nonfinite::pair")]
+    #[serde(with = "crate::nonfinite::pair")]
     pub death_rate: [f64; 2],
 }
 
@@ -510,24 +510,24 @@ pub struct RunResults {
     /// Number of particles (cells, plus boundary particles of an open sheet).
     pub particles: usize,
     /// Self-propulsion speed `v0` used.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub speed: f64,
     /// Effective temperature `ζ v0² τ/2`.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub effective_temperature: f64,
     /// Max |F| and energy of the initial minimum.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub initial_max_force: f64,
     /// Energy of the initial minimum.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub initial_energy: f64,
     /// `B`, `μ` and their standard errors, when asked for.
     pub moduli: Option<FittedModuli>,
     /// Measured `⟨|v|²⟩` over all snapshots.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub mean_square_velocity: f64,
     /// Its standard error (block averaging in 20 blocks of snapshots, or fewer if short).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub mean_square_velocity_se: f64,
     /// The mode sum `⟨|v|²⟩` of the chain the run integrates (exact Euler–Maruyama, Heun up to
     /// 2500 cells, else continuous time), when the modes were asked for (up to 20 000 cells:
@@ -541,10 +541,10 @@ pub struct RunResults {
     pub snapshots: u64,
     /// Time of the first snapshot analysed (time units from step 0, so the transient included;
     /// the trajectory's `Time` has the same origin).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub first_snapshot_time: f64,
     /// Time between snapshots (time units): the unit step of every lag.
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub snapshot_interval: f64,
     /// Whether the measured part was long enough to be stationary.
     pub stationarity: Stationarity,
@@ -569,8 +569,9 @@ pub struct RunResults {
 impl RunResults {
     /// A finished run read back from its `results.json` at `path`: the scene in it is checked
     /// again ([`SceneFile::check`](crate::SceneFile::check)), every finite number comes back to
-    /// the bit, a non-finite one (written `null`) as NaN, and the stage times (kept out of the
-    /// file) are empty. The file is read whole: at most [`Self::MAX_FILE_BYTES`].
+    /// the bit, NaN (written `null`) as NaN and an infinity (written `"inf"`) as itself, and the
+    /// stage times (kept out of the file) are empty. The file is read whole: at most
+    /// [`Self::MAX_FILE_BYTES`].
     pub fn read(path: &std::path::Path) -> Result<Self, SceneError> {
         let io = |message: String| SceneError::Io {
             path: path.display().to_string(),

@@ -25,10 +25,10 @@ const TRAP_SAMPLES: usize = 512;
 pub struct BiasEstimate {
     /// Relative bias of `⟨|v|²⟩` at the scene's `dt` (signed for the modes, a magnitude for
     /// the trap bound).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub relative_bias: f64,
     /// The time step at which the same estimate is half as large (time units).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub halving_dt: f64,
 }
 
@@ -38,10 +38,10 @@ pub struct TimeStepCost {
     /// The integrator.
     pub integrator: IntegratorKind,
     /// The time step (time units).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub dt: f64,
     /// The bound on the Hessian's largest eigenvalue used by the trap bound (force/length).
-    #[serde(deserialize_with = "crate::nonfinite::f64")]
+    #[serde(with = "crate::nonfinite::f64")]
     pub lambda_max_bound: f64,
     /// The largest per-mode bias over stiffnesses up to `lambda_max_bound`.
     pub trap_bound: BiasEstimate,

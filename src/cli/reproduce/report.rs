@@ -224,6 +224,10 @@ pub(crate) fn value_text(v: Value) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
+    if !se.is_finite() || se < 0.0 {
+        // An SE that could not be estimated is not an exact value: say so.
+        return format!("{} (SE unknown)", value_text(Value::new(x, 0.0)));
+    }
     let scientific = x != 0.0 && !(1e-3..1e5).contains(&x.abs());
     let exp = if scientific {
         x.abs().log10().floor() as i32
@@ -293,7 +297,8 @@ mod tests {
     use super::*;
 
     /// Values written by hand the way a paper prints them: the SE to two significant digits,
-    /// the value to the same decimal, no `± 0.0000` for an exact value.
+    /// the value to the same decimal, no `± 0.0000` for an exact value, and an SE that
+    /// could not be estimated said as unknown.
     #[test]
     fn values_print_with_their_errors_to_two_significant_digits() {
         let t = |v, se| value_text(Value::new(v, se));
@@ -306,6 +311,8 @@ mod tests {
         assert_eq!(t(3.957e-5, 0.0), "3.957e-5");
         assert_eq!(t(1234.6, 56.0), "1235 ± 56");
         assert_eq!(t(0.0, 0.0), "0.000");
+        assert_eq!(t(0.0579, f64::NAN), "0.05790 (SE unknown)");
+        assert_eq!(t(5.63e-6, f64::INFINITY), "5.630e-6 (SE unknown)");
     }
 
     /// A prediction that agrees, and the same prediction with a planted 5 % error: the verdict
