@@ -1117,6 +1117,30 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "displacement_integrand",
+            vec![Box::new(|| {
+                co::displacement_integrand(NAN, 1.0, 1.0, 1.0).is_nan()
+            })],
+        ),
+        // Lags inside the first frame interval, and an interval that is no time, are refused.
+        (
+            "velocity_autocorrelation_of",
+            vec![
+                Box::new(|| {
+                    let d = co::FrameVelocity::Displacement { interval: 1.0 };
+                    err(co::velocity_autocorrelation_of(&elastic(), 0.5, d, 1e-10))
+                }),
+                Box::new(|| {
+                    let d = co::FrameVelocity::Displacement { interval: NAN };
+                    err(co::velocity_autocorrelation_of(&elastic(), 1.0, d, 1e-10))
+                }),
+                Box::new(|| {
+                    let d = co::FrameVelocity::Displacement { interval: -1.0 };
+                    err(co::velocity_autocorrelation_of(&elastic(), 0.0, d, 1e-10))
+                }),
+            ],
+        ),
+        (
             "integrate",
             vec![
                 Box::new(|| err(co::quadrature::integrate(|x| x, &[0.0], 1e-9, 1e-9, 100))),
@@ -1263,6 +1287,20 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
                 err(co::window::WindowPower::new(
                     co::window::Window::new([1.0, 1.0]).unwrap(),
                     NAN,
+                ))
+            })],
+        ),
+        (
+            "windowed_autocorrelation_of",
+            vec![Box::new(|| {
+                let w = co::window::Window::new([1.0, 1.0]).unwrap();
+                let w = co::window::WindowPower::new(w, 6.3).unwrap();
+                let d = co::FrameVelocity::Displacement { interval: 2.0 };
+                err(co::window::windowed_autocorrelation_of(
+                    &elastic(),
+                    &w,
+                    (1.0, d),
+                    1e-8,
                 ))
             })],
         ),

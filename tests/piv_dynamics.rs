@@ -5,8 +5,11 @@
 //! `x_{k+1} = A x_k + ε`, `A = e^{DΔt}` and `Cov ε = Σ − AΣAᵀ`). Its velocity
 //! `v = −Mq²u/ζ + v0 n`, kept on the disk `|q| ≤ q_m` and multiplied by a top-hat window's
 //! `W(q) = sinc(q_x w/2) sinc(q_y w/2)`, is read at the PIV grid points: the field of the model
-//! exactly, aliases included. The fit's model is the continuum's quadrature weighted by the
-//! window's angular mean power: an independent path to the same numbers. (Averaging a field on
+//! exactly, aliases included; or, as PIV measures it, the displacement to the next frame over
+//! the interval, `(u(t + Δ) − u(t))/Δ`, from the same exact states. The fit's model is the
+//! continuum's quadrature weighted by the window's angular mean power (for displacements, each
+//! mode's exponentials averaged over the interval in closed form): an independent path to the
+//! same numbers. (Averaging a field on
 //! a 4× finer grid over windows in real space instead gives τ 22 % low: the discrete window
 //! passes twice sinc²'s power near the fine grid's Nyquist, where the velocity still holds much
 //! of its variance, so τ is sensitive to the cell-scale content of a field.)
@@ -17,9 +20,9 @@ use rand_pcg::Pcg64;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
 use swirl_analysis::{FieldSeries, VelocityField};
-use swirl_continuum::Cutoff;
 use swirl_continuum::fits::{FitOptions, jackknife};
 use swirl_continuum::window::{Window, fit_windowed_persistence_time};
+use swirl_continuum::{Cutoff, FrameVelocity};
 use swirl_geometry::Vec2;
 
 /// Fine points per PIV grid spacing; the coarse grid is `N × N` of spacing 1.
@@ -105,9 +108,23 @@ impl Branch {
     }
 }
 
+/// What a frame's vectors are: the velocity `v = u̇` at the frame's instant, or the
+/// displacement to the next frame over the interval, `(u(t + Δ) − u(t))/Δ` (PIV's).
+#[derive(Clone, Copy, PartialEq)]
+enum Vectors {
+    Instantaneous,
+    Displacement,
+}
+
 /// `frames` PIV fields `dt` apart of the continuum with `(B+μ, μ)`, `ζ = 1`, persistence `tau`,
-/// seen through windows of side 2 (50 % overlap) and read at the grid points.
-fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> FieldSeries {
+/// seen through windows of side 2 (50 % overlap) and read at the grid points, as `vectors`.
+fn series(
+    moduli: [f64; 2],
+    (tau, dt): (f64, f64),
+    frames: usize,
+    seed: u64,
+    vectors: Vectors,
+) -> FieldSeries {
     let n = N * FINE;
     let delta = 1.0 / FINE as f64;
     let mut rng = Pcg64::seed_from_u64(seed);
@@ -169,8 +186,12 @@ fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> Fiel
         })
         .collect();
     let mut out = Vec::with_capacity(frames);
-    for f in 0..frames {
+    // A displacement needs the state one interval on: one state more than frames.
+    let states = frames + usize::from(vectors == Vectors::Displacement);
+    let mut previous = state.clone();
+    for f in 0..states {
         if f > 0 {
+            previous.clone_from(&state);
             let (e1, e2) = (white(&mut rng, &mut planner), white(&mut rng, &mut planner));
             for (k, m) in modes.iter().enumerate() {
                 let Some((_, b)) = m else { continue };
@@ -184,15 +205,20 @@ fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> Fiel
                 }
             }
         }
-        // v = −γ u + v0 n per branch, back on the grid.
+        if vectors == Vectors::Displacement && f == 0 {
+            continue;
+        }
+        // v = −γ u + v0 n per branch (or (u − u_previous)/Δ), back on the grid.
         let (mut vx, mut vy) = (
             vec![Complex64::new(0.0, 0.0); n * n],
             vec![Complex64::new(0.0, 0.0); n * n],
         );
         for (k, m) in modes.iter().enumerate() {
             let Some((u, b)) = m else { continue };
-            let v: [Complex64; 2] =
-                std::array::from_fn(|j| -state[k][j][0] * b[j].gamma + state[k][j][1]);
+            let v: [Complex64; 2] = std::array::from_fn(|j| match vectors {
+                Vectors::Instantaneous => -state[k][j][0] * b[j].gamma + state[k][j][1],
+                Vectors::Displacement => (state[k][j][0] - previous[k][j][0]) / dt,
+            });
             vx[k] = v[0] * u.x - v[1] * u.y;
             vy[k] = v[0] * u.y + v[1] * u.x;
         }
@@ -212,64 +238,113 @@ fn series(moduli: [f64; 2], tau: f64, dt: f64, frames: usize, seed: u64) -> Fiel
     FieldSeries::new(out, dt).unwrap()
 }
 
-#[test]
-fn the_windowed_tau_fit_covers_the_persistence_time_of_continuum_dynamics() {
-    // μ = 1, (B+μ)/μ = 3.585 (the paper's soft disks), τ = 4, ζ = 1: ξ_T = 2 grid spacings,
-    // in a periodic box of 64: the continuum's integral over q stands for the box's modes to
-    // about 1 % of C(t)/C(0) (in a box of 32 with ξ_T = 4.5, few modes lie below 1/ξ_L and the
-    // integral's slow part is 4× the lattice's). Frames every τ/4, lags to 6τ, blocks of 12τ.
-    let (tau, ratio, dt, frames, blocks, max_lag, seeds) = (4.0, 3.585, 1.0, 400, 8, 25, 20);
-    let xi = f64::sqrt(tau);
-    // The modes end at q_m = 2π/a = 2π: a = 1 with the paper's cut-off.
-    let opts = FitOptions {
-        modulus_ratio: ratio,
+/// The windowed τ fit of one series at the true `ξ_T`, its interval from the jackknife over
+/// `blocks` blocks of time origins, lags to `max_lag` frames.
+fn fit_tau(
+    s: &FieldSeries,
+    (xi, opts): (f64, &FitOptions),
+    (blocks, max_lag): (usize, usize),
+) -> swirl_continuum::fits::Fit {
+    let window = Window::from_overlap([1.0, 1.0], 0.5).unwrap();
+    let auto = s.velocity_autocorrelation(max_lag, blocks).unwrap();
+    let sigma: Vec<f64> = auto
+        .standard_error
+        .iter()
+        .map(|e| (e / auto.value[0]).max(1e-12))
+        .collect();
+    let fit_of = |norm: &[f64]| {
+        fit_windowed_persistence_time((&auto.lag, norm, Some(&sigma)), xi, opts, &window)
+            .unwrap()
+            .persistence_time
+    };
+    let fit = fit_of(&auto.normalised());
+    let samples: Vec<f64> = s
+        .autocorrelation_leave_one_block_out(max_lag, blocks)
+        .unwrap()
+        .iter()
+        .map(|c| fit_of(&c.iter().map(|v| v / c[0]).collect::<Vec<f64>>()).value)
+        .collect();
+    jackknife(&fit, &samples, 0.95).unwrap()
+}
+
+// μ = 1, (B+μ)/μ = 3.585 (the paper's soft disks), τ = 4, ζ = 1: ξ_T = 2 grid spacings, in a
+// periodic box of 64: the continuum's integral over q stands for the box's modes to about 1 %
+// of C(t)/C(0) (in a box of 32 with ξ_T = 4.5, few modes lie below 1/ξ_L and the integral's
+// slow part is 4× the lattice's). Frames every τ/4, lags to 6τ, blocks of 12τ.
+const TAU: f64 = 4.0;
+const RATIO: f64 = 3.585;
+const DT: f64 = 1.0;
+const FRAMES: usize = 400;
+const BLOCKS: usize = 8;
+const MAX_LAG: usize = 25;
+const SEEDS: u64 = 20;
+
+/// The fit's options: the modes end at `q_m = 2π/a = 2π` (`a = 1`, the paper's cut-off), and
+/// the vectors are taken as `velocity`.
+fn options(velocity: FrameVelocity) -> FitOptions {
+    FitOptions {
+        modulus_ratio: RATIO,
         cell_size: 2.0 / FINE as f64,
         cutoff: Cutoff::Paper,
+        velocity,
         ..FitOptions::default()
-    };
-    let window = Window::from_overlap([1.0, 1.0], 0.5).unwrap();
-    let (mut covered, mut values) = (0, Vec::new());
-    for seed in 0..seeds {
-        let s = series([ratio, 1.0], tau, dt, frames, 77 + seed);
-        let auto = s.velocity_autocorrelation(max_lag, blocks).unwrap();
-        let sigma: Vec<f64> = auto
-            .standard_error
-            .iter()
-            .map(|e| (e / auto.value[0]).max(1e-12))
-            .collect();
-        let norm = auto.normalised();
-        let fit =
-            fit_windowed_persistence_time((&auto.lag, &norm, Some(&sigma)), xi, &opts, &window)
-                .unwrap();
-        let samples: Vec<f64> = s
-            .autocorrelation_leave_one_block_out(max_lag, blocks)
-            .unwrap()
-            .iter()
-            .map(|c| {
-                let norm: Vec<f64> = c.iter().map(|v| v / c[0]).collect();
-                fit_windowed_persistence_time((&auto.lag, &norm, Some(&sigma)), xi, &opts, &window)
-                    .unwrap()
-                    .persistence_time
-                    .value
-            })
-            .collect();
-        let t = jackknife(&fit.persistence_time, &samples, 0.95).unwrap();
-        covered += usize::from(t.interval[0] <= tau && tau <= t.interval[1]);
-        values.push(t.value);
+    }
+}
+
+/// `(intervals holding τ, mean τ)` over the `seeds`, each series made as `vectors` and fitted
+/// taking them as `velocity`.
+fn coverage(vectors: Vectors, velocity: FrameVelocity, seeds: std::ops::Range<u64>) -> (u64, f64) {
+    let xi = f64::sqrt(TAU);
+    let (mut covered, mut sum) = (0, 0.0);
+    let n = seeds.end - seeds.start;
+    for seed in seeds {
+        let s = series([RATIO, 1.0], (TAU, DT), FRAMES, seed, vectors);
+        let t = fit_tau(&s, (xi, &options(velocity)), (BLOCKS, MAX_LAG));
+        covered += u64::from(t.interval[0] <= TAU && TAU <= t.interval[1]);
+        sum += t.value;
         println!(
-            "seed {seed}: τ = {:.3} ± {:.3} [{:.3}, {:.3}] (curvature ± {:.3})",
-            t.value,
-            t.standard_error,
-            t.interval[0],
-            t.interval[1],
-            fit.persistence_time.standard_error
+            "seed {seed}: τ = {:.3} ± {:.3} [{:.3}, {:.3}]",
+            t.value, t.standard_error, t.interval[0], t.interval[1]
         );
     }
-    let mean = values.iter().sum::<f64>() / values.len() as f64;
-    println!("covered {covered}/{seeds}, mean τ = {mean:.3}");
+    (covered, sum / n as f64)
+}
+
+#[test]
+fn the_windowed_tau_fit_covers_the_persistence_time_of_continuum_dynamics() {
+    let (covered, mean) = coverage(
+        Vectors::Instantaneous,
+        FrameVelocity::Instantaneous,
+        77..77 + SEEDS,
+    );
+    println!("covered {covered}/{SEEDS}, mean τ = {mean:.3}");
     // 20 intervals at 95 %: 16 or more hold the truth with probability 0.984.
     assert!(
         covered >= 16,
-        "{covered} of {seeds} intervals hold τ = {tau}"
+        "{covered} of {SEEDS} intervals hold τ = {TAU}"
+    );
+}
+
+#[test]
+fn displacement_vectors_need_the_model_averaged_over_the_frame_interval() {
+    // The same continuum, its vectors displacements over one frame interval (PIV's): the model
+    // averaged over the interval covers τ; the instantaneous model on the same fields does not.
+    let averaged = FrameVelocity::Displacement { interval: DT };
+    let (covered, mean) = coverage(Vectors::Displacement, averaged, 177..177 + SEEDS);
+    println!("averaged model: covered {covered}/{SEEDS}, mean τ = {mean:.3}");
+    assert!(
+        covered >= 16,
+        "{covered} of {SEEDS} intervals hold τ = {TAU}"
+    );
+    // Six of the same series suffice to show the bias (+21 % over 20 in the first sitting).
+    let (covered, mean) = coverage(
+        Vectors::Displacement,
+        FrameVelocity::Instantaneous,
+        177..183,
+    );
+    println!("instantaneous model: covered {covered}/6, mean τ = {mean:.3}");
+    assert!(
+        covered <= 1 && mean > 1.1 * TAU,
+        "the instantaneous model on displacement fields: {covered} of 6 hold τ, mean τ {mean}"
     );
 }

@@ -634,3 +634,44 @@ fn moduli_from_a_scene_give_a_second_ratio() {
     assert!(xi(&json).is_some());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_vectors_are_displacements_unless_a_field_is_synthetic_or_the_scene_says_so() {
+    let dir = tmp("vectors");
+    let synthetic = |velocity: &str| {
+        let text = format!(
+            "name = \"v\"\nseed = 3\n[piv]\nsynthetic = {{ nx = 24, ny = 20, spacing = 16.0, \
+             frames = 120, xi_transverse = 40.0, correlation_time = 1.5 }}\n\
+             frame_interval = 0.5\n{velocity}\n[fit]\nblocks = 6\n"
+        );
+        PivScene::from_toml(&text, "v.toml").unwrap()
+    };
+    let run = |s: &PivScene, out: &str| run_piv_scene(s, &dir, &dir.join(out)).unwrap();
+    use swirl::scene::PivVelocity::{Displacement, Instantaneous};
+    assert_eq!(synthetic("").piv.velocity(), Instantaneous);
+    assert_eq!(scene("").piv.velocity(), Displacement);
+    let instant = run(&synthetic(""), "i");
+    let moved = run(&synthetic("velocity = \"displacement\""), "d");
+    let (wi, wd) = (instant.windowed.unwrap(), moved.windowed.unwrap());
+    assert_eq!((wi.velocity, wd.velocity), (Instantaneous, Displacement));
+    // The same ξ_T (G(q) does not depend on it); a displacement model, whose averaging
+    // lengthens the correlation it predicts, needs a shorter τ for the same data.
+    assert_eq!(wi.xi_transverse, wd.xi_transverse);
+    let (ti, td) = (wi.persistence_time.unwrap(), wd.persistence_time.unwrap());
+    assert!(
+        td.value < ti.value,
+        "τ {} (displacement) against {}",
+        td.value,
+        ti.value
+    );
+    // Panel D draws the windowed τ fit, normalised to 1 at lag 0; results.json names the model.
+    let d = &moved.curves[2];
+    let w = d
+        .predictions
+        .iter()
+        .find(|p| p.label == "windowed fit")
+        .unwrap();
+    assert_eq!(w.values[0], 1.0);
+    let json = std::fs::read_to_string(dir.join("d/results.json")).unwrap();
+    assert!(json.contains("\"velocity\": \"displacement\""), "{json}");
+}

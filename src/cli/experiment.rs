@@ -24,7 +24,7 @@ use super::experiment_args::ExperimentArgs;
 use super::experiment_series::{claim_folder, plan, scene};
 use super::simulate::{PANELS, Simulated, overlay, overlays, simulate};
 use crate::scene::{
-    Estimate, FittedModuli, PivResults, PivScene, PivSource, Scene, packing_moduli,
+    Estimate, FittedModuli, PivResults, PivScene, PivSource, PivVelocity, Scene, packing_moduli,
     read_piv_source, run_piv_scene,
 };
 
@@ -306,7 +306,7 @@ fn speed_table(s: &mut String, done: &[Row<'_>]) {
 
 /// The fits side by side.
 fn fit_table(s: &mut String, done: &[Row<'_>]) {
-    s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|\n");
+    s.push_str("\n| series | paper's single-parameter ξ_T | windowed ξ_T | window | vectors (τ's model) | τ (windowed) | μ/ζ (windowed) |\n|---|---|---|---|---|---|---|\n");
     for (stem, r) in done {
         let (l, t) = (&r.units.length, &r.units.time);
         let w = r.windowed.as_ref();
@@ -314,9 +314,19 @@ fn fit_table(s: &mut String, done: &[Row<'_>]) {
             let q = w.map_or(0.0, |w| w.q_max);
             format!("{} × {} {l}, q ≤ {} 1/{l}", short(x), short(y), sig(q, 4))
         });
+        // Displacements: the model averages each mode over one frame interval.
+        let vectors = w.map_or("—".into(), |w| match w.velocity {
+            PivVelocity::Displacement => {
+                format!(
+                    "displacement over {} {t}",
+                    sig(r.scene.piv.frame_interval, 4)
+                )
+            }
+            PivVelocity::Instantaneous => "instantaneous".into(),
+        });
         let _ = writeln!(
             s,
-            "| {stem} | {} | {} | {window} | {} | {} |",
+            "| {stem} | {} | {} | {window} | {vectors} | {} | {} |",
             cell(r.xi_transverse, l),
             cell(w.map(|w| w.xi_transverse), l),
             cell(w.and_then(|w| w.persistence_time), t),

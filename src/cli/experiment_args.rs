@@ -3,7 +3,7 @@
 use crate::cli::CliError;
 use std::path::PathBuf;
 
-use crate::scene::{DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, PivFormat};
+use crate::scene::{DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, PivFormat, PivVelocity};
 
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
 /// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
@@ -48,6 +48,11 @@ pub struct ExperimentArgs {
     /// Area per cell (length², e.g. 380 µm²): the windowed fit's amplitude then gives v0.
     #[arg(long, value_name = "A")]
     pub cell_area: Option<f64>,
+    /// What the vectors are: displacement (over one frame interval, divided by it: what PIV
+    /// measures) or instantaneous (velocities at the frame's instant, as a simulation writes
+    /// them). The windowed τ fit averages its model over the interval for displacements.
+    #[arg(long, value_parser = velocity_name, default_value = "displacement", value_name = "KIND")]
+    pub velocity: PivVelocity,
     /// Blocks of frames for the standard errors and the jackknife.
     #[arg(long, default_value_t = DEFAULT_BLOCKS, value_name = "B")]
     pub blocks: usize,
@@ -77,4 +82,12 @@ fn format_name(s: &str) -> Result<PivFormat, CliError> {
         .into_iter()
         .find(|f| f.name() == s.to_lowercase())
         .ok_or_else(|| CliError::Result(format!("'{s}' is not one of imagej, pivlab, openpiv")))
+}
+
+/// `--velocity`'s value.
+fn velocity_name(s: &str) -> Result<PivVelocity, CliError> {
+    [PivVelocity::Displacement, PivVelocity::Instantaneous]
+        .into_iter()
+        .find(|v| v.name() == s.to_lowercase())
+        .ok_or_else(|| CliError::Result(format!("'{s}' is not one of displacement, instantaneous")))
 }

@@ -148,5 +148,6 @@ pub(super) fn source(a: &ExperimentArgs, path: &Path) -> Result<PivSource, CliEr
         frame_interval: a.frame_interval,
         length_unit: a.length_unit.clone(),
         time_unit: a.time_unit.clone(),
+        velocity: Some(a.velocity),
     })
 }

@@ -109,6 +109,8 @@ pub(super) fn simulate(
         s.piv.csv = Some(piv.display().to_string());
         (s.piv.frames, s.piv.format, s.piv.pixel_size) = (None, None, None);
         (s.piv.length_unit, s.piv.time_unit) = (None, None);
+        // The view averages the simulation's instantaneous velocities over each window.
+        s.piv.velocity = Some(crate::scene::PivVelocity::Instantaneous);
         let res = run_piv_scene(&s, Path::new("/"), &sim_dir.join("piv"))
             .map_err(|e| format!("{}: {e}", kind.name()))?;
         eprintln!(

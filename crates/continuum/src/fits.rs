@@ -10,7 +10,7 @@ use argmin::solver::brent::BrentOpt;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use crate::theory::ln1p_over_x;
-use crate::{ActiveNoise, Cutoff, Elastic, Error, velocity_autocorrelation_with};
+use crate::{ActiveNoise, Cutoff, Elastic, Error, FrameVelocity, velocity_autocorrelation_of};
 
 /// Settings shared by both fits.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,6 +23,9 @@ pub struct FitOptions {
     pub cutoff: Cutoff,
     /// Confidence level of the reported interval (default 0.95).
     pub confidence: f64,
+    /// What the measured velocities are (default instantaneous): PIV's are displacements over
+    /// one frame interval, whose autocorrelation the model then averages over that interval.
+    pub velocity: FrameVelocity,
 }
 
 impl Default for FitOptions {
@@ -32,6 +35,7 @@ impl Default for FitOptions {
             cell_size: 1.0,
             cutoff: Cutoff::Paper,
             confidence: 0.95,
+            velocity: FrameVelocity::Instantaneous,
         }
     }
 }
@@ -403,7 +407,8 @@ pub fn fit_correlation_length(
 
 /// Fits the persistence time `τ` to a measured normalised velocity autocorrelation
 /// `C(t)/C(0)` at fixed `ξ_T` (from [`fit_correlation_length`]): with `μ/ζ = ξ_T²/τ` and
-/// `(B+μ)/ζ = r μ/ζ`, the normalised theory depends on `τ` alone. Times in the data's unit; `t ≥ 0`.
+/// `(B+μ)/ζ = r μ/ζ`, the normalised theory depends on `τ` alone. Times in the data's unit; `t ≥ 0`
+/// (for displacement velocities, [`FitOptions::velocity`], 0 or at least one frame interval).
 pub fn fit_persistence_time(
     t: &[f64],
     c: &[f64],
@@ -416,7 +421,8 @@ pub fn fit_persistence_time(
         symbol: "τ",
         linear: 0,
     };
-    let plain = |s: &Elastic, t: f64| Ok(velocity_autocorrelation_with(s, t, 1e-10)?.value);
+    let frame = opts.velocity;
+    let plain = |s: &Elastic, t: f64| Ok(velocity_autocorrelation_of(s, t, frame, 1e-10)?.value);
     fit_tau_with((t, c, sigma), xi_transverse, opts, &plain, what)
 }
 

@@ -31,14 +31,17 @@ mod error;
 pub mod fits;
 mod params;
 pub mod quadrature;
+pub mod sampling;
 mod theory;
 pub mod window;
 
 pub use error::Error;
 pub use params::{ActiveNoise, Cutoff, Elastic};
 pub use quadrature::Estimate;
+pub use sampling::{FrameVelocity, displacement_integrand};
 pub use theory::{
     DEFAULT_REL_TOL, autocorrelation_integrand, mean_square_velocity, structure_shape,
-    to_unnormalised, velocity_autocorrelation, velocity_autocorrelation_with, velocity_correlation,
-    velocity_correlation_asymptotic, velocity_correlation_regularised, velocity_structure,
+    to_unnormalised, velocity_autocorrelation, velocity_autocorrelation_of,
+    velocity_autocorrelation_with, velocity_correlation, velocity_correlation_asymptotic,
+    velocity_correlation_regularised, velocity_structure,
 };

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use crate::params::finite;
 use crate::quadrature::{Estimate, integrate};
-use crate::{Elastic, Error, bessel};
+use crate::{Elastic, Error, FrameVelocity, bessel};
 
 /// Relative tolerance of the quadratures when none is given.
 pub const DEFAULT_REL_TOL: f64 = 1e-12;
@@ -206,7 +206,21 @@ pub fn velocity_autocorrelation(p: &Elastic, t: f64) -> Result<Estimate, Error> 
 
 /// [`velocity_autocorrelation`] with a chosen relative tolerance (≥ 1e-15).
 pub fn velocity_autocorrelation_with(p: &Elastic, t: f64, rel_tol: f64) -> Result<Estimate, Error> {
-    weighted_autocorrelation(p, t, rel_tol, None)
+    weighted_autocorrelation(p, (t, FrameVelocity::Instantaneous), rel_tol, None)
+}
+
+/// The autocorrelation of the velocities a frame holds (length²/time²): for
+/// [`FrameVelocity::Displacement`] over `Δ`, `C_Δ(t) = Δ⁻² ∫_{−Δ}^{Δ} (Δ − |u|) C(t + u) du`
+/// of [`velocity_autocorrelation`]'s `C`, each mode averaged in closed form
+/// ([`crate::displacement_integrand`]); at `t = 0` and `t ≥ Δ` only (an error between).
+/// [`FrameVelocity::Instantaneous`] gives [`velocity_autocorrelation_with`].
+pub fn velocity_autocorrelation_of(
+    p: &Elastic,
+    t: f64,
+    frame: FrameVelocity,
+    rel_tol: f64,
+) -> Result<Estimate, Error> {
+    weighted_autocorrelation(p, (t, frame), rel_tol, None)
 }
 
 /// A weight `w(q)` on the modes of the autocorrelation's integral (a PIV window's angular mean
@@ -216,14 +230,24 @@ pub(crate) struct ModeWeight<'a> {
     pub(crate) breaks: &'a [f64],
 }
 
-/// The autocorrelation's integral with each mode `q` weighted by `w(q)` (none: weight 1).
+/// The autocorrelation's integral at lag `t` of the frames' velocities `frame`, with each mode
+/// `q` weighted by `w(q)` (none: weight 1).
 pub(crate) fn weighted_autocorrelation(
     p: &Elastic,
-    t: f64,
+    (t, frame): (f64, FrameVelocity),
     rel_tol: f64,
     weight: Option<ModeWeight<'_>>,
 ) -> Result<Estimate, Error> {
     let t = finite("t", t)?.abs();
+    let interval = frame.interval()?;
+    let t = match interval {
+        Some(dt) => crate::sampling::displacement_lag(t, dt)?,
+        None => t,
+    };
+    let h = |x: f64, c: f64| match interval {
+        Some(dt) => crate::sampling::displacement_integrand(x, c, t, dt),
+        None => autocorrelation_integrand(x, c, t),
+    };
     if !(rel_tol.is_finite() && rel_tol >= 1e-15) {
         return Err(Error::InvalidParameter {
             name: "rel_tol",
@@ -244,7 +268,14 @@ pub(crate) fn weighted_autocorrelation(
         // Breakpoints on a geometric ladder from the smallest scale of h (c, or 1/t where e^{−xt}
         // decays) up to x_max, plus the removable singularity x = c itself.
         let mut breaks = vec![0.0, x_max];
-        let smallest = if t > 0.0 { c.min(1.0 / t) } else { c };
+        let mut smallest = if t > 0.0 { c.min(1.0 / t) } else { c };
+        if let Some(dt) = interval {
+            // The triangle over one interval bends h where x ~ 1/Δ.
+            smallest = smallest.min(1.0 / dt);
+            if 1.0 / dt < x_max {
+                breaks.push(1.0 / dt);
+            }
+        }
         let mut x = 0.5 * smallest;
         while x < x_max {
             breaks.push(x);
@@ -256,20 +287,13 @@ pub(crate) fn weighted_autocorrelation(
         let e = match &weight {
             None => {
                 breaks.sort_unstable_by(f64::total_cmp);
-                integrate(
-                    |x| autocorrelation_integrand(x, c, t),
-                    &breaks,
-                    0.0,
-                    rel_tol,
-                    400,
-                )?
+                integrate(|x| h(x, c), &breaks, 0.0, rel_tol, 400)?
             }
             Some(w) => {
                 let to_x = |q: f64| m * q * q / zeta;
                 breaks.extend(w.breaks.iter().map(|&q| to_x(q)).filter(|&x| x < x_max));
                 breaks.sort_unstable_by(f64::total_cmp);
-                let f =
-                    |x: f64| (w.weight)((x * zeta / m).sqrt()) * autocorrelation_integrand(x, c, t);
+                let f = |x: f64| (w.weight)((x * zeta / m).sqrt()) * h(x, c);
                 integrate(f, &breaks, 0.0, rel_tol, 4000)?
             }
         };

@@ -195,6 +195,18 @@ pub fn windowed_autocorrelation(
     t: f64,
     rel_tol: f64,
 ) -> Result<crate::Estimate, Error> {
+    windowed_autocorrelation_of(p, power, (t, crate::FrameVelocity::Instantaneous), rel_tol)
+}
+
+/// [`windowed_autocorrelation`] of the velocities a frame holds: for
+/// [`crate::FrameVelocity::Displacement`], each mode also averaged over the frame interval
+/// ([`crate::velocity_autocorrelation_of`]; lags 0 and `≥ Δ`).
+pub fn windowed_autocorrelation_of(
+    p: &crate::Elastic,
+    power: &WindowPower,
+    (t, frame): (f64, crate::FrameVelocity),
+    rel_tol: f64,
+) -> Result<crate::Estimate, Error> {
     let side = power.window.side[0].max(power.window.side[1]);
     // The zeros of sinc along the longer side: where w̄(q) has its minima.
     let breaks: Vec<f64> = (1..64)
@@ -206,12 +218,13 @@ pub fn windowed_autocorrelation(
         weight: &weight,
         breaks: &breaks,
     };
-    crate::theory::weighted_autocorrelation(p, t, rel_tol, Some(w))
+    crate::theory::weighted_autocorrelation(p, (t, frame), rel_tol, Some(w))
 }
 
 /// [`crate::fits::fit_persistence_time`] for PIV: `τ` from the normalised autocorrelation of
 /// the gridded field at fixed `ξ_T`, the model's modes weighted by the window's power
-/// ([`windowed_autocorrelation`], relative tolerance 1e-8). A window removes the fast
+/// ([`windowed_autocorrelation_of`] of the frames' velocities [`FitOptions::velocity`](crate::fits::FitOptions::velocity),
+/// relative tolerance 1e-8). A window removes the fast
 /// short-wavelength modes, so the plain model read on PIV data returns too long a `τ`.
 pub fn fit_windowed_persistence_time(
     (t, c, sigma): (&[f64], &[f64], Option<&[f64]>),
@@ -226,7 +239,10 @@ pub fn fit_windowed_persistence_time(
     };
     let q_max = opts.cutoff.wave_number(opts.cell_size)?;
     let power = WindowPower::new(*window, q_max)?;
-    let auto = |s: &crate::Elastic, t: f64| Ok(windowed_autocorrelation(s, &power, t, 1e-8)?.value);
+    let frame = opts.velocity;
+    let auto = |s: &crate::Elastic, t: f64| {
+        Ok(windowed_autocorrelation_of(s, &power, (t, frame), 1e-8)?.value)
+    };
     crate::fits::fit_tau_with((t, c, sigma), xi_transverse, opts, &auto, what)
 }
 

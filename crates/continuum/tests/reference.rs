@@ -259,3 +259,37 @@ fn regularised_correlation_far_out() {
         assert!(c.value.abs() < 1e-6 * msv, "r = {r}: {c:?}");
     }
 }
+
+#[test]
+fn displacement_autocorrelation_is_the_triangle_average_of_the_instantaneous() {
+    // C_Δ(t) = Δ⁻² ∫_{−Δ}^{Δ} (Δ − |u|) C(|t + u|) du by nested quadrature of the instantaneous
+    // autocorrelation, against the closed-form average of each mode; τ from a tenth of the
+    // interval to a hundred intervals.
+    for (tau, dt) in [(0.2, 2.0), (2.0, 0.5), (20.0, 0.2), (20.0, 5.0)] {
+        let p = soft_disks(tau);
+        let c = |t: f64| velocity_autocorrelation(&p, t.abs()).unwrap().value;
+        for k in [0.0, 1.0, 3.0] {
+            let t = k * dt;
+            let frame = FrameVelocity::Displacement { interval: dt };
+            let got = velocity_autocorrelation_of(&p, t, frame, 1e-12)
+                .unwrap()
+                .value;
+            let breaks: Vec<f64> = (0..=16).map(|i| -dt + i as f64 * dt / 8.0).collect();
+            let f = |u: f64| (dt - u.abs()) * c(t + u);
+            let want = quadrature::integrate(f, &breaks, 0.0, 1e-11, 4000)
+                .unwrap()
+                .value
+                / (dt * dt);
+            assert!(
+                rel(got, want) <= 1e-9,
+                "tau = {tau}, dt = {dt}, t = {t}: {got} against {want}"
+            );
+        }
+    }
+    // Lags inside the first interval are not defined for displacements.
+    let p = soft_disks(2.0);
+    let frame = FrameVelocity::Displacement { interval: 1.0 };
+    assert!(velocity_autocorrelation_of(&p, 0.5, frame, 1e-10).is_err());
+    let bad = FrameVelocity::Displacement { interval: 0.0 };
+    assert!(velocity_autocorrelation_of(&p, 0.0, bad, 1e-10).is_err());
+}

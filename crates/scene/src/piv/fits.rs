@@ -210,6 +210,61 @@ pub(super) fn tau_at(
     }
 }
 
+/// The windowed fits' curves on the measured points; a curve that cannot be made is a kept
+/// failure naming its panel.
+pub(super) fn windowed_curves(
+    (m, w, setup): (&Measured, &WindowedFit, &WindowedSetup),
+    tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
+    opts: &FitOptions,
+    keep: &mut Failures<'_>,
+) -> WindowedCurves {
+    let failed = |panel: &str, e| {
+        swirl_continuum::Error::FitFailed(format!("{panel} of the windowed fit: {e}"))
+    };
+    let c = windowed_cvv(m, w, setup).map_err(|e| failed("C_vv (panel C)", e));
+    let auto = tau.map(|t| {
+        let fitted = (w.xi_transverse.value, t.persistence_time.value);
+        windowed_tau_curve((m, setup), opts, fitted)
+            .map_err(|e| failed("the autocorrelation (panel D)", e))
+    });
+    WindowedCurves {
+        structure: windowed_prediction(m, w, setup),
+        correlation: keep.keep(c),
+        autocorrelation: auto.and_then(|a| keep.keep(a)),
+    }
+}
+
+/// The windowed `τ` fit's model on the measured lags: the normalised autocorrelation of the
+/// continuum at the windowed `ξ_T` and `τ`, seen through the setup's windows (when it has them)
+/// and sampled as the frames' velocities are ([`FitOptions::velocity`]).
+pub(super) fn windowed_tau_curve(
+    (m, setup): (&Measured, &WindowedSetup),
+    opts: &FitOptions,
+    (xi, tau): (f64, f64),
+) -> Result<Vec<f64>, swirl_continuum::Error> {
+    use swirl_continuum::window::{WindowPower, windowed_autocorrelation_of};
+    use swirl_continuum::{ActiveNoise, Elastic, velocity_autocorrelation_of};
+    let mu = xi * xi / tau;
+    let noise = ActiveNoise::new(1.0, 1.0, tau)?;
+    let ratio = opts.modulus_ratio;
+    let solid = Elastic::new(noise, (ratio - 1.0) * mu, mu, opts.cell_size, opts.cutoff)?;
+    let frame = opts.velocity;
+    let power = match setup.sampling {
+        Sampling::Windows(w) => Some(WindowPower::new(w, solid.q_max())?),
+        _ => None,
+    };
+    let auto = |t: f64| match &power {
+        Some(p) => windowed_autocorrelation_of(&solid, p, (t, frame), 1e-8).map(|e| e.value),
+        None => velocity_autocorrelation_of(&solid, t, frame, 1e-10).map(|e| e.value),
+    };
+    let c0 = auto(0.0)?;
+    m.autocorrelation
+        .lag
+        .iter()
+        .map(|&t| Ok(auto(t)? / c0))
+        .collect()
+}
+
 /// The windowed `G(q)` fit on the measured shells, and the setup it assumed.
 pub(super) fn windowed_fit(
     m: &Measured,
@@ -262,8 +317,13 @@ pub(super) fn windowed_prediction(
         .collect()
 }
 
-/// The windowed fit's `G(q)` on the measured shells and, unless it failed, its `C_vv(r)`.
-pub(super) type WindowedCurves = (Vec<f64>, Option<Vec<f64>>);
+/// The windowed fits' curves: `G(q)` on the measured shells and, unless they failed, the
+/// `C_vv(r)` it implies and the `τ` fit's normalised autocorrelation.
+pub(super) struct WindowedCurves {
+    pub(super) structure: Vec<f64>,
+    pub(super) correlation: Option<Vec<f64>>,
+    pub(super) autocorrelation: Option<Vec<f64>>,
+}
 
 /// The windowed fit's real-space `C_vv(r)/C_vv(0)` in the measured bins
 /// ([`swirl_continuum::window::windowed_correlation`] at each lattice lag, binned by

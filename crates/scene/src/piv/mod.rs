@@ -33,6 +33,6 @@ pub use results::{Estimate, PaperFits, PivResults, TracerRelaxation, WindowedRep
 pub use run::{load_piv_series, run_piv_scene};
 pub use schema::{
     DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource,
-    Synthetic,
+    PivVelocity, Synthetic,
 };
 pub use view::{PivGrid, PivViewReport, write_piv_view};

@@ -120,7 +120,7 @@ impl WindowedReport {
     pub(super) fn new(
         (w, setup, amplitudes): (&WindowedFit, &WindowedSetup, &[f64]),
         tau: Option<&swirl_continuum::fits::AutocorrelationFit>,
-        m: &Measured,
+        (m, velocity): (&Measured, super::schema::PivVelocity),
         cell_area: Option<f64>,
     ) -> Self {
         let x = &w.xi_transverse;
@@ -131,6 +131,7 @@ impl WindowedReport {
             self_propulsion_speed: v0,
             jackknife_blocks: m.jackknife.len(),
             persistence_time: t.map(Estimate::from),
+            velocity,
             persistence_time_reduced_chi_squared: t.map(|t| t.reduced_chi_squared),
             shear_over_friction: tau.map(|t| t.shear_over_friction),
             xi_transverse: Estimate::from(x),
@@ -259,9 +260,12 @@ pub struct WindowedReport {
     pub window: Option<[f64; 2]>,
     /// The largest |q| fitted (1/length).
     pub q_max: f64,
-    /// `τ` at this `ξ_T`, the model's modes seen through the same window (time unit): value,
-    /// standard error, 95 % interval.
+    /// `τ` at this `ξ_T`, the model's modes seen through the same window and sampled as
+    /// [`Self::velocity`] says (time unit): value, standard error, 95 % interval.
     pub persistence_time: Option<Estimate>,
+    /// What the `τ` model took the vectors to be: displacements over one frame interval (each
+    /// mode's autocorrelation averaged over it) or instantaneous velocities.
+    pub velocity: super::schema::PivVelocity,
     /// Reduced χ² of the `τ` fit.
     pub persistence_time_reduced_chi_squared: Option<f64>,
     /// `μ/ζ = ξ_T²/τ` (length²/time).

@@ -5,8 +5,8 @@ use std::path::Path;
 use swirl_analysis::{FieldSeries, Units, synthetic_field};
 
 use super::fits::{
-    Failures, WindowedCurves, paper_fits, paper_options, predictions, windowed_cvv, windowed_fits,
-    windowed_prediction,
+    Failures, WindowedCurves, paper_fits, paper_options, predictions, windowed_curves,
+    windowed_fits,
 };
 use super::measure::{Measured, measure, normalised_autocorrelation, structure_curve};
 use super::results::{Estimate, PivResults, TracerRelaxation, WindowedReport};
@@ -15,6 +15,7 @@ use crate::error::SceneError;
 use crate::output::{write_atomic, write_curves};
 use crate::results::{Curve, Observable, PredictedCurve};
 use crate::schema::UnitNames;
+use swirl_continuum::fits::FitOptions;
 
 /// Runs a PIV scene into `out`: `results.json` and one CSV per curve. `base` is the directory
 /// relative to which a CSV source is found. A fit that fails is named in
@@ -39,19 +40,14 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     };
     let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
     let (xi, tau) = paper_fits((&m, (&norm, &sigma)), &opts, &mut keep);
-    let synthetic = scene.piv.synthetic.is_some();
-    let (windowed, windowed_tau) =
-        windowed_fits((&m, (&norm, &sigma)), (f, synthetic), &opts, &mut keep);
+    let Windowed {
+        fit: windowed,
+        tau: windowed_tau,
+        curves: windowed_curves,
+    } = windowed_stage((scene, &m), (&norm, &sigma), &opts, &mut keep);
     if let Err(e) = &tracers {
         keep.list.push(format!("the tracers' F_s (panel F): {e}"));
     }
-    let windowed_curves = windowed.as_ref().map(|(w, setup, _)| {
-        let g = windowed_prediction(&m, w, setup);
-        let c = keep.keep(windowed_cvv(&m, w, setup).map_err(|e| {
-            swirl_continuum::Error::FitFailed(format!("C_vv of the windowed fit (panel C): {e}"))
-        }));
-        (g, c)
-    });
     let predictions = match (&xi, &tau) {
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
         _ => None,
@@ -75,7 +71,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             WindowedReport::new(
                 (w, setup, amplitudes),
                 windowed_tau.as_ref(),
-                &m,
+                (&m, scene.piv.velocity()),
                 f.cell_area,
             )
         }),
@@ -97,6 +93,34 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     write_atomic(&out.join("results.json"), json.as_bytes())?;
     write_curves(&res.curves, out)?;
     Ok(res)
+}
+
+/// The windowed fits of a scene's measured curves, and their curves: the τ model samples the
+/// modes as the frames' vectors do ([`super::schema::PivSource::frame_velocity`]; the paper's
+/// fit stays instantaneous, as the paper's method is).
+fn windowed_stage(
+    (scene, m): (&PivScene, &Measured),
+    normalised: super::measure::Normalised<'_>,
+    opts: &FitOptions,
+    keep: &mut Failures<'_>,
+) -> Windowed {
+    let opts = FitOptions {
+        velocity: scene.piv.frame_velocity(),
+        ..*opts
+    };
+    let synthetic = scene.piv.synthetic.is_some();
+    let (fit, tau) = windowed_fits((m, normalised), (&scene.fit, synthetic), &opts, keep);
+    let curves = fit
+        .as_ref()
+        .map(|(w, setup, _)| windowed_curves((m, w, setup), tau.as_ref(), &opts, keep));
+    Windowed { fit, tau, curves }
+}
+
+/// What [`windowed_stage`] made; each part `None` where its fit failed (and was kept).
+struct Windowed {
+    fit: Option<super::fits::WindowedGFit>,
+    tau: Option<swirl_continuum::fits::AutocorrelationFit>,
+    curves: Option<WindowedCurves>,
 }
 
 /// The scene's frames: generated (synthetic Gaussian fields, correlated in time when asked), or
@@ -209,9 +233,16 @@ pub(super) fn piv_curves(
         cvv_fits.push(PredictedCurve::other("continuum at the fit", cvv));
         auto_fits.push(PredictedCurve::other("continuum fit", auto));
     }
-    if let Some((g, c)) = windowed {
-        g_fits.push(PredictedCurve::other("windowed fit", g));
-        cvv_fits.extend(c.map(|c| PredictedCurve::other("windowed fit", c)));
+    if let Some(w) = windowed {
+        g_fits.push(PredictedCurve::other("windowed fit", w.structure));
+        cvv_fits.extend(
+            w.correlation
+                .map(|c| PredictedCurve::other("windowed fit", c)),
+        );
+        auto_fits.extend(
+            w.autocorrelation
+                .map(|c| PredictedCurve::other("windowed fit", c)),
+        );
     }
     vec![
         structure_curve(p, gs, g_fits),
@@ -251,8 +282,12 @@ pub(super) fn piv_curves(
                 "standard_error: from blocks of consecutive time origins (the whole field of a \
                  block one sample)"
                     .into(),
-                "continuum fit: the normalised continuum autocorrelation at the fitted τ (and \
-                 the fitted ξ_T)"
+                "continuum fit: the normalised continuum autocorrelation at the paper's fitted \
+                 τ and ξ_T (instantaneous velocities, no window)"
+                    .into(),
+                "windowed fit: the windowed τ fit's model at its τ and the windowed ξ_T: each \
+                 mode weighted by the window's power and, for displacement vectors, averaged \
+                 over one frame interval"
                     .into(),
             ],
             predictions: auto_fits,

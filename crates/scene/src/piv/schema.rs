@@ -54,6 +54,54 @@ pub struct PivSource {
     /// Time unit, likewise (default h).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_unit: Option<String>,
+    /// What a frame's vectors are (default: `displacement` for measured fields, as PIV measures
+    /// them; `instantaneous` for a synthetic field, as it is generated). See [`PivVelocity`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<PivVelocity>,
+}
+
+/// What a frame's vectors are, which the autocorrelation model of the windowed τ fit follows
+/// (physics §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PivVelocity {
+    /// Displacements over one frame interval divided by it (PIV's, from the images at `t` and
+    /// `t + Δ`): the model averages each mode's autocorrelation over the interval.
+    Displacement,
+    /// Instantaneous velocities (a simulation's, or a synthetic field's).
+    Instantaneous,
+}
+
+impl PivVelocity {
+    /// The name a scene file and `--velocity` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Displacement => "displacement",
+            Self::Instantaneous => "instantaneous",
+        }
+    }
+}
+
+impl PivSource {
+    /// The frames' velocity: as given, else instantaneous for a synthetic field and
+    /// displacement for measured ones.
+    pub fn velocity(&self) -> PivVelocity {
+        self.velocity.unwrap_or(match self.synthetic {
+            Some(_) => PivVelocity::Instantaneous,
+            None => PivVelocity::Displacement,
+        })
+    }
+
+    /// [`Self::velocity`] as the continuum's [`swirl_continuum::FrameVelocity`] over this
+    /// source's frame interval.
+    pub fn frame_velocity(&self) -> swirl_continuum::FrameVelocity {
+        match self.velocity() {
+            PivVelocity::Instantaneous => swirl_continuum::FrameVelocity::Instantaneous,
+            PivVelocity::Displacement => swirl_continuum::FrameVelocity::Displacement {
+                interval: self.frame_interval,
+            },
+        }
+    }
 }
 
 /// Fit settings.
