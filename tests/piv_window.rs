@@ -3,7 +3,8 @@
 //! grid of spacing Δ (uniform weights, 50 % overlap, as a PIV cross-correlation without a window
 //! function averages), then fitted with the model `A Σ_K |W(q+K)|² S(|q+K|) + N`.
 
-use swirl_analysis::{GridStructure, VelocityField, synthetic_field};
+use swirl::scene::{PivScene, analyse_piv_series};
+use swirl_analysis::{FieldSeries, GridStructure, Units, VelocityField, synthetic_field};
 use swirl_continuum::window::{Sampling, ShellData, Window, WindowedSetup, fit_windowed_structure};
 use swirl_geometry::Vec2;
 
@@ -13,20 +14,24 @@ const FINE: usize = 8;
 /// A coarse `n × n` PIV field of spacing 1 from a fine field of spacing 1/FINE: each vector is
 /// the mean of the `2·FINE × 2·FINE` fine vectors of its window (periodic).
 fn windowed(fine: &VelocityField, n: usize) -> VelocityField {
-    let (nf, _) = fine.shape();
-    let v = fine.velocity();
+    windowed_by(fine.velocity(), n, FINE)
+}
+
+/// [`windowed`] for `fine` vectors with `per` fine points per grid spacing.
+fn windowed_by(v: &[Vec2], n: usize, per: usize) -> VelocityField {
+    let nf = n * per;
     let mut out = Vec::with_capacity(n * n);
     for j in 0..n {
         for i in 0..n {
             let mut sum = Vec2::zeros();
-            for dy in 0..2 * FINE {
-                for dx in 0..2 * FINE {
-                    let x = (i * FINE + nf + dx - FINE) % nf;
-                    let y = (j * FINE + nf + dy - FINE) % nf;
+            for dy in 0..2 * per {
+                for dx in 0..2 * per {
+                    let x = (i * per + nf + dx - per) % nf;
+                    let y = (j * per + nf + dy - per) % nf;
                     sum += v[y * nf + x];
                 }
             }
-            out.push(sum / (4 * FINE * FINE) as f64);
+            out.push(sum / (4 * per * per) as f64);
         }
     }
     VelocityField::new(n, n, [1.0, 1.0], Vec2::zeros(), out).unwrap()
@@ -348,4 +353,107 @@ fn the_scenes_v0_interval_covers_the_true_speed() {
     println!("covered {covered}/{seeds}");
     assert!(covered >= 34, "{covered} of {seeds} v0 intervals hold 1");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+// Intervals that cover (#35): over 40 windowed series at each of 100, 300 and 1000 frames, the
+// PIV scene's nominal 95 % intervals of `ξ_T` and `v0`, with blocks chosen from the data, should
+// hold the truth in at least 90 %. The series: the continuum's spectra on a fine grid
+// (`ξ_T = 2`, `(B+μ)/μ = 4.3`, `v0 = 1` per fine cell), each frame an autoregression of the last
+// with correlation time 15 frames, averaged over windows of side 2 (50 % overlap) on a 32 × 32
+// grid of spacing 1.
+
+/// Fine points per grid spacing, and coarse points per side, of the coverage series.
+const FINE_COVER: usize = 4;
+const N_COVER: usize = 32;
+const COVER_XI: f64 = 2.0;
+const COVER_RATIO: f64 = 4.3;
+/// Correlation time of successive frames (frames).
+const T_C: f64 = 15.0;
+
+/// `frames` windowed frames of the seed's stream, 1 time unit apart.
+fn correlated_series(frames: usize, seed: u64) -> FieldSeries {
+    let nf = N_COVER * FINE_COVER;
+    let rho = (-1.0 / T_C).exp();
+    let fresh = (1.0 - rho * rho).sqrt();
+    let mut fine: Vec<Vec2> = Vec::new();
+    let mut out = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let new = synthetic_field(
+            nf,
+            nf,
+            [1.0 / FINE_COVER as f64; 2],
+            |q| 0.5 / (1.0 + COVER_RATIO * COVER_XI * COVER_XI * q * q),
+            |q| 0.5 / (1.0 + COVER_XI * COVER_XI * q * q),
+            seed * 100_000 + f as u64,
+        )
+        .unwrap();
+        if fine.is_empty() {
+            fine = new.velocity().to_vec();
+        } else {
+            for (a, b) in fine.iter_mut().zip(new.velocity()) {
+                *a = *a * rho + b * fresh;
+            }
+        }
+        out.push(windowed_by(&fine, N_COVER, FINE_COVER));
+    }
+    FieldSeries::new(out, 1.0).unwrap()
+}
+
+/// The scene that fits them: the window's side, the ratio, the area per fine cell; blocks from
+/// the data; the vectors as generated (instantaneous).
+fn cover_scene() -> PivScene {
+    let text = format!(
+        "name = \"cover\"\n[piv]\ncsv = \"in-memory.csv\"\nframe_interval = 1.0\n\
+         velocity = \"instantaneous\"\n[fit]\nwindow = 2.0\nmodulus_ratio = {COVER_RATIO}\n\
+         cell_area = {}\n",
+        1.0 / (FINE_COVER * FINE_COVER) as f64
+    );
+    PivScene::from_toml(&text, "cover.toml").unwrap()
+}
+
+/// `(ξ_T intervals holding 2, v0 intervals holding 1, series too short)` over 40 series of
+/// `frames` frames.
+fn coverage(frames: usize) -> (usize, usize, usize) {
+    let units = Units::new("µm", "h");
+    let (mut xi, mut v0, mut short) = (0, 0, 0);
+    for seed in 0..40 {
+        let s = correlated_series(frames, 1 + seed + 1000 * frames as u64);
+        let r = analyse_piv_series(&cover_scene(), &s, &units).unwrap();
+        let w = r.windowed.expect("the windowed G(q) fit");
+        let v = w.self_propulsion_speed.expect("v0 (cell_area given)");
+        xi += usize::from(w.xi_transverse.covers(COVER_XI));
+        v0 += usize::from(v.covers(1.0));
+        short += usize::from(r.blocks.too_short.is_some());
+        println!(
+            "{frames} frames, seed {seed}: {} blocks (t_c {:.1}), ξ_T {:.3} [{:.3}, {:.3}], \
+             v0 {:.4} [{:.4}, {:.4}]",
+            r.blocks.blocks,
+            r.blocks.correlation_time.unwrap_or(f64::NAN),
+            w.xi_transverse.value,
+            w.xi_transverse.interval[0],
+            w.xi_transverse.interval[1],
+            v.value,
+            v.interval[0],
+            v.interval[1]
+        );
+    }
+    (xi, v0, short)
+}
+
+/// Not yet true (#35 stays open): at 100 frames 35 and 35 of 40 (ξ_T, v0), at 300 frames 36 and
+/// 34. Even with independent frames (10 blocks) the jackknife's SE of ln ξ_T is 1.27× below
+/// the scatter over series, and this generator's 8 × 8-point windows leave ξ_T 2 % and v0
+/// 1.5 % low against the top-hat model; run with `--ignored` to measure.
+#[test]
+#[ignore = "the intervals do not yet cover in 90 % (#35): run with --ignored to measure"]
+fn intervals_from_blocks_chosen_by_the_data_cover_the_truth() {
+    for frames in [100, 300, 1000] {
+        let (xi, v0, short) = coverage(frames);
+        println!("{frames} frames: ξ_T {xi}/40, v0 {v0}/40, {short} said too short");
+        assert!(
+            xi >= 36,
+            "{frames} frames: {xi} of 40 ξ_T intervals hold {COVER_XI}"
+        );
+        assert!(v0 >= 36, "{frames} frames: {v0} of 40 v0 intervals hold 1");
+    }
 }

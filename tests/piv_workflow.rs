@@ -675,3 +675,43 @@ fn the_vectors_are_displacements_unless_a_field_is_synthetic_or_the_scene_says_s
     let json = std::fs::read_to_string(dir.join("d/results.json")).unwrap();
     assert!(json.contains("\"velocity\": \"displacement\""), "{json}");
 }
+
+#[test]
+fn blocks_come_from_the_fields_correlation_time_and_a_short_series_says_so() {
+    let dir = tmp("blocks");
+    let synthetic = |frames: usize, tc: f64, blocks: &str| {
+        let text = format!(
+            "name = \"b\"\nseed = 5\n[piv]\nsynthetic = {{ nx = 24, ny = 20, spacing = 16.0, \
+             frames = {frames}, xi_transverse = 40.0, correlation_time = {tc} }}\n\
+             frame_interval = 0.5\n[fit]\n{blocks}\n"
+        );
+        PivScene::from_toml(&text, "b.toml").unwrap()
+    };
+    // Frames correlated as e^{−t/2.5}: 5 frames. Blocks of three correlation times (15 frames)
+    // or of the longest lag (60 frames, a tenth of 600), whichever is longer: 10 blocks.
+    let r = run_piv_scene(&synthetic(600, 2.5, ""), &dir, &dir.join("long")).unwrap();
+    let b = &r.blocks;
+    let t_c = b.correlation_time.unwrap();
+    assert!(
+        (t_c / 5.0 - 1.0).abs() < 0.15,
+        "t_c = {t_c} frames, generated 5"
+    );
+    assert_eq!((b.blocks, b.frames_per_block, b.given), (10, 60, false));
+    assert!(b.too_short.is_none());
+    assert_eq!(r.windowed.unwrap().jackknife_blocks, 10);
+    // 40 frames correlated over 40: too short, and said so; given blocks are taken as given.
+    let r = run_piv_scene(&synthetic(40, 20.0, ""), &dir, &dir.join("short")).unwrap();
+    let why = r
+        .blocks
+        .too_short
+        .expect("a 40-frame series correlated over 40 frames");
+    assert!(
+        why.contains("no block length can be trusted") || why.contains("Record longer"),
+        "{why}"
+    );
+    let r = run_piv_scene(&synthetic(40, 20.0, "blocks = 4"), &dir, &dir.join("given")).unwrap();
+    assert_eq!(
+        (r.blocks.blocks, r.blocks.given, r.blocks.too_short),
+        (4, true, None)
+    );
+}

@@ -24,8 +24,8 @@ use super::experiment_args::ExperimentArgs;
 use super::experiment_series::{claim_folder, plan, scene};
 use super::simulate::{PANELS, Simulated, overlay, overlays, simulate};
 use crate::scene::{
-    Estimate, FittedModuli, PivResults, PivScene, PivSource, PivVelocity, Scene, packing_moduli,
-    read_piv_source, run_piv_scene,
+    BLOCK_SPAN, Estimate, FittedModuli, PivResults, PivScene, PivSource, PivVelocity, Scene,
+    packing_moduli, read_piv_source, run_piv_scene,
 };
 
 /// Runs `experiment`; a series whose fits failed is reported and makes the exit code 1. Every
@@ -108,6 +108,9 @@ fn fitted(
     }
     for f in &res.failures {
         eprintln!("  {f}");
+    }
+    if let Some(why) = &res.blocks.too_short {
+        eprintln!("  no honest interval: {why}");
     }
     Ok(res)
 }
@@ -252,19 +255,37 @@ fn cell(x: Option<Estimate>, unit: &str) -> String {
 /// The series: frames, grid, masked vectors, units.
 fn inputs_table(s: &mut String, done: &[Row<'_>]) {
     s.push_str(
-        "| series | frames | grid spacing | masked vectors | units |\n|---|---|---|---|---|\n",
+        "| series | frames | grid spacing | masked vectors | units | correlation time | blocks |\n\
+         |---|---|---|---|---|---|---|\n",
     );
     for (stem, r) in done {
         let (l, t) = (&r.units.length, &r.units.time);
         let [dx, dy] = r.grid_spacing;
+        let b = &r.blocks;
+        let t_c = b.correlation_time.map_or("— (blocks given)".into(), |f| {
+            let dt = r.scene.piv.frame_interval;
+            format!("{} frames ({} {t})", sig(f, 3), sig(f * dt, 3))
+        });
+        let warn = if b.too_short.is_some() {
+            " (too short: see below)"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "| {stem} | {} | {} × {} {l} | {} | {l}, {t} |",
+            "| {stem} | {} | {} × {} {l} | {} | {l}, {t} | {t_c} | {} of {} frames{warn} |",
             r.frames,
             short(dx),
             short(dy),
-            r.masked
+            r.masked,
+            b.blocks,
+            b.frames_per_block
         );
+    }
+    for (stem, r) in done {
+        if let Some(why) = &r.blocks.too_short {
+            let _ = writeln!(s, "\n* **{stem}: no honest interval.** {why}.");
+        }
     }
 }
 
@@ -386,11 +407,17 @@ fn simulated_table(s: &mut String, done: &[Done]) {
 /// what each file holds.
 fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> String {
     let mut s = String::from("# swirl experiment report\n\n");
+    let blocks = match a.blocks {
+        Some(b) => format!("{b} blocks of frames (--blocks)"),
+        None => format!(
+            "blocks of frames each at least {BLOCK_SPAN} of the field's correlation times and \
+             the longest lag long (per series below)"
+        ),
+    };
     let _ = writeln!(
         s,
-        "95 % intervals. The windowed fits' errors come from the jackknife over {} blocks of \
-         frames (physics §6).\n",
-        a.blocks
+        "95 % intervals. The windowed fits' errors come from the jackknife over {blocks} \
+         (physics §6).\n"
     );
     let primary = rows(done);
     inputs_table(&mut s, &primary);

@@ -3,7 +3,7 @@
 use crate::cli::CliError;
 use std::path::PathBuf;
 
-use crate::scene::{DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, PivFormat, PivVelocity};
+use crate::scene::{DEFAULT_MODULUS_RATIO, PivFormat, PivVelocity};
 
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
 /// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
@@ -53,9 +53,11 @@ pub struct ExperimentArgs {
     /// them). The windowed τ fit averages its model over the interval for displacements.
     #[arg(long, value_parser = velocity_name, default_value = "displacement", value_name = "KIND")]
     pub velocity: PivVelocity,
-    /// Blocks of frames for the standard errors and the jackknife.
-    #[arg(long, default_value_t = DEFAULT_BLOCKS, value_name = "B")]
-    pub blocks: usize,
+    /// Blocks of frames for the standard errors and the jackknife (default: from the data,
+    /// each block at least three of the field's correlation times and the longest lag long,
+    /// 2 to 40 blocks; a series too short for 2 such blocks is said to be).
+    #[arg(long, value_name = "B")]
+    pub blocks: Option<usize>,
     /// A simulation scene whose relaxed packing's moduli give a second `(B+μ)/μ`: every fit is
     /// then reported at both ratios (that one's in `OUT/STEM/moduli-from/`).
     #[arg(long, value_name = "SCENE")]

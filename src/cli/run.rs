@@ -174,6 +174,9 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     for f in &res.failures {
         eprintln!("{f}");
     }
+    if let Some(why) = &res.blocks.too_short {
+        eprintln!("no honest interval: {why}");
+    }
     println!("  outputs in {}", out.display());
     if !res.failures.is_empty() {
         eprintln!("the measured curves are written; the failed fits are left out of them");

@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 mod blocks;
+mod correlation_time;
 mod error;
 mod field;
 mod pairs;
@@ -36,6 +37,7 @@ mod structure;
 mod time;
 mod tracers;
 
+pub use correlation_time::IntegratedTime;
 pub use error::Error;
 pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
 pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};

@@ -84,8 +84,10 @@ pub(super) fn check_fit(f: &PivFit, c: &Checker<'_>) -> Result<(), SceneError> {
     {
         return Err(c.fail("fit.cell_size", a, "must be > 0"));
     }
-    if f.blocks < 2 {
-        return Err(c.fail("fit.blocks", f.blocks, "must be at least 2"));
+    if let Some(b) = f.blocks
+        && b < 2
+    {
+        return Err(c.fail("fit.blocks", b, "must be at least 2"));
     }
     for (key, v) in [
         ("fit.window", f.window),

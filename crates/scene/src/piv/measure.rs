@@ -27,8 +27,16 @@ pub(super) struct Measured {
     pub(super) frame_mean_square: Vec<f64>,
 }
 
-pub(super) fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, SceneError> {
-    let first = &series.frames()[0];
+/// The autocorrelation's longest lag (frames): `fit.max_lag`, else a tenth of the frames, within
+/// `1 … frames − 1`.
+pub(super) fn max_lag(f: &PivFit, frames: usize) -> usize {
+    f.max_lag
+        .unwrap_or(frames / 10)
+        .clamp(1, frames.saturating_sub(1).max(1))
+}
+
+/// Refuses a series of fewer than 4 frames.
+pub(super) fn enough_frames(series: &FieldSeries) -> Result<(), SceneError> {
     if series.frames().len() < 4 {
         return Err(SceneError::Analysis(swirl_analysis::Error::NotEnoughData {
             what: "PIV frames (standard errors need two blocks of frames, the \
@@ -37,8 +45,19 @@ pub(super) fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, Scen
             need: 4,
         }));
     }
+    Ok(())
+}
+
+/// The curves of `series` with their errors from `blocks` blocks of frames.
+pub(super) fn measure(
+    series: &FieldSeries,
+    f: &PivFit,
+    blocks: usize,
+) -> Result<Measured, SceneError> {
+    enough_frames(series)?;
+    let first = &series.frames()[0];
     let spacing = first.spacing()[0].max(first.spacing()[1]);
-    let blocks = f.blocks.min(series.frames().len());
+    let blocks = blocks.min(series.frames().len());
     let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true)?;
     let (nx, ny) = first.shape();
     let r_max = 0.5 * (nx.min(ny) as f64) * spacing;
@@ -47,10 +66,7 @@ pub(super) fn measure(series: &FieldSeries, f: &PivFit) -> Result<Measured, Scen
         g.accumulate(frame)?;
         c.accumulate(frame)?;
     }
-    let max_lag = f
-        .max_lag
-        .unwrap_or(series.frames().len() / 10)
-        .clamp(1, series.frames().len() - 1);
+    let max_lag = max_lag(f, series.frames().len());
     let frame_mean_square: Vec<f64> = series.frames().iter().map(|f| f.mean_square()).collect();
     let correlation_result = c.result(blocks)?;
     let jackknife = g

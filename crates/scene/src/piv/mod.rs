@@ -18,6 +18,7 @@
 //! modulus_ratio = 4.3
 //! ```
 
+mod blocks;
 mod check;
 mod fits;
 mod input;
@@ -28,11 +29,12 @@ mod schema;
 mod speed;
 mod view;
 
+pub use blocks::{BLOCK_SPAN, BlockChoice, MAX_BLOCKS, MIN_BLOCKS};
 pub use input::read_piv_source;
 pub use results::{Estimate, PaperFits, PivResults, TracerRelaxation, WindowedReport};
-pub use run::{load_piv_series, run_piv_scene};
+pub use run::{analyse_piv_series, load_piv_series, run_piv_scene};
 pub use schema::{
-    DEFAULT_BLOCKS, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource,
-    PivVelocity, Synthetic,
+    DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource, PivVelocity,
+    Synthetic,
 };
 pub use view::{PivGrid, PivViewReport, write_piv_view};

@@ -80,6 +80,9 @@ pub struct PivResults {
     pub scene: PivScene,
     /// Frames analysed.
     pub frames: usize,
+    /// The blocks of frames behind every standard error and interval, and whether the series
+    /// is long enough for them to be trusted.
+    pub blocks: super::blocks::BlockChoice,
     /// Masked vectors over all frames.
     pub masked: usize,
     /// The units: the CSV header's, else the scene's, else µm and h (written as

@@ -4,11 +4,12 @@ use std::path::Path;
 
 use swirl_analysis::{FieldSeries, Units, synthetic_field};
 
+use super::blocks::choose_blocks;
 use super::fits::{
     Failures, WindowedCurves, paper_fits, paper_options, predictions, windowed_curves,
     windowed_fits,
 };
-use super::measure::{Measured, measure, normalised_autocorrelation, structure_curve};
+use super::measure::{Measured, max_lag, measure, normalised_autocorrelation, structure_curve};
 use super::results::{Estimate, PivResults, TracerRelaxation, WindowedReport};
 use super::schema::PivScene;
 use crate::error::SceneError;
@@ -23,20 +24,39 @@ use swirl_continuum::fits::FitOptions;
 /// A refused series writes nothing: `out` is made only once the series is read and measured.
 pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivResults, SceneError> {
     let (series, units) = load_piv_series(scene, base)?;
-    let m = measure(&series, &scene.fit)?;
+    let res = analyse_piv_series(scene, &series, &units)?;
     std::fs::create_dir_all(out).map_err(|e| SceneError::Io {
         path: out.display().to_string(),
         message: e.to_string(),
     })?;
-    let speeds = super::speed::speed_curves(&series, &units, scene.fit.blocks)?;
+    let json = serde_json::to_string_pretty(&res)?;
+    write_atomic(&out.join("results.json"), json.as_bytes())?;
+    write_curves(&res.curves, out)?;
+    Ok(res)
+}
+
+/// Measures and fits a series already in memory as the PIV scene `scene` says (its `fit`, its
+/// source's kind of vectors and its frame interval, which must be the series'), in `units`;
+/// writes nothing. [`run_piv_scene`] is this on the scene's own series, written out.
+pub fn analyse_piv_series(
+    scene: &PivScene,
+    series: &FieldSeries,
+    units: &Units,
+) -> Result<PivResults, SceneError> {
+    same_interval(scene, series)?;
+    super::measure::enough_frames(series)?;
+    let frames = series.frames().len();
+    let blocks = choose_blocks(series, &scene.fit, max_lag(&scene.fit, frames))?;
+    let m = measure(series, &scene.fit, blocks.blocks)?;
+    let speeds = super::speed::speed_curves(series, units, blocks.blocks)?;
     let a = scene.fit.cell_size.unwrap_or(m.spacing);
-    let tracers = super::speed::tracer_curve(&series, &units, (a, scene.fit.blocks));
+    let tracers = super::speed::tracer_curve(series, units, (a, blocks.blocks));
     let f = &scene.fit;
     let opts = paper_options(f, m.spacing);
     let mut failures = Vec::new();
     let mut keep = Failures {
         list: &mut failures,
-        units: &units,
+        units,
     };
     let (norm, sigma) = normalised_autocorrelation(&m.autocorrelation);
     let (xi, tau) = paper_fits((&m, (&norm, &sigma)), &opts, &mut keep);
@@ -55,9 +75,10 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     let first = &series.frames()[0];
     let res = PivResults {
         scene: scene.clone(),
-        frames: series.frames().len(),
+        frames,
+        blocks,
         masked: series.masked_count(),
-        units: UnitNames::from(&units),
+        units: UnitNames::from(units),
         grid_spacing: first.spacing(),
         grid_points: [first.shape().0, first.shape().1],
         cell_size: match f.cell_size {
@@ -79,7 +100,7 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
         shear_over_friction: tau.map(|t| t.shear_over_friction),
         failures,
         curves: {
-            let mut c = piv_curves(&units, m, (predictions, windowed_curves), (norm, sigma));
+            let mut c = piv_curves(units, m, (predictions, windowed_curves), (norm, sigma));
             c.extend(speeds);
             c.extend(tracers.as_ref().ok().map(|t| t.0.clone()));
             c
@@ -89,10 +110,22 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
             .ok()
             .map(|&(_, q, r)| TracerRelaxation::new(q, r)),
     };
-    let json = serde_json::to_string_pretty(&res)?;
-    write_atomic(&out.join("results.json"), json.as_bytes())?;
-    write_curves(&res.curves, out)?;
     Ok(res)
+}
+
+/// Refuses a series whose frame interval is not its scene's (the displacement model and the
+/// lags would be another series').
+fn same_interval(scene: &PivScene, series: &FieldSeries) -> Result<(), SceneError> {
+    let dt = series.frame_interval();
+    if dt != scene.piv.frame_interval {
+        return Err(SceneError::Value {
+            file: scene.name.clone(),
+            key: "piv.frame_interval".into(),
+            value: scene.piv.frame_interval.to_string(),
+            allowed: format!("the series' own frame interval, {dt}"),
+        });
+    }
+    Ok(())
 }
 
 /// The windowed fits of a scene's measured curves, and their curves: the τ model samples the
@@ -131,11 +164,14 @@ struct Windowed {
 pub fn load_piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {
     let (series, units) = piv_series(scene, base)?;
     let frames = series.frames().len();
-    if scene.fit.blocks > frames && frames >= 4 {
+    if let Some(b) = scene.fit.blocks
+        && b > frames
+        && frames >= 4
+    {
         return Err(SceneError::Value {
             file: scene.name.clone(),
             key: "fit.blocks (--blocks)".into(),
-            value: scene.fit.blocks.to_string(),
+            value: b.to_string(),
             allowed: format!(
                 "must be at most {frames}, this series' frames (a frame a block at least)"
             ),

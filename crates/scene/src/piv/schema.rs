@@ -115,9 +115,11 @@ pub struct PivFit {
     pub cell_size: Option<f64>,
     /// Largest lag of the autocorrelation fit, in frames (default a tenth of the frames).
     pub max_lag: Option<usize>,
-    /// Blocks of frames for the standard errors (default [`DEFAULT_BLOCKS`]).
-    #[serde(default = "twelve")]
-    pub blocks: usize,
+    /// Blocks of frames for the standard errors and the jackknife (default: from the data,
+    /// each block at least three of the field's correlation times and the longest lag long; see
+    /// [`crate::BlockChoice`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blocks: Option<usize>,
     /// Side of the PIV interrogation window (length unit; default: from `overlap` and the grid
     /// for a CSV source, none — vectors sampled at the grid points — for a synthetic one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -138,19 +140,12 @@ pub struct PivFit {
 /// soft-disk value.
 pub const DEFAULT_MODULUS_RATIO: f64 = 4.3;
 
-/// Blocks of frames for the standard errors and the jackknife when none are given.
-pub const DEFAULT_BLOCKS: usize = 12;
-
 /// Overlap of neighbouring PIV windows when none is given (window side = spacing/(1 − overlap)),
 /// the usual 50 % of PIV software.
 pub const DEFAULT_OVERLAP: f64 = 0.5;
 
 fn ratio() -> f64 {
     DEFAULT_MODULUS_RATIO
-}
-
-fn twelve() -> usize {
-    DEFAULT_BLOCKS
 }
 
 /// A PIV scene.

@@ -1,0 +1,97 @@
+//! The blocks of frames behind every standard error and jackknife interval of a PIV scene: as
+//! the scene gives them, or from the data, each block at least [`BLOCK_SPAN`] of the field's
+//! correlation times and at least the autocorrelation's longest lag long, so that blocks are
+//! nearly independent samples. Measured on windowed fields correlated over 15 frames
+//! (`tests/piv_window.rs`): blocks of three correlation times hold the truth of ξ_T in 35 of
+//! 40 nominal 95 % intervals at 100 frames and 36 of 40 at 300 (two: 33 of 40 at 100; six:
+//! 34 of 40 at 300).
+
+use serde::Serialize;
+use swirl_analysis::{FieldSeries, IntegratedTime};
+
+use super::schema::PivFit;
+use crate::error::SceneError;
+
+/// Correlation times a block spans at least (the field's, `τ_f/2` of [`IntegratedTime`]).
+pub const BLOCK_SPAN: f64 = 3.0;
+/// The fewest blocks a jackknife interval can be made with (Student's t with 1 degree of
+/// freedom); a series that holds fewer blocks of [`BLOCK_SPAN`] is said to be too short.
+pub const MIN_BLOCKS: usize = 2;
+/// The most blocks chosen from the data: more change an interval little (the SE's own relative
+/// error is `1/√(2(B − 1))`, 11 % at 40) and cost a refit each.
+pub const MAX_BLOCKS: usize = 40;
+
+/// How a series was cut into blocks.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BlockChoice {
+    /// Blocks of consecutive frames.
+    pub blocks: usize,
+    /// Frames per block, `⌈frames/blocks⌉`.
+    pub frames_per_block: usize,
+    /// The field's correlation time `τ_f/2` (frames; [`IntegratedTime`] of its normalised
+    /// velocity autocorrelation), when it was measured (blocks from the data).
+    pub correlation_time: Option<f64>,
+    /// Whether the scene gave the blocks (`fit.blocks`, `--blocks`) rather than the data.
+    pub given: bool,
+    /// Why the intervals cannot be trusted, when they cannot: the series is too short for
+    /// [`MIN_BLOCKS`] blocks of [`BLOCK_SPAN`] correlation times, or its correlation does not
+    /// decay within it. `None` when they can.
+    pub too_short: Option<String>,
+}
+
+/// The blocks of `series` for the fit `f` with the autocorrelation's longest lag `max_lag`
+/// (frames).
+pub(super) fn choose_blocks(
+    series: &FieldSeries,
+    f: &PivFit,
+    max_lag: usize,
+) -> Result<BlockChoice, SceneError> {
+    let frames = series.frames().len();
+    let per_block = |b: usize| frames.div_ceil(b);
+    if let Some(b) = f.blocks {
+        let b = b.min(frames);
+        return Ok(BlockChoice {
+            blocks: b,
+            frames_per_block: per_block(b),
+            correlation_time: None,
+            given: true,
+            too_short: None,
+        });
+    }
+    // The field's autocorrelation over three quarters of the series, so that Sokal's window
+    // (five integrated times) closes on a series of about seven correlation times (its
+    // blocks of origins are for its own errors, which are not used).
+    let lags = (3 * frames / 4).saturating_sub(1).max(1);
+    let auto = series.velocity_autocorrelation(lags, 8.min(frames))?;
+    let time = IntegratedTime::of(&auto.normalised())?;
+    let t_c = time.correlation_time();
+    let length = (BLOCK_SPAN * t_c).max(max_lag as f64).ceil().max(1.0);
+    let fit = ((frames as f64 / length).floor() as usize).min(MAX_BLOCKS);
+    let too_short = if !time.converged {
+        Some(format!(
+            "the field's velocity autocorrelation has not decayed within {} of the {frames} \
+             frames (Sokal's window of {} integrated times does not close: τ_f ≥ {:.3} \
+             frames), so no block length can be trusted; blocks from that lower bound",
+            time.window,
+            IntegratedTime::WINDOW,
+            time.time
+        ))
+    } else if fit < MIN_BLOCKS {
+        Some(format!(
+            "{frames} frames hold {fit} block(s) of {BLOCK_SPAN} correlation times \
+             (t_c = {t_c:.3} frames) and the longest lag ({max_lag} frames); an honest interval \
+             needs {MIN_BLOCKS}: the intervals come from {MIN_BLOCKS} shorter blocks and are \
+             too narrow. Record longer"
+        ))
+    } else {
+        None
+    };
+    let blocks = fit.max(MIN_BLOCKS).min(frames);
+    Ok(BlockChoice {
+        blocks,
+        frames_per_block: per_block(blocks),
+        correlation_time: Some(t_c),
+        given: false,
+        too_short,
+    })
+}
