@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use swirl::scene::{PivScene, SceneError, run_piv_scene};
+use swirl::scene::{PivScene, PivStep, SceneError, run_piv_scene};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("swirl-pivwf-{name}-{}", std::process::id()));
@@ -101,17 +101,22 @@ fn a_failed_fit_is_named_and_the_measured_curves_are_written() {
     assert!(
         res.failures
             .iter()
-            .any(|f| f.contains("paper's single-parameter G(q)")),
+            .any(|f| f.step == PivStep::PaperStructure
+                && f.message.contains("paper's single-parameter G(q)")),
         "{:?}",
         res.failures
     );
     assert!(
-        res.failures.iter().any(|f| f.contains("windowed G(q)")),
+        res.failures
+            .iter()
+            .any(|f| f.step == PivStep::WindowedStructure && f.message.contains("windowed G(q)")),
         "{:?}",
         res.failures
     );
     assert!(
-        res.failures.iter().all(|f| f.contains("lengths in µm")),
+        res.failures
+            .iter()
+            .all(|f| f.message.contains("lengths in µm")),
         "{:?}",
         res.failures
     );
@@ -128,6 +133,9 @@ fn a_failed_fit_is_named_and_the_measured_curves_are_written() {
         json["failures"].as_array().unwrap().len(),
         res.failures.len()
     );
+    assert_eq!(json["failures"][0]["step"], "paper_structure");
+    // The windowed fit is what the run is for: its failure fails the run.
+    assert!(!res.requested_fits_made());
     // The white field: the generator leaves q = 0 and the Nyquist lines ix = 12, iy = 10 empty
     // (1 + 20 + 24 − 1 = 44 of 480 bins), so with each frame normalised by its mean square every
     // other vector has G = 480/436, except a shell holding the Nyquist vector (12, 0).
@@ -336,11 +344,21 @@ fn the_experiment_command_reports_each_series() {
     let text = "name = \"s\"\n[piv]\ncsv = \"series.csv\"\nframe_interval = 0.5\n[fit]\nblocks = 6\nwindow = 16.0\n";
     let s = PivScene::from_toml(text, "s.toml").unwrap();
     let res = run_piv_scene(&s, &dir, &dir.join("scene")).unwrap();
-    let failed = !res.failures.is_empty();
-    assert_eq!(code == std::process::ExitCode::SUCCESS, !failed);
-    assert_eq!(report.contains("## Fits that failed"), failed);
+    // The exit code follows the windowed fits alone; the paper's reference fit failing, or a
+    // curve, is reported but is no error.
+    let windowed_failed = res.failures.iter().any(|f| {
+        matches!(
+            f.step,
+            PivStep::WindowedStructure | PivStep::WindowedAutocorrelation
+        )
+    });
+    assert_eq!(code == std::process::ExitCode::SUCCESS, !windowed_failed);
+    assert_eq!(
+        report.contains("## Fits that failed"),
+        !res.failures.is_empty()
+    );
     for f in &res.failures {
-        assert_eq!(report.matches(f.as_str()).count(), 2, "{f}");
+        assert_eq!(report.matches(f.message.as_str()).count(), 2, "{f}");
     }
     let w = res.windowed.unwrap();
     let (xi, se, [lo, hi]) = (

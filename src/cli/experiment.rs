@@ -28,7 +28,8 @@ use crate::scene::{
     packing_moduli, read_piv_source, run_piv_scene,
 };
 
-/// Runs `experiment`; a series whose fits failed is reported and makes the exit code 1. Every
+/// Runs `experiment`; a series whose windowed fits failed is reported and makes the exit code 1
+/// (the paper's reference fit failing is reported only). Every
 /// series is read and checked before anything is written: a refused one (bad file, option out
 /// of range) exits with 2 and leaves the output folder as it was.
 pub fn run(a: &ExperimentArgs) -> ExitCode {
@@ -166,7 +167,8 @@ fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bo
         .map_err(|e| format!("{}: {e}", out.join("report.md").display()))?;
     println!("{report}");
     println!("outputs in {}", out.display());
-    let clean = |r: &PivResults| r.failures.is_empty();
+    // The paper's reference fit, a jackknife or a curve failing is reported, never an error.
+    let clean = |r: &PivResults| r.requested_fits_made();
     Ok(done
         .iter()
         .all(|d| clean(&d.res) && d.measured.as_ref().is_none_or(clean)))

@@ -8,6 +8,13 @@ use crate::scene::{DEFAULT_MODULUS_RATIO, PivFormat, PivVelocity};
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
 /// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Exit codes: 0 when every series' windowed fits (ξ_T, τ, and v0 with \
+--cell-area) were made; 1 when one of them failed (named in the report; the measured curves are \
+written all the same); 2 for bad input (a file, a flag or a value out of range), before \
+anything is written. The paper's single-parameter reference fit failing is reported, never an \
+error."
+)]
 pub struct ExperimentArgs {
     /// PIV series, one per experiment: a CSV file (`frame,x,y,vx,vy`, units in the header as
     /// `x [µm]`, `vx [µm/h]`), or a folder of one file per frame written by `--format`.

@@ -178,7 +178,7 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
         eprintln!("no honest interval: {why}");
     }
     println!("  outputs in {}", out.display());
-    if !res.failures.is_empty() {
+    if !res.requested_fits_made() {
         eprintln!("the measured curves are written; the failed fits are left out of them");
         return ExitCode::FAILURE;
     }

@@ -90,9 +90,9 @@ pub use matched::{MatchedKind, MatchedScene, Matching, matched_scene};
 pub use output::write_curves;
 pub use piv::{
     BLOCK_SPAN, BlockChoice, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, Estimate, MAX_BLOCKS,
-    MIN_BLOCKS, PaperFits, PivFit, PivFormat, PivGrid, PivResults, PivScene, PivSource,
-    PivVelocity, PivViewReport, Synthetic, TracerRelaxation, WindowedReport, analyse_piv_series,
-    load_piv_series, read_piv_source, run_piv_scene, write_piv_view,
+    MIN_BLOCKS, PaperFits, PivFailure, PivFit, PivFormat, PivGrid, PivResults, PivScene, PivSource,
+    PivStep, PivVelocity, PivViewReport, Synthetic, TracerRelaxation, WindowedReport,
+    analyse_piv_series, load_piv_series, read_piv_source, run_piv_scene, write_piv_view,
 };
 pub use predict::packing_moduli;
 pub use results::{

@@ -11,6 +11,7 @@ use swirl_continuum::window::{
 };
 
 use super::measure::{Measured, Normalised};
+use super::results::{PivFailure, PivStep};
 use super::schema::{DEFAULT_OVERLAP, PivFit};
 use crate::error::SceneError;
 
@@ -24,20 +25,21 @@ pub(super) fn paper_fits(
     Option<swirl_continuum::fits::AutocorrelationFit>,
 ) {
     let gs = &m.structure;
-    let xi = keep.keep(fit_correlation_length(
-        &gs.q,
-        &gs.mean,
-        Some(&gs.standard_error),
-        opts,
-    ));
+    let xi = keep.keep(
+        PivStep::PaperStructure,
+        fit_correlation_length(&gs.q, &gs.mean, Some(&gs.standard_error), opts),
+    );
     let tau = xi.and_then(|xi| {
-        keep.keep(fit_persistence_time(
-            &m.autocorrelation.lag,
-            norm,
-            Some(sigma),
-            xi.xi_transverse.value,
-            opts,
-        ))
+        keep.keep(
+            PivStep::PaperAutocorrelation,
+            fit_persistence_time(
+                &m.autocorrelation.lag,
+                norm,
+                Some(sigma),
+                xi.xi_transverse.value,
+                opts,
+            ),
+        )
     });
     (xi, tau)
 }
@@ -59,18 +61,23 @@ pub(super) fn paper_options(f: &PivFit, spacing: f64) -> FitOptions {
 
 /// The fits that failed, each message with the data's units named.
 pub(super) struct Failures<'a> {
-    pub(super) list: &'a mut Vec<String>,
+    pub(super) list: &'a mut Vec<PivFailure>,
     pub(super) units: &'a Units,
 }
 
 impl Failures<'_> {
-    pub(super) fn keep<T>(&mut self, r: Result<T, swirl_continuum::Error>) -> Option<T> {
+    /// The value of `r`, or `None` with its error kept as a failure of `step`.
+    pub(super) fn keep<T>(
+        &mut self,
+        step: PivStep,
+        r: Result<T, swirl_continuum::Error>,
+    ) -> Option<T> {
         let u = self.units;
         r.map_err(|e| {
-            self.list.push(format!(
-                "{e} (lengths in {}, times in {})",
-                u.length, u.time
-            ))
+            self.list.push(PivFailure {
+                step,
+                message: format!("{e} (lengths in {}, times in {})", u.length, u.time),
+            })
         })
         .ok()
     }
@@ -92,19 +99,23 @@ pub(super) fn windowed_fits(
     Option<WindowedGFit>,
     Option<swirl_continuum::fits::AutocorrelationFit>,
 ) {
-    let Some((mut w, setup)) = keep.keep(windowed_fit(m, f, synthetic)) else {
+    let Some((mut w, setup)) = keep.keep(PivStep::WindowedStructure, windowed_fit(m, f, synthetic))
+    else {
         return (None, None);
     };
-    let mut tau = keep.keep(tau_at(
-        TauData {
-            m,
-            setup: &setup,
-            sigma,
-            opts,
-        },
-        norm,
-        w.xi_transverse.value,
-    ));
+    let mut tau = keep.keep(
+        PivStep::WindowedAutocorrelation,
+        tau_at(
+            TauData {
+                m,
+                setup: &setup,
+                sigma,
+                opts,
+            },
+            norm,
+            w.xi_transverse.value,
+        ),
+    );
     // The same fits with each block left out: G(q)'s first (ξ_T, and A for v0), then τ at each
     // refit's ξ_T, so that a τ refit that fails leaves ξ_T's and v0's intervals standing.
     let refits: Result<Vec<WindowedFit>, _> = m
@@ -128,19 +139,20 @@ pub(super) fn windowed_fits(
             amplitudes,
         ))
     });
-    let (xis, amplitudes) = match jack {
-        Ok((x, xis, amplitudes)) => {
-            w.xi_transverse = x;
-            (xis, amplitudes)
-        }
-        Err(e) => {
-            keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
+    let (xis, amplitudes) =
+        match jack {
+            Ok((x, xis, amplitudes)) => {
+                w.xi_transverse = x;
+                (xis, amplitudes)
+            }
+            Err(e) => {
+                keep.keep::<()>(PivStep::Jackknife, Err(swirl_continuum::Error::FitFailed(format!(
                 "the jackknife of the windowed G(q) fit (ξ_T's, v0's and τ's intervals are the \
                  curvature's): {e}"
             ))));
-            return (Some((w, setup, Vec::new())), tau);
-        }
-    };
+                return (Some((w, setup, Vec::new())), tau);
+            }
+        };
     if let Some(t) = tau.as_mut() {
         let d = TauData {
             m,
@@ -173,9 +185,12 @@ pub(super) fn jackknife_tau(
     match samples.and_then(|v| jackknife(&t.persistence_time, &v, d.setup.confidence)) {
         Ok(j) => t.persistence_time = j,
         Err(e) => {
-            keep.keep::<()>(Err(swirl_continuum::Error::FitFailed(format!(
-                "the jackknife of the windowed τ fit (its interval is the curvature's): {e}"
-            ))));
+            keep.keep::<()>(
+                PivStep::Jackknife,
+                Err(swirl_continuum::Error::FitFailed(format!(
+                    "the jackknife of the windowed τ fit (its interval is the curvature's): {e}"
+                ))),
+            );
         }
     }
 }
@@ -229,8 +244,8 @@ pub(super) fn windowed_curves(
     });
     WindowedCurves {
         structure: windowed_prediction(m, w, setup),
-        correlation: keep.keep(c),
-        autocorrelation: auto.and_then(|a| keep.keep(a)),
+        correlation: keep.keep(PivStep::Curve, c),
+        autocorrelation: auto.and_then(|a| keep.keep(PivStep::Curve, a)),
     }
 }
 

@@ -31,7 +31,9 @@ mod view;
 
 pub use blocks::{BLOCK_SPAN, BlockChoice, MAX_BLOCKS, MIN_BLOCKS};
 pub use input::read_piv_source;
-pub use results::{Estimate, PaperFits, PivResults, TracerRelaxation, WindowedReport};
+pub use results::{
+    Estimate, PaperFits, PivFailure, PivResults, PivStep, TracerRelaxation, WindowedReport,
+};
 pub use run::{analyse_piv_series, load_piv_series, run_piv_scene};
 pub use schema::{
     DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource, PivVelocity,

@@ -109,9 +109,9 @@ pub struct PivResults {
     pub persistence_time: Option<Estimate>,
     /// `μ/ζ = ξ_T²/τ`.
     pub shear_over_friction: Option<f64>,
-    /// Each fit that failed, named, with the reason (and the tracers', if they could not be
-    /// followed).
-    pub failures: Vec<String>,
+    /// Each fit that failed, with its step and the reason (and the tracers', if they could not
+    /// be followed).
+    pub failures: Vec<PivFailure>,
     /// `τ_α` of the tracers' `F_s` (panel F).
     pub tau_alpha: Option<TracerRelaxation>,
     /// Curves: G(q), C_vv(r), the autocorrelation, the mean speed over time and the speed
@@ -148,6 +148,66 @@ impl WindowedReport {
             },
             q_max: w.q_max,
         }
+    }
+}
+
+/// The step of a PIV scene that failed. Only the windowed fits are what a run is for; the
+/// paper's fits are its reference, and the rest leave a fit standing without a curve or with
+/// its curvature's interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PivStep {
+    /// The paper's single-parameter `ξ_T` from `G(q)` (the reference).
+    PaperStructure,
+    /// The paper's `τ` at its `ξ_T` (the reference).
+    PaperAutocorrelation,
+    /// The windowed `G(q)` fit: `ξ_T`, the amplitude and with it `v0`.
+    WindowedStructure,
+    /// The windowed `τ` fit.
+    WindowedAutocorrelation,
+    /// A jackknife over the blocks (the fit keeps its curvature's interval).
+    Jackknife,
+    /// A curve drawn from a fit (panel C's or D's).
+    Curve,
+    /// The tracers carried by the field (panel F).
+    Tracers,
+}
+
+impl PivStep {
+    /// Whether the step is one a run is asked for, so that its failure fails the run: the
+    /// windowed fits. The paper's reference fit failing is reported, never an error.
+    pub fn requested(self) -> bool {
+        matches!(
+            self,
+            Self::WindowedStructure | Self::WindowedAutocorrelation
+        )
+    }
+}
+
+/// A failed step of a PIV scene and why (with the data's units named).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PivFailure {
+    /// The step.
+    pub step: PivStep,
+    /// Why it failed.
+    pub message: String,
+}
+
+impl std::fmt::Display for PivFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = if self.step.requested() {
+            ""
+        } else {
+            " (not fatal)"
+        };
+        write!(f, "{}{what}", self.message)
+    }
+}
+
+impl PivResults {
+    /// Whether every requested fit was made (the paper's reference and the curves aside).
+    pub fn requested_fits_made(&self) -> bool {
+        self.failures.iter().all(|f| !f.step.requested())
     }
 }
 
@@ -239,7 +299,12 @@ impl PivResults {
                     shear_over_friction: mz,
                 })
             }
-            _ => Err(self.failures.join("; ")),
+            _ => Err(self
+                .failures
+                .iter()
+                .map(|f| f.message.as_str())
+                .collect::<Vec<_>>()
+                .join("; ")),
         }
     }
 }

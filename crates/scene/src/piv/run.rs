@@ -10,7 +10,7 @@ use super::fits::{
     windowed_fits,
 };
 use super::measure::{Measured, max_lag, measure, normalised_autocorrelation, structure_curve};
-use super::results::{Estimate, PivResults, TracerRelaxation, WindowedReport};
+use super::results::{Estimate, PivFailure, PivResults, PivStep, TracerRelaxation, WindowedReport};
 use super::schema::PivScene;
 use crate::error::SceneError;
 use crate::output::{write_atomic, write_curves};
@@ -66,7 +66,10 @@ pub fn analyse_piv_series(
         curves: windowed_curves,
     } = windowed_stage((scene, &m), (&norm, &sigma), &opts, &mut keep);
     if let Err(e) = &tracers {
-        keep.list.push(format!("the tracers' F_s (panel F): {e}"));
+        keep.list.push(PivFailure {
+            step: PivStep::Tracers,
+            message: format!("the tracers' F_s (panel F): {e}"),
+        });
     }
     let predictions = match (&xi, &tau) {
         (Some(x), Some(t)) => Some(predictions(&m, &opts, x, t)?),
