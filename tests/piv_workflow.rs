@@ -628,9 +628,32 @@ fn moduli_from_a_scene_give_a_second_ratio() {
         &out.display().to_string(),
     ]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The ratio as a physicist prints it: its SE to two significant digits, the value to the
+    // same decimal (no `± 0.00`).
+    let line = report
+        .lines()
+        .find(|l| l.contains("## Fits at (B+μ)/μ = ") && l.contains("from the packing"))
+        .unwrap();
+    let text = line
+        .split("(B+μ)/μ = ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap();
+    let (value, se) = text.split_once(" ± ").unwrap();
+    let decimals = value.split_once('.').map_or(0, |(_, d)| d.len());
+    assert_eq!(
+        se.split_once('.').map_or(0, |(_, d)| d.len()),
+        decimals,
+        "{line}"
+    );
+    let digits: String = se.chars().filter(char::is_ascii_digit).collect();
+    assert_eq!(digits.trim_start_matches('0').len(), 2, "{line}");
+    let half = 0.5 * 10f64.powi(-(decimals as i32));
     assert!(
-        report.contains(&format!("(B+μ)/μ = {ratio:.4} ±")),
-        "{report}"
+        (value.parse::<f64>().unwrap() - ratio).abs() <= half,
+        "{line} against {ratio}"
     );
     // The second fit is the series' scene at that ratio.
     let s = format!(

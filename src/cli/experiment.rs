@@ -434,12 +434,16 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
             .collect();
         let [r, se] = m.ratio;
         let f = &m.moduli;
+        let v = super::report::value_with_error;
         let _ = writeln!(
             s,
-            "\n## Fits at (B+μ)/μ = {r:.4} ± {se:.2}, from the packing of scene `{}`\n\n\
-             Its relaxed packing at v0 = 0: B = {:.4} ± {:.2}, μ = {:.4} ± {:.2} (in its units). \
+            "\n## Fits at (B+μ)/μ = {}, from the packing of scene `{}`\n\n\
+             Its relaxed packing at v0 = 0: B = {}, μ = {} (in its units). \
              Curves in `STEM/moduli-from/`.",
-            m.scene, f.bulk, f.bulk_se, f.shear, f.shear_se
+            v(r, se),
+            m.scene,
+            v(f.bulk, f.bulk_se),
+            v(f.shear, f.shear_se)
         );
         speed_table(&mut s, &at);
         fit_table(&mut s, &at);

@@ -215,47 +215,9 @@ fn value(v: &Option<Value>) -> String {
     v.map_or("—".into(), value_text)
 }
 
-/// A value as a physicist writes it: with its standard error to two significant digits and the
-/// value to the same decimal (`0.0579 ± 0.0013`, `(5.630 ± 0.010)e-6` in scientific form below
-/// 10⁻³ or from 10⁵), or, with no error (an exact prediction), to four significant digits and
-/// no `±`.
+/// A row's value as [`crate::cli::report::value_with_error`] writes it.
 pub(crate) fn value_text(v: Value) -> String {
-    let (x, se) = (v.value, v.standard_error);
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    if !se.is_finite() || se < 0.0 {
-        // An SE that could not be estimated is not an exact value: say so.
-        return format!("{} (SE unknown)", value_text(Value::new(x, 0.0)));
-    }
-    let scientific = x != 0.0 && !(1e-3..1e5).contains(&x.abs());
-    let exp = if scientific {
-        x.abs().log10().floor() as i32
-    } else {
-        0
-    };
-    let scale = 10f64.powi(exp);
-    let (m, s) = (x / scale, se / scale);
-    let decimals = if se > 0.0 && se.is_finite() {
-        (1 - s.log10().floor() as i32).clamp(0, 12) as usize
-    } else {
-        let lead = if m == 0.0 {
-            0
-        } else {
-            m.abs().log10().floor() as i32
-        };
-        (3 - lead).clamp(0, 12) as usize
-    };
-    let body = if se > 0.0 && se.is_finite() {
-        format!("{m:.decimals$} ± {s:.decimals$}")
-    } else {
-        format!("{m:.decimals$}")
-    };
-    match (scientific, se > 0.0 && se.is_finite()) {
-        (false, _) => body,
-        (true, true) => format!("({body})e{exp}"),
-        (true, false) => format!("{body}e{exp}"),
-    }
+    crate::cli::report::value_with_error(v.value, v.standard_error)
 }
 
 fn tolerance(t: Tolerance) -> String {
