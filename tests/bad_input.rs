@@ -1863,8 +1863,19 @@ fn the_table_covers_every_entry_point() {
         if ["io", "scene", "sweep"].contains(&name.as_str()) {
             continue;
         }
-        for file in std::fs::read_dir(krate.join("src")).unwrap() {
-            let path = file.unwrap().path();
+        // Every source file, in the crate's module folders too.
+        let mut files = Vec::new();
+        let mut dirs = vec![krate.join("src")];
+        while let Some(dir) = dirs.pop() {
+            for entry in std::fs::read_dir(&dir).unwrap() {
+                let path = entry.unwrap().path();
+                match path.is_dir() {
+                    true => dirs.push(path),
+                    false => files.push(path),
+                }
+            }
+        }
+        for path in files {
             let text = std::fs::read_to_string(&path).unwrap();
             let mut ty = String::new();
             for line in text.lines() {

@@ -67,11 +67,15 @@ impl IntegratedTime {
         0.5 * self.time
     }
 
-    /// The blocks of consecutive samples, each at least `span` correlation times long, that
-    /// `samples` samples hold (at least 1).
-    pub fn blocks(&self, samples: usize, span: f64) -> usize {
-        let length = (span * self.correlation_time()).ceil().max(1.0);
-        ((samples as f64 / length).floor() as usize).max(1)
+    /// The blocks of consecutive samples, each at least `span` correlation times and
+    /// `min_length` samples long, that `samples` samples hold (0 when one such block is
+    /// longer than the series).
+    pub fn blocks(&self, samples: usize, span: f64, min_length: usize) -> usize {
+        let length = (span * self.correlation_time())
+            .max(min_length as f64)
+            .ceil()
+            .max(1.0);
+        (samples as f64 / length).floor() as usize
     }
 }
 
@@ -103,7 +107,8 @@ mod tests {
         let white = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let w = IntegratedTime::of(&white).unwrap();
         assert_eq!((w.time, w.window, w.converged), (1.0, 5, true));
-        assert_eq!(w.blocks(100, 2.0), 100);
+        assert_eq!(w.blocks(100, 2.0, 0), 100);
+        assert_eq!(w.blocks(100, 2.0, 30), 3);
         let slow: Vec<f64> = (0..20).map(|k| (-(k as f64) / 50.0).exp()).collect();
         let s = IntegratedTime::of(&slow).unwrap();
         assert!(!s.converged && s.window == 19);
@@ -114,8 +119,12 @@ mod tests {
             converged: true,
         };
         assert_eq!(
-            (t.blocks(100, 2.0), t.blocks(1000, 2.0), t.blocks(20, 2.0)),
-            (3, 33, 1)
+            (
+                t.blocks(100, 2.0, 0),
+                t.blocks(1000, 2.0, 0),
+                t.blocks(20, 2.0, 0)
+            ),
+            (3, 33, 0)
         );
         assert!(IntegratedTime::of(&[1.0]).is_err());
         assert!(IntegratedTime::of(&[1.0, f64::NAN]).is_err());

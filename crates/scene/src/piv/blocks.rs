@@ -65,8 +65,7 @@ pub(super) fn choose_blocks(
     let auto = series.velocity_autocorrelation(lags, 8.min(frames))?;
     let time = IntegratedTime::of(&auto.normalised())?;
     let t_c = time.correlation_time();
-    let length = (BLOCK_SPAN * t_c).max(max_lag as f64).ceil().max(1.0);
-    let fit = ((frames as f64 / length).floor() as usize).min(MAX_BLOCKS);
+    let fit = time.blocks(frames, BLOCK_SPAN, max_lag).min(MAX_BLOCKS);
     let too_short = if !time.converged {
         Some(format!(
             "the field's velocity autocorrelation has not decayed within {} of the {frames} \
