@@ -32,6 +32,7 @@ mod pairs;
 mod piv;
 mod piv_sample;
 mod piv_tools;
+mod short_lags;
 mod snapshot;
 mod structure;
 mod time;
@@ -47,6 +48,7 @@ pub use piv::{
 };
 pub use piv_sample::PivView;
 pub use piv_tools::{parse_openpiv, parse_pivlab, read_openpiv, read_pivlab};
+pub use short_lags::{ShortLagScattering, log_lag_steps};
 pub use snapshot::{Snapshot, TrajectoryObservable};
 pub use structure::{ShellResult, VelocityStructure, block_mean_se, leave_one_block_out_means};
 pub use time::{

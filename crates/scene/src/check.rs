@@ -194,6 +194,16 @@ fn population_observables(
     let timed = o.velocity_autocorrelation.is_some()
         || o.mean_square_displacement.is_some()
         || o.self_intermediate_scattering.is_some();
+    if o.self_intermediate_scattering
+        .as_ref()
+        .is_some_and(|s| s.short_lags.is_some())
+    {
+        return Err(c.fail(
+            "observables.self_intermediate_scattering.short_lags",
+            "(set)",
+            "needs a fixed set of cells: leave it out for cells that divide",
+        ));
+    }
     if timed && p.tracer_fraction == 0.0 {
         return Err(c.fail(
             "population.tracer_fraction",

@@ -3,7 +3,7 @@
 
 use crate::checker::Checker;
 use crate::error::SceneError;
-use crate::schema::{Dynamics, LagSettings, Observables};
+use crate::schema::{Dynamics, LagSettings, Observables, ShortLags};
 
 pub(crate) fn observables(c: &Checker, o: &Observables, d: &Dynamics) -> Result<(), SceneError> {
     let snapshots = (d.duration / d.snapshot_interval).floor();
@@ -94,6 +94,37 @@ pub(crate) fn time_correlations(
             let key = format!("observables.{key}.max_vectors");
             return Err(c.fail(&key, 0, "must be at least 1"));
         }
+        only_for(c, key, "short_lags", s.short_lags.is_some(), FS)?;
+        if let Some(l) = &s.short_lags {
+            short_lags(c, l, d)?;
+        }
+    }
+    Ok(())
+}
+
+/// The first short lag at least one time step and below the snapshot interval; 1 to 100 lags
+/// per decade.
+fn short_lags(c: &Checker, l: &ShortLags, d: &Dynamics) -> Result<(), SceneError> {
+    let key = "observables.self_intermediate_scattering.short_lags";
+    if !(1..=100).contains(&l.per_decade) {
+        return Err(c.fail(
+            &format!("{key}.per_decade"),
+            l.per_decade,
+            "must be in [1, 100]",
+        ));
+    }
+    c.range(
+        &format!("{key}.first"),
+        l.first,
+        d.dt..=d.snapshot_interval,
+        "must be at least one time step (dynamics.dt) and below the snapshot interval",
+    )?;
+    if l.steps(d).is_empty() {
+        return Err(c.fail(
+            &format!("{key}.first"),
+            l.first,
+            "leaves no whole-step lag below the snapshot interval",
+        ));
     }
     Ok(())
 }

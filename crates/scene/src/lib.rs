@@ -81,6 +81,7 @@ mod predict;
 mod results;
 mod runner;
 mod schema;
+mod short_lags;
 mod timecorr;
 mod timestep;
 
@@ -103,8 +104,8 @@ pub use results::{
 pub use runner::{RunMonitor, StepCost, run_scene, run_scene_with, step_cost};
 pub use schema::{
     CorrelationSettings, Dynamics, HistogramSettings, IntegratorKind, LagSettings, Model,
-    Observables, OpenSheet, PopulationSettings, Predictions, Scene, SoftDiskModel, SpvBoundary,
-    SpvModel, StructureSettings, TrajectoryFormat, TrajectorySettings, UnitNames,
+    Observables, OpenSheet, PopulationSettings, Predictions, Scene, ShortLags, SoftDiskModel,
+    SpvBoundary, SpvModel, StructureSettings, TrajectoryFormat, TrajectorySettings, UnitNames,
 };
 pub use timecorr::{CHUNK_BYTES, TimeCurves, stream_time_correlations};
 pub use timestep::{BiasEstimate, TimeStepCost};

@@ -313,10 +313,42 @@ pub struct AlphaRelaxation {
     pub value: f64,
     /// Whether `F_s` fell below `0.5` (`false`: `τ_α` is at least `value`).
     pub reached: bool,
+    /// When reached, the lag before `value` (time units), where `F_s` was still at least ½:
+    /// `τ_α` lies in `(last_above, value]`. `0` when the first lag measured already fell below
+    /// ½, so that `value` is only an upper bound (measure shorter lags: `short_lags`). Absent
+    /// from runs made before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last_above: Option<f64>,
     /// The wave vectors `F_s` was averaged over.
     pub wave_vectors: WaveVectors,
     /// Whether the centre-of-mass drift was subtracted.
     pub drift_removed: bool,
+}
+
+impl AlphaRelaxation {
+    /// From an `F_s` curve (lags `t`, values `f`, lag 0 first): `τ_α` is the first lag with
+    /// `F_s < ½`, or at least the longest lag when none is.
+    pub fn from_curve(
+        t: &[f64],
+        f: &[f64],
+        wave_vectors: WaveVectors,
+        drift_removed: bool,
+    ) -> Self {
+        let first = f.iter().position(|&v| v < 0.5);
+        let value = first.map_or(t.last().copied().unwrap_or(0.0), |l| t[l]);
+        Self {
+            value,
+            reached: first.is_some(),
+            last_above: first.map(|l| if l == 0 { 0.0 } else { t[l - 1] }),
+            wave_vectors,
+            drift_removed,
+        }
+    }
+
+    /// Whether `τ_α` was only bounded above: `F_s` had fallen below ½ at the first lag.
+    pub fn upper_bound_only(&self) -> bool {
+        self.reached && self.last_above == Some(0.0)
+    }
 }
 
 /// The wave vectors of `F_s(q, t)`.

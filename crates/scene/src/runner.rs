@@ -20,11 +20,13 @@ use crate::predict::{self, Predicted, Predictor};
 use crate::results::FittedModuli;
 use crate::results::{ContinuumMeanSquareVelocity, PopulationReport, RunResults};
 use crate::schema::Scene;
+use crate::short_lags::ShortLagObserver;
 use crate::timestep::TimeStepCost;
 
 /// The working files of a run in `out/.work`: checkpoint, snapshot stream, relaxed snapshot, and
 /// the scene they belong to.
 struct WorkFiles {
+    work: PathBuf,
     checkpoint: PathBuf,
     stream: PathBuf,
     relaxed: PathBuf,
@@ -41,6 +43,7 @@ impl WorkFiles {
             swirl_io::atomic::remove_orphans(d);
         }
         let files = Self {
+            work: work.clone(),
             checkpoint: work.join("checkpoint.bin"),
             stream: work.join("frames.bin"),
             relaxed: work.join("relaxed.bin"),
@@ -198,6 +201,8 @@ struct Stepper<'a> {
     files: &'a WorkFiles,
     plan: Schedule,
     monitor: &'a mut dyn RunMonitor,
+    /// `F_s` at lags below the snapshot interval, when the scene asks for them.
+    short_lags: Option<ShortLagObserver>,
 }
 
 /// What a running scene tells its caller besides its results: progress, and notes worth saying
@@ -250,6 +255,10 @@ impl Stepper<'_> {
         let mut observers: Vec<&mut dyn Observer> = Vec::new();
         if let Some(p) = &mut pause {
             observers.push(p);
+        }
+        // Before the recorder: its sums are kept before the checkpoint they belong to.
+        if let Some(s) = &mut self.short_lags {
+            observers.push(s);
         }
         observers.push(&mut recorder);
         observers.push(&mut progress);
@@ -468,7 +477,16 @@ fn run_scene_in(
         files: &files,
         plan,
         monitor,
+        short_lags: ShortLagObserver::of(
+            scene,
+            (packing.cells, packing.domain),
+            plan,
+            &files.work,
+        )?,
     };
+    if let (Some(s), Some(step)) = (&mut stepper.short_lags, resumed) {
+        s.resume(step, &state.positions)?;
+    }
     let potential = packing.model.potential();
     stepper.install(potential, &state, resumed)?;
     let predicted = stepper.simulate(
@@ -478,13 +496,16 @@ fn run_scene_in(
         &mut stages,
     )?;
 
-    let (measured, continuum_msv) = analyse(
+    let (mut measured, continuum_msv) = analyse(
         &predictor,
         (&packing, stepper.tracers()),
         &mut frames,
         out,
         &predicted,
     )?;
+    if let Some(s) = &stepper.short_lags {
+        crate::short_lags::splice(&mut measured, s, scene.dynamics.snapshot_interval)?;
+    }
     stages.lap("analysis");
     let res = RunResults {
         scene: scene.clone(),

@@ -501,6 +501,39 @@ pub struct LagSettings {
     /// Most wave vectors of `F_s`, evenly spaced in angle over the shell (default
     /// [`LagSettings::MAX_VECTORS`]; each costs one transform per cell).
     pub max_vectors: Option<usize>,
+    /// Log-spaced lags below the snapshot interval, measured while the run steps (only for
+    /// `self_intermediate_scattering`, fixed cells): resolves a `τ_α` shorter than one interval.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub short_lags: Option<ShortLags>,
+}
+
+/// `F_s` at lags shorter than the snapshot interval: `first · 10^{k/per_decade}` (time units),
+/// rounded to whole time steps, up to the snapshot interval; every snapshot but the last is an
+/// origin ([`swirl_analysis::ShortLagScattering`]). The cost is one `cos` per cell, wave vector
+/// and lag per snapshot.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShortLags {
+    /// The first lag (time units; at least one time step, below the snapshot interval).
+    pub first: f64,
+    /// Lags per decade (default [`ShortLags::PER_DECADE`]).
+    #[serde(default = "ShortLags::per_decade_default")]
+    pub per_decade: usize,
+}
+
+impl ShortLags {
+    /// Default lags per decade.
+    pub const PER_DECADE: usize = 5;
+
+    fn per_decade_default() -> usize {
+        Self::PER_DECADE
+    }
+
+    /// The lags in whole steps of `d.dt`, below the snapshot interval.
+    pub fn steps(&self, d: &Dynamics) -> Vec<u64> {
+        let every = (d.snapshot_interval / d.dt).round() as u64;
+        swirl_analysis::log_lag_steps(self.first, self.per_decade, d.dt, every)
+    }
 }
 
 impl LagSettings {

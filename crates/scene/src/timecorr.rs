@@ -3,8 +3,7 @@
 //! whole trajectory.
 
 use swirl_analysis::{
-    CellCorrelation, Lags, Relaxation, TimeCorrelation, cell_path, isotropic_wave_vectors,
-    relaxation_time, wave_shell,
+    CellCorrelation, Lags, TimeCorrelation, cell_path, isotropic_wave_vectors, wave_shell,
 };
 use swirl_geometry::{PeriodicBox, Vec2};
 
@@ -65,7 +64,7 @@ struct Wanted {
 
 /// `F_s`'s wave vectors: the lattice shell `|q| ≈ q` of a periodic box, or evenly spaced
 /// directions in the open plane.
-fn wave_vectors(
+pub(crate) fn wave_vectors(
     s: &LagSettings,
     domain: Option<PeriodicBox>,
     radius: f64,
@@ -222,16 +221,7 @@ pub(crate) fn time_correlations(
 }
 
 fn alpha(fs: &TimeCorrelation, wave_vectors: WaveVectors, drift_removed: bool) -> AlphaRelaxation {
-    let (value, reached) = match relaxation_time(fs) {
-        Relaxation::Reached(t) => (t, true),
-        Relaxation::AtLeast(t) => (t, false),
-    };
-    AlphaRelaxation {
-        value,
-        reached,
-        wave_vectors,
-        drift_removed,
-    }
+    AlphaRelaxation::from_curve(&fs.lag, &fs.value, wave_vectors, drift_removed)
 }
 
 impl Wanted {

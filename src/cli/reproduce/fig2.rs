@@ -19,9 +19,10 @@ use crate::sweep::{
 const TAU: &str = "dynamics.persistence_time";
 const TEFF: &str = "dynamics.effective_temperature";
 /// The merged columns the figure reads, in the specs' order.
-const COLUMNS: [&str; 6] = [
+const COLUMNS: [&str; 7] = [
     "tau_alpha.value",
     "tau_alpha.reached",
+    "tau_alpha.last_above",
     "mean_square_velocity",
     "speed",
     "moduli.shear",
@@ -112,7 +113,9 @@ fn grid(r: &MergeReport) -> (Vec<String>, Vec<String>) {
     (taus, temps)
 }
 
-/// τ_α (mean over replicas, its SE or 0, whether every replica reached ½) at (τ, T_eff).
+/// τ_α (mean over replicas, its SE or 0, and what it is) at (τ, T_eff): a bound from below
+/// unless every replica's `F_s` fell below ½, a bound from above when every replica's did so
+/// at its first lag.
 fn cell(r: &MergeReport, tau: &str, t: &str) -> Option<Cell> {
     let p = r
         .points
@@ -123,9 +126,16 @@ fn cell(r: &MergeReport, tau: &str, t: &str) -> Option<Cell> {
     } else {
         0.0
     };
-    p.mean[0]
-        .is_finite()
-        .then_some((p.mean[0], se, p.mean[1] == 1.0))
+    let kind = match (p.mean[1] == 1.0, p.mean[2] == 0.0) {
+        (false, _) => Kind::AtLeast,
+        (true, true) => Kind::AtMost,
+        (true, false) => Kind::Measured,
+    };
+    p.mean[0].is_finite().then_some(Cell {
+        value: p.mean[0],
+        se,
+        kind,
+    })
 }
 
 fn map(model: &str, r: &MergeReport, scale: Scale) -> GreyMap {
@@ -135,7 +145,7 @@ fn map(model: &str, r: &MergeReport, scale: Scale) -> GreyMap {
         .iter()
         .map(|t| {
             taus.iter()
-                .map(|tau| at(t, tau).map_or(f64::NAN, |c| c.0.log10()))
+                .map(|tau| at(t, tau).map_or(f64::NAN, |c| c.value.log10()))
                 .collect()
         })
         .collect();
@@ -144,8 +154,11 @@ fn map(model: &str, r: &MergeReport, scale: Scale) -> GreyMap {
         .map(|t| {
             taus.iter()
                 .map(|tau| match at(t, tau) {
-                    Some((v, _, true)) => format!("{}", (v * 100.0).round() / 100.0),
-                    Some((v, _, false)) => format!("≥ {v:.0}"),
+                    Some(c) => match c.kind {
+                        Kind::Measured => format!("{}", (c.value * 100.0).round() / 100.0),
+                        Kind::AtLeast => format!("≥ {:.0}", c.value),
+                        Kind::AtMost => format!("≤ {}", c.value),
+                    },
                     None => "missing".into(),
                 })
                 .collect()
@@ -155,7 +168,7 @@ fn map(model: &str, r: &MergeReport, scale: Scale) -> GreyMap {
         .iter()
         .map(|t| {
             taus.iter()
-                .map(|tau| at(t, tau).is_some_and(|c| !c.2))
+                .map(|tau| at(t, tau).is_some_and(|c| c.kind != Kind::Measured))
                 .collect()
         })
         .collect();
@@ -176,24 +189,44 @@ fn map(model: &str, r: &MergeReport, scale: Scale) -> GreyMap {
         values,
         text,
         bound,
-        shade: "grey: log10 τ_α, white fastest, black slowest; red outline: F_s never fell below ½ (τ_α ≥ run's longest lag)".into(),
+        shade: "grey: log10 τ_α, white fastest, black slowest; red outline: a bound (≥: F_s never fell below ½ within the longest lag; ≤: it had at the first lag)".into(),
     }
 }
 
-/// One cell of the map: τ_α, its standard error, whether F_s fell below ½ in every replica.
-type Cell = (f64, f64, bool);
+/// What a cell's τ_α is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// Bracketed between two measured lags.
+    Measured,
+    /// `F_s` never fell below ½: τ_α is at least the longest lag.
+    AtLeast,
+    /// `F_s` was below ½ at the first lag: τ_α is at most that lag.
+    AtMost,
+}
+
+/// One cell of the map: τ_α (mean over replicas), its standard error, and what it is.
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    value: f64,
+    se: f64,
+    kind: Kind,
+}
 
 /// Adjacent pairs `(should be slower, faster)` along one axis: (against the trend beyond 2 SE,
-/// rising beyond 2 SE, compared).
+/// rising beyond 2 SE, compared). A bound counts only where it decides: a pair is against the
+/// trend when `slow` is below `fast` and `slow` cannot be higher (measured or `≤`) nor `fast`
+/// lower (measured or `≥`); it rises by the mirror rule.
 fn trend(pairs: &[(Cell, Cell)]) -> (usize, usize, usize) {
     let (mut against, mut rises) = (0, 0);
-    for &((slow, s1, r1), (fast, s2, r2)) in pairs {
-        let se = (s1 * s1 + s2 * s2).sqrt();
-        // `slow` should be the larger τ_α; a bound (not reached) on `slow` cannot contradict it.
-        if r1 && slow < fast - 2.0 * se {
+    for &(slow, fast) in pairs {
+        let se = (slow.se * slow.se + fast.se * fast.se).sqrt();
+        // Whether the true τ_α can lie above (a `≥` bound) or below (a `≤` bound) the value.
+        let not_higher = |c: Cell| c.kind != Kind::AtLeast;
+        let not_lower = |c: Cell| c.kind != Kind::AtMost;
+        if not_higher(slow) && not_lower(fast) && slow.value < fast.value - 2.0 * se {
             against += 1;
         }
-        if r2 && slow > fast + 2.0 * se {
+        if not_lower(slow) && not_higher(fast) && slow.value > fast.value + 2.0 * se {
             rises += 1;
         }
     }
@@ -239,7 +272,7 @@ fn speeds(model: &str, m: &Manifest, r: &MergeReport) -> (Figure, String) {
         "# <v²>/v0² against xi_T/a = sqrt(mu tau/zeta)/a per active run (mu from D(q) of its relaxed snapshot)\nindex,tau,T_eff,seed,xi_T_over_a,v2_over_v0sq\n",
     );
     for (row, e) in r.runs.iter().zip(&m.entries) {
-        let [msv, v0, mu, n] = [row.values[2], row.values[3], row.values[4], row.values[5]];
+        let [msv, v0, mu, n] = [row.values[3], row.values[4], row.values[5], row.values[6]];
         let tau = row.axes[TAU].parse::<f64>();
         let (Ok(tau), Some(a)) = (tau, cell_size(&e.scene, n)) else {
             continue;
