@@ -78,7 +78,7 @@ impl WorkFiles {
         let n = positions.len();
         // Orientations are kept only for a trajectory file (its polarities).
         let angles = scene.observables.trajectory.is_some();
-        match read_checkpoint(&self.checkpoint) {
+        let mut start = match read_checkpoint(&self.checkpoint) {
             Ok((s, seed, dt))
                 if seed == scene.seed
                     && dt == scene.dynamics.dt
@@ -87,19 +87,21 @@ impl WorkFiles {
             {
                 let f = FrameStore::resume(&self.stream, n, angles, plan.snapshots_at(s.step))?;
                 let step = s.step;
-                Ok(Start::fixed(s, f, Some(step)))
+                Start::fixed(s, f, Some(step))
             }
             _ => {
                 // A fresh start: no snapshot of an earlier attempt may stand in for this run's.
                 let _ = std::fs::remove_file(&self.relaxed);
                 let s = State::new(positions.to_vec(), scene.seed)?;
-                Ok(Start::fixed(
-                    s,
-                    FrameStore::create(&self.stream, n, angles)?,
-                    None,
-                ))
+                Start::fixed(s, FrameStore::create(&self.stream, n, angles)?, None)
             }
+        };
+        let at = (packing.cells, packing.domain);
+        start.short_lags = ShortLagObserver::of(scene, at, *plan, &self.work)?;
+        if let (Some(o), Some(step)) = (&mut start.short_lags, start.resumed) {
+            o.resume(step, &start.state.positions)?;
         }
+        Ok(start)
     }
 
     /// [`WorkFiles::start`] for cells that divide: the checkpoint carries the population.
@@ -126,6 +128,8 @@ impl WorkFiles {
                     frames: f,
                     resumed: Some(step),
                     population: Some(p),
+                    // The checker refuses short lags for cells that divide.
+                    short_lags: None,
                 })
             }
             _ => {
@@ -135,6 +139,7 @@ impl WorkFiles {
                     frames: FrameStore::create_dividing(&self.stream, tracers, angles)?,
                     resumed: None,
                     population: Some(fresh),
+                    short_lags: None,
                 })
             }
         }
@@ -148,6 +153,8 @@ struct Start {
     frames: FrameStore,
     resumed: Option<u64>,
     population: Option<Population>,
+    /// `F_s` at lags below the snapshot interval, with the sums kept at the checkpoint.
+    short_lags: Option<ShortLagObserver>,
 }
 
 impl Start {
@@ -157,6 +164,7 @@ impl Start {
             frames,
             resumed,
             population: None,
+            short_lags: None,
         }
     }
 }
@@ -382,12 +390,12 @@ type Analysed = (
     Option<ContinuumMeanSquareVelocity>,
 );
 
-/// The observables of the snapshot stream, with the predictions drawn beside them; the
-/// continuum `⟨|v|²⟩`. `tracers`: the cells divide, and the stream's records are led by this
-/// many tracers.
+/// The observables of the snapshot stream (led by the stepper's tracers when cells divide,
+/// with its short lags spliced into `F_s`), with the predictions drawn beside them; the
+/// continuum `⟨|v|²⟩`.
 fn analyse(
     p: &Predictor<'_>,
-    (packing, tracers): (&build::Packing, Option<usize>),
+    (packing, stepper): (&build::Packing, &Stepper<'_>),
     frames: &mut FrameStore,
     out: &Path,
     predicted: &Predicted,
@@ -395,10 +403,13 @@ fn analyse(
     let (scene, lattice) = (p.scene, p.lattice);
     let drive = build::drive(scene)?;
     let mut sample = packing.sample();
-    sample.tracers = tracers;
+    sample.tracers = stepper.tracers();
     let mut observables = Observables::new(scene, sample, lattice)?;
     observables.feed(frames)?;
     let mut measured = observables.results(out)?;
+    if let Some(s) = &stepper.short_lags {
+        crate::short_lags::splice(&mut measured, s, scene.dynamics.snapshot_interval)?;
+    }
     let area = packing.area_per_cell;
     let continuum = predict::continuum(scene, drive, predicted.moduli.as_ref(), area)?;
     let chain = p.modes.chain();
@@ -477,16 +488,8 @@ fn run_scene_in(
         files: &files,
         plan,
         monitor,
-        short_lags: ShortLagObserver::of(
-            scene,
-            (packing.cells, packing.domain),
-            plan,
-            &files.work,
-        )?,
+        short_lags: start.short_lags,
     };
-    if let (Some(s), Some(step)) = (&mut stepper.short_lags, resumed) {
-        s.resume(step, &state.positions)?;
-    }
     let potential = packing.model.potential();
     stepper.install(potential, &state, resumed)?;
     let predicted = stepper.simulate(
@@ -495,17 +498,13 @@ fn run_scene_in(
         &predictor,
         &mut stages,
     )?;
-
-    let (mut measured, continuum_msv) = analyse(
+    let (measured, continuum_msv) = analyse(
         &predictor,
-        (&packing, stepper.tracers()),
+        (&packing, &stepper),
         &mut frames,
         out,
         &predicted,
     )?;
-    if let Some(s) = &stepper.short_lags {
-        crate::short_lags::splice(&mut measured, s, scene.dynamics.snapshot_interval)?;
-    }
     stages.lap("analysis");
     let res = RunResults {
         scene: scene.clone(),
