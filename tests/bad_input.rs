@@ -1540,6 +1540,47 @@ fn table() -> Vec<(&'static str, Vec<Case>)> {
             ],
         ),
         (
+            "ShortLagScattering::new",
+            vec![
+                Box::new(|| err(an::ShortLagScattering::new(&[], &[1], (0.1, 10, 2), true))),
+                Box::new(|| {
+                    let q = [Vec2::new(NAN, 1.0)];
+                    err(an::ShortLagScattering::new(&q, &[1], (0.1, 10, 2), true))
+                }),
+                Box::new(|| {
+                    let q = [Vec2::new(1.0, 1.0)];
+                    err(an::ShortLagScattering::new(&q, &[3, 1], (0.1, 10, 2), true))
+                }),
+                Box::new(|| {
+                    let q = [Vec2::new(1.0, 1.0)];
+                    err(an::ShortLagScattering::new(&q, &[1], (INF, 10, 2), true))
+                }),
+                Box::new(|| {
+                    let q = [Vec2::new(1.0, 1.0)];
+                    err(an::ShortLagScattering::new(&q, &[1], (0.1, 10, 1), true))
+                }),
+                Box::new(|| {
+                    let q = [Vec2::new(1.0, 1.0)];
+                    let mut f = an::ShortLagScattering::new(&q, &[1], (0.1, 10, 2), true).unwrap();
+                    err(f.begin(0, &nan_pts()))
+                }),
+                Box::new(|| {
+                    let q = [Vec2::new(1.0, 1.0)];
+                    let f = an::ShortLagScattering::new(&q, &[1], (0.1, 10, 2), true).unwrap();
+                    err(f.result())
+                }),
+            ],
+        ),
+        // Total: no lag at all for a first lag that is not finite and positive.
+        (
+            "log_lag_steps",
+            vec![
+                Box::new(|| an::log_lag_steps(NAN, 5, 0.01, 100).is_empty()),
+                Box::new(|| an::log_lag_steps(0.1, 0, 0.01, 100).is_empty()),
+                Box::new(|| an::log_lag_steps(INF, 5, 0.01, 100).is_empty()),
+            ],
+        ),
+        (
             "Displacements::new",
             vec![Box::new(|| {
                 err(an::Displacements::new(None).accumulate(&an::Snapshot::new(&nan_pts(), &[])))

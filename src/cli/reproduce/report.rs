@@ -62,6 +62,8 @@ pub(crate) enum Tolerance {
     Sigmas(f64),
     /// A model's accuracy, not statistics: `|a/b − 1| ≤ r`.
     Relative(f64),
+    /// A count of exceptions to a qualitative claim: `a ≤ k`.
+    AtMost(f64),
 }
 
 /// The verdict of one row.
@@ -83,11 +85,14 @@ impl Verdict {
     }
 }
 
-/// A value with its standard error.
+/// A value with its standard error; or a count `value` of `of` cases.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub(crate) struct Value {
     pub value: f64,
     pub standard_error: f64,
+    /// For a count: of how many cases (printed "k of n").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub of: Option<usize>,
 }
 
 impl Value {
@@ -95,6 +100,16 @@ impl Value {
         Self {
             value,
             standard_error,
+            of: None,
+        }
+    }
+
+    /// `k` of `n` cases, exact.
+    pub(crate) fn count(k: usize, n: usize) -> Self {
+        Self {
+            value: k as f64,
+            standard_error: 0.0,
+            of: Some(n),
         }
     }
 }
@@ -130,6 +145,10 @@ pub(crate) fn verdict(swirl: Option<Value>, reference: Value, tolerance: Toleran
                 false => Verdict::Differs,
             }
         }
+        Tolerance::AtMost(k) => match s.value <= k {
+            true => Verdict::Agrees,
+            false => Verdict::Differs,
+        },
         Tolerance::Relative(r) => {
             let d = (s.value / reference.value - 1.0).abs();
             let se = relative_se(s, reference);
@@ -217,13 +236,17 @@ fn value(v: &Option<Value>) -> String {
 
 /// A row's value as [`crate::cli::report::value_with_error`] writes it.
 pub(crate) fn value_text(v: Value) -> String {
-    crate::cli::report::value_with_error(v.value, v.standard_error)
+    match v.of {
+        Some(n) => format!("{} of {n}", v.value),
+        None => crate::cli::report::value_with_error(v.value, v.standard_error),
+    }
 }
 
 fn tolerance(t: Tolerance) -> String {
     match t {
         Tolerance::Sigmas(k) => format!("{k} SE"),
         Tolerance::Relative(r) => format!("{:.0} % (model)", 100.0 * r),
+        Tolerance::AtMost(k) => format!("at most {k}"),
     }
 }
 
@@ -275,6 +298,8 @@ mod tests {
         assert_eq!(t(0.0, 0.0), "0.000");
         assert_eq!(t(0.0579, f64::NAN), "0.05790 (SE unknown)");
         assert_eq!(t(5.63e-6, f64::INFINITY), "5.630e-6 (SE unknown)");
+        assert_eq!(value_text(Value::count(0, 24)), "0 of 24");
+        assert_eq!(value_text(Value::count(11, 25)), "11 of 25");
     }
 
     /// A prediction that agrees, and the same prediction with a planted 5 % error: the verdict
