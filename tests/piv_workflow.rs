@@ -75,13 +75,32 @@ fn units_come_from_the_csv_header() {
     };
     assert_eq!(key, "piv.length_unit");
     assert!(e.to_string().contains("[R]"), "{e}");
-    // No units anywhere: µm and h, stated in the results.
+    // Units named by the header are not assumed.
+    assert_eq!(res.units_assumed, None);
+    // No units anywhere: µm and h, stated in the results as assumed.
     write_csv(&dir, "frame,x,y,vx,vy", 60, false);
     let res = run_piv_scene(&scene(""), &dir, &dir.join("out4")).unwrap();
     assert_eq!(
         (res.units.length.as_str(), res.units.time.as_str()),
         ("µm", "h")
     );
+    let why = res.units_assumed.expect("assumed units are said");
+    assert!(
+        why.starts_with("assumed lengths in µm and times in h"),
+        "{why}"
+    );
+    let json = std::fs::read_to_string(dir.join("out4/results.json")).unwrap();
+    assert!(
+        json.contains("\"units_assumed\": \"assumed lengths in µm"),
+        "{json}"
+    );
+    // One unit given: only the other is assumed; both given: none.
+    let res = run_piv_scene(&scene("length_unit = \"mm\""), &dir, &dir.join("out5")).unwrap();
+    let why = res.units_assumed.unwrap();
+    assert!(why.starts_with("assumed times in h:"), "{why}");
+    let both = scene("length_unit = \"mm\"\ntime_unit = \"min\"");
+    let res = run_piv_scene(&both, &dir, &dir.join("out6")).unwrap();
+    assert_eq!(res.units_assumed, None);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -755,4 +774,84 @@ fn blocks_come_from_the_fields_correlation_time_and_a_short_series_says_so() {
         (r.blocks.blocks, r.blocks.given, r.blocks.too_short),
         (4, true, None)
     );
+}
+
+/// `swirl analyse --piv-spacing` names the trajectory's units in `piv.csv`'s header (the
+/// simulation's own `L` and `T` unless told), so that `experiment` reads them instead of
+/// assuming µm and h.
+#[test]
+fn a_piv_view_names_its_units() {
+    let dir = tmp("view-units");
+    let mut text = String::new();
+    for k in 0..4 {
+        let positions: Vec<swirl::geometry::Vec2> = (0..16)
+            .map(|i| {
+                swirl::geometry::Vec2::new((i % 4) as f64 * 2.5 + 1.0, (i / 4) as f64 * 2.5 + 1.0)
+            })
+            .collect();
+        let velocities = (0..16)
+            .map(|i| swirl::geometry::Vec2::new(0.01 * (i + k) as f64, -0.02 * i as f64))
+            .collect();
+        let f = swirl::io::Frame {
+            time: Some(k as f64),
+            domain: Some([10.0, 10.0]),
+            species: vec!["C".into(); 16],
+            positions,
+            velocities: Some(velocities),
+            radii: None,
+            polarities: None,
+            ids: None,
+        };
+        swirl::io::xyz::append_xyz_frame(&mut text, &f);
+    }
+    let xyz = dir.join("t.xyz");
+    std::fs::write(&xyz, text).unwrap();
+    let header = |extra: &[&str], out: &str| {
+        let o = dir.join(out);
+        let mut args = vec![
+            "swirl",
+            "analyse",
+            xyz.to_str().unwrap(),
+            "--out",
+            o.to_str().unwrap(),
+        ];
+        args.extend(["--piv-spacing", "2.5", "--no-plots", "--r-max", "4"]);
+        args.extend(extra);
+        let code = swirl::cli::main_from(args.iter().map(|a| a.to_string()));
+        assert_eq!(code, std::process::ExitCode::SUCCESS);
+        let csv = std::fs::read_to_string(o.join("piv.csv")).unwrap();
+        csv.lines().next().unwrap().to_string()
+    };
+    assert_eq!(header(&[], "a"), "frame,x [L],y [L],vx [L/T],vy [L/T]");
+    assert_eq!(
+        header(&["--length-unit", "µm", "--time-unit", "min"], "b"),
+        "frame,x [µm],y [µm],vx [µm/min],vy [µm/min]"
+    );
+    // A unit that would break the header is refused, naming the flag.
+    let o = dir.join("c");
+    let bad = [
+        "swirl",
+        "analyse",
+        xyz.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]
+    .iter()
+    .chain(&["--piv-spacing", "2.5", "--r-max", "4", "--time-unit", "m/s"])
+    .map(|a| a.to_string())
+    .collect::<Vec<_>>();
+    assert_eq!(swirl::cli::main_from(bad), std::process::ExitCode::from(2));
+    // Read back as a PIV series: the header's units, none assumed.
+    let data = swirl::analysis::read_piv_csv_or(
+        &dir.join("a/piv.csv"),
+        1.0,
+        swirl::analysis::Units::new("µm", "h"),
+    )
+    .unwrap();
+    assert!(data.units_named);
+    assert_eq!(
+        (data.units.length.as_str(), data.units.time.as_str()),
+        ("L", "T")
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

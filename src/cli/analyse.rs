@@ -71,6 +71,15 @@ pub struct AnalyseArgs {
     /// Overlap of neighbouring PIV windows (window side = spacing/(1 − overlap)).
     #[arg(long, default_value_t = crate::scene::DEFAULT_OVERLAP, value_name = "F")]
     pub piv_overlap: f64,
+    /// The trajectory's length unit, named in `piv.csv`'s header (`x [L]`, `vx [L/T]`) so that
+    /// `experiment` labels its results in it instead of assuming µm (default `L`, the
+    /// simulation's own length unit).
+    #[arg(long, default_value = "L", value_name = "UNIT")]
+    pub length_unit: String,
+    /// The trajectory's time unit, named in `piv.csv`'s header (default `T`, the simulation's
+    /// own time unit).
+    #[arg(long, default_value = "T", value_name = "UNIT")]
+    pub time_unit: String,
 }
 
 /// `--observables`' value: a short name of [`Observable::short_name`], listed in `--help`.
@@ -296,6 +305,17 @@ fn piv_view(
         .or(frames[0].domain)
         .ok_or("--piv-spacing needs a periodic box: the frames state none, so give --box LX,LY")?;
     let domain = swirl_geometry::PeriodicBox::new(lx, ly)?;
+    for (flag, unit) in [
+        ("--length-unit", &a.length_unit),
+        ("--time-unit", &a.time_unit),
+    ] {
+        if unit.trim().is_empty() || unit.contains(['[', ']', ',', '/']) {
+            return Err(format!(
+                "{flag} {unit:?}: a unit name for the CSV header must be non-empty and hold no                  '[', ']', ',' or '/' (e.g. µm, min)"
+            )
+            .into());
+        }
+    }
     let used: Vec<&swirl_io::Frame> = frames.iter().step_by(a.every).collect();
     let path = out.join("piv.csv");
     let file = a.files[0].display().to_string();
@@ -303,7 +323,7 @@ fn piv_view(
         domain,
         spacing,
         overlap: a.piv_overlap,
-        units: None,
+        units: Some((&a.length_unit, &a.time_unit)),
     };
     let r = crate::scene::write_piv_view(&used, &file, &grid, &path)?;
     println!(

@@ -113,6 +113,9 @@ fn fitted(
     if let Some(why) = &res.blocks.too_short {
         eprintln!("  no honest interval: {why}");
     }
+    if let Some(why) = &res.units_assumed {
+        eprintln!("  units {why}");
+    }
     Ok(res)
 }
 
@@ -273,9 +276,14 @@ fn inputs_table(s: &mut String, done: &[Row<'_>]) {
         } else {
             ""
         };
+        let assumed = if r.units_assumed.is_some() {
+            " (assumed: see below)"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "| {stem} | {} | {} × {} {l} | {} | {l}, {t} | {t_c} | {} of {} frames{warn} |",
+            "| {stem} | {} | {} × {} {l} | {} | {l}, {t}{assumed} | {t_c} | {} of {} frames{warn} |",
             r.frames,
             short(dx),
             short(dy),
@@ -287,6 +295,9 @@ fn inputs_table(s: &mut String, done: &[Row<'_>]) {
     for (stem, r) in done {
         if let Some(why) = &r.blocks.too_short {
             let _ = writeln!(s, "\n* **{stem}: no honest interval.** {why}.");
+        }
+        if let Some(why) = &r.units_assumed {
+            let _ = writeln!(s, "\n* **{stem}: units {why}.**");
         }
     }
 }

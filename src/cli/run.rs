@@ -177,6 +177,9 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     if let Some(why) = &res.blocks.too_short {
         eprintln!("no honest interval: {why}");
     }
+    if let Some(why) = &res.units_assumed {
+        eprintln!("units {why}");
+    }
     println!("  outputs in {}", out.display());
     if !res.requested_fits_made() {
         eprintln!("the measured curves are written; the failed fits are left out of them");

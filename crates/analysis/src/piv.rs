@@ -37,6 +37,10 @@ pub struct PivData {
     pub units: Units,
     /// Grid points without a (finite) vector, over all frames.
     pub masked: usize,
+    /// Whether the file named its units itself (a CSV header's `x [µm]`, `vx [µm/h]`);
+    /// `false` when they are the caller's (per-frame files, whose values are converted into
+    /// them).
+    pub units_named: bool,
 }
 
 pub(crate) fn parse_error(file: &str, line: usize, what: impl Into<String>) -> Error {
@@ -237,7 +241,7 @@ fn parse_csv(
     let at = (file, hline);
     let cols: Vec<(String, Option<String>)> = header.split(',').map(column).collect();
     let col = header_columns(&cols, header, at)?;
-    let units = header_units(&cols, &col, units, at, header_wins)?;
+    let (units, units_named) = header_units(&cols, &col, units, at, header_wins)?;
     let need = col.iter().max().copied().unwrap_or(0) + 1;
     let mut rows: Vec<Row> = Vec::new();
     for (line, text) in lines {
@@ -252,6 +256,7 @@ fn parse_csv(
         masked: series.masked_count(),
         series,
         units,
+        units_named,
     })
 }
 
@@ -293,14 +298,15 @@ fn header_columns(
     Ok(col)
 }
 
-/// The units: the header's (`x [µm]`, `vx [µm/h]`), those given, or both when they agree.
+/// The units: the header's (`x [µm]`, `vx [µm/h]`), those given, or both when they agree;
+/// and whether the header named them.
 fn header_units(
     cols: &[(String, Option<String>)],
     col: &[usize; 5],
     units: Option<Units>,
     (file, hline): (&str, usize),
     header_wins: bool,
-) -> Result<Units, Error> {
+) -> Result<(Units, bool), Error> {
     let unit = |k: usize| cols[col[k]].1.clone();
     let header_units = match (unit(1), unit(2), unit(3), unit(4)) {
         (None, None, None, None) => None,
@@ -347,8 +353,8 @@ fn header_units(
                 h.length, h.time, u.length, u.time
             ),
         )),
-        (Some(h), _) => Ok(h),
-        (None, Some(u)) => Ok(u),
+        (Some(h), _) => Ok((h, true)),
+        (None, Some(u)) => Ok((u, false)),
         (None, None) => Err(parse_error(
             file,
             hline,
@@ -658,5 +664,7 @@ pub(crate) fn read_series(
         masked: series.masked_count(),
         series,
         units,
+        // Per-frame files are converted into the caller's units.
+        units_named: false,
     })
 }

@@ -19,6 +19,38 @@ pub(crate) fn given_units(p: &PivSource) -> Units {
     )
 }
 
+/// Why a source's units are only assumed, if they are: a CSV whose header names none, or
+/// ImageJ and OpenPIV frames (pixels and frames), without the scene's `length_unit` and
+/// `time_unit` (`--length-unit`, `--time-unit`). A generated field and PIVlab's exports (whose
+/// header names its units, or whose units the scene must give) have none assumed.
+pub(crate) fn assumed_units(p: &PivSource, named: bool) -> Option<String> {
+    let pixels = matches!(p.format, Some(PivFormat::Imagej | PivFormat::Openpiv));
+    let csv = p.csv.is_some() && !named;
+    if p.synthetic.is_some() || !(csv || pixels) {
+        return None;
+    }
+    let given = given_units(p);
+    let mut missing = Vec::new();
+    if p.length_unit.is_none() {
+        missing.push(format!("lengths in {}", given.length));
+    }
+    if p.time_unit.is_none() {
+        missing.push(format!("times in {}", given.time));
+    }
+    if missing.is_empty() {
+        return None;
+    }
+    let what = if pixels {
+        "the pixel size and frame interval name no unit"
+    } else {
+        "the CSV header names no units (x [µm], vx [µm/h])"
+    };
+    Some(format!(
+        "assumed {}: {what} and none was given (--length-unit, --time-unit, or the scene's          piv.length_unit, piv.time_unit)",
+        missing.join(" and ")
+    ))
+}
+
 /// Reads the series of a `csv` or `frames` source relative to `base`: in the units the file's
 /// header names (CSV, PIVlab), else in the scene's (`length_unit`, `time_unit`; default µm and
 /// h), pixels converted by `pixel_size` and displacements per frame by `frame_interval`. A

@@ -112,6 +112,10 @@ pub struct PivResults {
     /// Each fit that failed, with its step and the reason (and the tracers', if they could not
     /// be followed).
     pub failures: Vec<PivFailure>,
+    /// Why the units are only assumed (the series names none and the scene gives none), said on
+    /// stderr and in the report; absent when they are known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units_assumed: Option<String>,
     /// `τ_α` of the tracers' `F_s` (panel F).
     pub tau_alpha: Option<TracerRelaxation>,
     /// Curves: G(q), C_vv(r), the autocorrelation, the mean speed over time and the speed

@@ -23,8 +23,9 @@ use swirl_continuum::fits::FitOptions;
 /// [`PivResults::failures`] and the measured curves are still written.
 /// A refused series writes nothing: `out` is made only once the series is read and measured.
 pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivResults, SceneError> {
-    let (series, units) = load_piv_series(scene, base)?;
-    let res = analyse_piv_series(scene, &series, &units)?;
+    let (series, units, named) = load(scene, base)?;
+    let mut res = analyse_piv_series(scene, &series, &units)?;
+    res.units_assumed = super::input::assumed_units(&scene.piv, named);
     std::fs::create_dir_all(out).map_err(|e| SceneError::Io {
         path: out.display().to_string(),
         message: e.to_string(),
@@ -102,6 +103,7 @@ pub fn analyse_piv_series(
         persistence_time: tau.map(|t| Estimate::from(&t.persistence_time)),
         shear_over_friction: tau.map(|t| t.shear_over_friction),
         failures,
+        units_assumed: None,
         curves: {
             let mut c = piv_curves(units, m, (predictions, windowed_curves), (norm, sigma));
             c.extend(speeds);
@@ -165,7 +167,12 @@ struct Windowed {
 /// checked against its frames: each block must hold a frame, or the block errors and the
 /// jackknife are not over the blocks they claim.
 pub fn load_piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units), SceneError> {
-    let (series, units) = piv_series(scene, base)?;
+    load(scene, base).map(|(series, units, _)| (series, units))
+}
+
+/// [`load_piv_series`], and whether the file named its units.
+fn load(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Units, bool), SceneError> {
+    let (series, units, named) = piv_series(scene, base)?;
     let frames = series.frames().len();
     if let Some(b) = scene.fit.blocks
         && b > frames
@@ -181,7 +188,7 @@ pub fn load_piv_series(scene: &PivScene, base: &Path) -> Result<(FieldSeries, Un
         });
     }
     still_or_uniform(&series, &scene.name)?;
-    Ok((series, units))
+    Ok((series, units, named))
 }
 
 /// Refuses a series in which nothing moves (every vector zero) or everything moves alike (each
@@ -213,15 +220,17 @@ pub(super) fn still_or_uniform(series: &FieldSeries, name: &str) -> Result<(), S
     })
 }
 
+/// The series, its units, and whether the file named them (a generated field's are the
+/// scene's).
 pub(super) fn piv_series(
     scene: &PivScene,
     base: &Path,
-) -> Result<(FieldSeries, Units), SceneError> {
+) -> Result<(FieldSeries, Units, bool), SceneError> {
     let p = &scene.piv;
     let given = super::input::given_units(p);
     let Some(g) = &p.synthetic else {
         let data = super::input::read_piv_source(p, base)?;
-        return Ok((data.series, data.units));
+        return Ok((data.series, data.units, data.units_named));
     };
     let r = g.modulus_ratio.unwrap_or(scene.fit.modulus_ratio);
     let t2 = g.xi_transverse.powi(2);
@@ -254,7 +263,8 @@ pub(super) fn piv_series(
         };
         frames.push(f);
     }
-    Ok((FieldSeries::new(frames, p.frame_interval)?, given))
+    // A generated field is in the scene's units by construction.
+    Ok((FieldSeries::new(frames, p.frame_interval)?, given, true))
 }
 
 /// G(q), C_vv(r) and the autocorrelation, normalised by `⟨|v|²⟩`, in the data's units; `normalised` is the
