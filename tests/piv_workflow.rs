@@ -164,6 +164,23 @@ fn a_failed_fit_is_named_and_the_measured_curves_are_written() {
             assert!((m - 480.0 / 436.0).abs() < 5.0 * se, "G({q}) = {m} ± {se}");
         }
     }
+    // The command's G(q) panel names the fits that failed in its title; exit 1.
+    let code = experiment(&[
+        &dir.join("series.csv").display().to_string(),
+        "--frame-interval",
+        "0.5",
+        "--blocks",
+        "6",
+        "--out",
+        &dir.join("cmd").display().to_string(),
+    ]);
+    assert_eq!(code, std::process::ExitCode::from(1));
+    let svg = std::fs::read_to_string(dir.join("cmd/series/plots/velocity_structure.svg")).unwrap();
+    assert!(
+        svg.contains("(the paper&apos;s G(q) fit, the windowed G(q) fit failed)")
+            || svg.contains("(the paper's G(q) fit, the windowed G(q) fit failed)"),
+        "the G(q) panel does not name its failed fits"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -105,7 +105,7 @@ fn fitted(
 ) -> Result<PivResults, CliError> {
     let res = run_piv_scene(s, Path::new("/"), dir)?;
     if !a.no_plots {
-        super::run::plot_all(&res.curves, stem, dir)?;
+        super::run::plot_piv(&res, stem, dir)?;
     }
     for f in &res.failures {
         eprintln!("  {f}");

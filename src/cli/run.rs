@@ -118,10 +118,14 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     let out = out.unwrap_or_else(|| super::default_out(&scene.name));
     let base = path.parent().unwrap_or(std::path::Path::new("."));
     let result = run_piv_scene(&scene, base, &out);
-    let res = match plotted(result, |r| r.curves.clone(), &scene.name, &out, plots) {
+    let res = match plotted(result, |_| Vec::new(), &scene.name, &out, false) {
         Ok(r) => r,
         Err(code) => return code,
     };
+    if plots && let Err(e) = plot_piv(&res, &scene.name, &out) {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     let (lu, tu) = (&res.units.length, &res.units.time);
     println!(
         "{}: {} frames, {} masked vectors, grid spacing {} × {} {lu}",
@@ -327,14 +331,52 @@ pub(crate) fn plot_all(
     name: &str,
     out: &std::path::Path,
 ) -> Result<(), CliError> {
+    plot_titled(curves, out, &|c| title(name, c))
+}
+
+/// A plot's title: the run's name and the curve's.
+fn title(name: &str, c: &crate::scene::Curve) -> String {
+    format!("{name}: {}", c.name.as_str().replace('_', " "))
+}
+
+/// [`plot_all`] with each plot's title from `title`.
+fn plot_titled(
+    curves: &[crate::scene::Curve],
+    out: &std::path::Path,
+    title: &dyn Fn(&crate::scene::Curve) -> String,
+) -> Result<(), CliError> {
     let dir = out.join("plots");
     std::fs::create_dir_all(&dir).map_err(|e| CliError::file(&dir, e))?;
     for c in curves {
-        let title = format!("{name}: {}", c.name.as_str().replace('_', " "));
-        plot::curve(c, &title, &dir.join(format!("{}.svg", c.name)))
+        plot::curve(c, &title(c), &dir.join(format!("{}.svg", c.name)))
             .map_err(|e| format!("plotting {}: {e}", c.name))?;
     }
     Ok(())
+}
+
+/// A PIV series' plots, each title naming the fits of its panel that failed ("G(q): the
+/// windowed G(q) fit failed"), so that a panel without its fit curve says why.
+pub(crate) fn plot_piv(
+    res: &crate::scene::PivResults,
+    name: &str,
+    out: &std::path::Path,
+) -> Result<(), CliError> {
+    plot_titled(&res.curves, out, &|c| {
+        let failed: Vec<&str> = res
+            .failures
+            .iter()
+            .filter(|f| {
+                f.step
+                    .curve()
+                    .is_some_and(|o| c.name.observable() == Some(o))
+            })
+            .map(|f| f.step.name())
+            .collect();
+        match failed.is_empty() {
+            true => title(name, c),
+            false => format!("{} ({} failed)", title(name, c), failed.join(", ")),
+        }
+    })
 }
 
 #[cfg(test)]

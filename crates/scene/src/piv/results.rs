@@ -6,7 +6,7 @@ use swirl_continuum::window::{Sampling, WindowedFit, WindowedSetup};
 
 use super::measure::Measured;
 use super::schema::PivScene;
-use crate::results::Curve;
+use crate::results::{Curve, Observable};
 use crate::schema::UnitNames;
 
 /// `units` as `[length, time]` in `results.json`.
@@ -178,6 +178,35 @@ pub enum PivStep {
 }
 
 impl PivStep {
+    /// The curve whose fit or panel the step makes: `G(q)` for the structure fits (and their
+    /// jackknife), the autocorrelation for the τ fits, the tracers' `F_s`; none for a curve
+    /// drawn from a fit.
+    pub fn curve(self) -> Option<Observable> {
+        match self {
+            Self::PaperStructure | Self::WindowedStructure | Self::Jackknife => {
+                Some(Observable::VelocityStructure)
+            }
+            Self::PaperAutocorrelation | Self::WindowedAutocorrelation => {
+                Some(Observable::VelocityAutocorrelation)
+            }
+            Self::Tracers => Some(Observable::SelfIntermediateScattering),
+            Self::Curve => None,
+        }
+    }
+
+    /// What the step is, in a few words for a plot's title.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PaperStructure => "the paper's G(q) fit",
+            Self::PaperAutocorrelation => "the paper's τ fit",
+            Self::WindowedStructure => "the windowed G(q) fit",
+            Self::WindowedAutocorrelation => "the windowed τ fit",
+            Self::Jackknife => "a jackknife",
+            Self::Curve => "a fitted curve",
+            Self::Tracers => "the tracers",
+        }
+    }
+
     /// Whether the step is one a run is asked for, so that its failure fails the run: the
     /// windowed fits. The paper's reference fit failing is reported, never an error.
     pub fn requested(self) -> bool {
