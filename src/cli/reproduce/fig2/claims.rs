@@ -1,196 +1,16 @@
-//! `fig2`: the glassy phase diagram — τ_α (the first lag at which F_s(2π/σ̄, t) falls below ½,
-//! drift removed) over the persistence time τ (with the thermal column, passive Brownian motion
-//! at T = T_eff) and T_eff, for soft disks and the SPV model, as the paper's grey-scale map; and
-//! ⟨v²⟩/v0² against ξ_T/a for every active run from the same merge. At `quick` scale the
-//! built-in sweeps run here; at `paper` scale a finished sweep (`swirl sweep submit --slurm`) is
-//! merged from `runs/sweeps/fig2-MODEL-paper`.
+//! Fig. 2's claims as rows: the two trends, the thermal column against τ = 0.2, the glass line,
+//! and the two models alike, each counted over the map's cells; bounds count only where they
+//! decide.
 
+use super::{cell, grid, short, tau_order};
 use crate::cli::CliError;
-use std::path::{Path, PathBuf};
-
-use super::report::{Row, Section, Tolerance, Value};
-use super::{Scale, Writer};
-use crate::cli::plot::{Figure, Legend, Mark, Point, Series};
-use crate::cli::plot_map::{GreyMap, grey_map};
-use crate::sweep::{
-    Manifest, MergeReport, SweepSpec, default_root, merge, plan, run_local, status,
-};
-
-const TAU: &str = "dynamics.persistence_time";
-const TEFF: &str = "dynamics.effective_temperature";
-/// The merged columns the figure reads, in the specs' order.
-const COLUMNS: [&str; 7] = [
-    "tau_alpha.value",
-    "tau_alpha.reached",
-    "tau_alpha.last_above",
-    "mean_square_velocity",
-    "speed",
-    "moduli.shear",
-    "particles",
-];
-
-/// The built-in specs: (model, quick spec text, paper sweep name).
-fn models() -> [(&'static str, &'static str, &'static str); 2] {
-    [
-        (
-            "soft",
-            include_str!("../../../sweeps/fig2-soft-quick.toml"),
-            "fig2-soft-paper",
-        ),
-        (
-            "spv",
-            include_str!("../../../sweeps/fig2-spv-quick.toml"),
-            "fig2-spv-paper",
-        ),
-    ]
-}
-
-/// The quick sweep run here (into the reproduce folder), or the paper sweep's manifest.
-fn sweep(
-    scale: Scale,
-    w: &Writer,
-    (model, quick, paper): (&str, &str, &str),
-) -> Result<(Manifest, MergeReport), CliError> {
-    let m = match scale {
-        Scale::Quick => {
-            let file = PathBuf::from(format!("sweeps/fig2-{model}-quick.toml"));
-            let spec = SweepSpec::from_toml(quick, &file)?;
-            // Priced from a 200-step trial per model and integrator, said before it runs.
-            let m = plan(&spec, &w.dir.join(&spec.name), 200)?;
-            m.write()?;
-            let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-            eprintln!(
-                "reproduce: fig2: {}: {} runs, about {} of stepping on {jobs} cores",
-                spec.name,
-                m.entries.len(),
-                super::cost::human(3600.0 * m.core_hours() / jobs as f64)
-            );
-            run_local(&m, jobs, &|_| {})?;
-            m
-        }
-        Scale::Paper => Manifest::read(&default_root(paper)).map_err(|e| {
-            format!(
-                "{e}: the paper-scale Fig. 2 merges a finished sweep; plan and submit it with \
-                 `swirl sweep plan sweeps/{paper}.toml` and `swirl sweep submit sweeps/{paper}.toml --slurm`"
-            )
-        })?,
-    };
-    if m.columns != COLUMNS {
-        return Err(format!(
-            "{}: merges {:?}, fig2 reads {COLUMNS:?}",
-            m.spec.display(),
-            m.columns
-        )
-        .into());
-    }
-    let r = merge(&m, &status(&m, &|_| None))?;
-    Ok((m, r))
-}
-
-/// A persistence-time label's place on the τ axis: the thermal column first (τ → 0).
-fn tau_order(label: &str) -> f64 {
-    label.parse().unwrap_or(0.0)
-}
-
-/// The axis labels of the merge in order: τ columns and T_eff rows.
-fn grid(r: &MergeReport) -> (Vec<String>, Vec<String>) {
-    let mut taus: Vec<String> = Vec::new();
-    let mut temps: Vec<String> = Vec::new();
-    for p in &r.points {
-        for (key, list) in [(TAU, &mut taus), (TEFF, &mut temps)] {
-            let v = p.axes[key].clone();
-            if !list.contains(&v) {
-                list.push(v);
-            }
-        }
-    }
-    taus.sort_by(|a, b| tau_order(a).total_cmp(&tau_order(b)));
-    temps.sort_by(|a, b| {
-        a.parse::<f64>()
-            .unwrap_or(0.0)
-            .total_cmp(&b.parse().unwrap_or(0.0))
-    });
-    (taus, temps)
-}
-
-/// τ_α (mean over replicas, its SE or 0, and what it is) at (τ, T_eff): a bound from below
-/// unless every replica's `F_s` fell below ½, a bound from above when every replica's did so
-/// at its first lag.
-fn cell(r: &MergeReport, tau: &str, t: &str) -> Option<Cell> {
-    let p = r
-        .points
-        .iter()
-        .find(|p| p.axes[TAU] == tau && p.axes[TEFF] == t)?;
-    let se = if p.standard_error[0].is_finite() {
-        p.standard_error[0]
-    } else {
-        0.0
-    };
-    let kind = match (p.mean[1] == 1.0, p.mean[2] == 0.0) {
-        (false, _) => Kind::AtLeast,
-        (true, true) => Kind::AtMost,
-        (true, false) => Kind::Measured,
-    };
-    p.mean[0].is_finite().then_some(Cell {
-        value: p.mean[0],
-        se,
-        kind,
-    })
-}
-
-fn map(model: &str, r: &MergeReport, scale: Scale) -> GreyMap {
-    let (taus, temps) = grid(r);
-    let at = |t: &str, tau: &str| cell(r, tau, t);
-    let values = temps
-        .iter()
-        .map(|t| {
-            taus.iter()
-                .map(|tau| at(t, tau).map_or(f64::NAN, |c| c.value.log10()))
-                .collect()
-        })
-        .collect();
-    let text = temps
-        .iter()
-        .map(|t| {
-            taus.iter()
-                .map(|tau| match at(t, tau) {
-                    Some(c) => match c.kind {
-                        Kind::Measured => format!("{}", (c.value * 100.0).round() / 100.0),
-                        Kind::AtLeast => format!("≥ {:.0}", c.value),
-                        Kind::AtMost => format!("≤ {}", c.value),
-                    },
-                    None => "missing".into(),
-                })
-                .collect()
-        })
-        .collect();
-    let bound = temps
-        .iter()
-        .map(|t| {
-            taus.iter()
-                .map(|tau| at(t, tau).is_some_and(|c| c.kind != Kind::Measured))
-                .collect()
-        })
-        .collect();
-    let incomplete = if r.incomplete {
-        format!(", INCOMPLETE: {} runs missing", r.missing.len())
-    } else {
-        String::new()
-    };
-    GreyMap {
-        title: format!("Fig. 2 ({model}, {scale:?} scale{incomplete}): τ_α over τ and T_eff"),
-        x: ("persistence time τ (thermal: passive Brownian)".into(), taus.iter().map(|t| t.trim_end_matches(".0").to_string()).collect()),
-        y: ("T_eff".into(), temps.iter().map(|t| short(t)).collect()),
-        values,
-        text,
-        bound,
-        shade: "grey: log10 τ_α, white fastest, black slowest; red outline: a bound (≥: F_s never fell below ½ within the longest lag; ≤: it had at the first lag)".into(),
-    }
-}
+use crate::cli::reproduce::Scale;
+use crate::cli::reproduce::report::{Row, Tolerance, Value};
+use crate::sweep::MergeReport;
 
 /// What a cell's τ_α is.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Kind {
+pub(super) enum Kind {
     /// Bracketed between two measured lags.
     Measured,
     /// `F_s` never fell below ½: τ_α is at least the longest lag.
@@ -199,19 +19,12 @@ enum Kind {
     AtMost,
 }
 
-/// An axis label in four significant figures (`3.162e-3`, `1e-2`).
-fn short(label: &str) -> String {
-    label.parse::<f64>().map_or(label.to_string(), |x| {
-        format!("{x:.3e}").replace(".000e", "e").replace("00e", "e")
-    })
-}
-
 /// One cell of the map: τ_α (mean over replicas), its standard error, and what it is.
 #[derive(Debug, Clone, Copy)]
-struct Cell {
-    value: f64,
-    se: f64,
-    kind: Kind,
+pub(super) struct Cell {
+    pub(super) value: f64,
+    pub(super) se: f64,
+    pub(super) kind: Kind,
 }
 
 /// Adjacent pairs `(should be slower, faster)` along one axis: (against the trend beyond 2 SE,
@@ -257,115 +70,17 @@ fn trends(r: &MergeReport) -> [(usize, usize, usize); 2] {
     [trend(&cooling), trend(&persistence)]
 }
 
-/// `a = √(A/N)` of a run's scene: the box side over √N (soft disks), √π (SPV, mean A0 = π).
-fn cell_size(scene: &str, particles: f64) -> Option<f64> {
-    let t: toml::Table = toml::from_str(scene).ok()?;
-    let model = t.get("model")?;
-    match model.get("kind")?.as_str()? {
-        "soft_disks" => Some(model.get("box_side")?.as_float()? / particles.sqrt()),
-        _ => Some(std::f64::consts::PI.sqrt()),
-    }
-}
-
-/// ⟨v²⟩/v0² against ξ_T/a = √(μτ/ζ)/a for every finished active run, a series per τ.
-fn speeds(model: &str, m: &Manifest, r: &MergeReport) -> (Figure, String) {
-    let mut series: Vec<Series> = Vec::new();
-    let mut csv = String::from(
-        "# <v²>/v0² against xi_T/a = sqrt(mu tau/zeta)/a per active run (mu from D(q) of its relaxed snapshot)\nindex,tau,T_eff,seed,xi_T_over_a,v2_over_v0sq\n",
-    );
-    for (row, e) in r.runs.iter().zip(&m.entries) {
-        let [msv, v0, mu, n] = [row.values[3], row.values[4], row.values[5], row.values[6]];
-        let tau = row.axes[TAU].parse::<f64>();
-        let (Ok(tau), Some(a)) = (tau, cell_size(&e.scene, n)) else {
-            continue;
-        };
-        if !(msv.is_finite() && v0 > 0.0 && mu > 0.0) {
-            continue;
-        }
-        let (x, y) = ((mu * tau).sqrt() / a, msv / (v0 * v0));
-        csv.push_str(&format!(
-            "{},{tau:e},{},{},{x:e},{y:e}\n",
-            row.index,
-            row.axes[TEFF],
-            row.axes.get("seed").map_or("", String::as_str)
-        ));
-        let label = format!("τ = {tau}");
-        match series.iter_mut().find(|s| s.label == label) {
-            Some(s) => s.points.push(Point::new(x, y, 0.0)),
-            None => series.push(Series {
-                label,
-                colour: series.len(),
-                mark: Mark::Bars,
-                points: vec![Point::new(x, y, 0.0)],
-            }),
-        }
-    }
-    let fig = Figure {
-        title: format!("Fig. 2 ({model}): <v²>/v0² against ξ_T/a, every active run"),
-        x_label: "ξ_T/a".into(),
-        y_label: "<v²>/v0²".into(),
-        series,
-        legend: Legend::LowerLeft,
-        linear_y: false,
-        linear_x: false,
-    };
-    (fig, csv)
-}
-
-/// The figure at `scale`: both models' maps, speed plots, and the two trends as rows.
-pub(crate) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
-    let (mut rows, mut files, mut notes) = (Vec::new(), Vec::new(), Vec::new());
-    let mut lines = Vec::new();
-    for spec in models() {
-        let model = spec.0;
-        let (m, r) = sweep(scale, w, spec)?;
-        let name = format!("fig2_{model}_tau_alpha");
-        grey_map(&map(model, &r, scale), &w.dir.join(format!("{name}.svg")))?;
-        files.push(format!("{name}.svg"));
-        let (fig, csv) = speeds(model, &m, &r);
-        files.push(w.figure(&fig, &format!("fig2_{model}_v2"))?);
-        files.push(w.text(&format!("fig2_{model}_v2.csv"), &csv)?);
-        files.extend(r.files.iter().map(|f| relative(f, &w.dir)));
-        trend_rows(model, &r, (&mut rows, &mut notes))?;
-        thermal_row(model, &r, (&mut rows, &mut notes));
-        lines.push((model, glass_line(model, &r, scale, (&mut rows, &mut notes))));
-        if r.incomplete {
-            notes.push(format!(
-                "{model}: INCOMPLETE, {} runs missing or failed",
-                r.missing.len()
-            ));
-        }
-    }
-    alike_row(&lines, &mut rows);
-    Ok(Section {
-        figure: "fig2",
-        title: "τ_α over persistence time and effective temperature (soft disks, SPV p0 = 3.6)",
-        protocol: format!(
-            "{}: the sweeps sweeps/fig2-soft-{s}.toml and sweeps/fig2-spv-{s}.toml (τ ∈ {{thermal, 0.2, 2, 20, 200, 2000}} × 5 T_eff from 1e-3 to 1e-1, two replicas); τ_α at |q| = 2π/σ̄, drift removed",
-            scale.describe(),
-            s = if scale == Scale::Quick {
-                "quick"
-            } else {
-                "paper"
-            }
-        ),
-        rows,
-        files,
-        notes,
-    })
-}
-
-fn relative(path: &Path, dir: &Path) -> String {
-    path.strip_prefix(dir).unwrap_or(path).display().to_string()
-}
-
 /// Rows and notes being gathered for the section.
 type Gathered<'a> = (&'a mut Vec<Row>, &'a mut Vec<String>);
 
 /// The two trends as counts: adjacent pairs against each beyond 2 SE (the paper: none), and
 /// those rising beyond 2 SE in the notes. A trend that no pair shows fails the figure: a grid of
 /// bounds alone shows nothing.
-fn trend_rows(model: &str, r: &MergeReport, (rows, notes): Gathered<'_>) -> Result<(), CliError> {
+pub(super) fn trend_rows(
+    model: &str,
+    r: &MergeReport,
+    (rows, notes): Gathered<'_>,
+) -> Result<(), CliError> {
     let [cool, persist] = trends(r);
     for (what, (against, rises, n)) in [
         ("at fixed τ, τ_α grows as T_eff falls", cool),
@@ -393,7 +108,7 @@ fn trend_rows(model: &str, r: &MergeReport, (rows, notes): Gathered<'_>) -> Resu
 /// "Nearly indistinguishable": at each T_eff where both are measured, the ratio of the thermal
 /// column's τ_α to τ = 0.2's, with its SE (independent replicas); the row counts the T_eff whose
 /// ratio lies outside [½, 2] by more than 2 SE.
-fn thermal_row(model: &str, r: &MergeReport, (rows, notes): Gathered<'_>) {
+pub(super) fn thermal_row(model: &str, r: &MergeReport, (rows, notes): Gathered<'_>) {
     let (_, temps) = grid(r);
     let (mut outside, mut compared, mut ratios) = (0, 0, Vec::new());
     for t in &temps {
@@ -409,7 +124,7 @@ fn thermal_row(model: &str, r: &MergeReport, (rows, notes): Gathered<'_>) {
         if ratio - 2.0 * se > 2.0 || ratio + 2.0 * se < 0.5 {
             outside += 1;
         }
-        let ratio = super::report::value_text(Value::new(ratio, se));
+        let ratio = crate::cli::reproduce::report::value_text(Value::new(ratio, se));
         ratios.push(format!("{ratio} at T_eff = {}", short(t)));
     }
     rows.push(Row::new(
@@ -440,7 +155,7 @@ fn threshold(scale: Scale) -> f64 {
 
 /// Where τ_α crosses τ_α* in each τ column: the index of the first T_eff row (coolest first)
 /// below it (the number of rows when none is), per column in τ order, with the notes' text.
-fn glass_line(
+pub(super) fn glass_line(
     model: &str,
     r: &MergeReport,
     scale: Scale,
@@ -507,7 +222,7 @@ fn glass_line(
 
 /// "Soft disks and SPV are alike": τ columns whose glass-line crossings lie more than one T_eff
 /// row apart between the two models.
-fn alike_row(lines: &[(&str, Vec<usize>)], rows: &mut Vec<Row>) {
+pub(super) fn alike_row(lines: &[(&str, Vec<usize>)], rows: &mut Vec<Row>) {
     let [(_, a), (_, b)] = lines else {
         return;
     };
@@ -524,6 +239,7 @@ fn alike_row(lines: &[(&str, Vec<usize>)], rows: &mut Vec<Row>) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::{TAU, TEFF};
     use super::*;
     use crate::sweep::PointRow;
     use std::collections::BTreeMap;
