@@ -90,3 +90,41 @@ fn a_missing_provenance_field_or_run_fails_naming_it() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A committed sweep run whose `scene.toml` is edited (its SHA-256 no longer the folder's and
+/// the provenance's) fails, naming the file; so does one whose provenance lost its axes.
+#[test]
+fn a_sweep_run_whose_scene_changed_fails_naming_it() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reproduction/sweeps");
+    let Some(first) = std::fs::read_dir(src.join("fig2-soft-paper/runs"))
+        .ok()
+        .and_then(|mut r| r.next())
+        .map(|e| e.unwrap().path())
+    else {
+        eprintln!("skipped: no committed sweep run in docs/reproduction/sweeps");
+        return;
+    };
+    let dir = fig3d_copy("sweep");
+    let run = dir
+        .join("sweeps/fig2-soft-paper/runs")
+        .join(first.file_name().unwrap());
+    copy_dir(&first, &run);
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 0, "{err}");
+    let scene = run.join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&scene, text.replacen("seed = ", "seed = 9", 1)).unwrap();
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("scene.toml: its SHA-256"), "{err}");
+    std::fs::write(&scene, text).unwrap();
+    let prov = run.join("provenance.json");
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&prov).unwrap()).unwrap();
+    p.as_object_mut().unwrap().remove("axes");
+    std::fs::write(&prov, p.to_string()).unwrap();
+    let (code, err) = verify(&dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("provenance.json: no `axes`"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -3,7 +3,10 @@
 //! its provenance (the scene's SHA-256 matching its `scene.json`); every figure in
 //! `DIR/figures/FIGURE/` is made again from those runs without a single step (si-moduli, which
 //! has no runs, is recomputed at paper scale), and its section of `report.json`, its CSVs and its
-//! SVGs must be the committed bytes; each SVG has its PNG beside it.
+//! SVGs must be the committed bytes; each SVG has its PNG beside it. Every committed sweep run in
+//! `DIR/sweeps/SWEEP/runs/NNNN-HASH/` must carry its results, `scene.toml` (whose SHA-256 is the
+//! folder's hash, `done.json`'s and the provenance's), `done.json` and its provenance with the
+//! run's axes; fig2 is made from those runs.
 
 use crate::cli::CliError;
 use std::path::{Path, PathBuf};
@@ -43,6 +46,7 @@ pub(super) fn run(dir: &Path, all: &[Figure]) -> ExitCode {
         Ok(p) => p,
         Err(e) => vec![e.to_string()],
     };
+    problems.extend(check_sweeps(&dir.join("sweeps")));
     let scratch = std::env::temp_dir().join(format!("swirl-verify-{}", std::process::id()));
     match folders(&figures) {
         Ok(names) => {
@@ -144,6 +148,74 @@ fn check_run(dir: &Path, name: &str) -> Result<(), CliError> {
     if scene != res.scene {
         return Err(format!(
             "{}: its scene is not the one in scene.json",
+            at("results.json").display()
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// Every committed sweep run (`sweeps/SWEEP/runs/NNNN-HASH/`): its results, its `scene.toml`
+/// (whose SHA-256, the sweep's hash, names the folder and is in `done.json` and the provenance)
+/// and the provenance's fields.
+fn check_sweeps(sweeps: &Path) -> Vec<String> {
+    let Ok(names) = folders(sweeps) else {
+        return Vec::new();
+    };
+    let mut problems = Vec::new();
+    for sweep in names {
+        let runs = sweeps.join(&sweep).join("runs");
+        match folders(&runs) {
+            Ok(list) => {
+                for run in list {
+                    if let Err(e) = check_sweep_run(&runs.join(&run), &run) {
+                        problems.push(e.to_string());
+                    }
+                }
+            }
+            Err(e) => problems.push(e.to_string()),
+        }
+    }
+    problems
+}
+
+/// One sweep run folder `NNNN-HASH`: consistent results, scene, `done.json` and provenance.
+fn check_sweep_run(dir: &Path, folder: &str) -> Result<(), CliError> {
+    let at = |f: &str| dir.join(f);
+    let read = |f: &str| std::fs::read(at(f)).map_err(|e| CliError::file(&at(f), e));
+    let res = RunResults::read(&at("results.json"))?;
+    let text = read("scene.toml")?;
+    let sha: String = Sha256::digest(&text)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let json = |f: &str| -> Result<serde_json::Value, CliError> {
+        serde_json::from_slice(&read(f)?).map_err(|e| format!("{}: {e}", at(f).display()).into())
+    };
+    let (prov, done) = (json("provenance.json")?, json("done.json")?);
+    let p = at("provenance.json").display().to_string();
+    for field in PROVENANCE_FIELDS.iter().chain(&["axes"]) {
+        if prov.get(field).is_none_or(|v| v.is_null()) {
+            return Err(format!("{p}: no `{field}`").into());
+        }
+    }
+    let short = folder.split_once('-').map_or("", |(_, h)| h);
+    if prov["scene_sha256"] != sha
+        || done["hash"] != sha
+        || !sha.starts_with(short)
+        || short.is_empty()
+    {
+        return Err(format!(
+            "{}: its SHA-256 {sha} is not the folder's, done.json's and the provenance's hash",
+            at("scene.toml").display()
+        )
+        .into());
+    }
+    let text = String::from_utf8_lossy(&text);
+    let scene = Scene::from_toml(&text, &at("scene.toml").display().to_string())?;
+    if scene != res.scene || prov["seed"] != serde_json::json!(res.scene.seed) {
+        return Err(format!(
+            "{}: its scene or seed is not the one in scene.toml",
             at("results.json").display()
         )
         .into());

@@ -32,30 +32,85 @@ const COLUMNS: [&str; 7] = [
     "particles",
 ];
 
-/// The built-in specs: (model, quick spec text, paper sweep name).
-fn models() -> [(&'static str, &'static str, &'static str); 2] {
+/// One model's built-in sweeps: its name, the quick spec's text, the paper sweep's name and
+/// its spec's text (built in, so that committed runs are planned again wherever swirl runs).
+struct Specs {
+    model: &'static str,
+    quick: &'static str,
+    paper: &'static str,
+    paper_text: &'static str,
+}
+
+fn models() -> [Specs; 2] {
     [
-        (
-            "soft",
-            include_str!("../../../../sweeps/fig2-soft-quick.toml"),
-            "fig2-soft-paper",
-        ),
-        (
-            "spv",
-            include_str!("../../../../sweeps/fig2-spv-quick.toml"),
-            "fig2-spv-paper",
-        ),
+        Specs {
+            model: "soft",
+            quick: include_str!("../../../../sweeps/fig2-soft-quick.toml"),
+            paper: "fig2-soft-paper",
+            paper_text: include_str!("../../../../sweeps/fig2-soft-paper.toml"),
+        },
+        Specs {
+            model: "spv",
+            quick: include_str!("../../../../sweeps/fig2-spv-quick.toml"),
+            paper: "fig2-spv-paper",
+            paper_text: include_str!("../../../../sweeps/fig2-spv-paper.toml"),
+        },
     ]
 }
 
-/// The quick sweep run here (into the reproduce folder), or the paper sweep's manifest.
-fn sweep(
-    scale: Scale,
-    w: &Writer,
-    (model, quick, paper): (&str, &str, &str),
-) -> Result<(Manifest, MergeReport), CliError> {
-    let m = match scale {
-        Scale::Quick => {
+/// A paper sweep whose finished runs are committed beside the reproduction's own runs
+/// (`RUNS/../sweeps/NAME/runs/NNNN-HASH/`, as `docs/reproduction` keeps them): planned again
+/// into the reproduce folder without a timing trial, and those runs copied into it, so the
+/// figure is made from them without a step; runs not committed are missing from the merge.
+fn committed_sweep(w: &Writer, s: &Specs) -> Result<Option<Manifest>, CliError> {
+    let Some(dir) = w
+        .runs
+        .parent()
+        .map(|p| p.join("sweeps").join(s.paper).join("runs"))
+    else {
+        return Ok(None);
+    };
+    if !dir.is_dir() {
+        return Ok(None);
+    }
+    let spec = SweepSpec::from_toml(s.paper_text, Path::new(&format!("sweeps/{}.toml", s.paper)))?;
+    let m = plan(&spec, &w.dir.join(s.paper), 0)?;
+    for e in &m.entries {
+        let Some(folder) = e.out.file_name() else {
+            continue;
+        };
+        let from = dir.join(folder);
+        if from.is_dir() {
+            copy_files(&from, &e.out)?;
+        }
+    }
+    Ok(Some(m))
+}
+
+/// The files (not folders) of `from` copied into `to`, which is made.
+fn copy_files(from: &Path, to: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(to).map_err(|e| CliError::file(to, e))?;
+    for entry in std::fs::read_dir(from).map_err(|e| CliError::file(from, e))? {
+        let p = entry.map_err(|e| CliError::file(from, e))?.path();
+        if p.is_file() {
+            let target = to.join(p.file_name().expect("a file has a name"));
+            std::fs::copy(&p, &target).map_err(|e| CliError::file(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// The quick sweep run here (into the reproduce folder), or the paper sweep: its committed runs
+/// ([`committed_sweep`]), else the manifest of a sweep run on this machine or a cluster.
+fn sweep(scale: Scale, w: &Writer, specs: &Specs) -> Result<(Manifest, MergeReport), CliError> {
+    let (model, quick, paper) = (specs.model, specs.quick, specs.paper);
+    let committed = match scale {
+        Scale::Paper => committed_sweep(w, specs)?,
+        Scale::Quick => None,
+    };
+    let m = match (scale, committed) {
+        (_, Some(m)) => m,
+        (Scale::Quick, None) => {
             let file = PathBuf::from(format!("sweeps/fig2-{model}-quick.toml"));
             let spec = SweepSpec::from_toml(quick, &file)?;
             // Priced from a 200-step trial per model and integrator, said before it runs.
@@ -71,7 +126,7 @@ fn sweep(
             run_local(&m, jobs, &|_| {})?;
             m
         }
-        Scale::Paper => Manifest::read(&default_root(paper)).map_err(|e| {
+        (Scale::Paper, None) => Manifest::read(&default_root(paper)).map_err(|e| {
             format!(
                 "{e}: the paper-scale Fig. 2 merges a finished sweep; plan and submit it with \
                  `swirl sweep plan sweeps/{paper}.toml` and `swirl sweep submit sweeps/{paper}.toml --slurm`"
@@ -258,8 +313,8 @@ pub(crate) fn run(scale: Scale, w: &Writer) -> Result<Section, CliError> {
     let (mut rows, mut files, mut notes) = (Vec::new(), Vec::new(), Vec::new());
     let mut lines = Vec::new();
     for spec in models() {
-        let model = spec.0;
-        let (m, r) = sweep(scale, w, spec)?;
+        let model = spec.model;
+        let (m, r) = sweep(scale, w, &spec)?;
         let name = format!("fig2_{model}_tau_alpha");
         grey_map(&map(model, &r, scale), &w.dir.join(format!("{name}.svg")))?;
         files.push(format!("{name}.svg"));
