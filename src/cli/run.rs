@@ -118,14 +118,29 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     let out = out.unwrap_or_else(|| super::default_out(&scene.name));
     let base = path.parent().unwrap_or(std::path::Path::new("."));
     let result = run_piv_scene(&scene, base, &out);
-    let res = match plotted(result, |_| Vec::new(), &scene.name, &out, false) {
+    let res = match result {
         Ok(r) => r,
-        Err(code) => return code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
     };
     if plots && let Err(e) = plot_piv(&res, &scene.name, &out) {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;
     }
+    print_piv(&scene, &res);
+    println!("  outputs in {}", out.display());
+    if !res.requested_fits_made() {
+        eprintln!("the measured curves are written; the failed fits are left out of them");
+        return ExitCode::FAILURE;
+    }
+    ExitCode::SUCCESS
+}
+
+/// A PIV run's summary: the series, the fits with their intervals, the tracers, and on stderr
+/// the failed fits, a series too short for honest intervals and assumed units.
+fn print_piv(scene: &crate::scene::PivScene, res: &crate::scene::PivResults) {
     let (lu, tu) = (&res.units.length, &res.units.time);
     println!(
         "{}: {} frames, {} masked vectors, grid spacing {} × {} {lu}",
@@ -184,12 +199,6 @@ fn run_piv(path: &std::path::Path, text: &str, out: Option<PathBuf>, plots: bool
     if let Some(why) = &res.units_assumed {
         eprintln!("units {why}");
     }
-    println!("  outputs in {}", out.display());
-    if !res.requested_fits_made() {
-        eprintln!("the measured curves are written; the failed fits are left out of them");
-        return ExitCode::FAILURE;
-    }
-    ExitCode::SUCCESS
 }
 
 /// The windowed fit's lines of a PIV run's summary.

@@ -241,7 +241,9 @@ fn parse_csv(
     let at = (file, hline);
     let cols: Vec<(String, Option<String>)> = header.split(',').map(column).collect();
     let col = header_columns(&cols, header, at)?;
-    let (units, units_named) = header_units(&cols, &col, units, at, header_wins)?;
+    let units = header_units(&cols, &col, units, at, header_wins)?;
+    // All four columns name a unit or none does (header_units refuses a mix).
+    let units_named = cols[col[1]].1.is_some();
     let need = col.iter().max().copied().unwrap_or(0) + 1;
     let mut rows: Vec<Row> = Vec::new();
     for (line, text) in lines {
@@ -298,15 +300,14 @@ fn header_columns(
     Ok(col)
 }
 
-/// The units: the header's (`x [µm]`, `vx [µm/h]`), those given, or both when they agree;
-/// and whether the header named them.
+/// The units: the header's (`x [µm]`, `vx [µm/h]`), those given, or both when they agree.
 fn header_units(
     cols: &[(String, Option<String>)],
     col: &[usize; 5],
     units: Option<Units>,
     (file, hline): (&str, usize),
     header_wins: bool,
-) -> Result<(Units, bool), Error> {
+) -> Result<Units, Error> {
     let unit = |k: usize| cols[col[k]].1.clone();
     let header_units = match (unit(1), unit(2), unit(3), unit(4)) {
         (None, None, None, None) => None,
@@ -353,8 +354,8 @@ fn header_units(
                 h.length, h.time, u.length, u.time
             ),
         )),
-        (Some(h), _) => Ok((h, true)),
-        (None, Some(u)) => Ok((u, false)),
+        (Some(h), _) => Ok(h),
+        (None, Some(u)) => Ok(u),
         (None, None) => Err(parse_error(
             file,
             hline,
