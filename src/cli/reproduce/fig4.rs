@@ -178,7 +178,7 @@ fn shift_note(paper: &Fitted, own: &Fitted) -> String {
 }
 
 /// The series fitted once with the paper's ratio and once with swirl's, each into its own
-/// folder under `runs/`.
+/// folder of the figure's (`fig4-ratioR/`: the figure's data, made again by `--verify`).
 fn fit_both(
     scene: &PivScene,
     base: &Path,
@@ -199,7 +199,7 @@ fn fit_both(
     ] {
         let mut s = scene.clone();
         s.fit.modulus_ratio = ratio;
-        let out = w.runs.join(format!("fig4-ratio{ratio:.4}"));
+        let out = w.dir.join(format!("fig4-ratio{ratio:.4}"));
         let res = run_piv_scene(&s, base, &out)?;
         let paper = res.paper_fits()?;
         fits.push(Fitted {
@@ -217,7 +217,7 @@ fn panels(fits: &[Fitted], w: &Writer) -> Result<Vec<String>, CliError> {
     let mut files: Vec<String> = fits
         .iter()
         .flat_map(|f| {
-            let dir = format!("runs/fig4-ratio{:.4}", f.ratio);
+            let dir = format!("fig4-ratio{:.4}", f.ratio);
             f.res
                 .curves
                 .iter()

@@ -254,6 +254,7 @@ fn check_figure(
     };
     let mut problems = compare_section(name, committed, &section);
     problems.extend(compare_files(name, committed, &out));
+    problems.extend(compare_listed(name, (committed, &out), &section.files));
     if problems.is_empty() {
         eprintln!(
             "verify: {name}: {} rows and every panel as committed",
@@ -291,6 +292,29 @@ fn compare_section(name: &str, committed: &Path, section: &super::report::Sectio
                 "{}: `{key}` differs from the one made again from the runs",
                 path.display()
             ));
+        }
+    }
+    problems
+}
+
+/// The CSVs the section lists in sub-folders of the figure (fig2's merged tables, fig4's fits),
+/// made again against the committed ones, byte for byte.
+fn compare_listed(name: &str, (committed, made): (&Path, &Path), files: &[String]) -> Vec<String> {
+    let mut problems = Vec::new();
+    for f in files
+        .iter()
+        .filter(|f| f.contains('/') && f.ends_with(".csv"))
+    {
+        match (
+            std::fs::read(committed.join(f)),
+            std::fs::read(made.join(f)),
+        ) {
+            (Ok(a), Ok(b)) if a == b => {}
+            (Ok(_), Ok(_)) => problems.push(format!(
+                "figures/{name}/{f}: differs from the one made again"
+            )),
+            (Err(_), _) => problems.push(format!("figures/{name}/{f}: missing")),
+            (_, Err(e)) => problems.push(format!("{}: {e}", made.join(f).display())),
         }
     }
     problems
