@@ -162,6 +162,8 @@ pub enum Mark {
     Triangles,
     /// Open circles with error bars, not joined (measurements).
     Bars,
+    /// Crosses, not joined: a prediction made at each point's own inputs.
+    Crosses,
     /// A dashed grey line with open rings on its points (a Pareto front).
     Front,
     /// A plain line (a prediction).
@@ -428,6 +430,16 @@ where
                     c.filled()
                 ));
             }
+        }
+        Mark::Crosses => {
+            let drawn = chart
+                .draw_series(line.iter().map(|&p| Cross::new(p, 5, c.stroke_width(2))))
+                .map_err(err)?;
+            legend!(drawn, label, move |(x, y)| Cross::new(
+                (x + 10, y),
+                5,
+                c.stroke_width(2)
+            ));
         }
         Mark::Bars => {
             chart

@@ -1,6 +1,7 @@
 //! `fig3d`: ⟨v²⟩/v0² against ξ_T/a for every run of fig3a and fig3b, with the mode sums and the
 //! continuum curve for both cut-offs (q_m = 2π/a and 2√π/a), drawn with the moduli of the
-//! τ = 20, T_eff = 0.005 packing.
+//! τ = 20, T_eff = 0.005 packing, and the continuum at each run's own moduli and τ beside its
+//! point (crosses).
 
 use crate::cli::CliError;
 use swirl_continuum::{ActiveNoise, Cutoff, Elastic, mean_square_velocity};
@@ -85,6 +86,15 @@ fn figure(runs: &[Run], lines: [Vec<(f64, f64)>; 2]) -> Figure {
             mark: Mark::Bars,
             points: runs.iter().map(|r| p(r.xi_over_a, r.modes, 0.0)).collect(),
         },
+        Series {
+            label: "continuum at each run's own moduli, q_m = 2π/a".into(),
+            colour: 2,
+            mark: Mark::Crosses,
+            points: runs
+                .iter()
+                .map(|r| p(r.xi_over_a, r.continuum[0], 0.0))
+                .collect(),
+        },
     ];
     for (k, (label, mark)) in [
         ("continuum, q_m = 2π/a", Mark::Line),
@@ -101,7 +111,7 @@ fn figure(runs: &[Run], lines: [Vec<(f64, f64)>; 2]) -> Figure {
         });
     }
     Figure {
-        title: "Fig. 3d: soft disks — ⟨v²⟩/v0² against ξ_T/a (continuum with the τ = 20, T_eff = 0.005 moduli)".into(),
+        title: "Fig. 3d: soft disks — ⟨v²⟩/v0² against ξ_T/a (lines: continuum at the τ = 20, T_eff = 0.005 moduli)".into(),
         x_label: "ξ_T/a = √(μτ/ζ)/a".into(),
         y_label: "⟨v²⟩/v0²".into(),
         series,
