@@ -54,6 +54,7 @@ impl WorkFiles {
             for f in [&files.checkpoint, &files.stream, &files.relaxed] {
                 let _ = std::fs::remove_file(f);
             }
+            crate::short_lags::remove_kept(&work);
             if earlier {
                 crate::output::remove_stale_outputs(out)?;
             }

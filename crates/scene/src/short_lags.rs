@@ -30,6 +30,20 @@ fn kept(work: &Path, step: u64) -> PathBuf {
     work.join(format!("short_lags-{step}.bin"))
 }
 
+/// Removes every kept short-lag sum of `work` (another scene's, when the scene changed).
+pub(crate) fn remove_kept(work: &Path) {
+    let Ok(entries) = std::fs::read_dir(work) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with("short_lags-") && name.ends_with(".bin") {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 impl ShortLagObserver {
     /// The observer `scene` asks for (`None` without `short_lags`), following the first `cells`
     /// cells in `domain` with the wave vectors of the scene's `F_s`.
