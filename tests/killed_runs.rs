@@ -225,3 +225,54 @@ speed_distribution = { bins = 20 }
     assert_eq!(one, two, "result files differ between 1 and 2 threads");
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// `F_s` at short lags (measured while stepping, their sums kept beside each checkpoint): killed
+/// at a checkpoint, and between two snapshots with lags pending, then resumed, the same bytes
+/// as an uninterrupted run.
+#[test]
+fn a_killed_run_resumes_to_the_same_short_lags() {
+    let base = std::env::temp_dir().join(format!("swirl-killed-short-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let scene = base.join("short.toml");
+    std::fs::write(
+        &scene,
+        r#"
+name = "short-lags-killed"
+seed = 5
+[model]
+kind = "soft_disks"
+box_side = 12.0
+[dynamics]
+effective_temperature = 0.5
+persistence_time = 1.0
+dt = 0.01
+transient = 2.0
+duration = 20.0
+snapshot_interval = 1.0
+checkpoint_interval = 5.0
+[observables]
+self_intermediate_scattering = { max_lag = 5.0, blocks = 4, short_lags = { first = 0.01, per_decade = 4 } }
+"#,
+    )
+    .unwrap();
+    let csv = "self_intermediate_scattering.csv";
+    assert!(run(&scene, &base.join("whole")).wait().unwrap().success());
+    let whole = std::fs::read(base.join("whole").join(csv)).unwrap();
+    // Checkpoints every 500 steps after the transient's 200: killed right after the one of
+    // step 1000, and at step 1530 (after the one of 1500, lags of the snapshot at 1500 pending).
+    for moment in ["checkpoint:1000", "step:1530"] {
+        let out = base.join(moment.replace(':', "-"));
+        assert!(
+            kill_at(&scene, &out, moment),
+            "{moment} is reached and killed"
+        );
+        assert!(run(&scene, &out).wait().unwrap().success());
+        let resumed = std::fs::read(out.join(csv)).unwrap();
+        assert!(resumed == whole, "{moment}: the resumed F_s differs");
+        let res: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+        assert!(res["resumed_from_step"].is_u64(), "{moment}: {res}");
+    }
+    std::fs::remove_dir_all(&base).unwrap();
+}

@@ -1,10 +1,8 @@
 //! `F_s` at lags below the snapshot interval (`short_lags`): against the same average computed by
-//! brute force from a trajectory of every step of the same run, and the same bytes after a run
-//! is killed at a checkpoint or between two snapshots and resumed.
+//! brute force from a trajectory of every step of the same run (a run killed and resumed is in
+//! tests/killed_runs.rs).
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 
 use swirl::analysis::wave_shell;
 use swirl::geometry::{PeriodicBox, Vec2};
@@ -178,57 +176,4 @@ fn bad_short_lags_are_refused_by_key() {
             .to_string();
         assert!(e.contains(key), "{fs}: {e}");
     }
-}
-
-/// Starts the binary on `scene` into `out`; with `pause`, it stops at that moment and is killed.
-fn run_binary(scene: &Path, out: &Path, pause: Option<&str>) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_swirl"));
-    cmd.arg("run")
-        .arg(scene)
-        .arg("--out")
-        .arg(out)
-        .env_remove("SWIRL_PAUSE_AT")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null());
-    if let Some(moment) = pause {
-        cmd.env("SWIRL_PAUSE_AT", moment).stderr(Stdio::piped());
-    }
-    let mut child = cmd.spawn().expect("the swirl binary starts");
-    if let Some(moment) = pause {
-        let stderr = BufReader::new(child.stderr.take().expect("piped"));
-        let at = stderr
-            .lines()
-            .map_while(Result::ok)
-            .find_map(|l| l.strip_prefix("swirl: paused at ").map(str::to_string));
-        assert_eq!(at.as_deref(), Some(moment));
-        child.kill().expect("SIGKILL");
-    }
-    let status = child.wait().unwrap();
-    assert_eq!(status.success(), pause.is_none(), "{status}");
-}
-
-#[test]
-fn a_killed_run_resumes_to_the_same_short_lags() {
-    let d = dir("killed");
-    std::fs::create_dir_all(&d).unwrap();
-    let file = d.join("scene.toml");
-    std::fs::write(&file, scene(1.0, FS)).unwrap();
-    let csv = "self_intermediate_scattering.csv";
-    run_binary(&file, &d.join("whole"), None);
-    let whole = std::fs::read(d.join("whole").join(csv)).unwrap();
-    // At a checkpoint (step 1000), and between two snapshots with lags pending (step 1530,
-    // after the checkpoint of step 1500): each time resumed from the checkpoint.
-    for moment in ["checkpoint:1000", "step:1530"] {
-        let out = d.join(moment.replace(':', "-"));
-        run_binary(&file, &out, Some(moment));
-        run_binary(&file, &out, None);
-        let resumed = std::fs::read(out.join(csv)).unwrap();
-        assert!(resumed == whole, "{moment}: the resumed F_s differs");
-        let results = std::fs::read_to_string(out.join("results.json")).unwrap();
-        assert!(
-            !results.contains("\"resumed_from_step\": null"),
-            "{results}"
-        );
-    }
-    std::fs::remove_dir_all(&d).unwrap();
 }
