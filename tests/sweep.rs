@@ -292,6 +292,17 @@ fn killed_sweeps_resume_to_the_uninterrupted_table_and_failures_are_reported() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("'no_such.value' is in no finished run"), "{e}");
+    // Unless it is marked optional (`path?`): then a column of NaN, named without the mark.
+    let mut optional = m.clone();
+    optional.columns.push("no_such.value?".into());
+    let states = swirl::sweep::status(&optional, &|_| None);
+    let r = swirl::sweep::merge(&optional, &states).unwrap();
+    assert!(r.runs.iter().all(|row| row.values.last().unwrap().is_nan()));
+    let merged = std::fs::read_to_string(optional.root.join("merged.csv")).unwrap();
+    assert!(
+        merged.contains(",no_such.value,") && !merged.contains('?'),
+        "{merged}"
+    );
     // A second merge of finished runs reads, never reruns: the status says done for four.
     let (_, out) = swirl(&["status", s, "--out", bs], None);
     assert_eq!(out.matches(" done ").count(), 4, "{out}");

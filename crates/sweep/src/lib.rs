@@ -53,7 +53,7 @@ use swirl_scene::{Scene, SceneError, step_cost};
 
 pub use error::SweepError;
 pub use manifest::{Entry, Manifest};
-pub use merge::{MergeReport, PointRow, RunRow, merge};
+pub use merge::{MergeReport, PointRow, RunRow, column_path, merge};
 pub use run::{RunOutcome, RunState, label, run_local, run_one, status};
 pub use spec::{Axis, AxisValue, SweepSpec};
 

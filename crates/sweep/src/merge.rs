@@ -53,6 +53,20 @@ pub struct PointRow {
     pub standard_error: Vec<f64>,
 }
 
+/// A merged column's dotted path, and whether it is optional: written `path?`, a value only
+/// some runs have (absent from every finished run, it is no error but a column of NaN).
+pub fn column_path(column: &str) -> (&str, bool) {
+    match column.strip_suffix('?') {
+        Some(p) => (p, true),
+        None => (column, false),
+    }
+}
+
+/// The columns' paths, as the tables name them.
+fn paths(m: &Manifest) -> Vec<&str> {
+    m.columns.iter().map(|c| column_path(c).0).collect()
+}
+
 /// The value at dotted `path` of a JSON document (a bool as 0/1; NaN when absent or null).
 fn pick(v: &serde_json::Value, path: &str) -> f64 {
     let mut at = v;
@@ -84,9 +98,10 @@ pub fn merge(m: &Manifest, states: &[RunState]) -> Result<MergeReport, SweepErro
                 let doc: serde_json::Value =
                     serde_json::from_str(&text).map_err(|x| SweepError::io(&path, x))?;
                 for (f, c) in found.iter_mut().zip(&m.columns) {
-                    *f |= c.split('.').try_fold(&doc, |at, p| at.get(p)).is_some();
+                    let (path, optional) = column_path(c);
+                    *f |= optional || path.split('.').try_fold(&doc, |at, p| at.get(p)).is_some();
                 }
-                let v = m.columns.iter().map(|c| pick(&doc, c)).collect();
+                let v = paths(m).iter().map(|c| pick(&doc, c)).collect();
                 done_doc.get_or_insert(doc);
                 v
             }
@@ -222,7 +237,7 @@ fn runs_csv(m: &Manifest, r: &MergeReport, note: &str) -> String {
     let mut csv = format!(
         "{note}index,{},state,{}\n",
         keys.join(","),
-        m.columns.join(",")
+        paths(m).join(",")
     );
     for row in &r.runs {
         let axes: Vec<&str> = keys
@@ -244,11 +259,11 @@ fn merged_csv(m: &Manifest, r: &MergeReport, note: &str) -> String {
         .map(String::as_str)
         .filter(|k| *k != "seed")
         .collect();
-    let ses: Vec<String> = m.columns.iter().map(|c| format!("{c}_se")).collect();
+    let ses: Vec<String> = paths(m).iter().map(|c| format!("{c}_se")).collect();
     let mut csv = format!(
         "{note}{},replicas,{},{}\n",
         keys.join(","),
-        m.columns.join(","),
+        paths(m).join(","),
         ses.join(",")
     );
     for p in &r.points {
@@ -280,7 +295,7 @@ fn write_tables(m: &Manifest, r: &mut MergeReport) -> Result<(), SweepError> {
         ("runs.json", json(&(r.incomplete, &r.missing, &r.runs))?),
         (
             "merged.json",
-            json(&(r.incomplete, &r.missing, &m.columns, &r.points))?,
+            json(&(r.incomplete, &r.missing, &paths(m), &r.points))?,
         ),
     ];
     for (name, bytes) in files {

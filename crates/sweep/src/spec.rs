@@ -23,7 +23,8 @@ pub struct SweepSpec {
     pub seeds: Vec<u64>,
     /// Attempts after the first when a run fails (2).
     pub retries: u32,
-    /// The columns of `results.json` to merge, as dotted paths (e.g. `tau_alpha.value`).
+    /// The columns of `results.json` to merge, as dotted paths (e.g. `tau_alpha.value`); a path
+    /// ending in `?` is a value only some runs have ([`crate::column_path`]).
     pub columns: Vec<String>,
     /// The spec file, for errors and relative paths.
     pub file: PathBuf,

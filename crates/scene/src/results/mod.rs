@@ -57,9 +57,9 @@ pub struct AlphaRelaxation {
     pub reached: bool,
     /// When reached, the lag before `value` (time units), where `F_s` was still at least ½:
     /// `τ_α` lies in `(last_above, value]`. `0` when the first lag measured already fell below
-    /// ½, so that `value` is only an upper bound (measure shorter lags: `short_lags`). `null`
-    /// when not reached; absent from runs made before it was recorded.
-    #[serde(default)]
+    /// ½, so that `value` is only an upper bound (measure shorter lags: `short_lags`). Absent
+    /// when not reached, and from runs made before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub last_above: Option<f64>,
     /// The wave vectors `F_s` was averaged over.
     pub wave_vectors: WaveVectors,

@@ -25,10 +25,12 @@ const TEFF: &str = "dynamics.effective_temperature";
 const COLUMNS: [&str; 7] = [
     "tau_alpha.value",
     "tau_alpha.reached",
-    "tau_alpha.last_above",
+    // Only runs whose F_s fell below ½ have it.
+    "tau_alpha.last_above?",
     "mean_square_velocity",
     "speed",
-    "moduli.shear",
+    // The thermal column has no moduli.
+    "moduli.shear?",
     "particles",
 ];
 
