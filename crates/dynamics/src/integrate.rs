@@ -7,36 +7,9 @@
 use rand_distr::{Distribution, StandardNormal};
 use swirl_models::{Potential, Vec2};
 
+use crate::headings::Headings;
 use crate::noise::{CHUNK, Purpose, stream};
-use crate::trig::sin_cos_into;
 use crate::{Drive, Error, State};
-
-/// The headings `n_i = (cos θ_i, sin θ_i)` of one chunk of at most [`CHUNK`] cells, computed
-/// together ([`sin_cos_into`], vectorised) on the stack.
-struct Headings {
-    cos: [f64; CHUNK],
-    sin: [f64; CHUNK],
-}
-
-impl Headings {
-    /// The headings of `theta` (at most [`CHUNK`] angles, radians).
-    #[inline]
-    fn of(theta: &[f64]) -> Self {
-        let mut h = Headings {
-            cos: [0.0; CHUNK],
-            sin: [0.0; CHUNK],
-        };
-        let m = theta.len();
-        sin_cos_into(theta, &mut h.sin[..m], &mut h.cos[..m]);
-        h
-    }
-
-    /// `n_k`, the `k`-th heading.
-    #[inline]
-    fn get(&self, k: usize) -> Vec2 {
-        Vec2::new(self.cos[k], self.sin[k])
-    }
-}
 
 /// Time-stepping scheme for the positions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -106,6 +79,11 @@ pub struct Integrator {
     alignment: Alignment,
     /// `dθ_i/dt` of the alignment at the start of the step (empty when it is off).
     torques: Vec<f64>,
+    /// Heun's corrector headings `n(θ_{n+1})`, kept for the next step's predictor, which needs
+    /// the same ones; valid at the step and orientations of `headings_at` (None: stale).
+    headings: (Vec<f64>, Vec<f64>),
+    headings_at: Option<u64>,
+    headings_theta: Vec<f64>,
 }
 
 impl Integrator {
@@ -136,6 +114,9 @@ impl Integrator {
             drift: Vec::new(),
             alignment: Alignment::NONE,
             torques: Vec::new(),
+            headings: (Vec::new(), Vec::new()),
+            headings_at: None,
+            headings_theta: Vec::new(),
         })
     }
 
@@ -358,6 +339,9 @@ impl Integrator {
         drift.resize(n, Vec2::zeros());
         predicted.resize(n, Vec2::zeros());
         let turn = self.turn(state.step);
+        let kept =
+            self.headings_at == Some(state.step) && self.headings_theta == state.orientations;
+        let (cos, sin) = &self.headings;
         for (c, (((us, ps), (rs, fs)), ths)) in drift
             .chunks_mut(CHUNK)
             .zip(predicted.chunks_mut(CHUNK))
@@ -365,7 +349,12 @@ impl Integrator {
             .zip(state.orientations.chunks_mut(CHUNK))
             .enumerate()
         {
-            let h = Headings::of(ths);
+            let h = if kept {
+                let at = c * CHUNK..c * CHUNK + ths.len();
+                Headings::copied(&cos[at.clone()], &sin[at])
+            } else {
+                Headings::of(ths)
+            };
             for (k, ((u, p), (r, f))) in us
                 .iter_mut()
                 .zip(ps.iter_mut())
@@ -381,7 +370,10 @@ impl Integrator {
         self.predicted_forces.resize(n, Vec2::zeros());
         potential.forces_only(&self.predicted, &mut self.predicted_forces)?;
         let half = 0.5 * dt;
-        for (c, ((rs, (u0s, fs)), ths)) in state
+        let (cos, sin) = &mut self.headings;
+        cos.resize(n, 0.0);
+        sin.resize(n, 0.0);
+        for (c, ((rs, (u0s, fs)), (ths, (cs, ss)))) in state
             .positions
             .chunks_mut(CHUNK)
             .zip(
@@ -389,7 +381,12 @@ impl Integrator {
                     .chunks(CHUNK)
                     .zip(self.predicted_forces.chunks(CHUNK)),
             )
-            .zip(state.orientations.chunks(CHUNK))
+            .zip(
+                state
+                    .orientations
+                    .chunks(CHUNK)
+                    .zip(cos.chunks_mut(CHUNK).zip(sin.chunks_mut(CHUNK))),
+            )
             .enumerate()
         {
             let h1 = Headings::of(ths);
@@ -397,7 +394,11 @@ impl Integrator {
                 let u1 = h1.get(k) * speed(c * CHUNK + k, active, v0) + f * inv_zeta;
                 *r += (u0 + u1) * half;
             }
+            h1.keep(cs, ss);
         }
+        // The next step starts from θ_{n+1}: its predictor's headings are these.
+        self.headings_at = Some(state.step + 1);
+        self.headings_theta.clone_from(&state.orientations);
         Ok(())
     }
 

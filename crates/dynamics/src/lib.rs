@@ -27,6 +27,7 @@
 
 mod checkpoint;
 mod error;
+mod headings;
 mod integrate;
 mod minimise;
 pub mod noise;

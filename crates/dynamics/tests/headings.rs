@@ -92,3 +92,35 @@ fn every_active_cell_moves_by_its_heading_and_no_passive_one_moves() {
         }
     }
 }
+
+/// Heun keeps its corrector's headings `n(θ_{n+1})` for the next step's predictor: a second
+/// step of one integrator gives the bits of a fresh integrator (same seed) taking that step
+/// from the same state, also when the orientations were edited in between (the kept headings
+/// are then not used: with them the edited cell would move along its old heading).
+#[test]
+fn heun_reuses_its_headings_only_for_the_orientations_they_belong_to() {
+    let drive = Drive::new(1.0, 0.7, 3.0).unwrap();
+    let n = 300;
+    for edit in [false, true] {
+        let mut cells = Free::new(n).unwrap();
+        let start: Vec<Vec2> = (0..n).map(|i| Vec2::new(i as f64, 0.0)).collect();
+        let mut state = State::new(start, 9).unwrap();
+        let mut integ = Integrator::new(drive, 0.01, Scheme::Heun, 9).unwrap();
+        integ.step(&mut state, &mut cells).unwrap();
+        if edit {
+            state.orientations[7] += 1.5;
+            state.orientations[299] -= 0.5;
+        }
+        let mut fresh_state = state.clone();
+        let mut fresh = Integrator::new(drive, 0.01, Scheme::Heun, 9).unwrap();
+        integ.step(&mut state, &mut cells).unwrap();
+        fresh.step(&mut fresh_state, &mut cells).unwrap();
+        for (a, b) in state.positions.iter().zip(&fresh_state.positions) {
+            assert_eq!(
+                (a.x.to_bits(), a.y.to_bits()),
+                (b.x.to_bits(), b.y.to_bits())
+            );
+        }
+        assert_eq!(state.orientations, fresh_state.orientations);
+    }
+}
