@@ -440,20 +440,37 @@ fn coverage(frames: usize) -> (usize, usize, usize) {
     (xi, v0, short)
 }
 
-/// Not yet true (#35 stays open): at 100 frames 35 and 35 of 40 (ξ_T, v0), at 300 frames 36 and
-/// 34. Even with independent frames (10 blocks) the jackknife's SE of ln ξ_T is 1.27× below
-/// the scatter over series, and this generator's 8 × 8-point windows leave ξ_T 2 % and v0
-/// 1.5 % low against the top-hat model; run with `--ignored` to measure.
+/// Holds the truth in at least 36 of 40 (90 %) `ξ_T` and `v0` intervals of `frames` frames.
+fn assert_covers(frames: usize) {
+    let (xi, v0, short) = coverage(frames);
+    println!("{frames} frames: ξ_T {xi}/40, v0 {v0}/40, {short} said too short");
+    assert!(
+        xi >= 36,
+        "{frames} frames: {xi} of 40 ξ_T intervals hold {COVER_XI}"
+    );
+    assert!(v0 >= 36, "{frames} frames: {v0} of 40 v0 intervals hold 1");
+}
+
+/// At 300 frames (20 correlation times, 5 to 7 blocks chosen from the data): 39 and 38 of 40
+/// (ξ_T, v0). Before the windowed fit took `G(q)` over the series' mean square and pooled its
+/// weights (physics §6, "What PIV measures"), 36 and 34: each frame over its own mean square
+/// left ξ_T 1.8 % low, and weights from each shell's own block SE hid part of the scatter from
+/// the jackknife (its SE 1.23× below the scatter over series of independent frames, 1.11× with
+/// pooled weights, within the 11 % that 40 series resolve).
 #[test]
-#[ignore = "the intervals do not yet cover in 90 % (#35): run with --ignored to measure"]
-fn intervals_from_blocks_chosen_by_the_data_cover_the_truth() {
-    for frames in [100, 300, 1000] {
-        let (xi, v0, short) = coverage(frames);
-        println!("{frames} frames: ξ_T {xi}/40, v0 {v0}/40, {short} said too short");
-        assert!(
-            xi >= 36,
-            "{frames} frames: {xi} of 40 ξ_T intervals hold {COVER_XI}"
-        );
-        assert!(v0 >= 36, "{frames} frames: {v0} of 40 v0 intervals hold 1");
+fn windowed_intervals_from_blocks_chosen_by_the_data_cover_the_truth() {
+    assert_covers(300);
+}
+
+/// The same at 100 frames (two blocks, every series said too short, so the intervals are
+/// Student's t with one degree of freedom) and 1000 frames (10 blocks); about 20 minutes on
+/// one core, so run with `--ignored`. Measured: 100 frames ξ_T 39/40, v0 36/40 (before: 35,
+/// 35); 1000 frames 35/40 and 36/40 (before: 35, 33), not yet true for ξ_T: there the
+/// jackknife's SE of ln ξ_T and ln v0 is 1.3× below the scatter over series (#35 stays open).
+#[test]
+#[ignore = "about 20 minutes on one core, and not yet true for ξ_T at 1000 frames (#35)"]
+fn windowed_intervals_cover_the_truth_at_100_and_1000_frames() {
+    for frames in [100, 1000] {
+        assert_covers(frames);
     }
 }

@@ -2,9 +2,9 @@
 //! the scene gives them, or from the data, each block at least [`BLOCK_SPAN`] of the field's
 //! correlation times and at least the autocorrelation's longest lag long, so that blocks are
 //! nearly independent samples. Measured on windowed fields correlated over 15 frames
-//! (`tests/piv_window.rs`): blocks of three correlation times hold the truth of ξ_T in 35 of
-//! 40 nominal 95 % intervals at 100 frames and 36 of 40 at 300 (two: 33 of 40 at 100; six:
-//! 34 of 40 at 300).
+//! (`tests/piv_window.rs`): blocks of three correlation times hold the truth of ξ_T in 39 of
+//! 40 nominal 95 % intervals at 100 frames (two blocks, said too short) and at 300 (5 to 7),
+//! and v0's in 36 and 38 of 40.
 
 use serde::Serialize;
 use swirl_analysis::{FieldSeries, IntegratedTime};

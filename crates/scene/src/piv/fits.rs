@@ -99,7 +99,8 @@ pub(super) fn windowed_fits(
     Option<WindowedGFit>,
     Option<swirl_continuum::fits::AutocorrelationFit>,
 ) {
-    let Some((mut w, setup)) = keep.keep(PivStep::WindowedStructure, windowed_fit(m, f, synthetic))
+    let Some((mut w, setup, weights)) =
+        keep.keep(PivStep::WindowedStructure, windowed_fit(m, f, synthetic))
     else {
         return (None, None);
     };
@@ -125,7 +126,7 @@ pub(super) fn windowed_fits(
             let data = ShellData {
                 vectors: &m.shell_vectors,
                 g,
-                sigma: &m.structure.standard_error,
+                sigma: &weights,
             };
             fit_windowed_structure(data, &setup)
         })
@@ -280,12 +281,13 @@ pub(super) fn windowed_tau_curve(
         .collect()
 }
 
-/// The windowed `G(q)` fit on the measured shells, and the setup it assumed.
+/// The windowed `G(q)` fit on the measured shells, the setup it assumed, and the weights it
+/// was fitted with ([`pooled_sigma`] at a first fit weighted by the block SEs).
 pub(super) fn windowed_fit(
     m: &Measured,
     f: &PivFit,
     synthetic: bool,
-) -> Result<(WindowedFit, WindowedSetup), swirl_continuum::Error> {
+) -> Result<(WindowedFit, WindowedSetup, Vec<f64>), swirl_continuum::Error> {
     let sampling = match (f.window, f.overlap, synthetic) {
         (Some(w), _, _) => Sampling::Windows(Window::new([w, w])?),
         (None, Some(o), _) => Sampling::Windows(Window::from_overlap(m.grid, o)?),
@@ -301,13 +303,53 @@ pub(super) fn windowed_fit(
         q_max: f.q_max,
         confidence: 0.95,
     };
-    let gs = &m.structure;
+    let gs = &m.series_structure;
     let data = ShellData {
         vectors: &m.shell_vectors,
         g: &gs.mean,
         sigma: &gs.standard_error,
     };
-    Ok((fit_windowed_structure(data, &setup)?, setup))
+    let first = fit_windowed_structure(data, &setup)?;
+    let sigma = pooled_sigma(m, &windowed_prediction(m, &first, &setup));
+    let data = ShellData {
+        sigma: &sigma,
+        ..data
+    };
+    Ok((fit_windowed_structure(data, &setup)?, setup, sigma))
+}
+
+/// The weights of the windowed `G(q)` fit and of its block refits: `σ_k = c Ĝ_k/√n_k`, with
+/// `Ĝ_k` a first fit's model at shell `k` and `n_k` its lattice vectors, and
+/// `c² = ⟨SE_k² n_k/G_k²⟩` pooled over the shells (a Gaussian field's shell mean has relative
+/// error `∝ 1/√n_k`). Each shell's own block SE scatters by `1/√(2(B − 1))` (24 % at 10 blocks)
+/// and with its own `G_k`: weighted by it, the fit leans on shells that fell low (ξ_T 2 % low)
+/// and, since the refits keep the weights, the jackknife misses their noise (its SE 1.2× below
+/// the scatter over series of independent frames). Shells the model leaves out (NaN) keep
+/// their SE.
+pub(super) fn pooled_sigma(m: &Measured, model: &[f64]) -> Vec<f64> {
+    let gs = &m.series_structure;
+    let n = |k: usize| m.shell_vectors[k].len() as f64;
+    let used: Vec<usize> = (0..model.len())
+        .filter(|&k| model[k].is_finite() && gs.mean[k] > 0.0 && gs.standard_error[k] > 0.0)
+        .collect();
+    if used.is_empty() {
+        return gs.standard_error.clone();
+    }
+    let c2 = used
+        .iter()
+        .map(|&k| (gs.standard_error[k] / gs.mean[k]).powi(2) * n(k))
+        .sum::<f64>()
+        / used.len() as f64;
+    (0..model.len())
+        .map(|k| {
+            let s = c2.sqrt() * model[k] / n(k).sqrt();
+            if model[k].is_finite() && s > 0.0 {
+                s
+            } else {
+                gs.standard_error[k]
+            }
+        })
+        .collect()
 }
 
 /// The windowed fit's `A Σ_K |W(q+K)|² S + N` on the shells it fitted (NaN beyond `q_max`:

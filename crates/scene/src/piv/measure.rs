@@ -1,5 +1,6 @@
-//! The measured curves of a field series: G(q) (each frame normalised by its rms), C_vv(r)
-//! and the autocorrelation, with their block standard errors.
+//! The measured curves of a field series: G(q) (each frame normalised by its rms, and over the
+//! series' mean square for the windowed fit), C_vv(r) and the autocorrelation, with their block
+//! standard errors.
 
 use swirl_analysis::{FieldSeries, GridCorrelation, GridStructure, Units};
 
@@ -17,9 +18,15 @@ pub(super) struct Measured {
     pub(super) correlation_lags: GridCorrelation,
     pub(super) shell_vectors: Vec<Vec<[f64; 2]>>,
     pub(super) structure: swirl_analysis::ShellResult,
+    /// `G(q)` over the series' mean square `⟨|v|²⟩` (a ratio of means), which the windowed fit
+    /// fits: each frame over its own mean square (`structure`) is a mean of ratios, biased where a
+    /// shell holds a visible share of the frame's `|v|²`: on 32 × 32 windowed fields with
+    /// `ξ_T = 2` it leaves the lowest shells low and the fitted `ξ_T` 1.8 % low.
+    pub(super) series_structure: swirl_analysis::ShellResult,
     pub(super) correlation: swirl_analysis::RadialResult,
     pub(super) autocorrelation: swirl_analysis::TimeCorrelation,
-    /// Per block left out: the shells' `G` and the autocorrelation of the other blocks.
+    /// Per block left out: the other blocks' shells' `G` over their mean square (as
+    /// `series_structure`) and their autocorrelation.
     pub(super) jackknife: Vec<(Vec<f64>, Vec<f64>)>,
     /// `⟨|v|²⟩` over frames of each frame's mean over its unmasked vectors (length²/time²).
     pub(super) mean_square: f64,
@@ -58,22 +65,39 @@ pub(super) fn measure(
     let first = &series.frames()[0];
     let spacing = first.spacing()[0].max(first.spacing()[1]);
     let blocks = blocks.min(series.frames().len());
-    let mut g = GridStructure::new(first, std::f64::consts::PI / spacing, true)?;
+    let q_max = std::f64::consts::PI / spacing;
+    let (mut g, mut raw) = (
+        GridStructure::new(first, q_max, true)?,
+        GridStructure::new(first, q_max, false)?,
+    );
     let (nx, ny) = first.shape();
     let r_max = 0.5 * (nx.min(ny) as f64) * spacing;
     let mut c = GridCorrelation::new(first, r_max, spacing)?;
     for frame in series.frames() {
         g.accumulate(frame)?;
+        raw.accumulate(frame)?;
         c.accumulate(frame)?;
     }
     let max_lag = max_lag(f, series.frames().len());
     let frame_mean_square: Vec<f64> = series.frames().iter().map(|f| f.mean_square()).collect();
+    let mean_square = frame_mean_square.iter().sum::<f64>() / frame_mean_square.len() as f64;
     let correlation_result = c.result(blocks)?;
-    let jackknife = g
+    let rows: Vec<Vec<f64>> = frame_mean_square.iter().map(|&x| vec![x]).collect();
+    let jackknife = raw
         .leave_one_block_out(blocks)?
         .into_iter()
+        .zip(swirl_analysis::leave_one_block_out_means(&rows, blocks)?)
+        .map(|(g, ms)| g.iter().map(|x| x / ms[0]).collect())
         .zip(series.autocorrelation_leave_one_block_out(max_lag, blocks)?)
         .collect();
+    let mut series_structure = raw.result(blocks)?;
+    for x in series_structure
+        .mean
+        .iter_mut()
+        .chain(&mut series_structure.standard_error)
+    {
+        *x /= mean_square;
+    }
     Ok(Measured {
         spacing,
         grid: first.spacing(),
@@ -83,8 +107,9 @@ pub(super) fn measure(
         structure: g.result(blocks)?,
         correlation: correlation_result,
         autocorrelation: series.velocity_autocorrelation(max_lag, blocks)?,
+        series_structure,
         jackknife,
-        mean_square: frame_mean_square.iter().sum::<f64>() / frame_mean_square.len() as f64,
+        mean_square,
         frame_mean_square,
     })
 }
