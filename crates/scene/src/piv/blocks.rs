@@ -4,7 +4,7 @@
 //! nearly independent samples. Measured on windowed fields correlated over 15 frames
 //! (`tests/piv_window.rs`): blocks of three correlation times hold the truth of ξ_T in 39 of
 //! 40 nominal 95 % intervals at 100 frames (two blocks, said too short) and at 300 (5 to 7),
-//! and v0's in 36 and 38 of 40.
+//! and v0's in 36 and 38 of 40; at 1000 frames (10 blocks) both in 75 of 80.
 
 use serde::Serialize;
 use swirl_analysis::{FieldSeries, IntegratedTime};
