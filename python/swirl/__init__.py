@@ -2,9 +2,10 @@
 
 ``swirl.continuum`` holds the continuum theory of active elasticity (Henkes et al.,
 Nat. Commun. 11, 1405 (2020); physics §5 of swirl's ``docs/physics.md``) on numpy arrays of
-any shape. Bad input raises ``ValueError`` with swirl's own message.
+any shape; ``swirl.analysis`` the observables of trajectories as compute objects (freud's way).
+Bad input raises ``ValueError`` with swirl's own message.
 """
 
-from . import continuum
+from . import analysis, continuum
 
-__all__ = ["continuum"]
+__all__ = ["analysis", "continuum"]
