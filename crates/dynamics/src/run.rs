@@ -75,7 +75,12 @@ pub fn continue_run(
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), Error> {
     check_intervals(observers)?;
-    run_loop((integrator, potential), state, None, steps, observers)
+    let stepper = Stepper {
+        integrator,
+        potential,
+        population: None,
+    };
+    run_loop(stepper, state, steps, observers)
 }
 
 /// [`continue_run`] for cells that divide and are extruded: before each step the newborns'
@@ -91,23 +96,34 @@ pub fn run_population(
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), Error> {
     check_intervals(observers)?;
-    run_loop(
-        (integrator, potential),
-        state,
-        Some(population),
-        steps,
-        observers,
-    )
+    let stepper = Stepper {
+        integrator,
+        potential,
+        population: Some(population),
+    };
+    run_loop(stepper, state, steps, observers)
+}
+
+/// What the run loop steps: the integrator, the potential and, when cells divide, their
+/// population.
+struct Stepper<'a> {
+    integrator: &'a mut Integrator,
+    potential: &'a mut dyn Potential,
+    population: Option<&'a mut Population>,
 }
 
 /// The one run loop.
 fn run_loop(
-    (integrator, potential): (&mut Integrator, &mut dyn Potential),
+    stepper: Stepper<'_>,
     state: &mut State,
-    mut population: Option<&mut Population>,
     steps: u64,
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), Error> {
+    let Stepper {
+        integrator,
+        potential,
+        mut population,
+    } = stepper;
     let mut velocities = Vec::new();
     for _ in 0..steps {
         if let Some(p) = population.as_deref_mut() {

@@ -87,18 +87,33 @@ impl Failures<'_> {
 /// the jackknife failed).
 pub(super) type WindowedGFit = (WindowedFit, WindowedSetup, Vec<f64>);
 
+/// What the windowed fits read: the measured curves, the normalised autocorrelation with its
+/// standard errors, the scene's fit settings, and whether the series is synthetic (generated on
+/// the grid's lattice, so without windows unless the scene names them).
+pub(super) struct FitData<'a> {
+    pub(super) m: &'a Measured,
+    pub(super) normalised: Normalised<'a>,
+    pub(super) fit: &'a PivFit,
+    pub(super) synthetic: bool,
+}
+
 /// The windowed fits: `ξ_T` and `τ` at it, each with its interval from the jackknife over the
 /// blocks (every fit repeated with one block of frames left out; see
 /// [`swirl_continuum::fits::jackknife`]). A failure, of a fit or of a block's refit, is kept.
 pub(super) fn windowed_fits(
-    (m, (norm, sigma)): (&Measured, Normalised<'_>),
-    (f, synthetic): (&PivFit, bool),
+    data: FitData<'_>,
     opts: &FitOptions,
     keep: &mut Failures<'_>,
 ) -> (
     Option<WindowedGFit>,
     Option<swirl_continuum::fits::AutocorrelationFit>,
 ) {
+    let FitData {
+        m,
+        normalised: (norm, sigma),
+        fit: f,
+        synthetic,
+    } = data;
     let Some((mut w, setup, weights)) =
         keep.keep(PivStep::WindowedStructure, windowed_fit(m, f, synthetic))
     else {

@@ -147,7 +147,13 @@ fn windowed_stage(
         ..*opts
     };
     let synthetic = scene.piv.synthetic.is_some();
-    let (fit, tau) = windowed_fits((m, normalised), (&scene.fit, synthetic), &opts, keep);
+    let data = super::fits::FitData {
+        m,
+        normalised,
+        fit: &scene.fit,
+        synthetic,
+    };
+    let (fit, tau) = windowed_fits(data, &opts, keep);
     let curves = fit
         .as_ref()
         .map(|(w, setup, _)| windowed_curves((m, w, setup), tau.as_ref(), &opts, keep));
