@@ -3,7 +3,7 @@
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use swirl_continuum::{ActiveNoise, Cutoff, Elastic as Solid};
+use swirl_continuum::{ActiveNoise, Cutoff, Elastic as Solid, Estimate};
 
 use crate::{map_array, value_error};
 
@@ -29,6 +29,21 @@ fn cutoff(obj: &Bound<'_, PyAny>) -> PyResult<Cutoff> {
         };
     }
     Ok(Cutoff::Value(obj.extract::<f64>()?))
+}
+
+impl Elastic {
+    /// `part` (the value or the error) of the autocorrelation's quadrature at every lag.
+    fn autocorrelation<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArrayDyn<'py, f64>,
+        part: fn(Estimate) -> f64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let p = self.inner;
+        map_array(py, t, move |t| {
+            swirl_continuum::velocity_autocorrelation(&p, t).map(part)
+        })
+    }
 }
 
 #[pymethods]
@@ -105,10 +120,7 @@ impl Elastic {
         py: Python<'py>,
         t: PyReadonlyArrayDyn<'py, f64>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let p = self.inner;
-        map_array(py, t, move |t| {
-            swirl_continuum::velocity_autocorrelation(&p, t).map(|e| e.value)
-        })
+        self.autocorrelation(py, t, |e| e.value)
     }
 
     /// The quadrature's absolute error estimate of `velocity_autocorrelation` at every lag.
@@ -117,10 +129,7 @@ impl Elastic {
         py: Python<'py>,
         t: PyReadonlyArrayDyn<'py, f64>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let p = self.inner;
-        map_array(py, t, move |t| {
-            swirl_continuum::velocity_autocorrelation(&p, t).map(|e| e.error)
-        })
+        self.autocorrelation(py, t, |e| e.error)
     }
 
     fn __repr__(&self) -> String {
