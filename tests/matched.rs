@@ -19,6 +19,7 @@ fn matching() -> Matching {
             length: "µm".into(),
             time: "h".into(),
         },
+        seed: None,
     }
 }
 

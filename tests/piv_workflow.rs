@@ -249,6 +249,8 @@ fn a_trajectory_seen_through_piv_reads_back_exactly() {
         spacing: 3.0,
         overlap: 0.5,
         units,
+        displacement_interval: None,
+        field_of_view: None,
     };
     let r = swirl::scene::write_piv_view(&used, "t.gsd", &grid(Some(("µm", "h"))), &path).unwrap();
     assert_eq!(r.shape, [8, 6]);
@@ -870,5 +872,73 @@ fn a_piv_view_names_its_units() {
         (data.units.length.as_str(), data.units.time.as_str()),
         ("L", "T")
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Displacements over the frame interval, seen through a field of view: cells carried by a
+/// uniform flow across the box's edge (positions wrapped) are seen moving at that flow in every
+/// window of the first 5 × 4 grid points, over one frame fewer; dividing cells are matched by
+/// id; a field of view larger than the box is refused by name.
+#[test]
+fn displacements_over_the_frame_interval_in_a_field_of_view() {
+    use swirl::geometry::{PeriodicBox, Vec2};
+    use swirl::io::Frame;
+    let dir = tmp("displacement");
+    let domain = PeriodicBox::new(24.0, 18.0).unwrap();
+    let flow = Vec2::new(0.75, -0.5);
+    let dt = 0.4;
+    let frames: Vec<Frame> = (0..4)
+        .map(|t| {
+            let positions: Vec<Vec2> = (0..400)
+                .map(|k| {
+                    let r = Vec2::new(
+                        (k as f64 * 0.618_034 * 24.0) % 24.0,
+                        (k as f64 * 0.414_214 * 18.0) % 18.0,
+                    ) + flow * (dt * t as f64);
+                    Vec2::new(r.x.rem_euclid(24.0), r.y.rem_euclid(18.0))
+                })
+                .collect();
+            // Ids in reverse order from frame 2 on: matched by id, not by index.
+            let ids: Vec<u64> = (0..400u64).collect();
+            let (positions, ids) = match t {
+                0 | 1 => (positions, ids),
+                _ => (
+                    positions.into_iter().rev().collect(),
+                    ids.into_iter().rev().collect(),
+                ),
+            };
+            Frame {
+                positions,
+                ids: Some(ids),
+                ..Frame::default()
+            }
+        })
+        .collect();
+    let used: Vec<&Frame> = frames.iter().collect();
+    let grid = |field_of_view| swirl::scene::PivGrid {
+        domain,
+        spacing: 3.0,
+        overlap: 0.5,
+        units: Some(("µm", "h")),
+        displacement_interval: Some(dt),
+        field_of_view,
+    };
+    let path = dir.join("piv.csv");
+    let r = swirl::scene::write_piv_view(&used, "t.gsd", &grid(Some([5, 4])), &path).unwrap();
+    assert_eq!((r.shape, r.frames), ([5, 4], 3));
+    let back = swirl::analysis::read_piv_csv(&path, dt, None).unwrap();
+    assert_eq!(back.series.frames().len(), 3);
+    for f in back.series.frames() {
+        assert_eq!(f.shape(), (5, 4));
+        for (k, v) in f.velocity().iter().enumerate() {
+            if f.is_valid(k) {
+                assert!((v - flow).norm() < 1e-12, "{v:?}");
+            }
+        }
+    }
+    let e = swirl::scene::write_piv_view(&used, "t.gsd", &grid(Some([9, 4])), &path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("field of view") && e.contains("8 × 6"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -324,6 +324,8 @@ fn piv_view(
         spacing,
         overlap: a.piv_overlap,
         units: Some((&a.length_unit, &a.time_unit)),
+        displacement_interval: None,
+        field_of_view: None,
     };
     let r = crate::scene::write_piv_view(&used, &file, &grid, &path)?;
     println!(

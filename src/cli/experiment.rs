@@ -20,12 +20,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
 
+use super::calibrate::{Calibrated, calibrate_series, calibration_table};
 use super::experiment_args::ExperimentArgs;
 use super::experiment_series::{claim_folder, plan, scene};
 use super::simulate::{PANELS, Simulated, overlay, overlays, simulate};
 use crate::scene::{
-    BLOCK_SPAN, Estimate, FittedModuli, PivResults, PivScene, PivSource, PivVelocity, Scene,
-    packing_moduli, read_piv_source, run_piv_scene,
+    BLOCK_SPAN, Estimate, FittedModuli, MatchedKind, PivResults, PivScene, PivSource, PivVelocity,
+    Scene, packing_moduli, read_piv_source, run_piv_scene,
 };
 
 /// Runs `experiment`; a series whose windowed fits failed is reported and makes the exit code 1
@@ -95,6 +96,8 @@ struct Done {
     res: PivResults,
     measured: Option<PivResults>,
     simulated: Vec<Simulated>,
+    /// The calibration by the matched soft disks (`--simulate`, unless 0 rounds).
+    calibration: Option<Calibrated>,
 }
 
 /// Runs the PIV scene into `dir`, with plots unless `--no-plots`, printing its failures.
@@ -148,9 +151,17 @@ fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bo
             }
             None => None,
         };
-        let simulated = match a.simulate {
-            true => simulate(a, (&s, &res), &dir)?,
-            false => Vec::new(),
+        let (simulated, calibration) = match a.simulate {
+            true => {
+                let (m, sims) = simulate(a, (&s, &res), &dir)?;
+                let first = sims.iter().find(|m| m.kind == MatchedKind::SoftDisks);
+                let c = match (a.calibration_rounds, first) {
+                    (1.., Some(first)) => Some(calibrate_series(a, (&s, &res), (&m, first), &dir)?),
+                    _ => None,
+                };
+                (sims, c)
+            }
+            false => (Vec::new(), None),
         };
         if !a.no_plots && !simulated.is_empty() {
             overlays((&stem, &res), &simulated, &dir)?;
@@ -160,6 +171,7 @@ fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bo
             res,
             measured,
             simulated,
+            calibration,
         });
     }
     if !a.no_plots {
@@ -240,7 +252,7 @@ fn short(x: f64) -> String {
 }
 
 /// `value ± se [lo, hi] unit` (4 and 2 significant figures), or the reason it is missing.
-fn cell(x: Option<Estimate>, unit: &str) -> String {
+pub(super) fn cell(x: Option<Estimate>, unit: &str) -> String {
     match x {
         Some(Estimate {
             value: v,
@@ -378,9 +390,11 @@ fn simulated_table(s: &mut String, done: &[Done]) {
     }
     s.push_str(
         "\n## The matched simulations, seen through each series' PIV\n\n\
-         Each ran in the series' field of view (periodic) with its area per cell, the windowed \
-         fits' v0 and τ and the stiffness that gives its μ/ζ; frames at the series' interval, \
-         averaged over its windows. Curves over the series': `STEM/plots/matched_*.svg`.\n\n\
+         Each ran in a periodic sheet of 2 × 2 of the series' fields of view, seen through the \
+         first one only (not periodic, as the series' camera sees part of a larger sheet), with \
+         its area per cell, the windowed fits' v0 and τ and the stiffness that gives its μ/ζ; \
+         frames at the series' interval, averaged over its windows, of the series' kind of \
+         vectors. Curves over the series': `STEM/plots/matched_*.svg`.\n\n\
          | series | simulation | cells | run | windowed ξ_T | τ (windowed) | v0 (windowed) |\n\
          |---|---|---|---|---|---|---|\n",
     );
@@ -460,6 +474,11 @@ fn report(done: &[Done], a: &ExperimentArgs, ratio: Option<&MeasuredRatio>) -> S
         fit_table(&mut s, &at);
     }
     simulated_table(&mut s, done);
+    for d in done {
+        if let Some(c) = &d.calibration {
+            calibration_table(&mut s, (&d.stem, &d.res), c);
+        }
+    }
     let failures: Vec<String> = done
         .iter()
         .flat_map(|d| {

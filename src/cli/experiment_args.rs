@@ -3,7 +3,7 @@
 use crate::cli::CliError;
 use std::path::PathBuf;
 
-use crate::scene::{DEFAULT_MODULUS_RATIO, PivFormat, PivVelocity};
+use crate::scene::{DEFAULT_MODULUS_RATIO, MatchedKind, PivFormat, PivVelocity};
 
 /// `swirl experiment PIV.csv… --frame-interval T`: each series' curves and fits in
 /// `OUT/STEM/`, and `OUT/report.md` (default `OUT = runs/experiment`).
@@ -70,19 +70,45 @@ pub struct ExperimentArgs {
     #[arg(long, value_name = "SCENE")]
     pub moduli_from: Option<PathBuf>,
     /// Run the matched simulations (soft disks, dividing soft disks, SPV sheet) in each
-    /// series' fitted units (needs --cell-area), see them through its PIV grid and windows, and
-    /// draw their B, D, E, G over the series' (`STEM/plots/matched_*.svg`). Minutes per series.
+    /// series' fitted units (needs --cell-area), each a periodic sheet of 2 × 2 fields of view
+    /// seen through the first through the series' PIV grid, windows and frame interval, draw
+    /// their B, D, E, G over the series' (`STEM/plots/matched_*.svg`), and calibrate the series'
+    /// ξ_T, τ and v0 by the soft disks (`--calibration-rounds`). Minutes per series.
     #[arg(long)]
     pub simulate: bool,
-    /// Simulated time after the transient (time unit; default the series' duration).
+    /// Which matched simulations `--simulate` runs: soft-disks, dividing, spv, comma-separated
+    /// (default all three; the calibration is the soft disks').
+    #[arg(long, value_name = "KINDS", value_delimiter = ',', value_parser = kind_name,
+          requires = "simulate")]
+    pub matched: Option<Vec<MatchedKind>>,
+    /// Simulated time seen through PIV, after the transient (time unit; default the series'
+    /// duration; for displacements one frame interval more is run, as the last frame pairs
+    /// with the next).
     #[arg(long, value_name = "T", requires = "simulate")]
     pub simulate_duration: Option<f64>,
+    /// Rounds of the calibration by the matched soft disks (indirect inference): the first is
+    /// the `--simulate` run; each next one is given the inputs that the last one's bias says
+    /// reproduce the series' fits, until they do within its standard errors. 0: no calibration.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_CALIBRATION_ROUNDS,
+          value_parser = clap::value_parser!(u32).range(0..=10), requires = "simulate")]
+    pub calibration_rounds: u32,
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Write no SVG plots.
     #[arg(long)]
     pub no_plots: bool,
+}
+
+/// `--calibration-rounds` unless given: the first run and at most two corrections.
+pub const DEFAULT_CALIBRATION_ROUNDS: u32 = 3;
+
+/// `--matched`'s values.
+fn kind_name(s: &str) -> Result<MatchedKind, CliError> {
+    MatchedKind::ALL
+        .into_iter()
+        .find(|k| k.name() == s.trim().to_lowercase())
+        .ok_or_else(|| CliError::Result(format!("'{s}' is not one of soft-disks, dividing, spv")))
 }
 
 /// `--format`'s value.

@@ -12,6 +12,7 @@
 
 mod analyse;
 mod bench;
+mod calibrate;
 mod error;
 mod experiment;
 mod experiment_args;

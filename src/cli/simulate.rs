@@ -12,8 +12,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::experiment_args::ExperimentArgs;
 use super::plot::{Figure, Legend, Mark, Point, Series, figure};
 use crate::scene::{
-    Curve, CurveName, MatchedKind, Matching, PivResults, PivScene, RunMonitor, matched_scene,
-    run_piv_scene, run_scene_with,
+    Curve, CurveName, MatchedKind, Matching, PivResults, PivScene, PivVelocity, RunMonitor,
+    matched_scene, run_piv_scene, run_scene_with,
 };
 
 /// One matched simulation, seen through the experiment's PIV.
@@ -29,6 +29,11 @@ pub(super) struct Simulated {
     pub(super) seconds: f64,
 }
 
+/// Sides of the simulated sheet in fields of view: the simulation is a periodic sheet
+/// `2 × 2` fields of view, seen through the first one only, not periodic, as the series' camera
+/// sees part of a larger sheet (the windowed model's sampling, physics §6).
+pub(super) const SHEET_PER_FIELD: f64 = 2.0;
+
 /// What the series fixes in its simulations; without `--cell-area` there is no size to match.
 fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, CliError> {
     let Some(cell_area) = a.cell_area else {
@@ -42,16 +47,22 @@ fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, CliError> 
     let [dx, dy] = exp.grid_spacing;
     let [nx, ny] = exp.grid_points;
     let m = Matching {
-        field_of_view: [nx as f64 * dx, ny as f64 * dy],
+        field_of_view: [nx as f64 * dx, ny as f64 * dy].map(|l| SHEET_PER_FIELD * l),
         cell_area,
         frame_interval: a.frame_interval,
+        // Displacements pair each frame with the next: one interval more gives as many.
         duration: a
             .simulate_duration
-            .unwrap_or(exp.frames as f64 * a.frame_interval),
+            .unwrap_or(exp.frames as f64 * a.frame_interval)
+            + match exp.scene.piv.velocity() {
+                PivVelocity::Displacement => a.frame_interval,
+                PivVelocity::Instantaneous => 0.0,
+            },
         speed: w.and_then(|w| w.self_propulsion_speed).map(|v| v.value),
         persistence_time: w.and_then(|w| w.persistence_time).map(|t| t.value),
         shear_over_friction: w.and_then(|w| w.shear_over_friction),
         units: exp.units.clone(),
+        seed: None,
     };
     let fitted = [m.speed, m.persistence_time, m.shear_over_friction];
     let (l, t) = (&exp.units.length, &exp.units.time);
@@ -78,62 +89,92 @@ impl RunMonitor for Bar {
     }
 }
 
-/// Runs the three matched simulations of one series into `DIR/simulated/KIND/` and fits each
-/// one's PIV view as the series was fitted.
+/// Runs the matched simulations of one series (`--matched`, all three by default) into `DIR/simulated/KIND/` and fits each
+/// one's PIV view as the series was fitted; returns them with the matching they share.
 pub(super) fn simulate(
     a: &ExperimentArgs,
-    (exp_scene, exp): (&PivScene, &PivResults),
+    series: (&PivScene, &PivResults),
     dir: &Path,
-) -> Result<Vec<Simulated>, CliError> {
-    let m = matching(a, exp)?;
-    let mut out = Vec::new();
-    for kind in MatchedKind::ALL {
-        let matched = matched_scene(kind, &m).map_err(|e| format!("{}: {e}", kind.name()))?;
-        let sim_dir = dir.join("simulated").join(kind.name());
-        let bar = ProgressBar::new(1);
-        bar.set_style(
-            ProgressStyle::with_template("  {msg} [{bar:40}] {percent}% eta {eta}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_message(format!("simulating {}", kind.name()));
-        let start = std::time::Instant::now();
-        let mut monitor = Bar(bar);
-        let run = run_scene_with(&matched.scene, &sim_dir, &mut monitor);
-        monitor.0.finish_and_clear();
-        let run = run.map_err(|e| format!("{}: {e}", kind.name()))?;
-        let seconds = start.elapsed().as_secs_f64();
-        let piv = seen_through_piv(exp, &sim_dir)?;
-        let mut s = exp_scene.clone();
-        s.name = format!("{}-{}", exp_scene.name, kind.name());
-        s.piv.csv = Some(piv.display().to_string());
-        (s.piv.frames, s.piv.format, s.piv.pixel_size) = (None, None, None);
-        (s.piv.length_unit, s.piv.time_unit) = (None, None);
-        // The view averages the simulation's instantaneous velocities over each window.
-        s.piv.velocity = Some(crate::scene::PivVelocity::Instantaneous);
-        let res = run_piv_scene(&s, Path::new("/"), &sim_dir.join("piv"))
-            .map_err(|e| format!("{}: {e}", kind.name()))?;
-        eprintln!(
-            "  {}: {} cells, {:.0} s; its PIV view fitted into {}",
-            kind.name(),
-            run.particles,
-            seconds,
-            sim_dir.join("piv").display()
-        );
-        out.push(Simulated {
-            kind,
-            cells: run.particles,
-            res,
-            notes: matched.notes,
-            seconds,
-        });
-    }
-    Ok(out)
+) -> Result<(Matching, Vec<Simulated>), CliError> {
+    let m = matching(a, series.1)?;
+    let kinds = a.matched.as_deref().unwrap_or(&MatchedKind::ALL);
+    let runs = kinds
+        .iter()
+        .copied()
+        .map(|kind| {
+            let sim_dir = dir.join("simulated").join(kind.name());
+            run_matched((kind, &m), series, &sim_dir)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((m, runs))
+}
+
+/// Runs `kind`'s simulation matched to `m` into `sim_dir` (a progress bar while it runs) and
+/// fits its PIV view as the series was fitted, into `sim_dir/piv`.
+pub(super) fn run_matched(
+    (kind, m): (MatchedKind, &Matching),
+    (exp_scene, exp): (&PivScene, &PivResults),
+    sim_dir: &Path,
+) -> Result<Simulated, CliError> {
+    let matched = matched_scene(kind, m).map_err(|e| format!("{}: {e}", kind.name()))?;
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template("  {msg} [{bar:40}] {percent}% eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("simulating {}", kind.name()));
+    let start = std::time::Instant::now();
+    let mut monitor = Bar(bar);
+    let run = run_scene_with(&matched.scene, sim_dir, &mut monitor);
+    monitor.0.finish_and_clear();
+    let run = run.map_err(|e| format!("{}: {e}", kind.name()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let res = fitted_as_the_series((exp_scene, exp), kind.name(), sim_dir)?;
+    eprintln!(
+        "  {}: {} cells, {:.0} s; its PIV view fitted into {}",
+        kind.name(),
+        run.particles,
+        seconds,
+        sim_dir.join("piv").display()
+    );
+    Ok(Simulated {
+        kind,
+        cells: run.particles,
+        res,
+        notes: matched.notes,
+        seconds,
+    })
+}
+
+/// The run in `dir` seen through the series' PIV ([`seen_through_piv`]) and fitted by the
+/// series' own scene (its grid, windows, blocks, modulus ratio and kind of vectors), into
+/// `dir/piv`.
+pub(super) fn fitted_as_the_series(
+    (exp_scene, exp): (&PivScene, &PivResults),
+    name: &str,
+    dir: &Path,
+) -> Result<PivResults, CliError> {
+    let piv = seen_through_piv((exp_scene, exp), dir)?;
+    let mut s = exp_scene.clone();
+    s.name = format!("{}-{name}", exp_scene.name);
+    s.piv.csv = Some(piv.display().to_string());
+    (s.piv.frames, s.piv.format, s.piv.pixel_size) = (None, None, None);
+    (s.piv.length_unit, s.piv.time_unit) = (None, None);
+    // The view's vectors are of the series' kind: stated, so that a synthetic series' default
+    // (instantaneous) carries over too.
+    s.piv.velocity = Some(exp_scene.piv.velocity());
+    Ok(run_piv_scene(&s, Path::new("/"), &dir.join("piv")).map_err(|e| format!("{name}: {e}"))?)
 }
 
 /// The run's trajectory averaged over the experiment's windows (grid spacing `Δx`, the fitted
-/// window's overlap), written as `DIR/piv.csv` in the experiment's units.
-fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, CliError> {
+/// window's overlap), written as `DIR/piv.csv` in the experiment's units: each frame's
+/// velocities, or, for a series of displacements, each frame's displacements to the next over
+/// the frame interval, as PIV measures them.
+fn seen_through_piv(
+    (exp_scene, exp): (&PivScene, &PivResults),
+    dir: &Path,
+) -> Result<PathBuf, CliError> {
     let gsd = dir.join("trajectory.gsd");
     let (frames, _) = swirl_io::trajectory::read_trajectory(std::slice::from_ref(&gsd))?;
     let [lx, ly] = frames
@@ -156,6 +197,11 @@ fn seen_through_piv(exp: &PivResults, dir: &Path) -> Result<PathBuf, CliError> {
         spacing,
         overlap,
         units: Some((l, t)),
+        displacement_interval: match exp_scene.piv.velocity() {
+            PivVelocity::Displacement => Some(exp_scene.piv.frame_interval),
+            PivVelocity::Instantaneous => None,
+        },
+        field_of_view: Some(exp.grid_points),
     };
     crate::scene::write_piv_view(&refs, &gsd.display().to_string(), &grid, &path)?;
     // The PIV scene reads it relative to "/": the absolute path.

@@ -90,10 +90,11 @@ pub use frames::{CellSeries, FrameStore};
 pub use matched::{MatchedKind, MatchedScene, Matching, matched_scene};
 pub use output::write_curves;
 pub use piv::{
-    BLOCK_SPAN, BlockChoice, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, Estimate, MAX_BLOCKS,
-    MIN_BLOCKS, PaperFits, PivFailure, PivFit, PivFormat, PivGrid, PivResults, PivScene, PivSource,
-    PivStep, PivVelocity, PivViewReport, Synthetic, TracerRelaxation, WindowedReport,
-    analyse_piv_series, load_piv_series, read_piv_source, run_piv_scene, write_piv_view,
+    BLOCK_SPAN, BlockChoice, Calibration, CalibrationRound, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP,
+    Estimate, FailedRound, MAX_BLOCKS, MIN_BLOCKS, PaperFits, PivFailure, PivFit, PivFormat,
+    PivGrid, PivResults, PivScene, PivSource, PivStep, PivVelocity, PivViewReport, SLOPE_BOUNDS,
+    Synthetic, TracerRelaxation, Windowed, WindowedReport, analyse_piv_series, calibrate,
+    load_piv_series, next_inputs, read_piv_source, run_piv_scene, slopes, write_piv_view,
 };
 pub use predict::packing_moduli;
 pub use results::{

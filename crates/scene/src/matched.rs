@@ -64,6 +64,8 @@ pub struct Matching {
     /// The experiment's unit names, given to the scene's outputs (the templates are in µm and
     /// h: a parameter left to the template is only meaningful in those).
     pub units: UnitNames,
+    /// The seed of its packing and noise (`None`: the template's, 1).
+    pub seed: Option<u64>,
 }
 
 /// A matched scene and what it took from the experiment and what from its template.
@@ -120,6 +122,9 @@ pub fn matched_scene(kind: MatchedKind, m: &Matching) -> Result<MatchedScene, Sc
         ));
     }
     s.description = format!("{} (matched to an experiment)", s.description);
+    if let Some(seed) = m.seed {
+        s.seed = seed;
+    }
     s.units = Some(m.units.clone());
     let file = format!("{} (matched)", s.name);
     let template_dt = s.dynamics.dt;

@@ -19,6 +19,7 @@
 //! ```
 
 mod blocks;
+mod calibration;
 mod check;
 mod fits;
 mod input;
@@ -30,6 +31,10 @@ mod speed;
 mod view;
 
 pub use blocks::{BLOCK_SPAN, BlockChoice, MAX_BLOCKS, MIN_BLOCKS};
+pub use calibration::{
+    Calibration, CalibrationRound, FailedRound, SLOPE_BOUNDS, Windowed, calibrate, next_inputs,
+    slopes,
+};
 pub use input::read_piv_source;
 pub use results::{
     Estimate, PaperFits, PivFailure, PivResults, PivStep, TracerRelaxation, WindowedReport,

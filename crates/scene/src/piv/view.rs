@@ -1,13 +1,14 @@
 //! A trajectory seen through PIV (`swirl analyse --piv-spacing`): each frame's cell velocities
 //! averaged over square windows on a grid tiling the box ([`swirl_analysis::PivView`], number
 //! weighting), written as the PIV CSV that PIV scenes read (`frame,x,y,vx,vy`, units in the
-//! header when known).
+//! header when known). With a frame interval, each frame's vectors are instead its cells'
+//! displacements to the next frame over that interval, as PIV measures them.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use swirl_analysis::PivView;
-use swirl_geometry::PeriodicBox;
+use swirl_geometry::{Domain, PeriodicBox, Vec2};
 
 use crate::error::SceneError;
 use crate::output::write_atomic;
@@ -41,6 +42,66 @@ pub struct PivGrid<'a> {
     pub overlap: f64,
     /// `(length, time)` unit names for the header, or none.
     pub units: Option<(&'a str, &'a str)>,
+    /// `None`: each frame's own velocities (instantaneous). `Some(Δt)` (time): each frame's
+    /// displacements to the next frame over `Δt`, `(r_i(k+1) − r_i(k))/Δt` by the minimum image,
+    /// placed at `r_i(k)` (PIV's vectors; one frame fewer, cells matched by id when the frames
+    /// carry ids).
+    pub displacement_interval: Option<f64>,
+    /// `Some([nx, ny])`: only the grid points `(i, j)` with `i < nx`, `j < ny`, a field of view
+    /// inside the box (not periodic, as a microscope sees part of a larger sheet); `None`: the
+    /// whole box.
+    pub field_of_view: Option<[usize; 2]>,
+}
+
+/// The vectors of frame `k` of `frames` that the view averages, with the positions they sit at:
+/// its velocities, or (`interval` given) its cells' displacements to frame `k + 1` over it.
+fn frame_vectors(
+    frames: &[&Frame],
+    k: usize,
+    (domain, interval): (&PeriodicBox, Option<f64>),
+    file: &str,
+) -> Result<(Vec<Vec2>, Vec<Vec2>), SceneError> {
+    let f = frames[k];
+    let err = |frame: usize, what: &str| SceneError::Trajectory {
+        file: file.into(),
+        frame,
+        what: what.into(),
+    };
+    let Some(dt) = interval else {
+        let v = f
+            .velocities
+            .as_ref()
+            .ok_or_else(|| err(k, "no velocities: PIV needs a trajectory written with them"))?;
+        return Ok((f.positions[..v.len()].to_vec(), v.clone()));
+    };
+    let next = frames[k + 1];
+    // Cells matched by their stable ids (a dividing population), else by their index.
+    let index: Option<std::collections::HashMap<u64, usize>> = next
+        .ids
+        .as_ref()
+        .map(|ids| ids.iter().enumerate().map(|(j, &id)| (id, j)).collect());
+    let mut at = Vec::with_capacity(f.positions.len());
+    let mut u = Vec::with_capacity(f.positions.len());
+    for (i, &r) in f.positions.iter().enumerate() {
+        let j = match (&index, &f.ids) {
+            (Some(map), Some(ids)) => map.get(&ids[i]).copied(),
+            (None, None) => (next.positions.len() == f.positions.len()).then_some(i),
+            _ => return Err(err(k, "ids in some frames and not in others")),
+        };
+        let Some(j) = j else {
+            // A cell extruded (or, without ids, a changed count) has no displacement.
+            if index.is_none() {
+                return Err(err(
+                    k + 1,
+                    "a different number of cells and no ids to match them",
+                ));
+            }
+            continue;
+        };
+        at.push(r);
+        u.push(domain.displacement(r, next.positions[j]) / dt);
+    }
+    Ok((at, u))
 }
 
 /// Writes `frames` of `file` (all with velocities) seen through the windows of `grid` to `path`.
@@ -55,10 +116,27 @@ pub fn write_piv_view(
         spacing,
         overlap,
         units,
+        displacement_interval,
+        field_of_view,
     } = *grid;
+    if let Some(dt) = displacement_interval
+        && !(dt.is_finite() && dt > 0.0)
+    {
+        return Err(SceneError::Value {
+            file: file.into(),
+            key: "frame interval".into(),
+            value: format!("{dt}"),
+            allowed: "finite and positive: the time over which each displacement is taken".into(),
+        });
+    }
+    // Displacements pair each frame with the next: one frame fewer.
+    let written = match displacement_interval {
+        Some(_) => frames.len().saturating_sub(1),
+        None => frames.len(),
+    };
     // The grid, and the CSV text of every frame held until it is written (64 B a vector).
     let points = (domain.lx() / spacing).ceil() * (domain.ly() / spacing).ceil();
-    let bytes = points * (48.0 + 64.0 * frames.len() as f64);
+    let bytes = points * (48.0 + 64.0 * written as f64);
     // A spacing that is no length is PivView's to refuse.
     let bytes = if spacing > 0.0 && spacing.is_finite() {
         bytes
@@ -68,28 +146,32 @@ pub fn write_piv_view(
     crate::memory::check(bytes).map_err(|e| SceneError::Value {
         file: file.into(),
         key: "--piv-spacing (piv spacing)".into(),
-        value: format!(
-            "{spacing} ({points:.3e} grid points, {} frames)",
-            frames.len()
-        ),
+        value: format!("{spacing} ({points:.3e} grid points, {} frames)", written),
         allowed: format!("the PIV view {e}"),
     })?;
     let view = PivView::new(domain, spacing, overlap)?;
+    let [nx, ny] = view.shape();
+    let [fx, fy] = field_of_view.unwrap_or([nx, ny]);
+    if fx == 0 || fy == 0 || fx > nx || fy > ny {
+        return Err(SceneError::Value {
+            file: file.into(),
+            key: "field of view".into(),
+            value: format!("{fx} × {fy} grid points"),
+            allowed: format!("at least 1 × 1 and at most the box's {nx} × {ny}"),
+        });
+    }
     let mut text = match units {
         Some((l, t)) => format!("frame,x [{l}],y [{l}],vx [{l}/{t}],vy [{l}/{t}]\n"),
         None => "frame,x,y,vx,vy\n".to_string(),
     };
     let mut masked = 0;
-    for (k, f) in frames.iter().enumerate() {
-        let Some(v) = &f.velocities else {
-            return Err(SceneError::Trajectory {
-                file: file.into(),
-                frame: k,
-                what: "no velocities: PIV needs a trajectory written with them".into(),
-            });
-        };
-        let field = view.sample(&f.positions[..v.len()], v)?;
+    for k in 0..written {
+        let (at, v) = frame_vectors(frames, k, (&domain, displacement_interval), file)?;
+        let field = view.sample(&at, &v)?;
         for (i, (r, u)) in field.positions().iter().zip(field.velocity()).enumerate() {
+            if i % nx >= fx || i / nx >= fy {
+                continue;
+            }
             masked += usize::from(!field.is_valid(i));
             // Rust's shortest round-trip form: the reader gets the same f64s back.
             let _ = writeln!(text, "{k},{:?},{:?},{:?},{:?}", r.x, r.y, u.x, u.y);
@@ -97,10 +179,10 @@ pub fn write_piv_view(
     }
     write_atomic(path, text.as_bytes())?;
     Ok(PivViewReport {
-        shape: view.shape(),
+        shape: [fx, fy],
         spacing: view.spacing(),
         window: view.window(),
-        frames: frames.len(),
+        frames: written,
         masked,
     })
 }
