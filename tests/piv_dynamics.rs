@@ -348,3 +348,69 @@ fn displacement_vectors_need_the_model_averaged_over_the_frame_interval() {
         "the instantaneous model on displacement fields: {covered} of 6 hold τ, mean τ {mean}"
     );
 }
+
+// Item 1 of the experiment issue for τ: the scene's whole pipeline (the windowed ξ_T, then τ at
+// it, blocks chosen from the data, the default lags: a tenth of the frames) on continuum
+// dynamics whose persistence is 15 frames, as a user's series would be fitted.
+const COVER_TAU: f64 = 15.0;
+/// `μ/ζ` that makes `ξ_T = √(μτ/ζ) = 2` (and `ξ_L = 3.8`), so that the box of 64 holds the
+/// continuum's slow modes (as the τ = 4 series above; at `μ = 1`, `ξ_T = 3.9`, the fitted τ
+/// came out 7 % low over 40 series, the box's own lack of slow modes).
+const COVER_MU: f64 = 4.0 / COVER_TAU;
+
+/// The scene that fits them: windows of side 2, the continuum's ratio, the paper's cut-off at
+/// `a = 1`, blocks from the data.
+fn cover_scene() -> swirl::scene::PivScene {
+    let text = format!(
+        "name = \"cover-tau\"\n[piv]\ncsv = \"in-memory.csv\"\nframe_interval = {DT}\n\
+         velocity = \"instantaneous\"\n[fit]\nwindow = 2.0\nmodulus_ratio = {RATIO}\n\
+         cell_size = 1.0\n"
+    );
+    swirl::scene::PivScene::from_toml(&text, "cover-tau.toml").unwrap()
+}
+
+/// `(τ intervals holding the truth, mean τ)` over `count` series of `frames` frames.
+fn scene_coverage(frames: usize, count: u64) -> (usize, f64) {
+    let units = swirl::analysis::Units::new("µm", "h");
+    let (mut covered, mut sum) = (0, 0.0);
+    for seed in 0..count {
+        let moduli = [RATIO * COVER_MU, COVER_MU];
+        let s = series(
+            moduli,
+            (COVER_TAU, DT),
+            frames,
+            5000 + seed,
+            Vectors::Instantaneous,
+        );
+        let r = swirl::scene::analyse_piv_series(&cover_scene(), &s, &units).unwrap();
+        let w = r.windowed.expect("the windowed G(q) fit");
+        let t = w.persistence_time.expect("the windowed τ fit");
+        covered += usize::from(t.covers(COVER_TAU));
+        sum += t.value;
+        println!(
+            "{frames} frames, seed {seed}: {} blocks, ξ_T {:.3}, τ {:.3} [{:.3}, {:.3}]",
+            r.blocks.blocks, w.xi_transverse.value, t.value, t.interval[0], t.interval[1]
+        );
+    }
+    (covered, sum / count as f64)
+}
+
+/// Item 1's requirement for τ: at 100, 300 and 1000 frames, 40 series each, ≥ 90 % of the
+/// nominal 95 % intervals hold τ. It does not hold today, so it is left out of the run: at 100
+/// frames 32 of 40 (mean τ 14.79), at 300 frames 33 of 40 (14.59). The blocks are chosen from
+/// the field's integrated autocorrelation time, which its fast modes set (about 3 frames), so
+/// blocks of 10 frames are shorter than τ = 15 frames and the jackknife misses the slow modes'
+/// scatter; with lags to 3τ (so blocks of 45 frames, 2 to 6 of them) 29 and 34 of 40. The
+/// blocks must also cover the fitted τ (issue #35, item 1, open).
+#[test]
+#[ignore = "fails today (32 and 33 of 40 at 100 and 300 frames); about 15 minutes"]
+fn the_scenes_tau_intervals_cover_the_persistence_time() {
+    for frames in [100, 300, 1000] {
+        let (covered, mean) = scene_coverage(frames, 40);
+        println!("{frames} frames: τ {covered}/40, mean {mean:.3}");
+        assert!(
+            covered >= 36,
+            "{frames} frames: {covered} of 40 τ intervals hold {COVER_TAU}"
+        );
+    }
+}
