@@ -104,21 +104,11 @@ fn frame_vectors(
     Ok((at, u))
 }
 
-/// Writes `frames` of `file` (all with velocities) seen through the windows of `grid` to `path`.
-pub fn write_piv_view(
-    frames: &[&Frame],
-    file: &str,
-    grid: &PivGrid<'_>,
-    path: &Path,
-) -> Result<PivViewReport, SceneError> {
-    let PivGrid {
-        domain,
-        spacing,
-        overlap,
-        units,
-        displacement_interval,
-        field_of_view,
-    } = *grid;
+/// The frames a view of `count` frames through `grid` writes (one fewer for displacements),
+/// once its interval is a time and its CSV fits in memory.
+fn checked_frames(count: usize, grid: &PivGrid<'_>, file: &str) -> Result<usize, SceneError> {
+    let (domain, spacing) = (grid.domain, grid.spacing);
+    let displacement_interval = grid.displacement_interval;
     if let Some(dt) = displacement_interval
         && !(dt.is_finite() && dt > 0.0)
     {
@@ -131,8 +121,8 @@ pub fn write_piv_view(
     }
     // Displacements pair each frame with the next: one frame fewer.
     let written = match displacement_interval {
-        Some(_) => frames.len().saturating_sub(1),
-        None => frames.len(),
+        Some(_) => count.saturating_sub(1),
+        None => count,
     };
     // The grid, and the CSV text of every frame held until it is written (64 B a vector).
     let points = (domain.lx() / spacing).ceil() * (domain.ly() / spacing).ceil();
@@ -149,6 +139,25 @@ pub fn write_piv_view(
         value: format!("{spacing} ({points:.3e} grid points, {} frames)", written),
         allowed: format!("the PIV view {e}"),
     })?;
+    Ok(written)
+}
+
+/// Writes `frames` of `file` (all with velocities) seen through the windows of `grid` to `path`.
+pub fn write_piv_view(
+    frames: &[&Frame],
+    file: &str,
+    grid: &PivGrid<'_>,
+    path: &Path,
+) -> Result<PivViewReport, SceneError> {
+    let PivGrid {
+        domain,
+        spacing,
+        overlap,
+        units,
+        displacement_interval,
+        field_of_view,
+    } = *grid;
+    let written = checked_frames(frames.len(), grid, file)?;
     let view = PivView::new(domain, spacing, overlap)?;
     let [nx, ny] = view.shape();
     let [fx, fy] = field_of_view.unwrap_or([nx, ny]);
