@@ -32,7 +32,7 @@ pub(super) struct Simulated {
 /// Sides of the simulated sheet in fields of view: the simulation is a periodic sheet
 /// `2 × 2` fields of view, seen through the first one only, not periodic, as the series' camera
 /// sees part of a larger sheet (the windowed model's sampling, physics §6).
-pub(super) const SHEET_PER_FIELD: f64 = 2.0;
+const SHEET_PER_FIELD: f64 = 2.0;
 
 /// What the series fixes in its simulations; without `--cell-area` there is no size to match.
 fn matching(a: &ExperimentArgs, exp: &PivResults) -> Result<Matching, CliError> {
@@ -89,8 +89,9 @@ impl RunMonitor for Bar {
     }
 }
 
-/// Runs the matched simulations of one series (`--matched`, all three by default) into `DIR/simulated/KIND/` and fits each
-/// one's PIV view as the series was fitted; returns them with the matching they share.
+/// Runs the matched simulations of one series (`--matched`, all three by default) into
+/// `DIR/simulated/KIND/` and fits each one's PIV view as the series was fitted; returns them
+/// with the matching they share.
 pub(super) fn simulate(
     a: &ExperimentArgs,
     series: (&PivScene, &PivResults),
