@@ -53,14 +53,23 @@ pub struct PivGrid<'a> {
     pub field_of_view: Option<[usize; 2]>,
 }
 
-/// The vectors of frame `k` of `frames` that the view averages, with the positions they sit at:
-/// its velocities, or (`interval` given) its cells' displacements to frame `k + 1` over it.
+/// The vectors a frame's view averages and the positions they sit at.
+struct FrameVectors {
+    /// Where each vector sits (length).
+    at: Vec<Vec2>,
+    /// The vectors (length/time).
+    u: Vec<Vec2>,
+}
+
+/// The vectors of frame `k` of `frames` that the view through `grid` averages: its velocities,
+/// or (with `grid.displacement_interval`) its cells' displacements to frame `k + 1` over it.
 fn frame_vectors(
     frames: &[&Frame],
     k: usize,
-    (domain, interval): (&PeriodicBox, Option<f64>),
+    grid: &PivGrid<'_>,
     file: &str,
-) -> Result<(Vec<Vec2>, Vec<Vec2>), SceneError> {
+) -> Result<FrameVectors, SceneError> {
+    let (domain, interval) = (grid.domain, grid.displacement_interval);
     let f = frames[k];
     let err = |frame: usize, what: &str| SceneError::Trajectory {
         file: file.into(),
@@ -72,7 +81,10 @@ fn frame_vectors(
             .velocities
             .as_ref()
             .ok_or_else(|| err(k, "no velocities: PIV needs a trajectory written with them"))?;
-        return Ok((f.positions[..v.len()].to_vec(), v.clone()));
+        return Ok(FrameVectors {
+            at: f.positions[..v.len()].to_vec(),
+            u: v.clone(),
+        });
     };
     let next = frames[k + 1];
     // Cells matched by their stable ids (a dividing population), else by their index.
@@ -101,7 +113,7 @@ fn frame_vectors(
         at.push(r);
         u.push(domain.displacement(r, next.positions[j]) / dt);
     }
-    Ok((at, u))
+    Ok(FrameVectors { at, u })
 }
 
 /// The frames a view of `count` frames through `grid` writes (one fewer for displacements),
@@ -154,8 +166,8 @@ pub fn write_piv_view(
         spacing,
         overlap,
         units,
-        displacement_interval,
         field_of_view,
+        ..
     } = *grid;
     let written = checked_frames(frames.len(), grid, file)?;
     let view = PivView::new(domain, spacing, overlap)?;
@@ -175,8 +187,8 @@ pub fn write_piv_view(
     };
     let mut masked = 0;
     for k in 0..written {
-        let (at, v) = frame_vectors(frames, k, (&domain, displacement_interval), file)?;
-        let field = view.sample(&at, &v)?;
+        let v = frame_vectors(frames, k, grid, file)?;
+        let field = view.sample(&v.at, &v.u)?;
         for (i, (r, u)) in field.positions().iter().zip(field.velocity()).enumerate() {
             if i % nx >= fx || i / nx >= fy {
                 continue;
