@@ -401,7 +401,14 @@ fn scene_coverage(frames: usize, count: u64) -> (usize, f64) {
 /// the field's integrated autocorrelation time, which its fast modes set (about 3 frames), so
 /// blocks of 10 frames are shorter than τ = 15 frames and the jackknife misses the slow modes'
 /// scatter; with lags to 3τ (so blocks of 45 frames, 2 to 6 of them) 29 and 34 of 40. The
-/// blocks must also cover the fitted τ (issue #35, item 1, open).
+/// blocks must also cover the fitted τ (issue #35, item 1, open). Two causes, measured at 300
+/// frames in 5 given blocks of 60 frames (4τ): (i) the generator's periodic box of 64 lacks the
+/// continuum's slowest modes, so the fitted τ is 2.9 % low over 40 series (ξ_T 1.1 % low), 0.83
+/// of the series' scatter; a box of 128 gives −0.85 % (ξ_T −0.4 %) over 20: a gap of this
+/// test's generator, not of the estimator (a 64 crop of the 128 sheet instead biases ξ_T −5.8 %:
+/// the windowed model assumes the field periodic); (ii) the jackknife SE is still too small:
+/// `(ln τ̂ − ln τ)/SE` scatters with SD 1.73 (τ) and 2.07 (ξ_T) over those 20, where Student's t
+/// with 4 degrees of freedom gives 1.41.
 #[test]
 #[ignore = "fails today (32 and 33 of 40 at 100 and 300 frames); about 15 minutes"]
 fn the_scenes_tau_intervals_cover_the_persistence_time() {
