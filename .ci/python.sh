@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# swirl's Python package (#34): a venv with maturin, numpy, scipy and pytest; `pip install ./python`
+# swirl's Python package (#34): a venv with maturin, numpy, scipy, pytest and freud (the
+# independent program the observables are compared with); `pip install ./python`
 # into it and pytest against independent values; then a wheel built by maturin installed into a
 # fresh venv, from which the examples run (outside the source tree, so the wheel is what runs).
 set -euo pipefail
@@ -11,7 +12,7 @@ cargo clippy --quiet --release --manifest-path python/Cargo.toml -- -D warnings
 venv=target/python-venv
 fresh=target/python-fresh
 python3 -m venv "$venv"
-"$venv/bin/pip" install -q --disable-pip-version-check "maturin>=1.5,<2" numpy scipy pytest
+"$venv/bin/pip" install -q --disable-pip-version-check "maturin>=1.5,<2" numpy scipy pytest freud-analysis
 "$venv/bin/pip" install -q --disable-pip-version-check ./python
 "$venv/bin/python" -m pytest -q python/tests
 rm -rf target/wheels/swirl-*.whl "$fresh"

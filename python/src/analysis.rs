@@ -1,29 +1,12 @@
 //! `swirl.analysis`: the observables of `swirl-analysis` as compute objects, freud's way:
 //! configured once, `compute(box, positions, velocities, reset)` per frame, results as arrays.
 
+use crate::frames::{periodic, vectors};
+use crate::value_error;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use swirl_analysis::{ShellResult, Snapshot, TrajectoryObservable, VelocityStructure as Structure};
-use swirl_geometry::{PeriodicBox, Vec2};
-
-use crate::value_error;
-
-/// `(N, 2)` float64 rows as 2-vectors (one copy of 16 bytes per cell, which the ~N·N_q sums
-/// of any observable dwarf), or a `ValueError` naming `what` and the shape.
-fn vectors(what: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec2>> {
-    let v = a.as_array();
-    if v.ncols() != 2 {
-        return Err(PyValueError::new_err(format!(
-            "{what}: expected shape (N, 2), got {:?}",
-            v.shape()
-        )));
-    }
-    Ok(v.rows()
-        .into_iter()
-        .map(|r| Vec2::new(r[0], r[1]))
-        .collect())
-}
 
 /// The velocity structure factor `G(q) = ⟨|v(q)|²⟩`, `v(q) = N^{-1/2} Σ_j e^{iq·r_j} v_j`
 /// (length²/time²), over the shells of the periodic box's q-lattice with `|q| ≤ q_max`
@@ -108,7 +91,7 @@ impl VelocityStructure {
             vectors("velocities", &velocities)?,
         );
         if reset || slf.inner.is_none() {
-            let domain = PeriodicBox::new(sides[0], sides[1]).map_err(value_error)?;
+            let domain = periodic((sides[0], sides[1]))?;
             slf.inner = Some(Structure::new(domain, slf.q_max).map_err(value_error)?);
             slf.sides = Some(sides);
             slf.frames = 0;

@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 
 mod analysis;
 mod continuum;
+mod frames;
+mod pairs;
+mod time;
 
 /// swirl's error as a Python `ValueError` (every continuum and analysis error is bad input).
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -37,5 +40,10 @@ pub(crate) fn map_array<'py>(
 fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<continuum::Elastic>()?;
     m.add_class::<analysis::VelocityStructure>()?;
+    m.add_class::<pairs::VelocityCorrelation>()?;
+    m.add_class::<pairs::SpeedDistribution>()?;
+    m.add_class::<time::VelocityAutocorrelation>()?;
+    m.add_class::<time::MeanSquareDisplacement>()?;
+    m.add_class::<time::SelfIntermediateScattering>()?;
     Ok(())
 }

@@ -53,14 +53,15 @@ impl BinnedSeries {
     }
 
     /// Ratio estimates `Σ sums / Σ counts` per block of consecutive snapshots → mean and SE per
-    /// bin; bins without pairs in some block are left out.
+    /// bin; bins without pairs in some block are left out. One block gives the mean with NaN
+    /// errors.
     pub fn result(&self, centres: &[f64], blocks: usize) -> Result<RadialResult, Error> {
         let t = self.sums.len();
-        if blocks < 2 || t < blocks {
+        if blocks == 0 || t < blocks {
             return Err(Error::NotEnoughData {
                 what: "snapshots for block averaging",
                 have: t,
-                need: blocks.max(2),
+                need: blocks.max(1),
             });
         }
         let size = t / blocks;
@@ -346,7 +347,8 @@ impl<D: Domain> VelocityCorrelation<D> {
         Ok(())
     }
 
-    /// Mean and standard error per bin from `blocks` blocks of consecutive snapshots.
+    /// Mean and standard error per bin from `blocks` blocks of `⌊T/blocks⌋` consecutive
+    /// snapshots (the last `T mod blocks` left out); one block gives NaN errors.
     pub fn result(&self, blocks: usize) -> Result<RadialResult, Error> {
         self.series.result(&self.centres(), blocks)
     }
