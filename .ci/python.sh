@@ -14,7 +14,9 @@ fresh=target/python-fresh
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q --disable-pip-version-check "maturin>=1.5,<2" numpy scipy pytest freud-analysis
 "$venv/bin/pip" install -q --disable-pip-version-check ./python
-"$venv/bin/python" -m pytest -q python/tests
+# The command, built from the same sources, that the scene tests compare a Python run with.
+cargo build --quiet --release --bin swirl
+SWIRL_BIN="$root/target/release/swirl" "$venv/bin/python" -m pytest -q python/tests
 rm -rf target/wheels/swirl-*.whl "$fresh"
 "$venv/bin/maturin" build --quiet --release -m python/Cargo.toml -o target/wheels
 python3 -m venv "$fresh"

@@ -1,8 +1,9 @@
 //! Python bindings of swirl (`import swirl`), the errors as `ValueError` carrying swirl's
 //! message: the continuum theory of `swirl-continuum` (physics §5 of `docs/physics.md`) on numpy
 //! arrays of any shape, and the observables of `swirl-analysis` as compute objects (configured
-//! once, fed frame by frame). The Python package (`python/swirl/`) wraps them as
-//! `swirl.continuum` and `swirl.analysis`.
+//! once, fed frame by frame), and scenes run the checked way the command runs them. The Python
+//! package (`python/swirl/`) wraps them as `swirl.continuum`, `swirl.analysis` and
+//! `swirl.scene`.
 
 use numpy::ndarray::ArrayD;
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
@@ -13,6 +14,7 @@ mod analysis;
 mod continuum;
 mod frames;
 mod pairs;
+mod scene;
 mod time;
 
 /// swirl's error as a Python `ValueError` (every continuum and analysis error is bad input).
@@ -45,5 +47,7 @@ fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<time::VelocityAutocorrelation>()?;
     m.add_class::<time::MeanSquareDisplacement>()?;
     m.add_class::<time::SelfIntermediateScattering>()?;
+    m.add_function(wrap_pyfunction!(scene::run_scene_file, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::run_scene_json, m)?)?;
     Ok(())
 }

@@ -181,7 +181,11 @@ pub fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
         for note in &c.notes {
             csv.push_str(&format!("# {note}\n"));
         }
-        csv.push_str(&format!("{},{},standard_error", c.x_label, c.y_label));
+        csv.push_str(&format!(
+            "{},{},standard_error",
+            csv_field(&c.x_label),
+            csv_field(&c.y_label)
+        ));
         let extra: Vec<(&str, &[f64])> = c
             .columns
             .iter()
@@ -193,7 +197,7 @@ pub fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
             )
             .collect();
         for (label, _) in &extra {
-            csv.push_str(&format!(",{label}"));
+            csv.push_str(&format!(",{}", csv_field(label)));
         }
         csv.push('\n');
         for k in 0..c.x.len() {
@@ -206,6 +210,17 @@ pub fn write_curves(curves: &[Curve], out: &Path) -> Result<(), SceneError> {
         write_atomic(&out.join(format!("{}.csv", c.name)), csv.as_bytes())?;
     }
     Ok(())
+}
+
+/// A header field as RFC 4180 writes it: in double quotes (inner quotes doubled) when it holds a
+/// comma, a quote or a line break, so that a label such as `continuum (B = 2.5, μ = 0.9)` stays
+/// one column for numpy, pandas and Python's `csv`; as it is otherwise.
+fn csv_field(label: &str) -> std::borrow::Cow<'_, str> {
+    if label.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", label.replace('"', "\"\"")).into()
+    } else {
+        label.into()
+    }
 }
 
 /// Removes the outputs an earlier run of another scene (or an edited one) left in its folder
@@ -241,4 +256,22 @@ pub(crate) fn clean_after_failure(out: &Path, error: &SceneError) {
     }
     let _ = std::fs::remove_dir_all(out.join(".work"));
     let _ = std::fs::remove_dir(out);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csv_field;
+
+    #[test]
+    fn header_fields_are_quoted_as_rfc_4180_says() {
+        // RFC 4180 §2.6–2.7: a field with a comma, quote or line break is enclosed in double
+        // quotes and an inner quote is written twice; any other field is left bare.
+        assert_eq!(csv_field("q"), "q");
+        assert_eq!(
+            csv_field("continuum (q_m = 2π/a; B = 2.521, μ = 0.920 from D(q))"),
+            "\"continuum (q_m = 2π/a; B = 2.521, μ = 0.920 from D(q))\""
+        );
+        assert_eq!(csv_field("a \"b\""), "\"a \"\"b\"\"\"");
+        assert_eq!(csv_field("two\nlines"), "\"two\nlines\"");
+    }
 }

@@ -1,0 +1,105 @@
+//! `swirl.scene`: a scene run from Python, the checked way the command runs it (the same
+//! checks, the same files, the same bits), with a progress bar; its results handed back as
+//! `results.json`'s text, which the Python side turns into arrays.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use swirl_scene::{RunMonitor, Scene, SceneError, run_scene_with};
+
+/// swirl's scene error as Python's: `OSError` for a file that could not be read or written,
+/// `ValueError` for everything else (the message names the key and its line).
+fn scene_error(e: SceneError) -> PyErr {
+    match e {
+        SceneError::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// The command's progress bar (drawn on stderr when it is a terminal), or none.
+struct Bar(Option<ProgressBar>);
+
+impl RunMonitor for Bar {
+    fn progress(&mut self, done: u64, total: u64) {
+        if let Some(b) = &self.0 {
+            b.set_length(total);
+            b.set_position(done);
+        }
+    }
+    fn note(&mut self, text: &str) {
+        if let Some(b) = &self.0 {
+            b.println(text);
+        }
+    }
+}
+
+/// Runs the checked `scene` into `out` (the command's default `runs/NAME`) without the GIL;
+/// `(results.json's text, the folder)`.
+fn run(
+    py: Python<'_>,
+    scene: Scene,
+    out: Option<PathBuf>,
+    progress: bool,
+) -> PyResult<(String, PathBuf)> {
+    let out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
+    let bar = progress.then(|| {
+        let b = ProgressBar::new(1);
+        b.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        b.set_message(scene.name.clone());
+        b
+    });
+    let result = py.allow_threads(|| {
+        let mut monitor = Bar(bar);
+        let r = run_scene_with(&scene, &out, &mut monitor);
+        if let Some(b) = monitor.0 {
+            b.finish_and_clear();
+        }
+        r
+    });
+    let results = result.map_err(scene_error)?;
+    let text = serde_json::to_string(&results).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((text, out))
+}
+
+/// Runs the scene file at `path` (TOML) into `out`; returns `(results.json's text, the folder)`.
+#[pyfunction]
+#[pyo3(signature = (path, out = None, progress = true))]
+pub(crate) fn run_scene_file(
+    py: Python<'_>,
+    path: PathBuf,
+    out: Option<PathBuf>,
+    progress: bool,
+) -> PyResult<(String, PathBuf)> {
+    let scene = Scene::read(&path).map_err(scene_error)?;
+    run(py, scene, out, progress)
+}
+
+/// Runs the scene given as JSON text (a Python dict, `json.dumps`'d), checked as the TOML file
+/// of the same tables would be (`name` names it in errors); returns `(results.json's text, the folder)`.
+#[pyfunction]
+#[pyo3(signature = (json, name, out = None, progress = true))]
+pub(crate) fn run_scene_json(
+    py: Python<'_>,
+    json: &str,
+    name: &str,
+    out: Option<PathBuf>,
+    progress: bool,
+) -> PyResult<(String, PathBuf)> {
+    // The dict's tables as TOML text, so that the one checked path reads them (its messages
+    // name keys and lines of this text).
+    let value: toml::Value = serde_json::from_str(json).map_err(|e| {
+        PyValueError::new_err(format!(
+            "{name}: not a scene's tables (TOML has no null; numbers, strings, booleans, lists \
+             and dicts only): {e}"
+        ))
+    })?;
+    let text = toml::to_string(&value).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let scene = Scene::from_toml(&text, name).map_err(scene_error)?;
+    run(py, scene, out, progress)
+}
