@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 mod analysis;
 mod continuum;
 mod frames;
+mod io;
 mod pairs;
 mod scene;
 mod time;
@@ -49,5 +50,6 @@ fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<time::SelfIntermediateScattering>()?;
     m.add_function(wrap_pyfunction!(scene::run_scene_file, m)?)?;
     m.add_function(wrap_pyfunction!(scene::run_scene_json, m)?)?;
+    m.add_function(wrap_pyfunction!(io::read_gsd, m)?)?;
     Ok(())
 }
