@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # swirl's Python package (#34): a venv with maturin, numpy, scipy, pytest, freud and GSD's
 # package (the independent programs the observables and the GSD reader are compared with);
-# `pip install ./python` into it and pytest against independent values; then a wheel built by maturin installed into a
-# fresh venv, from which the examples run (outside the source tree, so the wheel is what runs).
+# `pip install ./python` into it and pytest against independent values; then a wheel built by
+# maturin installed into a fresh venv, from which the examples run (outside the source tree, so
+# the wheel is what runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
