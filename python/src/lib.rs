@@ -12,6 +12,7 @@ use pyo3::prelude::*;
 
 mod analysis;
 mod continuum;
+mod experiment;
 mod frames;
 mod io;
 mod pairs;
@@ -51,5 +52,7 @@ fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scene::run_scene_file, m)?)?;
     m.add_function(wrap_pyfunction!(scene::run_scene_json, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_gsd, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::fit_piv_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::fit_piv_file, m)?)?;
     Ok(())
 }

@@ -11,9 +11,11 @@ use swirl_scene::{RunMonitor, Scene, SceneError, run_scene_with};
 
 /// swirl's scene error as Python's: `OSError` for a file that could not be read or written,
 /// `ValueError` for everything else (the message names the key and its line).
-fn scene_error(e: SceneError) -> PyErr {
+pub(crate) fn scene_error(e: SceneError) -> PyErr {
     match e {
-        SceneError::Io { .. } => PyOSError::new_err(e.to_string()),
+        SceneError::Io { .. } | SceneError::Analysis(swirl_analysis::Error::Io { .. }) => {
+            PyOSError::new_err(e.to_string())
+        }
         _ => PyValueError::new_err(e.to_string()),
     }
 }
@@ -91,15 +93,18 @@ pub(crate) fn run_scene_json(
     out: Option<PathBuf>,
     progress: bool,
 ) -> PyResult<(String, PathBuf)> {
-    // The dict's tables as TOML text, so that the one checked path reads them (its messages
-    // name keys and lines of this text).
+    let scene = Scene::from_toml(&toml_text(json, name)?, name).map_err(scene_error)?;
+    run(py, scene, out, progress)
+}
+
+/// A dict's tables (`json.dumps`'d) as TOML text, so that the one checked path reads them (its
+/// messages name keys and lines of this text).
+pub(crate) fn toml_text(json: &str, name: &str) -> PyResult<String> {
     let value: toml::Value = serde_json::from_str(json).map_err(|e| {
         PyValueError::new_err(format!(
             "{name}: not a scene's tables (TOML has no null; numbers, strings, booleans, lists \
              and dicts only): {e}"
         ))
     })?;
-    let text = toml::to_string(&value).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let scene = Scene::from_toml(&text, name).map_err(scene_error)?;
-    run(py, scene, out, progress)
+    toml::to_string(&value).map_err(|e| PyValueError::new_err(e.to_string()))
 }
