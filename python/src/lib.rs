@@ -15,6 +15,7 @@ mod continuum;
 mod experiment;
 mod frames;
 mod io;
+mod modes;
 mod pairs;
 mod scene;
 mod time;
@@ -49,6 +50,7 @@ fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<time::VelocityAutocorrelation>()?;
     m.add_class::<time::MeanSquareDisplacement>()?;
     m.add_class::<time::SelfIntermediateScattering>()?;
+    m.add_class::<modes::SoftDisks>()?;
     m.add_function(wrap_pyfunction!(scene::run_scene_file, m)?)?;
     m.add_function(wrap_pyfunction!(scene::run_scene_json, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_gsd, m)?)?;
