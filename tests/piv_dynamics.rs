@@ -353,10 +353,13 @@ fn displacement_vectors_need_the_model_averaged_over_the_frame_interval() {
 // it, blocks chosen from the data, the default lags: a tenth of the frames) on continuum
 // dynamics whose persistence is 15 frames, as a user's series would be fitted.
 const COVER_TAU: f64 = 15.0;
-/// `μ/ζ` that makes `ξ_T = √(μτ/ζ) = 2` (and `ξ_L = 3.8`), so that the box of 64 holds the
-/// continuum's slow modes (as the τ = 4 series above; at `μ = 1`, `ξ_T = 3.9`, the fitted τ
-/// came out 7 % low over 40 series, the box's own lack of slow modes).
-const COVER_MU: f64 = 4.0 / COVER_TAU;
+/// `μ/ζ` that makes `ξ_T = √(μτ/ζ) = 1` (and `ξ_L = 1.9`), so that the periodic box of 64
+/// holds the continuum's slow modes: its lowest wave number has `q ξ_T = 0.098`. At `ξ_T = 2`
+/// the box's missing slow modes biased the fitted τ 2.9 % low at 300 frames over 40 series
+/// (0.83 of their scatter; a box of 128, −0.85 % over 20); at `ξ_T = 1`, −1.2 %.
+const COVER_MU: f64 = 1.0 / COVER_TAU;
+/// The truth `ξ_T = √(μτ/ζ)`.
+const COVER_XI: f64 = 1.0;
 
 /// The scene that fits them: windows of side 2, the continuum's ratio, the paper's cut-off at
 /// `a = 1`, blocks from the data.
@@ -369,10 +372,11 @@ fn cover_scene() -> swirl::scene::PivScene {
     swirl::scene::PivScene::from_toml(&text, "cover-tau.toml").unwrap()
 }
 
-/// `(τ intervals holding the truth, mean τ)` over `count` series of `frames` frames.
-fn scene_coverage(frames: usize, count: u64) -> (usize, f64) {
+/// `(ξ_T intervals holding the truth, τ intervals holding it, series said too short)` over
+/// `count` series of `frames` frames.
+fn scene_coverage(frames: usize, count: u64) -> (usize, usize, usize) {
     let units = swirl::analysis::Units::new("µm", "h");
-    let (mut covered, mut sum) = (0, 0.0);
+    let (mut xi, mut tau, mut short) = (0, 0, 0);
     for seed in 0..count {
         let moduli = [RATIO * COVER_MU, COVER_MU];
         let s = series(
@@ -385,39 +389,57 @@ fn scene_coverage(frames: usize, count: u64) -> (usize, f64) {
         let r = swirl::scene::analyse_piv_series(&cover_scene(), &s, &units).unwrap();
         let w = r.windowed.expect("the windowed G(q) fit");
         let t = w.persistence_time.expect("the windowed τ fit");
-        covered += usize::from(t.covers(COVER_TAU));
-        sum += t.value;
+        xi += usize::from(w.xi_transverse.covers(COVER_XI));
+        tau += usize::from(t.covers(COVER_TAU));
+        short += usize::from(r.blocks.too_short.is_some());
         println!(
-            "{frames} frames, seed {seed}: {} blocks, ξ_T {:.3}, τ {:.3} [{:.3}, {:.3}]",
-            r.blocks.blocks, w.xi_transverse.value, t.value, t.interval[0], t.interval[1]
+            "{frames} frames, seed {seed}: {} blocks (slowest modes' time {:.1}), ξ_T {:.3} \
+             [{:.3}, {:.3}], τ {:.3} [{:.3}, {:.3}]",
+            r.blocks.blocks,
+            r.blocks.slowest_mode_time.unwrap_or(f64::NAN),
+            w.xi_transverse.value,
+            w.xi_transverse.interval[0],
+            w.xi_transverse.interval[1],
+            t.value,
+            t.interval[0],
+            t.interval[1]
         );
     }
-    (covered, sum / count as f64)
+    (xi, tau, short)
 }
 
-/// Item 1's requirement for τ: at 100, 300 and 1000 frames, 40 series each, ≥ 90 % of the
-/// nominal 95 % intervals hold τ. It does not hold today, so it is left out of the run: at 100
-/// frames 32 of 40 (mean τ 14.79), at 300 frames 33 of 40 (14.59). The blocks are chosen from
-/// the field's integrated autocorrelation time, which its fast modes set (about 3 frames), so
-/// blocks of 10 frames are shorter than τ = 15 frames and the jackknife misses the slow modes'
-/// scatter; with lags to 3τ (so blocks of 45 frames, 2 to 6 of them) 29 and 34 of 40. The
-/// blocks must also cover the fitted τ (issue #35, item 1, open). Two causes, measured at 300
-/// frames in 5 given blocks of 60 frames (4τ): (i) the generator's periodic box of 64 lacks the
-/// continuum's slowest modes, so the fitted τ is 2.9 % low over 40 series (ξ_T 1.1 % low), 0.83
-/// of the series' scatter; a box of 128 gives −0.85 % (ξ_T −0.4 %) over 20: a gap of this
-/// test's generator, not of the estimator (a 64 crop of the 128 sheet instead biases ξ_T −5.8 %:
-/// the windowed model assumes the field periodic); (ii) the jackknife SE is still too small:
-/// `(ln τ̂ − ln τ)/SE` scatters with SD 1.73 (τ) and 2.07 (ξ_T) over those 20, where Student's t
-/// with 4 degrees of freedom gives 1.41.
+/// At least 90 % of the nominal 95 % intervals of ξ_T and of τ hold the truth over 40 series
+/// of `frames` frames.
+fn assert_scene_covers(frames: usize) {
+    let (xi, tau, short) = scene_coverage(frames, 40);
+    println!("{frames} frames: ξ_T {xi}/40, τ {tau}/40, {short} said too short");
+    assert!(
+        xi >= 36,
+        "{frames} frames: {xi} of 40 ξ_T intervals hold {COVER_XI}"
+    );
+    assert!(
+        tau >= 36,
+        "{frames} frames: {tau} of 40 τ intervals hold {COVER_TAU}"
+    );
+}
+
+/// Item 1's requirement for τ (and ξ_T) at 100 and 300 frames: the blocks now span three
+/// correlation times of the field's slowest modes (about τ), not of the whole field (about 3
+/// frames, its fast modes): 39 and 39 of 40 at 100 frames (two blocks of 50, 32 of the 40
+/// series said too short), 36 and 36 at 300
+/// (7 to 9 blocks). Blocks from the whole field's time gave τ 32 and 33 of 40 (its jackknife SE
+/// 0.66 of the scatter at 100 frames, blocks of 10 frames), the τ fit's residual bias (−1.2 %
+/// at 300 frames, 0.4 of the scatter) takes the rest.
 #[test]
-#[ignore = "fails today (32 and 33 of 40 at 100 and 300 frames); about 15 minutes"]
-fn the_scenes_tau_intervals_cover_the_persistence_time() {
-    for frames in [100, 300, 1000] {
-        let (covered, mean) = scene_coverage(frames, 40);
-        println!("{frames} frames: τ {covered}/40, mean {mean:.3}");
-        assert!(
-            covered >= 36,
-            "{frames} frames: {covered} of 40 τ intervals hold {COVER_TAU}"
-        );
-    }
+fn the_scenes_intervals_cover_the_persistence_time_at_100_and_300_frames() {
+    assert_scene_covers(100);
+    assert_scene_covers(300);
+}
+
+/// The same at 1000 frames (10 blocks of 100 frames, set by the longest lag): measured 39 and
+/// 39 of 40 (the jackknife SE 0.99 and 1.1 of the scatter). About 9 minutes on one core.
+#[test]
+#[ignore = "about 9 minutes on one core: run with --ignored"]
+fn the_scenes_intervals_cover_the_persistence_time_at_1000_frames() {
+    assert_scene_covers(1000);
 }

@@ -40,7 +40,9 @@ mod tracers;
 
 pub use correlation_time::IntegratedTime;
 pub use error::Error;
-pub use field::{FieldSeries, GridCorrelation, GridStructure, VelocityField, synthetic_field};
+pub use field::{
+    FieldSeries, GridCorrelation, GridStructure, SLOWEST_MODES, VelocityField, synthetic_field,
+};
 pub use pairs::{Distribution, RadialResult, SpeedDistribution, VelocityCorrelation};
 pub use piv::{
     PIV_MIN_FILL, PivData, Units, parse_imagej_piv, parse_piv_csv, parse_piv_csv_or,

@@ -607,3 +607,30 @@ fn binned_lags_are_the_average_over_the_bins_pairs() {
     }
     assert!(counts.iter().filter(|&&c| c > 0).count() >= 2);
 }
+
+/// A wave travelling at the field of view's lowest wave vector, `v_k(t) = (cos(q·r_k − ωt), 0)`
+/// with `q = (2π/L_x, 0)`, has `a_q(t) = (N/2) e^{iωt}` there and nothing at the other nine
+/// lattice vectors (the grid's orthogonality), so its slowest modes' autocorrelation is exactly
+/// `cos(ωl)`.
+#[test]
+fn slowest_mode_autocorrelation_of_a_travelling_wave_is_its_cosine() {
+    let (nx, ny, dx, omega) = (16, 12, 0.5, 0.3);
+    let q = std::f64::consts::TAU / (nx as f64 * dx);
+    let frames: Vec<VelocityField> = (0..40)
+        .map(|t| {
+            let v = (0..nx * ny)
+                .map(|k| {
+                    let x = (k % nx) as f64 * dx;
+                    Vec2::new((q * x - omega * t as f64).cos(), 0.0)
+                })
+                .collect();
+            VelocityField::new(nx, ny, [dx, 0.7], Vec2::new(1.0, 2.0), v).unwrap()
+        })
+        .collect();
+    let series = FieldSeries::new(frames, 1.0).unwrap();
+    let rho = series.slowest_mode_autocorrelation(12).unwrap();
+    for (l, r) in rho.iter().enumerate() {
+        assert!((r - (omega * l as f64).cos()).abs() < 1e-12, "lag {l}: {r}");
+    }
+    assert!(series.slowest_mode_autocorrelation(40).is_err());
+}

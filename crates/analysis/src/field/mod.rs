@@ -311,7 +311,96 @@ impl FieldSeries {
     }
 }
 
+/// The lattice indices `(m, n)` of [`FieldSeries::slowest_mode_autocorrelation`]'s wave
+/// vectors: `0 < m² + n² ≤ 5`, one of each `±q` (enough vectors that the correlation time of
+/// their mean is not one mode's noise).
+pub const SLOWEST_MODES: [(i32, i32); 10] = [
+    (1, 0),
+    (0, 1),
+    (1, 1),
+    (1, -1),
+    (2, 0),
+    (0, 2),
+    (1, 2),
+    (1, -2),
+    (2, 1),
+    (2, -1),
+];
+
 impl FieldSeries {
+    /// The normalised time autocorrelation of the field's slowest resolved modes, for lags
+    /// `0 … max_lag` frames: the amplitudes `a_q(t) = Σ_k e^{−iq·r_k} v_k(t)` over the present
+    /// grid points at the field of view's ten lowest wave vectors ([`SLOWEST_MODES`], one of
+    /// each `±q`), `q = (m 2π/(nx Δx), n 2π/(ny Δy))` with `0 < m² + n² ≤ 5`, and
+    /// `ρ(l) = Re Σ_q Σ_t a_q(t + l)·a_q*(t) / Re Σ_q Σ_t |a_q(t)|²`
+    /// over every origin `t < T − l` (`ρ(0) = 1`). The whole field's autocorrelation decays
+    /// with its many fast modes; these decay as slowly as any mode the field of view holds.
+    pub fn slowest_mode_autocorrelation(&self, max_lag: usize) -> Result<Vec<f64>, Error> {
+        let t = self.frames.len();
+        if max_lag >= t {
+            return Err(Error::NotEnoughData {
+                what: "frames (the longest lag must leave an origin)",
+                have: t,
+                need: max_lag + 1,
+            });
+        }
+        let first = &self.frames[0];
+        let (nx, ny) = first.shape();
+        let [dx, dy] = first.spacing();
+        let tau = std::f64::consts::TAU;
+        let (qx, qy) = (tau / (nx as f64 * dx), tau / (ny as f64 * dy));
+        let waves: Vec<Vec2> = SLOWEST_MODES
+            .iter()
+            .map(|&(m, n)| Vec2::new(m as f64 * qx, n as f64 * qy))
+            .collect();
+        let positions = first.positions();
+        // Per frame and wave vector: a_q = Σ_k (cos, −sin)(q·r_k) v_k, as (Re, Im) of each
+        // velocity component.
+        let amplitudes: Vec<Vec<[f64; 4]>> = self
+            .frames
+            .iter()
+            .map(|f| {
+                waves
+                    .iter()
+                    .map(|q| {
+                        let mut a = [0.0; 4];
+                        for (k, (r, v)) in positions.iter().zip(f.velocity()).enumerate() {
+                            if !f.is_valid(k) {
+                                continue;
+                            }
+                            let (s, c) = q.dot(r).sin_cos();
+                            a[0] += c * v.x;
+                            a[1] -= s * v.x;
+                            a[2] += c * v.y;
+                            a[3] -= s * v.y;
+                        }
+                        a
+                    })
+                    .collect()
+            })
+            .collect();
+        let dot = |a: &[f64; 4], b: &[f64; 4]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let value = |l: usize| -> f64 {
+            (0..t - l)
+                .map(|t0| {
+                    (0..waves.len())
+                        .map(|w| dot(&amplitudes[t0][w], &amplitudes[t0 + l][w]))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                / (t - l) as f64
+        };
+        let zero = value(0);
+        if !(zero > 0.0) {
+            return Err(Error::NotEnoughData {
+                what: "moving grid points (the slowest modes carry no velocity)",
+                have: 0,
+                need: 1,
+            });
+        }
+        Ok((0..=max_lag).map(|l| value(l) / zero).collect())
+    }
+
     /// The width `⌈T/B⌉` of the blocks of time origins, when the largest lag leaves two blocks.
     fn origin_width(&self, max_lag: usize, blocks: usize) -> Result<usize, Error> {
         let t = self.frames.len();

@@ -1,10 +1,14 @@
 //! The blocks of frames behind every standard error and jackknife interval of a PIV scene: as
-//! the scene gives them, or from the data, each block at least [`BLOCK_SPAN`] of the field's
-//! correlation times and at least the autocorrelation's longest lag long, so that blocks are
-//! nearly independent samples. Measured on windowed fields correlated over 15 frames
-//! (`tests/piv_window.rs`): blocks of three correlation times hold the truth of ξ_T in 39 of
-//! 40 nominal 95 % intervals at 100 frames (two blocks, said too short) and at 300 (5 to 7),
-//! and v0's in 36 and 38 of 40; at 1000 frames (10 blocks) both in 75 of 80.
+//! the scene gives them, or from the data, each block at least [`BLOCK_SPAN`] correlation times
+//! long (the longer of the whole field's and its slowest resolved modes',
+//! [`FieldSeries::slowest_mode_autocorrelation`]) and at least the autocorrelation's longest
+//! lag, so that blocks are nearly independent samples. In active elastic dynamics the field's
+//! own time is its fast modes' (3 frames where τ = 15 frames) while the slow modes that set
+//! `ξ_T` and `τ` persist over `τ`: blocks from the field's time alone held τ in 32 of 40
+//! intervals at 100 frames (`tests/piv_dynamics.rs`), from the slowest modes' in 39. Measured on
+//! windowed fields correlated over 15 frames (`tests/piv_window.rs`): ξ_T in 38 and v0 in 38 of
+//! 40 nominal 95 % intervals at 300 frames; before the slowest modes were counted, 39 and 38,
+//! and at 100 frames (two blocks, said too short) 39 and 36, at 1000 (10 blocks) 75 and 75 of 80.
 
 use serde::Serialize;
 use swirl_analysis::{FieldSeries, IntegratedTime};
@@ -31,6 +35,11 @@ pub struct BlockChoice {
     /// The field's correlation time `τ_f/2` (frames; [`IntegratedTime`] of its normalised
     /// velocity autocorrelation), when it was measured (blocks from the data).
     pub correlation_time: Option<f64>,
+    /// The correlation time of the field's slowest resolved modes (frames; [`IntegratedTime`]
+    /// of [`FieldSeries::slowest_mode_autocorrelation`]), when it was measured: the blocks span
+    /// [`BLOCK_SPAN`] of the longer of it and `correlation_time`. In active elastic dynamics
+    /// the fast modes set the field's time and the slow ones persist over `τ`.
+    pub slowest_mode_time: Option<f64>,
     /// Whether the scene gave the blocks (`fit.blocks`, `--blocks`) rather than the data.
     pub given: bool,
     /// Why the intervals cannot be trusted, when they cannot: the series is too short for
@@ -54,42 +63,51 @@ pub(super) fn choose_blocks(
             blocks: b,
             frames_per_block: per_block(b),
             correlation_time: None,
+            slowest_mode_time: None,
             given: true,
             too_short: None,
         });
     }
-    // The field's autocorrelation over three quarters of the series, so that Sokal's window
-    // (five integrated times) closes on a series of about seven correlation times (its
-    // blocks of origins are for its own errors, which are not used).
+    // The field's autocorrelation, and its slowest modes', over three quarters of the series,
+    // so that Sokal's window (five integrated times) closes on a series of about seven
+    // correlation times (its blocks of origins are for its own errors, which are not used).
     let lags = (3 * frames / 4).saturating_sub(1).max(1);
     let auto = series.velocity_autocorrelation(lags, 8.min(frames))?;
     let time = IntegratedTime::of(&auto.normalised())?;
-    let t_c = time.correlation_time();
-    let fit = time.blocks(frames, BLOCK_SPAN, max_lag).min(MAX_BLOCKS);
-    let too_short = if !time.converged {
+    let slow = IntegratedTime::of(&series.slowest_mode_autocorrelation(lags)?)?;
+    let (t_c, t_s) = (time.correlation_time(), slow.correlation_time());
+    let t = t_c.max(t_s);
+    let length = (BLOCK_SPAN * t).max(max_lag as f64).ceil().max(1.0);
+    let fit = ((frames as f64 / length).floor() as usize).min(MAX_BLOCKS);
+    let unconverged = [(&time, "field's velocity"), (&slow, "slowest modes'")]
+        .into_iter()
+        .find(|(x, _)| !x.converged);
+    let too_short = if let Some((x, what)) = unconverged {
         Some(format!(
-            "the field's velocity autocorrelation has not decayed within {} of the {frames} \
-             frames (Sokal's window of {} integrated times does not close: τ_f ≥ {:.3} \
-             frames), so no block length can be trusted; blocks from that lower bound",
-            time.window,
+            "the {what} autocorrelation has not decayed within {} of the {frames} frames \
+             (Sokal's window of {} integrated times does not close: τ_f ≥ {:.3} frames), so no \
+             block length can be trusted; blocks from that lower bound",
+            x.window,
             IntegratedTime::WINDOW,
-            time.time
+            x.time
         ))
     } else if fit < MIN_BLOCKS {
         Some(format!(
-            "{frames} frames hold {fit} block(s) of {BLOCK_SPAN} correlation times \
-             (t_c = {t_c:.3} frames) and the longest lag ({max_lag} frames); an honest interval \
-             needs {MIN_BLOCKS}: the intervals come from {MIN_BLOCKS} shorter blocks and are \
-             too narrow. Record longer"
+            "{frames} frames hold {fit} block(s) of {BLOCK_SPAN} correlation times (t_c = \
+             {t:.3} frames, the longer of the field's {t_c:.3} and its slowest modes' {t_s:.3}) \
+             and the longest lag ({max_lag} frames); an honest interval needs {MIN_BLOCKS}: the \
+             intervals come from {MIN_BLOCKS} shorter blocks and are too narrow. Record longer"
         ))
     } else {
         None
     };
+    if let Some(m) = &too_short {}
     let blocks = fit.max(MIN_BLOCKS).min(frames);
     Ok(BlockChoice {
         blocks,
         frames_per_block: per_block(blocks),
         correlation_time: Some(t_c),
+        slowest_mode_time: Some(t_s),
         given: false,
         too_short,
     })
