@@ -426,8 +426,7 @@ fn assert_scene_covers(frames: usize) {
 /// Item 1's requirement for τ (and ξ_T) at 100 and 300 frames: the blocks now span three
 /// correlation times of the field's slowest modes (about τ), not of the whole field (about 3
 /// frames, its fast modes): 39 and 39 of 40 at 100 frames (two blocks of 50, 32 of the 40
-/// series said too short), 36 and 36 at 300
-/// (7 to 9 blocks). Blocks from the whole field's time gave τ 32 and 33 of 40 (its jackknife SE
+/// series said too short), 36 and 36 at 300 (7 to 9 blocks). Blocks from the whole field's time gave τ 32 and 33 of 40 (its jackknife SE
 /// 0.66 of the scatter at 100 frames, blocks of 10 frames), the τ fit's residual bias (−1.2 %
 /// at 300 frames, 0.4 of the scatter) takes the rest.
 #[test]
