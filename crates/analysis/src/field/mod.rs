@@ -391,7 +391,7 @@ impl FieldSeries {
                 / (t - l) as f64
         };
         let zero = value(0);
-        if !(zero > 0.0) {
+        if zero.is_nan() || zero <= 0.0 {
             return Err(Error::NotEnoughData {
                 what: "moving grid points (the slowest modes carry no velocity)",
                 have: 0,

@@ -101,7 +101,6 @@ pub(super) fn choose_blocks(
     } else {
         None
     };
-    if let Some(m) = &too_short {}
     let blocks = fit.max(MIN_BLOCKS).min(frames);
     Ok(BlockChoice {
         blocks,
