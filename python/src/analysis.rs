@@ -1,12 +1,12 @@
 //! `swirl.analysis`: the observables of `swirl-analysis` as compute objects, freud's way:
 //! configured once, `compute(box, positions, velocities, reset)` per frame, results as arrays.
 
-use crate::frames::{periodic, vectors};
+use crate::frames::InBox;
 use crate::value_error;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use swirl_analysis::{ShellResult, Snapshot, TrajectoryObservable, VelocityStructure as Structure};
+use swirl_analysis::{ShellResult, VelocityStructure as Structure};
 
 /// The velocity structure factor `G(q) = ⟨|v(q)|²⟩`, `v(q) = N^{-1/2} Σ_j e^{iq·r_j} v_j`
 /// (length²/time²), over the shells of the periodic box's q-lattice with `|q| ≤ q_max`
@@ -16,21 +16,16 @@ use swirl_analysis::{ShellResult, Snapshot, TrajectoryObservable, VelocityStruct
 pub(crate) struct VelocityStructure {
     q_max: f64,
     blocks: usize,
-    sides: Option<[f64; 2]>,
-    inner: Option<Structure>,
-    frames: usize,
+    obs: InBox<Structure>,
 }
 
 impl VelocityStructure {
     /// The mean and block errors over the frames so far: `min(blocks, frames)` blocks, or the
     /// one frame with NaN errors.
     fn result(&self) -> PyResult<ShellResult> {
-        let s = self
-            .inner
-            .as_ref()
-            .ok_or_else(|| PyValueError::new_err("no frame yet: call compute(...) first"))?;
-        if self.frames >= 2 {
-            return s.result(self.blocks.min(self.frames)).map_err(value_error);
+        let (s, frames) = (self.obs.get()?, self.obs.frames);
+        if frames >= 2 {
+            return s.result(self.blocks.min(frames)).map_err(value_error);
         }
         let shells = s.lattice().shells();
         Ok(ShellResult {
@@ -39,7 +34,7 @@ impl VelocityStructure {
             vectors: shells.iter().map(|h| h.count).collect(),
             mean: s.last().map(<[f64]>::to_vec).unwrap_or_default(),
             standard_error: vec![f64::NAN; shells.len()],
-            snapshots: self.frames,
+            snapshots: frames,
         })
     }
 }
@@ -62,9 +57,7 @@ impl VelocityStructure {
         Ok(Self {
             q_max,
             blocks,
-            sides: None,
-            inner: None,
-            frames: 0,
+            obs: InBox::new(),
         })
     }
 
@@ -79,35 +72,17 @@ impl VelocityStructure {
         velocities: PyReadonlyArray2<'py, f64>,
         reset: bool,
     ) -> PyResult<PyRefMut<'py, Self>> {
-        let sides = [r#box.0, r#box.1];
-        if !reset && slf.sides.is_some_and(|s| s != sides) {
-            return Err(PyValueError::new_err(format!(
-                "box {sides:?} differs from the frames' so far {:?}: reset=True to start over",
-                slf.sides.unwrap_or_default()
-            )));
-        }
-        let (r, v) = (
-            vectors("positions", &positions)?,
-            vectors("velocities", &velocities)?,
-        );
-        if reset || slf.inner.is_none() {
-            let domain = periodic((sides[0], sides[1]))?;
-            slf.inner = Some(Structure::new(domain, slf.q_max).map_err(value_error)?);
-            slf.sides = Some(sides);
-            slf.frames = 0;
-        }
-        let py = positions.py();
-        let s = slf.inner.as_mut().expect("made above");
-        py.allow_threads(|| s.accumulate(&Snapshot::new(&r, &v)))
-            .map_err(value_error)?;
-        slf.frames += 1;
+        let q_max = slf.q_max;
+        let data = (&positions, &velocities);
+        slf.obs
+            .add(r#box, data, reset, |b| Structure::new(b, q_max))?;
         Ok(slf)
     }
 
     /// Frames averaged so far.
     #[getter]
     fn frames(&self) -> usize {
-        self.frames
+        self.obs.frames
     }
 
     /// Mean `|q|` of each shell's vectors (1/length).

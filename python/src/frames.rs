@@ -3,6 +3,7 @@
 use numpy::{PyReadonlyArray2, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use swirl_analysis::{Snapshot, TrajectoryObservable};
 use swirl_geometry::{PeriodicBox, Vec2};
 
 use crate::value_error;
@@ -52,4 +53,64 @@ pub(crate) fn frames(what: &str, a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Ve
 /// The periodic box `(Lx, Ly)` (length), or a `ValueError` with swirl's message.
 pub(crate) fn periodic(sides: (f64, f64)) -> PyResult<PeriodicBox> {
     PeriodicBox::new(sides.0, sides.1).map_err(value_error)
+}
+
+/// An observable of frames in one periodic box, fed by `compute(box, positions, velocities,
+/// reset)`: started over (by `make`) on `reset` or at the first frame, and refusing a frame in
+/// another box without `reset`.
+pub(crate) struct InBox<O> {
+    sides: Option<(f64, f64)>,
+    inner: Option<O>,
+    /// Frames fed since the last start.
+    pub(crate) frames: usize,
+}
+
+impl<O: TrajectoryObservable + Send> InBox<O> {
+    pub(crate) fn new() -> Self {
+        Self {
+            sides: None,
+            inner: None,
+            frames: 0,
+        }
+    }
+
+    /// Adds one frame of `(positions, velocities)` `(N, 2)` in the box `sides`, the GIL
+    /// released; starts over with `make(box)` when `reset` or at the first frame.
+    pub(crate) fn add(
+        &mut self,
+        sides: (f64, f64),
+        (positions, velocities): (&PyReadonlyArray2<'_, f64>, &PyReadonlyArray2<'_, f64>),
+        reset: bool,
+        make: impl FnOnce(PeriodicBox) -> Result<O, swirl_analysis::Error>,
+    ) -> PyResult<()> {
+        if !reset && self.sides.is_some_and(|s| s != sides) {
+            return Err(PyValueError::new_err(format!(
+                "box {sides:?} differs from the frames' so far {:?}: reset=True to start over",
+                self.sides.unwrap_or_default()
+            )));
+        }
+        let (r, v) = (
+            vectors("positions", positions)?,
+            vectors("velocities", velocities)?,
+        );
+        if reset || self.inner.is_none() {
+            self.inner = Some(make(periodic(sides)?).map_err(value_error)?);
+            self.sides = Some(sides);
+            self.frames = 0;
+        }
+        let o = self.inner.as_mut().expect("made above");
+        positions
+            .py()
+            .allow_threads(|| o.accumulate(&Snapshot::new(&r, &v)))
+            .map_err(value_error)?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// The observable, once a frame was fed.
+    pub(crate) fn get(&self) -> PyResult<&O> {
+        self.inner
+            .as_ref()
+            .ok_or_else(|| PyValueError::new_err("no frame yet: call compute(...) first"))
+    }
 }

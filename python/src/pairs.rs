@@ -9,7 +9,7 @@ use swirl_analysis::{
 };
 use swirl_geometry::PeriodicBox;
 
-use crate::frames::{periodic, vectors};
+use crate::frames::{InBox, vectors};
 use crate::value_error;
 
 /// The equal-time velocity correlation `C_vv(r) = ⟨v_i·v_j⟩` over pairs `i ≠ j` at separation
@@ -22,18 +22,14 @@ pub(crate) struct VelocityCorrelation {
     r_max: f64,
     bin_width: f64,
     blocks: usize,
-    sides: Option<(f64, f64)>,
-    inner: Option<Correlation<PeriodicBox>>,
-    frames: usize,
+    obs: InBox<Correlation<PeriodicBox>>,
 }
 
 impl VelocityCorrelation {
     fn result(&self) -> PyResult<RadialResult> {
-        let c = self
-            .inner
-            .as_ref()
-            .ok_or_else(|| PyValueError::new_err("no frame yet: call compute(...) first"))?;
-        c.result(self.blocks.min(self.frames)).map_err(value_error)
+        let c = self.obs.get()?;
+        c.result(self.blocks.min(self.obs.frames))
+            .map_err(value_error)
     }
 }
 
@@ -57,9 +53,7 @@ impl VelocityCorrelation {
             r_max,
             bin_width,
             blocks,
-            sides: None,
-            inner: None,
-            frames: 0,
+            obs: InBox::new(),
         })
     }
 
@@ -73,34 +67,17 @@ impl VelocityCorrelation {
         velocities: PyReadonlyArray2<'py, f64>,
         reset: bool,
     ) -> PyResult<PyRefMut<'py, Self>> {
-        if !reset && slf.sides.is_some_and(|s| s != r#box) {
-            return Err(PyValueError::new_err(format!(
-                "box {box:?} differs from the frames' so far {:?}: reset=True to start over",
-                slf.sides.unwrap_or_default()
-            )));
-        }
-        let (r, v) = (
-            vectors("positions", &positions)?,
-            vectors("velocities", &velocities)?,
-        );
-        if reset || slf.inner.is_none() {
-            let c = Correlation::new(periodic(r#box)?, slf.r_max, slf.bin_width);
-            slf.inner = Some(c.map_err(value_error)?);
-            slf.sides = Some(r#box);
-            slf.frames = 0;
-        }
-        let py = positions.py();
-        let c = slf.inner.as_mut().expect("made above");
-        py.allow_threads(|| c.accumulate(&Snapshot::new(&r, &v)))
-            .map_err(value_error)?;
-        slf.frames += 1;
+        let (r_max, width) = (slf.r_max, slf.bin_width);
+        let data = (&positions, &velocities);
+        slf.obs
+            .add(r#box, data, reset, |b| Correlation::new(b, r_max, width))?;
         Ok(slf)
     }
 
     /// Frames accumulated.
     #[getter]
     fn frames(&self) -> usize {
-        self.frames
+        self.obs.frames
     }
 
     /// Bin centres `(k + ½)·bin_width` (length).
