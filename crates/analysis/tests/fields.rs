@@ -609,7 +609,7 @@ fn binned_lags_are_the_average_over_the_bins_pairs() {
 }
 
 /// A wave travelling at the field of view's lowest wave vector, `v_k(t) = (cos(q·r_k − ωt), 0)`
-/// with `q = (2π/L_x, 0)`, has `a_q(t) = (N/2) e^{iωt}` there and nothing at the other nine
+/// with `q = (2π/L_x, 0)`, has `a_q(t) = (N/2) e^{−iωt}` there (up to the origin's phase) and nothing at the other nine
 /// lattice vectors (the grid's orthogonality), so its slowest modes' autocorrelation is exactly
 /// `cos(ωl)`.
 #[test]
