@@ -9,7 +9,10 @@ use crate::{Domain, Error, Vec2};
 /// After [`NeighbourList::update`], [`NeighbourList::pairs`] holds every pair `(i, j)`, `i < j`,
 /// whose (minimum-image) separation was below `cutoff + skin` when the list was last built. Because
 /// the list is rebuilt as soon as any point has moved more than `skin / 2` since then, every pair
-/// that is now closer than `cutoff` is in it. Building uses a cell list of side `≥ cutoff + skin`
+/// that is now closer than `cutoff` is in it. With per-point reaches `ρ_i ≤ cutoff/2`
+/// ([`NeighbourList::set_reaches`]) the pair range is `ρ_i + ρ_j + skin` instead, and every pair
+/// now closer than `ρ_i + ρ_j` is in the list (for polydisperse disks, `ρ_i = σ_i`: the pairs
+/// that can touch, not all those within `2 max σ`). Building uses a cell list of side `≥ cutoff + skin`
 /// (cost O(N)); boxes too small for three cells per side fall back to the O(N²) search.
 ///
 /// Lengths are in simulation units. The list owns its buffers and reuses them: an update that does
@@ -18,6 +21,8 @@ use crate::{Domain, Error, Vec2};
 pub struct NeighbourList {
     cutoff: f64,
     skin: f64,
+    /// Per-point reaches `ρ_i` (empty: `cutoff / 2` for every point).
+    reaches: Vec<f64>,
     pairs: Vec<[u32; 2]>,
     reference: Vec<Vec2>,
     builds: u64,
@@ -56,6 +61,7 @@ impl NeighbourList {
         Ok(Self {
             cutoff,
             skin,
+            reaches: Vec::new(),
             pairs: Vec::new(),
             reference: Vec::new(),
             builds: 0,
@@ -83,6 +89,29 @@ impl NeighbourList {
     /// Pair range `cutoff + skin` used when building.
     pub fn range(&self) -> f64 {
         self.cutoff + self.skin
+    }
+
+    /// Gives each point `i` its own reach `ρ_i` (length, finite, in `[0, cutoff/2]`): from the
+    /// next build on, the list keeps the pairs closer than `ρ_i + ρ_j + skin` (with every
+    /// `ρ_i = cutoff/2` this is the uniform range `cutoff + skin`, decision for decision). An
+    /// empty slice goes back to the uniform range. The list is rebuilt at the next update, which
+    /// fails if the number of points is not the number of reaches.
+    pub fn set_reaches(&mut self, reaches: &[f64]) -> Result<(), Error> {
+        let half = 0.5 * self.cutoff;
+        if let Some(&value) = reaches
+            .iter()
+            .find(|r| !(r.is_finite() && **r >= 0.0 && **r <= half))
+        {
+            return Err(Error::InvalidParameter {
+                name: "reach",
+                value,
+                expected: "finite, in [0, cutoff/2]",
+            });
+        }
+        self.reaches.clear();
+        self.reaches.extend_from_slice(reaches);
+        self.invalidate();
+        Ok(())
     }
 
     /// Candidate pairs `[i, j]` with `i < j`, from the last build, sorted by `(i, j)`.
@@ -135,6 +164,13 @@ impl NeighbourList {
             if range >= limit {
                 return Err(Error::RangeTooLarge { range, limit });
             }
+        }
+        if !self.reaches.is_empty() && self.reaches.len() != positions.len() {
+            return Err(Error::InvalidParameter {
+                name: "number of points (one per reach)",
+                value: positions.len() as f64,
+                expected: "the number of reaches given to set_reaches",
+            });
         }
         self.pairs.clear();
         self.reference.clear();
@@ -205,13 +241,15 @@ impl NeighbourList {
             [3, usize::MAX, 4 * positions.len() + 16],
         ) else {
             self.scratch.clear();
-            push_brute_force(domain, positions, range, &mut self.scratch);
+            let (half, reaches) = (0.5 * self.cutoff, &self.reaches);
+            let reach = |i: usize| reaches.get(i).copied().unwrap_or(half);
+            push_brute_force(domain, positions, (reach, self.skin), &mut self.scratch);
             self.found = self.scratch.len();
             return;
         };
         self.sort_into_cells(domain, positions, &g);
         let periods = domain.periods().unwrap_or([0.0, 0.0]);
-        self.found = self.pairs_in_cells(&g, range * range, periods);
+        self.found = self.pairs_in_cells(&g, self.skin, periods);
     }
 
     /// Counting sort into cell order (row by row): folded coordinates with the index, so the
@@ -228,24 +266,26 @@ impl NeighbourList {
         self.sorted.clear();
         self.sorted.resize(positions.len(), Point::default());
         let (start, fill, sorted) = (&mut self.cell_start, &mut self.cell_fill, &mut self.sorted);
+        let (half, reaches) = (0.5 * self.cutoff, &self.reaches);
         counting_sort(&self.cell_of, g.len(), [start, fill], |slot, i| {
             let q = domain.wrap(positions[i]);
             sorted[slot] = Point {
                 x: q.x,
                 y: q.y,
+                reach: reaches.get(i).copied().unwrap_or(half),
                 index: i as u32,
             };
         });
     }
 
-    /// The candidate pairs closer than `sqrt(range2)` into `scratch`; returns how many.
+    /// The candidate pairs closer than `ρ_i + ρ_j + skin` into `scratch`; returns how many.
     ///
     /// Half stencil: the cell itself, its right neighbour and the three cells above. Cells are
     /// sorted row by row, so a cell and its right neighbour are one contiguous run, and so are
     /// the three cells above, except where a periodic edge cuts a run in two: then the far part
     /// is its own run, shifted by a period. Distances need no minimum image (the range is below
     /// half the box and there are ≥ 3 cells a side).
-    fn pairs_in_cells(&mut self, g: &CellGrid, range2: f64, [lx, ly]: [f64; 2]) -> usize {
+    fn pairs_in_cells(&mut self, g: &CellGrid, skin: f64, [lx, ly]: [f64; 2]) -> usize {
         let (nx, ny, periodic) = (g.nx, g.ny, g.periodic);
         let start = &self.cell_start;
         let at = |cx: usize, cy: usize| start[cy * nx + cx] as usize;
@@ -303,9 +343,9 @@ impl NeighbourList {
                     let p = pts[a];
                     // The first run starts with this cell: only the points after `a`.
                     let first = &pts[a + 1..runs[0].0.end];
-                    push_close(buf, &mut len, p, [0.0, 0.0], first, range2);
+                    push_close(buf, &mut len, p, [0.0, 0.0], first, skin);
                     for (r, shift) in &runs[1..] {
-                        push_close(buf, &mut len, p, *shift, &pts[r.clone()], range2);
+                        push_close(buf, &mut len, p, *shift, &pts[r.clone()], skin);
                     }
                 }
             }
@@ -349,11 +389,12 @@ fn moved_far<D: Domain + ?Sized>(domain: &D, then: &[Vec2], now: &[Vec2], limit:
     false
 }
 
-/// A point in cell order: folded coordinates and its index.
+/// A point in cell order: folded coordinates, its reach and its index.
 #[derive(Debug, Clone, Copy, Default)]
 struct Point {
     x: f64,
     y: f64,
+    reach: f64,
     index: u32,
 }
 
@@ -394,7 +435,7 @@ fn cell_len(start: &[u32], nx: usize, cx: usize, cy: usize) -> usize {
 }
 
 /// Writes `[min(i, j), max(i, j)]` at `buf[*len]` for every `q` in `others` with `q + shift`
-/// closer than `sqrt(range2)` to `p`. Branch-free: each candidate is written and `len` advanced
+/// closer than `ρ_p + ρ_q + skin` to `p`. Branch-free: each candidate is written and `len` advanced
 /// only if it is close.
 #[inline]
 fn push_close(
@@ -403,14 +444,15 @@ fn push_close(
     p: Point,
     shift: [f64; 2],
     others: &[Point],
-    range2: f64,
+    skin: f64,
 ) {
     let (x, y, i) = (p.x - shift[0], p.y - shift[1], p.index);
     let mut n = *len;
     for q in others {
         let (dx, dy) = (q.x - x, q.y - y);
         buf[n] = [i.min(q.index), i.max(q.index)];
-        n += usize::from(dx * dx + dy * dy < range2);
+        let range = p.reach + q.reach + skin;
+        n += usize::from(dx * dx + dy * dy < range * range);
     }
     *len = n;
 }
@@ -423,18 +465,20 @@ pub fn brute_force_pairs<D: Domain + ?Sized>(
     range: f64,
 ) -> Vec<[u32; 2]> {
     let mut out = Vec::new();
-    push_brute_force(domain, positions, range, &mut out);
+    push_brute_force(domain, positions, (|_| 0.5 * range, 0.0), &mut out);
     out
 }
 
+/// The pairs closer than `reach(i) + reach(j) + skin`, by the O(N²) search.
 fn push_brute_force<D: Domain + ?Sized>(
     domain: &D,
     positions: &[Vec2],
-    range: f64,
+    (reach, skin): (impl Fn(usize) -> f64, f64),
     out: &mut Vec<[u32; 2]>,
 ) {
     for (i, &ri) in positions.iter().enumerate() {
         for (j, &rj) in positions.iter().enumerate().skip(i + 1) {
+            let range = reach(i) + reach(j) + skin;
             if domain.displacement(ri, rj).norm_squared() < range * range {
                 out.push([i as u32, j as u32]);
             }

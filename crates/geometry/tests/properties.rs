@@ -124,16 +124,64 @@ proptest! {
     }
 
     #[test]
+    fn per_point_reaches_keep_exactly_the_pairs_within_their_sum(
+        unit in unit_points(300),
+        reach_fracs in prop::collection::vec(0.0..=1.0f64, 300),
+        lx in 6.0..30.0f64,
+        skin in 0.0..0.5f64,
+        periodic in any::<bool>(),
+    ) {
+        // The independent reference: every pair, its own range ρ_i + ρ_j + skin.
+        let cutoff = 2.0;
+        let pts = scale(&unit, lx, lx);
+        let reaches: Vec<f64> = reach_fracs[..pts.len()].iter().map(|f| f * 0.5 * cutoff).collect();
+        let mut list = NeighbourList::new(cutoff, skin).unwrap();
+        list.set_reaches(&reaches).unwrap();
+        let b = PeriodicBox::square(lx).unwrap();
+        let d = |i: usize, j: usize| if periodic {
+            b.displacement(pts[i], pts[j]).norm()
+        } else {
+            (pts[j] - pts[i]).norm()
+        };
+        if periodic {
+            list.update(&b, &pts).unwrap();
+        } else {
+            list.update(&OpenPlane, &pts).unwrap();
+        }
+        let mut want = Vec::new();
+        for i in 0..pts.len() {
+            for j in i + 1..pts.len() {
+                let range = reaches[i] + reaches[j] + skin;
+                if d(i, j) * d(i, j) < range * range {
+                    want.push([i as u32, j as u32]);
+                }
+            }
+        }
+        prop_assert_eq!(list.pairs().to_vec(), want);
+    }
+
+    #[test]
     fn verlet_list_keeps_every_close_pair(
         unit in unit_points(300),
         moves in prop::collection::vec((-1.0..1.0f64, -1.0..1.0f64), 300),
+        reach_fracs in prop::collection::vec(0.0..=1.0f64, 300),
         steps in 1usize..20,
+        with_reaches in any::<bool>(),
     ) {
         let l = 12.0;
         let b = PeriodicBox::square(l).unwrap();
         let mut pts = scale(&unit, l, l);
         let (cutoff, skin) = (1.5, 0.4);
         let mut list = NeighbourList::new(cutoff, skin).unwrap();
+        // Each pair interacts within ρ_i + ρ_j (uniform: the cut-off).
+        let reaches: Vec<f64> = if with_reaches {
+            reach_fracs[..pts.len()].iter().map(|f| f * 0.5 * cutoff).collect()
+        } else {
+            vec![0.5 * cutoff; pts.len()]
+        };
+        if with_reaches {
+            list.set_reaches(&reaches).unwrap();
+        }
         list.update(&b, &pts).unwrap();
         for s in 0..steps {
             for (p, m) in pts.iter_mut().zip(&moves) {
@@ -142,6 +190,10 @@ proptest! {
             list.update(&b, &pts).unwrap();
             let listed = sorted(list.pairs().to_vec());
             for pair in brute_force_pairs(&b, &pts, cutoff) {
+                let [i, j] = pair.map(|k| k as usize);
+                if b.displacement(pts[i], pts[j]).norm() >= reaches[i] + reaches[j] {
+                    continue;
+                }
                 prop_assert!(listed.binary_search(&pair).is_ok(), "pair {pair:?} missing");
             }
         }
@@ -316,6 +368,29 @@ fn range_at_half_box_is_an_error() {
     ));
     assert!(NeighbourList::new(-1.0, 0.1).is_err());
     assert!(NeighbourList::new(1.0, f64::NAN).is_err());
+}
+
+#[test]
+fn reaches_of_half_the_cutoff_are_the_uniform_list_and_bad_reaches_are_refused() {
+    let (b, pts) = triangular(12, 12, 1.0);
+    let mut uniform = NeighbourList::new(1.05, 0.3).unwrap();
+    uniform.update(&b, &pts).unwrap();
+    let mut per_point = NeighbourList::new(1.05, 0.3).unwrap();
+    per_point.set_reaches(&vec![0.525; pts.len()]).unwrap();
+    per_point.update(&b, &pts).unwrap();
+    // 144 points with 6 neighbours each at 1 (the next shell, √3, is beyond 1.35).
+    assert_eq!(uniform.pairs().len(), 144 * 3);
+    assert_eq!(per_point.pairs(), uniform.pairs());
+    // One reach per point, each in [0, cutoff/2].
+    assert!(per_point.set_reaches(&[0.6]).is_err());
+    assert!(per_point.set_reaches(&[f64::NAN]).is_err());
+    assert!(per_point.set_reaches(&[-0.1]).is_err());
+    per_point.set_reaches(&[0.5; 3]).unwrap();
+    assert!(per_point.update(&b, &pts).is_err());
+    // Back to the uniform range.
+    per_point.set_reaches(&[]).unwrap();
+    per_point.update(&b, &pts).unwrap();
+    assert_eq!(per_point.pairs(), uniform.pairs());
 }
 
 #[test]

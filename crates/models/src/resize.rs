@@ -72,8 +72,7 @@ impl<D: Domain + Sync> Resizable for SoftDisks<D> {
             self.list = self.fresh_list()?;
             self.list_epoch += 1;
         }
-        self.list.invalidate();
-        Ok(())
+        self.sync_reaches()
     }
 
     fn remove_cell(&mut self, i: usize) -> Result<(), Error> {
@@ -87,8 +86,7 @@ impl<D: Domain + Sync> Resizable for SoftDisks<D> {
         }
         self.radii.remove(i);
         self.forget_phase();
-        self.list.invalidate();
-        Ok(())
+        self.sync_reaches()
     }
 
     fn set_radii(&mut self, radii: Vec<f64>) -> Result<(), Error> {

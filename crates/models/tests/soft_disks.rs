@@ -280,6 +280,43 @@ fn serial_forces_equal_the_plain_pair_loop_bit_for_bit() {
     assert_eq!(e.to_bits(), e_want.to_bits());
 }
 
+/// The list holds only the pairs that can touch before its next rebuild: those closer than
+/// `σ_i + σ_j + skin` (skin `0.3·mean σ`), counted against the O(N²) search, not all those within
+/// `2 max σ + skin`.
+#[test]
+fn the_list_leaves_out_pairs_that_cannot_touch() {
+    use rand::{RngExt, SeedableRng};
+    use swirl_geometry::Domain;
+    let n = 1500;
+    let l = (n as f64 * std::f64::consts::PI / 0.9).sqrt();
+    let b = PeriodicBox::square(l).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+    let pos: Vec<Vec2> = (0..n)
+        .map(|_| Vec2::new(rng.random::<f64>() * l, rng.random::<f64>() * l))
+        .collect();
+    // Radii in [0.5, 1.5]: polydisperse, so 2 max σ + skin (3.3) is far above a typical
+    // σ_i + σ_j + skin (2.3; random positions: about (2.3/3.3)² ≈ 0.5 of the pairs).
+    let radii: Vec<f64> = (0..n).map(|_| 0.5 + rng.random::<f64>()).collect();
+    let skin = swirl_models::SKIN_FRACTION * radii.iter().sum::<f64>() / n as f64;
+    let max = radii.iter().cloned().fold(0.0, f64::max);
+    let (mut within_reach, mut within_cutoff) = (0, 0);
+    for i in 0..n {
+        for j in i + 1..n {
+            let r = b.displacement(pos[i], pos[j]).norm();
+            within_reach += usize::from(r < radii[i] + radii[j] + skin);
+            within_cutoff += usize::from(r < 2.0 * max + skin);
+        }
+    }
+    let mut disks = SoftDisks::new(b, radii, 1.0).unwrap();
+    let mut f = vec![Vec2::zeros(); n];
+    disks.forces(&pos, &mut f).unwrap();
+    assert_eq!(disks.list_len(), within_reach);
+    assert!(
+        5 * within_reach < 3 * within_cutoff,
+        "{within_reach} of {within_cutoff}"
+    );
+}
+
 /// The forces depend on the positions alone, not on when the neighbour list was last built: a
 /// list kept from earlier positions and a fresh one give the same bits (what makes a restarted
 /// run, whose list is fresh, repeat the uninterrupted one), on the serial and the parallel path.

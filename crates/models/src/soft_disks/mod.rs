@@ -140,7 +140,8 @@ impl<D: Domain> SoftDisks<D> {
         }
         let max = radii.iter().cloned().fold(0.0, f64::max);
         let mean = radii.iter().sum::<f64>() / radii.len() as f64;
-        let list = NeighbourList::new(2.0 * max, SKIN_FRACTION * mean)?;
+        let mut list = NeighbourList::new(2.0 * max, SKIN_FRACTION * mean)?;
+        list.set_reaches(&radii)?;
         Ok(Self {
             domain,
             radii,
@@ -179,14 +180,30 @@ impl<D: Domain> SoftDisks<D> {
     }
 
     /// A neighbour list for the current radii: range `2 max σ` times the law's reach, skin
-    /// `0.3·mean σ`.
+    /// `0.3·mean σ`, each disk reaching `σ_i` times the law's reach ([`Self::sync_reaches`]).
     pub(crate) fn fresh_list(&self) -> Result<NeighbourList, Error> {
         let max = self.radii.iter().cloned().fold(0.0, f64::max);
         let mean = self.radii.iter().sum::<f64>() / self.radii.len() as f64;
-        Ok(NeighbourList::new(
-            2.0 * max * self.law.range_factor(),
-            SKIN_FRACTION * mean,
-        )?)
+        let mut list =
+            NeighbourList::new(2.0 * max * self.law.range_factor(), SKIN_FRACTION * mean)?;
+        list.set_reaches(&self.reaches())?;
+        Ok(list)
+    }
+
+    /// Each disk's reach `ρ_i = σ_i` times the law's reach: a pair can interact only closer than
+    /// `ρ_i + ρ_j`, so the list keeps only the pairs within `ρ_i + ρ_j + skin` (with 30 %
+    /// polydispersity about 0.6 of those within `2 max σ + skin`). Pairs left out would add
+    /// exact zeros: the forces' bits are those of the uniform range.
+    fn reaches(&self) -> Vec<f64> {
+        let f = self.law.range_factor();
+        self.radii.iter().map(|s| s * f).collect()
+    }
+
+    /// Gives the list the current radii's reaches (after cells were added or removed); the
+    /// list is rebuilt at its next update.
+    pub(crate) fn sync_reaches(&mut self) -> Result<(), Error> {
+        let reaches = self.reaches();
+        Ok(self.list.set_reaches(&reaches)?)
     }
 
     /// The stiffness of pair `(i, j)`: `k`, or `k α_ij` while a cell is phasing in, with
@@ -228,6 +245,12 @@ impl<D: Domain> SoftDisks<D> {
     /// How many times the neighbour list has been built.
     pub fn list_builds(&self) -> u64 {
         self.list.builds()
+    }
+
+    /// How many pairs the neighbour list holds (those within `ρ_i + ρ_j + skin` at its last
+    /// build), each visited by every force evaluation.
+    pub fn list_len(&self) -> usize {
+        self.list.pairs().len()
     }
 
     /// Packing fraction `φ = Σ π σ_i² / (Lx Ly)` (overlaps counted twice); `None` in the open plane.
