@@ -51,6 +51,7 @@ fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<time::MeanSquareDisplacement>()?;
     m.add_class::<time::SelfIntermediateScattering>()?;
     m.add_class::<modes::SoftDisks>()?;
+    m.add_class::<modes::Spv>()?;
     m.add_function(wrap_pyfunction!(scene::run_scene_file, m)?)?;
     m.add_function(wrap_pyfunction!(scene::run_scene_json, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_gsd, m)?)?;

@@ -1,5 +1,6 @@
-//! `swirl.modes`: the normal modes of a soft-disk packing at its minimum (physics §3–§5): the
-//! mode-predicted `G(q)` and `⟨|v|²⟩` of the active dynamics, and the moduli by every route.
+//! `swirl.modes`: the normal modes of a soft-disk packing or a periodic SPV sheet at its
+//! minimum (physics §3–§5): the mode-predicted `G(q)` and `⟨|v|²⟩` of the active dynamics, and
+//! the moduli by every route.
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -7,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use swirl_dynamics::{Minimiser, minimise};
 use swirl_geometry::{PeriodicBox, QLattice, Vec2};
-use swirl_models::{BlockHessian, Potential, SoftDisks as Disks};
+use swirl_models::{BlockHessian, Potential, SoftDisks as Disks, Spv as SpvModel, SpvCells};
 use swirl_modes::{
     Chain, Drive, ModePredictor, Moduli, Solver, check_minimum, moduli, moduli_from_strain,
     moduli_per_component, moduli_through_origin,
@@ -22,17 +23,126 @@ type Shells<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 /// FIRE iterations allowed to relax a packing.
 const MAX_ITERATIONS: u64 = 2_000_000;
 
+/// A configuration at its minimum: the box, the positions and the Hessian there, shared by
+/// [`SoftDisks`] and [`Spv`].
+struct Minimum {
+    domain: PeriodicBox,
+    positions: Vec<Vec2>,
+    hessian: BlockHessian,
+}
+
+impl Minimum {
+    /// Relaxes `potential` from `positions` by FIRE to `max |F| ≤ tolerance` (unless `!relax`),
+    /// checks the minimum and takes the Hessian there, with the GIL released.
+    fn of(
+        py: Python<'_>,
+        domain: PeriodicBox,
+        (potential, mut r): (&mut (dyn Potential + Send), Vec<Vec2>),
+        (relax, tolerance): (bool, f64),
+    ) -> PyResult<Self> {
+        let hessian = py.allow_threads(|| -> Result<BlockHessian, String> {
+            if relax {
+                minimise(
+                    potential,
+                    &mut r,
+                    Minimiser::Fire,
+                    tolerance,
+                    MAX_ITERATIONS,
+                )
+                .map_err(|e| format!("relaxing the configuration: {e}"))?;
+            }
+            check_minimum(potential, &r, 1e-6 + 10.0 * tolerance).map_err(|e| e.to_string())?;
+            potential.hessian(&r).map_err(|e| e.to_string())
+        });
+        Ok(Self {
+            domain,
+            positions: r,
+            hessian: hessian.map_err(PyValueError::new_err)?,
+        })
+    }
+
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat: Vec<f64> = self.positions.iter().flat_map(|p| [p.x, p.y]).collect();
+        PyArray1::from_vec(py, flat).reshape([self.positions.len(), 2])
+    }
+
+    fn hessian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = 2 * self.positions.len();
+        PyArray1::from_vec(py, self.hessian.to_dense()).reshape([m, m])
+    }
+
+    fn structure<'py>(
+        &self,
+        py: Python<'py>,
+        (q_max, p): (f64, ModePredictor),
+    ) -> PyResult<Shells<'py>> {
+        let lattice = QLattice::new(&self.domain, q_max).map_err(value_error)?;
+        let g = py
+            .allow_threads(|| p.structure(&self.hessian, &lattice, &self.domain, &self.positions))
+            .map_err(value_error)?;
+        let q: Vec<f64> = lattice.shells().iter().map(|s| s.q).collect();
+        Ok((
+            q.into_pyarray(py),
+            lattice.radial_average(&g).into_pyarray(py),
+        ))
+    }
+
+    fn mean_square_velocity(&self, py: Python<'_>, p: ModePredictor) -> PyResult<f64> {
+        py.allow_threads(|| p.mean_square_velocity(&self.hessian))
+            .map_err(value_error)
+    }
+
+    /// The five routes' moduli; `make` builds the potential in a strained box (strain route).
+    fn moduli<'py>(
+        &self,
+        py: Python<'py>,
+        (q_fit, origin_shells): (f64, Option<usize>),
+        make: &(dyn Fn(PeriodicBox) -> Result<Box<dyn Potential>, swirl_models::Error> + Sync),
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (h, b, r) = (&self.hessian, &self.domain, &self.positions[..]);
+        let shells = match origin_shells {
+            Some(n) => n,
+            None => QLattice::new(b, q_fit).map_err(value_error)?.shells().len(),
+        };
+        let routes = py.allow_threads(|| -> Result<_, swirl_modes::Error> {
+            let mut make =
+                |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_modes::Error> { Ok(make(b)?) };
+            let strain = moduli_from_strain(&mut make, b, r, h)?;
+            Ok([
+                ("dq", moduli(h, b, r, q_fit)?),
+                ("origin", moduli_through_origin(h, b, r, shells)?),
+                ("per_component", moduli_per_component(h, b, r, q_fit)?),
+                ("strain", strain.moduli),
+                ("strain_affine", strain.affine),
+            ])
+        });
+        let d = PyDict::new(py);
+        for (name, m) in routes.map_err(value_error)? {
+            d.set_item(name, moduli_dict(py, &m)?)?;
+        }
+        Ok(d)
+    }
+}
+
 /// A packing of harmonic soft disks `V = Σ_{i<j} (k/2)(σ_i + σ_j − r_ij)²` (overlaps only) of
 /// radii `σ_i` (length) and stiffness `k` (force/length) in the periodic `box` `(Lx, Ly)`,
 /// relaxed by FIRE to `max |F| ≤ tolerance` (force) unless `relax=False`, and checked to be a
 /// minimum (no negative mode beyond the two translations).
 #[pyclass(module = "swirl._swirl")]
 pub(crate) struct SoftDisks {
-    domain: PeriodicBox,
     radii: Vec<f64>,
     stiffness: f64,
-    positions: Vec<Vec2>,
-    hessian: BlockHessian,
+    minimum: Minimum,
+}
+
+/// A periodic sheet of self-propelled Voronoi cells, `V = Σ_i (K/2)(A_i − A0_i)² +
+/// (Γ/2)(P_i − P0_i)²` with `P0_i = p0 √A0_i` (areas length², perimeters length, `K`
+/// energy/length⁴, `Γ` energy/length²), in the periodic `box` `(Lx, Ly)`, relaxed and checked
+/// as [`SoftDisks`].
+#[pyclass(module = "swirl._swirl")]
+pub(crate) struct Spv {
+    cells: SpvCells,
+    minimum: Minimum,
 }
 
 /// `(friction ζ, speed v0, persistence time τ)` as swirl's drive.
@@ -89,47 +199,27 @@ impl SoftDisks {
         tolerance: f64,
     ) -> PyResult<Self> {
         let domain = periodic(r#box)?;
-        let mut r = vectors("positions", &positions)?;
+        let r = vectors("positions", &positions)?;
         let radii = radii.as_array().to_vec();
         let mut disks = Disks::new(domain, radii.clone(), stiffness).map_err(value_error)?;
-        let hessian = positions
-            .py()
-            .allow_threads(|| -> Result<BlockHessian, String> {
-                if relax {
-                    minimise(
-                        &mut disks,
-                        &mut r,
-                        Minimiser::Fire,
-                        tolerance,
-                        MAX_ITERATIONS,
-                    )
-                    .map_err(|e| format!("relaxing the packing: {e}"))?;
-                }
-                check_minimum(&mut disks, &r, 1e-6 + 10.0 * tolerance)
-                    .map_err(|e| e.to_string())?;
-                disks.hessian(&r).map_err(|e| e.to_string())
-            });
+        let minimum = Minimum::of(positions.py(), domain, (&mut disks, r), (relax, tolerance))?;
         Ok(Self {
-            domain,
             radii,
             stiffness,
-            positions: r,
-            hessian: hessian.map_err(PyValueError::new_err)?,
+            minimum,
         })
     }
 
     /// The positions at the minimum, `(N, 2)` (length).
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self.positions.iter().flat_map(|p| [p.x, p.y]).collect();
-        PyArray1::from_vec(py, flat).reshape([self.positions.len(), 2])
+        self.minimum.positions(py)
     }
 
     /// The Hessian `∂²V/∂r_i∂r_j` at the minimum as a dense `(2N, 2N)` array (force/length),
     /// coordinates ordered `(x_0, y_0, x_1, y_1, …)`.
     fn hessian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let m = 2 * self.positions.len();
-        PyArray1::from_vec(py, self.hessian.to_dense()).reshape([m, m])
+        self.minimum.hessian(py)
     }
 
     /// The mode-predicted `G(q)` (length²/time²) of the active dynamics with `drive = (ζ, v0,
@@ -148,15 +238,7 @@ impl SoftDisks {
         solver: &str,
     ) -> PyResult<Shells<'py>> {
         let p = predictor(drive, (chain, dt), solver)?;
-        let lattice = QLattice::new(&self.domain, q_max).map_err(value_error)?;
-        let g = py
-            .allow_threads(|| p.structure(&self.hessian, &lattice, &self.domain, &self.positions))
-            .map_err(value_error)?;
-        let q: Vec<f64> = lattice.shells().iter().map(|s| s.q).collect();
-        Ok((
-            q.into_pyarray(py),
-            lattice.radial_average(&g).into_pyarray(py),
-        ))
+        self.minimum.structure(py, (q_max, p))
     }
 
     /// The mode-predicted `⟨|v|²⟩ = N⁻¹ Σ_ν w(λ_ν)` (length²/time²) of the active dynamics with
@@ -172,8 +254,7 @@ impl SoftDisks {
         solver: &str,
     ) -> PyResult<f64> {
         let p = predictor(drive, (chain, dt), solver)?;
-        py.allow_threads(|| p.mean_square_velocity(&self.hessian))
-            .map_err(value_error)
+        self.minimum.mean_square_velocity(py, p)
     }
 
     /// The moduli `B`, `μ` (force/length per cell) by every route (physics §5, §7):
@@ -189,30 +270,153 @@ impl SoftDisks {
         q_fit: f64,
         origin_shells: Option<usize>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (h, b, r) = (&self.hessian, &self.domain, &self.positions[..]);
-        let shells = match origin_shells {
-            Some(n) => n,
-            None => QLattice::new(b, q_fit).map_err(value_error)?.shells().len(),
-        };
         let (radii, k) = (&self.radii, self.stiffness);
-        let routes = py.allow_threads(|| -> Result<_, swirl_modes::Error> {
-            let mut make = |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_modes::Error> {
-                Ok(Box::new(Disks::new(b, radii.clone(), k)?))
-            };
-            let strain = moduli_from_strain(&mut make, b, r, h)?;
-            Ok([
-                ("dq", moduli(h, b, r, q_fit)?),
-                ("origin", moduli_through_origin(h, b, r, shells)?),
-                ("per_component", moduli_per_component(h, b, r, q_fit)?),
-                ("strain", strain.moduli),
-                ("strain_affine", strain.affine),
-            ])
-        });
-        let d = PyDict::new(py);
-        for (name, m) in routes.map_err(value_error)? {
-            d.set_item(name, moduli_dict(py, &m)?)?;
+        let make = |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_models::Error> {
+            Ok(Box::new(Disks::new(b, radii.clone(), k)?))
+        };
+        self.minimum.moduli(py, (q_fit, origin_shells), &make)
+    }
+}
+
+#[pymethods]
+impl Spv {
+    #[new]
+    #[pyo3(signature = (r#box, positions, target_areas, shape_index = 3.6, area_stiffness = 1.0,
+                        perimeter_stiffness = 1.0, relax = true, tolerance = 1e-12))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments, each with its default.
+    fn new(
+        r#box: (f64, f64),
+        positions: PyReadonlyArray2<'_, f64>,
+        target_areas: PyReadonlyArray1<'_, f64>,
+        shape_index: f64,
+        area_stiffness: f64,
+        perimeter_stiffness: f64,
+        relax: bool,
+        tolerance: f64,
+    ) -> PyResult<Self> {
+        let domain = periodic(r#box)?;
+        let r = vectors("positions", &positions)?;
+        let cells = SpvCells::new(
+            target_areas.as_array().to_vec(),
+            shape_index,
+            area_stiffness,
+            perimeter_stiffness,
+        )
+        .map_err(value_error)?;
+        let mut spv = SpvModel::periodic(domain, cells.clone()).map_err(value_error)?;
+        let minimum = Minimum::of(positions.py(), domain, (&mut spv, r), (relax, tolerance))?;
+        Ok(Self { cells, minimum })
+    }
+
+    /// The positions of the cell centres at the minimum, `(N, 2)` (length).
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.minimum.positions(py)
+    }
+
+    /// The energy `V` (energy) at `positions` `(N, 2)` (default: the minimum).
+    #[pyo3(signature = (positions = None))]
+    fn energy(&self, positions: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<f64> {
+        let r = self.at(positions)?;
+        self.model()?.energy(&r).map_err(value_error)
+    }
+
+    /// The forces `F_i = −∂V/∂r_i` `(N, 2)` (force) at `positions` (default: the minimum).
+    #[pyo3(signature = (positions = None))]
+    fn forces<'py>(
+        &self,
+        py: Python<'py>,
+        positions: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let r = self.at(positions)?;
+        let mut f = vec![Vec2::zeros(); r.len()];
+        self.model()?.forces(&r, &mut f).map_err(value_error)?;
+        let flat: Vec<f64> = f.iter().flat_map(|v| [v.x, v.y]).collect();
+        PyArray1::from_vec(py, flat).reshape([r.len(), 2])
+    }
+
+    /// Each cell's Voronoi area `A_i` (length²) and perimeter `P_i` (length) at the minimum,
+    /// `(N, 2)`.
+    fn areas_perimeters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ap = self
+            .model()?
+            .areas_perimeters(&self.minimum.positions)
+            .map_err(value_error)?;
+        let n = ap.len();
+        PyArray1::from_vec(py, ap.into_iter().flatten().collect()).reshape([n, 2])
+    }
+
+    /// The Hessian at the minimum, dense `(2N, 2N)` (energy/length²), as for `SoftDisks`.
+    fn hessian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.minimum.hessian(py)
+    }
+
+    /// The mode-predicted `G(q)`, as for `SoftDisks.structure`.
+    #[pyo3(signature = (q_max, drive, chain = "continuous", dt = None, solver = "auto"))]
+    fn structure<'py>(
+        &self,
+        py: Python<'py>,
+        q_max: f64,
+        drive: (f64, f64, f64),
+        chain: &str,
+        dt: Option<f64>,
+        solver: &str,
+    ) -> PyResult<Shells<'py>> {
+        let p = predictor(drive, (chain, dt), solver)?;
+        self.minimum.structure(py, (q_max, p))
+    }
+
+    /// The mode-predicted `⟨|v|²⟩`, as for `SoftDisks.mean_square_velocity`.
+    #[pyo3(signature = (drive, chain = "continuous", dt = None, solver = "auto"))]
+    fn mean_square_velocity(
+        &self,
+        py: Python<'_>,
+        drive: (f64, f64, f64),
+        chain: &str,
+        dt: Option<f64>,
+        solver: &str,
+    ) -> PyResult<f64> {
+        let p = predictor(drive, (chain, dt), solver)?;
+        self.minimum.mean_square_velocity(py, p)
+    }
+
+    /// The moduli `B`, `μ` (energy/length² per cell) by every route, as for `SoftDisks.moduli`
+    /// (the strain route strains the box and relaxes the sheet in it).
+    #[pyo3(signature = (q_fit = 1.5, origin_shells = None))]
+    fn moduli<'py>(
+        &self,
+        py: Python<'py>,
+        q_fit: f64,
+        origin_shells: Option<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let cells = &self.cells;
+        let make = |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_models::Error> {
+            Ok(Box::new(SpvModel::periodic(b, cells.clone())?))
+        };
+        self.minimum.moduli(py, (q_fit, origin_shells), &make)
+    }
+}
+
+impl Spv {
+    /// The model in the minimum's box.
+    fn model(&self) -> PyResult<SpvModel> {
+        SpvModel::periodic(self.minimum.domain, self.cells.clone()).map_err(value_error)
+    }
+
+    /// `positions` as vectors (one per cell), or the minimum's.
+    fn at(&self, positions: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<Vec<Vec2>> {
+        let Some(p) = positions else {
+            return Ok(self.minimum.positions.clone());
+        };
+        let r = vectors("positions", &p)?;
+        if r.len() != self.minimum.positions.len() {
+            return Err(PyValueError::new_err(format!(
+                "positions: {} rows for {} cells",
+                r.len(),
+                self.minimum.positions.len()
+            )));
         }
-        Ok(d)
+        Ok(r)
     }
 }
 
