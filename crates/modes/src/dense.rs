@@ -127,25 +127,14 @@ impl DenseModes {
         self.weighted(lattice, domain, positions, |l| velocity_variance(drive, l))
     }
 
-    /// The same prediction for a time-stepping chain with step `dt` instead of the
-    /// continuous-time dynamics, so that a simulation can be compared with no time-step bias:
-    /// per mode the chain's stationary variance of the measured velocity (see
-    /// [`crate::Chain`]; for Euler–Maruyama, with `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`,
+    /// The chain's per-mode velocity variance, after checking that `dt` is below the stability
+    /// bound of every mode: with it, [`DenseModes::weighted`] gives the prediction for a
+    /// time-stepping chain with step `dt` instead of the continuous-time dynamics, so that a
+    /// simulation can be compared with no time-step bias: per mode the chain's stationary
+    /// variance of the measured velocity (see [`crate::Chain`]; for Euler–Maruyama, with
+    /// `h = λ dt/ζ`, `s = 1 − h`, `ρ = e^{−dt/τ}`,
     /// `⟨u²⟩ = (v0²/2) [1 + h²(1 + sρ)/((1 − s²)(1 − sρ)) − 2hρ/(1 − sρ)]`), which tends to
     /// `v0²/(2(1 + λτ/ζ))` as `dt → 0`. Needs `0 < h < 2` for every mode.
-    pub(crate) fn structure_chain(
-        &self,
-        (lattice, domain, positions): (&QLattice, &PeriodicBox, &[Vec2]),
-        drive: &Drive,
-        scheme: Scheme,
-        dt: f64,
-    ) -> Result<Vec<f64>, Error> {
-        let w = self.chain_weight(drive, scheme, dt)?;
-        self.weighted(lattice, domain, positions, |l| w.of(l))
-    }
-
-    /// The chain's per-mode velocity variance, after checking that `dt` is below the stability
-    /// bound of every mode.
     pub(crate) fn chain_weight(
         &self,
         drive: &Drive,

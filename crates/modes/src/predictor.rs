@@ -216,10 +216,12 @@ impl ModePredictor {
         let structure = match self.chain {
             Chain::Continuous => modes.structure(lattice, domain, positions, d)?,
             Chain::EulerMaruyama { dt } => {
-                modes.structure_chain((lattice, domain, positions), d, Scheme::Euler, dt)?
+                let w = modes.chain_weight(d, Scheme::Euler, dt)?;
+                modes.weighted(lattice, domain, positions, |l| w.of(l))?
             }
             Chain::Heun { dt } => {
-                modes.structure_chain((lattice, domain, positions), d, Scheme::Heun, dt)?
+                let w = modes.chain_weight(d, Scheme::Heun, dt)?;
+                modes.weighted(lattice, domain, positions, |l| w.of(l))?
             }
         };
         Ok(ModeStructure {

@@ -76,7 +76,7 @@ pub(crate) fn sparse_structure(
 }
 
 /// The same prediction for the Euler–Maruyama chain with step `dt` that a simulation actually
-/// runs (the sparse counterpart of the dense Euler chain, `DenseModes::structure_chain`). Its per-mode weight,
+/// runs (the sparse counterpart of the dense Euler chain, `DenseModes::chain_weight`). Its per-mode weight,
 /// with `h = λ dt/ζ`, `ρ = e^{−dt/τ}`, splits into partial fractions,
 /// `1 + h(1 + (1−h)ρ)/((2 − h)(1 − ρ + hρ)) − 2hρ/(1 − ρ + hρ)
 ///   = c/(2 − h) + (2ρ/(1+ρ))/(1 + hρ/(1 − ρ))`, `c = 2(1 − ρ)/(1 + ρ)`,
