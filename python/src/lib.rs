@@ -50,6 +50,7 @@ fn _swirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<time::VelocityAutocorrelation>()?;
     m.add_class::<time::MeanSquareDisplacement>()?;
     m.add_class::<time::SelfIntermediateScattering>()?;
+    m.add_class::<modes::Minimum>()?;
     m.add_class::<modes::SoftDisks>()?;
     m.add_class::<modes::Spv>()?;
     m.add_function(wrap_pyfunction!(scene::run_scene_file, m)?)?;

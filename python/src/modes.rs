@@ -23,24 +23,45 @@ type Shells<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 /// FIRE iterations allowed to relax a packing.
 const MAX_ITERATIONS: u64 = 2_000_000;
 
-/// A configuration at its minimum: the box, the positions and the Hessian there, shared by
-/// [`SoftDisks`] and [`Spv`].
-struct Minimum {
+/// The potential a [`Minimum`] was relaxed in, to build again in a strained box.
+enum Model {
+    Disks { radii: Vec<f64>, stiffness: f64 },
+    Spv(SpvCells),
+}
+
+impl Model {
+    fn make(&self, b: PeriodicBox) -> Result<Box<dyn Potential + Send>, swirl_models::Error> {
+        Ok(match self {
+            Model::Disks { radii, stiffness } => {
+                Box::new(Disks::new(b, radii.clone(), *stiffness)?)
+            }
+            Model::Spv(cells) => Box::new(SpvModel::periodic(b, cells.clone())?),
+        })
+    }
+}
+
+/// A configuration at its minimum in a periodic box: the positions, the Hessian there and the
+/// model; the base of [`SoftDisks`] and [`Spv`], which give everything the modes give.
+#[pyclass(module = "swirl._swirl", subclass)]
+pub(crate) struct Minimum {
     domain: PeriodicBox,
     positions: Vec<Vec2>,
     hessian: BlockHessian,
+    model: Model,
 }
 
 impl Minimum {
-    /// Relaxes `potential` from `positions` by FIRE to `max |F| ≤ tolerance` (unless `!relax`),
+    /// Relaxes the model from `positions` by FIRE to `max |F| ≤ tolerance` (unless `!relax`),
     /// checks the minimum and takes the Hessian there, with the GIL released.
     fn of(
         py: Python<'_>,
-        domain: PeriodicBox,
-        (potential, mut r): (&mut (dyn Potential + Send), Vec<Vec2>),
+        (domain, model): (PeriodicBox, Model),
+        mut r: Vec<Vec2>,
         (relax, tolerance): (bool, f64),
     ) -> PyResult<Self> {
+        let mut potential = model.make(domain).map_err(value_error)?;
         let hessian = py.allow_threads(|| -> Result<BlockHessian, String> {
+            let potential = &mut *potential;
             if relax {
                 minimise(
                     potential,
@@ -58,24 +79,43 @@ impl Minimum {
             domain,
             positions: r,
             hessian: hessian.map_err(PyValueError::new_err)?,
+            model,
         })
     }
+}
 
+#[pymethods]
+impl Minimum {
+    /// The positions at the minimum, `(N, 2)` (length).
+    #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat: Vec<f64> = self.positions.iter().flat_map(|p| [p.x, p.y]).collect();
         PyArray1::from_vec(py, flat).reshape([self.positions.len(), 2])
     }
 
+    /// The Hessian `∂²V/∂r_i∂r_j` at the minimum as a dense `(2N, 2N)` array (force/length),
+    /// coordinates ordered `(x_0, y_0, x_1, y_1, …)`.
     fn hessian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = 2 * self.positions.len();
         PyArray1::from_vec(py, self.hessian.to_dense()).reshape([m, m])
     }
 
+    /// The mode-predicted `G(q)` (length²/time²) of the active dynamics with `drive = (ζ, v0,
+    /// τ)`, per lattice vector `G = (v0²/2N) Σ_ν |e_ν(q)|² w(λ_ν)` shell-averaged over
+    /// `0 < |q| ≤ q_max`: `(mean |q| per shell, G)`. `chain`: `"continuous"` time, or the
+    /// `"euler"` / `"heun"` chain a run with step `dt` integrates; `solver`: `"sparse"`
+    /// (Cholesky, no eigendecomposition), `"dense"` or `"auto"`.
+    #[pyo3(signature = (q_max, drive, chain = "continuous", dt = None, solver = "auto"))]
     fn structure<'py>(
         &self,
         py: Python<'py>,
-        (q_max, p): (f64, ModePredictor),
+        q_max: f64,
+        drive: (f64, f64, f64),
+        chain: &str,
+        dt: Option<f64>,
+        solver: &str,
     ) -> PyResult<Shells<'py>> {
+        let p = predictor(drive, (chain, dt), solver)?;
         let lattice = QLattice::new(&self.domain, q_max).map_err(value_error)?;
         let g = py
             .allow_threads(|| p.structure(&self.hessian, &lattice, &self.domain, &self.positions))
@@ -87,26 +127,47 @@ impl Minimum {
         ))
     }
 
-    fn mean_square_velocity(&self, py: Python<'_>, p: ModePredictor) -> PyResult<f64> {
+    /// The mode-predicted `⟨|v|²⟩ = N⁻¹ Σ_ν w(λ_ν)` (length²/time²) of the active dynamics with
+    /// `drive = (ζ, v0, τ)`, by the chain and solver as for `structure` (the sparse path's exact
+    /// trace).
+    #[pyo3(signature = (drive, chain = "continuous", dt = None, solver = "auto"))]
+    fn mean_square_velocity(
+        &self,
+        py: Python<'_>,
+        drive: (f64, f64, f64),
+        chain: &str,
+        dt: Option<f64>,
+        solver: &str,
+    ) -> PyResult<f64> {
+        let p = predictor(drive, (chain, dt), solver)?;
         py.allow_threads(|| p.mean_square_velocity(&self.hessian))
             .map_err(value_error)
     }
 
-    /// The five routes' moduli; `make` builds the potential in a strained box (strain route).
+    /// The moduli `B`, `μ` (force/length per cell) by every route (physics §5, §7):
+    /// `"dq"` the intercept of `λ/q²` against `q²` of the dynamical matrix `D(q)` over
+    /// `|q| ≤ q_fit` (1/length), `"origin"` `D(q)` through the origin over `origin_shells`
+    /// shells (default: those with `|q| ≤ q_fit`; the paper took 15 in its box of side 100),
+    /// `"per_component"` `D(q)` with per-component phases, `"strain"` the relaxed strain route
+    /// (the model relaxed again in the strained box) and `"strain_affine"` its affine part.
+    /// Each a dict `{B, B_se, mu, mu_se, shells}`.
+    #[pyo3(signature = (q_fit = 1.5, origin_shells = None))]
     fn moduli<'py>(
         &self,
         py: Python<'py>,
-        (q_fit, origin_shells): (f64, Option<usize>),
-        make: &(dyn Fn(PeriodicBox) -> Result<Box<dyn Potential>, swirl_models::Error> + Sync),
+        q_fit: f64,
+        origin_shells: Option<usize>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (h, b, r) = (&self.hessian, &self.domain, &self.positions[..]);
         let shells = match origin_shells {
             Some(n) => n,
             None => QLattice::new(b, q_fit).map_err(value_error)?.shells().len(),
         };
+        let model = &self.model;
         let routes = py.allow_threads(|| -> Result<_, swirl_modes::Error> {
-            let mut make =
-                |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_modes::Error> { Ok(make(b)?) };
+            let mut make = |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_modes::Error> {
+                Ok(model.make(b)? as Box<dyn Potential>)
+            };
             let strain = moduli_from_strain(&mut make, b, r, h)?;
             Ok([
                 ("dq", moduli(h, b, r, q_fit)?),
@@ -128,21 +189,125 @@ impl Minimum {
 /// radii `σ_i` (length) and stiffness `k` (force/length) in the periodic `box` `(Lx, Ly)`,
 /// relaxed by FIRE to `max |F| ≤ tolerance` (force) unless `relax=False`, and checked to be a
 /// minimum (no negative mode beyond the two translations).
-#[pyclass(module = "swirl._swirl")]
-pub(crate) struct SoftDisks {
-    radii: Vec<f64>,
-    stiffness: f64,
-    minimum: Minimum,
+#[pyclass(module = "swirl._swirl", extends = Minimum)]
+pub(crate) struct SoftDisks;
+
+#[pymethods]
+impl SoftDisks {
+    #[new]
+    #[pyo3(signature = (r#box, positions, radii, stiffness = 1.0, relax = true, tolerance = 1e-12))]
+    fn new(
+        r#box: (f64, f64),
+        positions: PyReadonlyArray2<'_, f64>,
+        radii: PyReadonlyArray1<'_, f64>,
+        stiffness: f64,
+        relax: bool,
+        tolerance: f64,
+    ) -> PyResult<(Self, Minimum)> {
+        let domain = periodic(r#box)?;
+        let r = vectors("positions", &positions)?;
+        let radii = radii.as_array().to_vec();
+        let model = Model::Disks { radii, stiffness };
+        let minimum = Minimum::of(positions.py(), (domain, model), r, (relax, tolerance))?;
+        Ok((Self, minimum))
+    }
 }
 
 /// A periodic sheet of self-propelled Voronoi cells, `V = Σ_i (K/2)(A_i − A0_i)² +
 /// (Γ/2)(P_i − P0_i)²` with `P0_i = p0 √A0_i` (areas length², perimeters length, `K`
 /// energy/length⁴, `Γ` energy/length²), in the periodic `box` `(Lx, Ly)`, relaxed and checked
 /// as [`SoftDisks`].
-#[pyclass(module = "swirl._swirl")]
-pub(crate) struct Spv {
-    cells: SpvCells,
-    minimum: Minimum,
+#[pyclass(module = "swirl._swirl", extends = Minimum)]
+pub(crate) struct Spv;
+
+#[pymethods]
+impl Spv {
+    #[new]
+    #[pyo3(signature = (r#box, positions, target_areas, shape_index = 3.6, area_stiffness = 1.0,
+                        perimeter_stiffness = 1.0, relax = true, tolerance = 1e-12))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments, each with its default.
+    fn new(
+        r#box: (f64, f64),
+        positions: PyReadonlyArray2<'_, f64>,
+        target_areas: PyReadonlyArray1<'_, f64>,
+        shape_index: f64,
+        area_stiffness: f64,
+        perimeter_stiffness: f64,
+        relax: bool,
+        tolerance: f64,
+    ) -> PyResult<(Self, Minimum)> {
+        let domain = periodic(r#box)?;
+        let r = vectors("positions", &positions)?;
+        let cells = SpvCells::new(
+            target_areas.as_array().to_vec(),
+            shape_index,
+            area_stiffness,
+            perimeter_stiffness,
+        )
+        .map_err(value_error)?;
+        let minimum = Minimum::of(
+            positions.py(),
+            (domain, Model::Spv(cells)),
+            r,
+            (relax, tolerance),
+        )?;
+        Ok((Self, minimum))
+    }
+
+    /// The energy `V` (energy) at `positions` `(N, 2)` (default: the minimum).
+    #[pyo3(signature = (positions = None))]
+    fn energy(slf: PyRef<'_, Self>, positions: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<f64> {
+        let (mut spv, r) = model_at(slf.as_super(), positions)?;
+        spv.energy(&r).map_err(value_error)
+    }
+
+    /// The forces `F_i = −∂V/∂r_i` `(N, 2)` (force) at `positions` (default: the minimum).
+    #[pyo3(signature = (positions = None))]
+    fn forces<'py>(
+        slf: PyRef<'py, Self>,
+        positions: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let py = slf.py();
+        let (mut spv, r) = model_at(slf.as_super(), positions)?;
+        let mut f = vec![Vec2::zeros(); r.len()];
+        spv.forces(&r, &mut f).map_err(value_error)?;
+        let flat: Vec<f64> = f.iter().flat_map(|v| [v.x, v.y]).collect();
+        PyArray1::from_vec(py, flat).reshape([r.len(), 2])
+    }
+
+    /// Each cell's Voronoi area `A_i` (length²) and perimeter `P_i` (length) at the minimum,
+    /// `(N, 2)`.
+    fn areas_perimeters<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let py = slf.py();
+        let (mut spv, r) = model_at(slf.as_super(), None)?;
+        let ap = spv.areas_perimeters(&r).map_err(value_error)?;
+        let n = ap.len();
+        PyArray1::from_vec(py, ap.into_iter().flatten().collect()).reshape([n, 2])
+    }
+}
+
+/// The SPV model of `minimum` in its box, and `positions` as vectors (one per cell; default
+/// the minimum's).
+fn model_at(
+    minimum: &Minimum,
+    positions: Option<PyReadonlyArray2<'_, f64>>,
+) -> PyResult<(SpvModel, Vec<Vec2>)> {
+    let Model::Spv(cells) = &minimum.model else {
+        return Err(PyValueError::new_err("not an SPV sheet"));
+    };
+    let spv = SpvModel::periodic(minimum.domain, cells.clone()).map_err(value_error)?;
+    let Some(p) = positions else {
+        return Ok((spv, minimum.positions.clone()));
+    };
+    let r = vectors("positions", &p)?;
+    if r.len() != minimum.positions.len() {
+        return Err(PyValueError::new_err(format!(
+            "positions: {} rows for {} cells",
+            r.len(),
+            minimum.positions.len()
+        )));
+    }
+    Ok((spv, r))
 }
 
 /// `(friction ζ, speed v0, persistence time τ)` as swirl's drive.
@@ -184,240 +349,6 @@ fn moduli_dict<'py>(py: Python<'py>, m: &Moduli) -> PyResult<Bound<'py, PyDict>>
     d.set_item("mu_se", m.shear_se)?;
     d.set_item("shells", m.shells)?;
     Ok(d)
-}
-
-#[pymethods]
-impl SoftDisks {
-    #[new]
-    #[pyo3(signature = (r#box, positions, radii, stiffness = 1.0, relax = true, tolerance = 1e-12))]
-    fn new(
-        r#box: (f64, f64),
-        positions: PyReadonlyArray2<'_, f64>,
-        radii: PyReadonlyArray1<'_, f64>,
-        stiffness: f64,
-        relax: bool,
-        tolerance: f64,
-    ) -> PyResult<Self> {
-        let domain = periodic(r#box)?;
-        let r = vectors("positions", &positions)?;
-        let radii = radii.as_array().to_vec();
-        let mut disks = Disks::new(domain, radii.clone(), stiffness).map_err(value_error)?;
-        let minimum = Minimum::of(positions.py(), domain, (&mut disks, r), (relax, tolerance))?;
-        Ok(Self {
-            radii,
-            stiffness,
-            minimum,
-        })
-    }
-
-    /// The positions at the minimum, `(N, 2)` (length).
-    #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.minimum.positions(py)
-    }
-
-    /// The Hessian `∂²V/∂r_i∂r_j` at the minimum as a dense `(2N, 2N)` array (force/length),
-    /// coordinates ordered `(x_0, y_0, x_1, y_1, …)`.
-    fn hessian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.minimum.hessian(py)
-    }
-
-    /// The mode-predicted `G(q)` (length²/time²) of the active dynamics with `drive = (ζ, v0,
-    /// τ)`, per lattice vector `G = (v0²/2N) Σ_ν |e_ν(q)|² w(λ_ν)` shell-averaged over
-    /// `0 < |q| ≤ q_max`: `(mean |q| per shell, G)`. `chain`: `"continuous"` time, or the
-    /// `"euler"` / `"heun"` chain a run with step `dt` integrates; `solver`: `"sparse"`
-    /// (Cholesky, no eigendecomposition), `"dense"` or `"auto"`.
-    #[pyo3(signature = (q_max, drive, chain = "continuous", dt = None, solver = "auto"))]
-    fn structure<'py>(
-        &self,
-        py: Python<'py>,
-        q_max: f64,
-        drive: (f64, f64, f64),
-        chain: &str,
-        dt: Option<f64>,
-        solver: &str,
-    ) -> PyResult<Shells<'py>> {
-        let p = predictor(drive, (chain, dt), solver)?;
-        self.minimum.structure(py, (q_max, p))
-    }
-
-    /// The mode-predicted `⟨|v|²⟩ = N⁻¹ Σ_ν w(λ_ν)` (length²/time²) of the active dynamics with
-    /// `drive = (ζ, v0, τ)`, by the chain and solver as for `structure` (the sparse path's exact
-    /// trace).
-    #[pyo3(signature = (drive, chain = "continuous", dt = None, solver = "auto"))]
-    fn mean_square_velocity(
-        &self,
-        py: Python<'_>,
-        drive: (f64, f64, f64),
-        chain: &str,
-        dt: Option<f64>,
-        solver: &str,
-    ) -> PyResult<f64> {
-        let p = predictor(drive, (chain, dt), solver)?;
-        self.minimum.mean_square_velocity(py, p)
-    }
-
-    /// The moduli `B`, `μ` (force/length per cell) by every route (physics §5, §7):
-    /// `"dq"` the intercept of `λ/q²` against `q²` of the dynamical matrix `D(q)` over
-    /// `|q| ≤ q_fit` (1/length), `"origin"` `D(q)` through the origin over `origin_shells`
-    /// shells (default: those with `|q| ≤ q_fit`; the paper took 15 in its box of side 100),
-    /// `"per_component"` `D(q)` with per-component phases, `"strain"` the relaxed strain route
-    /// and `"strain_affine"` its affine part. Each a dict `{B, B_se, mu, mu_se, shells}`.
-    #[pyo3(signature = (q_fit = 1.5, origin_shells = None))]
-    fn moduli<'py>(
-        &self,
-        py: Python<'py>,
-        q_fit: f64,
-        origin_shells: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let (radii, k) = (&self.radii, self.stiffness);
-        let make = |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_models::Error> {
-            Ok(Box::new(Disks::new(b, radii.clone(), k)?))
-        };
-        self.minimum.moduli(py, (q_fit, origin_shells), &make)
-    }
-}
-
-#[pymethods]
-impl Spv {
-    #[new]
-    #[pyo3(signature = (r#box, positions, target_areas, shape_index = 3.6, area_stiffness = 1.0,
-                        perimeter_stiffness = 1.0, relax = true, tolerance = 1e-12))]
-    #[allow(clippy::too_many_arguments)] // Python's keyword arguments, each with its default.
-    fn new(
-        r#box: (f64, f64),
-        positions: PyReadonlyArray2<'_, f64>,
-        target_areas: PyReadonlyArray1<'_, f64>,
-        shape_index: f64,
-        area_stiffness: f64,
-        perimeter_stiffness: f64,
-        relax: bool,
-        tolerance: f64,
-    ) -> PyResult<Self> {
-        let domain = periodic(r#box)?;
-        let r = vectors("positions", &positions)?;
-        let cells = SpvCells::new(
-            target_areas.as_array().to_vec(),
-            shape_index,
-            area_stiffness,
-            perimeter_stiffness,
-        )
-        .map_err(value_error)?;
-        let mut spv = SpvModel::periodic(domain, cells.clone()).map_err(value_error)?;
-        let minimum = Minimum::of(positions.py(), domain, (&mut spv, r), (relax, tolerance))?;
-        Ok(Self { cells, minimum })
-    }
-
-    /// The positions of the cell centres at the minimum, `(N, 2)` (length).
-    #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.minimum.positions(py)
-    }
-
-    /// The energy `V` (energy) at `positions` `(N, 2)` (default: the minimum).
-    #[pyo3(signature = (positions = None))]
-    fn energy(&self, positions: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<f64> {
-        let r = self.at(positions)?;
-        self.model()?.energy(&r).map_err(value_error)
-    }
-
-    /// The forces `F_i = −∂V/∂r_i` `(N, 2)` (force) at `positions` (default: the minimum).
-    #[pyo3(signature = (positions = None))]
-    fn forces<'py>(
-        &self,
-        py: Python<'py>,
-        positions: Option<PyReadonlyArray2<'_, f64>>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let r = self.at(positions)?;
-        let mut f = vec![Vec2::zeros(); r.len()];
-        self.model()?.forces(&r, &mut f).map_err(value_error)?;
-        let flat: Vec<f64> = f.iter().flat_map(|v| [v.x, v.y]).collect();
-        PyArray1::from_vec(py, flat).reshape([r.len(), 2])
-    }
-
-    /// Each cell's Voronoi area `A_i` (length²) and perimeter `P_i` (length) at the minimum,
-    /// `(N, 2)`.
-    fn areas_perimeters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let ap = self
-            .model()?
-            .areas_perimeters(&self.minimum.positions)
-            .map_err(value_error)?;
-        let n = ap.len();
-        PyArray1::from_vec(py, ap.into_iter().flatten().collect()).reshape([n, 2])
-    }
-
-    /// The Hessian at the minimum, dense `(2N, 2N)` (energy/length²), as for `SoftDisks`.
-    fn hessian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.minimum.hessian(py)
-    }
-
-    /// The mode-predicted `G(q)`, as for `SoftDisks.structure`.
-    #[pyo3(signature = (q_max, drive, chain = "continuous", dt = None, solver = "auto"))]
-    fn structure<'py>(
-        &self,
-        py: Python<'py>,
-        q_max: f64,
-        drive: (f64, f64, f64),
-        chain: &str,
-        dt: Option<f64>,
-        solver: &str,
-    ) -> PyResult<Shells<'py>> {
-        let p = predictor(drive, (chain, dt), solver)?;
-        self.minimum.structure(py, (q_max, p))
-    }
-
-    /// The mode-predicted `⟨|v|²⟩`, as for `SoftDisks.mean_square_velocity`.
-    #[pyo3(signature = (drive, chain = "continuous", dt = None, solver = "auto"))]
-    fn mean_square_velocity(
-        &self,
-        py: Python<'_>,
-        drive: (f64, f64, f64),
-        chain: &str,
-        dt: Option<f64>,
-        solver: &str,
-    ) -> PyResult<f64> {
-        let p = predictor(drive, (chain, dt), solver)?;
-        self.minimum.mean_square_velocity(py, p)
-    }
-
-    /// The moduli `B`, `μ` (energy/length² per cell) by every route, as for `SoftDisks.moduli`
-    /// (the strain route strains the box and relaxes the sheet in it).
-    #[pyo3(signature = (q_fit = 1.5, origin_shells = None))]
-    fn moduli<'py>(
-        &self,
-        py: Python<'py>,
-        q_fit: f64,
-        origin_shells: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let cells = &self.cells;
-        let make = |b: PeriodicBox| -> Result<Box<dyn Potential>, swirl_models::Error> {
-            Ok(Box::new(SpvModel::periodic(b, cells.clone())?))
-        };
-        self.minimum.moduli(py, (q_fit, origin_shells), &make)
-    }
-}
-
-impl Spv {
-    /// The model in the minimum's box.
-    fn model(&self) -> PyResult<SpvModel> {
-        SpvModel::periodic(self.minimum.domain, self.cells.clone()).map_err(value_error)
-    }
-
-    /// `positions` as vectors (one per cell), or the minimum's.
-    fn at(&self, positions: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<Vec<Vec2>> {
-        let Some(p) = positions else {
-            return Ok(self.minimum.positions.clone());
-        };
-        let r = vectors("positions", &p)?;
-        if r.len() != self.minimum.positions.len() {
-            return Err(PyValueError::new_err(format!(
-                "positions: {} rows for {} cells",
-                r.len(),
-                self.minimum.positions.len()
-            )));
-        }
-        Ok(r)
-    }
 }
 
 /// The mode predictor of `drive`, the chain `(name, dt)` and the solver named.
