@@ -1,11 +1,14 @@
-//! The supernodal forward substitution `L⁻¹Pb` of one sparse Cholesky factor, sixteen
+//! The supernodal forward substitution `L⁻¹Pb` of one sparse Cholesky factor, thirty-two
 //! right-hand sides at a time.
 
 use super::*;
 
 /// Right-hand sides carried together through the forward substitution of [`Forward`]: each row
 /// of the work array holds one entry of every right-hand side, so the updates are contiguous.
-pub(super) const LANES: usize = 16;
+/// 32 lanes are eight independent AVX2 accumulators per row, enough to hide the subtractions'
+/// latency (16 left it waiting: the paper's G(q) 569 → 437 ms; 48 and 64 spill registers); the
+/// lanes never mix, so the bits do not depend on it. The work array is `2N × 32` values.
+pub(super) const LANES: usize = 32;
 
 /// One supernode of the Cholesky factor: columns `start..start + width` of `L`, which share the
 /// row pattern below their diagonal block.
