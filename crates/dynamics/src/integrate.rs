@@ -486,14 +486,7 @@ impl Integrator {
         // The common case first, in loops without an early exit (they vectorise): every
         // position finite and the largest force within the limit; the cell at fault is looked
         // for only when one is not.
-        let finite = state
-            .positions
-            .iter()
-            .fold(true, |ok, r| ok & (r.x.is_finite() & r.y.is_finite()));
-        let largest = self
-            .forces
-            .iter()
-            .fold(0.0_f64, |m, f| m.max(f.x * f.x + f.y * f.y));
+        let (finite, largest) = finite_and_largest(&state.positions, &self.forces);
         let inv_zeta = 1.0 / self.drive.friction();
         if finite && !(limit.is_finite() && dt * (v0 + largest.sqrt() * inv_zeta) > limit) {
             return Ok(());
@@ -527,6 +520,32 @@ impl Integrator {
         }
         Ok(())
     }
+}
+
+/// Whether every position is finite, and the largest `|F_i|²`, each in a pass without an early
+/// exit; in chunks on rayon's threads from [`PARALLEL_CELLS`] cells (AND and max are exact:
+/// the same answer on any number of threads).
+fn finite_and_largest(positions: &[Vec2], forces: &[Vec2]) -> (bool, f64) {
+    const PART: usize = 4096;
+    let part = |(rs, fs): (&[Vec2], &[Vec2])| {
+        let finite = rs
+            .iter()
+            .fold(true, |ok, r| ok & (r.x.is_finite() & r.y.is_finite()));
+        let largest = fs.iter().fold(0.0_f64, |m, f| m.max(f.x * f.x + f.y * f.y));
+        (finite, largest)
+    };
+    if positions.len() < PARALLEL_CELLS {
+        return part((positions, forces));
+    }
+    use p3_maybe_rayon::prelude::*;
+    let parts: Vec<(bool, f64)> = positions
+        .par_chunks(PART)
+        .zip(forces.par_chunks(PART))
+        .map(part)
+        .collect();
+    parts
+        .into_iter()
+        .fold((true, 0.0), |(ok, m), (f, l)| (ok & f, m.max(l)))
 }
 
 /// The exact angle update of one step, `θ_i += dt·dθ_i/dt|_align + √(2dt/τ) ξ_i`, chunk by

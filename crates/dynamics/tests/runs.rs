@@ -214,6 +214,30 @@ fn stiff_springs_and_large_steps_are_refused_before_any_nan() {
     assert!(Integrator::new(drive, f64::NAN, Scheme::Heun, 1).is_err());
 }
 
+/// A step that moves a cell beyond the limit is an error naming that cell, below and above
+/// `PARALLEL_CELLS` (where the check's passes run in chunks on rayon's threads).
+#[test]
+fn a_step_too_far_names_its_cell_on_both_paths() {
+    for n in [400usize, swirl_dynamics::PARALLEL_CELLS + 600] {
+        let side = (n as f64).sqrt().ceil() as usize;
+        let b = PeriodicBox::square(2.0 * side as f64).unwrap();
+        // Disks of radius 0.5 two apart (no contact), but the last one 0.2 from its neighbour.
+        let mut pos: Vec<Vec2> = (0..n)
+            .map(|i| Vec2::new(2.0 * (i % side) as f64 + 0.5, 2.0 * (i / side) as f64 + 0.5))
+            .collect();
+        pos[n - 1] = pos[n - 2] + Vec2::new(0.2, 0.0);
+        let mut disks = SoftDisks::new(b, vec![0.5; n], 1e4).unwrap();
+        let drive = Drive::new(1.0, 0.1, 2.0).unwrap();
+        let mut integ = Integrator::new(drive, 0.01, Scheme::EulerMaruyama, 1).unwrap();
+        let mut state = State::new(pos, 1).unwrap();
+        match integ.step(&mut state, &mut disks) {
+            // |Δr| = dt(v0 + k·0.8/ζ) = 80 for the pair: the first of them is named.
+            Err(Error::Unstable { cell, .. }) => assert_eq!(cell, n - 2, "n = {n}"),
+            other => panic!("n = {n}: {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn positions_edited_between_steps_never_reuse_stale_forces() {
     let (b, radii, pos) = small_packing();

@@ -67,6 +67,7 @@ impl<D: Domain + Sync> Resizable for SoftDisks<D> {
     fn push_cell(&mut self, radius: f64) -> Result<(), Error> {
         check_radius(self.radii.len(), radius)?;
         self.radii.push(radius);
+        self.smallest_radius = self.smallest_radius.min(radius);
         self.forget_phase();
         if 2.0 * radius * self.law().range_factor() > self.list.cutoff() {
             self.list = self.fresh_list()?;
@@ -85,6 +86,7 @@ impl<D: Domain + Sync> Resizable for SoftDisks<D> {
             });
         }
         self.radii.remove(i);
+        self.smallest_radius = super::soft_disks::smallest(&self.radii);
         self.forget_phase();
         self.sync_reaches()
     }
@@ -100,6 +102,7 @@ impl<D: Domain + Sync> Resizable for SoftDisks<D> {
         for (i, &r) in radii.iter().enumerate() {
             check_radius(i, r)?;
         }
+        self.smallest_radius = super::soft_disks::smallest(&radii);
         self.radii = radii;
         self.forget_phase();
         self.list = self.fresh_list()?;

@@ -47,6 +47,25 @@ fn births_and_removals_give_the_forces_of_disks_built_afresh() {
     );
 }
 
+/// The smallest size the integrator's step limit uses follows births, removals and new radii:
+/// the minimum of the radii as they are now.
+#[test]
+fn the_smallest_size_follows_the_radii() {
+    let b = PeriodicBox::square(12.0).unwrap();
+    let mut d = SoftDisks::new(b, vec![1.0, 0.8, 1.2], 1.0).unwrap();
+    assert_eq!(d.smallest_size(), 0.8);
+    d.push_cell(0.5).unwrap();
+    assert_eq!(d.smallest_size(), 0.5);
+    d.push_cell(0.9).unwrap();
+    assert_eq!(d.smallest_size(), 0.5);
+    d.remove_cell(3).unwrap(); // the 0.5
+    assert_eq!(d.smallest_size(), 0.8);
+    d.remove_cell(1).unwrap(); // the 0.8
+    assert_eq!(d.smallest_size(), 0.9);
+    d.set_radii(vec![2.0, 0.3, 1.0]).unwrap();
+    assert_eq!(d.smallest_size(), 0.3);
+}
+
 /// Two disks of radius 1 at distance 1.5: full stiffness gives |F| = k·0.5.
 #[test]
 fn the_pair_stiffness_follows_the_phase_in_rule() {

@@ -19,6 +19,8 @@ use pair_loop::{Harmonic, pair_loop};
 pub struct SoftDisks<D: Domain> {
     pub(crate) domain: D,
     pub(crate) radii: Vec<f64>,
+    /// `min σ_i`, kept as the radii change (the integrator asks for it every step).
+    pub(crate) smallest_radius: f64,
     stiffness: f64,
     law: PairLaw,
     pub(crate) list: NeighbourList,
@@ -90,6 +92,11 @@ struct Parallel {
     energy: Vec<f64>,
 }
 
+/// `min σ_i` (∞ for no radii).
+pub(crate) fn smallest(radii: &[f64]) -> f64 {
+    radii.iter().cloned().fold(f64::INFINITY, f64::min)
+}
+
 /// Disks from which forces are computed by the blocked (parallel) path. Below it the plain pair
 /// loop; the choice depends on N only, never on the thread count.
 pub const PARALLEL_DISKS: usize = 20_000;
@@ -144,6 +151,7 @@ impl<D: Domain> SoftDisks<D> {
         list.set_reaches(&radii)?;
         Ok(Self {
             domain,
+            smallest_radius: smallest(&radii),
             radii,
             stiffness,
             law: PairLaw::Harmonic,
@@ -561,7 +569,7 @@ impl<D: Domain + Sync> Potential for SoftDisks<D> {
     }
 
     fn smallest_size(&self) -> f64 {
-        self.radii.iter().cloned().fold(f64::INFINITY, f64::min)
+        self.smallest_radius
     }
 
     fn resizable(&mut self) -> Option<&mut dyn crate::Resizable> {
