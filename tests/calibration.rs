@@ -111,5 +111,32 @@ fn calibrated_intervals_hold_a_simulated_sheets_truth() {
             "{key}: {truth:?} outside {cal}"
         );
     }
+    // Panel D draws the windowed τ model at the calibrated values beside the raw fit's (the
+    // model itself is checked against the fit's own curve in tests/piv_dynamics.rs): normalised
+    // to 1 at t = 0, within [−1, 1], and another curve than the raw fit's.
+    let text = std::fs::read_to_string(out.join("sheet/velocity_autocorrelation.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    // RFC 4180: a header label holding a comma is quoted.
+    let (mut header, mut quoted) = (vec![String::new()], false);
+    for ch in lines.next().unwrap().chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            ',' if !quoted => header.push(String::new()),
+            c => header.last_mut().unwrap().push(c),
+        }
+    }
+    let col = |prefix: &str| {
+        header
+            .iter()
+            .position(|h| h.starts_with(prefix))
+            .unwrap_or_else(|| panic!("no {prefix:?} column in {header:?}"))
+    };
+    let (raw, cal) = (col("windowed fit"), col("calibrated windowed fit"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!((rows[0][cal] - 1.0).abs() < 1e-12, "{}", rows[0][cal]);
+    assert!(rows.iter().all(|r| r[cal].abs() <= 1.0 + 1e-12));
+    assert!(rows[1..].iter().all(|r| r[cal] != r[raw]));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -442,3 +442,56 @@ fn the_scenes_intervals_cover_the_persistence_time_at_100_and_300_frames() {
 fn the_scenes_intervals_cover_the_persistence_time_at_1000_frames() {
     assert_scene_covers(1000);
 }
+
+/// A model added to panel D at the windowed fit's own `(ξ_T, τ)` is that fit's curve bit for bit
+/// (the lags, windows, frame sampling and cut-off rebuilt from the results alone are the fit's),
+/// and at a longer `τ` it decays more slowly; the label and note are the ones given.
+#[test]
+fn a_model_added_to_panel_d_at_the_fits_own_values_is_its_curve() {
+    let units = swirl::analysis::Units::new("µm", "h");
+    let moduli = [RATIO * COVER_MU, COVER_MU];
+    let s = series(moduli, (COVER_TAU, DT), 100, 5000, Vectors::Instantaneous);
+    for velocity in ["instantaneous", "displacement"] {
+        let text = format!(
+            "name = \"panel-d\"\n[piv]\ncsv = \"in-memory.csv\"\nframe_interval = {DT}\n\
+             velocity = \"{velocity}\"\n[fit]\nwindow = 2.0\nmodulus_ratio = {RATIO}\n\
+             cell_size = 1.0\n"
+        );
+        let scene = swirl::scene::PivScene::from_toml(&text, "panel-d.toml").unwrap();
+        let mut r = swirl::scene::analyse_piv_series(&scene, &s, &units).unwrap();
+        let w = r.windowed.clone().expect("the windowed G(q) fit");
+        let tau = w.persistence_time.expect("the windowed τ fit").value;
+        let xi = w.xi_transverse.value;
+        let same = ("at the fit's values", "the note");
+        swirl::scene::add_autocorrelation_model(&mut r, same, (xi, tau)).unwrap();
+        swirl::scene::add_autocorrelation_model(&mut r, ("slower", "n2"), (xi, 2.0 * tau)).unwrap();
+        let auto = r
+            .curves
+            .iter()
+            .find(|c| {
+                c.name.observable() == Some(swirl::scene::Observable::VelocityAutocorrelation)
+            })
+            .unwrap();
+        let by = |label: &str| {
+            &auto
+                .predictions
+                .iter()
+                .find(|p| p.label == label)
+                .unwrap_or_else(|| panic!("{velocity}: no {label:?} curve"))
+                .values
+        };
+        let own = by("windowed fit");
+        assert!(
+            own.iter()
+                .zip(by(same.0))
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{velocity}"
+        );
+        let slower = by("slower");
+        assert!(
+            own.iter().zip(slower).skip(1).all(|(a, b)| b > a),
+            "{velocity}: {own:?} {slower:?}"
+        );
+        assert!(auto.notes.iter().any(|n| n == "the note"));
+    }
+}

@@ -12,7 +12,7 @@ use super::simulate::{Simulated, run_matched};
 use crate::cli::CliError;
 use crate::scene::{
     Calibration, CalibrationRound, FailedRound, MatchedKind, Matching, PivResults, PivScene,
-    Windowed, calibrate, next_inputs,
+    Windowed, add_autocorrelation_model, calibrate, next_inputs, write_curves,
 };
 
 /// A series' calibration, or why it could not be made.
@@ -110,6 +110,39 @@ pub(super) fn calibrate_series(
     let json = serde_json::to_string_pretty(&c).map_err(|e| format!("calibration.json: {e}"))?;
     super::report::write_atomic(&path, json.as_bytes()).map_err(|e| CliError::file(&path, e))?;
     Ok(Calibrated::Made(Box::new(c)))
+}
+
+/// Panel D with the windowed `τ` fit's model at the calibrated `ξ_T` and `τ` beside the raw
+/// fit's (issue #35 item 7): the series' `results.json`, CSVs and (unless `!plots`) plots in
+/// `dir` written again with it.
+pub(super) fn draw_calibrated(
+    res: &mut PivResults,
+    c: &Calibration,
+    dir: &Path,
+    (stem, plots): (&str, bool),
+) -> Result<(), CliError> {
+    use super::experiment::sig;
+    let (xi, tau) = (
+        c.calibrated.xi_transverse.value,
+        c.calibrated.persistence_time.value,
+    );
+    let (l, t) = (&res.units.length, &res.units.time);
+    let label = format!(
+        "calibrated windowed fit (ξ_T = {} {l}, τ = {} {t})",
+        sig(xi, 4),
+        sig(tau, 4)
+    );
+    let note = "calibrated windowed fit: the windowed τ fit's model at the calibrated ξ_T and τ \
+                (calibration.json: the matched soft disks seen as the series)";
+    add_autocorrelation_model(res, (&label, note), (xi, tau))?;
+    let path = dir.join("results.json");
+    let json = serde_json::to_string_pretty(&*res).map_err(|e| format!("results.json: {e}"))?;
+    super::report::write_atomic(&path, json.as_bytes()).map_err(|e| CliError::file(&path, e))?;
+    write_curves(&res.curves, dir)?;
+    if plots {
+        super::run::plot_piv(res, stem, dir)?;
+    }
+    Ok(())
 }
 
 /// The series' calibration in the report: the raw windowed fits, every round's inputs and

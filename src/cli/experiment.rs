@@ -20,7 +20,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
 
-use super::calibrate::{Calibrated, calibrate_series, calibration_table};
+use super::calibrate::{Calibrated, calibrate_series, calibration_table, draw_calibrated};
 use super::experiment_args::ExperimentArgs;
 use super::experiment_series::{claim_folder, plan, scene};
 use super::simulate::{PANELS, Simulated, overlay, overlays, simulate};
@@ -138,7 +138,7 @@ fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bo
             file.display(),
             dir.display()
         );
-        let res = fitted(a, (&stem, &s), &dir)?;
+        let mut res = fitted(a, (&stem, &s), &dir)?;
         if !a.no_plots {
             first_frame_quiver(&s.piv, (&stem, &res), &dir)?;
         }
@@ -163,6 +163,9 @@ fn experiment(a: &ExperimentArgs, planned: Vec<(String, PivScene)>) -> Result<bo
             }
             false => (Vec::new(), None),
         };
+        if let Some(Calibrated::Made(c)) = &calibration {
+            draw_calibrated(&mut res, c, &dir, (&stem, !a.no_plots))?;
+        }
         if !a.no_plots && !simulated.is_empty() {
             overlays((&stem, &res), &simulated, &dir)?;
         }

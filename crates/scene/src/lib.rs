@@ -93,8 +93,9 @@ pub use piv::{
     BLOCK_SPAN, BlockChoice, Calibration, CalibrationRound, DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP,
     Estimate, FailedRound, MAX_BLOCKS, MIN_BLOCKS, PaperFits, PivFailure, PivFit, PivFormat,
     PivGrid, PivResults, PivScene, PivSource, PivStep, PivVelocity, PivViewReport, SLOPE_BOUNDS,
-    Synthetic, TracerRelaxation, Windowed, WindowedReport, analyse_piv_series, calibrate,
-    load_piv_series, next_inputs, read_piv_source, run_piv_scene, slopes, write_piv_view,
+    Synthetic, TracerRelaxation, Windowed, WindowedReport, add_autocorrelation_model,
+    analyse_piv_series, calibrate, load_piv_series, next_inputs, read_piv_source, run_piv_scene,
+    slopes, write_piv_view,
 };
 pub use predict::packing_moduli;
 pub use results::{

@@ -255,7 +255,7 @@ pub(super) fn windowed_curves(
     let c = windowed_cvv(m, w, setup).map_err(|e| failed("C_vv (panel C)", e));
     let auto = tau.map(|t| {
         let fitted = (w.xi_transverse.value, t.persistence_time.value);
-        windowed_tau_curve((m, setup), opts, fitted)
+        windowed_tau_curve((&m.autocorrelation.lag, setup.sampling), opts, fitted)
             .map_err(|e| failed("the autocorrelation (panel D)", e))
     });
     WindowedCurves {
@@ -265,11 +265,11 @@ pub(super) fn windowed_curves(
     }
 }
 
-/// The windowed `τ` fit's model on the measured lags: the normalised autocorrelation of the
-/// continuum at the windowed `ξ_T` and `τ`, seen through the setup's windows (when it has them)
-/// and sampled as the frames' velocities are ([`FitOptions::velocity`]).
+/// The windowed `τ` fit's model on the measured `lags`: the normalised autocorrelation of the
+/// continuum at the windowed `ξ_T` and `τ`, seen through the `sampling`'s windows (when it has
+/// them) and sampled as the frames' velocities are ([`FitOptions::velocity`]).
 pub(super) fn windowed_tau_curve(
-    (m, setup): (&Measured, &WindowedSetup),
+    (lags, sampling): (&[f64], Sampling),
     opts: &FitOptions,
     (xi, tau): (f64, f64),
 ) -> Result<Vec<f64>, swirl_continuum::Error> {
@@ -280,7 +280,7 @@ pub(super) fn windowed_tau_curve(
     let ratio = opts.modulus_ratio;
     let solid = Elastic::new(noise, (ratio - 1.0) * mu, mu, opts.cell_size, opts.cutoff)?;
     let frame = opts.velocity;
-    let power = match setup.sampling {
+    let power = match sampling {
         Sampling::Windows(w) => Some(WindowPower::new(w, solid.q_max())?),
         _ => None,
     };
@@ -289,11 +289,7 @@ pub(super) fn windowed_tau_curve(
         None => velocity_autocorrelation_of(&solid, t, frame, 1e-10).map(|e| e.value),
     };
     let c0 = auto(0.0)?;
-    m.autocorrelation
-        .lag
-        .iter()
-        .map(|&t| Ok(auto(t)? / c0))
-        .collect()
+    lags.iter().map(|&t| Ok(auto(t)? / c0)).collect()
 }
 
 /// The windowed `G(q)` fit on the measured shells, the setup it assumed, and the weights it
@@ -303,16 +299,8 @@ pub(super) fn windowed_fit(
     f: &PivFit,
     synthetic: bool,
 ) -> Result<(WindowedFit, WindowedSetup, Vec<f64>), swirl_continuum::Error> {
-    let sampling = match (f.window, f.overlap, synthetic) {
-        (Some(w), _, _) => Sampling::Windows(Window::new([w, w])?),
-        (None, Some(o), _) => Sampling::Windows(Window::from_overlap(m.grid, o)?),
-        // Synthetic fields are generated on the grid's lattice; PIV's vectors are averages
-        // over windows.
-        (None, None, true) => Sampling::Lattice,
-        (None, None, false) => Sampling::Windows(Window::from_overlap(m.grid, DEFAULT_OVERLAP)?),
-    };
     let setup = WindowedSetup {
-        sampling,
+        sampling: sampling(m.grid, f, synthetic)?,
         spacing: m.grid,
         modulus_ratio: f.modulus_ratio,
         q_max: f.q_max,
@@ -331,6 +319,23 @@ pub(super) fn windowed_fit(
         ..data
     };
     Ok((fit_windowed_structure(data, &setup)?, setup, sigma))
+}
+
+/// How the windowed fits see the grid's vectors: averages over the scene's windows (`fit.window`,
+/// or the grid spacing at `fit.overlap`, by default 50 %), or a synthetic field's lattice values.
+pub(super) fn sampling(
+    grid: [f64; 2],
+    f: &PivFit,
+    synthetic: bool,
+) -> Result<Sampling, swirl_continuum::Error> {
+    Ok(match (f.window, f.overlap, synthetic) {
+        (Some(w), _, _) => Sampling::Windows(Window::new([w, w])?),
+        (None, Some(o), _) => Sampling::Windows(Window::from_overlap(grid, o)?),
+        // Synthetic fields are generated on the grid's lattice; PIV's vectors are averages
+        // over windows.
+        (None, None, true) => Sampling::Lattice,
+        (None, None, false) => Sampling::Windows(Window::from_overlap(grid, DEFAULT_OVERLAP)?),
+    })
 }
 
 /// The weights of the windowed `G(q)` fit and of its block refits: `σ_k = c Ĝ_k/√n_k`, with

@@ -39,7 +39,7 @@ pub use input::read_piv_source;
 pub use results::{
     Estimate, PaperFits, PivFailure, PivResults, PivStep, TracerRelaxation, WindowedReport,
 };
-pub use run::{analyse_piv_series, load_piv_series, run_piv_scene};
+pub use run::{add_autocorrelation_model, analyse_piv_series, load_piv_series, run_piv_scene};
 pub use schema::{
     DEFAULT_MODULUS_RATIO, DEFAULT_OVERLAP, PivFit, PivFormat, PivScene, PivSource, PivVelocity,
     Synthetic,

@@ -36,6 +36,41 @@ pub fn run_piv_scene(scene: &PivScene, base: &Path, out: &Path) -> Result<PivRes
     Ok(res)
 }
 
+/// Adds to the autocorrelation curve of `res` (panel D) the windowed `τ` fit's model at other
+/// values `(ξ_T, τ)` (length, time) than its own, for example the calibrated ones of `swirl
+/// experiment --simulate`: the same model on the same lags, windows and frame sampling as the
+/// series' windowed fit (rebuilt from `res`'s scene and grid), labelled `label`, with `note`
+/// among the curve's notes.
+pub fn add_autocorrelation_model(
+    res: &mut PivResults,
+    (label, note): (&str, &str),
+    (xi, tau): (f64, f64),
+) -> Result<(), SceneError> {
+    let (scene, grid) = (&res.scene, res.grid_spacing);
+    let name = scene.name.clone();
+    let opts = FitOptions {
+        velocity: scene.piv.frame_velocity(),
+        ..paper_options(&scene.fit, grid[0].max(grid[1]))
+    };
+    let sampling = super::fits::sampling(grid, &scene.fit, scene.piv.synthetic.is_some())?;
+    let Some(curve) = res
+        .curves
+        .iter_mut()
+        .find(|c| c.name.observable() == Some(Observable::VelocityAutocorrelation))
+    else {
+        return Err(SceneError::Value {
+            file: name,
+            key: "curves".into(),
+            value: "no autocorrelation curve".into(),
+            allowed: "the results of a PIV scene, which hold one".into(),
+        });
+    };
+    let values = super::fits::windowed_tau_curve((&curve.x, sampling), &opts, (xi, tau))?;
+    curve.predictions.push(PredictedCurve::other(label, values));
+    curve.notes.push(note.to_string());
+    Ok(())
+}
+
 /// Measures and fits a series already in memory as the PIV scene `scene` says (its `fit`, its
 /// source's kind of vectors and its frame interval, which must be the series'), in `units`;
 /// writes nothing. [`run_piv_scene`] is this on the scene's own series, written out.
