@@ -199,9 +199,10 @@ impl<D: Domain> SoftDisks<D> {
     }
 
     /// Each disk's reach `ρ_i = σ_i` times the law's reach: a pair can interact only closer than
-    /// `ρ_i + ρ_j`, so the list keeps only the pairs within `ρ_i + ρ_j + skin` (with 30 %
-    /// polydispersity about 0.6 of those within `2 max σ + skin`). Pairs left out would add
-    /// exact zeros: the forces' bits are those of the uniform range.
+    /// `ρ_i + ρ_j`, so the list keeps only the pairs within `ρ_i + ρ_j + skin` (the paper's
+    /// φ = 1 packing: 9157 of the 9535 within `2 max σ + skin`; random positions with radii in
+    /// [0.5, 1.5]: half). Pairs left out would add exact zeros: the forces' bits are those of the
+    /// uniform range.
     fn reaches(&self) -> Vec<f64> {
         let f = self.law.range_factor();
         self.radii.iter().map(|s| s * f).collect()
