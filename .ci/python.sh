@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# swirl's Python package (#34): a venv with maturin, numpy, scipy, pytest, freud and GSD's
+# swirl's Python package (#34): a venv with maturin, numpy, scipy, pytest, tqdm, freud and GSD's
 # package (the independent programs the observables and the GSD reader are compared with);
 # `pip install ./python` into it and pytest against independent values; then a wheel built by
 # maturin installed into a fresh venv, from which the examples run (outside the source tree, so
@@ -13,7 +13,7 @@ cargo clippy --quiet --release --manifest-path python/Cargo.toml -- -D warnings
 venv=target/python-venv
 fresh=target/python-fresh
 python3 -m venv "$venv"
-"$venv/bin/pip" install -q --disable-pip-version-check "maturin>=1.5,<2" numpy scipy pytest freud-analysis "gsd==5.0.1"
+"$venv/bin/pip" install -q --disable-pip-version-check "maturin>=1.5,<2" numpy scipy pytest tqdm freud-analysis "gsd==5.0.1"
 "$venv/bin/pip" install -q --disable-pip-version-check ./python
 # The command, built from the same sources, that the scene tests compare a Python run with.
 cargo build --quiet --release --bin swirl

@@ -20,18 +20,57 @@ pub(crate) fn scene_error(e: SceneError) -> PyErr {
     }
 }
 
-/// The command's progress bar (drawn on stderr when it is a terminal), or none.
-struct Bar(Option<ProgressBar>);
+/// How a run shows its progress: the command's bar on stderr (drawn when it is a terminal), a
+/// Python callable `progress(done, total)` (steps; for a notebook's bar), or nothing.
+enum Progress {
+    Bar,
+    Callback(Py<PyAny>),
+    Silent,
+}
 
-impl RunMonitor for Bar {
+impl Progress {
+    /// `True`, `False`, or a callable.
+    fn of(p: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(if p.is_callable() {
+            Progress::Callback(p.clone().unbind())
+        } else if p.is_truthy()? {
+            Progress::Bar
+        } else {
+            Progress::Silent
+        })
+    }
+}
+
+/// Calls between which a callback waits at least this long (the last step is always reported).
+const CALLBACK_INTERVAL: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// The run's monitor: the bar, or the callback (with the GIL, at most every
+/// [`CALLBACK_INTERVAL`]; its first exception is kept and raised when the run returns).
+struct Monitor {
+    bar: Option<ProgressBar>,
+    callback: Option<Py<PyAny>>,
+    last: Option<std::time::Instant>,
+    error: Option<PyErr>,
+}
+
+impl RunMonitor for Monitor {
     fn progress(&mut self, done: u64, total: u64) {
-        if let Some(b) = &self.0 {
+        if let Some(b) = &self.bar {
             b.set_length(total);
             b.set_position(done);
         }
+        let Some(cb) = &self.callback else { return };
+        let now = std::time::Instant::now();
+        let due = done == total || self.last.is_none_or(|t| now - t >= CALLBACK_INTERVAL);
+        if self.error.is_none() && due {
+            self.last = Some(now);
+            if let Err(e) = Python::with_gil(|py| cb.call1(py, (done, total)).map(|_| ())) {
+                self.error = Some(e);
+            }
+        }
     }
     fn note(&mut self, text: &str) {
-        if let Some(b) = &self.0 {
+        if let Some(b) = &self.bar {
             b.println(text);
         }
     }
@@ -43,10 +82,11 @@ fn run(
     py: Python<'_>,
     scene: Scene,
     out: Option<PathBuf>,
-    progress: bool,
+    progress: &Bound<'_, PyAny>,
 ) -> PyResult<(String, PathBuf)> {
     let out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
-    let bar = progress.then(|| {
+    let progress = Progress::of(progress)?;
+    let bar = matches!(progress, Progress::Bar).then(|| {
         let b = ProgressBar::new(1);
         b.set_style(
             ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
@@ -56,27 +96,39 @@ fn run(
         b.set_message(scene.name.clone());
         b
     });
-    let result = py.allow_threads(|| {
-        let mut monitor = Bar(bar);
+    let callback = match progress {
+        Progress::Callback(cb) => Some(cb),
+        _ => None,
+    };
+    let (result, error) = py.allow_threads(|| {
+        let mut monitor = Monitor {
+            bar,
+            callback,
+            last: None,
+            error: None,
+        };
         let r = run_scene_with(&scene, &out, &mut monitor);
-        if let Some(b) = monitor.0 {
+        if let Some(b) = monitor.bar {
             b.finish_and_clear();
         }
-        r
+        (r, monitor.error)
     });
     let results = result.map_err(scene_error)?;
+    if let Some(e) = error {
+        return Err(e);
+    }
     let text = serde_json::to_string(&results).map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok((text, out))
 }
 
 /// Runs the scene file at `path` (TOML) into `out`; returns `(results.json's text, the folder)`.
 #[pyfunction]
-#[pyo3(signature = (path, out = None, progress = true))]
+#[pyo3(signature = (path, out, progress))]
 pub(crate) fn run_scene_file(
     py: Python<'_>,
     path: PathBuf,
     out: Option<PathBuf>,
-    progress: bool,
+    progress: &Bound<'_, PyAny>,
 ) -> PyResult<(String, PathBuf)> {
     let scene = Scene::read(&path).map_err(scene_error)?;
     run(py, scene, out, progress)
@@ -85,13 +137,13 @@ pub(crate) fn run_scene_file(
 /// Runs the scene given as JSON text (a Python dict, `json.dumps`'d), checked as the TOML file
 /// of the same tables would be (`name` names it in errors); returns `(results.json's text, the folder)`.
 #[pyfunction]
-#[pyo3(signature = (json, name, out = None, progress = true))]
+#[pyo3(signature = (json, name, out, progress))]
 pub(crate) fn run_scene_json(
     py: Python<'_>,
     json: &str,
     name: &str,
     out: Option<PathBuf>,
-    progress: bool,
+    progress: &Bound<'_, PyAny>,
 ) -> PyResult<(String, PathBuf)> {
     let scene = Scene::from_toml(&toml_text(json, name)?, name).map_err(scene_error)?;
     run(py, scene, out, progress)

@@ -1,11 +1,14 @@
 """Scenes run from Python: the checked way ``swirl run`` runs them (the same checks and
-messages, the same output files, the same bits), with the command's progress bar on stderr.
+messages, the same output files, the same bits), with a progress bar.
 
 * ``run(scene, out=None, progress=True)``: ``scene`` is a scene file's path (TOML) or a dict of
   the same tables (``{"name": ..., "model": {...}, "dynamics": {...}, "observables": {...}}``);
   the run writes ``results.json``, ``timing.json`` and one CSV per curve into ``out`` (default
   ``runs/NAME``, as the command) and resumes from a checkpoint of the same scene found there.
-  Returns ``Results``.
+  Returns ``Results``. ``progress``: ``True`` draws the command's bar on a terminal's stderr and,
+  elsewhere (a notebook), tqdm's ``tqdm.auto`` bar when tqdm is installed; ``False`` nothing; a
+  callable ``progress(done, total)`` (steps) is called with the run's progress, at most every
+  0.1 s and always at the last step (an exception it raises is raised when the run returns).
 
 A file that cannot be read or written raises ``OSError``; a scene with a bad key or value raises
 ``ValueError`` naming the key and its line; the run releases the GIL.
@@ -14,6 +17,7 @@ A file that cannot be read or written raises ``OSError``; a scene with a bad key
 import json
 import math
 import os
+import sys
 from collections.abc import Mapping
 
 import numpy as np
@@ -80,9 +84,37 @@ def run(scene, out=None, progress=True):
     """Runs ``scene`` (a TOML file's path or a dict of its tables) into ``out`` (default
     ``runs/NAME``) and returns its ``Results``; see the module's docstring."""
     folder = None if out is None else os.fspath(out)
-    if isinstance(scene, Mapping):
-        name = f"<dict {scene.get('name', '')}>"
-        text, folder = _swirl.run_scene_json(json.dumps(scene), name, folder, bool(progress))
-    else:
-        text, folder = _swirl.run_scene_file(os.fspath(scene), folder, bool(progress))
+    is_dict = isinstance(scene, Mapping)
+    name = f"<dict {scene.get('name', '')}>" if is_dict else os.fspath(scene)
+    report, bar = _progress(progress, name)
+    try:
+        if is_dict:
+            text, folder = _swirl.run_scene_json(json.dumps(scene), name, folder, report)
+        else:
+            text, folder = _swirl.run_scene_file(os.fspath(scene), folder, report)
+    finally:
+        if bar is not None:
+            bar.close()
     return Results(json.loads(text), os.fspath(folder))
+
+
+def _progress(progress, name):
+    """(what the run is given: True, False or a callable; a tqdm bar to close, or None)."""
+    if callable(progress):
+        return progress, None
+    if not progress:
+        return False, None
+    if sys.stderr is not None and sys.stderr.isatty():
+        return True, None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return False, None
+    bar = tqdm(total=1, desc=name, unit="step")
+
+    def update(done, total):
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return update, bar

@@ -1,5 +1,5 @@
 import os
-from typing import Any, Dict, List, Mapping, Union
+from typing import Any, Callable, Dict, List, Mapping, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -28,5 +28,5 @@ class Results:
 def run(
     scene: Union[str, "os.PathLike[str]", Mapping[str, Any]],
     out: Union[str, "os.PathLike[str]", None] = None,
-    progress: bool = True,
+    progress: Union[bool, Callable[[int, int], Any]] = True,
 ) -> Results: ...

@@ -82,3 +82,29 @@ def test_bad_input_raises_oserror_and_value_error_naming_it(tmp_path):
     tables["dynamics"]["dt"] = None
     with pytest.raises(ValueError, match="null"):
         scene.run(tables, out=tmp_path / "z", progress=False)
+
+
+def test_a_callable_sees_the_runs_progress_to_its_last_step(tmp_path):
+    calls = []
+    scene.run(TINY, out=tmp_path / "cb", progress=lambda done, total: calls.append((done, total)))
+    d = tomllib.loads(TINY.read_text())["dynamics"]
+    steps = round((d["transient"] + d["duration"]) / d["dt"])
+    assert calls[-1] == (steps, steps)
+    assert all(t == steps for _, t in calls)
+    assert all(a <= b for (a, _), (b, _) in zip(calls, calls[1:]))
+
+
+def test_an_exception_in_the_progress_callable_reaches_the_caller(tmp_path):
+    def fail(done, total):
+        raise RuntimeError(f"stop at {done} of {total}")
+
+    with pytest.raises(RuntimeError, match="stop at"):
+        scene.run(TINY, out=tmp_path / "raise", progress=fail)
+
+
+def test_off_a_terminal_the_default_bar_is_tqdms(tmp_path, capsys):
+    pytest.importorskip("tqdm", reason="tqdm is not installed (.ci/python.sh installs it)")
+    scene.run(TINY, out=tmp_path / "bar")
+    d = tomllib.loads(TINY.read_text())["dynamics"]
+    steps = round((d["transient"] + d["duration"]) / d["dt"])
+    assert f"{steps}/{steps}" in capsys.readouterr().err
