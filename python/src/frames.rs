@@ -1,12 +1,18 @@
 //! numpy arrays of 2-vectors as swirl's frames: `(N, 2)` one frame, `(T, N, 2)` a trajectory.
 
-use numpy::{PyReadonlyArray2, PyReadonlyArrayDyn};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use swirl_analysis::{Snapshot, TrajectoryObservable};
 use swirl_geometry::{PeriodicBox, Vec2};
 
 use crate::value_error;
+
+/// `(N, 2)` float64 rows of 2-vectors (a new array, for results).
+pub(crate) fn rows<'py>(py: Python<'py>, v: &[Vec2]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flat_map(|p| [p.x, p.y]).collect();
+    PyArray1::from_vec(py, flat).reshape([v.len(), 2])
+}
 
 /// `(N, 2)` float64 rows as 2-vectors (one copy of 16 bytes per cell, which the ~N·N_q sums
 /// of any observable dwarf), or a `ValueError` naming `what` and the shape.

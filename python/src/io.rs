@@ -3,17 +3,11 @@
 
 use std::path::PathBuf;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use crate::frames::rows;
+use numpy::IntoPyArray;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use swirl_geometry::Vec2;
-
-/// `(N, 2)` float64 rows of 2-vectors.
-fn rows<'py>(py: Python<'py>, v: &[Vec2]) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = v.iter().flat_map(|p| [p.x, p.y]).collect();
-    PyArray1::from_vec(py, flat).reshape([v.len(), 2])
-}
 
 /// Every frame of the GSD file at `path` as a dict: `step`, `time` (time, or None), `box`
 /// (`(Lx, Ly)`, length, or None for an open sheet), `species` (type name per particle),

@@ -14,7 +14,7 @@ use swirl_modes::{
     moduli_per_component, moduli_through_origin,
 };
 
-use crate::frames::{periodic, vectors};
+use crate::frames::{periodic, rows, vectors};
 use crate::value_error;
 
 /// `(mean |q| per shell, values per shell)`.
@@ -89,8 +89,7 @@ impl Minimum {
     /// The positions at the minimum, `(N, 2)` (length).
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self.positions.iter().flat_map(|p| [p.x, p.y]).collect();
-        PyArray1::from_vec(py, flat).reshape([self.positions.len(), 2])
+        rows(py, &self.positions)
     }
 
     /// The Hessian `∂²V/∂r_i∂r_j` at the minimum as a dense `(2N, 2N)` array (force/length),
@@ -271,8 +270,7 @@ impl Spv {
         let (mut spv, r) = model_at(slf.as_super(), positions)?;
         let mut f = vec![Vec2::zeros(); r.len()];
         spv.forces(&r, &mut f).map_err(value_error)?;
-        let flat: Vec<f64> = f.iter().flat_map(|v| [v.x, v.y]).collect();
-        PyArray1::from_vec(py, flat).reshape([r.len(), 2])
+        rows(py, &f)
     }
 
     /// Each cell's Voronoi area `A_i` (length²) and perimeter `P_i` (length) at the minimum,
